@@ -1,0 +1,139 @@
+"""IK benchmark: our backends against PyBullet's ``calculateInverseKinematics`` on one URDF.
+
+Targets are full poses of ``ee`` from forward kinematics of random in-limit configurations, so
+each one is reachable. Cold: every solver starts from the home pose. Warm: it starts from a
+configuration whose hand is within 2 cm of the target (the command layer's case). Success means
+a final position error below 1 mm; limit violations count answers outside the URDF's ranges.
+
+Run: ``anthro-stack bench ik`` (or ``python bench/ik.py``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+from tqdm import tqdm
+
+from anthro_stack.control.ik import ArmKinematics, IKOptions, solve_ik
+from anthro_stack.robot import HOME_ARM
+from anthro_stack.sim import Scene
+
+
+@dataclass
+class Row:
+    method: str
+    start: str
+    times_us: list[float]
+    errors: list[float]
+    violations: int = 0
+
+    def line(self) -> str:
+        t = np.array(self.times_us)
+        e = np.array(self.errors)
+        return (
+            f"{self.method:<22}{self.start:<6}{np.median(t):>9.1f}{np.percentile(t, 95):>9.1f}"
+            f"{100 * np.mean(e < 1e-3):>9.1f}{1e3 * np.median(e):>11.3f}{self.violations:>8d}"
+        )
+
+
+HEADER = (
+    f"{'method':<22}{'start':<6}{'med µs':>9}{'p95 µs':>9}{'succ %':>9}"
+    f"{'med err mm':>11}{'viol':>8}"
+)
+
+
+def make_targets(
+    kin: ArmKinematics, n: int, rng: np.random.Generator
+) -> list[tuple[np.ndarray, pin.SE3, np.ndarray]]:
+    """n (q_true, T_target, q_warm) triples; q_warm's hand is within 2 cm of the target."""
+    out: list[tuple[np.ndarray, pin.SE3, np.ndarray]] = []
+    while len(out) < n:
+        q = kin.lower + (kin.upper - kin.lower) * rng.random(kin.lower.size)
+        T = kin.frame_pose(q)
+        for _ in range(20):
+            q_warm = np.clip(q + rng.normal(0.0, 0.03, q.size), kin.lower, kin.upper)
+            if np.linalg.norm(kin.frame_pose(q_warm).translation - T.translation) <= 0.02:
+                out.append((q, T, q_warm))
+                break
+    return out
+
+
+def run(n: int = 500, seed: int = 0) -> list[Row]:
+    kin = ArmKinematics()
+    rng = np.random.default_rng(seed)
+    targets = make_targets(kin, n, rng)
+    home = np.array(HOME_ARM)
+    rows: list[Row] = []
+    for start in ("cold", "warm"):
+        for backend in ("auto", "pinocchio", "placo"):
+            opt = IKOptions(backend=backend)
+            row = Row(f"ours:{backend}", start, [], [])
+            for _, T, q_warm in tqdm(targets, desc=f"{backend} {start}", leave=False):
+                q0 = home if start == "cold" else q_warm
+                t0 = time.perf_counter()
+                r = solve_ik(kin, q0, T.translation, T.rotation, opt)
+                row.times_us.append(1e6 * (time.perf_counter() - t0))
+                row.errors.append(
+                    float(np.linalg.norm(kin.frame_pose(r.q).translation - T.translation))
+                )
+                row.violations += int(np.any((r.q < kin.lower - 1e-9) | (r.q > kin.upper + 1e-9)))
+            rows.append(row)
+        with Scene() as scene:
+            settings: tuple[tuple[str, int | None, float | None], ...] = (
+                ("pybullet:default", None, None),
+                ("pybullet:100it/1e-5", 100, 1e-5),
+            )
+            for label, max_iterations, threshold in settings:
+                row = Row(label, start, [], [])
+                for _, T, q_warm in tqdm(targets, desc=f"{label} {start}", leave=False):
+                    q0 = home if start == "cold" else q_warm
+                    scene.reset_joints(np.r_[q0, 0.0])
+                    quat = pin.Quaternion(T.rotation).coeffs()  # x, y, z, w
+                    t0 = time.perf_counter()
+                    q = scene.pybullet_ik(T.translation, quat, max_iterations, threshold)
+                    row.times_us.append(1e6 * (time.perf_counter() - t0))
+                    row.errors.append(
+                        float(np.linalg.norm(kin.frame_pose(q).translation - T.translation))
+                    )
+                    row.violations += int(np.any((q < kin.lower - 1e-9) | (q > kin.upper + 1e-9)))
+                rows.append(row)
+    return rows
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="anthro-stack bench ik",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("--targets", type=int, default=500, help="number of random targets")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the target generator")
+    args = parser.parse_args(argv)
+    if args.targets < 1:
+        parser.error("--targets must be >= 1")
+    rows = run(args.targets, args.seed)
+    print(
+        f"IK benchmark: {args.targets} random reachable ee poses (seed {args.seed}), "
+        "success = position error < 1 mm"
+    )
+    print(HEADER)
+    for row in rows:
+        print(row.line())
+    for start in ("cold", "warm"):
+        ours = next(r for r in rows if r.method == "ours:auto" and r.start == start)
+        peer = next(r for r in rows if r.method == "pybullet:default" and r.start == start)
+        ratio = np.median(peer.times_us) / np.median(ours.times_us)
+        print(
+            f"{start}: ours:auto median time is {ratio:.2f}x PyBullet default's speed "
+            f"(>1 = faster); success {100 * np.mean(np.array(ours.errors) < 1e-3):.1f} % vs "
+            f"{100 * np.mean(np.array(peer.errors) < 1e-3):.1f} %"
+        )
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,71 @@
+"""``anthro-stack``: parses arguments, then calls one function per subcommand.
+
+Imports of heavy modules (pybullet, torch, can) happen inside the subcommand that needs them, so
+``anthro-stack --help`` is instant. Nothing imports this module.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable, Sequence
+
+
+def cmd_model(args: argparse.Namespace) -> int:
+    from anthro_stack.robot import format_joint_table, load_arm_model
+
+    print(format_joint_table(load_arm_model()))
+    return 0
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    import importlib
+
+    module = importlib.import_module(f"anthro_stack.bench.{BENCHES[args.name]}")
+    return int(module.main(args.rest))
+
+
+def cmd_demo(args: argparse.Namespace) -> int:
+    """The README's main job (until the deployment CLI lands: the IK benchmark)."""
+    from anthro_stack.bench import ik
+
+    return ik.main(["--targets", str(args.targets)])
+
+
+BENCHES = {"ik": "ik"}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="anthro-stack",
+        description="Sim-to-real control stack for a 7-DOF anthropomorphic arm.",
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+
+    p = sub.add_parser("model", help="print the arm's joint table read from the URDF")
+    p.set_defaults(func=cmd_model)
+
+    p = sub.add_parser("bench", help="run a benchmark (prints ratios against a peer)")
+    p.add_argument("name", choices=sorted(BENCHES), help="which benchmark")
+    p.add_argument("rest", nargs=argparse.REMAINDER, help="arguments for the benchmark")
+    p.set_defaults(func=cmd_bench)
+
+    p = sub.add_parser("demo", help="the main job of the README's first command")
+    p.add_argument("--targets", type=int, default=500, help="IK benchmark targets")
+    p.set_defaults(func=cmd_demo)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    func: Callable[[argparse.Namespace], int] = args.func
+    try:
+        return func(args)
+    except (FileNotFoundError, ValueError) as exc:
+        print(f"anthro-stack {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,317 @@
+"""TOML -> frozen dataclasses, in one loader. Unknown keys and out-of-range values are errors.
+
+Every component's settings are one frozen dataclass that validates itself in ``__post_init__``
+(naming the field and the valid range). :func:`from_dict` builds nested dataclasses from a TOML
+table, rejecting keys that the dataclass does not declare; :func:`load_controller_config` reads
+``controllers/anthro_arm.toml``. No value comes from environment variables or home files.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import sys
+import types
+import typing
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, TypeVar
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+from anthro_stack.paths import controller_config_path
+
+T = TypeVar("T")
+
+
+class ConfigError(ValueError):
+    """A configuration file or table that does not match its dataclass."""
+
+
+def _check_range(name: str, value: float, lo: float, hi: float, *, lo_open: bool = False) -> None:
+    ok = (value > lo if lo_open else value >= lo) and value <= hi and math.isfinite(value)
+    if not ok:
+        bracket = "(" if lo_open else "["
+        raise ConfigError(f"{name}={value!r} is out of range; valid: {bracket}{lo}, {hi}]")
+
+
+def _check_vector(
+    name: str, values: Sequence[float], n: int, lo: float, hi: float, *, lo_open: bool = False
+) -> None:
+    if len(values) != n:
+        raise ConfigError(f"{name} must have {n} entries, got {len(values)}")
+    for i, v in enumerate(values):
+        _check_range(f"{name}[{i}]", float(v), lo, hi, lo_open=lo_open)
+
+
+@dataclass(frozen=True)
+class RatesConfig:
+    """Loop rates [Hz]. In training the control rate equals the physics rate.
+
+    Attributes:
+        physics: physics step rate of the simulator [Hz] (paper: 240).
+        control: command-layer tick rate [Hz] (240 in simulation; 500 or 1000 on hardware).
+        policy: policy action rate [Hz] (paper: 12, one action per 20 physics steps).
+    """
+
+    physics: float = 240.0
+    control: float = 240.0
+    policy: float = 12.0
+
+    def __post_init__(self) -> None:
+        _check_range("rates.physics", self.physics, 1.0, 10000.0)
+        _check_range("rates.control", self.control, 1.0, 10000.0)
+        _check_range("rates.policy", self.policy, 0.1, self.control)
+        ticks = self.control / self.policy
+        if abs(ticks - round(ticks)) > 1e-9:
+            raise ConfigError(f"rates.control / rates.policy must be an integer, got {ticks}")
+
+    @property
+    def ticks_per_action(self) -> int:
+        return round(self.control / self.policy)
+
+
+@dataclass(frozen=True)
+class WorkspaceConfig:
+    """The box that every hand target is clamped to, in the base frame [m].
+
+    Attributes:
+        lower: (x, y, z) lower corner [m]; z keeps the pads above the table top (z = 0).
+        upper: (x, y, z) upper corner [m].
+    """
+
+    lower: tuple[float, float, float] = (0.20, -0.32, 0.022)
+    upper: tuple[float, float, float] = (0.50, 0.10, 0.30)
+
+    def __post_init__(self) -> None:
+        _check_vector("workspace.lower", self.lower, 3, -1.0, 1.0)
+        _check_vector("workspace.upper", self.upper, 3, -1.0, 1.0)
+        if not all(lo < hi for lo, hi in zip(self.lower, self.upper, strict=True)):
+            raise ConfigError("workspace.lower must be below workspace.upper on every axis")
+
+
+@dataclass(frozen=True)
+class TaskRegionConfig:
+    """Where the tasks put objects and goals (a subset of the workspace) [m].
+
+    Attributes:
+        object_low: (x, y) lower corner of the object/goal region on the table [m].
+        object_high: (x, y) upper corner [m].
+        goal_height: (min, max) height of Pick-and-Place goals above the table [m]
+            (object centre above the cube's resting height).
+    """
+
+    object_low: tuple[float, float] = (0.25, -0.25)
+    object_high: tuple[float, float] = (0.45, 0.05)
+    goal_height: tuple[float, float] = (0.05, 0.20)
+
+    def __post_init__(self) -> None:
+        _check_vector("task_region.object_low", self.object_low, 2, -1.0, 1.0)
+        _check_vector("task_region.object_high", self.object_high, 2, -1.0, 1.0)
+        _check_vector("task_region.goal_height", self.goal_height, 2, 0.0, 0.5)
+        if not (
+            self.object_low[0] < self.object_high[0] and self.object_low[1] < self.object_high[1]
+        ):
+            raise ConfigError("task_region.object_low must be below object_high")
+        if not self.goal_height[0] <= self.goal_height[1]:
+            raise ConfigError("task_region.goal_height must be (min, max) with min <= max")
+
+
+@dataclass(frozen=True)
+class IKConfig:
+    """How the command layer calls the IK (see :mod:`anthro_stack.control.ik`).
+
+    Attributes:
+        backend: "auto", "pinocchio" or "placo".
+        orientation_weight: orientation task weight relative to position [m/rad].
+        hand_pitch: pitch of the fingers below the horizontal in the hand-down pose [rad].
+        hand_yaw: yaw of the hand-down pose about z [rad].
+        max_iterations: per seed.
+    """
+
+    backend: str = "auto"
+    orientation_weight: float = 0.1
+    hand_pitch: float = 0.349066
+    hand_yaw: float = 0.0
+    max_iterations: int = 40
+
+    def __post_init__(self) -> None:
+        if self.backend not in ("auto", "pinocchio", "placo"):
+            raise ConfigError(f"ik.backend={self.backend!r}; valid: auto, pinocchio, placo")
+        _check_range("ik.orientation_weight", self.orientation_weight, 0.0, 10.0)
+        _check_range("ik.hand_pitch", self.hand_pitch, -1.6, 1.6)
+        _check_range("ik.hand_yaw", self.hand_yaw, -math.pi, math.pi)
+        _check_range("ik.max_iterations", self.max_iterations, 1, 1000)
+
+
+@dataclass(frozen=True)
+class JointLimitsConfig:
+    """Motion limits of the 7 arm joints and the hand, in chain order.
+
+    Defaults: velocity = 0.8 x the URDF's velocity limit (headroom for tracking), acceleration
+    = 4 x velocity per second (full speed in 0.25 s), jerk = 10 x acceleration per second.
+
+    Attributes:
+        position_margin: distance kept from each URDF position limit [rad or m], (arm, hand).
+        max_velocity: per joint [rad/s, hand m/s].
+        max_acceleration: per joint [rad/s^2, hand m/s^2].
+        max_jerk: per joint [rad/s^3, hand m/s^3].
+    """
+
+    position_margin: tuple[float, float] = (0.03, 0.002)
+    max_velocity: tuple[float, ...] = (2.4, 2.4, 2.4, 2.8, 4.0, 4.0, 4.0, 0.12)
+    max_acceleration: tuple[float, ...] = (9.6, 9.6, 9.6, 11.2, 16.0, 16.0, 16.0, 0.48)
+    max_jerk: tuple[float, ...] = (96.0, 96.0, 96.0, 112.0, 160.0, 160.0, 160.0, 4.8)
+
+    def __post_init__(self) -> None:
+        _check_vector("limits.position_margin", self.position_margin, 2, 0.0, 0.2)
+        _check_vector("limits.max_velocity", self.max_velocity, 8, 0.0, 50.0, lo_open=True)
+        _check_vector("limits.max_acceleration", self.max_acceleration, 8, 0.0, 1e3, lo_open=True)
+        _check_vector("limits.max_jerk", self.max_jerk, 8, 0.0, 1e5, lo_open=True)
+
+
+@dataclass(frozen=True)
+class GuardConfig:
+    """Safety guard timing.
+
+    Attributes:
+        command_timeout: no new policy action for longer than this -> stop and hold [s].
+        feedback_timeout: no fresh joint state for longer than this -> fault and stop [s].
+        tolerance: slack on the per-tick checks for floating-point round-off [1, relative].
+    """
+
+    command_timeout: float = 0.25
+    feedback_timeout: float = 0.05
+    tolerance: float = 1e-6
+
+    def __post_init__(self) -> None:
+        _check_range("guard.command_timeout", self.command_timeout, 0.001, 10.0)
+        _check_range("guard.feedback_timeout", self.feedback_timeout, 0.001, 10.0)
+        _check_range("guard.tolerance", self.tolerance, 0.0, 0.01)
+
+
+@dataclass(frozen=True)
+class ClipSchedule:
+    """Action Clip Scaling: the clip limit per epoch (paper eq. 8 and section 5.2).
+
+    Attributes:
+        limits: clip limits [m per policy step], one per stage.
+        starts: first epoch of each stage; ``starts[0]`` must be 0.
+    """
+
+    limits: tuple[float, ...] = (0.5,)
+    starts: tuple[int, ...] = (0,)
+
+    def __post_init__(self) -> None:
+        if len(self.limits) != len(self.starts) or not self.limits:
+            raise ConfigError("schedule.limits and schedule.starts must be non-empty, equal length")
+        if self.starts[0] != 0 or list(self.starts) != sorted(set(self.starts)):
+            raise ConfigError("schedule.starts must begin at 0 and increase strictly")
+        for i, lim in enumerate(self.limits):
+            _check_range(f"schedule.limits[{i}]", lim, 0.0, 1.0, lo_open=True)
+
+    def limit(self, epoch: int) -> float:
+        """The clip limit [m per policy step] in force at ``epoch``."""
+        if epoch < 0:
+            raise ValueError(f"epoch must be >= 0, got {epoch}")
+        current = self.limits[0]
+        for start, lim in zip(self.starts, self.limits, strict=True):
+            if epoch >= start:
+                current = lim
+        return current
+
+
+@dataclass(frozen=True)
+class ControllerConfig:
+    """Everything in ``controllers/anthro_arm.toml``."""
+
+    rates: RatesConfig = field(default_factory=RatesConfig)
+    workspace: WorkspaceConfig = field(default_factory=WorkspaceConfig)
+    task_region: TaskRegionConfig = field(default_factory=TaskRegionConfig)
+    ik: IKConfig = field(default_factory=IKConfig)
+    limits: JointLimitsConfig = field(default_factory=JointLimitsConfig)
+    guard: GuardConfig = field(default_factory=GuardConfig)
+    schedules: dict[str, ClipSchedule] = field(default_factory=dict)
+
+    def schedule(self, task: str) -> ClipSchedule:
+        if task not in self.schedules:
+            raise KeyError(
+                f"no clip schedule for {task!r}; valid: {', '.join(sorted(self.schedules))}"
+            )
+        return self.schedules[task]
+
+
+def _convert(value: Any, hint: Any, where: str) -> Any:
+    origin = typing.get_origin(hint)
+    if dataclasses.is_dataclass(hint) and isinstance(hint, type):
+        if not isinstance(value, dict):
+            raise ConfigError(f"{where} must be a table")
+        return from_dict(hint, value, where)
+    if origin is dict:
+        _, vtype = typing.get_args(hint)
+        if not isinstance(value, dict):
+            raise ConfigError(f"{where} must be a table")
+        return {k: _convert(v, vtype, f"{where}.{k}") for k, v in value.items()}
+    if origin is tuple:
+        if not isinstance(value, list | tuple):
+            raise ConfigError(f"{where} must be an array")
+        args = typing.get_args(hint)
+        elem = args[0]
+        return tuple(_convert(v, elem, f"{where}[{i}]") for i, v in enumerate(value))
+    if origin in (typing.Union, types.UnionType):
+        return value
+    if hint is float:
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise ConfigError(f"{where} must be a number, got {value!r}")
+        return float(value)
+    if hint is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(f"{where} must be an integer, got {value!r}")
+        return value
+    if hint is str:
+        if not isinstance(value, str):
+            raise ConfigError(f"{where} must be a string, got {value!r}")
+        return value
+    if hint is bool:
+        if not isinstance(value, bool):
+            raise ConfigError(f"{where} must be true or false, got {value!r}")
+        return value
+    return value
+
+
+def from_dict(cls: type[T], table: dict[str, Any], where: str = "") -> T:
+    """Build dataclass ``cls`` from a TOML table; unknown keys raise :class:`ConfigError`."""
+    assert dataclasses.is_dataclass(cls)
+    hints = typing.get_type_hints(cls)
+    names = {f.name for f in dataclasses.fields(cls)}
+    unknown = sorted(set(table) - names)
+    prefix = f"{where}." if where else ""
+    if unknown:
+        raise ConfigError(
+            f"unknown key(s) {', '.join(prefix + k for k in unknown)}; "
+            f"valid: {', '.join(sorted(names))}"
+        )
+    kwargs = {k: _convert(v, hints[k], prefix + k) for k, v in table.items()}
+    return cls(**kwargs)
+
+
+def load_toml(path: Path) -> dict[str, Any]:
+    """Parse a TOML file; a syntax error names the file."""
+    try:
+        with open(path, "rb") as f:
+            return tomllib.load(f)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{path}: {exc}") from exc
+
+
+def load_controller_config(path: Path | None = None) -> ControllerConfig:
+    """Read ``controllers/anthro_arm.toml`` (or ``path``) into a :class:`ControllerConfig`."""
+    path = controller_config_path() if path is None else path
+    try:
+        return from_dict(ControllerConfig, load_toml(path))
+    except ConfigError as exc:
+        raise ConfigError(f"{path}: {exc}") from exc

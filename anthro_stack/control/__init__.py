@@ -1,0 +1,1 @@
+"""Kinematics and trajectory generation: the only importers of pinocchio, placo and ruckig."""

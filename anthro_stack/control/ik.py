@@ -1,0 +1,431 @@
+r"""Whole-arm inverse kinematics for the hand's grasp point (``ee``), position and orientation.
+
+One entry point, :func:`solve_ik`, two backends behind it:
+
+``pinocchio``
+    Damped least squares (Levenberg-Marquardt) on the 6-D pose error with a null-space posture
+    task, and joint limits as an *active set*: a joint whose step would cross its limit is pinned
+    at the limit and the step is re-solved with the remaining joints, so the returned solution
+    never leaves ``[lower, upper]`` and a limit does not stall the other joints. Per iteration:
+
+    .. math::
+        e = W \begin{bmatrix} p^* - p \\ \log(R^* R^\top) \end{bmatrix},\quad
+        \Delta q = J_f^\top (J_f J_f^\top + \lambda^2 I)^{-1} e
+                  + (I - J_f^{+} J_f)\, k_n (q_{post} - q)
+
+    with :math:`J_f` the weighted world-aligned frame Jacobian restricted to free joints and
+    :math:`\lambda^2 = \lambda_0^2 + \|e\|^2`. If it stalls (a local minimum against a limit),
+    it restarts from the next seed posture.
+
+``placo``
+    PlaCo's QP-based ``KinematicsSolver``: a soft frame task on ``ee``, a posture task, joint
+    position limits and joint velocity limits (``solver.dt`` = ``options.dt``), iterated.
+
+``auto`` (what the command layer uses) runs ``pinocchio`` and, if it fails from every seed,
+``placo`` as a second opinion; the better of the two answers is returned.
+
+Units: positions in m, angles in rad, in the arm's base frame (the scene's world frame).
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+import pinocchio as pin
+from scipy.linalg.lapack import dposv
+from scipy.spatial import cKDTree
+
+from anthro_stack.paths import urdf_path
+from anthro_stack.robot import ARM_JOINTS, EE_FRAME, HAND_JOINT, HOME_ARM
+
+_EYE3 = np.eye(3)
+
+
+class IKStatus(enum.Enum):
+    """Outcome of a solve. Every status comes with a finite, in-limit joint vector."""
+
+    CONVERGED = "converged"
+    #: Not converged and at least one joint at its limit in the returned solution.
+    JOINT_LIMIT = "joint_limit"
+    #: Not converged: the nearest solution found is returned.
+    UNREACHABLE = "unreachable"
+
+
+@dataclass(frozen=True)
+class IKOptions:
+    r"""Solver settings.
+
+    Attributes:
+        backend: ``"pinocchio"``, ``"placo"`` or ``"auto"`` (pinocchio, then placo if it fails).
+        position_tolerance: converged when the position error is below this [m].
+        orientation_tolerance: ... and the orientation error below this [rad].
+        orientation_weight: weight of the orientation task relative to position [m/rad];
+            0 solves position only.
+        posture_gain: null-space pull towards the posture per iteration [1] (pinocchio).
+        damping: base damping :math:`\lambda_0` of the least-squares step [1].
+        max_iterations: iterations per seed.
+        max_restarts: extra seeds tried after a stall (pinocchio).
+        dt: time step for PlaCo's velocity limits [s]; the velocity limit bounds each
+            iteration's step to ``v_max * dt``.
+        seed: seed of the restart configurations (deterministic).
+        seed_library: start a cold solve (start pose farther than ``seed_distance`` from the
+            target) from the nearest of 4096 stored solutions (pinocchio).
+        seed_distance: the pose-feature distance [m] beyond which a start counts as cold.
+    """
+
+    backend: str = "auto"
+    position_tolerance: float = 5e-4
+    orientation_tolerance: float = 5e-3
+    orientation_weight: float = 0.1
+    posture_gain: float = 0.05
+    damping: float = 1e-3
+    max_iterations: int = 40
+    max_restarts: int = 6
+    dt: float = 0.05
+    seed: int = 0
+    seed_library: bool = True
+    seed_distance: float = 0.05
+
+    def __post_init__(self) -> None:
+        if self.backend not in ("pinocchio", "placo", "auto"):
+            raise ValueError(f"IKOptions.backend={self.backend!r}; valid: pinocchio, placo, auto")
+        for name in ("position_tolerance", "orientation_tolerance", "dt"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"IKOptions.{name} must be > 0, got {getattr(self, name)}")
+        for name in ("orientation_weight", "posture_gain", "damping"):
+            if not getattr(self, name) >= 0:
+                raise ValueError(f"IKOptions.{name} must be >= 0, got {getattr(self, name)}")
+        if self.max_iterations < 1 or self.max_restarts < 0:
+            raise ValueError("IKOptions.max_iterations must be >= 1 and max_restarts >= 0")
+
+
+@dataclass(frozen=True)
+class IKResult:
+    """A solve's answer: ``q`` (7 arm joints, rad) is always finite and within limits."""
+
+    q: np.ndarray
+    status: IKStatus
+    position_error: float
+    orientation_error: float
+    iterations: int
+    backend: str
+
+    @property
+    def converged(self) -> bool:
+        return self.status is IKStatus.CONVERGED
+
+
+@dataclass
+class ArmKinematics:
+    """Pinocchio model of the 7 arm joints (the hand joint is locked; it does not move ``ee``).
+
+    Holds the model and its data buffers; one instance per thread.
+    """
+
+    frame: str = EE_FRAME
+    posture: np.ndarray = field(default_factory=lambda: np.array(HOME_ARM))
+
+    def __post_init__(self) -> None:
+        full = pin.buildModelFromUrdf(str(urdf_path()))
+        hand_id = full.getJointId(HAND_JOINT)
+        self.model = pin.buildReducedModel(full, [hand_id], pin.neutral(full))
+        names = tuple(self.model.names[1:])
+        if names != ARM_JOINTS:
+            raise RuntimeError(f"URDF arm joints {names} differ from {ARM_JOINTS}")
+        self.data = self.model.createData()
+        if not self.model.existFrame(self.frame):
+            valid = sorted({f.name for f in self.model.frames} - {"universe"})
+            raise ValueError(f"unknown frame {self.frame!r}; valid frames: {', '.join(valid)}")
+        self.frame_id = self.model.getFrameId(self.frame)
+        self.lower = self.model.lowerPositionLimit.copy()
+        self.upper = self.model.upperPositionLimit.copy()
+        self.max_velocity = self.model.velocityLimit.copy()
+
+    def frame_pose(self, q: np.ndarray) -> pin.SE3:
+        """World (base) pose of :attr:`frame` at ``q``."""
+        pin.forwardKinematics(self.model, self.data, q)
+        return pin.updateFramePlacement(self.model, self.data, self.frame_id).copy()
+
+    def frame_jacobian(self, q: np.ndarray) -> np.ndarray:
+        """6x7 Jacobian of :attr:`frame`, world-aligned: rows (v_x, v_y, v_z, w_x, w_y, w_z)."""
+        return pin.computeFrameJacobian(
+            self.model, self.data, q, self.frame_id, pin.LOCAL_WORLD_ALIGNED
+        )
+
+    @cached_property
+    def _placo(self) -> _PlacoBackend:
+        return _PlacoBackend(self.frame)
+
+    @cached_property
+    def seed_library(self) -> SeedLibrary:
+        """Solutions of 4096 random in-limit configurations, for cold starts (built once)."""
+        return SeedLibrary.build(self, 4096, np.random.default_rng(0))
+
+
+@dataclass(frozen=True)
+class SeedLibrary:
+    """Known (pose, q) pairs; the nearest one seeds a solve whose start is far from the target.
+
+    Poses are compared by a 12-D feature: position [m] and the rotation matrix scaled by
+    0.1 m (so 1 rad of orientation difference counts roughly like 0.1 m of position).
+    """
+
+    features: np.ndarray
+    configurations: np.ndarray
+    tree: cKDTree
+
+    @staticmethod
+    def feature(T: pin.SE3) -> np.ndarray:
+        return np.concatenate((T.translation, 0.1 * T.rotation.ravel()))
+
+    @classmethod
+    def build(cls, kin: ArmKinematics, n: int, rng: np.random.Generator) -> SeedLibrary:
+        Q = kin.lower + (kin.upper - kin.lower) * rng.random((n, kin.lower.size))
+        F = np.array([cls.feature(kin.frame_pose(q)) for q in Q])
+        return cls(F, Q, cKDTree(F))
+
+    def nearest(self, T: pin.SE3) -> tuple[np.ndarray, float]:
+        """The stored configuration nearest to pose ``T`` and its feature distance."""
+        d, i = self.tree.query(self.feature(T))
+        return self.configurations[i], float(d)
+
+
+def check_finite(name: str, value: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
+    """Return ``value`` as float array of ``shape``; raise ValueError naming ``name`` otherwise."""
+    arr = np.asarray(value, dtype=float)
+    if arr.shape != shape:
+        raise ValueError(f"{name} must have shape {shape}, got {arr.shape}")
+    if not np.isfinite(arr).all():
+        raise ValueError(f"{name} must be finite, got {arr}")
+    return arr
+
+
+def pose_error(
+    kin: ArmKinematics, q: np.ndarray, target: pin.SE3, w_o: float
+) -> tuple[np.ndarray, float, float]:
+    """Weighted 6-D error (world-aligned) at ``q``, the position error [m] and angle error [rad]."""
+    pin.forwardKinematics(kin.model, kin.data, q)
+    current = pin.updateFramePlacement(kin.model, kin.data, kin.frame_id)
+    return _error(current, target, w_o)
+
+
+def _error(current: pin.SE3, target: pin.SE3, w_o: float) -> tuple[np.ndarray, float, float]:
+    e_p = target.translation - current.translation
+    e_o = pin.log3(target.rotation @ current.rotation.T)
+    ep, eo = math.sqrt(e_p @ e_p), math.sqrt(e_o @ e_o)
+    return np.concatenate((e_p, w_o * e_o)), ep, eo
+
+
+def _spd_solve(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Solve A x = b for symmetric positive definite A (LAPACK dposv: ~2 us vs ~12 us)."""
+    _, x, info = dposv(A, b)
+    if info != 0:  # cannot happen for A = J J^T + lam2 I with lam2 > 0; be safe anyway
+        return np.linalg.lstsq(A, b, rcond=None)[0]
+    return x
+
+
+def _converged(ep: float, eo: float, w_o: float, opt: IKOptions) -> bool:
+    return ep < opt.position_tolerance and (w_o == 0 or eo < opt.orientation_tolerance)
+
+
+def _score(ep: float, eo: float) -> float:
+    """Ranks non-converged answers: position error first, 1 rad counted as 0.1 m."""
+    return ep + 0.1 * eo
+
+
+_EYE6 = np.eye(6)
+_LM_COEF = 0.1
+
+
+def _solve_pinocchio_from(
+    kin: ArmKinematics, q0: np.ndarray, target: pin.SE3, opt: IKOptions
+) -> tuple[np.ndarray, float, float, int]:
+    """One damped least-squares run from ``q0``; returns (q, pos err, ori err, iterations).
+
+    The error and Jacobian are taken in the frame's local coordinates (``log6`` of
+    ``T_current^-1 T_target`` and the LOCAL Jacobian): the same step as in world-aligned
+    coordinates, rotated, at fewer Python-level operations (this loop runs every tick).
+    """
+    model, data, fid = kin.model, kin.data, kin.frame_id
+    lo, hi = kin.lower, kin.upper
+    w_o = opt.orientation_weight
+    W = np.array([1.0, 1.0, 1.0, w_o, w_o, w_o])
+    q = np.minimum(np.maximum(q0, lo), hi)
+    best_q, best_ep, best_eo = q, math.inf, math.inf
+    it = 0
+    for it in range(opt.max_iterations + 1):
+        pin.forwardKinematics(model, data, q)
+        rel = pin.updateFramePlacement(model, data, fid).actInv(target)
+        t = rel.translation
+        ep = math.sqrt(t @ t)
+        w = pin.log3(rel.rotation)
+        eo = math.sqrt(w @ w)
+        if _score(ep, eo) < _score(best_ep, best_eo):
+            best_q, best_ep, best_eo = q, ep, eo
+        if _converged(ep, eo, w_o, opt) or it == opt.max_iterations:
+            break
+        e = pin.log6(rel).vector * W
+        J = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL) * W[:, None]
+        lam2 = opt.damping**2 + _LM_COEF * (ep * ep + (w_o * eo) ** 2)
+        n = opt.posture_gain * (kin.posture - q)
+        # dq = n + J^T (J J^T + lam2 I)^-1 (e - J n): the DLS step plus the posture pull
+        # projected (to first order) into the task's null space.
+        dq = n + J.T @ _spd_solve(J @ J.T + lam2 * _EYE6, e - J @ n)
+        q_new = q + dq
+        crossing = (q_new < lo) | (q_new > hi)
+        if crossing.any():
+            # Active set: pin the joints that would leave their range at the limit and
+            # re-solve with the others, so a limit does not stall the remaining joints.
+            free = ~crossing
+            q = np.where(q_new < lo, lo, np.where(q_new > hi, hi, q))
+            while free.any():
+                Jf, nf = J[:, free], n[free]
+                dq = np.zeros(q.size)
+                dq[free] = nf + Jf.T @ _spd_solve(Jf @ Jf.T + lam2 * _EYE6, e - Jf @ nf)
+                q_new = q + dq
+                crossing = free & ((q_new < lo) | (q_new > hi))
+                if not crossing.any():
+                    break
+                q = np.where(crossing & (q_new < lo), lo, np.where(crossing & (q_new > hi), hi, q))
+                free &= ~crossing
+        q = np.minimum(np.maximum(q_new, lo), hi)
+    return best_q, best_ep, best_eo, it
+
+
+def _restart_seeds(kin: ArmKinematics, opt: IKOptions) -> np.ndarray:
+    rng = np.random.default_rng(opt.seed)
+    span = kin.upper - kin.lower
+    # Seeds drawn from the middle 60 % of each range, around which the arm works.
+    return kin.lower + span * (0.2 + 0.6 * rng.random((opt.max_restarts, kin.lower.size)))
+
+
+def _status(q: np.ndarray, kin: ArmKinematics, ep: float, eo: float, opt: IKOptions) -> IKStatus:
+    if _converged(ep, eo, opt.orientation_weight, opt):
+        return IKStatus.CONVERGED
+    at_limit = bool(((q <= kin.lower + 1e-9) | (q >= kin.upper - 1e-9)).any())
+    return IKStatus.JOINT_LIMIT if at_limit else IKStatus.UNREACHABLE
+
+
+def _solve_pinocchio(
+    kin: ArmKinematics, q0: np.ndarray, target: pin.SE3, opt: IKOptions
+) -> IKResult:
+    if opt.seed_library:
+        # A start far from the target (a cold solve) begins at the nearest known solution
+        # instead; a warm start (the command layer's case) is closer than any seed and kept.
+        start_distance = float(
+            np.linalg.norm(SeedLibrary.feature(kin.frame_pose(q0)) - SeedLibrary.feature(target))
+        )
+        if start_distance > opt.seed_distance:
+            seed, seed_distance = kin.seed_library.nearest(target)
+            if seed_distance < start_distance:
+                q0 = seed
+    q, ep, eo, iters = _solve_pinocchio_from(kin, q0, target, opt)
+    total = iters
+    best = (q, ep, eo)
+    if not _converged(ep, eo, opt.orientation_weight, opt):
+        for seed in _restart_seeds(kin, opt):
+            q, ep, eo, iters = _solve_pinocchio_from(kin, seed, target, opt)
+            total += iters
+            if _score(ep, eo) < _score(best[1], best[2]):
+                best = (q, ep, eo)
+            if _converged(ep, eo, opt.orientation_weight, opt):
+                break
+    q, ep, eo = best
+    return IKResult(q.copy(), _status(q, kin, ep, eo, opt), ep, eo, total, "pinocchio")
+
+
+class _PlacoBackend:
+    """PlaCo KinematicsSolver for the arm: floating base and hand masked."""
+
+    def __init__(self, frame: str) -> None:
+        import placo
+
+        self.robot = placo.RobotWrapper(str(urdf_path()), placo.Flags.ignore_collisions)
+        self.solver = placo.KinematicsSolver(self.robot)
+        self.solver.mask_fbase(True)
+        self.solver.mask_dof(HAND_JOINT)
+        self.solver.enable_joint_limits(True)
+        self.solver.enable_velocity_limits(True)
+        self.frame = frame
+        self.task = self.solver.add_frame_task(frame, np.eye(4))
+        self.posture = self.solver.add_joints_task()
+        self.posture.set_joints(dict(zip(ARM_JOINTS, HOME_ARM, strict=True)))
+        self.configured: tuple[float, float] | None = None
+        # Index of each arm joint in PlaCo's configuration vector (after the 7 free-flyer slots).
+        self.q_index = np.array([self.robot.get_joint_offset(n) for n in ARM_JOINTS], dtype=int)
+
+    def solve(
+        self, kin: ArmKinematics, q0: np.ndarray, target: pin.SE3, opt: IKOptions
+    ) -> IKResult:
+        if self.configured != (opt.orientation_weight, opt.posture_gain):
+            self.task.configure(self.frame, "soft", 1.0, max(opt.orientation_weight, 1e-9))
+            # The posture must stay far below the frame task: its error is in rad, the frame
+            # task's residual must reach 1e-4 m.
+            self.posture.configure("posture", "soft", max(opt.posture_gain * 1e-7, 1e-12))
+            self.configured = (opt.orientation_weight, opt.posture_gain)
+        self.solver.dt = opt.dt
+        state_q = self.robot.state.q
+        state_q[self.q_index] = np.clip(q0, kin.lower, kin.upper)
+        self.robot.state.q = state_q
+        self.task.T_world_frame = target.homogeneous
+        q = np.clip(q0, kin.lower, kin.upper)
+        _, ep, eo = pose_error(kin, q, target, opt.orientation_weight)
+        it = 0
+        for it in range(1, opt.max_iterations + 1):
+            if _converged(ep, eo, opt.orientation_weight, opt):
+                it -= 1
+                break
+            self.robot.update_kinematics()
+            self.solver.solve(True)
+            q = np.clip(self.robot.state.q[self.q_index], kin.lower, kin.upper)
+            _, ep, eo = pose_error(kin, q, target, opt.orientation_weight)
+        return IKResult(q.copy(), _status(q, kin, ep, eo, opt), ep, eo, it, "placo")
+
+
+def solve_ik(
+    kin: ArmKinematics,
+    q_start: np.ndarray,
+    target_position: np.ndarray,
+    target_rotation: np.ndarray,
+    options: IKOptions = IKOptions(),
+) -> IKResult:
+    """Joint angles that put ``kin.frame`` at the target pose.
+
+    Args:
+        kin: the arm's kinematic model (see :class:`ArmKinematics`).
+        q_start: warm start, the 7 current arm joint angles [rad]; clipped into limits.
+        target_position: desired frame position in the base frame [m], shape (3,).
+        target_rotation: desired frame orientation, a 3x3 rotation matrix in the base frame.
+        options: see :class:`IKOptions`.
+
+    Returns:
+        :class:`IKResult`; ``q`` is finite and within the joint limits for every status.
+
+    Raises:
+        ValueError: a non-finite or mis-shaped input (before any solver sees it).
+    """
+    q0 = check_finite("q_start", q_start, (kin.lower.size,))
+    p = check_finite("target_position", target_position, (3,))
+    R = check_finite("target_rotation", target_rotation, (3, 3))
+    if float(np.abs(R @ R.T - _EYE3).max()) > 1e-6 or np.linalg.det(R) < 0:
+        raise ValueError("target_rotation must be a rotation matrix (orthonormal, det +1)")
+    target = pin.SE3(R, p)
+    if options.backend == "placo":
+        return kin._placo.solve(kin, q0, target, options)
+    result = _solve_pinocchio(kin, q0, target, options)
+    if options.backend == "auto" and not result.converged:
+        second = kin._placo.solve(kin, q0, target, options)
+        if second.position_error < result.position_error:
+            return IKResult(
+                second.q,
+                second.status,
+                second.position_error,
+                second.orientation_error,
+                result.iterations + second.iterations,
+                "auto",
+            )
+    return result

@@ -1,0 +1,247 @@
+"""The scene: a table, the arm on a pedestal at its edge, and (optionally) a cube.
+
+Thin typed getters and setters keyed by joint/link name, in the style of panda-gym's
+``pybullet.py``; everything else in the stack talks to PyBullet through this class. The world
+frame is the arm's base frame: origin at the foot of the pedestal on the table top (z = 0 is the
+table surface), x forward over the table, z up. Units: m, rad, s, kg, N.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet as p
+from pybullet_utils.bullet_client import BulletClient
+
+from anthro_stack.paths import urdf_path
+from anthro_stack.robot import ARM_JOINTS, HAND_JOINT, HOME_ARM, JOINTS
+
+
+@dataclass(frozen=True)
+class SceneConfig:
+    """Scene constants.
+
+    Attributes:
+        time_step: physics step [s] (paper: 1/240).
+        table_size: table top extent (x, y) [m]; its rear edge is at x = ``table_x_min``.
+        table_x_min: x of the table's rear edge [m] (the pedestal stands at x = -0.06 .. 0.08).
+        cube_size: edge of the manipulated cube [m].
+        cube_mass: its mass [kg] (0.1 kg: a 5 cm cube of light wood).
+        cube_friction: its lateral friction coefficient [1].
+        table_friction: the table's lateral friction coefficient [1].
+    """
+
+    time_step: float = 1.0 / 240.0
+    table_size: tuple[float, float] = (0.80, 1.00)
+    table_x_min: float = -0.15
+    cube_size: float = 0.05
+    cube_mass: float = 0.1
+    cube_friction: float = 0.6
+    table_friction: float = 0.5
+
+    def __post_init__(self) -> None:
+        if not 0 < self.time_step <= 0.05:
+            raise ValueError(f"SceneConfig.time_step must be in (0, 0.05] s, got {self.time_step}")
+        if not 0.01 <= self.cube_size <= 0.1:
+            raise ValueError(
+                f"SceneConfig.cube_size must be in [0.01, 0.1] m, got {self.cube_size}"
+            )
+        if not self.cube_mass > 0:
+            raise ValueError(f"SceneConfig.cube_mass must be > 0 kg, got {self.cube_mass}")
+
+
+class Scene:
+    """A PyBullet DIRECT client holding the table, the arm and (optionally) the cube."""
+
+    def __init__(self, config: SceneConfig = SceneConfig(), with_cube: bool = False) -> None:
+        self.config = config
+        self.client = BulletClient(connection_mode=p.DIRECT)
+        c = self.client
+        c.setGravity(0.0, 0.0, -9.81)
+        c.setTimeStep(config.time_step)
+        c.setPhysicsEngineParameter(deterministicOverlappingPairs=1)
+        sx, sy = config.table_size
+        table_shape = c.createCollisionShape(p.GEOM_BOX, halfExtents=[sx / 2, sy / 2, 0.02])
+        table_visual = c.createVisualShape(
+            p.GEOM_BOX, halfExtents=[sx / 2, sy / 2, 0.02], rgbaColor=[0.55, 0.45, 0.35, 1]
+        )
+        self.table = c.createMultiBody(
+            0.0, table_shape, table_visual, [config.table_x_min + sx / 2, 0.0, -0.02]
+        )
+        c.changeDynamics(self.table, -1, lateralFriction=config.table_friction)
+        self.robot = c.loadURDF(
+            str(urdf_path()),
+            basePosition=[0.0, 0.0, 0.0],
+            useFixedBase=True,
+            flags=p.URDF_USE_INERTIA_FROM_FILE,
+        )
+        self.joint_index: dict[str, int] = {}
+        self.link_index: dict[str, int] = {}
+        for i in range(c.getNumJoints(self.robot)):
+            info = c.getJointInfo(self.robot, i)
+            self.link_index[info[12].decode()] = i
+            if info[2] != p.JOINT_FIXED:
+                self.joint_index[info[1].decode()] = i
+            # Joint damping comes from the URDF; turn off PyBullet's default velocity motors.
+            c.setJointMotorControl2(self.robot, i, p.VELOCITY_CONTROL, force=0.0)
+        if tuple(self.joint_index) != JOINTS:
+            raise RuntimeError(f"URDF joints {tuple(self.joint_index)} differ from {JOINTS}")
+        self.indices = [self.joint_index[n] for n in JOINTS]
+        self.arm_indices = [self.joint_index[n] for n in ARM_JOINTS]
+        self.hand_index = self.joint_index[HAND_JOINT]
+        self.effort = np.array([c.getJointInfo(self.robot, i)[10] for i in self.indices])
+        self.cube: int | None = None
+        if with_cube:
+            half = config.cube_size / 2
+            shape = c.createCollisionShape(p.GEOM_BOX, halfExtents=[half] * 3)
+            visual = c.createVisualShape(
+                p.GEOM_BOX, halfExtents=[half] * 3, rgbaColor=[0.1, 0.5, 0.9, 1]
+            )
+            self.cube = c.createMultiBody(config.cube_mass, shape, visual, [0.3, 0.0, half])
+            c.changeDynamics(
+                self.cube,
+                -1,
+                lateralFriction=config.cube_friction,
+                spinningFriction=0.001,
+                rollingFriction=0.0001,
+            )
+        self.reset_joints(np.array([*HOME_ARM, 0.0]))
+
+    # --- joints -------------------------------------------------------------------------
+    def reset_joints(self, q: np.ndarray, qd: np.ndarray | None = None) -> None:
+        """Teleport all 8 joints to ``q`` (rad, m) with velocity ``qd`` (default 0)."""
+        qd = np.zeros(len(self.indices)) if qd is None else qd
+        for i, qi, vi in zip(self.indices, q, qd, strict=True):
+            self.client.resetJointState(self.robot, i, float(qi), float(vi))
+
+    def joint_states(self) -> tuple[np.ndarray, np.ndarray]:
+        """Positions and velocities of the 8 joints (arm then hand)."""
+        states = self.client.getJointStates(self.robot, self.indices)
+        return np.array([s[0] for s in states]), np.array([s[1] for s in states])
+
+    def set_position_targets(
+        self,
+        q: np.ndarray,
+        position_gain: float,
+        velocity_gain: float,
+        qd: np.ndarray | None = None,
+    ) -> None:
+        """Position-control targets for the 8 joints, forces limited to the URDF efforts."""
+        qd = np.zeros(len(self.indices)) if qd is None else qd
+        self.client.setJointMotorControlArray(
+            self.robot,
+            self.indices,
+            p.POSITION_CONTROL,
+            targetPositions=list(map(float, q)),
+            targetVelocities=list(map(float, qd)),
+            forces=list(self.effort),
+            positionGains=[position_gain] * len(self.indices),
+            velocityGains=[velocity_gain] * len(self.indices),
+        )
+
+    def step(self) -> None:
+        self.client.stepSimulation()
+
+    # --- frames and bodies --------------------------------------------------------------
+    def link_pose(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """World position and quaternion (x, y, z, w) of a link's URDF frame."""
+        if name not in self.link_index:
+            raise KeyError(f"no link {name!r}; valid: {', '.join(sorted(self.link_index))}")
+        s = self.client.getLinkState(
+            self.robot, self.link_index[name], computeForwardKinematics=True
+        )
+        return np.array(s[4]), np.array(s[5])
+
+    def link_velocity(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """World linear and angular velocity of a link's frame."""
+        s = self.client.getLinkState(
+            self.robot,
+            self.link_index[name],
+            computeLinkVelocity=True,
+            computeForwardKinematics=True,
+        )
+        return np.array(s[6]), np.array(s[7])
+
+    def cube_state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Cube position, quaternion (x, y, z, w), linear and angular velocity."""
+        assert self.cube is not None, "scene created without a cube"
+        pos, quat = self.client.getBasePositionAndOrientation(self.cube)
+        lin, ang = self.client.getBaseVelocity(self.cube)
+        return np.array(pos), np.array(quat), np.array(lin), np.array(ang)
+
+    def reset_cube(
+        self, position: np.ndarray, quaternion: tuple[float, ...] = (0, 0, 0, 1)
+    ) -> None:
+        assert self.cube is not None, "scene created without a cube"
+        self.client.resetBasePositionAndOrientation(
+            self.cube, list(map(float, position)), quaternion
+        )
+        self.client.resetBaseVelocity(self.cube, [0, 0, 0], [0, 0, 0])
+
+    def euler(self, quaternion: np.ndarray) -> np.ndarray:
+        """Roll, pitch, yaw [rad] of a quaternion (x, y, z, w)."""
+        return np.array(self.client.getEulerFromQuaternion(quaternion))
+
+    def add_goal_marker(self, position: np.ndarray, radius: float) -> int:
+        """A ghost sphere (no collision) marking a goal."""
+        visual = self.client.createVisualShape(
+            p.GEOM_SPHERE, radius=radius, rgbaColor=[0.1, 0.9, 0.1, 0.4]
+        )
+        return self.client.createMultiBody(0.0, -1, visual, list(map(float, position)))
+
+    def move_marker(self, body: int, position: np.ndarray) -> None:
+        self.client.resetBasePositionAndOrientation(body, list(map(float, position)), [0, 0, 0, 1])
+
+    # --- IK of PyBullet itself (for comparison only) -------------------------------------
+    def pybullet_ik(
+        self,
+        position: np.ndarray,
+        quaternion: np.ndarray,
+        max_iterations: int | None = None,
+        threshold: float | None = None,
+    ) -> np.ndarray:
+        """PyBullet's ``calculateInverseKinematics`` for ``ee`` (defaults unless given)."""
+        kwargs: dict[str, float] = {}
+        if max_iterations is not None:
+            kwargs["maxNumIterations"] = max_iterations
+        if threshold is not None:
+            kwargs["residualThreshold"] = threshold
+        q = self.client.calculateInverseKinematics(
+            self.robot,
+            self.link_index["ee"],
+            list(map(float, position)),
+            list(map(float, quaternion)),
+            **kwargs,
+        )
+        return np.array(q[: len(ARM_JOINTS)])
+
+    # --- rendering ----------------------------------------------------------------------
+    def render(
+        self,
+        width: int = 480,
+        height: int = 360,
+        target: tuple[float, float, float] = (0.32, -0.08, 0.08),
+        distance: float = 0.95,
+        yaw: float = 50.0,
+        pitch: float = -30.0,
+    ) -> np.ndarray:
+        """An RGB image (H, W, 3, uint8) from PyBullet's TinyRenderer (no display needed)."""
+        view = self.client.computeViewMatrixFromYawPitchRoll(
+            list(target), distance, yaw, pitch, 0, 2
+        )
+        proj = self.client.computeProjectionMatrixFOV(50, width / height, 0.05, 5.0)
+        img = self.client.getCameraImage(width, height, view, proj, renderer=p.ER_TINY_RENDERER)
+        return np.reshape(np.asarray(img[2], dtype=np.uint8), (height, width, 4))[:, :, :3]
+
+    def close(self) -> None:
+        try:
+            self.client.disconnect()
+        except p.error:
+            pass
+
+    def __enter__(self) -> Scene:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

@@ -1,0 +1,121 @@
+"""Whole-arm IK: reaches targets, respects limits, degrades gracefully, validates input."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from anthro_stack.config import load_controller_config
+from anthro_stack.control.ik import ArmKinematics, IKOptions, IKStatus, solve_ik
+from anthro_stack.robot import HOME_ARM, hand_down_rotation
+
+HOME = np.array(HOME_ARM)
+
+
+def random_pose(kin, rng):
+    q = kin.lower + (kin.upper - kin.lower) * rng.random(7)
+    return q, kin.frame_pose(q)
+
+
+@pytest.mark.parametrize("backend", ["auto", "pinocchio"])
+def test_reaches_random_reachable_targets_cold(kin, rng, backend):
+    ok = 0
+    for _ in range(40):
+        _, T = random_pose(kin, rng)
+        r = solve_ik(kin, HOME, T.translation, T.rotation, IKOptions(backend=backend))
+        assert np.all(r.q >= kin.lower) and np.all(r.q <= kin.upper)
+        err = np.linalg.norm(kin.frame_pose(r.q).translation - T.translation)
+        assert err == pytest.approx(r.position_error, abs=1e-9)
+        ok += err < 1e-3
+    assert ok >= 39
+
+
+def test_placo_backend_warm(kin, rng):
+    for _ in range(20):
+        q, T = random_pose(kin, rng)
+        q0 = np.clip(q + rng.normal(0, 0.02, 7), kin.lower, kin.upper)
+        r = solve_ik(kin, q0, T.translation, T.rotation, IKOptions(backend="placo"))
+        assert r.backend == "placo"
+        assert r.position_error < 1e-3
+        assert np.all(r.q >= kin.lower) and np.all(r.q <= kin.upper)
+
+
+def test_warm_start_takes_few_iterations(kin, rng):
+    iterations = []
+    for _ in range(30):
+        q, T = random_pose(kin, rng)
+        q0 = np.clip(q + rng.normal(0, 0.01, 7), kin.lower, kin.upper)
+        r = solve_ik(kin, q0, T.translation, T.rotation)
+        assert r.converged
+        iterations.append(r.iterations)
+    assert np.median(iterations) <= 2
+
+
+def test_unreachable_target_returns_nearest_in_limits(kin):
+    far = np.array([1.5, 0.0, 0.4])  # the arm is 0.55 m from shoulder to wrist
+    r = solve_ik(kin, HOME, far, hand_down_rotation(), IKOptions(max_restarts=2))
+    assert r.status in (IKStatus.UNREACHABLE, IKStatus.JOINT_LIMIT)
+    assert not r.converged
+    assert np.all(np.isfinite(r.q))
+    assert np.all(r.q >= kin.lower) and np.all(r.q <= kin.upper)
+    # nearest: the hand is stretched towards the target
+    p = kin.frame_pose(r.q).translation
+    assert np.linalg.norm(p - far) < np.linalg.norm(kin.frame_pose(HOME).translation - far)
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_non_finite_input_is_refused(kin, bad):
+    R = hand_down_rotation()
+    with pytest.raises(ValueError, match="target_position must be finite"):
+        solve_ik(kin, HOME, np.array([0.3, bad, 0.1]), R)
+    with pytest.raises(ValueError, match="q_start must be finite"):
+        solve_ik(kin, np.r_[HOME[:6], bad], np.array([0.3, 0.0, 0.1]), R)
+
+
+def test_bad_rotation_and_shape_are_refused(kin):
+    with pytest.raises(ValueError, match="rotation matrix"):
+        solve_ik(kin, HOME, np.array([0.3, 0.0, 0.1]), 2 * np.eye(3))
+    with pytest.raises(ValueError, match="shape"):
+        solve_ik(kin, HOME[:6], np.array([0.3, 0.0, 0.1]), np.eye(3))
+
+
+def test_unknown_frame_lists_valid_frames():
+    with pytest.raises(ValueError, match=r"valid frames: .*ee"):
+        ArmKinematics(frame="gripper_tcp")
+
+
+def test_jacobian_matches_finite_differences(kin, rng):
+    """The LOCAL Jacobian used by the solver against d/dq log6(T(q0)^-1 T(q))."""
+    for _ in range(5):
+        q = kin.lower + 0.1 + (kin.upper - kin.lower - 0.2) * rng.random(7)
+        J = pin.computeFrameJacobian(kin.model, kin.data, q, kin.frame_id, pin.LOCAL)
+        T0 = kin.frame_pose(q)
+        h = 1e-6
+        J_fd = np.zeros((6, 7))
+        for i in range(7):
+            dq = np.zeros(7)
+            dq[i] = h
+            J_fd[:, i] = pin.log6(T0.actInv(kin.frame_pose(q + dq))).vector / h
+        np.testing.assert_allclose(J, J_fd, atol=1e-5)
+
+
+def test_task_workspace_reachable_with_hand_down(kin):
+    """A grid over the region the tasks sample, up to the highest goal, with the hand down."""
+    cfg = load_controller_config()
+    region, ik = cfg.task_region, cfg.ik
+    R = hand_down_rotation(ik.hand_pitch, ik.hand_yaw)
+    cube_half = 0.025
+    failures = []
+    q = HOME
+    for x in np.linspace(region.object_low[0], region.object_high[0], 5):
+        for y in np.linspace(region.object_low[1], region.object_high[1], 5):
+            for z in (
+                cube_half,
+                cube_half + region.goal_height[0],
+                cube_half + region.goal_height[1],
+            ):
+                r = solve_ik(kin, q, np.array([x, y, z]), R)
+                if not r.converged:
+                    failures.append((x, y, z, r.position_error, r.orientation_error))
+    assert not failures, failures

@@ -1,0 +1,60 @@
+"""The TOML loader: the shipped file loads, unknown keys and bad ranges are named errors."""
+
+from __future__ import annotations
+
+import pytest
+
+from anthro_stack.config import (
+    ClipSchedule,
+    ConfigError,
+    ControllerConfig,
+    from_dict,
+    load_controller_config,
+    load_toml,
+)
+from anthro_stack.paths import controller_config_path
+
+
+def test_shipped_config_loads():
+    cfg = load_controller_config()
+    assert cfg.rates.ticks_per_action == 20
+    assert cfg.schedule("push").limit(0) == 0.5
+    assert cfg.schedule("push").limit(100) == 0.1
+    assert cfg.schedule("pick_and_place").limit(250) == 0.15
+
+
+def test_unknown_key_is_named():
+    table = load_toml(controller_config_path())
+    table["guard"]["comand_timeout"] = 1.0
+    with pytest.raises(ConfigError, match=r"guard\.comand_timeout"):
+        from_dict(ControllerConfig, table)
+
+
+def test_out_of_range_value_names_field_and_range():
+    table = load_toml(controller_config_path())
+    table["guard"]["feedback_timeout"] = -1.0
+    with pytest.raises(ConfigError, match=r"guard\.feedback_timeout=-1\.0 is out of range; valid"):
+        from_dict(ControllerConfig, table)
+
+
+def test_wrong_type_is_named():
+    table = load_toml(controller_config_path())
+    table["rates"]["control"] = "fast"
+    with pytest.raises(ConfigError, match=r"rates\.control must be a number"):
+        from_dict(ControllerConfig, table)
+
+
+def test_corrupt_file_names_the_file(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[rates\ncontrol = 1")
+    with pytest.raises(ConfigError, match=r"bad\.toml"):
+        load_controller_config(bad)
+
+
+def test_schedule_validation():
+    with pytest.raises(ConfigError):
+        ClipSchedule(limits=(0.5, 0.1), starts=(5, 100))
+    with pytest.raises(ConfigError):
+        ClipSchedule(limits=(0.5, 2.0), starts=(0, 100))
+    s = ClipSchedule(limits=(0.5, 0.1), starts=(0, 100))
+    assert [s.limit(e) for e in (0, 99, 100, 1000)] == [0.5, 0.5, 0.1, 0.1]
