@@ -32,7 +32,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
     return ik.main(["--targets", str(args.targets)])
 
 
-BENCHES = {"ik": "ik"}
+BENCHES = {"ik": "ik", "command-layer": "command_layer"}
 
 
 def build_parser() -> argparse.ArgumentParser:

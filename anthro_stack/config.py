@@ -130,14 +130,17 @@ class IKConfig:
         orientation_weight: orientation task weight relative to position [m/rad].
         hand_pitch: pitch of the fingers below the horizontal in the hand-down pose [rad].
         hand_yaw: yaw of the hand-down pose about z [rad].
-        max_iterations: per seed.
+        max_iterations: per seed. The layer warm-starts from its last answer every policy
+            step, so a partial answer is refined at the next step.
+        max_restarts: extra seeds tried when a solve stalls.
     """
 
     backend: str = "auto"
     orientation_weight: float = 0.1
     hand_pitch: float = 0.349066
     hand_yaw: float = 0.0
-    max_iterations: int = 40
+    max_iterations: int = 15
+    max_restarts: int = 1
 
     def __post_init__(self) -> None:
         if self.backend not in ("auto", "pinocchio", "placo"):
@@ -146,6 +149,7 @@ class IKConfig:
         _check_range("ik.hand_pitch", self.hand_pitch, -1.6, 1.6)
         _check_range("ik.hand_yaw", self.hand_yaw, -math.pi, math.pi)
         _check_range("ik.max_iterations", self.max_iterations, 1, 1000)
+        _check_range("ik.max_restarts", self.max_restarts, 0, 100)
 
 
 @dataclass(frozen=True)
@@ -162,7 +166,7 @@ class JointLimitsConfig:
         max_jerk: per joint [rad/s^3, hand m/s^3].
     """
 
-    position_margin: tuple[float, float] = (0.03, 0.002)
+    position_margin: tuple[float, float] = (0.03, 0.005)
     max_velocity: tuple[float, ...] = (2.4, 2.4, 2.4, 2.8, 4.0, 4.0, 4.0, 0.12)
     max_acceleration: tuple[float, ...] = (9.6, 9.6, 9.6, 11.2, 16.0, 16.0, 16.0, 0.48)
     max_jerk: tuple[float, ...] = (96.0, 96.0, 96.0, 112.0, 160.0, 160.0, 160.0, 4.8)

@@ -140,6 +140,11 @@ class Scene:
             velocityGains=[velocity_gain] * len(self.indices),
         )
 
+    def release_motors(self) -> None:
+        """Zero-force velocity motors on every joint: the arm goes limp."""
+        for i in self.indices:
+            self.client.setJointMotorControl2(self.robot, i, p.VELOCITY_CONTROL, force=0.0)
+
     def step(self) -> None:
         self.client.stepSimulation()
 

@@ -1,0 +1,212 @@
+"""The motor-safe command layer: policy action -> joint commands on a Target.
+
+Per policy step (:meth:`CommandLayer.act`):
+
+1. **Action clip scaling** - ``[dx, dy, dz, dgrip]`` [m per step] clipped to the schedule's
+   current limit (paper eq. 8); a non-finite action is refused: the arm stops and holds.
+2. **Cartesian envelope** - hand target = *measured* hand position + delta (paper eq. 9),
+   clamped to the workspace box; grip target = measured opening + dgrip, clamped to the hand's
+   range.
+3. **Whole-arm IK** (hand down) -> joint targets, kept inside the joint limits minus a margin.
+4. Per control tick (:meth:`CommandLayer.tick`): **Ruckig** samples a jerk-limited trajectory
+   to those targets and the **safety guard** writes it to the target.
+
+``raw=True`` is the paper's path, for comparison only: the IK solution goes straight to the
+target as the position command of every tick (no Ruckig; the guard checks only finiteness and
+position bounds).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from anthro_stack.config import ControllerConfig
+from anthro_stack.control.ik import ArmKinematics, IKOptions, solve_ik
+from anthro_stack.control.trajectory import OnlineTrajectory
+from anthro_stack.robot import ARM_JOINTS, JOINTS, hand_down_rotation, load_arm_model
+from anthro_stack.safety.guard import SafetyGuard
+from anthro_stack.safety.limits import StreamLimits, clamp_box
+from anthro_stack.targets.base import Target
+from anthro_stack.types import Status
+
+N_ARM = len(ARM_JOINTS)
+#: Fractions of the configured velocity, acceleration and jerk limits that Ruckig plans with.
+#: The guard enforces the full limits on what it writes; the headroom keeps it from stepping in
+#: on a normal plan (its finite-difference state lags the plan slightly) and, for jerk, leaves
+#: room for the motor's tracking: PyBullet's measured joint jerk runs up to ~1.3x the commanded.
+PLANNING_FRACTION = np.array([0.95, 0.95, 0.6])
+
+
+def stream_limits(config: ControllerConfig, guard_margin: float = 0.5) -> StreamLimits:
+    """The guard's bounds: URDF position limits minus ``guard_margin`` x the configured margin
+    (the layer keeps its own joint targets a full margin inside), and the configured rates."""
+    model = load_arm_model()
+    margin = np.array(
+        [config.limits.position_margin[0]] * N_ARM + [config.limits.position_margin[1]]
+    )
+    return StreamLimits(
+        lower=model.lower(JOINTS) + guard_margin * margin,
+        upper=model.upper(JOINTS) - guard_margin * margin,
+        max_velocity=np.array(config.limits.max_velocity),
+        max_acceleration=np.array(config.limits.max_acceleration),
+        max_jerk=np.array(config.limits.max_jerk),
+    )
+
+
+@dataclass
+class StepReport:
+    """What one policy step did (the worst status of its ticks and of the action)."""
+
+    status: Status = Status.OK
+    hand_target: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    grip_target: float = 0.0
+    ik_position_error: float = 0.0
+    action_clipped: bool = False
+    envelope_clamped: bool = False
+    refused: bool = False
+
+
+class CommandLayer:
+    """Clip -> envelope -> IK -> Ruckig -> guard -> target. See the module docstring.
+
+    Args:
+        target: where commands go. config: controller configuration.
+        kin: kinematic model (shared, read-only use). clip_limit: initial clip [m per step].
+        raw: the paper's path (comparison only).
+    """
+
+    def __init__(
+        self,
+        target: Target,
+        config: ControllerConfig,
+        kin: ArmKinematics | None = None,
+        clip_limit: float = 0.5,
+        raw: bool = False,
+    ) -> None:
+        self.target = target
+        self.config = config
+        self.kin = kin if kin is not None else ArmKinematics()
+        self.raw = raw
+        self.dt = target.dt
+        self.limits = stream_limits(config)
+        self.guard = SafetyGuard(target, self.limits, config.guard, rate_limit=not raw)
+        model = load_arm_model()
+        margin = np.array(
+            [config.limits.position_margin[0]] * N_ARM + [config.limits.position_margin[1]]
+        )
+        self.joint_lower = model.lower(JOINTS) + margin
+        self.joint_upper = model.upper(JOINTS) - margin
+        # Ruckig plans with 5 % headroom below the guard's bounds, so the guard only steps in
+        # near position limits or on a stop (its finite-difference state lags the plan a bit).
+        fv, fa, fj = PLANNING_FRACTION
+        self.trajectory = OnlineTrajectory(
+            self.dt,
+            fv * np.array(config.limits.max_velocity),
+            fa * np.array(config.limits.max_acceleration),
+            fj * np.array(config.limits.max_jerk),
+        )
+        self.R_hand = hand_down_rotation(config.ik.hand_pitch, config.ik.hand_yaw)
+        self.ik_options = IKOptions(
+            backend=config.ik.backend,
+            orientation_weight=config.ik.orientation_weight,
+            max_iterations=config.ik.max_iterations,
+            max_restarts=config.ik.max_restarts,
+        )
+        self.ws_lower = np.array(config.workspace.lower)
+        self.ws_upper = np.array(config.workspace.upper)
+        self.clip_limit = 0.5
+        self.set_clip_limit(clip_limit)
+        self.joint_target = np.zeros(len(JOINTS))
+        self.refused_actions = 0
+
+    def set_clip_limit(self, limit: float) -> None:
+        """Action Clip Scaling: the clip limit [m per step] (changed between episodes)."""
+        if not (np.isfinite(limit) and 0 < limit <= 1.0):
+            raise ValueError(f"clip limit must be in (0, 1] m per step, got {limit}")
+        self.clip_limit = float(limit)
+
+    def start(self) -> None:
+        """Enable the target and start the stream at the measured state (no jump)."""
+        self.guard.start()
+        self.trajectory.reset(self.guard.q)
+        self.joint_target = self.guard.q.copy()
+
+    def hand_position(self, q: np.ndarray) -> np.ndarray:
+        """Position of ``ee`` [m] for joint positions ``q`` (8 or 7 entries)."""
+        return self.kin.frame_pose(np.asarray(q[:N_ARM])).translation.copy()
+
+    def act(self, action: np.ndarray) -> StepReport:
+        """Take one policy action ``[dx, dy, dz, dgrip]`` [m per step] (see module docstring)."""
+        report = StepReport()
+        a = np.asarray(action, dtype=float)
+        if a.shape != (4,) or not np.isfinite(a).all():
+            # Refused: no feed for the watchdog, the arm stops and holds.
+            self.refused_actions += 1
+            report.refused = True
+            report.status = Status.HOLD_STALE_COMMAND
+            self.trajectory.reset(self.guard.q, self.guard.v, self.guard.a)
+            self.trajectory.stop()
+            self.joint_target = self.guard.q.copy()
+            return report
+        lim = self.clip_limit
+        delta = np.clip(a, -lim, lim)
+        report.action_clipped = bool(np.any(delta != a))
+        measured = self.target.read_state().position
+        hand_target, report.envelope_clamped = clamp_box(
+            self.hand_position(measured) + delta[:3], self.ws_lower, self.ws_upper
+        )
+        grip_target = float(
+            np.clip(measured[N_ARM] + delta[3], self.joint_lower[N_ARM], self.joint_upper[N_ARM])
+        )
+        # Warm start from the last joint target: the IK's previous answer for a nearby target.
+        result = solve_ik(
+            self.kin, self.joint_target[:N_ARM], hand_target, self.R_hand, self.ik_options
+        )
+        q_target = np.clip(np.r_[result.q, grip_target], self.joint_lower, self.joint_upper)
+        report.hand_target, report.grip_target = hand_target, grip_target
+        report.ik_position_error = result.position_error
+        if not result.converged:
+            report.status = Status.UNREACHABLE
+        elif report.action_clipped or report.envelope_clamped:
+            report.status = Status.CLAMPED
+        self.trajectory.set_target(q_target)
+        self.joint_target = q_target
+        self.guard.feed()
+        return report
+
+    def tick(self) -> Status:
+        """One control period: sample the trajectory and let the guard write it."""
+        if self.raw:
+            wish = self.joint_target
+        else:
+            wish, _, _ = self.trajectory.step()
+        status = self.guard.tick(wish)
+        if self.guard.last_modified and not self.raw:
+            # The guard overrode the trajectory (a limit, or a stop): continue from what it
+            # wrote, so the next action starts from the real command state.
+            self.trajectory.reset(self.guard.q, self.guard.v, self.guard.a)
+            if status >= Status.HOLD_STALE_COMMAND:
+                self.trajectory.stop()
+        return status
+
+    def step(self, action: np.ndarray) -> StepReport:
+        """``act`` then one policy period of ticks; the report carries the worst status."""
+        report = self.act(action)
+        worst = report.status
+        for _ in range(self.config.rates.ticks_per_action):
+            worst = max(worst, self.tick())
+        report.status = Status(worst)
+        return report
+
+    def estop(self) -> None:
+        self.guard.estop()
+
+    def reset_estop(self) -> bool:
+        """Clear a latched e-stop/fault; motion resumes from the held state with the next act."""
+        ok = self.guard.reset()
+        if ok:
+            self.trajectory.reset(self.guard.q, self.guard.v, self.guard.a)
+            self.joint_target = self.guard.q.copy()
+        return ok

@@ -1,0 +1,91 @@
+"""Online jerk-limited joint trajectories with Ruckig (the only ruckig importer).
+
+:class:`OnlineTrajectory` is sampled once per control tick: ``set_target`` moves the goal (a
+new IK solution per policy step), ``step`` advances one tick and returns position, velocity and
+acceleration. Ruckig only recomputes when its input changed (new target, or a resync of the
+state after the safety guard altered the command); otherwise a step is a sample of the existing
+trajectory. Ruckig Community has no position limits: callers keep targets inside the joint
+limits (minus a margin) and the guard checks the stream.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from ruckig import ControlInterface, InputParameter, OutputParameter, Result, Ruckig, RuckigError
+
+
+class TrajectoryError(RuntimeError):
+    """Ruckig refused an input (one that would have to break a limit)."""
+
+
+class OnlineTrajectory:
+    """Per-joint jerk-limited trajectory generator at a fixed control period.
+
+    Args:
+        dt: control period [s].
+        max_velocity, max_acceleration, max_jerk: per joint limits (rad/s, rad/s^2, rad/s^3;
+            m/... for the hand), shape (n,).
+    """
+
+    def __init__(
+        self,
+        dt: float,
+        max_velocity: np.ndarray,
+        max_acceleration: np.ndarray,
+        max_jerk: np.ndarray,
+    ) -> None:
+        n = len(max_velocity)
+        self.n = n
+        self.dt = dt
+        self.otg = Ruckig(n, dt)
+        self.inp = InputParameter(n)
+        self.out = OutputParameter(n)
+        self.inp.max_velocity = list(map(float, max_velocity))
+        self.inp.max_acceleration = list(map(float, max_acceleration))
+        self.inp.max_jerk = list(map(float, max_jerk))
+        self.reset(np.zeros(n))
+
+    def reset(
+        self,
+        position: np.ndarray,
+        velocity: np.ndarray | None = None,
+        acceleration: np.ndarray | None = None,
+    ) -> None:
+        """Set the current state (e.g. after the guard changed the command); target = hold here."""
+        zeros = [0.0] * self.n
+        self.inp.current_position = list(map(float, position))
+        self.inp.current_velocity = zeros if velocity is None else list(map(float, velocity))
+        self.inp.current_acceleration = (
+            zeros if acceleration is None else list(map(float, acceleration))
+        )
+        self.inp.control_interface = ControlInterface.Position
+        self.inp.target_position = list(map(float, position))
+        self.inp.target_velocity = zeros
+        self.inp.target_acceleration = zeros
+
+    def set_target(self, position: np.ndarray) -> None:
+        """Move to ``position`` and stop there (position interface)."""
+        self.inp.control_interface = ControlInterface.Position
+        self.inp.target_position = list(map(float, position))
+        self.inp.target_velocity = [0.0] * self.n
+
+    def stop(self) -> None:
+        """Jerk-limited stop: the velocity interface with target velocity 0."""
+        self.inp.control_interface = ControlInterface.Velocity
+        self.inp.target_velocity = [0.0] * self.n
+        self.inp.target_acceleration = [0.0] * self.n
+
+    def step(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Advance one control period; returns (position, velocity, acceleration)."""
+        try:
+            result = self.otg.update(self.inp, self.out)
+        except RuckigError as exc:
+            raise TrajectoryError(str(exc)) from exc
+        if result not in (Result.Working, Result.Finished):
+            raise TrajectoryError(f"ruckig returned {result}")
+        self.out.pass_to_input(self.inp)
+        return (
+            np.array(self.out.new_position),
+            np.array(self.out.new_velocity),
+            np.array(self.out.new_acceleration),
+        )

@@ -1,0 +1,1 @@
+"""Pure clamp/validate functions and the guard that every command passes through."""

@@ -1,0 +1,175 @@
+"""The safety guard: the only code that writes to a :class:`~anthro_stack.targets.Target`.
+
+Every control tick the guard gets the wished-for joint positions and writes one command. Before
+writing it checks, in order of severity:
+
+1. **E-stop** (latched by :meth:`estop`): controlled stop within limits, then hold; cleared only
+   by :meth:`reset`.
+2. **Feedback** (latched): a state older than ``feedback_timeout``, a non-finite state or a fault
+   reported by the target -> stop and hold; cleared by :meth:`reset` once feedback is good.
+3. **Watchdog**: no :meth:`feed` (a new policy action) for longer than ``command_timeout`` ->
+   stop and hold until the next feed.
+4. **Refused input**: a non-finite or mis-shaped wish -> stop and hold for this tick (counted).
+
+Then the wish goes through :func:`~anthro_stack.safety.limits.limit_rate`, which keeps the
+written stream inside the position bounds and the per-tick velocity, acceleration and jerk
+bounds. The stream starts at the measured position at rest (:meth:`start`), so there is no jump
+at start. "Stop" means a jerk-limited deceleration to rest followed by a hold: the guard keeps
+writing the held position every tick (motor firmware goes limp without commands).
+
+``rate_limit=False`` is the paper's raw path for comparisons only: finiteness and position
+bounds are still enforced, the rate bounds are not.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from anthro_stack.config import GuardConfig
+from anthro_stack.safety.limits import StreamLimits, limit_rate
+from anthro_stack.targets.base import Target, TargetError
+from anthro_stack.types import JointCommand, Status
+
+
+@dataclass
+class GuardCounters:
+    """What the guard did since start (for logs and tests)."""
+
+    ticks: int = 0
+    modified_ticks: int = 0
+    refused_inputs: int = 0
+    stale_command_ticks: int = 0
+    events: list[tuple[float, str]] = field(default_factory=list)
+
+
+class SafetyGuard:
+    """Writes commands to ``target`` within ``limits``; see the module docstring.
+
+    Args:
+        target: the robot. limits: bounds of the written stream. config: timeouts.
+        rate_limit: False only for the paper's raw comparison path.
+    """
+
+    def __init__(
+        self, target: Target, limits: StreamLimits, config: GuardConfig, rate_limit: bool = True
+    ) -> None:
+        self.target = target
+        self.limits = limits
+        self.config = config
+        self.dt = target.dt
+        self.rate_limit = rate_limit
+        self.n = len(limits.lower)
+        self.q = np.zeros(self.n)
+        self.v = np.zeros(self.n)
+        self.a = np.zeros(self.n)
+        self.started = False
+        self.estopped = False
+        self.fault: str | None = None
+        self.last_feed = -np.inf
+        self.last_modified = False
+        self.counters = GuardCounters()
+
+    # --- lifecycle ------------------------------------------------------------------------
+    def start(self) -> None:
+        """Enable the target and begin the stream at the measured position, at rest."""
+        self.target.enable()
+        state = self.target.read_state()
+        if not (np.isfinite(state.position).all() and state.position.shape == (self.n,)):
+            self.target.disable()
+            raise TargetError(f"cannot start: measured state is not finite: {state.position}")
+        self.q = np.clip(state.position, self.limits.lower, self.limits.upper)
+        self.v = np.zeros(self.n)
+        self.a = np.zeros(self.n)
+        self.started = True
+        self.last_feed = self.target.now()
+        self._event("start")
+
+    def feed(self) -> None:
+        """A new policy action arrived (feeds the watchdog)."""
+        self.last_feed = self.target.now()
+
+    def estop(self) -> None:
+        """Latch the emergency stop (controlled stop, then hold, until :meth:`reset`)."""
+        if not self.estopped:
+            self.estopped = True
+            self._event("estop")
+
+    def reset(self) -> bool:
+        """Clear a latched e-stop or feedback fault; refused while feedback is still bad."""
+        problem = self._feedback_problem()
+        if problem is not None:
+            self._event(f"reset refused: {problem}")
+            return False
+        self.estopped = False
+        self.fault = None
+        self.last_feed = self.target.now()
+        self._event("reset")
+        return True
+
+    # --- the tick ---------------------------------------------------------------------------
+    def tick(self, q_desired: np.ndarray | None) -> Status:
+        """Write one command towards ``q_desired`` (None: hold). Returns this tick's status."""
+        if not self.started:
+            raise RuntimeError("SafetyGuard.tick before start()")
+        now = self.target.now()
+        status = Status.OK
+        if self.fault is None:
+            problem = self._feedback_problem()
+            if problem is not None:
+                self.fault = problem
+                self._event(f"fault: {problem}")
+        wish: np.ndarray | None = None
+        if self.estopped:
+            status = Status.ESTOP
+        elif self.fault is not None:
+            status = Status.FAULT_FEEDBACK
+        elif now - self.last_feed > self.config.command_timeout:
+            status = Status.HOLD_STALE_COMMAND
+            self.counters.stale_command_ticks += 1
+        elif q_desired is None:
+            status = Status.OK
+        else:
+            wish = np.asarray(q_desired, dtype=float)
+            if wish.shape != (self.n,) or not np.isfinite(wish).all():
+                self.counters.refused_inputs += 1
+                status = Status.HOLD_STALE_COMMAND
+                wish = None
+        if self.rate_limit:
+            q, v, a, modified = limit_rate(
+                self.q, self.v, self.a, wish, self.limits, self.dt, self.config.tolerance
+            )
+            self.last_modified = bool(modified.any())
+        else:
+            q = self.q if wish is None else np.clip(wish, self.limits.lower, self.limits.upper)
+            v = (q - self.q) / self.dt
+            a = (v - self.v) / self.dt
+            self.last_modified = wish is None or bool(np.any(q != wish))
+        if self.last_modified and wish is not None:
+            self.counters.modified_ticks += 1
+            status = max(status, Status.CLAMPED)
+        self.q, self.v, self.a = q, v, a
+        self.counters.ticks += 1
+        self.target.write(JointCommand(q.copy(), v.copy(), a.copy(), now))
+        return status
+
+    # --- helpers ----------------------------------------------------------------------------
+    def _feedback_problem(self) -> str | None:
+        state = self.target.read_state()
+        age = self.target.now() - state.timestamp
+        if age > self.config.feedback_timeout:
+            return f"feedback stale ({age:.3f} s > {self.config.feedback_timeout} s)"
+        if not (np.isfinite(state.position).all() and np.isfinite(state.velocity).all()):
+            return "feedback not finite"
+        faults = self.target.faults()
+        if faults:
+            return "target fault: " + "; ".join(faults)
+        return None
+
+    def _event(self, what: str) -> None:
+        self.counters.events.append((self.target.now(), what))
+
+    @property
+    def at_rest(self) -> bool:
+        return bool(np.all(np.abs(self.v) < 1e-9) and np.all(np.abs(self.a) < 1e-6))

@@ -1,0 +1,61 @@
+"""Small shared value types (frozen, SI units): joint states, commands, statuses."""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class JointState:
+    """Feedback of the 8 joints (7 arm + hand) from a target.
+
+    Attributes:
+        position: rad (arm), m (hand opening), shape (8,).
+        velocity: rad/s, m/s, shape (8,).
+        timestamp: when the state was measured, on the target's clock [s].
+    """
+
+    position: np.ndarray
+    velocity: np.ndarray
+    timestamp: float
+
+
+@dataclass(frozen=True)
+class JointCommand:
+    """One command for the 8 joints, as written by the safety guard.
+
+    ``velocity`` and ``acceleration`` are the finite differences of the written position stream
+    (feed-forward for targets that use them).
+
+    Attributes:
+        position: rad, m, shape (8,).
+        velocity: rad/s, m/s, shape (8,).
+        acceleration: rad/s^2, m/s^2, shape (8,).
+        timestamp: the target's clock when written [s].
+    """
+
+    position: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    timestamp: float
+
+
+class Status(enum.IntEnum):
+    """What the command layer did this tick, by severity (the highest condition wins)."""
+
+    OK = 0
+    #: The action was clipped, the hand target clamped to the workspace, or the guard limited
+    #: the commanded motion.
+    CLAMPED = 1
+    #: IK could not reach the hand target; the nearest reachable joint target is used.
+    UNREACHABLE = 2
+    #: No new policy action within the command timeout (or a refused non-finite action):
+    #: jerk-limited stop, then hold.
+    HOLD_STALE_COMMAND = 3
+    #: Feedback from the target stale, missing or faulty: stop; latched until reset.
+    FAULT_FEEDBACK = 4
+    #: Emergency stop: stop within limits; latched until reset.
+    ESTOP = 5

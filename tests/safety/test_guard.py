@@ -1,0 +1,146 @@
+"""The guard: watchdog, stale feedback, e-stop, ramp-in, refused input, raw mode."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from anthro_stack.command import stream_limits
+from anthro_stack.config import GuardConfig, load_controller_config
+from anthro_stack.robot import HOME_ARM
+from anthro_stack.safety.guard import SafetyGuard
+from anthro_stack.targets.base import TargetError
+from anthro_stack.targets.kinematic import KinematicTarget
+from anthro_stack.types import Status
+
+DT = 1.0 / 240.0
+CFG = load_controller_config()
+LIM = stream_limits(CFG)
+Q0 = np.array([*HOME_ARM, 0.04])
+
+
+def make(config: GuardConfig = CFG.guard, q0: np.ndarray = Q0):
+    target = KinematicTarget(q0, DT)
+    guard = SafetyGuard(target, LIM, config)
+    guard.start()
+    return target, guard
+
+
+def written(target: KinematicTarget) -> np.ndarray:
+    return np.array([c.position for c in target.commands])
+
+
+def moving_guard():
+    """A guard whose stream moves at speed on the shoulder joint."""
+    target, guard = make()
+    wish = Q0.copy()
+    for _ in range(60):
+        guard.feed()
+        wish[0] += 0.008
+        guard.tick(wish)
+    assert abs(guard.v[0]) > 1.0
+    return target, guard
+
+
+def test_first_command_equals_measured_state():
+    q0 = Q0 + np.r_[0.3, -0.2, 0.1, 0.2, -0.4, 0.1, 0.1, 0.01]
+    target, guard = make(q0=q0)
+    guard.feed()
+    guard.tick(q0 + 0.5)  # a far wish: the guard ramps in, no jump
+    first = target.commands[0]
+    step = np.abs(first.position - q0)
+    assert np.all(step <= LIM.max_jerk * DT**3 * (1 + 1e-6) + 1e-12)
+
+
+def test_watchdog_trips_within_one_tick_and_stops_within_limits():
+    target, guard = moving_guard()
+    t_feed = guard.last_feed
+    statuses = []
+    for _ in range(400):
+        statuses.append((target.now(), guard.tick(None)))
+    first_hold = next(t for t, s in statuses if s is Status.HOLD_STALE_COMMAND)
+    assert first_hold - t_feed <= CFG.guard.command_timeout + DT + 1e-9
+    assert guard.at_rest or np.abs(guard.v).max() < 1e-3
+    Q = written(target)
+    assert np.all(Q >= LIM.lower) and np.all(Q <= LIM.upper)
+    # and it keeps writing (a hold is a command stream)
+    assert len(target.commands) == 60 + 400
+
+
+def test_stale_feedback_faults_and_stops_until_reset():
+    target, guard = moving_guard()
+    target.freeze_feedback()
+    statuses = [guard.tick(guard.q) for _ in range(300)]
+    n_ok = next(i for i, s in enumerate(statuses) if s is Status.FAULT_FEEDBACK)
+    assert n_ok <= int(np.ceil(CFG.guard.feedback_timeout / DT)) + 1
+    assert all(s is Status.FAULT_FEEDBACK for s in statuses[n_ok:])
+    assert np.abs(guard.v).max() < 1e-3
+    assert guard.reset() is False  # feedback still stale
+    target.feedback_frozen_at = None
+    assert guard.reset() is True
+    guard.feed()
+    assert guard.tick(guard.q) is Status.OK
+
+
+def test_estop_latches_until_reset_then_motion_resumes_cleanly():
+    target, guard = moving_guard()
+    guard.estop()
+    for _ in range(200):
+        guard.feed()  # even with fresh commands
+        assert guard.tick(guard.q + 0.3) is Status.ESTOP
+    assert np.abs(guard.v).max() < 1e-3
+    assert guard.reset()
+    wish = guard.q.copy()
+    for _ in range(100):
+        guard.feed()
+        wish[0] -= 0.004
+        guard.tick(wish)
+    Q = written(target)
+    V = np.diff(Q, axis=0) / DT
+    A = np.diff(V, axis=0) / DT
+    Jk = np.diff(A, axis=0) / DT
+    assert np.all(np.abs(V) <= LIM.max_velocity * (1 + 1e-5))
+    assert np.all(np.abs(A) <= LIM.max_acceleration * (1 + 1e-5))
+    assert np.all(np.abs(Jk) <= LIM.max_jerk * (1 + 1e-5))
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_non_finite_wish_is_refused_and_counted(bad):
+    target, guard = make()
+    wish = Q0.copy()
+    wish[3] = bad
+    guard.feed()
+    assert guard.tick(wish) is Status.HOLD_STALE_COMMAND
+    assert guard.counters.refused_inputs == 1
+    assert np.all(np.isfinite(target.commands[-1].position))
+
+
+def test_faulty_target_faults_the_guard():
+    target, guard = make()
+
+    def faults():
+        return ("motor 3 over temperature",)
+
+    target.faults = faults  # type: ignore[method-assign]
+    guard.feed()
+    assert guard.tick(Q0) is Status.FAULT_FEEDBACK
+    assert "over temperature" in guard.fault
+
+
+def test_start_refuses_a_non_finite_measured_state():
+    target = KinematicTarget(np.r_[Q0[:7], np.nan], DT)
+    with pytest.raises(TargetError, match="not finite"):
+        SafetyGuard(target, LIM, CFG.guard).start()
+    assert not target.enabled
+
+
+def test_raw_mode_passes_jumps_but_keeps_position_bounds():
+    target = KinematicTarget(Q0, DT)
+    guard = SafetyGuard(target, LIM, CFG.guard, rate_limit=False)
+    guard.start()
+    guard.feed()
+    far = Q0 + 0.5
+    far[7] = 1.0
+    guard.tick(far)
+    q = target.commands[-1].position
+    assert np.all(q <= LIM.upper) and q[0] == far[0]

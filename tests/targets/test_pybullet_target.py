@@ -1,0 +1,60 @@
+"""The PyBullet target follows a jerk-limited trajectory with a bounded tracking error."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from anthro_stack.command import CommandLayer
+from anthro_stack.config import load_controller_config
+from anthro_stack.robot import HOME_ARM
+from anthro_stack.sim import Scene
+from anthro_stack.targets.base import TargetError
+from anthro_stack.targets.pybullet import PyBulletTarget
+from anthro_stack.types import JointCommand
+
+CFG = load_controller_config()
+
+#: Measured by this test (2026-12-13): max |commanded - measured| over the run was 0.0059 rad
+#: on the arm joints and 0.47 mm on the hand; the bounds below leave about 1.7x and 2.5x headroom.
+TRACKING_BOUND_ARM = 0.01  # rad
+TRACKING_BOUND_HAND = 0.0012  # m
+
+
+def test_tracking_error_is_bounded(kin):
+    with Scene(with_cube=False) as scene:
+        q0 = np.array([*HOME_ARM, 0.04])
+        scene.reset_joints(q0)
+        target = PyBulletTarget(scene)
+        layer = CommandLayer(target, CFG, kin=kin, clip_limit=0.1)
+        layer.start()
+        rng = np.random.default_rng(3)
+        errors = []
+        for _ in range(36):  # 3 s of random 10 cm actions
+            layer.act(rng.uniform(-0.1, 0.1, 4))
+            for _ in range(CFG.rates.ticks_per_action):
+                layer.tick()
+                cmd = layer.guard.q
+                errors.append(np.abs(cmd - target.read_state().position))
+        err = np.array(errors)
+        print("max tracking error arm [rad]:", err[:, :7].max(), "hand [m]:", err[:, 7].max())
+        assert err[:, :7].max() < TRACKING_BOUND_ARM
+        assert err[:, 7].max() < TRACKING_BOUND_HAND
+
+
+def test_write_while_disabled_raises():
+    with Scene() as scene:
+        target = PyBulletTarget(scene)
+        q = np.array([*HOME_ARM, 0.04])
+        with pytest.raises(TargetError, match="disabled"):
+            target.write(JointCommand(q, np.zeros(8), np.zeros(8), 0.0))
+
+
+def test_clock_advances_one_period_per_write():
+    with Scene() as scene:
+        target = PyBulletTarget(scene, physics_steps_per_tick=2)
+        target.enable()
+        q = np.array([*HOME_ARM, 0.04])
+        for _ in range(3):
+            target.write(JointCommand(q, np.zeros(8), np.zeros(8), target.now()))
+        assert target.now() == pytest.approx(3 * 2 / 240)

@@ -1,0 +1,125 @@
+"""The whole command layer: any action sequence yields a stream within every bound."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import anthro_stack
+from anthro_stack.command import CommandLayer
+from anthro_stack.config import load_controller_config
+from anthro_stack.robot import HOME_ARM
+from anthro_stack.targets.kinematic import KinematicTarget
+from anthro_stack.types import Status
+
+CFG = load_controller_config()
+DT = 1.0 / CFG.rates.control
+Q0 = np.array([*HOME_ARM, 0.04])
+
+action_values = st.one_of(
+    st.floats(-1.0, 1.0),
+    st.sampled_from([np.nan, np.inf, -np.inf, 1e9, -1e9, 0.5, -0.5]),
+)
+actions = st.lists(st.lists(action_values, min_size=4, max_size=4), min_size=1, max_size=6)
+
+
+@pytest.fixture(scope="module")
+def shared_kin():
+    from anthro_stack.control.ik import ArmKinematics
+
+    return ArmKinematics()
+
+
+@settings(
+    max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(seq=actions, start=st.lists(st.floats(-0.3, 0.3), min_size=8, max_size=8))
+def test_any_action_sequence_stays_within_limits_and_workspace(shared_kin, seq, start):
+    layer_probe = CommandLayer(KinematicTarget(Q0, DT), CFG, kin=shared_kin)
+    lo, hi = layer_probe.joint_lower, layer_probe.joint_upper
+    q0 = np.clip(Q0 + np.array(start) * np.r_[np.ones(7), 0.1], lo, hi)
+    target = KinematicTarget(q0, DT)
+    layer = CommandLayer(target, CFG, kin=shared_kin)
+    layer.start()
+    for a in seq:
+        report = layer.step(np.array(a))
+        if report.refused:
+            assert report.status is Status.HOLD_STALE_COMMAND
+        else:
+            assert np.all(report.hand_target >= layer.ws_lower)
+            assert np.all(report.hand_target <= layer.ws_upper)
+    Q = np.array([q0, q0, q0] + [c.position for c in target.commands])
+    lim = layer.limits
+    slack = 1 + 1e-5
+    assert np.all(Q >= lim.lower - 1e-12) and np.all(Q <= lim.upper + 1e-12)
+    V = np.diff(Q, axis=0) / DT
+    A = np.diff(V, axis=0) / DT
+    Jk = np.diff(A, axis=0) / DT
+    assert np.all(np.abs(V) <= lim.max_velocity * slack)
+    assert np.all(np.abs(A) <= lim.max_acceleration * slack)
+    assert np.all(np.abs(Jk) <= lim.max_jerk * slack)
+
+
+def test_refused_action_is_counted_and_holds(shared_kin):
+    target = KinematicTarget(Q0, DT)
+    layer = CommandLayer(target, CFG, kin=shared_kin)
+    layer.start()
+    layer.step(np.array([0.05, 0.0, 0.0, 0.0]))
+    report = layer.step(np.array([np.nan, 0.0, 0.0, 0.0]))
+    assert report.refused and layer.refused_actions == 1
+    for _ in range(10):
+        layer.step(np.array([np.inf, 0, 0, 0]))
+    assert np.abs(layer.guard.v).max() < 1e-3  # stopped and holding
+
+
+def test_actions_move_the_hand_by_the_clipped_delta(shared_kin):
+    target = KinematicTarget(Q0, DT)
+    layer = CommandLayer(target, CFG, kin=shared_kin, clip_limit=0.02)
+    layer.start()
+    p0 = layer.hand_position(target.read_state().position)
+    for _ in range(8):
+        report = layer.step(np.array([0.5, 0.0, 0.0, 0.0]))  # clipped to 0.02 m per step
+        assert report.action_clipped and report.status >= Status.CLAMPED
+    p1 = layer.hand_position(target.read_state().position)
+    # Targets are relative to the *measured* hand (paper eq. 9), so the hand trails the
+    # commanded 8 x 2 cm while it accelerates, but it never overshoots and moves along x.
+    d = p1 - p0
+    assert 0.05 < d[0] <= 0.16 + 1e-3
+    assert np.abs(d[1:]).max() < 0.01
+
+
+def test_clip_limit_is_validated(shared_kin):
+    layer = CommandLayer(KinematicTarget(Q0, DT), CFG, kin=shared_kin)
+    for bad in (0.0, -0.1, 2.0, np.nan):
+        with pytest.raises(ValueError, match="clip limit"):
+            layer.set_clip_limit(bad)
+
+
+def test_only_the_guard_writes_to_targets():
+    """No module but safety/guard.py calls ``.write(`` on a target or sets motor targets."""
+    root = Path(anthro_stack.__file__).parent
+    offenders = []
+    for path in root.rglob("*.py"):
+        rel = path.relative_to(root).as_posix()
+        tree = ast.parse(path.read_text())
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute):
+                name = node.func.attr
+                if (
+                    name == "write"
+                    and rel != "safety/guard.py"
+                    and "target" in ast.unparse(node.func.value)
+                ):
+                    offenders.append(f"{rel}:{node.lineno}")
+                if name in (
+                    "set_position_targets",
+                    "setJointMotorControlArray",
+                    "setJointMotorControl2",
+                ) and rel not in ("targets/pybullet.py", "sim/scene.py"):
+                    offenders.append(f"{rel}:{node.lineno}")
+    assert not offenders, offenders
