@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 from collections.abc import Callable, Sequence
 
 
@@ -32,6 +33,18 @@ def cmd_demo(args: argparse.Namespace) -> int:
     return ik.main(["--targets", str(args.targets)])
 
 
+def cmd_collect_expert(args: argparse.Namespace) -> int:
+    from anthro_stack.envs.dataset import collect_expert
+
+    if args.episodes < 1:
+        raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
+    kept, attempted = collect_expert(args.task, args.episodes, Path(args.out), seed=args.seed)
+    print(f"{args.task}: kept {kept} successful episodes of {attempted} "
+          f"({100 * kept / attempted:.1f} % expert success), seeds {args.seed}..."
+          f"{args.seed + attempted - 1}, dataset under {args.out}")
+    return 0
+
+
 BENCHES = {"ik": "ik", "command-layer": "command_layer"}
 
 
@@ -49,6 +62,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("name", choices=sorted(BENCHES), help="which benchmark")
     p.add_argument("rest", nargs=argparse.REMAINDER, help="arguments for the benchmark")
     p.set_defaults(func=cmd_bench)
+
+    p = sub.add_parser("collect-expert", help="record successful scripted-expert episodes (Minari)")
+    p.add_argument("--task", choices=["push", "pick_and_place"], default="push")
+    p.add_argument("--episodes", type=int, default=1000, help="successful episodes to keep")
+    p.add_argument("--seed", type=int, default=0, help="first reset seed")
+    p.add_argument("--out", default="datasets", help="dataset root folder (Minari layout)")
+    p.set_defaults(func=cmd_collect_expert)
 
     p = sub.add_parser("demo", help="the main job of the README's first command")
     p.add_argument("--targets", type=int, default=500, help="IK benchmark targets")

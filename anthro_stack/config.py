@@ -84,7 +84,7 @@ class WorkspaceConfig:
         upper: (x, y, z) upper corner [m].
     """
 
-    lower: tuple[float, float, float] = (0.20, -0.32, 0.022)
+    lower: tuple[float, float, float] = (0.20, -0.32, 0.03)
     upper: tuple[float, float, float] = (0.50, 0.10, 0.30)
 
     def __post_init__(self) -> None:

@@ -1,0 +1,21 @@
+"""Gymnasium ids, generated from data: importing this module registers them.
+
+``AnthroPush-v0`` and ``AnthroPickAndPlace-v0``: one env class (:class:`core.AnthroEnv`) and a
+task per id; 150 steps per episode (truncation).
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+
+#: id suffix -> task name
+TASK_IDS = {"Push": "push", "PickAndPlace": "pick_and_place"}
+MAX_EPISODE_STEPS = 150
+
+ENV_IDS: dict[str, str] = {}
+for _suffix, _task in TASK_IDS.items():
+    _id = f"Anthro{_suffix}-v0"
+    ENV_IDS[_task] = _id
+    if _id not in gym.registry:
+        gym.register(id=_id, entry_point="anthro_stack.envs.core:AnthroEnv",
+                     kwargs={"task": _task}, max_episode_steps=MAX_EPISODE_STEPS)

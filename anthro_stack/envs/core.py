@@ -1,0 +1,163 @@
+"""Goal-conditioned Gymnasium env = Robot (the arm behind the command layer) + Task.
+
+Actions ``[dx, dy, dz, dgrip]`` in [-1, 1] are scaled by the current action-clip limit to metres
+per policy step and handed to :class:`anthro_stack.command.CommandLayer`, the same path the sim
+deployment and the CAN target use. One step = 20 control ticks of 1/240 s (12 Hz, paper).
+
+Episodes: the env never terminates; it is truncated after 150 steps (``max_episode_steps`` at
+registration), as in the paper, so every stored episode has the same length and HER needs no
+special case. ``info["is_success"]`` is reported at every step.
+
+Determinism: each reset restores a PyBullet snapshot taken at construction (bodies, contacts)
+before placing the arm and the cube, so ``reset(seed=s)`` plus the same actions reproduce the
+observations bit for bit, whatever ran before.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from anthro_stack.command import CommandLayer
+from anthro_stack.config import load_controller_config
+from anthro_stack.control.ik import ArmKinematics
+from anthro_stack.envs.layout import observation_size
+from anthro_stack.envs.tasks.base import Task
+from anthro_stack.envs.tasks.pick_and_place import PickAndPlace
+from anthro_stack.envs.tasks.push import Push
+from anthro_stack.robot import HOME_ARM
+from anthro_stack.sim import Scene
+from anthro_stack.targets.pybullet import PyBulletTarget
+
+TASKS: dict[str, type[Task]] = {"push": Push, "pick_and_place": PickAndPlace}
+
+
+class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
+    """See the module docstring.
+
+    Args:
+        task: ``"push"`` or ``"pick_and_place"``.
+        render_mode: ``None`` or ``"rgb_array"`` (PyBullet TinyRenderer, no display needed).
+        raw: the paper's action path (IK straight to the motors), for comparison only.
+        clip_limit: initial action-clip limit [m per step]; default: the task's schedule at
+            epoch 0 (``controllers/anthro_arm.toml``).
+        config_path: another controller TOML.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 12}
+
+    def __init__(self, task: str = "push", render_mode: str | None = None, raw: bool = False,
+                 clip_limit: float | None = None, config_path: str | Path | None = None) -> None:
+        if task not in TASKS:
+            raise ValueError(f"unknown task {task!r}; valid: {', '.join(TASKS)}")
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode={render_mode!r}; valid: None, 'rgb_array'")
+        self.config = load_controller_config(Path(config_path) if config_path else None)
+        self.task_name = task
+        self.task = TASKS[task](self.config.task_region)
+        self.render_mode = render_mode
+        self.raw = raw
+        self.scene = Scene(with_cube=True)
+        steps = self.config.rates.physics / self.config.rates.control
+        if abs(steps - round(steps)) > 1e-9:
+            raise ValueError("rates.physics must be an integer multiple of rates.control")
+        self.target = PyBulletTarget(self.scene, physics_steps_per_tick=round(steps))
+        self.kin = ArmKinematics()
+        self.clip_limit = self.config.schedule(task).limit(0) if clip_limit is None else clip_limit
+        self.layer: CommandLayer | None = None
+        self.goal_marker = self.scene.add_goal_marker(np.zeros(3), 0.025)
+        self._snapshot = self.scene.client.saveState()
+        n = observation_size(task)
+        box = gym.spaces.Box
+        self.observation_space = gym.spaces.Dict({
+            "observation": box(-np.inf, np.inf, (n,), np.float64),
+            "achieved_goal": box(-np.inf, np.inf, (3,), np.float64),
+            "desired_goal": box(-np.inf, np.inf, (3,), np.float64),
+        })
+        self.action_space = box(-1.0, 1.0, (4,), np.float32)
+        model_hand = self._hand_range()
+        self.hand_start = model_hand[0] if self.task.gripper_blocked else model_hand[1]
+
+    def _hand_range(self) -> tuple[float, float]:
+        probe = CommandLayer(self.target, self.config, kin=self.kin)
+        return float(probe.joint_lower[7]), float(probe.joint_upper[7])
+
+    # --- the clip schedule, set by the trainer between episodes ---------------------------
+    def set_clip_limit(self, limit: float) -> None:
+        """Action Clip Scaling: the limit [m per step] used from the next step on."""
+        if not (np.isfinite(limit) and 0 < limit <= 1.0):
+            raise ValueError(f"clip limit must be in (0, 1] m per step, got {limit}")
+        self.clip_limit = float(limit)
+        if self.layer is not None:
+            self.layer.set_clip_limit(self.clip_limit)
+
+    # --- gymnasium API -----------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
+              ) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+        super().reset(seed=seed)
+        options = options or {}
+        unknown = set(options) - {"clip_limit"}
+        if unknown:
+            raise ValueError(f"unknown reset option(s) {sorted(unknown)}; valid: clip_limit")
+        if "clip_limit" in options:
+            self.set_clip_limit(float(options["clip_limit"]))
+        self.scene.client.restoreState(self._snapshot)
+        obj, goal = self.task.reset(self.np_random)
+        self.scene.reset_joints(np.array([*HOME_ARM, self.hand_start]))
+        self.scene.reset_cube(obj)
+        self.scene.move_marker(self.goal_marker, goal)
+        self.target.disable()
+        self.target.t = 0.0
+        self.layer = CommandLayer(self.target, self.config, kin=self.kin,
+                                  clip_limit=self.clip_limit, raw=self.raw)
+        self.layer.start()
+        obs = self._observation()
+        return obs, {"is_success": bool(self.task.is_success(obs["achieved_goal"], goal))}
+
+    def step(self, action: np.ndarray) -> tuple[dict[str, np.ndarray], float, bool, bool,
+                                               dict[str, Any]]:
+        if self.layer is None:
+            raise RuntimeError("step() before reset()")
+        a = np.asarray(action, dtype=float)
+        scaled = np.clip(a, -1.0, 1.0) * self.clip_limit  # NaN stays NaN: the layer refuses it
+        if self.task.gripper_blocked:
+            scaled[3] = -self.clip_limit  # keep the pads closed
+        report = self.layer.step(scaled)
+        obs = self._observation()
+        reward = float(self.task.compute_reward(obs["achieved_goal"], self.task.goal))
+        info = {
+            "is_success": bool(self.task.is_success(obs["achieved_goal"], self.task.goal)),
+            "status": report.status.name,
+        }
+        return obs, reward, False, False, info
+
+    def compute_reward(self, achieved_goal: np.ndarray, desired_goal: np.ndarray,
+                       info: Any) -> np.ndarray:
+        """Vectorized sparse reward (HER relabels with it)."""
+        return self.task.compute_reward(achieved_goal, desired_goal, info)
+
+    def render(self) -> np.ndarray | None:  # type: ignore[override]
+        if self.render_mode != "rgb_array":
+            return None
+        return self.scene.render()
+
+    def close(self) -> None:
+        self.scene.close()
+
+    # --- observation -------------------------------------------------------------------------
+    def _observation(self) -> dict[str, np.ndarray]:
+        s = self.scene
+        ee_pos, ee_quat, ee_lin, ee_ang = s.link_state("ee")
+        pos, quat, lin, ang = s.cube_state()
+        parts = [ee_pos, s.euler(ee_quat), ee_lin, ee_ang, pos, s.euler(quat), pos - ee_pos,
+                 lin, ang]
+        if not self.task.gripper_blocked:
+            parts.append(np.array([s.joint_states()[0][7]]))
+        return {
+            "observation": np.concatenate(parts),
+            "achieved_goal": pos.copy(),
+            "desired_goal": self.task.goal.copy(),
+        }

@@ -1,0 +1,161 @@
+"""Expert datasets in Minari format (the Farama offline-RL standard).
+
+:func:`collect_expert` runs the scripted expert and keeps only successful episodes (paper: 1000
+per task); :func:`load_expert_episodes` reads them back as arrays for the replay buffer and
+refuses a dataset of another task or observation layout. Datasets live under a project folder
+(default ``datasets/``, git-ignored): Minari's location variable is set for the duration of each
+call only, so nothing is written to the user's home directory.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+from tqdm import tqdm
+
+from anthro_stack.envs import ENV_IDS
+from anthro_stack.envs.expert import ScriptedExpert
+from anthro_stack.envs.layout import LAYOUT_VERSION, observation_size
+
+DEFAULT_ROOT = Path("datasets")
+
+
+class DatasetError(ValueError):
+    """A dataset that is missing, corrupt, or of another task/layout."""
+
+
+def dataset_id(task: str) -> str:
+    return f"anthro/{task}/expert-v{LAYOUT_VERSION}"
+
+
+@contextlib.contextmanager
+def _minari_root(root: Path) -> Iterator[None]:
+    old = os.environ.get("MINARI_DATASETS_PATH")
+    os.environ["MINARI_DATASETS_PATH"] = str(Path(root).resolve())
+    try:
+        yield
+    finally:
+        if old is None:
+            os.environ.pop("MINARI_DATASETS_PATH", None)
+        else:
+            os.environ["MINARI_DATASETS_PATH"] = old
+
+
+@dataclass(frozen=True)
+class ExpertEpisodes:
+    """Successful expert episodes as arrays (E episodes of T steps).
+
+    Attributes:
+        observation: (E, T+1, n). achieved_goal: (E, T+1, 3). desired_goal: (E, T, 3).
+        action: (E, T, 4) in [-1, 1]. seeds: (E,) episode ids.
+    """
+
+    observation: np.ndarray
+    achieved_goal: np.ndarray
+    desired_goal: np.ndarray
+    action: np.ndarray
+    seeds: np.ndarray
+
+
+def run_expert_episode(env: gym.Env, expert: ScriptedExpert, seed: int):  # type: ignore[no-untyped-def]
+    """One expert episode; returns (observations dict of lists, actions, rewards, success)."""
+    obs, _ = env.reset(seed=seed)
+    expert.reset()
+    keys = ("observation", "achieved_goal", "desired_goal")
+    observations = {k: [obs[k]] for k in keys}
+    actions, rewards, success = [], [], False
+    done = False
+    while not done:
+        a = expert.act(obs).astype(np.float32)
+        obs, r, term, trunc, info = env.step(a)
+        for k in keys:
+            observations[k].append(obs[k])
+        actions.append(a)
+        rewards.append(r)
+        success = bool(info["is_success"])
+        done = term or trunc
+    return observations, actions, rewards, success
+
+
+def collect_expert(task: str, episodes: int, root: Path = DEFAULT_ROOT, seed: int = 0,
+                   max_attempts_factor: float = 2.0) -> tuple[int, int]:
+    """Record ``episodes`` successful expert episodes; returns (kept, attempted)."""
+    from minari import create_dataset_from_buffers
+    from minari.data_collector import EpisodeBuffer
+
+    env = gym.make(ENV_IDS[task])
+    expert = ScriptedExpert(task, clip_limit=env.unwrapped.clip_limit)  # type: ignore[attr-defined]
+    buffers: list[EpisodeBuffer] = []
+    attempted = 0
+    limit = int(episodes * max_attempts_factor) + 10
+    with tqdm(total=episodes, desc=f"expert {task}", unit="ep") as bar:
+        while len(buffers) < episodes and attempted < limit:
+            ep_seed = seed + attempted
+            attempted += 1
+            obs, actions, rewards, success = run_expert_episode(env, expert, ep_seed)
+            bar.set_postfix(success_rate=f"{(len(buffers) + success) / attempted:.3f}")
+            if not success:
+                continue
+            T = len(actions)
+            buffers.append(EpisodeBuffer(
+                id=len(buffers), seed=ep_seed,
+                observations={k: np.asarray(v) for k, v in obs.items()},
+                actions=np.asarray(actions), rewards=list(rewards),
+                terminations=[False] * T, truncations=[False] * (T - 1) + [True],
+                infos={}))
+            bar.update(1)
+    if len(buffers) < episodes:
+        raise RuntimeError(f"only {len(buffers)} of {episodes} expert episodes succeeded "
+                           f"in {attempted} attempts")
+    with _minari_root(root):
+        from minari import delete_dataset, list_local_datasets
+
+        if dataset_id(task) in list_local_datasets():
+            delete_dataset(dataset_id(task))
+        create_dataset_from_buffers(
+            dataset_id=dataset_id(task), buffer=buffers, env=ENV_IDS[task], eval_env=ENV_IDS[task],
+            algorithm_name="anthro_stack.envs.expert.ScriptedExpert",
+            description=f"Successful scripted-expert episodes of {ENV_IDS[task]} "
+                        f"(observation layout v{LAYOUT_VERSION}), first seed {seed}.",
+            code_permalink="anthro_stack/envs/expert.py")
+    env.close()
+    return len(buffers), attempted
+
+
+def load_expert_episodes(task: str, root: Path = DEFAULT_ROOT) -> ExpertEpisodes:
+    """Read a task's expert dataset; refuse a missing, corrupt or mismatched one."""
+    import minari
+
+    with _minari_root(root):
+        try:
+            ds = minari.load_dataset(dataset_id(task))
+        except Exception as exc:  # minari raises several types for missing/corrupt files
+            raise DatasetError(f"cannot load expert dataset {dataset_id(task)!r} from "
+                               f"{Path(root).resolve()}: {exc}. Create it with "
+                               f"`anthro-stack collect-expert --task {task}`") from exc
+        env_id = ds.spec.env_spec.id if ds.spec.env_spec is not None else None
+        if env_id != ENV_IDS[task]:
+            raise DatasetError(f"dataset {dataset_id(task)!r} is for {env_id!r}, not {ENV_IDS[task]!r}")
+        n = observation_size(task)
+        obs, ag, dg, act, seeds = [], [], [], [], []
+        for ep in ds.iterate_episodes():
+            o = ep.observations
+            if not isinstance(o, dict) or o["observation"].shape[-1] != n:
+                raise DatasetError(f"dataset {dataset_id(task)!r}: observation layout does not "
+                                   f"match {task} (expected {n} values per observation)")
+            obs.append(o["observation"])
+            ag.append(o["achieved_goal"])
+            dg.append(o["desired_goal"][:-1])
+            act.append(ep.actions)
+            seeds.append(ep.id)
+    lengths = {a.shape[0] for a in act}
+    if len(lengths) != 1:
+        raise DatasetError(f"dataset {dataset_id(task)!r}: episodes of unequal length {lengths}")
+    return ExpertEpisodes(np.array(obs), np.array(ag), np.array(dg), np.array(act),
+                          np.array(seeds))

@@ -1,0 +1,124 @@
+"""Scripted experts with privileged state, acting through the same action interface.
+
+They read positions from the observation (the cube, the goal, the hand) and return actions in
+[-1, 1] that the env scales by the current clip limit, like the policy's. Geometry of the hand
+in the hand-down pose (measured from the model, world frame, relative to ``ee``): the closed
+pads form a block spanning y -0.045 .. 0 and x -0.031 .. 0.039; open, the gap spans
+y -0.025 .. +0.05.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from anthro_stack.envs.layout import observation_fields, slices
+
+#: centre of the closed pad block relative to ee (world, hand-down pose) [m]
+PUSH_BLOCK_OFFSET = np.array([0.004, -0.0225, 0.0])
+PUSH_BLOCK_HALF = np.array([0.035, 0.0225])
+#: where the cube sits relative to ee with the hand open, centred in the gap [m]
+GRASP_OFFSET = np.array([0.0, 0.0125, 0.0])
+HAND_Z = 0.03  # ee height when pushing or grasping [m] (cube centre at 0.025)
+
+
+class ScriptedExpert:
+    """A state machine per task. ``clip_limit`` [m per step] must match the env's."""
+
+    def __init__(self, task: str, clip_limit: float = 0.5) -> None:
+        self.task = task
+        self.clip_limit = clip_limit
+        self.sl = slices(observation_fields(task))
+        self.phase = "approach"
+        self.closed_steps = 0
+
+    def reset(self) -> None:
+        self.phase = "approach"
+        self.closed_steps = 0
+
+    def _move(self, ee: np.ndarray, target: np.ndarray, max_step: float) -> np.ndarray:
+        d = target - ee
+        n = float(np.linalg.norm(d))
+        if n > max_step:
+            d *= max_step / n
+        return np.clip(d / self.clip_limit, -1.0, 1.0)
+
+    def act(self, obs: dict[str, np.ndarray]) -> np.ndarray:
+        o = obs["observation"]
+        ee = o[self.sl["ee_position"]]
+        cube = o[self.sl["object_position"]]
+        goal = obs["desired_goal"]
+        if self.task == "push":
+            return self._push(ee, cube, goal)
+        return self._pick(ee, cube, goal, float(o[self.sl["hand_opening"]][0]))
+
+    # --- push ---------------------------------------------------------------------------
+    def _push(self, ee: np.ndarray, cube: np.ndarray, goal: np.ndarray) -> np.ndarray:
+        to_goal = goal[:2] - cube[:2]
+        dist = float(np.linalg.norm(to_goal))
+        d = to_goal / max(dist, 1e-6)
+        half = float(PUSH_BLOCK_HALF @ np.abs(d))
+        behind_block = cube[:2] - d * (0.025 + half + 0.012)
+        behind_ee = np.r_[behind_block - PUSH_BLOCK_OFFSET[:2], HAND_Z]
+        block = ee[:2] + PUSH_BLOCK_OFFSET[:2]
+        # lateral offset of the block from the cube-goal line, and progress along it
+        rel = block - cube[:2]
+        lateral = abs(rel[0] * d[1] - rel[1] * d[0])
+        along = float(rel @ d)
+        a = np.zeros(4)
+        a[3] = -1.0
+        if dist < 0.015:
+            return a  # there: hold still
+        if self.phase == "push" and (lateral > 0.02 or along > -0.02):
+            self.phase = "approach"  # lost the cube: go round again
+        if self.phase == "approach":
+            above = behind_ee.copy()
+            above[2] = 0.10
+            if np.linalg.norm(ee[:2] - above[:2]) < 0.015:
+                self.phase = "descend"
+            else:
+                target = above if ee[2] > 0.07 else np.r_[ee[:2], 0.10]
+                a[:3] = self._move(ee, target, 0.08)
+        if self.phase == "descend":
+            if abs(ee[2] - HAND_Z) < 0.01 and np.linalg.norm(ee[:2] - behind_ee[:2]) < 0.02:
+                self.phase = "push"
+            else:
+                a[:3] = self._move(ee, behind_ee, 0.05)
+        if self.phase == "push":
+            push_to = np.r_[goal[:2] - d * (0.025 + half) - PUSH_BLOCK_OFFSET[:2], HAND_Z]
+            a[:3] = self._move(ee, push_to, 0.025)
+        return a
+
+    # --- pick and place -----------------------------------------------------------------
+    def _pick(self, ee: np.ndarray, cube: np.ndarray, goal: np.ndarray, opening: float
+              ) -> np.ndarray:
+        grasp_ee = cube - GRASP_OFFSET
+        grasp_ee[2] = HAND_Z + (cube[2] - 0.025)
+        a = np.zeros(4)
+        if self.phase in ("carry", "close") and np.linalg.norm(cube - (ee + np.r_[0, 0, -0.005])) > 0.04:
+            self.phase = "approach"  # dropped it
+            self.closed_steps = 0
+        if self.phase == "approach":
+            above = grasp_ee + np.array([0.0, 0.0, 0.08])
+            a[3] = 1.0
+            if np.linalg.norm(ee[:2] - above[:2]) < 0.01 and opening > 0.06:
+                self.phase = "descend"
+            else:
+                target = above if ee[2] > cube[2] + 0.05 else np.r_[ee[:2], cube[2] + 0.09]
+                a[:3] = self._move(ee, target, 0.08)
+        if self.phase == "descend":
+            a[3] = 1.0
+            if np.linalg.norm(ee - grasp_ee) < 0.008:
+                self.phase = "close"
+            else:
+                a[:3] = self._move(ee, grasp_ee, 0.03)
+        if self.phase == "close":
+            a[3] = -1.0
+            self.closed_steps += 1
+            a[:3] = self._move(ee, grasp_ee, 0.01)
+            if self.closed_steps >= 6:
+                self.phase = "carry"
+        if self.phase == "carry":
+            a[3] = -1.0
+            # the cube sits between the pads, GRASP_OFFSET from ee, once closed on it
+            a[:3] = self._move(ee, goal - np.array([0.0, 0.0, 0.0]), 0.04)
+        return a

@@ -1,0 +1,1 @@
+"""Tasks: goal sampling, success and the vectorized sparse reward (paper eq. 10)."""

@@ -1,0 +1,75 @@
+"""What every task shares: the sparse reward and the success test on achieved/desired goals."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from anthro_stack.config import TaskRegionConfig
+
+
+@dataclass(frozen=True)
+class TaskConfig:
+    """Settings of a goal task.
+
+    Attributes:
+        distance_threshold: success tolerance delta between cube and goal [m] (paper: 0.05).
+        min_goal_distance: a new goal is at least this far from the cube at reset [m], so it
+            is never satisfied at the start.
+    """
+
+    distance_threshold: float = 0.05
+    min_goal_distance: float = 0.08
+
+    def __post_init__(self) -> None:
+        if not 0 < self.distance_threshold < 0.5:
+            raise ValueError("TaskConfig.distance_threshold must be in (0, 0.5) m")
+        if not self.min_goal_distance > self.distance_threshold:
+            raise ValueError("TaskConfig.min_goal_distance must exceed distance_threshold")
+
+
+def goal_distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return np.linalg.norm(np.asarray(a) - np.asarray(b), axis=-1)
+
+
+class Task:
+    """Base task: subclasses sample the object and the goal."""
+
+    name = "task"
+
+    def __init__(self, region: TaskRegionConfig, config: TaskConfig = TaskConfig(),
+                 cube_half: float = 0.025) -> None:
+        self.region = region
+        self.config = config
+        self.cube_half = cube_half
+        self.goal = np.zeros(3)
+
+    def sample_object(self, rng: np.random.Generator) -> np.ndarray:
+        xy = rng.uniform(self.region.object_low, self.region.object_high)
+        return np.array([xy[0], xy[1], self.cube_half])
+
+    def sample_goal(self, rng: np.random.Generator, object_position: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
+
+    def reset(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+        """Object start and goal; the goal is never within ``min_goal_distance`` of it."""
+        obj = self.sample_object(rng)
+        while True:
+            goal = self.sample_goal(rng, obj)
+            if goal_distance(goal, obj) >= self.config.min_goal_distance:
+                break
+        self.goal = goal
+        return obj, goal
+
+    def is_success(self, achieved_goal: np.ndarray, desired_goal: np.ndarray) -> np.ndarray:
+        return goal_distance(achieved_goal, desired_goal) < self.config.distance_threshold
+
+    def compute_reward(self, achieved_goal: np.ndarray, desired_goal: np.ndarray,
+                       info: Any = None) -> np.ndarray:
+        """Sparse reward (paper eq. 10): 0 if within delta of the goal, else -1.
+
+        Works on single goals (shape (3,)) and batches (shape (..., 3)) alike; pure.
+        """
+        return -(~self.is_success(achieved_goal, desired_goal)).astype(np.float32)
