@@ -45,6 +45,33 @@ def cmd_collect_expert(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_train(args: argparse.Namespace) -> int:
+    import gymnasium as gym
+
+    from anthro_stack.envs import ENV_IDS
+    from anthro_stack.envs.dataset import load_expert_episodes
+    from anthro_stack.rl.config import load_train_config
+    from anthro_stack.rl.train import Demonstrations, train
+
+    cfg = load_train_config(Path(args.config))
+    if args.epochs is not None:
+        import dataclasses
+
+        cfg = dataclasses.replace(cfg, loop=dataclasses.replace(cfg.loop, epochs=args.epochs))
+    demos = None
+    if cfg.demo.mode != "none":
+        e = load_expert_episodes(cfg.task, Path(args.datasets))
+        demos = Demonstrations(e.observation, e.achieved_goal, e.desired_goal, e.action)
+    out = Path(args.out)
+    if out.exists() and (out / "checkpoint.pt").exists() and not args.resume:
+        raise ValueError(f"{out} already holds a run; pass --resume to continue it")
+    rows = train(cfg, lambda: gym.make(ENV_IDS[cfg.task]), out, args.seed, demos,
+                 resume=args.resume)
+    if rows:
+        print(f"last epoch {int(rows[-1]['epoch'])}: eval success {rows[-1]['success_rate']:.2f}")
+    return 0
+
+
 BENCHES = {"ik": "ik", "command-layer": "command_layer"}
 
 
@@ -69,6 +96,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="first reset seed")
     p.add_argument("--out", default="datasets", help="dataset root folder (Minari layout)")
     p.set_defaults(func=cmd_collect_expert)
+
+    p = sub.add_parser("train", help="train DDPG + HER on a task from a preset TOML")
+    p.add_argument("--config", required=True, help="preset, e.g. controllers/training/push_tuned.toml")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", required=True, help="run folder (runs/...)")
+    p.add_argument("--epochs", type=int, default=None, help="override loop.epochs")
+    p.add_argument("--resume", action="store_true", help="continue the run in --out")
+    p.add_argument("--datasets", default="datasets", help="expert dataset root")
+    p.set_defaults(func=cmd_train)
 
     p = sub.add_parser("demo", help="the main job of the README's first command")
     p.add_argument("--targets", type=int, default=500, help="IK benchmark targets")

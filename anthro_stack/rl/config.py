@@ -1,0 +1,186 @@
+"""Training configuration: one frozen dataclass per component, loaded from a TOML preset."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+from anthro_stack.config import ClipSchedule, ConfigError, _check_range, from_dict, load_toml
+
+
+@dataclass(frozen=True)
+class DDPGConfig:
+    """Actor-critic settings.
+
+    Attributes:
+        hidden: width of each of the 3 hidden layers (ReLU) of actor and critic.
+        layers: number of hidden layers.
+        lr_actor, lr_critic: Adam learning rates.
+        gamma: discount; 0 means ``1 - 1/T`` (the reference implementations' choice).
+        polyak: target-network averaging, target <- polyak * target + (1 - polyak) * main,
+            applied after each update (HER reference: 0.95).
+        action_l2: weight of the squared-action penalty in the actor loss.
+        batch_size: transitions per gradient step.
+        clip_obs: observations are clipped to +-this before normalization.
+        clip_norm: normalized inputs are clipped to +-this (reference: 5).
+    """
+
+    hidden: int = 256
+    layers: int = 3
+    lr_actor: float = 1e-3
+    lr_critic: float = 1e-3
+    gamma: float = 0.0
+    polyak: float = 0.95
+    action_l2: float = 1.0
+    batch_size: int = 256
+    clip_obs: float = 200.0
+    clip_norm: float = 5.0
+
+    def __post_init__(self) -> None:
+        _check_range("ddpg.hidden", self.hidden, 8, 4096)
+        _check_range("ddpg.layers", self.layers, 1, 8)
+        _check_range("ddpg.lr_actor", self.lr_actor, 0.0, 1.0, lo_open=True)
+        _check_range("ddpg.lr_critic", self.lr_critic, 0.0, 1.0, lo_open=True)
+        _check_range("ddpg.gamma", self.gamma, 0.0, 0.9999)
+        _check_range("ddpg.polyak", self.polyak, 0.0, 1.0)
+        _check_range("ddpg.action_l2", self.action_l2, 0.0, 100.0)
+        _check_range("ddpg.batch_size", self.batch_size, 1, 65536)
+
+
+@dataclass(frozen=True)
+class ExplorationConfig:
+    """Behaviour policy during collection (evaluation is deterministic).
+
+    Attributes:
+        noise_std: std of Gaussian noise added to the actor's action [action units].
+        random_prob: probability of a uniformly random action instead.
+    """
+
+    noise_std: float = 0.2
+    random_prob: float = 0.3
+
+    def __post_init__(self) -> None:
+        _check_range("exploration.noise_std", self.noise_std, 0.0, 2.0)
+        _check_range("exploration.random_prob", self.random_prob, 0.0, 1.0)
+
+
+@dataclass(frozen=True)
+class HERConfig:
+    """Hindsight relabelling, ``future`` strategy (paper eq. 7).
+
+    Attributes:
+        k: relabelled-to-original ratio; a sampled transition is relabelled with probability
+            ``1 - 1/(1 + k)`` (k = 4 -> 0.8).
+        buffer_episodes: replay capacity in episodes (oldest overwritten).
+    """
+
+    k: int = 4
+    buffer_episodes: int = 7000
+
+    def __post_init__(self) -> None:
+        _check_range("her.k", self.k, 0, 64)
+        _check_range("her.buffer_episodes", self.buffer_episodes, 1, 10_000_000)
+
+    @property
+    def relabel_probability(self) -> float:
+        return 1.0 - 1.0 / (1.0 + self.k)
+
+
+@dataclass(frozen=True)
+class DemoConfig:
+    """Use of the expert dataset.
+
+    Attributes:
+        mode: ``"none"``; ``"init"`` - the paper's Expert Data Initialization: the episodes are
+            put into the replay buffer before training; ``"bc"`` - Nair et al.: a separate
+            demonstration buffer, a behaviour-cloning loss on it and the Q-filter (BC only
+            where the critic rates the demo action above the actor's).
+        episodes: how many expert episodes to use (0: all).
+        bc_weight: weight of the BC loss relative to the Q loss (mode "bc").
+        demo_batch_size: demo transitions added to each batch (mode "bc").
+        q_filter: apply the Q-filter (mode "bc").
+    """
+
+    mode: str = "none"
+    episodes: int = 0
+    bc_weight: float = 1.0
+    demo_batch_size: int = 128
+    q_filter: bool = True
+
+    def __post_init__(self) -> None:
+        if self.mode not in ("none", "init", "bc"):
+            raise ConfigError(f"demo.mode={self.mode!r}; valid: none, init, bc")
+        _check_range("demo.episodes", self.episodes, 0, 10_000_000)
+        _check_range("demo.bc_weight", self.bc_weight, 0.0, 1000.0)
+        _check_range("demo.demo_batch_size", self.demo_batch_size, 1, 65536)
+
+
+@dataclass(frozen=True)
+class LoopConfig:
+    """The training loop (paper 5.2).
+
+    Attributes:
+        epochs: training epochs.
+        episodes_per_epoch: collected episodes per epoch (paper: 100).
+        episodes_per_update: an update after every this many episodes (paper: 2).
+        gradient_steps: gradient steps per update (HER reference: 40).
+        eval_episodes: deterministic evaluation episodes after each epoch (paper: 50).
+        eval_seed: first reset seed of the evaluation episodes (the same every epoch).
+        threads: torch threads (1: one core per run; run seeds side by side).
+    """
+
+    epochs: int = 20
+    episodes_per_epoch: int = 100
+    episodes_per_update: int = 2
+    gradient_steps: int = 40
+    eval_episodes: int = 50
+    eval_seed: int = 1_000_000
+    threads: int = 1
+
+    def __post_init__(self) -> None:
+        _check_range("loop.epochs", self.epochs, 1, 100_000)
+        _check_range("loop.episodes_per_epoch", self.episodes_per_epoch, 1, 100_000)
+        _check_range("loop.episodes_per_update", self.episodes_per_update, 1, 100_000)
+        _check_range("loop.gradient_steps", self.gradient_steps, 0, 100_000)
+        _check_range("loop.eval_episodes", self.eval_episodes, 0, 100_000)
+        _check_range("loop.threads", self.threads, 1, 64)
+        if self.episodes_per_epoch % self.episodes_per_update:
+            raise ConfigError("loop.episodes_per_epoch must be a multiple of episodes_per_update")
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """A whole training run (what a preset TOML holds).
+
+    Attributes:
+        task: ``"push"`` or ``"pick_and_place"``.
+        schedule: Action Clip Scaling: clip limit [m per step] per epoch.
+    """
+
+    task: str = "push"
+    ddpg: DDPGConfig = field(default_factory=DDPGConfig)
+    exploration: ExplorationConfig = field(default_factory=ExplorationConfig)
+    her: HERConfig = field(default_factory=HERConfig)
+    demo: DemoConfig = field(default_factory=DemoConfig)
+    loop: LoopConfig = field(default_factory=LoopConfig)
+    schedule: ClipSchedule = field(default_factory=ClipSchedule)
+
+    def __post_init__(self) -> None:
+        if self.task not in ("push", "pick_and_place"):
+            raise ConfigError(f"task={self.task!r}; valid: push, pick_and_place")
+
+    def to_dict(self) -> dict:  # type: ignore[type-arg]
+        return asdict(self)
+
+    def digest(self) -> str:
+        """SHA-256 of the canonical JSON of the config (goes into exported policies)."""
+        return hashlib.sha256(json.dumps(self.to_dict(), sort_keys=True).encode()).hexdigest()
+
+
+def load_train_config(path: Path) -> TrainConfig:
+    try:
+        return from_dict(TrainConfig, load_toml(path))
+    except ConfigError as exc:
+        raise ConfigError(f"{path}: {exc}") from exc

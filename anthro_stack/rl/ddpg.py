@@ -1,0 +1,151 @@
+r"""DDPG for goal-conditioned tasks (HER reference settings), read top to bottom.
+
+Actor :math:`\pi(o, g) \in [-1, 1]^4` (tanh), critic :math:`Q(o, g, a)`, both MLPs on the
+normalized, clipped ``[o, g]``. One gradient step on a batch (o, g, a, r, o'):
+
+.. math::
+    y = \mathrm{clip}\big(r + \gamma Q'(o', g, \pi'(o', g)),\ -1/(1-\gamma),\ 0\big)
+
+    L_Q = \mathrm{mean}(Q(o, g, a) - y)^2, \qquad
+    L_\pi = -\mathrm{mean}\, Q(o, g, \pi(o, g)) + \lambda\, \mathrm{mean}\, \pi(o, g)^2
+            \ [+ \text{BC term on demonstrations}]
+
+Episodes are truncated, never terminated, so there is no terminal mask. Target networks follow
+by Polyak averaging after each update.
+"""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import torch
+from torch import nn
+
+from anthro_stack.rl.config import DDPGConfig, DemoConfig
+from anthro_stack.rl.her import Batch
+from anthro_stack.rl.normalizer import Normalizer
+
+
+def mlp(inp: int, out: int, hidden: int, layers: int) -> nn.Sequential:
+    mods: list[nn.Module] = []
+    size = inp
+    for _ in range(layers):
+        mods += [nn.Linear(size, hidden), nn.ReLU()]
+        size = hidden
+    mods.append(nn.Linear(size, out))
+    return nn.Sequential(*mods)
+
+
+class Actor(nn.Module):
+    """pi(x) = tanh(MLP(x)); x = normalized [o, g]."""
+
+    def __init__(self, inp: int, act: int, hidden: int, layers: int) -> None:
+        super().__init__()
+        self.net = mlp(inp, act, hidden, layers)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return torch.tanh(self.net(x))
+
+
+class Critic(nn.Module):
+    """Q(x, a) = MLP([x, a])."""
+
+    def __init__(self, inp: int, act: int, hidden: int, layers: int) -> None:
+        super().__init__()
+        self.net = mlp(inp + act, 1, hidden, layers)
+
+    def forward(self, x: torch.Tensor, a: torch.Tensor) -> torch.Tensor:
+        return self.net(torch.cat([x, a], dim=-1)).squeeze(-1)
+
+
+class DDPG:
+    """Networks, optimizers and normalizers of one agent."""
+
+    def __init__(self, obs_size: int, goal_size: int, action_size: int, cfg: DDPGConfig,
+                 demo: DemoConfig, gamma: float) -> None:
+        self.cfg, self.demo, self.gamma = cfg, demo, gamma
+        inp = obs_size + goal_size
+        self.actor = Actor(inp, action_size, cfg.hidden, cfg.layers)
+        self.critic = Critic(inp, action_size, cfg.hidden, cfg.layers)
+        self.actor_target = copy.deepcopy(self.actor)
+        self.critic_target = copy.deepcopy(self.critic)
+        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=cfg.lr_actor)
+        self.critic_opt = torch.optim.Adam(self.critic.parameters(), lr=cfg.lr_critic)
+        self.o_norm = Normalizer(obs_size, cfg.clip_norm)
+        self.g_norm = Normalizer(goal_size, cfg.clip_norm)
+
+    def inputs(self, o: np.ndarray, g: np.ndarray) -> torch.Tensor:
+        o = np.clip(o, -self.cfg.clip_obs, self.cfg.clip_obs)
+        g = np.clip(g, -self.cfg.clip_obs, self.cfg.clip_obs)
+        x = np.concatenate([self.o_norm.normalize(o), self.g_norm.normalize(g)], axis=-1)
+        return torch.as_tensor(x, dtype=torch.float32)
+
+    @torch.no_grad()
+    def act(self, o: np.ndarray, g: np.ndarray) -> np.ndarray:
+        """Deterministic action for one observation/goal (or a batch)."""
+        return self.actor(self.inputs(o, g)).numpy()
+
+    def update(self, batch: Batch, demo_batch: Batch | None = None) -> dict[str, float]:
+        """One gradient step for critic and actor; returns losses and the mean Q."""
+        if demo_batch is not None:
+            batch = Batch(*(np.concatenate([getattr(batch, k), getattr(demo_batch, k)])
+                            for k in ("o", "g", "a", "r", "o2")))
+        x = self.inputs(batch.o, batch.g)
+        x2 = self.inputs(batch.o2, batch.g)
+        a = torch.as_tensor(batch.a, dtype=torch.float32)
+        r = torch.as_tensor(batch.r, dtype=torch.float32)
+        # --- critic: the Bellman target, clipped to the return range of a -1/0 reward ---
+        with torch.no_grad():
+            y = r + self.gamma * self.critic_target(x2, self.actor_target(x2))
+            y = y.clamp(-1.0 / (1.0 - self.gamma), 0.0)
+        q = self.critic(x, a)
+        critic_loss = (q - y).pow(2).mean()
+        self.critic_opt.zero_grad()
+        critic_loss.backward()
+        self.critic_opt.step()
+        # --- actor: follow the critic, small actions; BC on demos with the Q-filter ---
+        pi = self.actor(x)
+        actor_loss = -self.critic(x, pi).mean() + self.cfg.action_l2 * pi.pow(2).mean()
+        bc_loss = torch.zeros(())
+        if demo_batch is not None:
+            n = demo_batch.o.shape[0]
+            pi_d, a_d, x_d = pi[-n:], a[-n:], x[-n:]
+            mask = torch.ones(n)
+            if self.demo.q_filter:
+                with torch.no_grad():
+                    mask = (self.critic(x_d, a_d) > self.critic(x_d, pi_d)).float()
+            bc_loss = (mask * (pi_d - a_d).pow(2).sum(-1)).sum() / n
+            actor_loss = actor_loss + self.demo.bc_weight * bc_loss
+        self.actor_opt.zero_grad()
+        actor_loss.backward()
+        self.actor_opt.step()
+        return {"critic_loss": critic_loss.item(), "actor_loss": actor_loss.item(),
+                "bc_loss": bc_loss.item(), "q_mean": q.mean().item()}
+
+    @torch.no_grad()
+    def update_targets(self) -> None:
+        p = self.cfg.polyak
+        for net, tgt in ((self.actor, self.actor_target), (self.critic, self.critic_target)):
+            for w, wt in zip(net.parameters(), tgt.parameters(), strict=True):
+                wt.mul_(p).add_((1.0 - p) * w)
+
+    # --- persistence ------------------------------------------------------------------------
+    def state_dict(self) -> dict[str, object]:
+        return {
+            "actor": self.actor.state_dict(), "critic": self.critic.state_dict(),
+            "actor_target": self.actor_target.state_dict(),
+            "critic_target": self.critic_target.state_dict(),
+            "actor_opt": self.actor_opt.state_dict(), "critic_opt": self.critic_opt.state_dict(),
+            "o_norm": {k: torch.as_tensor(v) for k, v in self.o_norm.state_dict().items()},
+            "g_norm": {k: torch.as_tensor(v) for k, v in self.g_norm.state_dict().items()},
+        }
+
+    def load_state_dict(self, state: dict[str, object]) -> None:
+        for name in ("actor", "critic", "actor_target", "critic_target", "actor_opt",
+                     "critic_opt"):
+            getattr(self, name).load_state_dict(state[name])
+        for name in ("o_norm", "g_norm"):
+            sd = state[name]
+            assert isinstance(sd, dict)
+            getattr(self, name).load_state_dict({k: v.numpy() for k, v in sd.items()})

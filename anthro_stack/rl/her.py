@@ -1,0 +1,83 @@
+"""Episode-structured replay buffer with HER ``future`` relabelling at sample time.
+
+Each slot holds one whole episode of T transitions: observations ``o[0..T]``, achieved goals
+``ag[0..T]`` (``ag[t+1]`` is the cube position after action t), desired goals ``g[0..T-1]`` and
+actions ``a[0..T-1]``. A sample draws an episode and a step t uniformly; with probability p
+its goal is replaced by ``ag[f]`` with f drawn uniformly from t+1 .. T - strictly later
+steps of the same episode, the paper's j in [i+1, T]. At the boundary t = T-1 the only future
+goal is the final one, ``ag[T]``. Rewards are recomputed for every sample from the *next*
+achieved goal ``ag[t+1]`` (the reward of action t depends on where it left the cube) with
+the env's pure ``compute_reward``, never through a live env.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+RewardFn = Callable[[np.ndarray, np.ndarray, object], np.ndarray]
+
+
+@dataclass
+class Batch:
+    o: np.ndarray
+    g: np.ndarray
+    a: np.ndarray
+    r: np.ndarray
+    o2: np.ndarray
+
+
+class EpisodeBuffer:
+    """Ring buffer of ``capacity`` episodes of ``T`` steps (float32 storage)."""
+
+    def __init__(self, capacity: int, T: int, obs_size: int, goal_size: int = 3,
+                 action_size: int = 4) -> None:
+        self.capacity, self.T = capacity, T
+        self.o = np.zeros((capacity, T + 1, obs_size), np.float32)
+        self.ag = np.zeros((capacity, T + 1, goal_size), np.float32)
+        self.g = np.zeros((capacity, T, goal_size), np.float32)
+        self.a = np.zeros((capacity, T, action_size), np.float32)
+        self.size = 0
+        self.next = 0
+
+    def add(self, o: np.ndarray, ag: np.ndarray, g: np.ndarray, a: np.ndarray) -> None:
+        """Store episodes: o (E, T+1, n), ag (E, T+1, 3), g (E, T, 3), a (E, T, 4)."""
+        o, ag, g, a = (np.asarray(x) for x in (o, ag, g, a))
+        if o.ndim == 2:
+            o, ag, g, a = o[None], ag[None], g[None], a[None]
+        E = o.shape[0]
+        if o.shape[1] != self.T + 1 or a.shape[1] != self.T:
+            raise ValueError(f"episodes must have T = {self.T} steps, got {a.shape[1]}")
+        idx = (self.next + np.arange(E)) % self.capacity
+        self.o[idx], self.ag[idx], self.g[idx], self.a[idx] = o, ag, g, a
+        self.next = int((self.next + E) % self.capacity)
+        self.size = int(min(self.size + E, self.capacity))
+
+    def sample(self, n: int, rng: np.random.Generator, compute_reward: RewardFn,
+               relabel_probability: float) -> Batch:
+        if self.size == 0:
+            raise ValueError("cannot sample from an empty buffer")
+        e = rng.integers(0, self.size, n)
+        t = rng.integers(0, self.T, n)
+        g = self.g[e, t].copy()
+        relabel = rng.random(n) < relabel_probability
+        # f uniform on t+1 .. T (inclusive): strictly later achieved goals of the same episode
+        f = t + 1 + (rng.random(n) * (self.T - t)).astype(np.int64)
+        g[relabel] = self.ag[e[relabel], f[relabel]]
+        ag_next = self.ag[e, t + 1]
+        r = np.asarray(compute_reward(ag_next, g, None), dtype=np.float32)
+        return Batch(self.o[e, t], g, self.a[e, t], r, self.o[e, t + 1])
+
+    def state_dict(self) -> dict[str, np.ndarray]:
+        n = self.size
+        return {"o": self.o[:n], "ag": self.ag[:n], "g": self.g[:n], "a": self.a[:n],
+                "next": np.array(self.next), "size": np.array(self.size)}
+
+    def load_state_dict(self, state: dict[str, np.ndarray]) -> None:
+        n = int(state["size"])
+        if state["o"].shape[1:] != self.o.shape[1:]:
+            raise ValueError("replay buffer file does not match this run's episode shape")
+        self.o[:n], self.ag[:n], self.g[:n], self.a[:n] = state["o"], state["ag"], state["g"], state["a"]
+        self.size, self.next = n, int(state["next"])

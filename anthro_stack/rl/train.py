@@ -1,0 +1,236 @@
+"""The training loop: collect with exploration, relabel with HER, update DDPG, evaluate.
+
+Per epoch (paper 5.2): set the clip limit from the schedule; ``episodes_per_epoch`` episodes,
+an update (``gradient_steps`` gradient steps, then a target-network step) after every
+``episodes_per_update`` of them; then ``eval_episodes`` deterministic episodes with fixed seeds.
+Every epoch appends a CSV row and TensorBoard scalars and writes a checkpoint atomically
+(temp file, then rename) with networks, optimizers, normalizers, RNG states, the episode
+counter and the epoch; the replay buffer goes next to it. ``resume`` continues exactly: episode
+seeds derive from the run seed and the episode counter, and all random state is restored.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from anthro_stack.rl.config import TrainConfig
+from anthro_stack.rl.ddpg import DDPG
+from anthro_stack.rl.her import EpisodeBuffer
+
+CHECKPOINT = "checkpoint.pt"
+BUFFER = "buffer.npz"
+CSV_FIELDS = ("epoch", "success_rate", "critic_loss", "actor_loss", "bc_loss", "q_mean",
+              "clip_limit", "env_steps", "steps_per_s", "wall_s")
+
+
+class CheckpointError(ValueError):
+    """A checkpoint that is corrupt, foreign or of another run shape."""
+
+
+@dataclass(frozen=True)
+class Demonstrations:
+    """Expert episodes as arrays: o (E, T+1, n), ag (E, T+1, 3), g (E, T, 3), a (E, T, 4)."""
+
+    o: np.ndarray
+    ag: np.ndarray
+    g: np.ndarray
+    a: np.ndarray
+
+
+def atomic_write(path: Path, write: Callable[[Path], None]) -> None:
+    """Write through ``write(tmp_path)``, then rename over ``path`` (never half-written)."""
+    tmp = path.with_name(path.name + ".tmp")
+    write(tmp)
+    os.replace(tmp, path)
+
+
+def run_episode(env: gym.Env, agent: DDPG, seed: int, clip_limit: float,
+                rng: np.random.Generator | None, cfg: TrainConfig
+                ) -> tuple[dict[str, np.ndarray], bool]:
+    """One episode; exploration if ``rng`` is given, else deterministic."""
+    obs, _ = env.reset(seed=seed, options={"clip_limit": clip_limit})
+    o, ag, g, acts = [obs["observation"]], [obs["achieved_goal"]], [], []
+    done, success = False, False
+    while not done:
+        a = agent.act(obs["observation"], obs["desired_goal"])
+        if rng is not None:
+            a = np.clip(a + cfg.exploration.noise_std * rng.standard_normal(a.shape), -1, 1)
+            if rng.random() < cfg.exploration.random_prob:
+                a = rng.uniform(-1.0, 1.0, a.shape)
+        g.append(obs["desired_goal"])
+        obs, _, term, trunc, info = env.step(a.astype(np.float32))
+        o.append(obs["observation"])
+        ag.append(obs["achieved_goal"])
+        acts.append(a)
+        done = term or trunc
+        success = bool(info["is_success"])
+    ep = {"o": np.array(o), "ag": np.array(ag), "g": np.array(g), "a": np.array(acts)}
+    return ep, success
+
+
+class Trainer:
+    """Holds one run's agent, buffers, RNG and logs."""
+
+    def __init__(self, cfg: TrainConfig, make_env: Callable[[], gym.Env], out: Path, seed: int,
+                 demos: Demonstrations | None = None) -> None:
+        self.cfg, self.out, self.seed = cfg, Path(out), seed
+        torch.set_num_threads(cfg.loop.threads)
+        torch.manual_seed(seed)
+        self.rng = np.random.default_rng(seed)
+        self.env = make_env()
+        self.eval_env = self.env
+        self.compute_reward = self.env.unwrapped.compute_reward  # pure, vectorized
+        spec = self.env.spec
+        self.T = int(spec.max_episode_steps) if spec and spec.max_episode_steps else 150
+        obs_space = self.env.observation_space["observation"]  # type: ignore[index]
+        n = int(obs_space.shape[0])
+        gamma = cfg.ddpg.gamma if cfg.ddpg.gamma > 0 else 1.0 - 1.0 / self.T
+        self.agent = DDPG(n, 3, 4, cfg.ddpg, cfg.demo, gamma)
+        self.buffer = EpisodeBuffer(cfg.her.buffer_episodes, self.T, n)
+        self.demo_buffer: EpisodeBuffer | None = None
+        self.epoch = 0
+        self.episodes = 0
+        self.env_steps = 0
+        if demos is not None and cfg.demo.mode != "none":
+            d = demos
+            if cfg.demo.episodes:
+                d = Demonstrations(*(x[: cfg.demo.episodes] for x in (d.o, d.ag, d.g, d.a)))
+            if d.a.shape[1] != self.T or d.o.shape[2] != n:
+                raise ValueError(f"demonstrations have shape {d.o.shape}, expected (E, {self.T + 1}, {n})")
+            target = self.buffer
+            if cfg.demo.mode == "bc":
+                self.demo_buffer = EpisodeBuffer(len(d.a), self.T, n)
+                target = self.demo_buffer
+            target.add(d.o, d.ag, d.g, d.a)
+            self._update_normalizers(d.o, d.ag, d.g)
+        self.out.mkdir(parents=True, exist_ok=True)
+
+    def _update_normalizers(self, o: np.ndarray, ag: np.ndarray, g: np.ndarray) -> None:
+        self.agent.o_norm.update(o.reshape(-1, o.shape[-1]))
+        self.agent.g_norm.update(np.concatenate([g.reshape(-1, 3), ag.reshape(-1, 3)]))
+
+    def episode_seed(self) -> int:
+        return self.seed * 10_000_000 + self.episodes
+
+    def run_epoch(self) -> dict[str, float]:
+        cfg = self.cfg
+        limit = cfg.schedule.limit(self.epoch)
+        t0 = time.perf_counter()
+        losses: list[dict[str, float]] = []
+        steps0 = self.env_steps
+        p = cfg.her.relabel_probability
+        for _ in range(cfg.loop.episodes_per_epoch // cfg.loop.episodes_per_update):
+            for _ in range(cfg.loop.episodes_per_update):
+                ep, _ = run_episode(self.env, self.agent, self.episode_seed(), limit, self.rng, cfg)
+                self.episodes += 1
+                self.env_steps += len(ep["a"])
+                self.buffer.add(ep["o"], ep["ag"], ep["g"], ep["a"])
+                self._update_normalizers(ep["o"], ep["ag"], ep["g"])
+            for _ in range(cfg.loop.gradient_steps):
+                batch = self.buffer.sample(cfg.ddpg.batch_size, self.rng, self.compute_reward, p)
+                demo = None
+                if self.demo_buffer is not None:
+                    demo = self.demo_buffer.sample(cfg.demo.demo_batch_size, self.rng,
+                                                   self.compute_reward, p)
+                losses.append(self.agent.update(batch, demo))
+            self.agent.update_targets()
+        train_s = time.perf_counter() - t0
+        successes = [
+            run_episode(self.eval_env, self.agent, cfg.loop.eval_seed + i, limit, None, cfg)[1]
+            for i in range(cfg.loop.eval_episodes)
+        ]
+        mean = {k: float(np.mean([x[k] for x in losses])) if losses else float("nan")
+                for k in ("critic_loss", "actor_loss", "bc_loss", "q_mean")}
+        row = {"epoch": self.epoch, "success_rate": float(np.mean(successes)) if successes else float("nan"),
+               **mean, "clip_limit": limit, "env_steps": self.env_steps,
+               "steps_per_s": (self.env_steps - steps0) / train_s,
+               "wall_s": time.perf_counter() - t0}
+        self.epoch += 1
+        return row
+
+    # --- persistence ----------------------------------------------------------------------
+    def save(self) -> None:
+        state = {
+            "format": "anthro_stack.rl.checkpoint/1",
+            "agent": self.agent.state_dict(), "epoch": self.epoch, "episodes": self.episodes,
+            "env_steps": self.env_steps, "seed": self.seed,
+            "rng": json.dumps(self.rng.bit_generator.state),
+            "torch_rng": torch.get_rng_state(), "config": json.dumps(self.cfg.to_dict()),
+        }
+        atomic_write(self.out / BUFFER, lambda p: np.savez(open(p, "wb"), **self.buffer.state_dict()))
+        atomic_write(self.out / CHECKPOINT, lambda p: torch.save(state, p))
+
+    def load(self) -> None:
+        path = self.out / CHECKPOINT
+        state = load_checkpoint(path)
+        if json.loads(state["config"]) != json.loads(json.dumps(self.cfg.to_dict())):
+            raise CheckpointError(f"{path} was written with another config; refusing to resume")
+        self.agent.load_state_dict(state["agent"])
+        self.epoch, self.episodes = int(state["epoch"]), int(state["episodes"])
+        self.env_steps = int(state["env_steps"])
+        self.rng.bit_generator.state = json.loads(state["rng"])
+        torch.set_rng_state(state["torch_rng"])
+        with np.load(self.out / BUFFER) as data:
+            self.buffer.load_state_dict({k: data[k] for k in data.files})
+
+
+def load_checkpoint(path: Path) -> dict[str, Any]:
+    """Load a checkpoint with ``weights_only=True``; refuse corrupt or foreign files."""
+    if not Path(path).is_file():
+        raise CheckpointError(f"no checkpoint at {path}")
+    try:
+        state = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as exc:  # torch raises several types for corrupt or unsafe files
+        raise CheckpointError(f"{path} is not a readable checkpoint: {exc}") from exc
+    if not isinstance(state, dict) or state.get("format") != "anthro_stack.rl.checkpoint/1":
+        raise CheckpointError(f"{path} is not an anthro_stack training checkpoint")
+    return state
+
+
+def train(cfg: TrainConfig, make_env: Callable[[], gym.Env], out: Path, seed: int,
+          demos: Demonstrations | None = None, resume: bool = False,
+          progress: bool = True) -> list[dict[str, float]]:
+    """Run (or resume) a training run into ``out``; returns the CSV rows written this call."""
+    out = Path(out)
+    trainer = Trainer(cfg, make_env, out, seed, demos)
+    csv_path = out / "progress.csv"
+    if resume:
+        trainer.load()
+    else:
+        with open(out / "config.json", "w") as f:
+            json.dump({"seed": seed, **cfg.to_dict()}, f, indent=2)
+        with open(csv_path, "w", newline="") as f:
+            csv.DictWriter(f, CSV_FIELDS).writeheader()
+    from torch.utils.tensorboard import SummaryWriter
+
+    writer = SummaryWriter(str(out / "tb"))
+    rows = []
+    bar = tqdm(range(trainer.epoch, cfg.loop.epochs), desc=f"train {cfg.task} s{seed}",
+               unit="epoch", disable=not progress, initial=trainer.epoch, total=cfg.loop.epochs)
+    for _ in bar:
+        row = trainer.run_epoch()
+        rows.append(row)
+        with open(csv_path, "a", newline="") as f:
+            csv.DictWriter(f, CSV_FIELDS).writerow(row)
+        for k, v in row.items():
+            if k != "epoch":
+                writer.add_scalar(k, v, int(row["epoch"]))
+        writer.flush()
+        trainer.save()
+        bar.set_postfix(success=f"{row['success_rate']:.2f}", critic=f"{row['critic_loss']:.3f}",
+                        q=f"{row['q_mean']:.2f}", sps=f"{row['steps_per_s']:.0f}",
+                        clip=row["clip_limit"])
+    writer.close()
+    return rows

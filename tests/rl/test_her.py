@@ -1,0 +1,52 @@
+"""HER relabelling: rewards equal compute_reward; future goals come from later steps."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from anthro_stack.rl.her import EpisodeBuffer
+
+
+def reward(ag: np.ndarray, g: np.ndarray, info: object) -> np.ndarray:
+    return -(np.linalg.norm(ag - g, axis=-1) >= 0.05).astype(np.float32)
+
+
+def make_buffer(rng: np.random.Generator, episodes: int = 5, T: int = 10) -> EpisodeBuffer:
+    buf = EpisodeBuffer(episodes, T, obs_size=2)
+    for e in range(episodes):
+        # achieved goal encodes (episode, step) so relabels can be traced back
+        ag = np.stack([np.full(T + 1, e), np.arange(T + 1), np.zeros(T + 1)], axis=1) * 1.0
+        o = np.stack([np.full(T + 1, e), np.arange(T + 1)], axis=1) * 1.0
+        buf.add(o, ag, np.full((T, 3), 99.0), rng.uniform(-1, 1, (T, 4)))
+    return buf
+
+
+def test_relabelled_goals_are_strictly_later_in_the_same_episode(rng):
+    buf = make_buffer(rng)
+    b = buf.sample(5000, rng, reward, relabel_probability=0.8)
+    relabelled = b.g[:, 0] != 99.0
+    assert 0.75 < relabelled.mean() < 0.85
+    episode, step = b.o[:, 0], b.o[:, 1]
+    assert np.all(b.g[relabelled, 0] == episode[relabelled])  # same episode
+    assert np.all(b.g[relabelled, 1] >= step[relabelled] + 1)  # strictly later
+    assert np.all(b.g[relabelled, 1] <= buf.T)
+    # the boundary t = T-1 gets the final achieved goal
+    last = relabelled & (step == buf.T - 1)
+    assert last.any() and np.all(b.g[last, 1] == buf.T)
+
+
+def test_rewards_equal_compute_reward_on_next_achieved_goal(rng):
+    buf = make_buffer(rng)
+    b = buf.sample(2000, rng, reward, relabel_probability=0.8)
+    e, t = b.o[:, 0].astype(int), b.o[:, 1].astype(int)
+    expected = reward(buf.ag[e, t + 1], b.g, None)
+    np.testing.assert_array_equal(b.r, expected)
+    np.testing.assert_array_equal(b.o2[:, 1], t + 1)
+    assert (b.r == 0).any()  # the next achieved goal itself is sometimes chosen
+
+
+def test_ring_buffer_overwrites_oldest(rng):
+    buf = make_buffer(rng, episodes=3)
+    o = np.zeros((11, 2)) + 7
+    buf.add(o, np.zeros((11, 3)), np.zeros((10, 3)), np.zeros((10, 4)))
+    assert buf.size == 3 and buf.o[0, 0, 0] == 7
