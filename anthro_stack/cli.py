@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 from collections.abc import Callable, Sequence
+from pathlib import Path
 
 
 def cmd_model(args: argparse.Namespace) -> int:
@@ -39,9 +39,11 @@ def cmd_collect_expert(args: argparse.Namespace) -> int:
     if args.episodes < 1:
         raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
     kept, attempted = collect_expert(args.task, args.episodes, Path(args.out), seed=args.seed)
-    print(f"{args.task}: kept {kept} successful episodes of {attempted} "
-          f"({100 * kept / attempted:.1f} % expert success), seeds {args.seed}..."
-          f"{args.seed + attempted - 1}, dataset under {args.out}")
+    print(
+        f"{args.task}: kept {kept} successful episodes of {attempted} "
+        f"({100 * kept / attempted:.1f} % expert success), seeds {args.seed}..."
+        f"{args.seed + attempted - 1}, dataset under {args.out}"
+    )
     return 0
 
 
@@ -65,14 +67,15 @@ def cmd_train(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and (out / "checkpoint.pt").exists() and not args.resume:
         raise ValueError(f"{out} already holds a run; pass --resume to continue it")
-    rows = train(cfg, lambda: gym.make(ENV_IDS[cfg.task]), out, args.seed, demos,
-                 resume=args.resume)
+    rows = train(
+        cfg, lambda: gym.make(ENV_IDS[cfg.task]), out, args.seed, demos, resume=args.resume
+    )
     if rows:
         print(f"last epoch {int(rows[-1]['epoch'])}: eval success {rows[-1]['success_rate']:.2f}")
     return 0
 
 
-BENCHES = {"ik": "ik", "command-layer": "command_layer"}
+BENCHES = {"ik": "ik", "command-layer": "command_layer", "env-throughput": "env_throughput"}
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -98,7 +101,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_collect_expert)
 
     p = sub.add_parser("train", help="train DDPG + HER on a task from a preset TOML")
-    p.add_argument("--config", required=True, help="preset, e.g. controllers/training/push_tuned.toml")
+    p.add_argument(
+        "--config", required=True, help="preset, e.g. controllers/training/push_tuned.toml"
+    )
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", required=True, help="run folder (runs/...)")
     p.add_argument("--epochs", type=int, default=None, help="override loop.epochs")

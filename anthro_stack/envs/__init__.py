@@ -17,5 +17,9 @@ for _suffix, _task in TASK_IDS.items():
     _id = f"Anthro{_suffix}-v0"
     ENV_IDS[_task] = _id
     if _id not in gym.registry:
-        gym.register(id=_id, entry_point="anthro_stack.envs.core:AnthroEnv",
-                     kwargs={"task": _task}, max_episode_steps=MAX_EPISODE_STEPS)
+        gym.register(
+            id=_id,
+            entry_point="anthro_stack.envs.core:AnthroEnv",
+            kwargs={"task": _task},
+            max_episode_steps=MAX_EPISODE_STEPS,
+        )

@@ -8,9 +8,9 @@ Episodes: the env never terminates; it is truncated after 150 steps (``max_episo
 registration), as in the paper, so every stored episode has the same length and HER needs no
 special case. ``info["is_success"]`` is reported at every step.
 
-Determinism: each reset restores a PyBullet snapshot taken at construction (bodies, contacts)
-before placing the arm and the cube, so ``reset(seed=s)`` plus the same actions reproduce the
-observations bit for bit, whatever ran before.
+Determinism: each reset rebuilds the PyBullet world (PyBullet's state snapshots do not restore
+contact caches), so ``reset(seed=s)`` plus the same actions reproduce the observations bit for
+bit, whatever ran before.
 """
 
 from __future__ import annotations
@@ -47,10 +47,16 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         config_path: another controller TOML.
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 12}
+    metadata = {"render_modes": ("rgb_array",), "render_fps": 12}  # noqa: RUF012
 
-    def __init__(self, task: str = "push", render_mode: str | None = None, raw: bool = False,
-                 clip_limit: float | None = None, config_path: str | Path | None = None) -> None:
+    def __init__(
+        self,
+        task: str = "push",
+        render_mode: str | None = None,
+        raw: bool = False,
+        clip_limit: float | None = None,
+        config_path: str | Path | None = None,
+    ) -> None:
         if task not in TASKS:
             raise ValueError(f"unknown task {task!r}; valid: {', '.join(TASKS)}")
         if render_mode not in (None, "rgb_array"):
@@ -68,15 +74,15 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         self.kin = ArmKinematics()
         self.clip_limit = self.config.schedule(task).limit(0) if clip_limit is None else clip_limit
         self.layer: CommandLayer | None = None
-        self.goal_marker = self.scene.add_goal_marker(np.zeros(3), 0.025)
-        self._snapshot = self.scene.client.saveState()
         n = observation_size(task)
         box = gym.spaces.Box
-        self.observation_space = gym.spaces.Dict({
-            "observation": box(-np.inf, np.inf, (n,), np.float64),
-            "achieved_goal": box(-np.inf, np.inf, (3,), np.float64),
-            "desired_goal": box(-np.inf, np.inf, (3,), np.float64),
-        })
+        self.observation_space = gym.spaces.Dict(  # type: ignore[assignment]
+            {
+                "observation": box(-np.inf, np.inf, (n,), np.float64),
+                "achieved_goal": box(-np.inf, np.inf, (3,), np.float64),
+                "desired_goal": box(-np.inf, np.inf, (3,), np.float64),
+            }
+        )
         self.action_space = box(-1.0, 1.0, (4,), np.float32)
         model_hand = self._hand_range()
         self.hand_start = model_hand[0] if self.task.gripper_blocked else model_hand[1]
@@ -95,8 +101,9 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             self.layer.set_clip_limit(self.clip_limit)
 
     # --- gymnasium API -----------------------------------------------------------------------
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
-              ) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         super().reset(seed=seed)
         options = options or {}
         unknown = set(options) - {"clip_limit"}
@@ -104,21 +111,24 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             raise ValueError(f"unknown reset option(s) {sorted(unknown)}; valid: clip_limit")
         if "clip_limit" in options:
             self.set_clip_limit(float(options["clip_limit"]))
-        self.scene.client.restoreState(self._snapshot)
+        self.scene.rebuild()
+        self.goal_marker = self.scene.add_goal_marker(np.zeros(3), 0.025)
         obj, goal = self.task.reset(self.np_random)
         self.scene.reset_joints(np.array([*HOME_ARM, self.hand_start]))
         self.scene.reset_cube(obj)
         self.scene.move_marker(self.goal_marker, goal)
-        self.target.disable()
+        self.target.enabled = False  # the rebuilt arm starts limp
         self.target.t = 0.0
-        self.layer = CommandLayer(self.target, self.config, kin=self.kin,
-                                  clip_limit=self.clip_limit, raw=self.raw)
+        self.layer = CommandLayer(
+            self.target, self.config, kin=self.kin, clip_limit=self.clip_limit, raw=self.raw
+        )
         self.layer.start()
         obs = self._observation()
         return obs, {"is_success": bool(self.task.is_success(obs["achieved_goal"], goal))}
 
-    def step(self, action: np.ndarray) -> tuple[dict[str, np.ndarray], float, bool, bool,
-                                               dict[str, Any]]:
+    def step(
+        self, action: np.ndarray
+    ) -> tuple[dict[str, np.ndarray], float, bool, bool, dict[str, Any]]:
         if self.layer is None:
             raise RuntimeError("step() before reset()")
         a = np.asarray(action, dtype=float)
@@ -134,12 +144,13 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         }
         return obs, reward, False, False, info
 
-    def compute_reward(self, achieved_goal: np.ndarray, desired_goal: np.ndarray,
-                       info: Any) -> np.ndarray:
+    def compute_reward(
+        self, achieved_goal: np.ndarray, desired_goal: np.ndarray, info: Any
+    ) -> np.ndarray:
         """Vectorized sparse reward (HER relabels with it)."""
         return self.task.compute_reward(achieved_goal, desired_goal, info)
 
-    def render(self) -> np.ndarray | None:  # type: ignore[override]
+    def render(self) -> np.ndarray | None:
         if self.render_mode != "rgb_array":
             return None
         return self.scene.render()
@@ -152,8 +163,17 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         s = self.scene
         ee_pos, ee_quat, ee_lin, ee_ang = s.link_state("ee")
         pos, quat, lin, ang = s.cube_state()
-        parts = [ee_pos, s.euler(ee_quat), ee_lin, ee_ang, pos, s.euler(quat), pos - ee_pos,
-                 lin, ang]
+        parts = [
+            ee_pos,
+            s.euler(ee_quat),
+            ee_lin,
+            ee_ang,
+            pos,
+            s.euler(quat),
+            pos - ee_pos,
+            lin,
+            ang,
+        ]
         if not self.task.gripper_blocked:
             parts.append(np.array([s.joint_states()[0][7]]))
         return {

@@ -63,13 +63,17 @@ class ExpertEpisodes:
     seeds: np.ndarray
 
 
-def run_expert_episode(env: gym.Env, expert: ScriptedExpert, seed: int):  # type: ignore[no-untyped-def]
+def run_expert_episode(
+    env: gym.Env, expert: ScriptedExpert, seed: int
+) -> tuple[dict[str, list[np.ndarray]], list[np.ndarray], list[float], bool]:
     """One expert episode; returns (observations dict of lists, actions, rewards, success)."""
     obs, _ = env.reset(seed=seed)
     expert.reset()
     keys = ("observation", "achieved_goal", "desired_goal")
     observations = {k: [obs[k]] for k in keys}
-    actions, rewards, success = [], [], False
+    actions: list[np.ndarray] = []
+    rewards: list[float] = []
+    success = False
     done = False
     while not done:
         a = expert.act(obs).astype(np.float32)
@@ -77,14 +81,19 @@ def run_expert_episode(env: gym.Env, expert: ScriptedExpert, seed: int):  # type
         for k in keys:
             observations[k].append(obs[k])
         actions.append(a)
-        rewards.append(r)
+        rewards.append(float(r))
         success = bool(info["is_success"])
         done = term or trunc
     return observations, actions, rewards, success
 
 
-def collect_expert(task: str, episodes: int, root: Path = DEFAULT_ROOT, seed: int = 0,
-                   max_attempts_factor: float = 2.0) -> tuple[int, int]:
+def collect_expert(
+    task: str,
+    episodes: int,
+    root: Path = DEFAULT_ROOT,
+    seed: int = 0,
+    max_attempts_factor: float = 2.0,
+) -> tuple[int, int]:
     """Record ``episodes`` successful expert episodes; returns (kept, attempted)."""
     from minari import create_dataset_from_buffers
     from minari.data_collector import EpisodeBuffer
@@ -103,27 +112,38 @@ def collect_expert(task: str, episodes: int, root: Path = DEFAULT_ROOT, seed: in
             if not success:
                 continue
             T = len(actions)
-            buffers.append(EpisodeBuffer(
-                id=len(buffers), seed=ep_seed,
-                observations={k: np.asarray(v) for k, v in obs.items()},
-                actions=np.asarray(actions), rewards=list(rewards),
-                terminations=[False] * T, truncations=[False] * (T - 1) + [True],
-                infos={}))
+            buffers.append(
+                EpisodeBuffer(
+                    id=len(buffers),
+                    seed=ep_seed,
+                    observations={k: np.asarray(v) for k, v in obs.items()},
+                    actions=np.asarray(actions),
+                    rewards=list(rewards),
+                    terminations=[False] * T,
+                    truncations=[False] * (T - 1) + [True],
+                    infos={},
+                )
+            )
             bar.update(1)
     if len(buffers) < episodes:
-        raise RuntimeError(f"only {len(buffers)} of {episodes} expert episodes succeeded "
-                           f"in {attempted} attempts")
+        raise RuntimeError(
+            f"only {len(buffers)} of {episodes} expert episodes succeeded in {attempted} attempts"
+        )
     with _minari_root(root):
         from minari import delete_dataset, list_local_datasets
 
         if dataset_id(task) in list_local_datasets():
             delete_dataset(dataset_id(task))
         create_dataset_from_buffers(
-            dataset_id=dataset_id(task), buffer=buffers, env=ENV_IDS[task], eval_env=ENV_IDS[task],
+            dataset_id=dataset_id(task),
+            buffer=buffers,
+            env=ENV_IDS[task],
+            eval_env=ENV_IDS[task],
             algorithm_name="anthro_stack.envs.expert.ScriptedExpert",
             description=f"Successful scripted-expert episodes of {ENV_IDS[task]} "
-                        f"(observation layout v{LAYOUT_VERSION}), first seed {seed}.",
-            code_permalink="anthro_stack/envs/expert.py")
+            f"(observation layout v{LAYOUT_VERSION}), first seed {seed}.",
+            code_permalink="anthro_stack/envs/expert.py",
+        )
     env.close()
     return len(buffers), attempted
 
@@ -136,19 +156,29 @@ def load_expert_episodes(task: str, root: Path = DEFAULT_ROOT) -> ExpertEpisodes
         try:
             ds = minari.load_dataset(dataset_id(task))
         except Exception as exc:  # minari raises several types for missing/corrupt files
-            raise DatasetError(f"cannot load expert dataset {dataset_id(task)!r} from "
-                               f"{Path(root).resolve()}: {exc}. Create it with "
-                               f"`anthro-stack collect-expert --task {task}`") from exc
+            raise DatasetError(
+                f"cannot load expert dataset {dataset_id(task)!r} from "
+                f"{Path(root).resolve()}: {exc}. Create it with "
+                f"`anthro-stack collect-expert --task {task}`"
+            ) from exc
         env_id = ds.spec.env_spec.id if ds.spec.env_spec is not None else None
         if env_id != ENV_IDS[task]:
-            raise DatasetError(f"dataset {dataset_id(task)!r} is for {env_id!r}, not {ENV_IDS[task]!r}")
+            raise DatasetError(
+                f"dataset {dataset_id(task)!r} is for {env_id!r}, not {ENV_IDS[task]!r}"
+            )
         n = observation_size(task)
         obs, ag, dg, act, seeds = [], [], [], [], []
-        for ep in ds.iterate_episodes():
+        try:
+            episodes = list(ds.iterate_episodes())
+        except Exception as exc:  # h5py raises OSError and others on damaged files
+            raise DatasetError(f"dataset {dataset_id(task)!r} is corrupt: {exc}") from exc
+        for ep in episodes:
             o = ep.observations
             if not isinstance(o, dict) or o["observation"].shape[-1] != n:
-                raise DatasetError(f"dataset {dataset_id(task)!r}: observation layout does not "
-                                   f"match {task} (expected {n} values per observation)")
+                raise DatasetError(
+                    f"dataset {dataset_id(task)!r}: observation layout does not "
+                    f"match {task} (expected {n} values per observation)"
+                )
             obs.append(o["observation"])
             ag.append(o["achieved_goal"])
             dg.append(o["desired_goal"][:-1])
@@ -157,5 +187,4 @@ def load_expert_episodes(task: str, root: Path = DEFAULT_ROOT) -> ExpertEpisodes
     lengths = {a.shape[0] for a in act}
     if len(lengths) != 1:
         raise DatasetError(f"dataset {dataset_id(task)!r}: episodes of unequal length {lengths}")
-    return ExpertEpisodes(np.array(obs), np.array(ag), np.array(dg), np.array(act),
-                          np.array(seeds))
+    return ExpertEpisodes(np.array(obs), np.array(ag), np.array(dg), np.array(act), np.array(seeds))

@@ -89,12 +89,16 @@ class ScriptedExpert:
         return a
 
     # --- pick and place -----------------------------------------------------------------
-    def _pick(self, ee: np.ndarray, cube: np.ndarray, goal: np.ndarray, opening: float
-              ) -> np.ndarray:
+    def _pick(
+        self, ee: np.ndarray, cube: np.ndarray, goal: np.ndarray, opening: float
+    ) -> np.ndarray:
         grasp_ee = cube - GRASP_OFFSET
         grasp_ee[2] = HAND_Z + (cube[2] - 0.025)
         a = np.zeros(4)
-        if self.phase in ("carry", "close") and np.linalg.norm(cube - (ee + np.r_[0, 0, -0.005])) > 0.04:
+        if (
+            self.phase in ("carry", "close")
+            and np.linalg.norm(cube - (ee + np.r_[0, 0, -0.005])) > 0.04
+        ):
             self.phase = "approach"  # dropped it
             self.closed_steps = 0
         if self.phase == "approach":

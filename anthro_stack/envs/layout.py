@@ -69,11 +69,22 @@ def layout_dict(task: str) -> dict[str, object]:
         "task": task,
         "frame": "world = arm base: origin at pedestal foot on the table top, x forward, z up",
         "observation": [
-            {"name": f.name, "start": sl[f.name].start, "stop": sl[f.name].stop, "unit": f.unit,
-             "description": f.description} for f in fields
+            {
+                "name": f.name,
+                "start": sl[f.name].start,
+                "stop": sl[f.name].stop,
+                "unit": f.unit,
+                "description": f.description,
+            }
+            for f in fields
         ],
-        "desired_goal": {"name": GOAL.name, "start": n, "stop": n + 3, "unit": GOAL.unit,
-                         "description": GOAL.description},
+        "desired_goal": {
+            "name": GOAL.name,
+            "start": n,
+            "stop": n + 3,
+            "unit": GOAL.unit,
+            "description": GOAL.description,
+        },
         "policy_input": "concatenate(observation, desired_goal)",
         "policy_input_size": n + 3,
         "action": {
@@ -81,6 +92,6 @@ def layout_dict(task: str) -> dict[str, object]:
             "range": [-1.0, 1.0],
             "scale": "times the action-clip limit [m per policy step]",
             "meaning": "hand target = measured ee position + scaled (dx, dy, dz); "
-                       "hand opening target = measured opening + scaled dgrip",
+            "hand opening target = measured opening + scaled dgrip",
         },
     }

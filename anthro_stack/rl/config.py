@@ -171,7 +171,7 @@ class TrainConfig:
         if self.task not in ("push", "pick_and_place"):
             raise ConfigError(f"task={self.task!r}; valid: push, pick_and_place")
 
-    def to_dict(self) -> dict:  # type: ignore[type-arg]
+    def to_dict(self) -> dict[str, object]:
         return asdict(self)
 
     def digest(self) -> str:

@@ -62,8 +62,15 @@ class Critic(nn.Module):
 class DDPG:
     """Networks, optimizers and normalizers of one agent."""
 
-    def __init__(self, obs_size: int, goal_size: int, action_size: int, cfg: DDPGConfig,
-                 demo: DemoConfig, gamma: float) -> None:
+    def __init__(
+        self,
+        obs_size: int,
+        goal_size: int,
+        action_size: int,
+        cfg: DDPGConfig,
+        demo: DemoConfig,
+        gamma: float,
+    ) -> None:
         self.cfg, self.demo, self.gamma = cfg, demo, gamma
         inp = obs_size + goal_size
         self.actor = Actor(inp, action_size, cfg.hidden, cfg.layers)
@@ -89,8 +96,12 @@ class DDPG:
     def update(self, batch: Batch, demo_batch: Batch | None = None) -> dict[str, float]:
         """One gradient step for critic and actor; returns losses and the mean Q."""
         if demo_batch is not None:
-            batch = Batch(*(np.concatenate([getattr(batch, k), getattr(demo_batch, k)])
-                            for k in ("o", "g", "a", "r", "o2")))
+            batch = Batch(
+                *(
+                    np.concatenate([getattr(batch, k), getattr(demo_batch, k)])
+                    for k in ("o", "g", "a", "r", "o2")
+                )
+            )
         x = self.inputs(batch.o, batch.g)
         x2 = self.inputs(batch.o2, batch.g)
         a = torch.as_tensor(batch.a, dtype=torch.float32)
@@ -120,8 +131,12 @@ class DDPG:
         self.actor_opt.zero_grad()
         actor_loss.backward()
         self.actor_opt.step()
-        return {"critic_loss": critic_loss.item(), "actor_loss": actor_loss.item(),
-                "bc_loss": bc_loss.item(), "q_mean": q.mean().item()}
+        return {
+            "critic_loss": critic_loss.item(),
+            "actor_loss": actor_loss.item(),
+            "bc_loss": bc_loss.item(),
+            "q_mean": q.mean().item(),
+        }
 
     @torch.no_grad()
     def update_targets(self) -> None:
@@ -133,17 +148,18 @@ class DDPG:
     # --- persistence ------------------------------------------------------------------------
     def state_dict(self) -> dict[str, object]:
         return {
-            "actor": self.actor.state_dict(), "critic": self.critic.state_dict(),
+            "actor": self.actor.state_dict(),
+            "critic": self.critic.state_dict(),
             "actor_target": self.actor_target.state_dict(),
             "critic_target": self.critic_target.state_dict(),
-            "actor_opt": self.actor_opt.state_dict(), "critic_opt": self.critic_opt.state_dict(),
+            "actor_opt": self.actor_opt.state_dict(),
+            "critic_opt": self.critic_opt.state_dict(),
             "o_norm": {k: torch.as_tensor(v) for k, v in self.o_norm.state_dict().items()},
             "g_norm": {k: torch.as_tensor(v) for k, v in self.g_norm.state_dict().items()},
         }
 
     def load_state_dict(self, state: dict[str, object]) -> None:
-        for name in ("actor", "critic", "actor_target", "critic_target", "actor_opt",
-                     "critic_opt"):
+        for name in ("actor", "critic", "actor_target", "critic_target", "actor_opt", "critic_opt"):
             getattr(self, name).load_state_dict(state[name])
         for name in ("o_norm", "g_norm"):
             sd = state[name]

@@ -32,8 +32,9 @@ class Batch:
 class EpisodeBuffer:
     """Ring buffer of ``capacity`` episodes of ``T`` steps (float32 storage)."""
 
-    def __init__(self, capacity: int, T: int, obs_size: int, goal_size: int = 3,
-                 action_size: int = 4) -> None:
+    def __init__(
+        self, capacity: int, T: int, obs_size: int, goal_size: int = 3, action_size: int = 4
+    ) -> None:
         self.capacity, self.T = capacity, T
         self.o = np.zeros((capacity, T + 1, obs_size), np.float32)
         self.ag = np.zeros((capacity, T + 1, goal_size), np.float32)
@@ -55,8 +56,9 @@ class EpisodeBuffer:
         self.next = int((self.next + E) % self.capacity)
         self.size = int(min(self.size + E, self.capacity))
 
-    def sample(self, n: int, rng: np.random.Generator, compute_reward: RewardFn,
-               relabel_probability: float) -> Batch:
+    def sample(
+        self, n: int, rng: np.random.Generator, compute_reward: RewardFn, relabel_probability: float
+    ) -> Batch:
         if self.size == 0:
             raise ValueError("cannot sample from an empty buffer")
         e = rng.integers(0, self.size, n)
@@ -72,12 +74,23 @@ class EpisodeBuffer:
 
     def state_dict(self) -> dict[str, np.ndarray]:
         n = self.size
-        return {"o": self.o[:n], "ag": self.ag[:n], "g": self.g[:n], "a": self.a[:n],
-                "next": np.array(self.next), "size": np.array(self.size)}
+        return {
+            "o": self.o[:n],
+            "ag": self.ag[:n],
+            "g": self.g[:n],
+            "a": self.a[:n],
+            "next": np.array(self.next),
+            "size": np.array(self.size),
+        }
 
     def load_state_dict(self, state: dict[str, np.ndarray]) -> None:
         n = int(state["size"])
         if state["o"].shape[1:] != self.o.shape[1:]:
             raise ValueError("replay buffer file does not match this run's episode shape")
-        self.o[:n], self.ag[:n], self.g[:n], self.a[:n] = state["o"], state["ag"], state["g"], state["a"]
+        self.o[:n], self.ag[:n], self.g[:n], self.a[:n] = (
+            state["o"],
+            state["ag"],
+            state["g"],
+            state["a"],
+        )
         self.size, self.next = n, int(state["next"])

@@ -35,14 +35,22 @@ class Normalizer:
         return np.clip((x - self.mean) / self.std, -self.clip, self.clip)
 
     def state_dict(self) -> dict[str, np.ndarray]:
-        return {"total": self.total.copy(), "total_sq": self.total_sq.copy(),
-                "count": np.array(self.count), "mean": self.mean.copy(), "std": self.std.copy(),
-                "clip": np.array(self.clip), "eps": np.array(self.eps)}
+        return {
+            "total": self.total.copy(),
+            "total_sq": self.total_sq.copy(),
+            "count": np.array(self.count),
+            "mean": self.mean.copy(),
+            "std": self.std.copy(),
+            "clip": np.array(self.clip),
+            "eps": np.array(self.eps),
+        }
 
     def load_state_dict(self, state: dict[str, np.ndarray]) -> None:
         if np.asarray(state["mean"]).shape != (self.size,):
-            raise ValueError(f"normalizer state has size {np.asarray(state['mean']).shape}, "
-                             f"expected ({self.size},)")
+            raise ValueError(
+                f"normalizer state has size {np.asarray(state['mean']).shape}, "
+                f"expected ({self.size},)"
+            )
         self.total = np.asarray(state["total"], dtype=np.float64).copy()
         self.total_sq = np.asarray(state["total_sq"], dtype=np.float64).copy()
         self.count = int(state["count"])

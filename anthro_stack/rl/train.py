@@ -31,8 +31,18 @@ from anthro_stack.rl.her import EpisodeBuffer
 
 CHECKPOINT = "checkpoint.pt"
 BUFFER = "buffer.npz"
-CSV_FIELDS = ("epoch", "success_rate", "critic_loss", "actor_loss", "bc_loss", "q_mean",
-              "clip_limit", "env_steps", "steps_per_s", "wall_s")
+CSV_FIELDS = (
+    "epoch",
+    "success_rate",
+    "critic_loss",
+    "actor_loss",
+    "bc_loss",
+    "q_mean",
+    "clip_limit",
+    "env_steps",
+    "steps_per_s",
+    "wall_s",
+)
 
 
 class CheckpointError(ValueError):
@@ -56,9 +66,14 @@ def atomic_write(path: Path, write: Callable[[Path], None]) -> None:
     os.replace(tmp, path)
 
 
-def run_episode(env: gym.Env, agent: DDPG, seed: int, clip_limit: float,
-                rng: np.random.Generator | None, cfg: TrainConfig
-                ) -> tuple[dict[str, np.ndarray], bool]:
+def run_episode(
+    env: gym.Env,
+    agent: DDPG,
+    seed: int,
+    clip_limit: float,
+    rng: np.random.Generator | None,
+    cfg: TrainConfig,
+) -> tuple[dict[str, np.ndarray], bool]:
     """One episode; exploration if ``rng`` is given, else deterministic."""
     obs, _ = env.reset(seed=seed, options={"clip_limit": clip_limit})
     o, ag, g, acts = [obs["observation"]], [obs["achieved_goal"]], [], []
@@ -83,22 +98,32 @@ def run_episode(env: gym.Env, agent: DDPG, seed: int, clip_limit: float,
 class Trainer:
     """Holds one run's agent, buffers, RNG and logs."""
 
-    def __init__(self, cfg: TrainConfig, make_env: Callable[[], gym.Env], out: Path, seed: int,
-                 demos: Demonstrations | None = None) -> None:
+    def __init__(
+        self,
+        cfg: TrainConfig,
+        make_env: Callable[[], gym.Env],
+        out: Path,
+        seed: int,
+        demos: Demonstrations | None = None,
+    ) -> None:
         self.cfg, self.out, self.seed = cfg, Path(out), seed
         torch.set_num_threads(cfg.loop.threads)
         torch.manual_seed(seed)
         self.rng = np.random.default_rng(seed)
         self.env = make_env()
         self.eval_env = self.env
-        self.compute_reward = self.env.unwrapped.compute_reward  # pure, vectorized
+        self.compute_reward = self.env.unwrapped.compute_reward  # type: ignore[attr-defined]
         spec = self.env.spec
         self.T = int(spec.max_episode_steps) if spec and spec.max_episode_steps else 150
-        obs_space = self.env.observation_space["observation"]  # type: ignore[index]
-        n = int(obs_space.shape[0])
+        space = self.env.observation_space
+        n = int(space["observation"].shape[0])  # type: ignore[index]
+        self.goal_size = int(space["desired_goal"].shape[0])  # type: ignore[index]
+        self.action_size = int(self.env.action_space.shape[0])  # type: ignore[index]
         gamma = cfg.ddpg.gamma if cfg.ddpg.gamma > 0 else 1.0 - 1.0 / self.T
-        self.agent = DDPG(n, 3, 4, cfg.ddpg, cfg.demo, gamma)
-        self.buffer = EpisodeBuffer(cfg.her.buffer_episodes, self.T, n)
+        self.agent = DDPG(n, self.goal_size, self.action_size, cfg.ddpg, cfg.demo, gamma)
+        self.buffer = EpisodeBuffer(
+            cfg.her.buffer_episodes, self.T, n, self.goal_size, self.action_size
+        )
         self.demo_buffer: EpisodeBuffer | None = None
         self.epoch = 0
         self.episodes = 0
@@ -108,10 +133,14 @@ class Trainer:
             if cfg.demo.episodes:
                 d = Demonstrations(*(x[: cfg.demo.episodes] for x in (d.o, d.ag, d.g, d.a)))
             if d.a.shape[1] != self.T or d.o.shape[2] != n:
-                raise ValueError(f"demonstrations have shape {d.o.shape}, expected (E, {self.T + 1}, {n})")
+                raise ValueError(
+                    f"demonstrations have shape {d.o.shape}, expected (E, {self.T + 1}, {n})"
+                )
             target = self.buffer
             if cfg.demo.mode == "bc":
-                self.demo_buffer = EpisodeBuffer(len(d.a), self.T, n)
+                self.demo_buffer = EpisodeBuffer(
+                    len(d.a), self.T, n, self.goal_size, self.action_size
+                )
                 target = self.demo_buffer
             target.add(d.o, d.ag, d.g, d.a)
             self._update_normalizers(d.o, d.ag, d.g)
@@ -119,7 +148,8 @@ class Trainer:
 
     def _update_normalizers(self, o: np.ndarray, ag: np.ndarray, g: np.ndarray) -> None:
         self.agent.o_norm.update(o.reshape(-1, o.shape[-1]))
-        self.agent.g_norm.update(np.concatenate([g.reshape(-1, 3), ag.reshape(-1, 3)]))
+        k = self.goal_size
+        self.agent.g_norm.update(np.concatenate([g.reshape(-1, k), ag.reshape(-1, k)]))
 
     def episode_seed(self) -> int:
         return self.seed * 10_000_000 + self.episodes
@@ -142,8 +172,9 @@ class Trainer:
                 batch = self.buffer.sample(cfg.ddpg.batch_size, self.rng, self.compute_reward, p)
                 demo = None
                 if self.demo_buffer is not None:
-                    demo = self.demo_buffer.sample(cfg.demo.demo_batch_size, self.rng,
-                                                   self.compute_reward, p)
+                    demo = self.demo_buffer.sample(
+                        cfg.demo.demo_batch_size, self.rng, self.compute_reward, p
+                    )
                 losses.append(self.agent.update(batch, demo))
             self.agent.update_targets()
         train_s = time.perf_counter() - t0
@@ -151,12 +182,19 @@ class Trainer:
             run_episode(self.eval_env, self.agent, cfg.loop.eval_seed + i, limit, None, cfg)[1]
             for i in range(cfg.loop.eval_episodes)
         ]
-        mean = {k: float(np.mean([x[k] for x in losses])) if losses else float("nan")
-                for k in ("critic_loss", "actor_loss", "bc_loss", "q_mean")}
-        row = {"epoch": self.epoch, "success_rate": float(np.mean(successes)) if successes else float("nan"),
-               **mean, "clip_limit": limit, "env_steps": self.env_steps,
-               "steps_per_s": (self.env_steps - steps0) / train_s,
-               "wall_s": time.perf_counter() - t0}
+        mean = {
+            k: float(np.mean([x[k] for x in losses])) if losses else float("nan")
+            for k in ("critic_loss", "actor_loss", "bc_loss", "q_mean")
+        }
+        row = {
+            "epoch": self.epoch,
+            "success_rate": float(np.mean(successes)) if successes else float("nan"),
+            **mean,
+            "clip_limit": limit,
+            "env_steps": self.env_steps,
+            "steps_per_s": (self.env_steps - steps0) / train_s,
+            "wall_s": time.perf_counter() - t0,
+        }
         self.epoch += 1
         return row
 
@@ -164,12 +202,21 @@ class Trainer:
     def save(self) -> None:
         state = {
             "format": "anthro_stack.rl.checkpoint/1",
-            "agent": self.agent.state_dict(), "epoch": self.epoch, "episodes": self.episodes,
-            "env_steps": self.env_steps, "seed": self.seed,
+            "agent": self.agent.state_dict(),
+            "epoch": self.epoch,
+            "episodes": self.episodes,
+            "env_steps": self.env_steps,
+            "seed": self.seed,
             "rng": json.dumps(self.rng.bit_generator.state),
-            "torch_rng": torch.get_rng_state(), "config": json.dumps(self.cfg.to_dict()),
+            "torch_rng": torch.get_rng_state(),
+            "config": json.dumps(self.cfg.to_dict()),
         }
-        atomic_write(self.out / BUFFER, lambda p: np.savez(open(p, "wb"), **self.buffer.state_dict()))
+
+        def write_buffer(path: Path) -> None:
+            with open(path, "wb") as f:
+                np.savez(f, **self.buffer.state_dict())  # type: ignore[arg-type]
+
+        atomic_write(self.out / BUFFER, write_buffer)
         atomic_write(self.out / CHECKPOINT, lambda p: torch.save(state, p))
 
     def load(self) -> None:
@@ -199,9 +246,15 @@ def load_checkpoint(path: Path) -> dict[str, Any]:
     return state
 
 
-def train(cfg: TrainConfig, make_env: Callable[[], gym.Env], out: Path, seed: int,
-          demos: Demonstrations | None = None, resume: bool = False,
-          progress: bool = True) -> list[dict[str, float]]:
+def train(
+    cfg: TrainConfig,
+    make_env: Callable[[], gym.Env],
+    out: Path,
+    seed: int,
+    demos: Demonstrations | None = None,
+    resume: bool = False,
+    progress: bool = True,
+) -> list[dict[str, float]]:
     """Run (or resume) a training run into ``out``; returns the CSV rows written this call."""
     out = Path(out)
     trainer = Trainer(cfg, make_env, out, seed, demos)
@@ -217,8 +270,14 @@ def train(cfg: TrainConfig, make_env: Callable[[], gym.Env], out: Path, seed: in
 
     writer = SummaryWriter(str(out / "tb"))
     rows = []
-    bar = tqdm(range(trainer.epoch, cfg.loop.epochs), desc=f"train {cfg.task} s{seed}",
-               unit="epoch", disable=not progress, initial=trainer.epoch, total=cfg.loop.epochs)
+    bar = tqdm(
+        range(trainer.epoch, cfg.loop.epochs),
+        desc=f"train {cfg.task} s{seed}",
+        unit="epoch",
+        disable=not progress,
+        initial=trainer.epoch,
+        total=cfg.loop.epochs,
+    )
     for _ in bar:
         row = trainer.run_epoch()
         rows.append(row)
@@ -229,8 +288,12 @@ def train(cfg: TrainConfig, make_env: Callable[[], gym.Env], out: Path, seed: in
                 writer.add_scalar(k, v, int(row["epoch"]))
         writer.flush()
         trainer.save()
-        bar.set_postfix(success=f"{row['success_rate']:.2f}", critic=f"{row['critic_loss']:.3f}",
-                        q=f"{row['q_mean']:.2f}", sps=f"{row['steps_per_s']:.0f}",
-                        clip=row["clip_limit"])
+        bar.set_postfix(
+            success=f"{row['success_rate']:.2f}",
+            critic=f"{row['critic_loss']:.3f}",
+            q=f"{row['q_mean']:.2f}",
+            sps=f"{row['steps_per_s']:.0f}",
+            clip=row["clip_limit"],
+        )
     writer.close()
     return rows

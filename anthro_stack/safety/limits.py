@@ -14,8 +14,8 @@ hold jerk, acceleration, velocity and position bounds together.
 from __future__ import annotations
 
 import math
-from typing import Any
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -60,6 +60,16 @@ class StreamLimits:
                 self, name, np.asarray(getattr(self, attr), dtype=float).ravel().tolist()
             )
 
+        # Widest stop range from any state within the rate bounds: a joint farther than this
+        # from both position bounds needs no stop-range check (the per-tick fast path).
+        V, A, J = (
+            np.asarray(x, dtype=float)
+            for x in (self.max_velocity, self.max_acceleration, self.max_jerk)
+        )
+        worst = stopping_distance(V + A * A / (2 * J), A, A, J) + (2 * V + A * A / J) * 0.01
+        object.__setattr__(self, "free_distance", worst)
+
+    free_distance: np.ndarray = field(init=False, repr=False, compare=False)
     lower_list: list[float] = field(init=False, repr=False, compare=False)
     upper_list: list[float] = field(init=False, repr=False, compare=False)
     velocity_list: list[float] = field(init=False, repr=False, compare=False)

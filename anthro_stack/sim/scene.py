@@ -56,7 +56,21 @@ class Scene:
 
     def __init__(self, config: SceneConfig = SceneConfig(), with_cube: bool = False) -> None:
         self.config = config
+        self.with_cube = with_cube
         self.client = BulletClient(connection_mode=p.DIRECT)
+        self._build()
+
+    def rebuild(self) -> None:
+        """Reset the physics world and load every body again (bit-exact fresh start).
+
+        PyBullet's saveState/restoreState does not bring back the contact and solver caches,
+        so an episode after a different history would diverge; rebuilding costs ~10 ms.
+        """
+        self.client.resetSimulation()
+        self._build()
+
+    def _build(self) -> None:
+        config, with_cube = self.config, self.with_cube
         c = self.client
         c.setGravity(0.0, 0.0, -9.81)
         c.setTimeStep(config.time_step)
@@ -160,8 +174,12 @@ class Scene:
 
     def link_state(self, name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """World position, quaternion (x, y, z, w), linear and angular velocity of a link frame."""
-        s = self.client.getLinkState(self.robot, self.link_index[name], computeLinkVelocity=True,
-                                     computeForwardKinematics=True)
+        s = self.client.getLinkState(
+            self.robot,
+            self.link_index[name],
+            computeLinkVelocity=True,
+            computeForwardKinematics=True,
+        )
         return np.array(s[4]), np.array(s[5]), np.array(s[6]), np.array(s[7])
 
     def link_velocity(self, name: str) -> tuple[np.ndarray, np.ndarray]:

@@ -38,9 +38,12 @@ class Task:
     """Base task: subclasses sample the object and the goal."""
 
     name = "task"
+    #: True if the hand stays closed (the policy's dgrip is ignored)
+    gripper_blocked = False
 
-    def __init__(self, region: TaskRegionConfig, config: TaskConfig = TaskConfig(),
-                 cube_half: float = 0.025) -> None:
+    def __init__(
+        self, region: TaskRegionConfig, config: TaskConfig = TaskConfig(), cube_half: float = 0.025
+    ) -> None:
         self.region = region
         self.config = config
         self.cube_half = cube_half
@@ -66,8 +69,9 @@ class Task:
     def is_success(self, achieved_goal: np.ndarray, desired_goal: np.ndarray) -> np.ndarray:
         return goal_distance(achieved_goal, desired_goal) < self.config.distance_threshold
 
-    def compute_reward(self, achieved_goal: np.ndarray, desired_goal: np.ndarray,
-                       info: Any = None) -> np.ndarray:
+    def compute_reward(
+        self, achieved_goal: np.ndarray, desired_goal: np.ndarray, info: Any = None
+    ) -> np.ndarray:
         """Sparse reward (paper eq. 10): 0 if within delta of the goal, else -1.
 
         Works on single goals (shape (3,)) and batches (shape (..., 3)) alike; pure.

@@ -1,0 +1,44 @@
+"""Minari expert datasets: written and read back intact; mismatches are refused."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from anthro_stack.envs.dataset import DatasetError, collect_expert, load_expert_episodes
+
+
+@pytest.fixture(scope="module")
+def root(tmp_path_factory):
+    root = tmp_path_factory.mktemp("datasets")
+    kept, attempted = collect_expert("push", 2, root, seed=1000)
+    assert kept == 2 and attempted >= 2
+    return root
+
+
+def test_round_trip(root):
+    e = load_expert_episodes("push", root)
+    assert e.observation.shape == (2, 151, 27)
+    assert e.action.shape == (2, 150, 4) and e.desired_goal.shape == (2, 150, 3)
+    assert np.all(np.abs(e.action) <= 1.0)
+    # the recorded goal is where the cube ended up (successful episodes only)
+    d = np.linalg.norm(e.achieved_goal[:, -1] - e.desired_goal[:, -1], axis=-1)
+    assert np.all(d < 0.05)
+
+
+def test_missing_or_wrong_task_is_refused(root, tmp_path):
+    with pytest.raises(DatasetError, match="cannot load"):
+        load_expert_episodes("pick_and_place", root)
+    with pytest.raises(DatasetError, match="collect-expert"):
+        load_expert_episodes("push", tmp_path)
+
+
+def test_corrupt_dataset_is_refused(root, tmp_path):
+    import shutil
+
+    bad = tmp_path / "bad"
+    shutil.copytree(root, bad)
+    for f in bad.rglob("*.hdf5"):
+        f.write_bytes(b"not hdf5")
+    with pytest.raises(DatasetError):
+        load_expert_episodes("push", bad)

@@ -1,0 +1,127 @@
+"""Env ids: gymnasium's checker, determinism, vectorized reward, layout, rendering, expert."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import anthro_stack.envs
+from anthro_stack.envs import ENV_IDS
+from anthro_stack.envs.expert import ScriptedExpert
+from anthro_stack.envs.layout import layout_dict, observation_fields, observation_size, slices
+
+IDS = sorted(ENV_IDS.items())
+
+
+@pytest.fixture(scope="module", params=IDS, ids=[i for _, i in IDS])
+def env(request):
+    task, env_id = request.param
+    e = gym.make(env_id)
+    yield task, e
+    e.close()
+
+
+def test_ids_are_generated_from_the_task_table():
+    assert set(ENV_IDS.values()) == {"AnthroPush-v0", "AnthroPickAndPlace-v0"}
+    for env_id in ENV_IDS.values():
+        assert gym.spec(env_id).max_episode_steps == anthro_stack.envs.MAX_EPISODE_STEPS
+
+
+def test_gymnasium_check_env(env):
+    _, e = env
+    check_env(e.unwrapped, skip_render_check=True)
+
+
+def test_seeded_reset_and_actions_are_bit_identical(env):
+    _, e = env
+    actions = np.random.default_rng(0).uniform(-1, 1, (12, 4)).astype(np.float32)
+
+    def rollout():
+        obs, _ = e.reset(seed=123)
+        out = [obs["observation"].copy()]
+        for a in actions:
+            obs, *_ = e.step(a)
+            out.append(obs["observation"].copy())
+        return np.array(out)
+
+    first = rollout()
+    e.reset(seed=7)  # a different history in between
+    for a in actions[::-1]:
+        e.step(a)
+    second = rollout()
+    assert np.array_equal(first, second)
+
+
+def test_vectorized_reward_equals_per_sample(env, rng):
+    _, e = env
+    ag = rng.uniform(-0.1, 0.1, (64, 3))
+    g = ag + rng.normal(0, 0.04, (64, 3))
+    batch = e.unwrapped.compute_reward(ag, g, None)
+    single = np.array([e.unwrapped.compute_reward(a, b, None) for a, b in zip(ag, g, strict=True)])
+    np.testing.assert_array_equal(batch, single)
+    assert set(np.unique(batch)) <= {-1.0, 0.0}
+
+
+def test_success_flag_consistent_with_reward_and_layout(env):
+    task, e = env
+    obs, info = e.reset(seed=5)
+    assert not info["is_success"]  # a goal is never satisfied at reset
+    n = observation_size(task)
+    assert obs["observation"].shape == (n,)
+    sl = slices(observation_fields(task))
+    np.testing.assert_array_equal(obs["observation"][sl["object_position"]], obs["achieved_goal"])
+    rel = obs["observation"][sl["object_relative_position"]]
+    np.testing.assert_allclose(rel, obs["achieved_goal"] - obs["observation"][sl["ee_position"]])
+    for _ in range(3):
+        obs, r, term, _, info = e.step(e.action_space.sample())
+        assert (r == 0.0) == info["is_success"]
+        assert not term
+    layout = layout_dict(task)
+    assert layout["policy_input_size"] == n + 3
+    assert (n + 3 == 30) if task == "push" else (n + 3 == 31)
+
+
+def test_clip_limit_option_and_validation(env):
+    _, e = env
+    e.reset(seed=0, options={"clip_limit": 0.1})
+    assert e.unwrapped.layer.clip_limit == 0.1
+    with pytest.raises(ValueError, match="clip limit"):
+        e.reset(seed=0, options={"clip_limit": 3.0})
+    with pytest.raises(ValueError, match="unknown reset option"):
+        e.reset(seed=0, options={"clip": 0.1})
+
+
+def test_render_rgb_array():
+    e = gym.make("AnthroPush-v0", render_mode="rgb_array")
+    e.reset(seed=0)
+    img = e.render()
+    assert img.ndim == 3 and img.shape[2] == 3 and img.std() > 1
+    e.close()
+
+
+def test_raw_mode_is_selectable_and_off_by_default():
+    e = gym.make("AnthroPush-v0")
+    assert e.unwrapped.raw is False
+    r = gym.make("AnthroPush-v0", raw=True)
+    r.reset(seed=0)
+    assert r.unwrapped.layer.raw is True
+    r.step(np.zeros(4, np.float32))
+    e.close()
+    r.close()
+
+
+@pytest.mark.parametrize(
+    "task,seeds", [("push", [1000, 1001, 1003]), ("pick_and_place", [1000, 1001, 1002])]
+)
+def test_expert_succeeds_on_fixed_seeds(task, seeds):
+    e = gym.make(ENV_IDS[task])
+    expert = ScriptedExpert(task, e.unwrapped.clip_limit)
+    for seed in seeds:
+        obs, _ = e.reset(seed=seed)
+        expert.reset()
+        for _ in range(150):
+            obs, _, _, _, info = e.step(expert.act(obs))
+        assert info["is_success"], (task, seed)
+    e.close()
