@@ -33,13 +33,13 @@ def measure_env(env_id: str, steps: int, **kwargs: bool) -> float:
 
 
 def measure_bare(steps: int) -> float:
-    """Our scene (arm + cube) stepped with fixed position targets, no command layer."""
+    """Our scene (arm + cube) stepped bare: no command layer and no motor commands (only the
+    guard may command the arm), so the arm settles limp onto the table."""
     from anthro_stack.robot import HOME_ARM
     from anthro_stack.sim import Scene
 
     with Scene(with_cube=True) as scene:
-        q = np.array([*HOME_ARM, 0.005])
-        scene.set_position_targets(q, 0.1, 1.0)
+        scene.reset_joints(np.array([*HOME_ARM, 0.005]))
         t0 = time.perf_counter()
         for _ in range(steps * SUBSTEPS):
             scene.step()
