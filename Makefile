@@ -17,7 +17,7 @@ $(STAMP): pyproject.toml constraints.txt
 venv: $(STAMP)
 
 demo: venv
-	$(BIN)/anthro-stack demo
+	$(BIN)/anthro-stack deploy --episodes 5
 
 lint: venv
 	$(BIN)/ruff check anthro_stack tests bench

@@ -26,11 +26,111 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return int(module.main(args.rest))
 
 
-def cmd_demo(args: argparse.Namespace) -> int:
-    """The README's main job (until the deployment CLI lands: the IK benchmark)."""
-    from anthro_stack.bench import ik
+def _default_policy(task: str) -> str:
+    from anthro_stack.paths import data_dir
 
-    return ik.main(["--targets", str(args.targets)])
+    return str(data_dir("policies") / task)
+
+
+def cmd_deploy(args: argparse.Namespace) -> int:
+    from anthro_stack import deploy
+
+    if args.episodes < 1:
+        raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
+    policy = args.policy or _default_policy(args.task)
+    result = deploy.run(
+        args.task,
+        policy,
+        args.episodes,
+        args.seed,
+        record=args.record is not None,
+        log_commands=args.plot is not None,
+    )
+    n = len(result.successes)
+    print(
+        f"{args.task} on {args.target}, policy {policy}: success {sum(result.successes)}/{n} "
+        f"= {100 * result.success_rate:.1f} % (seeds {result.seeds[0]}..{result.seeds[-1]})"
+    )
+    if args.record is not None:
+        deploy.write_gif(result.frames, Path(args.record))
+        print(f"GIF of episode 0: {args.record}")
+    if args.plot is not None:
+        from anthro_stack.command import stream_limits
+        from anthro_stack.config import load_controller_config
+
+        cfg = load_controller_config()
+        lim = stream_limits(cfg)
+        deploy.plot_commands(
+            result.commands,
+            lim.max_velocity,
+            lim.max_acceleration,
+            lim.max_jerk,
+            lim.lower,
+            lim.upper,
+            1.0 / cfg.rates.control,
+            Path(args.plot),
+        )
+        print(f"trajectory plot of episode 0: {args.plot}")
+    return 0
+
+
+def cmd_eval(args: argparse.Namespace) -> int:
+    from anthro_stack import deploy
+
+    policy = args.policy or _default_policy(args.task)
+    result = deploy.run(args.task, policy, args.episodes, args.seed)
+    print(
+        f"eval {args.task}, policy {policy}: {sum(result.successes)}/{len(result.successes)} "
+        f"= {100 * result.success_rate:.1f} %, seeds {result.seeds[0]}..{result.seeds[-1]}"
+    )
+    return 0
+
+
+def cmd_package(args: argparse.Namespace) -> int:
+    from anthro_stack.export.package import package_run
+
+    meta = package_run(Path(args.run), Path(args.out))
+    print(f"packaged {args.run} (epoch {meta['training']['epochs']}) into {args.out}")
+    return 0
+
+
+def cmd_export(args: argparse.Namespace) -> int:
+    from anthro_stack.export.policy import export_policy
+
+    formats = tuple(f.strip() for f in args.format.split(",") if f.strip())
+    diffs = export_policy(Path(args.policy), formats)
+    for fmt, d in diffs.items():
+        print(f"{fmt}: written, max |diff| vs eager on 10000 inputs = {d:.2e} (limit 1e-5)")
+    return 0
+
+
+def cmd_info(args: argparse.Namespace) -> int:
+    from anthro_stack.config import load_controller_config
+    from anthro_stack.paths import controller_config_path, data_dir
+    from anthro_stack.robot import format_joint_table, load_arm_model
+
+    print(format_joint_table(load_arm_model()))
+    cfg = load_controller_config()
+    print(f"\ncontroller config: {controller_config_path()}")
+    print(
+        f"  rates: physics {cfg.rates.physics} Hz, control {cfg.rates.control} Hz, "
+        f"policy {cfg.rates.policy} Hz"
+    )
+    print(f"  workspace: {cfg.workspace.lower} .. {cfg.workspace.upper} m")
+    print(
+        f"  max velocity {cfg.limits.max_velocity}, acceleration {cfg.limits.max_acceleration}, "
+        f"jerk {cfg.limits.max_jerk}"
+    )
+    for task, sched in cfg.schedules.items():
+        print(f"  clip schedule {task}: {sched.limits} from epochs {sched.starts}")
+    training = data_dir("controllers") / "training"
+    print(f"training presets: {', '.join(sorted(p.stem for p in training.glob('*.toml')))}")
+    try:
+        policies = sorted(p.name for p in data_dir("policies").iterdir() if p.is_dir())
+    except FileNotFoundError:
+        policies = []
+    print(f"shipped policies: {', '.join(policies) if policies else 'none'}")
+    return 0
 
 
 def cmd_collect_expert(args: argparse.Namespace) -> int:
@@ -111,9 +211,42 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--datasets", default="datasets", help="expert dataset root")
     p.set_defaults(func=cmd_train)
 
-    p = sub.add_parser("demo", help="the main job of the README's first command")
-    p.add_argument("--targets", type=int, default=500, help="IK benchmark targets")
-    p.set_defaults(func=cmd_demo)
+    p = sub.add_parser("deploy", help="run a shipped/exported policy in simulation")
+    p.add_argument("--task", choices=["push", "pick_and_place"], default="push")
+    p.add_argument("--target", choices=["pybullet"], default="pybullet")
+    p.add_argument(
+        "--policy", default=None, help="policy folder (default: the shipped one) or 'expert'"
+    )
+    p.add_argument("--episodes", type=int, default=10)
+    p.add_argument("--seed", type=int, default=2_000_000, help="first reset seed")
+    p.add_argument("--record", default=None, metavar="FILE.gif", help="GIF of episode 0")
+    p.add_argument(
+        "--plot",
+        default=None,
+        metavar="FILE.png",
+        help="joint position/velocity/acceleration/jerk of episode 0 with limits",
+    )
+    p.set_defaults(func=cmd_deploy)
+
+    p = sub.add_parser("eval", help="success rate of a policy over N episodes (seeds listed)")
+    p.add_argument("--task", choices=["push", "pick_and_place"], default="push")
+    p.add_argument("--policy", default=None, help="policy folder or 'expert'")
+    p.add_argument("--episodes", type=int, default=100)
+    p.add_argument("--seed", type=int, default=3_000_000, help="first reset seed")
+    p.set_defaults(func=cmd_eval)
+
+    p = sub.add_parser("package", help="turn a training run's checkpoint into a policy folder")
+    p.add_argument("--run", required=True, help="run folder with checkpoint.pt")
+    p.add_argument("--out", required=True, help="policy folder, e.g. policies/push")
+    p.set_defaults(func=cmd_package)
+
+    p = sub.add_parser("export", help="export a policy folder to ONNX/TorchScript (parity-checked)")
+    p.add_argument("--policy", required=True, help="policy folder")
+    p.add_argument("--format", default="onnx,torchscript")
+    p.set_defaults(func=cmd_export)
+
+    p = sub.add_parser("info", help="model, limits, configs and shipped policies")
+    p.set_defaults(func=cmd_info)
     return parser
 
 
@@ -123,7 +256,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     func: Callable[[argparse.Namespace], int] = args.func
     try:
         return func(args)
-    except (FileNotFoundError, ValueError) as exc:
+    except (FileNotFoundError, ValueError, RuntimeError) as exc:
         print(f"anthro-stack {args.command}: error: {exc}", file=sys.stderr)
         return 2
 

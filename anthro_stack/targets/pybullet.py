@@ -38,6 +38,8 @@ class PyBulletTarget(Target):
         self.velocity_gain = velocity_gain
         self.t = 0.0
         self.enabled = False
+        #: if a list, every written command is appended (for plots of the written stream)
+        self.log: list[JointCommand] | None = None
 
     def enable(self) -> None:
         self.enabled = True
@@ -55,6 +57,8 @@ class PyBulletTarget(Target):
     def write(self, command: JointCommand) -> None:
         if not self.enabled:
             raise TargetError("PyBulletTarget.write while disabled; call enable() first")
+        if self.log is not None:
+            self.log.append(command)
         self.scene.set_position_targets(
             command.position, self.position_gain, self.velocity_gain, qd=command.velocity
         )

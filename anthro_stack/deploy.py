@@ -1,0 +1,149 @@
+"""Sim deployment: run an exported policy (or the scripted expert) through the command layer.
+
+Used by ``anthro-stack deploy`` and ``anthro-stack eval``. The policy runs in onnxruntime
+(:class:`anthro_stack.runtime.OnnxPolicy`); its actions go through the same command layer as in
+training, on the PyBullet target.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+from tqdm import tqdm
+
+from anthro_stack.envs import ENV_IDS
+from anthro_stack.envs.expert import ScriptedExpert
+from anthro_stack.runtime import OnnxPolicy
+from anthro_stack.types import JointCommand
+
+
+@dataclass
+class DeployResult:
+    seeds: list[int]
+    successes: list[bool]
+    frames: list[np.ndarray] = field(default_factory=list)
+    commands: list[JointCommand] = field(default_factory=list)
+
+    @property
+    def success_rate(self) -> float:
+        return float(np.mean(self.successes)) if self.successes else float("nan")
+
+
+def make_policy(task: str, policy: str | Path) -> tuple[ScriptedExpert | OnnxPolicy, float]:
+    """``"expert"`` or a policy folder; returns (act(obs) -> action, clip limit)."""
+    if str(policy) == "expert":
+        expert = ScriptedExpert(task, clip_limit=0.5)
+        return expert, 0.5
+    onnx_policy = OnnxPolicy(Path(policy))
+    if onnx_policy.task != task:
+        raise ValueError(f"policy {policy} was trained for {onnx_policy.task!r}, not {task!r}")
+    return onnx_policy, onnx_policy.clip_limit
+
+
+def run(
+    task: str,
+    policy: str | Path,
+    episodes: int,
+    seed: int,
+    record: bool = False,
+    log_commands: bool = False,
+    progress: bool = True,
+) -> DeployResult:
+    agent, clip = make_policy(task, policy)
+    env = gym.make(ENV_IDS[task], render_mode="rgb_array" if record else None)
+    result = DeployResult([], [])
+    bar = tqdm(range(episodes), desc=f"deploy {task}", unit="ep", disable=not progress)
+    for i in bar:
+        s = seed + i
+        obs, _ = env.reset(seed=s, options={"clip_limit": clip})
+        if isinstance(agent, ScriptedExpert):
+            agent.reset()
+        target = env.unwrapped.target  # type: ignore[attr-defined]
+        target.log = result.commands if (log_commands and i == 0) else None
+        info: dict[str, object] = {"is_success": False}
+        steps = env.spec.max_episode_steps if env.spec and env.spec.max_episode_steps else 150
+        for t in range(steps):
+            if isinstance(agent, ScriptedExpert):
+                a = agent.act(obs)
+            else:
+                a = agent.act(obs["observation"], obs["desired_goal"])
+            obs, _, term, trunc, info = env.step(a.astype(np.float32))
+            if record and i == 0 and t % 2 == 0:
+                result.frames.append(env.render())  # type: ignore[arg-type]
+            if term or trunc:
+                break
+        target.log = None
+        result.seeds.append(s)
+        result.successes.append(bool(info["is_success"]))
+        bar.write(f"episode {i} seed {s}: {'success' if info['is_success'] else 'failure'}")
+        bar.set_postfix(success_rate=f"{np.mean(result.successes):.2f}")
+    env.close()
+    return result
+
+
+def write_gif(frames: list[np.ndarray], path: Path, fps: int = 6) -> None:
+    import imageio.v2 as imageio
+
+    if not frames:
+        raise ValueError("no frames to write")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.stem + ".tmp" + path.suffix)
+    imageio.mimsave(tmp, list(frames), duration=1.0 / fps, loop=0)
+    tmp.replace(path)
+
+
+def plot_commands(
+    commands: list[JointCommand],
+    limits_v: np.ndarray,
+    limits_a: np.ndarray,
+    limits_j: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    dt: float,
+    path: Path,
+) -> None:
+    """Joint position, velocity, acceleration and jerk of the written stream, limits drawn."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from anthro_stack.robot import ARM_JOINTS
+
+    Q = np.array([c.position[:7] for c in commands])
+    t = np.arange(len(Q)) * dt
+    V = np.diff(Q, axis=0) / dt
+    A = np.diff(V, axis=0) / dt
+    Jk = np.diff(A, axis=0) / dt
+    fig, axes = plt.subplots(4, 1, figsize=(10, 10), sharex=True)
+    series = (
+        (Q, t, "position [rad]", None),
+        (V, t[1:], "velocity [rad/s]", limits_v),
+        (A, t[2:], "acceleration [rad/s²]", limits_a),
+        (Jk, t[3:], "jerk [rad/s³]", limits_j),
+    )
+    for ax, (data, tt, label, lim) in zip(axes, series, strict=True):
+        for j in range(7):
+            ax.plot(
+                tt, data[:, j], color=f"C{j}", lw=1, label=ARM_JOINTS[j] if lim is None else None
+            )
+            if lim is not None:
+                ax.axhline(lim[j], color=f"C{j}", ls=":", lw=0.8)
+                ax.axhline(-lim[j], color=f"C{j}", ls=":", lw=0.8)
+        if lim is None:
+            for j in range(7):
+                ax.axhline(lower[j], color=f"C{j}", ls=":", lw=0.6)
+                ax.axhline(upper[j], color=f"C{j}", ls=":", lw=0.6)
+            ax.legend(fontsize=7, ncol=4)
+        ax.set_ylabel(label)
+    axes[0].set_title("commands written by the safety guard (dotted: configured limits)")
+    axes[-1].set_xlabel("time [s]")
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.stem + ".tmp" + path.suffix)
+    fig.savefig(tmp, dpi=100)
+    tmp.replace(path)
+    plt.close(fig)

@@ -1,0 +1,1 @@
+"""Policy files: safetensors + metadata, ONNX and TorchScript export with a parity check."""

@@ -1,0 +1,76 @@
+"""Turn a training run's checkpoint into a policy folder (weights + metadata)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from anthro_stack.config import load_controller_config
+from anthro_stack.envs.layout import LAYOUT_VERSION, layout_dict
+from anthro_stack.export.policy import save_policy
+from anthro_stack.rl.config import TrainConfig
+from anthro_stack.rl.ddpg import DDPG
+from anthro_stack.rl.train import load_checkpoint
+
+
+def package_run(run: Path, out: Path, extra: dict[str, Any] | None = None) -> dict[str, Any]:
+    """Write ``out/policy.safetensors`` and ``out/policy.json`` from ``run/checkpoint.pt``."""
+    from anthro_stack.config import from_dict
+
+    state = load_checkpoint(Path(run) / "checkpoint.pt")
+    cfg = from_dict(TrainConfig, json.loads(state["config"]))
+    layout = layout_dict(cfg.task)
+    n_obs = int(layout["policy_input_size"]) - 3  # type: ignore[call-overload]
+    agent = DDPG(n_obs, 3, 4, cfg.ddpg, cfg.demo, gamma=0.98)
+    agent.load_state_dict(state["agent"])
+    ctrl = load_controller_config()
+    epoch = int(state["epoch"])
+    meta: dict[str, Any] = {
+        "task": cfg.task,
+        "layout_version": LAYOUT_VERSION,
+        "layout": layout,
+        "network": {
+            "input_size": n_obs + 3,
+            "action_size": 4,
+            "hidden": cfg.ddpg.hidden,
+            "layers": cfg.ddpg.layers,
+            "clip_obs": cfg.ddpg.clip_obs,
+            "clip_norm": cfg.ddpg.clip_norm,
+            "normalizer": "folded into the exported graph",
+        },
+        "action": {
+            "names": ["dx", "dy", "dz", "dgrip"],
+            "range": [-1.0, 1.0],
+            "clip_limit": cfg.schedule.limit(max(epoch - 1, 0)),
+            "clip_schedule": {
+                "limits": list(cfg.schedule.limits),
+                "starts": list(cfg.schedule.starts),
+            },
+            "scale": "metres per policy step = action x clip_limit",
+        },
+        "rates": {
+            "policy_hz": ctrl.rates.policy,
+            "control_hz": ctrl.rates.control,
+            "physics_hz": ctrl.rates.physics,
+        },
+        "training": {
+            "run": str(run),
+            "seed": int(state["seed"]),
+            "epochs": epoch,
+            "env_steps": int(state["env_steps"]),
+            "config": cfg.to_dict(),
+            "config_sha256": cfg.digest(),
+        },
+        **(extra or {}),
+    }
+    save_policy(
+        Path(out),
+        agent.actor,
+        agent.o_norm.mean,
+        agent.o_norm.std,
+        agent.g_norm.mean,
+        agent.g_norm.std,
+        meta,
+    )
+    return meta

@@ -1,0 +1,140 @@
+"""The robot-side runtime: an exported ONNX policy behind the command layer, without torch.
+
+:class:`OnnxPolicy` loads ``policy.onnx`` with onnxruntime and refuses a model whose inputs,
+outputs or metadata do not match what this runtime expects (dimensions, keys, layout version)
+or a corrupt file. :class:`ObservationBuilder` assembles the observation from a target's joint
+state and an object estimate with the layout from the metadata, computing the hand's pose and
+velocity by kinematics (so it works on any target, CAN included). This module never imports
+torch.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from anthro_stack.envs.layout import LAYOUT_VERSION, observation_fields, slices
+
+REQUIRED_KEYS = ("format", "task", "layout_version", "layout", "network", "action", "rates")
+
+
+class PolicyLoadError(ValueError):
+    """An exported policy that this runtime cannot run safely."""
+
+
+class OnnxPolicy:
+    """``act(observation, desired_goal) -> action`` from ``folder/policy.onnx``."""
+
+    def __init__(self, folder: Path) -> None:
+        import onnx
+        import onnxruntime as ort
+
+        path = Path(folder) / "policy.onnx"
+        if not path.is_file():
+            raise PolicyLoadError(f"no policy.onnx in {folder}; run `anthro-stack export`")
+        try:
+            model = onnx.load(str(path))
+            onnx.checker.check_model(model)
+        except Exception as exc:  # onnx raises DecodeError, ValidationError, ...
+            raise PolicyLoadError(f"{path} is corrupt: {exc}") from exc
+        raw = {p.key: p.value for p in model.metadata_props}
+        missing = [k for k in REQUIRED_KEYS if k not in raw]
+        if missing:
+            raise PolicyLoadError(f"{path}: metadata lacks {', '.join(missing)}")
+        meta: dict[str, Any] = {}
+        for k, v in raw.items():
+            try:
+                meta[k] = json.loads(v)
+            except json.JSONDecodeError:
+                meta[k] = v
+        if int(meta["layout_version"]) != LAYOUT_VERSION:
+            raise PolicyLoadError(
+                f"{path}: observation layout v{meta['layout_version']}, this "
+                f"runtime reads v{LAYOUT_VERSION}; re-export the policy"
+            )
+        self.meta = meta
+        self.task = str(meta["task"])
+        fields = observation_fields(self.task)
+        self.n_obs = sum(f.size for f in fields)
+        expected = [
+            {"name": f.name, "start": sl.start, "stop": sl.stop}
+            for f, sl in zip(fields, slices(fields).values(), strict=True)
+        ]
+        got = [{k: d[k] for k in ("name", "start", "stop")} for d in meta["layout"]["observation"]]
+        if got != expected:
+            raise PolicyLoadError(f"{path}: observation layout differs from this runtime's")
+        self.session = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
+        inputs, outputs = self.session.get_inputs(), self.session.get_outputs()
+        if len(inputs) != 1 or inputs[0].shape[-1] != self.n_obs + 3:
+            raise PolicyLoadError(
+                f"{path}: input shape {[i.shape for i in inputs]}, expected "
+                f"(batch, {self.n_obs + 3})"
+            )
+        if len(outputs) != 1 or outputs[0].shape[-1] != 4:
+            raise PolicyLoadError(
+                f"{path}: output shape {[o.shape for o in outputs]}, expected (batch, 4)"
+            )
+        self.input_name = inputs[0].name
+        self.output_name = outputs[0].name
+        self.clip_limit = float(meta["action"]["clip_limit"])
+        self._x = np.zeros((1, self.n_obs + 3), np.float32)
+
+    def act(self, observation: np.ndarray, desired_goal: np.ndarray) -> np.ndarray:
+        """Action in [-1, 1]^4 for one observation (raw SI values, layout of the metadata)."""
+        if observation.shape != (self.n_obs,) or desired_goal.shape != (3,):
+            raise ValueError(
+                f"observation must have shape ({self.n_obs},) and goal (3,), got "
+                f"{observation.shape} and {desired_goal.shape}"
+            )
+        self._x[0, : self.n_obs] = observation
+        self._x[0, self.n_obs :] = desired_goal
+        return self.session.run([self.output_name], {self.input_name: self._x})[0][0]
+
+
+class ObservationBuilder:
+    """Observation from joint state (positions, velocities) and an object estimate.
+
+    The hand's pose is forward kinematics of the measured joints, its velocity J(q) qdot;
+    Euler angles follow PyBullet's roll-pitch-yaw convention, as in training.
+    """
+
+    def __init__(self, task: str) -> None:
+        import pinocchio as pin
+
+        from anthro_stack.control.ik import ArmKinematics
+
+        self.pin = pin
+        self.kin = ArmKinematics()
+        self.task = task
+        self.fields = observation_fields(task)
+
+    def build(
+        self,
+        q: np.ndarray,
+        qd: np.ndarray,
+        obj_pos: np.ndarray,
+        obj_rpy: np.ndarray,
+        obj_lin: np.ndarray,
+        obj_ang: np.ndarray,
+    ) -> np.ndarray:
+        pin, kin = self.pin, self.kin
+        T = kin.frame_pose(q[:7])
+        J = kin.frame_jacobian(q[:7])
+        twist = J @ qd[:7]
+        parts = [
+            T.translation,
+            pin.rpy.matrixToRpy(T.rotation),
+            twist[:3],
+            twist[3:],
+            obj_pos,
+            obj_rpy,
+            obj_pos - T.translation,
+            obj_lin,
+            obj_ang,
+        ]
+        if self.task == "pick_and_place":
+            parts.append(np.array([q[7]]))
+        return np.concatenate(parts)

@@ -1,0 +1,143 @@
+"""Export round trip: ONNX/TorchScript parity, metadata, and the runtime's refusals."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from anthro_stack.envs.layout import LAYOUT_VERSION, layout_dict
+from anthro_stack.export.policy import ExportError, export_policy, load_policy, save_policy
+from anthro_stack.rl.ddpg import Actor
+
+
+def make_policy_folder(folder: Path, task: str = "push") -> Path:
+    torch.manual_seed(0)
+    n = int(layout_dict(task)["policy_input_size"])
+    actor = Actor(n, 4, 64, 3)
+    rng = np.random.default_rng(0)
+    meta = {
+        "task": task,
+        "layout_version": LAYOUT_VERSION,
+        "layout": layout_dict(task),
+        "network": {
+            "input_size": n,
+            "action_size": 4,
+            "hidden": 64,
+            "layers": 3,
+            "clip_obs": 200.0,
+            "clip_norm": 5.0,
+        },
+        "action": {"names": ["dx", "dy", "dz", "dgrip"], "clip_limit": 0.5},
+        "rates": {"policy_hz": 12.0, "control_hz": 240.0, "physics_hz": 240.0},
+    }
+    save_policy(
+        folder,
+        actor,
+        rng.normal(size=n - 3),
+        rng.uniform(0.5, 2, n - 3),
+        rng.normal(size=3),
+        rng.uniform(0.5, 2, 3),
+        meta,
+    )
+    return folder
+
+
+@pytest.fixture(scope="module")
+def exported(tmp_path_factory) -> Path:
+    folder = make_policy_folder(tmp_path_factory.mktemp("pol") / "push")
+    diffs = export_policy(folder)
+    assert diffs["onnx"] <= 1e-5 and diffs["torchscript"] <= 1e-5
+    return folder
+
+
+def test_onnx_carries_metadata(exported):
+    import onnx
+
+    model = onnx.load(str(exported / "policy.onnx"))
+    props = {p.key: p.value for p in model.metadata_props}
+    assert json.loads(props["layout"])["policy_input_size"] == 30
+    assert "versions" in props and props["task"] == "push"
+
+
+def test_runtime_matches_eager_and_never_imports_torch(exported):
+    code = (
+        "import sys, numpy as np\n"
+        "from anthro_stack.runtime import OnnxPolicy\n"
+        f"p = OnnxPolicy({str(exported)!r})\n"
+        "a = p.act(np.ones(27), np.zeros(3))\n"
+        "assert 'torch' not in sys.modules, 'torch imported'\n"
+        "print(' '.join(map(repr, a.tolist())))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True)
+    a = np.array([float(x) for x in out.stdout.split()])
+    policy, _ = load_policy(exported)
+    with torch.no_grad():
+        ref = policy(torch.as_tensor(np.r_[np.ones(27), np.zeros(3)], dtype=torch.float32)[None])
+    np.testing.assert_allclose(a, ref.numpy()[0], atol=1e-5)
+
+
+def test_runtime_refuses_bad_models(exported, tmp_path):
+    from anthro_stack.runtime import OnnxPolicy, PolicyLoadError
+
+    corrupt = tmp_path / "corrupt"
+    corrupt.mkdir()
+    (corrupt / "policy.onnx").write_bytes(b"\x00garbage")
+    with pytest.raises(PolicyLoadError, match="corrupt"):
+        OnnxPolicy(corrupt)
+    with pytest.raises(PolicyLoadError, match=r"no policy\.onnx"):
+        OnnxPolicy(tmp_path)
+
+    import onnx
+
+    model = onnx.load(str(exported / "policy.onnx"))
+    for key, value, match in (("layout_version", "0", r"layout v0"), ("task", "push", None)):
+        m = onnx.ModelProto()
+        m.CopyFrom(model)
+        for p in m.metadata_props:
+            if p.key == key:
+                p.value = value
+        d = tmp_path / f"bad_{key}"
+        d.mkdir()
+        onnx.save(m, str(d / "policy.onnx"))
+        if match:
+            with pytest.raises(PolicyLoadError, match=match):
+                OnnxPolicy(d)
+    m = onnx.ModelProto()
+    m.CopyFrom(model)
+    keep = [p for p in m.metadata_props if p.key != "rates"]
+    del m.metadata_props[:]
+    m.metadata_props.extend(keep)
+    d = tmp_path / "no_rates"
+    d.mkdir()
+    onnx.save(m, str(d / "policy.onnx"))
+    with pytest.raises(PolicyLoadError, match="metadata lacks rates"):
+        OnnxPolicy(d)
+    p = OnnxPolicy(exported)
+    with pytest.raises(ValueError, match="shape"):
+        p.act(np.ones(26), np.zeros(3))
+
+
+def test_wrong_input_size_is_refused(tmp_path):
+    from anthro_stack.runtime import OnnxPolicy, PolicyLoadError
+
+    folder = make_policy_folder(tmp_path / "pp", task="push")
+    meta = json.loads((folder / "policy.json").read_text())
+    meta["task"] = "pick_and_place"  # claims 31 inputs, graph has 30
+    meta["layout"] = layout_dict("pick_and_place")
+    (folder / "policy.json").write_text(json.dumps(meta))
+    export_policy(folder, ("onnx",), n_parity=100)
+    with pytest.raises(PolicyLoadError, match="input shape"):
+        OnnxPolicy(folder)
+
+
+def test_corrupt_weights_are_refused(tmp_path):
+    folder = make_policy_folder(tmp_path / "w")
+    (folder / "policy.safetensors").write_bytes(b"junk")
+    with pytest.raises(ExportError, match="corrupt"):
+        export_policy(folder)
