@@ -12,7 +12,8 @@ def test_help_lists_subcommands(capsys):
         main(["--help"])
     assert exc.value.code == 0
     out = capsys.readouterr().out
-    for sub in ("model", "bench", "demo"):
+    for sub in ("model", "bench", "collect-expert", "train", "deploy", "eval", "package", "export",
+                "info"):
         assert sub in out
 
 
@@ -26,3 +27,26 @@ def test_unknown_subcommand_fails():
     with pytest.raises(SystemExit) as exc:
         main(["no-such-command"])
     assert exc.value.code != 0
+
+
+def test_deploy_with_a_missing_policy_fails_with_a_clear_error(capsys, tmp_path):
+    assert main(["deploy", "--policy", str(tmp_path / "nope"), "--episodes", "1"]) == 2
+    assert "no policy.onnx" in capsys.readouterr().err
+
+
+def test_bad_episode_count_is_refused(capsys):
+    assert main(["deploy", "--policy", "expert", "--episodes", "0"]) == 2
+    assert "--episodes must be >= 1" in capsys.readouterr().err
+
+
+def test_train_refuses_an_existing_run(capsys, tmp_path):
+    (tmp_path / "checkpoint.pt").write_bytes(b"x")
+    cfg = "controllers/training/push_paper_no_expert.toml"
+    assert main(["train", "--config", cfg, "--out", str(tmp_path)]) == 2
+    assert "--resume" in capsys.readouterr().err
+
+
+def test_info_lists_presets_and_policies(capsys):
+    assert main(["info"]) == 0
+    out = capsys.readouterr().out
+    assert "push_paper" in out and "shipped policies" in out

@@ -151,7 +151,15 @@ class SafetyGuard:
             status = max(status, Status.CLAMPED)
         self.q, self.v, self.a = q, v, a
         self.counters.ticks += 1
-        self.target.write(JointCommand(q.copy(), v.copy(), a.copy(), now))
+        try:
+            self.target.write(JointCommand(q.copy(), v.copy(), a.copy(), now))
+        except TargetError as exc:
+            # A failed send is a fault like stale feedback: latch it, keep trying to write the
+            # stopping stream on the next ticks (the bus may recover), report it.
+            if self.fault is None:
+                self.fault = f"write failed: {exc}"
+                self._event(f"fault: {self.fault}")
+            status = Status.FAULT_FEEDBACK
         return status
 
     # --- helpers ----------------------------------------------------------------------------

@@ -1,0 +1,228 @@
+"""Mock MIT motors on a python-can bus, behaving like the firmware, with fault injection.
+
+Each :class:`MockMotor` answers every command with its state, quantized by the same frame
+format; it does not answer while disabled, goes limp (zero command) when commands stop for
+longer than ``command_timeout``, and heats with the square of its torque. The motors' dynamics
+come from a :class:`MotorPlant` - a cheap per-joint model (inertia, viscous damping, the MIT PD
+law, torque limit) integrated in real time at 2 kHz. The rig runs in its own thread on its own
+bus object, like a separate device; :class:`FaultScenario` decides what it drops, delays,
+repeats, garbles or silences.
+"""
+
+from __future__ import annotations
+
+import heapq
+import threading
+import time
+from dataclasses import dataclass
+
+import can
+import numpy as np
+
+from anthro_stack.hil.scenario import FaultScenario
+from anthro_stack.targets.can import protocol as mit
+from anthro_stack.targets.can.config import CanConfig
+from anthro_stack.targets.can.target import open_bus
+
+
+@dataclass
+class MotorPlant:
+    """Motor-side state of one joint: position p [rad], velocity v [rad/s], temperature [C].
+
+    Attributes:
+        inertia: reflected inertia [kg m^2]. damping: viscous [N m s/rad].
+        heat: temperature rise per N^2 m^2 s [C]. cooling: relaxation rate [1/s].
+    """
+
+    p: float = 0.0
+    v: float = 0.0
+    inertia: float = 0.02
+    damping: float = 0.3
+    temperature: float = 30.0
+    heat: float = 0.05
+    cooling: float = 0.05
+    ambient: float = 30.0
+
+    def advance(self, torque: float, dt: float) -> None:
+        a = (torque - self.damping * self.v) / self.inertia
+        self.v += a * dt
+        self.p += self.v * dt
+        self.temperature += (
+            self.heat * torque * torque - self.cooling * (self.temperature - self.ambient)
+        ) * dt
+
+
+class MockMotor:
+    """Firmware behaviour of one MIT-mode motor."""
+
+    def __init__(
+        self,
+        can_id: int,
+        master_id: int,
+        ranges: mit.MotorRanges,
+        p0: float,
+        command_timeout: float = 0.1,
+    ) -> None:
+        self.can_id, self.master_id, self.ranges = can_id, master_id, ranges
+        self.plant = MotorPlant(p=p0)
+        self.enabled = False
+        self.command = mit.Command(0.0, 0.0, 0.0, 0.0, 0.0)
+        self.last_command = -np.inf
+        self.command_timeout = command_timeout
+        self.torque = 0.0
+        self.last_reply: bytes | None = None
+
+    def torque_now(self, now: float) -> float:
+        c = self.command
+        if not self.enabled or now - self.last_command > self.command_timeout:
+            return 0.0  # limp: the firmware zeroes its command when commands stop
+        t = c.kp * (c.p - self.plant.p) + c.kd * (c.v - self.plant.v) + c.t
+        return float(np.clip(t, -self.ranges.t_max, self.ranges.t_max))
+
+    def reply(self, hot: bool = False) -> bytes:
+        temp = 120 if hot else int(min(self.plant.temperature, 255))
+        data, _ = mit.encode_reply(
+            mit.Reply(
+                self.can_id & 0xF, self.plant.p, self.plant.v, self.torque, t_mos=temp, t_rotor=temp
+            ),
+            self.ranges,
+        )
+        return data
+
+
+class MockRig(threading.Thread):
+    """The mock motors of a :class:`CanConfig` on the same bus channel, in a thread."""
+
+    def __init__(
+        self,
+        config: CanConfig,
+        q0: np.ndarray,
+        scenario: FaultScenario | None = None,
+        seed: int = 0,
+        plant_rate: float = 2000.0,
+    ) -> None:
+        super().__init__(daemon=True, name="mock-rig")
+        self.bus = open_bus(config.bus.interface, config.bus.channel, config.bus.bitrate)
+        self.motors = {
+            m.can_id: MockMotor(m.can_id, m.master_id, m.ranges, float(q0[i]) * m.transmission)
+            for i, m in enumerate(config.motors.values())
+        }
+        self.names = {m.can_id: n for n, m in config.motors.items()}
+        self.scenario = scenario or FaultScenario(expected_status="OK")
+        self.rng = np.random.default_rng(seed)
+        self.dt = 1.0 / plant_rate
+        self.stop_event = threading.Event()
+        self.start_time = time.monotonic()
+        self.pending: list[tuple[float, int, bytes]] = []
+        self.frames_in = 0
+        self.replies_out = 0
+        self.lock = threading.Lock()
+
+    def fault_active(self) -> bool:
+        return time.monotonic() - self.start_time >= self.scenario.fault_at
+
+    def run(self) -> None:
+        last = time.monotonic()
+        seq = 0
+        while not self.stop_event.is_set():
+            msg = self.bus.recv(timeout=self.dt)
+            now = time.monotonic()
+            with self.lock:
+                while last + self.dt <= now:  # the plant runs in real time
+                    for m in self.motors.values():
+                        m.torque = m.torque_now(last)
+                        m.plant.advance(m.torque, self.dt)
+                    last += self.dt
+                if msg is not None:
+                    self.frames_in += 1
+                    out = self._handle(msg, now)
+                    if out is not None:
+                        delay = 0.0
+                        if self.fault_active():
+                            delay = self.scenario.latency + self.scenario.jitter * self.rng.random()
+                        seq += 1
+                        heapq.heappush(self.pending, (now + delay, seq, out))
+            while self.pending and self.pending[0][0] <= time.monotonic():
+                _, _, payload = heapq.heappop(self.pending)
+                master = int.from_bytes(payload[:2], "big")
+                try:
+                    self.bus.send(
+                        can.Message(arbitration_id=master, data=payload[2:], is_extended_id=False)
+                    )
+                    self.replies_out += 1
+                except can.CanError:
+                    pass
+        self.bus.shutdown()
+
+    def _handle(self, msg: can.Message, now: float) -> bytes | None:
+        m = self.motors.get(msg.arbitration_id)
+        if m is None or len(msg.data) != 8:
+            return None
+        data = bytes(msg.data)
+        sc, active = self.scenario, self.fault_active()
+        name = self.names[m.can_id]
+        if data in mit.SPECIAL:
+            kind = mit.SPECIAL[data]
+            if kind == "enable":
+                m.enabled = True
+            elif kind == "disable":
+                m.enabled = False
+                return None  # no reply while disabled
+            elif kind == "set_zero":
+                m.plant.p = 0.0
+        elif m.enabled:
+            m.command = mit.decode_command(data, m.ranges)
+            m.last_command = now
+        else:
+            return None
+        if active and name == sc.silent_motor:
+            return None
+        if active and self.rng.random() < sc.drop_rate:
+            return None
+        reply = m.reply(hot=active and name == sc.hot_motor)
+        if active and m.last_reply is not None and self.rng.random() < sc.stale_rate:
+            reply = m.last_reply
+        m.last_reply = reply
+        if active and self.rng.random() < sc.corrupt_rate:
+            garbled = bytearray(self.rng.integers(0, 256, 8, dtype=np.uint8).tobytes())
+            reply = bytes(garbled)
+        return m.master_id.to_bytes(2, "big") + reply
+
+    def joint_positions(self, transmissions: list[float]) -> np.ndarray:
+        with self.lock:
+            return np.array(
+                [m.plant.p / tr for m, tr in zip(self.motors.values(), transmissions, strict=True)]
+            )
+
+    def stop(self) -> None:
+        self.stop_event.set()
+        self.join(timeout=1.0)
+
+    def __enter__(self) -> MockRig:
+        self.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.stop()
+
+
+class BusOffWrapper(can.BusABC):
+    """A host bus whose sends fail once ``failing`` is set (bus-off injection)."""
+
+    def __init__(self, inner: can.BusABC) -> None:
+        self.inner = inner
+        self.failing = False
+        self.channel_info = "bus-off wrapper"
+        self._periodic_tasks = []  # BusABC bookkeeping
+        self._filters = None
+
+    def send(self, msg: can.Message, timeout: float | None = None) -> None:
+        if self.failing:
+            raise can.CanOperationError("bus off (injected)")
+        self.inner.send(msg, timeout)
+
+    def recv(self, timeout: float | None = None) -> can.Message | None:
+        return self.inner.recv(timeout)
+
+    def shutdown(self) -> None:
+        self.inner.shutdown()

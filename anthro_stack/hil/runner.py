@@ -1,0 +1,94 @@
+"""Run the command layer against the mock rig at the control rate, with a fault scenario.
+
+The loop is paced by the wall clock (``time.perf_counter`` and a short sleep), like a robot's
+control loop; every tick is logged (time, status, the written command), so a test or bench can
+check timing, limits and the reaction to the fault afterwards.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from anthro_stack.command import CommandLayer
+from anthro_stack.config import ControllerConfig
+from anthro_stack.control.ik import ArmKinematics
+from anthro_stack.hil.rig import BusOffWrapper, MockRig
+from anthro_stack.hil.scenario import FaultScenario
+from anthro_stack.robot import HOME_ARM
+from anthro_stack.targets.can.config import CanConfig
+from anthro_stack.targets.can.target import CanTarget, open_bus
+from anthro_stack.types import Status
+
+
+@dataclass
+class RunLog:
+    t: list[float] = field(default_factory=list)
+    status: list[Status] = field(default_factory=list)
+    q: list[np.ndarray] = field(default_factory=list)
+    tick_s: list[float] = field(default_factory=list)
+    period_s: list[float] = field(default_factory=list)
+    fault: str | None = None
+    start: float = 0.0
+    dt: float = 0.0
+    events: list[tuple[float, str]] = field(default_factory=list)
+
+    def first(self, status: Status) -> float | None:
+        for t, s in zip(self.t, self.status, strict=True):
+            if s is status:
+                return t
+        return None
+
+
+def run_scenario(
+    ctrl: ControllerConfig,
+    can_cfg: CanConfig,
+    scenario: FaultScenario,
+    duration: float = 0.8,
+    kin: ArmKinematics | None = None,
+    seed: int = 0,
+    action: np.ndarray | None = None,
+) -> RunLog:
+    """Start the rig, run the layer for ``duration`` s with a small constant action, stop."""
+    q0 = np.array([*HOME_ARM, 0.04])
+    log = RunLog(dt=1.0 / can_cfg.bus.control_rate)
+    action = np.array([0.01, 0.0, -0.005, 0.0]) if action is None else action
+    with MockRig(can_cfg, q0, scenario, seed=seed) as rig:
+        host_bus = BusOffWrapper(
+            open_bus(can_cfg.bus.interface, can_cfg.bus.channel, can_cfg.bus.bitrate)
+        )
+        target = CanTarget(can_cfg, bus=host_bus)
+        target.owns_bus = True
+        with target:
+            layer = CommandLayer(target, ctrl, kin=kin, clip_limit=0.05)
+            layer.start()
+            log.start = time.monotonic()
+            ticks_per_action = ctrl.rates.ticks_per_action
+            next_tick = time.perf_counter()
+            k = 0
+            last = next_tick
+            while time.monotonic() - log.start < duration:
+                now = time.perf_counter()
+                if now < next_tick:
+                    time.sleep(max(0.0, next_tick - now - 0.0002))
+                    continue
+                log.period_s.append(now - last)
+                last = now
+                t_rel = time.monotonic() - log.start
+                if scenario.bus_off and t_rel >= scenario.fault_at:
+                    host_bus.failing = True
+                if k % ticks_per_action == 0:
+                    layer.act(action)
+                s = layer.tick()
+                log.tick_s.append(time.perf_counter() - now)
+                log.t.append(t_rel)
+                log.status.append(s)
+                log.q.append(layer.guard.q.copy())
+                next_tick += log.dt
+                k += 1
+            log.fault = layer.guard.fault
+            log.events = list(layer.guard.counters.events) + list(target.counters.events)
+        del rig
+    return log

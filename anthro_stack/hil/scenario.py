@@ -1,0 +1,69 @@
+"""Fault scenarios as data (``hil/scenarios/*.toml``)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from anthro_stack.config import ConfigError, _check_range, from_dict, load_toml
+from anthro_stack.paths import data_dir
+from anthro_stack.robot import JOINTS
+
+
+@dataclass(frozen=True)
+class FaultScenario:
+    """What the rig does to the bus, starting ``fault_at`` seconds after the stack starts.
+
+    Attributes:
+        description: one line for logs.
+        fault_at: when the fault begins [s].
+        drop_rate: probability that a reply is lost.
+        latency, jitter: extra reply delay [s] and its uniform spread [s].
+        stale_rate: probability that a motor repeats its previous reply instead of a fresh one.
+        corrupt_rate: probability that a reply payload is garbled.
+        silent_motor: this motor stops answering ("" = none).
+        hot_motor: this motor reports a temperature above the fault threshold ("" = none).
+        bus_off: the host's sends fail (bus-off) from ``fault_at`` on.
+        expected_status: the status the stack must reach: "FAULT_FEEDBACK" or "OK" (the
+            fault is tolerable: the stack keeps running).
+        detect_periods: the stack reaches its safe state within this many control periods
+            after the fault becomes detectable (fault_at + the feedback timeout).
+    """
+
+    description: str = ""
+    fault_at: float = 0.3
+    drop_rate: float = 0.0
+    latency: float = 0.0
+    jitter: float = 0.0
+    stale_rate: float = 0.0
+    corrupt_rate: float = 0.0
+    silent_motor: str = ""
+    hot_motor: str = ""
+    bus_off: bool = False
+    expected_status: str = "FAULT_FEEDBACK"
+    detect_periods: int = 3
+
+    def __post_init__(self) -> None:
+        for name in ("drop_rate", "stale_rate", "corrupt_rate"):
+            _check_range(f"scenario.{name}", getattr(self, name), 0.0, 1.0)
+        _check_range("scenario.latency", self.latency, 0.0, 1.0)
+        _check_range("scenario.jitter", self.jitter, 0.0, 1.0)
+        _check_range("scenario.fault_at", self.fault_at, 0.0, 60.0)
+        _check_range("scenario.detect_periods", self.detect_periods, 1, 1000)
+        for name in ("silent_motor", "hot_motor"):
+            v = getattr(self, name)
+            if v and v not in JOINTS:
+                raise ConfigError(f"scenario.{name}={v!r}; valid: {', '.join(JOINTS)}")
+        if self.expected_status not in ("FAULT_FEEDBACK", "OK"):
+            raise ConfigError("scenario.expected_status must be FAULT_FEEDBACK or OK")
+
+
+def scenario_paths() -> list[Path]:
+    return sorted((data_dir("hil") / "scenarios").glob("*.toml"))
+
+
+def load_scenario(path: Path) -> FaultScenario:
+    try:
+        return from_dict(FaultScenario, load_toml(path))
+    except ConfigError as exc:
+        raise ConfigError(f"{path}: {exc}") from exc

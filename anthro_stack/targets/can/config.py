@@ -1,0 +1,101 @@
+"""CAN target configuration (``controllers/can.toml``) as frozen dataclasses."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from anthro_stack.config import ConfigError, _check_range, from_dict, load_toml
+from anthro_stack.paths import controller_config_path
+from anthro_stack.robot import JOINTS
+from anthro_stack.targets.can.protocol import MotorRanges, bus_load
+
+
+@dataclass(frozen=True)
+class BusConfig:
+    """The bus and loop timing.
+
+    Attributes:
+        interface, channel: python-can backend and channel, given explicitly.
+        bitrate: bus bit rate [bit/s]. max_load: refused above this fraction.
+        control_rate: command rate per motor [Hz].
+        reply_timeout: reply age beyond which a motor is silent [s].
+        enable_timeout: time every motor has to answer the enable frame [s].
+        max_temperature: MOS/rotor temperature fault threshold [degC].
+    """
+
+    interface: str = "virtual"
+    channel: str = "anthro_hil"
+    bitrate: float = 1_000_000.0
+    max_load: float = 0.8
+    control_rate: float = 250.0
+    reply_timeout: float = 0.02
+    enable_timeout: float = 0.2
+    max_temperature: float = 80.0
+
+    def __post_init__(self) -> None:
+        _check_range("bus.bitrate", self.bitrate, 10_000.0, 1_000_000.0)
+        _check_range("bus.max_load", self.max_load, 0.0, 1.0, lo_open=True)
+        _check_range("bus.control_rate", self.control_rate, 1.0, 2000.0)
+        _check_range("bus.reply_timeout", self.reply_timeout, 0.0005, 1.0)
+        _check_range("bus.enable_timeout", self.enable_timeout, 0.001, 10.0)
+        _check_range("bus.max_temperature", self.max_temperature, 20.0, 200.0)
+
+
+@dataclass(frozen=True)
+class MotorConfig:
+    """One motor: ids, MIT ranges, PD gains and the joint-to-motor transmission."""
+
+    can_id: int = 1
+    master_id: int = 17
+    p_max: float = 12.5
+    v_max: float = 30.0
+    kp_max: float = 500.0
+    kd_max: float = 5.0
+    t_max: float = 10.0
+    kp: float = 30.0
+    kd: float = 1.0
+    transmission: float = 1.0
+
+    def __post_init__(self) -> None:
+        _check_range("motor.can_id", self.can_id, 1, 0x7FF)
+        _check_range("motor.master_id", self.master_id, 0, 0x7FF)
+        _check_range("motor.kp", self.kp, 0.0, self.kp_max)
+        _check_range("motor.kd", self.kd, 0.0, self.kd_max)
+        _check_range("motor.transmission", self.transmission, 1e-3, 1e4)
+
+    @property
+    def ranges(self) -> MotorRanges:
+        return MotorRanges(self.p_max, self.v_max, self.kp_max, self.kd_max, self.t_max)
+
+
+@dataclass(frozen=True)
+class CanConfig:
+    bus: BusConfig = field(default_factory=BusConfig)
+    motors: dict[str, MotorConfig] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if tuple(self.motors) != JOINTS:
+            raise ConfigError(
+                f"motors must be, in order: {', '.join(JOINTS)}; got {', '.join(self.motors)}"
+            )
+        ids = [m.can_id for m in self.motors.values()] + [m.master_id for m in self.motors.values()]
+        if len(set(ids)) != len(ids):
+            raise ConfigError("motor can_id and master_id values must all be distinct")
+        load = bus_load(len(self.motors), self.bus.control_rate, self.bus.bitrate)
+        if load > self.bus.max_load:
+            best = self.bus.max_load / load * self.bus.control_rate
+            raise ConfigError(
+                f"bus.control_rate={self.bus.control_rate} Hz needs {100 * load:.0f} % of the "
+                f"{self.bus.bitrate / 1e6:g} Mbit/s bus for {len(self.motors)} motors (command + "
+                f"reply, worst-case stuffing); limit {100 * self.bus.max_load:.0f} %: at most "
+                f"{best:.0f} Hz"
+            )
+
+
+def load_can_config(path: Path | None = None) -> CanConfig:
+    path = controller_config_path("can") if path is None else path
+    try:
+        return from_dict(CanConfig, load_toml(path))
+    except ConfigError as exc:
+        raise ConfigError(f"{path}: {exc}") from exc

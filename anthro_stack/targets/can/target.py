@@ -1,0 +1,213 @@
+"""The CAN target: the Target interface over any python-can bus, MIT-mode motors.
+
+Per :meth:`CanTarget.write` (one control tick) every motor gets one command frame; replies are
+drained without blocking and kept per motor with the host time they arrived. The joint state is
+assembled from the latest reply of each motor and stamped with the *oldest* of them, so one
+silent motor ages the whole state and the guard's feedback timeout trips.
+
+Faults (:meth:`faults`): a motor silent for longer than ``reply_timeout``, a reply error code,
+over-temperature, feedback at the end of the encoding range (saturated, hence unknown), a send
+failure or bus error. Every call is non-blocking or has a timeout.
+
+The MIT firmware zeroes its command and goes limp when commands stop; the host therefore never
+stops sending while enabled - the guard writes every tick, a "hold" included. Disabling sends
+the disable frame to every motor; it happens on :meth:`close`, on leaving the context manager
+(also on an exception) and when the guard e-stops (``disable_on_estop``).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import can
+import numpy as np
+
+from anthro_stack.robot import JOINTS
+from anthro_stack.targets.base import Target, TargetError
+from anthro_stack.targets.can import protocol as mit
+from anthro_stack.targets.can.config import CanConfig
+from anthro_stack.types import JointCommand, JointState
+
+
+@dataclass
+class MotorStatus:
+    """Host-side view of one motor."""
+
+    name: str
+    position: float = float("nan")  # joint units
+    velocity: float = float("nan")
+    torque: float = float("nan")
+    temperature: float = 0.0
+    error: int = 0
+    saturated: bool = False
+    last_reply: float = -float("inf")  # host monotonic time [s]
+    replies: int = 0
+    clamped_commands: int = 0
+
+
+@dataclass
+class CanCounters:
+    sent: int = 0
+    send_failures: int = 0
+    received: int = 0
+    undecodable: int = 0
+    events: list[tuple[float, str]] = field(default_factory=list)
+
+
+def open_bus(interface: str, channel: str, bitrate: float) -> can.BusABC:
+    """A python-can bus from explicit settings only (config files and env vars ignored)."""
+    if interface == "virtual":
+        return can.Bus(interface=interface, channel=channel, ignore_config=True)
+    return can.Bus(interface=interface, channel=channel, ignore_config=True, bitrate=int(bitrate))
+
+
+class CanTarget(Target):
+    """8 MIT-mode motors (7 joints + hand) on one bus. ``bus``: inject one (tests)."""
+
+    def __init__(self, config: CanConfig, bus: can.BusABC | None = None) -> None:
+        self.config = config
+        self.dt = 1.0 / config.bus.control_rate
+        self.owns_bus = bus is None
+        self.bus = (
+            bus
+            if bus is not None
+            else open_bus(config.bus.interface, config.bus.channel, config.bus.bitrate)
+        )
+        self.motors = list(config.motors.values())
+        self.status = [MotorStatus(n) for n in JOINTS]
+        self.by_master = {m.master_id: i for i, m in enumerate(self.motors)}
+        self.enabled = False
+        self.counters = CanCounters()
+        self._send_failed: str | None = None
+
+    # --- bus I/O ------------------------------------------------------------------------
+    def _send(self, can_id: int, data: bytes) -> None:
+        try:
+            self.bus.send(
+                can.Message(arbitration_id=can_id, data=data, is_extended_id=False),
+                timeout=self.dt / 4,
+            )
+            self.counters.sent += 1
+        except can.CanError as exc:
+            self.counters.send_failures += 1
+            self._send_failed = f"send failed: {exc}"
+            raise TargetError(self._send_failed) from exc
+
+    def poll(self) -> int:
+        """Drain every waiting reply (non-blocking); returns how many were read."""
+        n = 0
+        while True:
+            try:
+                msg = self.bus.recv(timeout=0.0)
+            except can.CanError as exc:
+                self._send_failed = f"bus error: {exc}"
+                return n
+            if msg is None:
+                return n
+            n += 1
+            self._handle(msg, time.monotonic())
+
+    def _handle(self, msg: can.Message, stamp: float) -> None:
+        i = self.by_master.get(msg.arbitration_id)
+        if i is None or len(msg.data) != 8:
+            self.counters.undecodable += 1
+            return
+        motor, st = self.motors[i], self.status[i]
+        rep = mit.decode_reply(bytes(msg.data), motor.ranges)
+        if rep.motor_id != (motor.can_id & 0xF):
+            self.counters.undecodable += 1
+            return
+        r = motor.ranges
+        step = mit.quantization_step(-r.p_max, r.p_max, 16)
+        st.saturated = abs(rep.p) >= r.p_max - step / 2
+        st.position = rep.p / motor.transmission
+        st.velocity = rep.v / motor.transmission
+        st.torque = rep.t
+        st.temperature = float(max(rep.t_mos, rep.t_rotor))
+        st.error = rep.error
+        st.last_reply = stamp
+        st.replies += 1
+        self.counters.received += 1
+
+    # --- Target interface ---------------------------------------------------------------
+    def enable(self) -> None:
+        """Send ENABLE to every motor; all must answer within ``enable_timeout``."""
+        before = [s.replies for s in self.status]
+        for m in self.motors:
+            self._send(m.can_id, mit.ENABLE)
+        deadline = time.monotonic() + self.config.bus.enable_timeout
+        while time.monotonic() < deadline:
+            self.poll()
+            if all(s.replies > b for s, b in zip(self.status, before, strict=True)):
+                self.enabled = True
+                self.counters.events.append((self.now(), "enabled"))
+                return
+            time.sleep(0.0005)
+        silent = [s.name for s, b in zip(self.status, before, strict=True) if s.replies == b]
+        self.disable()
+        raise TargetError(
+            f"enable failed: no answer from {', '.join(silent)} within "
+            f"{self.config.bus.enable_timeout} s"
+        )
+
+    def disable(self) -> None:
+        for m in self.motors:
+            try:
+                self._send(m.can_id, mit.DISABLE)
+            except TargetError:
+                pass  # disabling is best effort; the firmware goes limp without commands anyway
+        if self.enabled:
+            self.counters.events.append((self.now(), "disabled"))
+        self.enabled = False
+
+    def read_state(self) -> JointState:
+        self.poll()
+        q = np.array([s.position for s in self.status])
+        v = np.array([s.velocity for s in self.status])
+        return JointState(q, v, min(s.last_reply for s in self.status))
+
+    def write(self, command: JointCommand) -> None:
+        if not self.enabled:
+            raise TargetError("CanTarget.write while disabled")
+        self.poll()
+        for j, m in enumerate(self.motors):
+            cmd = mit.Command(
+                p=float(command.position[j]) * m.transmission,
+                v=float(command.velocity[j]) * m.transmission,
+                kp=m.kp,
+                kd=m.kd,
+                t=0.0,
+            )
+            data, clamped = mit.encode_command(cmd, m.ranges)
+            if clamped:
+                self.status[j].clamped_commands += 1
+            self._send(m.can_id, data)
+
+    def now(self) -> float:
+        return time.monotonic()
+
+    def faults(self) -> tuple[str, ...]:
+        out = []
+        now = self.now()
+        cfg = self.config.bus
+        for s in self.status:
+            if s.replies and now - s.last_reply > cfg.reply_timeout:
+                out.append(f"{s.name} silent for {now - s.last_reply:.3f} s")
+            if s.error:
+                out.append(f"{s.name} reports error {s.error:#x}")
+            if s.temperature > cfg.max_temperature:
+                out.append(f"{s.name} over temperature ({s.temperature:.0f} C)")
+            if s.saturated:
+                out.append(f"{s.name} feedback out of range")
+        if self._send_failed:
+            out.append(self._send_failed)
+            self._send_failed = None
+        return tuple(out)
+
+    def close(self) -> None:
+        try:
+            self.disable()
+        finally:
+            if self.owns_bus:
+                self.bus.shutdown()
