@@ -175,7 +175,12 @@ def cmd_train(args: argparse.Namespace) -> int:
     return 0
 
 
-BENCHES = {"ik": "ik", "command-layer": "command_layer", "env-throughput": "env_throughput"}
+BENCHES = {
+    "ik": "ik",
+    "command-layer": "command_layer",
+    "env-throughput": "env_throughput",
+    "hil-loop": "hil_loop",
+}
 
 
 def build_parser() -> argparse.ArgumentParser:

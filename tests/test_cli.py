@@ -12,8 +12,17 @@ def test_help_lists_subcommands(capsys):
         main(["--help"])
     assert exc.value.code == 0
     out = capsys.readouterr().out
-    for sub in ("model", "bench", "collect-expert", "train", "deploy", "eval", "package", "export",
-                "info"):
+    for sub in (
+        "model",
+        "bench",
+        "collect-expert",
+        "train",
+        "deploy",
+        "eval",
+        "package",
+        "export",
+        "info",
+    ):
         assert sub in out
 
 

@@ -34,6 +34,7 @@ class RunLog:
     start: float = 0.0
     dt: float = 0.0
     events: list[tuple[float, str]] = field(default_factory=list)
+    latencies: list[float] = field(default_factory=list)  # command -> reply [s]
 
     def first(self, status: Status) -> float | None:
         for t, s in zip(self.t, self.status, strict=True):
@@ -90,5 +91,6 @@ def run_scenario(
                 k += 1
             log.fault = layer.guard.fault
             log.events = list(layer.guard.counters.events) + list(target.counters.events)
+            log.latencies = list(target.latencies)
         del rig
     return log

@@ -22,6 +22,8 @@ class BusConfig:
         reply_timeout: reply age beyond which a motor is silent [s].
         enable_timeout: time every motor has to answer the enable frame [s].
         max_temperature: MOS/rotor temperature fault threshold [degC].
+        check_load: refuse rates above ``max_load``; false only to benchmark the host loop on
+            the virtual bus beyond what one real bus carries.
     """
 
     interface: str = "virtual"
@@ -32,6 +34,7 @@ class BusConfig:
     reply_timeout: float = 0.02
     enable_timeout: float = 0.2
     max_temperature: float = 80.0
+    check_load: bool = True
 
     def __post_init__(self) -> None:
         _check_range("bus.bitrate", self.bitrate, 10_000.0, 1_000_000.0)
@@ -83,7 +86,7 @@ class CanConfig:
         if len(set(ids)) != len(ids):
             raise ConfigError("motor can_id and master_id values must all be distinct")
         load = bus_load(len(self.motors), self.bus.control_rate, self.bus.bitrate)
-        if load > self.bus.max_load:
+        if load > self.bus.max_load and self.bus.check_load:
             best = self.bus.max_load / load * self.bus.control_rate
             raise ConfigError(
                 f"bus.control_rate={self.bus.control_rate} Hz needs {100 * load:.0f} % of the "

@@ -80,6 +80,9 @@ class CanTarget(Target):
         self.enabled = False
         self.counters = CanCounters()
         self._send_failed: str | None = None
+        self.sent_at = [-float("inf")] * len(self.motors)
+        #: command -> reply latencies [s] (bounded ring of the last 100 000)
+        self.latencies: list[float] = []
 
     # --- bus I/O ------------------------------------------------------------------------
     def _send(self, can_id: int, data: bytes) -> None:
@@ -128,6 +131,10 @@ class CanTarget(Target):
         st.error = rep.error
         st.last_reply = stamp
         st.replies += 1
+        if self.sent_at[i] > -float("inf"):
+            if len(self.latencies) >= 100_000:
+                del self.latencies[:50_000]
+            self.latencies.append(stamp - self.sent_at[i])
         self.counters.received += 1
 
     # --- Target interface ---------------------------------------------------------------
@@ -182,6 +189,7 @@ class CanTarget(Target):
             data, clamped = mit.encode_command(cmd, m.ranges)
             if clamped:
                 self.status[j].clamped_commands += 1
+            self.sent_at[j] = time.monotonic()
             self._send(m.can_id, data)
 
     def now(self) -> float:
