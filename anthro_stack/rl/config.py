@@ -101,6 +101,9 @@ class DemoConfig:
         bc_weight: weight of the BC loss relative to the Q loss (mode "bc").
         demo_batch_size: demo transitions added to each batch (mode "bc").
         q_filter: apply the Q-filter (mode "bc").
+        recorded_clip_limit: clip limit the expert data were recorded with [m per step];
+            demo actions are rescaled to the run's clip limit at epoch 0 (``a * recorded /
+            limit``, clipped to [-1, 1]), so they keep their meaning in metres.
     """
 
     mode: str = "none"
@@ -108,6 +111,7 @@ class DemoConfig:
     bc_weight: float = 1.0
     demo_batch_size: int = 128
     q_filter: bool = True
+    recorded_clip_limit: float = 0.5
 
     def __post_init__(self) -> None:
         if self.mode not in ("none", "init", "bc"):

@@ -132,6 +132,9 @@ class Trainer:
             d = demos
             if cfg.demo.episodes:
                 d = Demonstrations(*(x[: cfg.demo.episodes] for x in (d.o, d.ag, d.g, d.a)))
+            scale = cfg.demo.recorded_clip_limit / cfg.schedule.limit(0)
+            if scale != 1.0:
+                d = Demonstrations(d.o, d.ag, d.g, np.clip(d.a * scale, -1.0, 1.0))
             if d.a.shape[1] != self.T or d.o.shape[2] != n:
                 raise ValueError(
                     f"demonstrations have shape {d.o.shape}, expected (E, {self.T + 1}, {n})"
