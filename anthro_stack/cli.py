@@ -175,6 +175,18 @@ def cmd_train(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_plot(args: argparse.Namespace) -> int:
+    from anthro_stack.plots import plot_curves
+
+    runs = [Path(r) for r in args.runs]
+    for r in runs:
+        if not (r / "progress.csv").is_file():
+            raise FileNotFoundError(f"{r} has no progress.csv")
+    plot_curves(runs, Path(args.out))
+    print(f"wrote {args.out}")
+    return 0
+
+
 BENCHES = {
     "ik": "ik",
     "command-layer": "command_layer",
@@ -249,6 +261,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--policy", required=True, help="policy folder")
     p.add_argument("--format", default="onnx,torchscript")
     p.set_defaults(func=cmd_export)
+
+    p = sub.add_parser("plot", help="plots from runs (curves: the paper's Fig. 3)")
+    p.add_argument("kind", choices=["curves"])
+    p.add_argument("runs", nargs="+", help="run folders; *_s<seed> are grouped")
+    p.add_argument("--out", default="docs/results/fig3_success.png")
+    p.set_defaults(func=cmd_plot)
 
     p = sub.add_parser("info", help="model, limits, configs and shipped policies")
     p.set_defaults(func=cmd_info)

@@ -74,7 +74,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f"{'env':<32}{'steps/s':>10}{'sub-steps/s':>14}")
     for name, sps, sub in rows:
         print(f"{name:<32}{sps:>10.0f}{sub:>14.0f}")
-    print(f"ours / panda-gym (sub-steps/s): {ours * SUBSTEPS / panda:.2f}x (target >= 1.3x)")
+    print(f"ours / panda-gym (sub-steps/s): {ours / panda:.2f}x (target >= 1.3x)")
     print(f"our stack's overhead over bare stepping: {bare / (ours * SUBSTEPS):.2f}x the time")
     return 0
 

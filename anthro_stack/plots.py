@@ -1,0 +1,57 @@
+"""Learning curves (the paper's Fig. 3) from training runs' ``progress.csv`` files."""
+
+from __future__ import annotations
+
+import csv
+import re
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+
+
+def read_progress(run: Path) -> dict[str, np.ndarray]:
+    with open(Path(run) / "progress.csv") as f:
+        rows = list(csv.DictReader(f))
+    if not rows:
+        raise ValueError(f"{run}/progress.csv has no epochs yet")
+    return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+
+
+def group_runs(runs: list[Path]) -> dict[str, list[Path]]:
+    """Group run folders by name without the trailing ``_s<seed>``."""
+    groups: dict[str, list[Path]] = defaultdict(list)
+    for r in runs:
+        groups[re.sub(r"_s\d+$", "", Path(r).name)].append(Path(r))
+    return dict(groups)
+
+
+def plot_curves(runs: list[Path], out: Path, title: str = "eval success rate") -> None:
+    """Median and min-max band of eval success vs epoch per configuration."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    for i, (name, members) in enumerate(sorted(group_runs(runs).items())):
+        curves = [read_progress(m) for m in members]
+        n = min(len(c["epoch"]) for c in curves)
+        S = np.array([c["success_rate"][:n] for c in curves])
+        ep = curves[0]["epoch"][:n]
+        ax.plot(ep, np.median(S, axis=0), color=f"C{i}", lw=2,
+                label=f"{name} ({len(members)} seed{'s' if len(members) > 1 else ''})")
+        if len(members) > 1:
+            ax.fill_between(ep, S.min(axis=0), S.max(axis=0), color=f"C{i}", alpha=0.2)
+    ax.set_xlabel("epoch (100 episodes)")
+    ax.set_ylabel("success rate (50 eval episodes)")
+    ax.set_ylim(-0.02, 1.02)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(title)
+    fig.tight_layout()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(out.stem + ".tmp" + out.suffix)
+    fig.savefig(tmp, dpi=110)
+    tmp.replace(out)
+    plt.close(fig)
