@@ -38,14 +38,19 @@ def cmd_deploy(args: argparse.Namespace) -> int:
     if args.episodes < 1:
         raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
     policy = args.policy or _default_policy(args.task)
-    result = deploy.run(
-        args.task,
-        policy,
-        args.episodes,
-        args.seed,
-        record=args.record is not None,
-        log_commands=args.plot is not None,
-    )
+    if args.target == "can-mock":
+        if args.record or args.plot:
+            raise ValueError("--record and --plot are available with --target pybullet")
+        result = deploy.run_can(args.task, policy, args.episodes, args.seed)
+    else:
+        result = deploy.run(
+            args.task,
+            policy,
+            args.episodes,
+            args.seed,
+            record=args.record is not None,
+            log_commands=args.plot is not None,
+        )
     n = len(result.successes)
     print(
         f"{args.task} on {args.target}, policy {policy}: success {sum(result.successes)}/{n} "
@@ -230,7 +235,12 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("deploy", help="run a shipped/exported policy in simulation")
     p.add_argument("--task", choices=["push", "pick_and_place"], default="push")
-    p.add_argument("--target", choices=["pybullet"], default="pybullet")
+    p.add_argument(
+        "--target",
+        choices=["pybullet", "can-mock"],
+        default="pybullet",
+        help="can-mock: over python-can's virtual bus to mock motors (real time)",
+    )
     p.add_argument(
         "--policy", default=None, help="policy folder (default: the shipped one) or 'expert'"
     )

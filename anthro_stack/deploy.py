@@ -26,6 +26,8 @@ class DeployResult:
     successes: list[bool]
     frames: list[np.ndarray] = field(default_factory=list)
     commands: list[JointCommand] = field(default_factory=list)
+    statuses: dict[str, int] = field(default_factory=dict)  # ticks per status (CAN runs)
+    faults: list[str] = field(default_factory=list)
 
     @property
     def success_rate(self) -> float:
@@ -147,3 +149,101 @@ def plot_commands(
     fig.savefig(tmp, dpi=100)
     tmp.replace(path)
     plt.close(fig)
+
+
+def run_can(
+    task: str,
+    policy: str | Path,
+    episodes: int,
+    seed: int,
+    max_steps: int = 150,
+    progress: bool = True,
+    channel: str = "anthro_deploy",
+) -> DeployResult:
+    """The same episodes over CAN: runtime -> command layer -> CanTarget -> virtual bus ->
+    mock motors on a PyBullet plant of the same scene (arm + cube), in real time.
+
+    The observation comes from the CAN joint states (kinematics) and the cube's pose from the
+    plant (the "object estimate"); goals and success come from the same task code as the env.
+    """
+    import dataclasses
+    import time
+
+    from anthro_stack.command import CommandLayer
+    from anthro_stack.config import load_controller_config
+    from anthro_stack.control.ik import ArmKinematics
+    from anthro_stack.envs.core import TASKS
+    from anthro_stack.hil.rig import MockRig
+    from anthro_stack.robot import HOME_ARM
+    from anthro_stack.runtime import ObservationBuilder
+    from anthro_stack.sim import Scene
+    from anthro_stack.targets.can.config import load_can_config
+    from anthro_stack.targets.can.target import CanTarget
+
+    agent, clip = make_policy(task, policy)
+    ctrl = load_controller_config()
+    can_cfg = load_can_config()
+    can_cfg = dataclasses.replace(can_cfg, bus=dataclasses.replace(can_cfg.bus, channel=channel))
+    if abs(can_cfg.bus.control_rate - ctrl.rates.control) > 1e-9:
+        ctrl = dataclasses.replace(
+            ctrl, rates=dataclasses.replace(ctrl.rates, control=can_cfg.bus.control_rate)
+        )
+    kin = ArmKinematics()
+    # Build the IK's seed library now: a first solve that builds it takes ~0.1 s, longer than
+    # the motors tolerate without commands once enabled (they go limp, the guard faults).
+    _ = kin.seed_library
+    builder = ObservationBuilder(task, kin)
+    task_obj = TASKS[task](ctrl.task_region)
+    scene = Scene(with_cube=True)
+    result = DeployResult([], [])
+    dt = 1.0 / ctrl.rates.control
+    bar = tqdm(range(episodes), desc=f"deploy {task} over CAN", unit="ep", disable=not progress)
+    for i in bar:
+        s = seed + i
+        rng = np.random.default_rng(s)
+        scene.rebuild()
+        obj, goal = task_obj.reset(rng)
+        hand = 0.005 if task_obj.gripper_blocked else 0.075
+        q0 = np.array([*HOME_ARM, hand])
+        scene.reset_joints(q0)
+        scene.reset_cube(obj)
+        if isinstance(agent, ScriptedExpert):
+            agent.reset()
+        with MockRig(can_cfg, q0, scene=scene, seed=s) as rig, CanTarget(can_cfg) as target:
+            layer = CommandLayer(target, ctrl, kin=kin, clip_limit=clip)
+            layer.start()
+            next_tick = time.perf_counter()
+            cube_pos = obj
+            for _ in range(max_steps):
+                st = target.read_state()
+                with rig.lock:
+                    cube_pos, quat, lin, ang = scene.cube_state()
+                    rpy = scene.euler(quat)
+                o = builder.build(st.position, st.velocity, cube_pos, rpy, lin, ang)
+                if isinstance(agent, ScriptedExpert):
+                    a = agent.act(
+                        {"observation": o, "achieved_goal": cube_pos, "desired_goal": goal}
+                    )
+                else:
+                    a = agent.act(o, goal)
+                scaled = np.clip(a, -1.0, 1.0) * clip
+                if task_obj.gripper_blocked:
+                    scaled[3] = -clip
+                layer.act(scaled)
+                for _ in range(ctrl.rates.ticks_per_action):
+                    delay = next_tick - time.perf_counter()
+                    if delay > 0:
+                        time.sleep(delay)
+                    status = layer.tick()
+                    result.statuses[status.name] = result.statuses.get(status.name, 0) + 1
+                    next_tick += dt
+            with rig.lock:
+                cube_pos = scene.cube_state()[0]
+            if layer.guard.fault:
+                result.faults.append(layer.guard.fault)
+        success = bool(task_obj.is_success(cube_pos, goal))
+        result.seeds.append(s)
+        result.successes.append(success)
+        bar.write(f"episode {i} seed {s}: {'success' if success else 'failure'} (over CAN)")
+    scene.close()
+    return result

@@ -39,8 +39,13 @@ def plot_curves(runs: list[Path], out: Path, title: str = "eval success rate") -
         n = min(len(c["epoch"]) for c in curves)
         S = np.array([c["success_rate"][:n] for c in curves])
         ep = curves[0]["epoch"][:n]
-        ax.plot(ep, np.median(S, axis=0), color=f"C{i}", lw=2,
-                label=f"{name} ({len(members)} seed{'s' if len(members) > 1 else ''})")
+        ax.plot(
+            ep,
+            np.median(S, axis=0),
+            color=f"C{i}",
+            lw=2,
+            label=f"{name} ({len(members)} seed{'s' if len(members) > 1 else ''})",
+        )
         if len(members) > 1:
             ax.fill_between(ep, S.min(axis=0), S.max(axis=0), color=f"C{i}", alpha=0.2)
     ax.set_xlabel("epoch (100 episodes)")

@@ -101,13 +101,13 @@ class ObservationBuilder:
     Euler angles follow PyBullet's roll-pitch-yaw convention, as in training.
     """
 
-    def __init__(self, task: str) -> None:
+    def __init__(self, task: str, kin: Any = None) -> None:
         import pinocchio as pin
 
         from anthro_stack.control.ik import ArmKinematics
 
         self.pin = pin
-        self.kin = ArmKinematics()
+        self.kin = ArmKinematics() if kin is None else kin
         self.task = task
         self.fields = observation_fields(task)
 

@@ -120,6 +120,9 @@ def test_only_the_guard_writes_to_targets():
                     "set_position_targets",
                     "setJointMotorControlArray",
                     "setJointMotorControl2",
-                ) and rel not in ("targets/pybullet.py", "sim/scene.py"):
+                    "drive_motors",
+                ) and rel not in ("targets/pybullet.py", "sim/scene.py", "hil/rig.py"):
+                    # hil/rig.py is the motor side of the bus: its motor targets come from
+                    # the CAN frames the guard wrote.
                     offenders.append(f"{rel}:{node.lineno}")
     assert not offenders, offenders

@@ -4,7 +4,10 @@ Each :class:`MockMotor` answers every command with its state, quantized by the s
 format; it does not answer while disabled, goes limp (zero command) when commands stop for
 longer than ``command_timeout``, and heats with the square of its torque. The motors' dynamics
 come from a :class:`MotorPlant` - a cheap per-joint model (inertia, viscous damping, the MIT PD
-law, torque limit) integrated in real time at 2 kHz. The rig runs in its own thread on its own
+law, torque limit) integrated in real time at 2 kHz - or from a PyBullet plant: the arm of a
+:class:`~anthro_stack.sim.Scene` (with the cube, so a whole task runs over CAN) stepped at its
+physics rate in real time, each motor tracking its MIT command with PyBullet's (implicit,
+stable) position motor limited to the motor's torque. The rig runs in its own thread on its own
 bus object, like a separate device; :class:`FaultScenario` decides what it drops, delays,
 repeats, garbles or silences.
 """
@@ -20,6 +23,7 @@ import can
 import numpy as np
 
 from anthro_stack.hil.scenario import FaultScenario
+from anthro_stack.sim.scene import Scene
 from anthro_stack.targets.can import protocol as mit
 from anthro_stack.targets.can.config import CanConfig
 from anthro_stack.targets.can.target import open_bus
@@ -100,6 +104,7 @@ class MockRig(threading.Thread):
         scenario: FaultScenario | None = None,
         seed: int = 0,
         plant_rate: float = 2000.0,
+        scene: Scene | None = None,
     ) -> None:
         super().__init__(daemon=True, name="mock-rig")
         self.bus = open_bus(config.bus.interface, config.bus.channel, config.bus.bitrate)
@@ -110,7 +115,9 @@ class MockRig(threading.Thread):
         self.names = {m.can_id: n for n, m in config.motors.items()}
         self.scenario = scenario or FaultScenario(expected_status="OK")
         self.rng = np.random.default_rng(seed)
-        self.dt = 1.0 / plant_rate
+        self.scene = scene
+        self.transmissions = [m.transmission for m in config.motors.values()]
+        self.dt = scene.config.time_step if scene is not None else 1.0 / plant_rate
         self.stop_event = threading.Event()
         self.start_time = time.monotonic()
         self.pending: list[tuple[float, int, bytes]] = []
@@ -129,9 +136,12 @@ class MockRig(threading.Thread):
             now = time.monotonic()
             with self.lock:
                 while last + self.dt <= now:  # the plant runs in real time
-                    for m in self.motors.values():
-                        m.torque = m.torque_now(last)
-                        m.plant.advance(m.torque, self.dt)
+                    if self.scene is None:
+                        for m in self.motors.values():
+                            m.torque = m.torque_now(last)
+                            m.plant.advance(m.torque, self.dt)
+                    else:
+                        self._step_scene(last)
                     last += self.dt
                 if msg is not None:
                     self.frames_in += 1
@@ -187,6 +197,24 @@ class MockRig(threading.Thread):
             garbled = bytearray(self.rng.integers(0, 256, 8, dtype=np.uint8).tobytes())
             reply = bytes(garbled)
         return m.master_id.to_bytes(2, "big") + reply
+
+    def _step_scene(self, now: float) -> None:
+        """One physics step of the PyBullet plant; motor states follow the joints."""
+        assert self.scene is not None
+        s = self.scene
+        motors = list(self.motors.values())
+        tr = np.array(self.transmissions)
+        active = np.array([m.enabled and now - m.last_command <= m.command_timeout for m in motors])
+        s.drive_motors(
+            np.array([m.command.p for m in motors]) / tr,
+            np.array([m.command.v for m in motors]) / tr,
+            np.array([m.ranges.t_max for m in motors]) * tr,
+            active,
+        )
+        s.step()
+        q, qd = s.joint_states()
+        for i, m in enumerate(motors):
+            m.plant.p, m.plant.v = float(q[i] * tr[i]), float(qd[i] * tr[i])
 
     def joint_positions(self, transmissions: list[float]) -> np.ndarray:
         with self.lock:

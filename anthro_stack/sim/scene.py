@@ -154,6 +154,26 @@ class Scene:
             velocityGains=[velocity_gain] * len(self.indices),
         )
 
+    def drive_motors(
+        self, q: np.ndarray, qd: np.ndarray, max_force: np.ndarray, active: np.ndarray
+    ) -> None:
+        """Motor-side tracking for the HIL plant: active joints follow (q, qd) with PyBullet's
+        position motor limited to ``max_force``; inactive joints go limp."""
+        for i, idx in enumerate(self.indices):
+            if active[i]:
+                self.client.setJointMotorControl2(
+                    self.robot,
+                    idx,
+                    p.POSITION_CONTROL,
+                    targetPosition=float(q[i]),
+                    targetVelocity=float(qd[i]),
+                    force=float(max_force[i]),
+                    positionGain=0.1,
+                    velocityGain=1.0,
+                )
+            else:
+                self.client.setJointMotorControl2(self.robot, idx, p.VELOCITY_CONTROL, force=0.0)
+
     def release_motors(self) -> None:
         """Zero-force velocity motors on every joint: the arm goes limp."""
         for i in self.indices:
