@@ -312,10 +312,14 @@ def load_toml(path: Path) -> dict[str, Any]:
         raise ConfigError(f"{path}: {exc}") from exc
 
 
-def load_controller_config(path: Path | None = None) -> ControllerConfig:
-    """Read ``controllers/anthro_arm.toml`` (or ``path``) into a :class:`ControllerConfig`."""
-    path = controller_config_path() if path is None else path
+def load_dataclass(cls: type[T], path: Path) -> T:
+    """Read a TOML file into dataclass ``cls``; every error names the file."""
     try:
-        return from_dict(ControllerConfig, load_toml(path))
+        return from_dict(cls, load_toml(path))
     except ConfigError as exc:
         raise ConfigError(f"{path}: {exc}") from exc
+
+
+def load_controller_config(path: Path | None = None) -> ControllerConfig:
+    """Read ``controllers/anthro_arm.toml`` (or ``path``) into a :class:`ControllerConfig`."""
+    return load_dataclass(ControllerConfig, controller_config_path() if path is None else path)

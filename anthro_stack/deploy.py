@@ -16,6 +16,7 @@ from tqdm import tqdm
 
 from anthro_stack.envs import ENV_IDS
 from anthro_stack.envs.expert import ScriptedExpert
+from anthro_stack.fileio import atomic_path
 from anthro_stack.runtime import OnnxPolicy
 from anthro_stack.types import JointCommand
 
@@ -91,10 +92,8 @@ def write_gif(frames: list[np.ndarray], path: Path, fps: int = 6) -> None:
 
     if not frames:
         raise ValueError("no frames to write")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.stem + ".tmp" + path.suffix)
-    imageio.mimsave(tmp, list(frames), duration=1.0 / fps, loop=0)
-    tmp.replace(path)
+    with atomic_path(path) as tmp:
+        imageio.mimsave(tmp, list(frames), duration=1.0 / fps, loop=0)
 
 
 def plot_commands(
@@ -144,10 +143,8 @@ def plot_commands(
     axes[0].set_title("commands written by the safety guard (dotted: configured limits)")
     axes[-1].set_xlabel("time [s]")
     fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.stem + ".tmp" + path.suffix)
-    fig.savefig(tmp, dpi=100)
-    tmp.replace(path)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=100)
     plt.close(fig)
 
 

@@ -9,6 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
+from anthro_stack.fileio import atomic_path
+
 
 def read_progress(run: Path) -> dict[str, np.ndarray]:
     with open(Path(run) / "progress.csv") as f:
@@ -55,8 +57,6 @@ def plot_curves(runs: list[Path], out: Path, title: str = "eval success rate") -
     ax.legend(fontsize=8)
     ax.set_title(title)
     fig.tight_layout()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(out.stem + ".tmp" + out.suffix)
-    fig.savefig(tmp, dpi=110)
-    tmp.replace(out)
+    with atomic_path(out) as tmp:
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)

@@ -24,6 +24,7 @@ import numpy as np
 from anthro_stack.command import CommandLayer
 from anthro_stack.config import load_controller_config
 from anthro_stack.control.ik import ArmKinematics
+from anthro_stack.fileio import atomic_path
 from anthro_stack.robot import HOME_ARM
 from anthro_stack.sim import Scene
 from anthro_stack.targets.kinematic import KinematicTarget
@@ -133,10 +134,8 @@ def plot(
     for ax in axes[1]:
         ax.set_xlabel("time [s]")
     fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".tmp.png")
-    fig.savefig(tmp, dpi=110)
-    tmp.replace(path)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)
 
 

@@ -18,7 +18,6 @@ folded into the graph, so a robot integrator feeds raw SI values.
 from __future__ import annotations
 
 import json
-import os
 import platform
 from pathlib import Path
 from typing import Any
@@ -28,6 +27,7 @@ import torch
 from safetensors.torch import load_file, save_file
 from torch import nn
 
+from anthro_stack.fileio import atomic_path, write_bytes_atomic
 from anthro_stack.rl.ddpg import Actor
 
 METADATA_FILE = "policy.json"
@@ -58,12 +58,6 @@ class NormalizedPolicy(nn.Module):
         x = torch.clamp(x, -self.clip_obs, self.clip_obs)
         z = torch.clamp((x - self.mean) / self.std, -self.clip_norm, self.clip_norm)
         return self.actor(z)
-
-
-def _atomic_write_bytes(path: Path, data: bytes) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_bytes(data)
-    os.replace(tmp, path)
 
 
 def versions() -> dict[str, str]:
@@ -102,11 +96,10 @@ def save_policy(
     tensors = {f"actor.{k}": v.detach().clone().contiguous() for k, v in actor.state_dict().items()}
     tensors["norm.mean"] = torch.as_tensor(np.concatenate([o_mean, g_mean]), dtype=torch.float32)
     tensors["norm.std"] = torch.as_tensor(np.concatenate([o_std, g_std]), dtype=torch.float32)
-    tmp = folder / (WEIGHTS_FILE + ".tmp")
-    save_file(tensors, str(tmp))
-    os.replace(tmp, folder / WEIGHTS_FILE)
+    with atomic_path(folder / WEIGHTS_FILE) as tmp:
+        save_file(tensors, str(tmp))
     meta = {"format": FORMAT, **metadata, "versions": versions()}
-    _atomic_write_bytes(folder / METADATA_FILE, json.dumps(meta, indent=2).encode())
+    write_bytes_atomic(folder / METADATA_FILE, json.dumps(meta, indent=2).encode())
 
 
 def read_metadata(folder: Path) -> dict[str, Any]:
@@ -177,42 +170,37 @@ def export_policy(
         raise ExportError(f"unknown format(s) {sorted(unknown)}; valid: onnx, torchscript")
     if "torchscript" in formats:
         scripted = torch.jit.script(policy)
-        tmp = folder / "policy.pt.tmp"
-        torch.jit.save(scripted, str(tmp))
-        loaded: torch.jit.ScriptModule = torch.jit.load(str(tmp))
-        with torch.no_grad():
-            diffs["torchscript"] = float(np.abs(loaded(torch.as_tensor(x)).numpy() - ref).max())
-        if diffs["torchscript"] > tolerance:
-            tmp.unlink()
-            raise ExportError(f"TorchScript parity {diffs['torchscript']:.2e} > {tolerance}")
-        os.replace(tmp, folder / "policy.pt")
+        with atomic_path(folder / "policy.pt") as tmp:  # renamed only if parity holds
+            torch.jit.save(scripted, str(tmp))
+            loaded: torch.jit.ScriptModule = torch.jit.load(str(tmp))
+            with torch.no_grad():
+                out = loaded(torch.as_tensor(x)).numpy()
+            diffs["torchscript"] = float(np.abs(out - ref).max())
+            if diffs["torchscript"] > tolerance:
+                raise ExportError(f"TorchScript parity {diffs['torchscript']:.2e} > {tolerance}")
     if "onnx" in formats:
         import onnx
         import onnxruntime as ort
 
-        tmp = folder / "policy.onnx.tmp"
-        torch.onnx.export(
-            policy,
-            (torch.zeros(1, n_in),),
-            str(tmp),
-            dynamo=False,
-            input_names=["policy_input"],
-            output_names=["action"],
-            dynamic_axes={"policy_input": {0: "batch"}, "action": {0: "batch"}},
-            opset_version=17,
-        )
-        model = onnx.load(str(tmp))
-        onnx_meta = {k: (v if isinstance(v, str) else json.dumps(v)) for k, v in meta.items()}
-        for k, v in onnx_meta.items():
-            entry = model.metadata_props.add()
-            entry.key, entry.value = k, v
-        onnx.checker.check_model(model)
-        onnx.save(model, str(tmp))
-        sess = ort.InferenceSession(str(tmp), providers=["CPUExecutionProvider"])
-        out = sess.run(["action"], {"policy_input": x})[0]
-        diffs["onnx"] = float(np.abs(out - ref).max())
-        if diffs["onnx"] > tolerance:
-            tmp.unlink()
-            raise ExportError(f"ONNX parity {diffs['onnx']:.2e} > {tolerance}")
-        os.replace(tmp, folder / "policy.onnx")
+        with atomic_path(folder / "policy.onnx") as tmp:
+            torch.onnx.export(
+                policy,
+                (torch.zeros(1, n_in),),
+                str(tmp),
+                dynamo=False,
+                input_names=["policy_input"],
+                output_names=["action"],
+                dynamic_axes={"policy_input": {0: "batch"}, "action": {0: "batch"}},
+                opset_version=17,
+            )
+            model = onnx.load(str(tmp))
+            for k, v in meta.items():
+                entry = model.metadata_props.add()
+                entry.key, entry.value = k, (v if isinstance(v, str) else json.dumps(v))
+            onnx.checker.check_model(model)
+            onnx.save(model, str(tmp))
+            sess = ort.InferenceSession(str(tmp), providers=["CPUExecutionProvider"])
+            diffs["onnx"] = float(np.abs(sess.run(["action"], {"policy_input": x})[0] - ref).max())
+            if diffs["onnx"] > tolerance:
+                raise ExportError(f"ONNX parity {diffs['onnx']:.2e} > {tolerance}")
     return diffs

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from anthro_stack.config import ConfigError, _check_range, from_dict, load_toml
+from anthro_stack.config import ConfigError, _check_range, load_dataclass
 from anthro_stack.paths import data_dir
 from anthro_stack.robot import JOINTS
 
@@ -63,7 +63,4 @@ def scenario_paths() -> list[Path]:
 
 
 def load_scenario(path: Path) -> FaultScenario:
-    try:
-        return from_dict(FaultScenario, load_toml(path))
-    except ConfigError as exc:
-        raise ConfigError(f"{path}: {exc}") from exc
+    return load_dataclass(FaultScenario, path)

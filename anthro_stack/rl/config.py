@@ -7,7 +7,7 @@ import json
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from anthro_stack.config import ClipSchedule, ConfigError, _check_range, from_dict, load_toml
+from anthro_stack.config import ClipSchedule, ConfigError, _check_range, load_dataclass
 
 
 @dataclass(frozen=True)
@@ -184,7 +184,4 @@ class TrainConfig:
 
 
 def load_train_config(path: Path) -> TrainConfig:
-    try:
-        return from_dict(TrainConfig, load_toml(path))
-    except ConfigError as exc:
-        raise ConfigError(f"{path}: {exc}") from exc
+    return load_dataclass(TrainConfig, path)

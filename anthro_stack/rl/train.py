@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import csv
 import json
-import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -25,6 +24,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
+from anthro_stack.fileio import atomic_path
 from anthro_stack.rl.config import TrainConfig
 from anthro_stack.rl.ddpg import DDPG
 from anthro_stack.rl.her import EpisodeBuffer
@@ -57,13 +57,6 @@ class Demonstrations:
     ag: np.ndarray
     g: np.ndarray
     a: np.ndarray
-
-
-def atomic_write(path: Path, write: Callable[[Path], None]) -> None:
-    """Write through ``write(tmp_path)``, then rename over ``path`` (never half-written)."""
-    tmp = path.with_name(path.name + ".tmp")
-    write(tmp)
-    os.replace(tmp, path)
 
 
 def run_episode(
@@ -215,12 +208,10 @@ class Trainer:
             "config": json.dumps(self.cfg.to_dict()),
         }
 
-        def write_buffer(path: Path) -> None:
-            with open(path, "wb") as f:
-                np.savez(f, **self.buffer.state_dict())  # type: ignore[arg-type]
-
-        atomic_write(self.out / BUFFER, write_buffer)
-        atomic_write(self.out / CHECKPOINT, lambda p: torch.save(state, p))
+        with atomic_path(self.out / BUFFER) as tmp, open(tmp, "wb") as f:
+            np.savez(f, **self.buffer.state_dict())  # type: ignore[arg-type]
+        with atomic_path(self.out / CHECKPOINT) as tmp:
+            torch.save(state, tmp)
 
     def load(self) -> None:
         path = self.out / CHECKPOINT

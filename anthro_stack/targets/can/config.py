@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from anthro_stack.config import ConfigError, _check_range, from_dict, load_toml
+from anthro_stack.config import ConfigError, _check_range, load_dataclass
 from anthro_stack.paths import controller_config_path
 from anthro_stack.robot import JOINTS
 from anthro_stack.targets.can.protocol import MotorRanges, bus_load
@@ -97,8 +97,4 @@ class CanConfig:
 
 
 def load_can_config(path: Path | None = None) -> CanConfig:
-    path = controller_config_path("can") if path is None else path
-    try:
-        return from_dict(CanConfig, load_toml(path))
-    except ConfigError as exc:
-        raise ConfigError(f"{path}: {exc}") from exc
+    return load_dataclass(CanConfig, controller_config_path("can") if path is None else path)
