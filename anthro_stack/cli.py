@@ -197,6 +197,7 @@ BENCHES = {
     "command-layer": "command_layer",
     "env-throughput": "env_throughput",
     "hil-loop": "hil_loop",
+    "train-throughput": "train_throughput",
 }
 
 

@@ -1,0 +1,135 @@
+"""Training throughput: our DDPG + HER against Stable-Baselines3's DDPG + HerReplayBuffer.
+
+Both on ``AnthroPush-v0``, 3 x 256 networks, batch 256, one gradient step per env step
+(``train_freq=1, gradient_steps=1``; ours: 2 episodes then 300 gradient steps, the same ratio),
+one torch thread, measured in the same run. Also reports the resident memory of a replay buffer
+of 1 M transitions for each (peak RSS growth while allocating and filling it).
+
+Run: ``anthro-stack bench train-throughput [--steps 600]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import resource
+import subprocess
+import sys
+import time
+
+import gymnasium as gym
+import numpy as np
+
+
+def rss_mb() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def ours(steps: int) -> float:
+    import torch
+
+    from anthro_stack.rl.config import LoopConfig, TrainConfig
+    from anthro_stack.rl.train import Trainer
+
+    torch.set_num_threads(1)
+    episodes = max(2, steps // 150)
+    cfg = TrainConfig(
+        loop=LoopConfig(
+            epochs=1,
+            episodes_per_epoch=episodes,
+            episodes_per_update=2,
+            gradient_steps=300,
+            eval_episodes=0,
+        )
+    )
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as d:
+        tr = Trainer(cfg, lambda: gym.make("AnthroPush-v0"), d, seed=0)
+        t0 = time.perf_counter()
+        tr.run_epoch()
+        return tr.env_steps / (time.perf_counter() - t0)
+
+
+def sb3(steps: int) -> float:
+    import torch
+    from stable_baselines3 import DDPG, HerReplayBuffer
+    from stable_baselines3.common.noise import NormalActionNoise
+
+    torch.set_num_threads(1)
+    env = gym.make("AnthroPush-v0")
+    model = DDPG(
+        "MultiInputPolicy",
+        env,
+        replay_buffer_class=HerReplayBuffer,
+        replay_buffer_kwargs={"n_sampled_goal": 4, "goal_selection_strategy": "future"},
+        action_noise=NormalActionNoise(np.zeros(4), 0.2 * np.ones(4)),
+        learning_starts=150,
+        batch_size=256,
+        train_freq=1,
+        gradient_steps=1,
+        buffer_size=20_000,
+        policy_kwargs={"net_arch": [256, 256, 256]},
+        seed=0,
+    )
+    t0 = time.perf_counter()
+    model.learn(total_timesteps=steps)
+    return steps / (time.perf_counter() - t0)
+
+
+MEM_SNIPPET = {
+    "ours": (
+        "import resource, numpy as np\n"
+        "from anthro_stack.rl.her import EpisodeBuffer\n"
+        "r0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss\n"
+        "b = EpisodeBuffer(6667, 150, 27)\n"
+        "for x in (b.o, b.ag, b.g, b.a): x.fill(1.0)\n"
+        "print((resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - r0) / 1024)\n"
+    ),
+    "sb3": (
+        "import resource, numpy as np, gymnasium as gym, anthro_stack.envs\n"
+        "from stable_baselines3.her import HerReplayBuffer\n"
+        "env = gym.make('AnthroPush-v0')\n"
+        "r0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss\n"
+        "b = HerReplayBuffer(1_000_000, env.observation_space, env.action_space, env=None,\n"
+        "                    n_envs=1)\n"
+        "for d in (b.observations, b.next_observations):\n"
+        "    for x in d.values(): x.fill(1.0)\n"
+        "b.actions.fill(1.0); b.rewards.fill(1.0)\n"
+        "print((resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - r0) / 1024)\n"
+    ),
+}
+
+
+def buffer_memory(which: str) -> float:
+    out = subprocess.run(
+        [sys.executable, "-c", MEM_SNIPPET[which]], capture_output=True, text=True, check=True
+    )
+    return float(out.stdout.strip().splitlines()[-1])
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="anthro-stack bench train-throughput",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("--steps", type=int, default=600, help="env steps per library")
+    args = parser.parse_args(argv)
+    import anthro_stack.envs  # noqa: F401
+
+    a = ours(args.steps)
+    b = sb3(args.steps)
+    print(
+        f"env steps/s including updates (1 gradient step per env step, 1 thread): "
+        f"ours {a:.1f}, SB3 {b:.1f} -> {a / b:.2f}x (target >= 4x)"
+    )
+    m_ours, m_sb3 = buffer_memory("ours"), buffer_memory("sb3")
+    print(
+        f"replay buffer of 1 M transitions, resident memory: ours {m_ours:.0f} MB, "
+        f"SB3 {m_sb3:.0f} MB (target <= 1024 MB)"
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
