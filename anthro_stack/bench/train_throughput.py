@@ -15,6 +15,7 @@ import resource
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -44,7 +45,7 @@ def ours(steps: int) -> float:
     import tempfile
 
     with tempfile.TemporaryDirectory() as d:
-        tr = Trainer(cfg, lambda: gym.make("AnthroPush-v0"), d, seed=0)
+        tr = Trainer(cfg, lambda: gym.make("AnthroPush-v0"), Path(d), seed=0)
         t0 = time.perf_counter()
         tr.run_epoch()
         return tr.env_steps / (time.perf_counter() - t0)
