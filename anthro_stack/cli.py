@@ -84,6 +84,18 @@ def cmd_eval(args: argparse.Namespace) -> int:
 
     policy = args.policy or _default_policy(args.task)
     result = deploy.run(args.task, policy, args.episodes, args.seed)
+    if args.write_card:
+        from anthro_stack.export.card import write_model_card
+        from anthro_stack.export.policy import read_metadata
+
+        command = (
+            f"anthro-stack eval --task {args.task} --policy {policy} "
+            f"--episodes {args.episodes} --seed {args.seed}"
+        )
+        card = write_model_card(
+            Path(policy), read_metadata(Path(policy)), result.seeds, result.successes, command
+        )
+        print(f"model card: {card}")
     print(
         f"eval {args.task}, policy {policy}: {sum(result.successes)}/{len(result.successes)} "
         f"= {100 * result.success_rate:.1f} %, seeds {result.seeds[0]}..{result.seeds[-1]}"
@@ -94,7 +106,16 @@ def cmd_eval(args: argparse.Namespace) -> int:
 def cmd_package(args: argparse.Namespace) -> int:
     from anthro_stack.export.package import package_run
 
-    meta = package_run(Path(args.run), Path(args.out))
+    extra = {
+        k: v
+        for k, v in (
+            ("command", args.command),
+            ("commit", args.commit),
+            ("wall_clock", args.wall_clock),
+        )
+        if v
+    }
+    meta = package_run(Path(args.run), Path(args.out), training_extra=extra)
     print(f"packaged {args.run} (epoch {meta['training']['epochs']}) into {args.out}")
     return 0
 
@@ -261,11 +282,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--policy", default=None, help="policy folder or 'expert'")
     p.add_argument("--episodes", type=int, default=100)
     p.add_argument("--seed", type=int, default=3_000_000, help="first reset seed")
+    p.add_argument(
+        "--write-card",
+        action="store_true",
+        help="write MODEL_CARD.md into the policy folder with this evaluation",
+    )
     p.set_defaults(func=cmd_eval)
 
     p = sub.add_parser("package", help="turn a training run's checkpoint into a policy folder")
     p.add_argument("--run", required=True, help="run folder with checkpoint.pt")
     p.add_argument("--out", required=True, help="policy folder, e.g. policies/push")
+    p.add_argument("--command", default="", help="the training command (for the model card)")
+    p.add_argument("--commit", default="", help="the commit that trained it")
+    p.add_argument("--wall-clock", default="", help="training wall clock, e.g. '62 min'")
     p.set_defaults(func=cmd_package)
 
     p = sub.add_parser("export", help="export a policy folder to ONNX/TorchScript (parity-checked)")

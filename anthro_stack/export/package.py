@@ -14,7 +14,9 @@ from anthro_stack.rl.ddpg import DDPG
 from anthro_stack.rl.train import load_checkpoint
 
 
-def package_run(run: Path, out: Path, extra: dict[str, Any] | None = None) -> dict[str, Any]:
+def package_run(
+    run: Path, out: Path, training_extra: dict[str, Any] | None = None
+) -> dict[str, Any]:
     """Write ``out/policy.safetensors`` and ``out/policy.json`` from ``run/checkpoint.pt``."""
     from anthro_stack.config import from_dict
 
@@ -61,8 +63,8 @@ def package_run(run: Path, out: Path, extra: dict[str, Any] | None = None) -> di
             "env_steps": int(state["env_steps"]),
             "config": cfg.to_dict(),
             "config_sha256": cfg.digest(),
+            **(training_extra or {}),
         },
-        **(extra or {}),
     }
     save_policy(
         Path(out),

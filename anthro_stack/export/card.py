@@ -1,0 +1,54 @@
+"""Model cards: what a policy is, how it was made, and what it measured."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from anthro_stack.fileio import write_bytes_atomic
+
+
+def write_model_card(
+    folder: Path, meta: dict[str, Any], seeds: list[int], successes: list[bool], eval_command: str
+) -> Path:
+    """``MODEL_CARD.md`` in ``folder`` from the policy metadata and a measured evaluation."""
+    tr = meta.get("training", {})
+    cfg = tr.get("config", {})
+    rate = 100.0 * sum(successes) / max(len(successes), 1)
+    env_id = "AnthroPush-v0" if meta["task"] == "push" else "AnthroPickAndPlace-v0"
+    lines = [
+        f"# Policy: {meta['task']}",
+        "",
+        f"DDPG + HER actor for `{env_id}`, "
+        "exported with its normalizer folded in (`policy.onnx`, `policy.pt`; weights and "
+        "metadata in `policy.safetensors` and `policy.json`).",
+        "",
+        "## Measured",
+        f"- success rate: **{rate:.1f} %** ({sum(successes)} of {len(successes)} episodes), "
+        f"success = cube within 5 cm of the goal at the end of the 150-step episode",
+        f"- evaluation seeds: {seeds[0]} .. {seeds[-1]} (consecutive)",
+        f"- command: `{eval_command}`",
+        "",
+        "## Made by",
+        f"- training run: `{tr.get('run')}`, seed {tr.get('seed')}, {tr.get('epochs')} epochs, "
+        f"{tr.get('env_steps')} env steps, wall clock {tr.get('wall_clock', 'see progress.csv')}",
+        f"- command: `{tr.get('command', 'see docs/results')}`",
+        f"- commit: `{tr.get('commit', 'unknown')}`",
+        f"- training config SHA-256: `{tr.get('config_sha256')}`; demo mode "
+        f"`{cfg.get('demo', {}).get('mode')}`, clip schedule {cfg.get('schedule')}",
+        "",
+        "## Interface",
+        f"- input: `concat(observation, desired_goal)`, {meta['network']['input_size']} float32 "
+        "values in SI units (layout in `policy.json` -> `layout`)",
+        f"- output: `[dx, dy, dz, dgrip]` in [-1, 1], times the clip limit "
+        f"{meta['action']['clip_limit']} m per policy step",
+        f"- rates: {json.dumps(meta['rates'])}",
+        "",
+        "## Limits",
+        "- trained in simulation only (PyBullet), one cube size and mass, no sensor noise",
+        "",
+    ]
+    path = Path(folder) / "MODEL_CARD.md"
+    write_bytes_atomic(path, "\n".join(lines).encode())
+    return path
