@@ -102,11 +102,9 @@ class ObservationBuilder:
     """
 
     def __init__(self, task: str, kin: Any = None) -> None:
-        import pinocchio as pin
+        from anthro_stack.control.ik import ArmKinematics, rpy_from_rotation
 
-        from anthro_stack.control.ik import ArmKinematics
-
-        self.pin = pin
+        self.rpy = rpy_from_rotation
         self.kin = ArmKinematics() if kin is None else kin
         self.task = task
         self.fields = observation_fields(task)
@@ -120,13 +118,13 @@ class ObservationBuilder:
         obj_lin: np.ndarray,
         obj_ang: np.ndarray,
     ) -> np.ndarray:
-        pin, kin = self.pin, self.kin
+        kin = self.kin
         T = kin.frame_pose(q[:7])
         J = kin.frame_jacobian(q[:7])
         twist = J @ qd[:7]
         parts = [
             T.translation,
-            pin.rpy.matrixToRpy(T.rotation),
+            self.rpy(T.rotation),
             twist[:3],
             twist[3:],
             obj_pos,

@@ -13,12 +13,12 @@ from __future__ import annotations
 import argparse
 import time
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
-import pinocchio as pin
 from tqdm import tqdm
 
-from anthro_stack.control.ik import ArmKinematics, IKOptions, solve_ik
+from anthro_stack.control.ik import ArmKinematics, IKOptions, quaternion_xyzw, solve_ik
 from anthro_stack.robot import HOME_ARM
 from anthro_stack.sim import Scene
 
@@ -48,9 +48,9 @@ HEADER = (
 
 def make_targets(
     kin: ArmKinematics, n: int, rng: np.random.Generator
-) -> list[tuple[np.ndarray, pin.SE3, np.ndarray]]:
+) -> list[tuple[np.ndarray, Any, np.ndarray]]:
     """n (q_true, T_target, q_warm) triples; q_warm's hand is within 2 cm of the target."""
-    out: list[tuple[np.ndarray, pin.SE3, np.ndarray]] = []
+    out: list[tuple[np.ndarray, Any, np.ndarray]] = []
     while len(out) < n:
         q = kin.lower + (kin.upper - kin.lower) * rng.random(kin.lower.size)
         T = kin.frame_pose(q)
@@ -92,7 +92,7 @@ def run(n: int = 500, seed: int = 0) -> list[Row]:
                 for _, T, q_warm in tqdm(targets, desc=f"{label} {start}", leave=False):
                     q0 = home if start == "cold" else q_warm
                     scene.reset_joints(np.r_[q0, 0.0])
-                    quat = pin.Quaternion(T.rotation).coeffs()  # x, y, z, w
+                    quat = quaternion_xyzw(T.rotation)
                     t0 = time.perf_counter()
                     q = scene.pybullet_ik(T.translation, quat, max_iterations, threshold)
                     row.times_us.append(1e6 * (time.perf_counter() - t0))

@@ -194,6 +194,17 @@ class SeedLibrary:
         return self.configurations[i], float(d)
 
 
+def quaternion_xyzw(R: np.ndarray) -> np.ndarray:
+    """Unit quaternion (x, y, z, w) of a rotation matrix (PyBullet's order)."""
+    return np.asarray(pin.Quaternion(np.asarray(R, dtype=float)).coeffs()).copy()
+
+
+def rpy_from_rotation(R: np.ndarray) -> np.ndarray:
+    """Roll, pitch, yaw [rad] of a rotation matrix, R = Rz(yaw) Ry(pitch) Rx(roll) - the
+    convention of PyBullet's ``getEulerFromQuaternion``."""
+    return np.asarray(pin.rpy.matrixToRpy(np.asarray(R, dtype=float))).copy()
+
+
 def check_finite(name: str, value: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
     """Return ``value`` as float array of ``shape``; raise ValueError naming ``name`` otherwise."""
     arr = np.asarray(value, dtype=float)

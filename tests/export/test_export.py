@@ -141,3 +141,24 @@ def test_corrupt_weights_are_refused(tmp_path):
     (folder / "policy.safetensors").write_bytes(b"junk")
     with pytest.raises(ExportError, match="corrupt"):
         export_policy(folder)
+
+
+@pytest.mark.parametrize("task", ["push", "pick_and_place"])
+def test_runtime_observation_matches_the_env(task):
+    """The robot path (kinematics from joint states) rebuilds the env's observation."""
+    import gymnasium as gym
+
+    from anthro_stack.envs import ENV_IDS
+    from anthro_stack.runtime import ObservationBuilder
+
+    env = gym.make(ENV_IDS[task])
+    obs, _ = env.reset(seed=4)
+    builder = ObservationBuilder(task, env.unwrapped.kin)
+    scene = env.unwrapped.scene
+    for a in np.random.default_rng(0).uniform(-0.5, 0.5, (5, 4)).astype(np.float32):
+        obs, *_ = env.step(a)
+        q, qd = scene.joint_states()
+        pos, quat, lin, ang = scene.cube_state()
+        rebuilt = builder.build(q, qd, pos, scene.euler(quat), lin, ang)
+        np.testing.assert_allclose(rebuilt, obs["observation"], atol=1e-6)
+    env.close()

@@ -1,0 +1,81 @@
+"""Dependency directions (ARCHITECTURE.md / STYLE.md), checked on the source's imports."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import anthro_stack
+
+ROOT = Path(anthro_stack.__file__).parent
+
+
+def imports_of(path: Path) -> set[str]:
+    out: set[str] = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            out |= {a.name for a in node.names}
+        elif isinstance(node, ast.ImportFrom) and node.module:
+            out.add(node.module)
+    return out
+
+
+def modules(sub: str) -> list[Path]:
+    return sorted((ROOT / sub).rglob("*.py")) if (ROOT / sub).is_dir() else [ROOT / f"{sub}.py"]
+
+
+def test_rl_never_imports_envs_control_or_targets():
+    for path in modules("rl"):
+        bad = {
+            m
+            for m in imports_of(path)
+            if m.startswith(
+                (
+                    "anthro_stack.envs",
+                    "anthro_stack.control",
+                    "anthro_stack.targets",
+                    "anthro_stack.sim",
+                    "pybullet",
+                )
+            )
+        }
+        assert not bad, (path, bad)
+
+
+def test_nothing_imports_the_cli():
+    for path in ROOT.rglob("*.py"):
+        if path.name != "cli.py":
+            assert "anthro_stack.cli" not in imports_of(path), path
+
+
+def test_pybullet_is_imported_only_in_sim():
+    for path in ROOT.rglob("*.py"):
+        rel = path.relative_to(ROOT).as_posix()
+        if "pybullet" in {m.split(".")[0] for m in imports_of(path)}:
+            assert rel.startswith("sim/"), rel
+
+
+def test_pinocchio_placo_ruckig_only_in_control():
+    for path in ROOT.rglob("*.py"):
+        rel = path.relative_to(ROOT).as_posix()
+        mods = {m.split(".")[0] for m in imports_of(path)}
+        if mods & {"placo", "ruckig"}:
+            assert rel.startswith("control/"), rel
+        if "pinocchio" in mods:
+            assert rel.startswith("control/"), rel
+
+
+def test_sim_control_targets_import_only_small_shared_modules():
+    shared = (
+        "anthro_stack.types",
+        "anthro_stack.config",
+        "anthro_stack.paths",
+        "anthro_stack.robot",
+        "anthro_stack.sim",
+        "anthro_stack.targets",
+        "anthro_stack.control",
+    )
+    for sub in ("sim", "control", "targets"):
+        for path in modules(sub):
+            own = {m for m in imports_of(path) if m.startswith("anthro_stack")}
+            assert all(m.startswith(shared) for m in own), (path, own)
