@@ -84,8 +84,8 @@ class WorkspaceConfig:
         upper: (x, y, z) upper corner [m].
     """
 
-    lower: tuple[float, float, float] = (0.20, -0.32, 0.03)
-    upper: tuple[float, float, float] = (0.50, 0.10, 0.30)
+    lower: tuple[float, float, float] = (0.17, -0.32, 0.03)
+    upper: tuple[float, float, float] = (0.53, 0.14, 0.30)
 
     def __post_init__(self) -> None:
         _check_vector("workspace.lower", self.lower, 3, -1.0, 1.0)

@@ -125,3 +125,12 @@ def test_expert_succeeds_on_fixed_seeds(task, seeds):
             obs, _, _, _, info = e.step(expert.act(obs))
         assert info["is_success"], (task, seed)
     e.close()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("task,target", [("push", 0.95), ("pick_and_place", 0.90)])
+def test_expert_full_rate(task, target):
+    from anthro_stack.envs.expert_eval import expert_success
+
+    res = expert_success(task, range(5000, 5500), progress=False)
+    assert sum(res) / len(res) >= target
