@@ -219,6 +219,7 @@ BENCHES = {
     "env-throughput": "env_throughput",
     "hil-loop": "hil_loop",
     "train-throughput": "train_throughput",
+    "runtime-latency": "runtime_latency",
 }
 
 
