@@ -205,6 +205,20 @@ def rpy_from_rotation(R: np.ndarray) -> np.ndarray:
     return np.asarray(pin.rpy.matrixToRpy(np.asarray(R, dtype=float))).copy()
 
 
+def _is_rotation(R: np.ndarray, tol: float = 1e-6) -> bool:
+    """Orthonormal with determinant +1 (plain floats: a few us instead of ~40 with numpy)."""
+    a, b, c, d, e, f, g, h, i = R.ravel().tolist()
+    return (
+        abs(a * a + b * b + c * c - 1.0) <= tol
+        and abs(d * d + e * e + f * f - 1.0) <= tol
+        and abs(g * g + h * h + i * i - 1.0) <= tol
+        and abs(a * d + b * e + c * f) <= tol
+        and abs(a * g + b * h + c * i) <= tol
+        and abs(d * g + e * h + f * i) <= tol
+        and a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g) > 0.0
+    )
+
+
 def check_finite(name: str, value: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
     """Return ``value`` as float array of ``shape``; raise ValueError naming ``name`` otherwise."""
     arr = np.asarray(value, dtype=float)
@@ -327,9 +341,11 @@ def _solve_pinocchio(
     if opt.seed_library:
         # A start far from the target (a cold solve) begins at the nearest known solution
         # instead; a warm start (the command layer's case) is closer than any seed and kept.
-        start_distance = float(
-            np.linalg.norm(SeedLibrary.feature(kin.frame_pose(q0)) - SeedLibrary.feature(target))
-        )
+        pin.forwardKinematics(kin.model, kin.data, q0)
+        rel = pin.updateFramePlacement(kin.model, kin.data, kin.frame_id).actInv(target)
+        t, w = rel.translation, pin.log3(rel.rotation)
+        # about the feature distance (position + 0.1 m per rad), without building features
+        start_distance = math.sqrt(t @ t) + 0.1 * math.sqrt(w @ w)
         if start_distance > opt.seed_distance:
             seed, seed_distance = kin.seed_library.nearest(target)
             if seed_distance < start_distance:
@@ -422,7 +438,7 @@ def solve_ik(
     q0 = check_finite("q_start", q_start, (kin.lower.size,))
     p = check_finite("target_position", target_position, (3,))
     R = check_finite("target_rotation", target_rotation, (3, 3))
-    if float(np.abs(R @ R.T - _EYE3).max()) > 1e-6 or np.linalg.det(R) < 0:
+    if not _is_rotation(R):
         raise ValueError("target_rotation must be a rotation matrix (orthonormal, det +1)")
     target = pin.SE3(R, p)
     if options.backend == "placo":
