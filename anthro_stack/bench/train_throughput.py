@@ -16,6 +16,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -51,26 +52,33 @@ def ours(steps: int) -> float:
         return tr.env_steps / (time.perf_counter() - t0)
 
 
-def sb3(steps: int) -> float:
-    import torch
+def sb3_ddpg_her(env: gym.Env, **kwargs: Any) -> Any:
+    """Stable-Baselines3 DDPG + HerReplayBuffer (future, k = 4) with Gaussian noise 0.2
+    (SB3's DDPG has no action noise by default), one gradient step per env step."""
     from stable_baselines3 import DDPG, HerReplayBuffer
     from stable_baselines3.common.noise import NormalActionNoise
 
-    torch.set_num_threads(1)
-    env = gym.make("AnthroPush-v0")
-    model = DDPG(
+    defaults: dict[str, Any] = {"train_freq": 1, "gradient_steps": 1, "seed": 0, "verbose": 0}
+    return DDPG(
         "MultiInputPolicy",
         env,
         replay_buffer_class=HerReplayBuffer,
         replay_buffer_kwargs={"n_sampled_goal": 4, "goal_selection_strategy": "future"},
         action_noise=NormalActionNoise(np.zeros(4), 0.2 * np.ones(4)),
+        **{**defaults, **kwargs},
+    )
+
+
+def sb3(steps: int) -> float:
+    import torch
+
+    torch.set_num_threads(1)
+    model = sb3_ddpg_her(
+        gym.make("AnthroPush-v0"),
         learning_starts=150,
         batch_size=256,
-        train_freq=1,
-        gradient_steps=1,
         buffer_size=20_000,
         policy_kwargs={"net_arch": [256, 256, 256]},
-        seed=0,
     )
     t0 = time.perf_counter()
     model.learn(total_timesteps=steps)
