@@ -186,9 +186,6 @@ def run_can(
             ctrl, rates=dataclasses.replace(ctrl.rates, control=can_cfg.bus.control_rate)
         )
     kin = ArmKinematics()
-    # Build the IK's seed library now: a first solve that builds it takes ~0.1 s, longer than
-    # the motors tolerate without commands once enabled (they go limp, the guard faults).
-    _ = kin.seed_library
     builder = ObservationBuilder(task, kin)
     task_obj = TASKS[task](ctrl.task_region)
     scene = Scene(with_cube=True)

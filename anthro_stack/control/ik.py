@@ -144,6 +144,9 @@ class ArmKinematics:
         self.lower = self.model.lowerPositionLimit.copy()
         self.upper = self.model.upperPositionLimit.copy()
         self.max_velocity = self.model.velocityLimit.copy()
+        # Built now, not on the first cold solve: that solve may come inside a control loop,
+        # where a ~0.1 s stall makes the motors time out.
+        _ = self.seed_library
 
     def frame_pose(self, q: np.ndarray) -> pin.SE3:
         """World (base) pose of :attr:`frame` at ``q``."""
