@@ -39,16 +39,26 @@ N_ARM = len(ARM_JOINTS)
 PLANNING_FRACTION = np.array([0.95, 0.95, 0.6])
 
 
+def _margins(config: ControllerConfig) -> np.ndarray:
+    arm, hand = config.limits.position_margin
+    return np.array([arm] * N_ARM + [hand])
+
+
+def joint_target_bounds(config: ControllerConfig) -> tuple[np.ndarray, np.ndarray]:
+    """Where the layer keeps its joint targets: URDF limits minus the configured margin."""
+    model = load_arm_model()
+    m = _margins(config)
+    return model.lower(JOINTS) + m, model.upper(JOINTS) - m
+
+
 def stream_limits(config: ControllerConfig, guard_margin: float = 0.5) -> StreamLimits:
     """The guard's bounds: URDF position limits minus ``guard_margin`` x the configured margin
     (the layer keeps its own joint targets a full margin inside), and the configured rates."""
     model = load_arm_model()
-    margin = np.array(
-        [config.limits.position_margin[0]] * N_ARM + [config.limits.position_margin[1]]
-    )
+    m = guard_margin * _margins(config)
     return StreamLimits(
-        lower=model.lower(JOINTS) + guard_margin * margin,
-        upper=model.upper(JOINTS) - guard_margin * margin,
+        lower=model.lower(JOINTS) + m,
+        upper=model.upper(JOINTS) - m,
         max_velocity=np.array(config.limits.max_velocity),
         max_acceleration=np.array(config.limits.max_acceleration),
         max_jerk=np.array(config.limits.max_jerk),
@@ -92,14 +102,9 @@ class CommandLayer:
         self.dt = target.dt
         self.limits = stream_limits(config)
         self.guard = SafetyGuard(target, self.limits, config.guard, rate_limit=not raw)
-        model = load_arm_model()
-        margin = np.array(
-            [config.limits.position_margin[0]] * N_ARM + [config.limits.position_margin[1]]
-        )
-        self.joint_lower = model.lower(JOINTS) + margin
-        self.joint_upper = model.upper(JOINTS) - margin
-        # Ruckig plans with 5 % headroom below the guard's bounds, so the guard only steps in
-        # near position limits or on a stop (its finite-difference state lags the plan a bit).
+        self.joint_lower, self.joint_upper = joint_target_bounds(config)
+        # Ruckig plans inside the guard's bounds (PLANNING_FRACTION), so the guard only steps
+        # in near position limits or on a stop.
         fv, fa, fj = PLANNING_FRACTION
         self.trajectory = OnlineTrajectory(
             self.dt,

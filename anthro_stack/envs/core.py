@@ -21,7 +21,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from anthro_stack.command import CommandLayer
+from anthro_stack.command import CommandLayer, joint_target_bounds
 from anthro_stack.config import load_controller_config
 from anthro_stack.control.ik import ArmKinematics
 from anthro_stack.envs.layout import observation_size
@@ -84,12 +84,9 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             }
         )
         self.action_space = box(-1.0, 1.0, (4,), np.float32)
-        model_hand = self._hand_range()
-        self.hand_start = model_hand[0] if self.task.gripper_blocked else model_hand[1]
-
-    def _hand_range(self) -> tuple[float, float]:
-        probe = CommandLayer(self.target, self.config, kin=self.kin)
-        return float(probe.joint_lower[7]), float(probe.joint_upper[7])
+        lower, upper = joint_target_bounds(self.config)
+        # Push: pads closed; Pick-and-Place: open
+        self.hand_start = float(lower[7] if self.task.gripper_blocked else upper[7])
 
     # --- the clip schedule, set by the trainer between episodes ---------------------------
     def set_clip_limit(self, limit: float) -> None:
