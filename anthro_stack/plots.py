@@ -29,7 +29,8 @@ def group_runs(runs: list[Path]) -> dict[str, list[Path]]:
 
 
 def plot_curves(runs: list[Path], out: Path, title: str = "eval success rate") -> None:
-    """Median and min-max band of eval success vs epoch per configuration."""
+    """Per configuration: each seed as a thin line, the median over the epochs that all its
+    seeds reached as a thick line with the min-max band."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -38,6 +39,10 @@ def plot_curves(runs: list[Path], out: Path, title: str = "eval success rate") -
     fig, ax = plt.subplots(figsize=(8, 4.5))
     for i, (name, members) in enumerate(sorted(group_runs(runs).items())):
         curves = [read_progress(m) for m in members]
+        if len(members) > 1:
+            for m, c in zip(members, curves, strict=True):
+                ax.plot(c["epoch"], c["success_rate"], color=f"C{i}", lw=0.8, alpha=0.7,
+                        ls="--", label=f"  {Path(m).name}")
         n = min(len(c["epoch"]) for c in curves)
         S = np.array([c["success_rate"][:n] for c in curves])
         ep = curves[0]["epoch"][:n]
