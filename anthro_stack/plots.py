@@ -41,8 +41,15 @@ def plot_curves(runs: list[Path], out: Path, title: str = "eval success rate") -
         curves = [read_progress(m) for m in members]
         if len(members) > 1:
             for m, c in zip(members, curves, strict=True):
-                ax.plot(c["epoch"], c["success_rate"], color=f"C{i}", lw=0.8, alpha=0.7,
-                        ls="--", label=f"  {Path(m).name}")
+                ax.plot(
+                    c["epoch"],
+                    c["success_rate"],
+                    color=f"C{i}",
+                    lw=0.8,
+                    alpha=0.7,
+                    ls="--",
+                    label=f"  {Path(m).name}",
+                )
         n = min(len(c["epoch"]) for c in curves)
         S = np.array([c["success_rate"][:n] for c in curves])
         ep = curves[0]["epoch"][:n]

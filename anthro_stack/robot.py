@@ -30,7 +30,6 @@ HAND_JOINT = "hand"
 JOINTS = (*ARM_JOINTS, HAND_JOINT)
 #: The point the policy controls (between the pads, 0.16 m below the wrist).
 EE_FRAME = "ee"
-FRAMES = ("base", EE_FRAME, "finger_tip", "thumb_tip")
 
 #: Fixed start pose [rad] (paper: the arm starts in a fixed pose): the palm faces the table with the
 #: grasp point about 0.15 m above it, in the middle of the task region, joints mid-range.

@@ -42,8 +42,6 @@ from scipy.spatial import cKDTree
 from anthro_stack.paths import urdf_path
 from anthro_stack.robot import ARM_JOINTS, EE_FRAME, HAND_JOINT, HOME_ARM
 
-_EYE3 = np.eye(3)
-
 
 class IKStatus(enum.Enum):
     """Outcome of a solve. Every status comes with a finite, in-limit joint vector."""

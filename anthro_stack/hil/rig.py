@@ -216,12 +216,6 @@ class MockRig(threading.Thread):
         for i, m in enumerate(motors):
             m.plant.p, m.plant.v = float(q[i] * tr[i]), float(qd[i] * tr[i])
 
-    def joint_positions(self, transmissions: list[float]) -> np.ndarray:
-        with self.lock:
-            return np.array(
-                [m.plant.p / tr for m, tr in zip(self.motors.values(), transmissions, strict=True)]
-            )
-
     def stop(self) -> None:
         self.stop_event.set()
         self.join(timeout=1.0)

@@ -317,7 +317,3 @@ def clamp_box(x: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> tuple[np.n
     """Clamp ``x`` into [lower, upper]; returns (clamped, whether anything changed)."""
     y = np.minimum(np.maximum(x, lower), upper)
     return y, bool(np.any(y != x))
-
-
-def is_finite(x: np.ndarray) -> bool:
-    return bool(np.isfinite(x).all())

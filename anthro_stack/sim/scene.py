@@ -202,16 +202,6 @@ class Scene:
         )
         return np.array(s[4]), np.array(s[5]), np.array(s[6]), np.array(s[7])
 
-    def link_velocity(self, name: str) -> tuple[np.ndarray, np.ndarray]:
-        """World linear and angular velocity of a link's frame."""
-        s = self.client.getLinkState(
-            self.robot,
-            self.link_index[name],
-            computeLinkVelocity=True,
-            computeForwardKinematics=True,
-        )
-        return np.array(s[6]), np.array(s[7])
-
     def cube_state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Cube position, quaternion (x, y, z, w), linear and angular velocity."""
         assert self.cube is not None, "scene created without a cube"

@@ -68,6 +68,3 @@ class PyBulletTarget(Target):
 
     def now(self) -> float:
         return self.t
-
-    def close(self) -> None:
-        self.disable()
