@@ -104,6 +104,13 @@ class DemoConfig:
         recorded_clip_limit: clip limit the expert data were recorded with [m per step];
             demo actions are rescaled to the run's clip limit at epoch 0 (``a * recorded /
             limit``, clipped to [-1, 1]), so they keep their meaning in metres.
+        relabel: HER-relabel the demonstration batches too (mode "bc"); False keeps the
+            expert's own goals, the only goals its actions were chosen for.
+        pretrain_bc_steps: plain behaviour-cloning steps of the actor on the demonstrations
+            (their own goals, batches of ``ddpg.batch_size``) before epoch 0 (mode "bc").
+        pretrain_critic_steps: critic-only steps after that (policy evaluation of the
+            pre-trained actor on HER-relabelled demonstration batches, target networks
+            updated as in training), so the actor's first updates follow a fitted critic.
     """
 
     mode: str = "none"
@@ -112,10 +119,17 @@ class DemoConfig:
     demo_batch_size: int = 128
     q_filter: bool = True
     recorded_clip_limit: float = 0.5
+    relabel: bool = True
+    pretrain_bc_steps: int = 0
+    pretrain_critic_steps: int = 0
 
     def __post_init__(self) -> None:
         if self.mode not in ("none", "init", "bc"):
             raise ConfigError(f"demo.mode={self.mode!r}; valid: none, init, bc")
+        _check_range("demo.pretrain_bc_steps", self.pretrain_bc_steps, 0, 10_000_000)
+        _check_range("demo.pretrain_critic_steps", self.pretrain_critic_steps, 0, 10_000_000)
+        if self.mode != "bc" and (self.pretrain_bc_steps or self.pretrain_critic_steps):
+            raise ConfigError('demo.pretrain_* steps need demo.mode = "bc"')
         _check_range("demo.episodes", self.episodes, 0, 10_000_000)
         _check_range("demo.bc_weight", self.bc_weight, 0.0, 1000.0)
         _check_range("demo.demo_batch_size", self.demo_batch_size, 1, 65536)

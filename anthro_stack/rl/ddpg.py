@@ -103,18 +103,8 @@ class DDPG:
                 )
             )
         x = self.inputs(batch.o, batch.g)
-        x2 = self.inputs(batch.o2, batch.g)
         a = torch.as_tensor(batch.a, dtype=torch.float32)
-        r = torch.as_tensor(batch.r, dtype=torch.float32)
-        # --- critic: the Bellman target, clipped to the return range of a -1/0 reward ---
-        with torch.no_grad():
-            y = r + self.gamma * self.critic_target(x2, self.actor_target(x2))
-            y = y.clamp(-1.0 / (1.0 - self.gamma), 0.0)
-        q = self.critic(x, a)
-        critic_loss = (q - y).pow(2).mean()
-        self.critic_opt.zero_grad()
-        critic_loss.backward()
-        self.critic_opt.step()
+        critic_loss, q_mean = self._critic_step(batch, x, a)
         # --- actor: follow the critic, small actions; BC on demos with the Q-filter ---
         pi = self.actor(x)
         actor_loss = -self.critic(x, pi).mean() + self.cfg.action_l2 * pi.pow(2).mean()
@@ -132,11 +122,49 @@ class DDPG:
         actor_loss.backward()
         self.actor_opt.step()
         return {
-            "critic_loss": critic_loss.item(),
+            "critic_loss": critic_loss,
             "actor_loss": actor_loss.item(),
             "bc_loss": bc_loss.item(),
-            "q_mean": q.mean().item(),
+            "q_mean": q_mean,
         }
+
+    def update_critic(self, batch: Batch) -> dict[str, float]:
+        """One critic-only gradient step (policy evaluation of the current actor)."""
+        x = self.inputs(batch.o, batch.g)
+        critic_loss, q_mean = self._critic_step(
+            batch, x, torch.as_tensor(batch.a, dtype=torch.float32)
+        )
+        return {"critic_loss": critic_loss, "q_mean": q_mean}
+
+    def behaviour_cloning_step(self, batch: Batch) -> float:
+        """One actor step on the plain BC loss ``mean |pi(o, g) - a|^2`` (pre-training)."""
+        pi = self.actor(self.inputs(batch.o, batch.g))
+        loss = (pi - torch.as_tensor(batch.a, dtype=torch.float32)).pow(2).sum(-1).mean()
+        self.actor_opt.zero_grad()
+        loss.backward()
+        self.actor_opt.step()
+        return loss.item()
+
+    def _critic_step(self, batch: Batch, x: torch.Tensor, a: torch.Tensor) -> tuple[float, float]:
+        """Critic regression on the Bellman target, clipped to the return range of a -1/0
+        reward; returns (loss, mean Q)."""
+        x2 = self.inputs(batch.o2, batch.g)
+        r = torch.as_tensor(batch.r, dtype=torch.float32)
+        with torch.no_grad():
+            y = r + self.gamma * self.critic_target(x2, self.actor_target(x2))
+            y = y.clamp(-1.0 / (1.0 - self.gamma), 0.0)
+        q = self.critic(x, a)
+        critic_loss = (q - y).pow(2).mean()
+        self.critic_opt.zero_grad()
+        critic_loss.backward()
+        self.critic_opt.step()
+        return critic_loss.item(), q.mean().item()
+
+    @torch.no_grad()
+    def sync_targets(self) -> None:
+        """Copy the main networks into the targets (after pre-training the actor)."""
+        self.actor_target.load_state_dict(self.actor.state_dict())
+        self.critic_target.load_state_dict(self.critic.state_dict())
 
     @torch.no_grad()
     def update_targets(self) -> None:

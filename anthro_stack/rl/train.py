@@ -147,6 +147,40 @@ class Trainer:
         k = self.goal_size
         self.agent.g_norm.update(np.concatenate([g.reshape(-1, k), ag.reshape(-1, k)]))
 
+    def pretrain(self, progress: bool = True) -> dict[str, float]:
+        """Pre-training on the demonstrations (before epoch 0, mode "bc"): behaviour cloning of
+        the actor on the expert's own goals, then critic-only steps on relabelled batches.
+        Returns the last losses and the evaluation success of the pre-trained actor (NaN
+        where a phase did not run)."""
+        demo, buf = self.cfg.demo, self.demo_buffer
+        nan = float("nan")
+        out = {"bc_loss": nan, "critic_loss": nan, "q_mean": nan, "success_rate": nan}
+        if buf is None or not (demo.pretrain_bc_steps or demo.pretrain_critic_steps):
+            return out
+        n, p = self.cfg.ddpg.batch_size, self.cfg.her.relabel_probability
+        for _ in tqdm(range(demo.pretrain_bc_steps), "pretrain actor (BC)", disable=not progress):
+            out["bc_loss"] = self.agent.behaviour_cloning_step(
+                buf.sample(n, self.rng, self.compute_reward, 0.0)
+            )
+        self.agent.sync_targets()
+        steps = demo.pretrain_critic_steps
+        for i in tqdm(range(steps), "pretrain critic", disable=not progress):
+            out.update(self.agent.update_critic(buf.sample(n, self.rng, self.compute_reward, p)))
+            if (i + 1) % self.cfg.loop.gradient_steps == 0:
+                self.agent.update_targets()
+        limit = self.cfg.schedule.limit(0)
+        out["success_rate"] = self.evaluate(limit)
+        return out
+
+    def evaluate(self, limit: float) -> float:
+        """Deterministic success rate over the fixed evaluation seeds."""
+        cfg = self.cfg
+        successes = [
+            run_episode(self.eval_env, self.agent, cfg.loop.eval_seed + i, limit, None, cfg)[1]
+            for i in range(cfg.loop.eval_episodes)
+        ]
+        return float(np.mean(successes)) if successes else float("nan")
+
     def episode_seed(self) -> int:
         return self.seed * 10_000_000 + self.episodes
 
@@ -169,22 +203,22 @@ class Trainer:
                 demo = None
                 if self.demo_buffer is not None:
                     demo = self.demo_buffer.sample(
-                        cfg.demo.demo_batch_size, self.rng, self.compute_reward, p
+                        cfg.demo.demo_batch_size,
+                        self.rng,
+                        self.compute_reward,
+                        p if cfg.demo.relabel else 0.0,
                     )
                 losses.append(self.agent.update(batch, demo))
             self.agent.update_targets()
         train_s = time.perf_counter() - t0
-        successes = [
-            run_episode(self.eval_env, self.agent, cfg.loop.eval_seed + i, limit, None, cfg)[1]
-            for i in range(cfg.loop.eval_episodes)
-        ]
+        success_rate = self.evaluate(limit)
         mean = {
             k: float(np.mean([x[k] for x in losses])) if losses else float("nan")
             for k in ("critic_loss", "actor_loss", "bc_loss", "q_mean")
         }
         row = {
             "epoch": self.epoch,
-            "success_rate": float(np.mean(successes)) if successes else float("nan"),
+            "success_rate": success_rate,
             **mean,
             "clip_limit": limit,
             "env_steps": self.env_steps,
@@ -258,6 +292,11 @@ def train(
     else:
         with open(out / "config.json", "w") as f:
             json.dump({"seed": seed, **cfg.to_dict()}, f, indent=2)
+        t0 = time.perf_counter()
+        pre = trainer.pretrain(progress)
+        if cfg.demo.pretrain_bc_steps or cfg.demo.pretrain_critic_steps:
+            with open(out / "pretrain.json", "w") as f:
+                json.dump({**pre, "wall_s": time.perf_counter() - t0}, f, indent=2)
         with open(csv_path, "w", newline="") as f:
             csv.DictWriter(f, CSV_FIELDS).writeheader()
     from torch.utils.tensorboard import SummaryWriter

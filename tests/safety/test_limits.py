@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import numpy as np
-import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from anthro_stack.safety.limits import StreamLimits, _stop_joint, limit_rate, stopping_distance
+from anthro_stack.safety.limits import StreamLimits, limit_rate, stop_distance, stop_range
 
 DT = 1.0 / 240.0
 LIM = StreamLimits(
@@ -73,14 +72,17 @@ def test_stop_brings_the_stream_to_rest(v0, q0):
     assert np.all(np.array(stream) >= LIM.lower) and np.all(np.array(stream) <= LIM.upper)
 
 
-def test_scalar_and_vector_stopping_distance_agree(rng):
+def test_stop_range_contains_the_position_and_follows_the_motion(rng):
     A, J = 9.6, 96.0
     for _ in range(200):
-        speed, a = rng.uniform(0, 2.4), rng.uniform(-A, A)
-        vec = float(
-            stopping_distance(np.array([speed]), np.array([a]), np.array([A]), np.array([J]))[0]
-        )
-        assert vec == pytest.approx(_stop_joint(speed, a, A, J), rel=1e-12, abs=1e-15)
+        q, v, a = rng.uniform(-1, 1), rng.uniform(-2.4, 2.4), rng.uniform(-A, A)
+        low, high = stop_range(q, v, a, A, J, DT)
+        assert low <= q <= high
+        if v > 0:
+            assert high - q >= stop_distance(v, a, A, J)
+        if v < 0:
+            assert q - low >= stop_distance(-v, -a, A, J)
+    assert stop_range(0.3, 0.0, 0.0, A, J, DT) == (0.3, 0.3)
 
 
 def test_stopping_distance_bounds_a_simulated_stop(rng):
@@ -88,7 +90,7 @@ def test_stopping_distance_bounds_a_simulated_stop(rng):
     A, J, h = 9.6, 96.0, 1e-5
     for _ in range(20):
         speed, acc = rng.uniform(0, 2.4), rng.uniform(-A, A)
-        bound = _stop_joint(speed, acc, A, J)
+        bound = stop_distance(speed, acc, A, J)
         x, v, a = 0.0, speed, acc
         while v > 0 or (a < 0 and v > -1e-9):
             # decelerate as hard as the limits allow, ramping out when needed
