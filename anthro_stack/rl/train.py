@@ -250,8 +250,15 @@ class Trainer:
     def load(self) -> None:
         path = self.out / CHECKPOINT
         state = load_checkpoint(path)
-        if json.loads(state["config"]) != json.loads(json.dumps(self.cfg.to_dict())):
-            raise CheckpointError(f"{path} was written with another config; refusing to resume")
+        # The epoch budget is the one setting a resumed run may change (to train longer).
+        saved, wanted = json.loads(state["config"]), json.loads(json.dumps(self.cfg.to_dict()))
+        saved["loop"].pop("epochs", None)
+        wanted["loop"].pop("epochs", None)
+        if saved != wanted:
+            raise CheckpointError(
+                f"{path} was written with another config (only loop.epochs may differ on "
+                "resume); refusing to resume"
+            )
         self.agent.load_state_dict(state["agent"])
         self.epoch, self.episodes = int(state["epoch"]), int(state["episodes"])
         self.env_steps = int(state["env_steps"])

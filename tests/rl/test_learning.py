@@ -8,9 +8,11 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import pytest
+import torch
 
-from anthro_stack.rl.config import DDPGConfig, HERConfig, LoopConfig, TrainConfig
-from anthro_stack.rl.train import CheckpointError, load_checkpoint, train
+from anthro_stack.config import ConfigError
+from anthro_stack.rl.config import DDPGConfig, DemoConfig, HERConfig, LoopConfig, TrainConfig
+from anthro_stack.rl.train import CheckpointError, Demonstrations, Trainer, load_checkpoint, train
 
 
 class PointReach(gym.Env):
@@ -78,27 +80,72 @@ def test_resume_continues_exactly(tmp_path: Path):
     one = dataclasses.replace(cfg, loop=dataclasses.replace(cfg.loop, epochs=1))
     train(one, make, tmp_path / "part", seed=3, progress=False)
     # resume the 1-epoch run to 2 epochs: same config as `full` from here on
-    import json
-
-    cfg_path = tmp_path / "part" / "checkpoint.pt"
-    state = load_checkpoint(cfg_path)
-    assert json.loads(state["config"])["loop"]["epochs"] == 1
     resumed = train_resume(cfg, make, tmp_path / "part")
     for k in ("success_rate", "critic_loss", "q_mean", "env_steps"):
         assert resumed[0][k] == full[1][k], k
 
 
 def train_resume(cfg, make, out):  # type: ignore[no-untyped-def]
-    """Resume with a larger epoch budget (the only allowed difference)."""
-    import json
-
-    import torch
-
-    ckpt = out / "checkpoint.pt"
-    state = load_checkpoint(ckpt)
-    state["config"] = json.dumps(cfg.to_dict())
-    torch.save(state, ckpt)
+    """Resume with a larger epoch budget (the one setting a resume may change)."""
     return train(cfg, make, out, seed=3, resume=True, progress=False)
+
+
+def test_resume_refuses_another_config(tmp_path: Path):
+    cfg = dataclasses.replace(
+        TINY, loop=dataclasses.replace(TINY.loop, epochs=1, episodes_per_epoch=2, eval_episodes=1)
+    )
+    make = lambda: gym.make("TestPointReach-v0")  # noqa: E731
+    train(cfg, make, tmp_path / "run", seed=0, progress=False)
+    other = dataclasses.replace(cfg, ddpg=dataclasses.replace(cfg.ddpg, lr_actor=5e-4))
+    with pytest.raises(CheckpointError, match="another config"):
+        train(other, make, tmp_path / "run", seed=0, resume=True, progress=False)
+
+
+def point_reach_demos(episodes: int) -> Demonstrations:
+    """A straight-to-the-goal expert on PointReach, recorded as demonstrations."""
+    env = gym.make("TestPointReach-v0")
+    o, ag, g, a = [], [], [], []
+    for i in range(episodes):
+        obs, _ = env.reset(seed=10_000 + i)
+        eo, eag, eg, ea = [obs["observation"]], [obs["achieved_goal"]], [], []
+        for _ in range(20):
+            act = np.clip((obs["desired_goal"] - obs["observation"]) / 0.1, -1, 1)
+            eg.append(obs["desired_goal"])
+            ea.append(act)
+            obs, *_ = env.step(act)
+            eo.append(obs["observation"])
+            eag.append(obs["achieved_goal"])
+        o.append(eo), ag.append(eag), g.append(eg), a.append(ea)
+    return Demonstrations(*(np.array(x) for x in (o, ag, g, a)))
+
+
+def test_behaviour_cloning_pretraining_imitates_the_expert(tmp_path: Path):
+    cfg = dataclasses.replace(
+        TINY,
+        demo=DemoConfig(
+            mode="bc",
+            recorded_clip_limit=0.5,
+            pretrain_bc_steps=400,
+            pretrain_critic_steps=40,
+        ),
+    )
+    trainer = Trainer(
+        cfg, lambda: gym.make("TestPointReach-v0"), tmp_path, 0, point_reach_demos(40)
+    )
+    before = trainer.evaluate(0.5)
+    out = trainer.pretrain(progress=False)
+    assert out["success_rate"] >= 0.8 > before, (before, out)
+    assert np.isfinite(out["critic_loss"]) and out["bc_loss"] < 0.1
+    # the targets start from the pre-trained actor (up to the round-off of averaging)
+    for w, wt in zip(
+        trainer.agent.actor.parameters(), trainer.agent.actor_target.parameters(), strict=True
+    ):
+        assert torch.allclose(w, wt, atol=1e-6)
+
+
+def test_pretraining_needs_the_bc_mode():
+    with pytest.raises(ConfigError, match="pretrain"):
+        DemoConfig(mode="init", pretrain_bc_steps=10)
 
 
 def test_corrupt_or_foreign_checkpoint_is_refused(tmp_path: Path):
