@@ -140,7 +140,7 @@ class CommandLayer:
 
     def hand_position(self, q: np.ndarray) -> np.ndarray:
         """Position of ``ee`` [m] for joint positions ``q`` (8 or 7 entries)."""
-        return self.kin.frame_pose(np.asarray(q[:N_ARM])).translation.copy()
+        return self.kin.frame_position(np.asarray(q[:N_ARM], dtype=float))
 
     def act(self, action: np.ndarray) -> StepReport:
         """Take one policy action ``[dx, dy, dz, dgrip]`` [m per step] (see module docstring)."""

@@ -17,6 +17,10 @@ One entry point, :func:`solve_ik`, two backends behind it:
     :math:`\lambda^2 = \lambda_0^2 + \|e\|^2`. If it stalls (a local minimum against a limit),
     it restarts from the next seed posture.
 
+    The chain (joint placements and axes) is Pinocchio's reduced model of the URDF; the loop
+    runs compiled on it (:mod:`anthro_stack.control.chain`, numba), checked against
+    Pinocchio's own kinematics in the tests.
+
 ``placo``
     PlaCo's QP-based ``KinematicsSolver``: a soft frame task on ``ee``, a posture task, joint
     position limits and joint velocity limits (``solver.dt`` = ``options.dt``), iterated.
@@ -36,9 +40,9 @@ from functools import cached_property
 
 import numpy as np
 import pinocchio as pin
-from scipy.linalg.lapack import dposv
 from scipy.spatial import cKDTree
 
+from anthro_stack.control.chain import Chain, dls_solve, is_rotation
 from anthro_stack.paths import urdf_path
 from anthro_stack.robot import ARM_JOINTS, EE_FRAME, HAND_JOINT, HOME_ARM
 
@@ -142,9 +146,15 @@ class ArmKinematics:
         self.lower = self.model.lowerPositionLimit.copy()
         self.upper = self.model.upperPositionLimit.copy()
         self.max_velocity = self.model.velocityLimit.copy()
+        self.posture = np.ascontiguousarray(self.posture, dtype=np.float64)
+        self.chain = Chain.from_pinocchio(self.model, self.frame_id)
         # Built now, not on the first cold solve: that solve may come inside a control loop,
         # where a ~0.1 s stall makes the motors time out.
         _ = self.seed_library
+
+    def frame_position(self, q: np.ndarray) -> np.ndarray:
+        """World (base) position of :attr:`frame` at ``q`` [m] (compiled chain, ~1 us)."""
+        return self.chain.forward(q)[1]
 
     def frame_pose(self, q: np.ndarray) -> pin.SE3:
         """World (base) pose of :attr:`frame` at ``q``."""
@@ -180,18 +190,18 @@ class SeedLibrary:
     tree: cKDTree
 
     @staticmethod
-    def feature(T: pin.SE3) -> np.ndarray:
-        return np.concatenate((T.translation, 0.1 * T.rotation.ravel()))
+    def feature(R: np.ndarray, p: np.ndarray) -> np.ndarray:
+        return np.concatenate((p, 0.1 * R.ravel()))
 
     @classmethod
     def build(cls, kin: ArmKinematics, n: int, rng: np.random.Generator) -> SeedLibrary:
         Q = kin.lower + (kin.upper - kin.lower) * rng.random((n, kin.lower.size))
-        F = np.array([cls.feature(kin.frame_pose(q)) for q in Q])
+        F = np.array([cls.feature(*kin.chain.forward(q)) for q in Q])
         return cls(F, Q, cKDTree(F))
 
-    def nearest(self, T: pin.SE3) -> tuple[np.ndarray, float]:
-        """The stored configuration nearest to pose ``T`` and its feature distance."""
-        d, i = self.tree.query(self.feature(T))
+    def nearest(self, R: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, float]:
+        """The stored configuration nearest to pose (R, p) and its feature distance."""
+        d, i = self.tree.query(self.feature(R, p))
         return self.configurations[i], float(d)
 
 
@@ -206,23 +216,9 @@ def rpy_from_rotation(R: np.ndarray) -> np.ndarray:
     return np.asarray(pin.rpy.matrixToRpy(np.asarray(R, dtype=float))).copy()
 
 
-def _is_rotation(R: np.ndarray, tol: float = 1e-6) -> bool:
-    """Orthonormal with determinant +1 (plain floats: a few us instead of ~40 with numpy)."""
-    a, b, c, d, e, f, g, h, i = R.ravel().tolist()
-    return (
-        abs(a * a + b * b + c * c - 1.0) <= tol
-        and abs(d * d + e * e + f * f - 1.0) <= tol
-        and abs(g * g + h * h + i * i - 1.0) <= tol
-        and abs(a * d + b * e + c * f) <= tol
-        and abs(a * g + b * h + c * i) <= tol
-        and abs(d * g + e * h + f * i) <= tol
-        and a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g) > 0.0
-    )
-
-
 def check_finite(name: str, value: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
     """Return ``value`` as float array of ``shape``; raise ValueError naming ``name`` otherwise."""
-    arr = np.asarray(value, dtype=float)
+    arr = np.ascontiguousarray(value, dtype=np.float64)
     if arr.shape != shape:
         raise ValueError(f"{name} must have shape {shape}, got {arr.shape}")
     if not np.isfinite(arr).all():
@@ -246,14 +242,6 @@ def _error(current: pin.SE3, target: pin.SE3, w_o: float) -> tuple[np.ndarray, f
     return np.concatenate((e_p, w_o * e_o)), ep, eo
 
 
-def _spd_solve(A: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Solve A x = b for symmetric positive definite A (LAPACK dposv: ~2 us vs ~12 us)."""
-    _, x, info = dposv(A, b)
-    if info != 0:  # cannot happen for A = J J^T + lam2 I with lam2 > 0; be safe anyway
-        return np.linalg.lstsq(A, b, rcond=None)[0]
-    return x
-
-
 def _converged(ep: float, eo: float, w_o: float, opt: IKOptions) -> bool:
     return ep < opt.position_tolerance and (w_o == 0 or eo < opt.orientation_tolerance)
 
@@ -263,63 +251,38 @@ def _score(ep: float, eo: float) -> float:
     return ep + 0.1 * eo
 
 
-_EYE6 = np.eye(6)
 _LM_COEF = 0.1
 
 
 def _solve_pinocchio_from(
-    kin: ArmKinematics, q0: np.ndarray, target: pin.SE3, opt: IKOptions
+    kin: ArmKinematics, q0: np.ndarray, R: np.ndarray, p: np.ndarray, opt: IKOptions
 ) -> tuple[np.ndarray, float, float, int]:
     """One damped least-squares run from ``q0``; returns (q, pos err, ori err, iterations).
 
-    The error and Jacobian are taken in the frame's local coordinates (``log6`` of
-    ``T_current^-1 T_target`` and the LOCAL Jacobian): the same step as in world-aligned
-    coordinates, rotated, at fewer Python-level operations (this loop runs every tick).
+    The loop runs compiled (:func:`anthro_stack.control.chain.dls_solve`) on the chain read
+    from the Pinocchio model.
     """
-    model, data, fid = kin.model, kin.data, kin.frame_id
-    lo, hi = kin.lower, kin.upper
-    w_o = opt.orientation_weight
-    W = np.array([1.0, 1.0, 1.0, w_o, w_o, w_o])
-    q = np.minimum(np.maximum(q0, lo), hi)
-    best_q, best_ep, best_eo = q, math.inf, math.inf
-    it = 0
-    for it in range(opt.max_iterations + 1):
-        pin.forwardKinematics(model, data, q)
-        rel = pin.updateFramePlacement(model, data, fid).actInv(target)
-        t = rel.translation
-        ep = math.sqrt(t @ t)
-        w = pin.log3(rel.rotation)
-        eo = math.sqrt(w @ w)
-        if _score(ep, eo) < _score(best_ep, best_eo):
-            best_q, best_ep, best_eo = q, ep, eo
-        if _converged(ep, eo, w_o, opt) or it == opt.max_iterations:
-            break
-        e = pin.log6(rel).vector * W
-        J = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL) * W[:, None]
-        lam2 = opt.damping**2 + _LM_COEF * (ep * ep + (w_o * eo) ** 2)
-        n = opt.posture_gain * (kin.posture - q)
-        # dq = n + J^T (J J^T + lam2 I)^-1 (e - J n): the DLS step plus the posture pull
-        # projected (to first order) into the task's null space.
-        dq = n + J.T @ _spd_solve(J @ J.T + lam2 * _EYE6, e - J @ n)
-        q_new = q + dq
-        crossing = (q_new < lo) | (q_new > hi)
-        if crossing.any():
-            # Active set: pin the joints that would leave their range at the limit and
-            # re-solve with the others, so a limit does not stall the remaining joints.
-            free = ~crossing
-            q = np.where(q_new < lo, lo, np.where(q_new > hi, hi, q))
-            while free.any():
-                Jf, nf = J[:, free], n[free]
-                dq = np.zeros(q.size)
-                dq[free] = nf + Jf.T @ _spd_solve(Jf @ Jf.T + lam2 * _EYE6, e - Jf @ nf)
-                q_new = q + dq
-                crossing = free & ((q_new < lo) | (q_new > hi))
-                if not crossing.any():
-                    break
-                q = np.where(crossing & (q_new < lo), lo, np.where(crossing & (q_new > hi), hi, q))
-                free &= ~crossing
-        q = np.minimum(np.maximum(q_new, lo), hi)
-    return best_q, best_ep, best_eo, it
+    c = kin.chain
+    return dls_solve(
+        c.R_joint,
+        c.p_joint,
+        c.axis,
+        c.R_tool,
+        c.p_tool,
+        np.ascontiguousarray(q0, dtype=np.float64),
+        R,
+        p,
+        kin.lower,
+        kin.upper,
+        kin.posture,
+        float(opt.orientation_weight),
+        float(opt.posture_gain),
+        float(opt.damping),
+        _LM_COEF,
+        float(opt.position_tolerance),
+        float(opt.orientation_tolerance),
+        int(opt.max_iterations),
+    )
 
 
 def _restart_seeds(kin: ArmKinematics, opt: IKOptions) -> np.ndarray:
@@ -337,26 +300,23 @@ def _status(q: np.ndarray, kin: ArmKinematics, ep: float, eo: float, opt: IKOpti
 
 
 def _solve_pinocchio(
-    kin: ArmKinematics, q0: np.ndarray, target: pin.SE3, opt: IKOptions
+    kin: ArmKinematics, q0: np.ndarray, R: np.ndarray, p: np.ndarray, opt: IKOptions
 ) -> IKResult:
     if opt.seed_library:
         # A start far from the target (a cold solve) begins at the nearest known solution
         # instead; a warm start (the command layer's case) is closer than any seed and kept.
-        pin.forwardKinematics(kin.model, kin.data, q0)
-        rel = pin.updateFramePlacement(kin.model, kin.data, kin.frame_id).actInv(target)
-        t, w = rel.translation, pin.log3(rel.rotation)
         # about the feature distance (position + 0.1 m per rad), without building features
-        start_distance = math.sqrt(t @ t) + 0.1 * math.sqrt(w @ w)
+        start_distance = kin.chain.pose_distance(q0, R, p)
         if start_distance > opt.seed_distance:
-            seed, seed_distance = kin.seed_library.nearest(target)
+            seed, seed_distance = kin.seed_library.nearest(R, p)
             if seed_distance < start_distance:
                 q0 = seed
-    q, ep, eo, iters = _solve_pinocchio_from(kin, q0, target, opt)
+    q, ep, eo, iters = _solve_pinocchio_from(kin, q0, R, p, opt)
     total = iters
     best = (q, ep, eo)
     if not _converged(ep, eo, opt.orientation_weight, opt):
         for seed in _restart_seeds(kin, opt):
-            q, ep, eo, iters = _solve_pinocchio_from(kin, seed, target, opt)
+            q, ep, eo, iters = _solve_pinocchio_from(kin, seed, R, p, opt)
             total += iters
             if _score(ep, eo) < _score(best[1], best[2]):
                 best = (q, ep, eo)
@@ -439,14 +399,13 @@ def solve_ik(
     q0 = check_finite("q_start", q_start, (kin.lower.size,))
     p = check_finite("target_position", target_position, (3,))
     R = check_finite("target_rotation", target_rotation, (3, 3))
-    if not _is_rotation(R):
+    if not is_rotation(R, 1e-6):
         raise ValueError("target_rotation must be a rotation matrix (orthonormal, det +1)")
-    target = pin.SE3(R, p)
     if options.backend == "placo":
-        return kin._placo.solve(kin, q0, target, options)
-    result = _solve_pinocchio(kin, q0, target, options)
+        return kin._placo.solve(kin, q0, pin.SE3(R, p), options)
+    result = _solve_pinocchio(kin, q0, R, p, options)
     if options.backend == "auto" and not result.converged:
-        second = kin._placo.solve(kin, q0, target, options)
+        second = kin._placo.solve(kin, q0, pin.SE3(R, p), options)
         if second.position_error < result.position_error:
             return IKResult(
                 second.q,

@@ -46,7 +46,6 @@ class StreamLimits:
                 raise ValueError(f"StreamLimits.{name} must have {n} entries")
             if not np.isfinite(value).all():
                 raise ValueError(f"StreamLimits.{name} must be finite")
-            value.flags.writeable = False
             object.__setattr__(self, name, value)
         if not np.all(self.lower < self.upper):
             raise ValueError("StreamLimits.lower must be below upper")

@@ -1,0 +1,400 @@
+r"""Compiled kinematics of a serial revolute chain: forward kinematics, the frame Jacobian and
+the damped-least-squares IK loop, as numba kernels on plain arrays.
+
+The chain is read once from Pinocchio's model (:meth:`Chain.from_pinocchio`): per joint its
+placement in the parent joint's frame and its rotation axis, and the placement of the tool
+frame in the last joint's frame. Pinocchio stays the reference model; the tests compare these
+kernels with ``pin.forwardKinematics`` / ``pin.computeFrameJacobian``. What the kernels buy is
+the per-call cost: the IK runs every policy step inside the control loop, where ~10 Python-level
+Pinocchio/numpy calls per iteration cost 2-5 us each on this kind of CPU.
+
+Conventions: positions in m, angles in rad; the Jacobian is world-aligned, rows
+(v_x, v_y, v_z, w_x, w_y, w_z), evaluated at the tool frame's origin.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+from numba import njit
+
+
+@dataclass(frozen=True)
+class Chain:
+    """A serial chain of n revolute joints (C-contiguous float64 arrays; treat as read-only:
+    numba dispatches writeable arrays faster).
+
+    Attributes:
+        R_joint: (n, 3, 3) rotation of each joint's frame in its parent's at q = 0.
+        p_joint: (n, 3) its origin in the parent's frame [m].
+        axis: (n, 3) unit rotation axis in the joint's own frame.
+        R_tool, p_tool: the tool frame in the last joint's frame.
+    """
+
+    R_joint: np.ndarray
+    p_joint: np.ndarray
+    axis: np.ndarray
+    R_tool: np.ndarray
+    p_tool: np.ndarray
+
+    @classmethod
+    def from_pinocchio(cls, model: pin.Model, frame_id: int) -> Chain:
+        n = model.njoints - 1
+        if model.nq != n or model.nv != n:
+            raise ValueError("Chain needs a model of 1-DOF joints only")
+        frame = model.frames[frame_id]
+        if list(model.parents) != [0, *range(n)] or frame.parentJoint != n:
+            raise ValueError("Chain needs a serial chain with the tool frame on its last joint")
+        data = model.createData()
+        pin.computeJointJacobians(model, data, pin.neutral(model))
+        axes = []
+        for i in range(1, n + 1):
+            S = np.asarray(data.joints[i].S).ravel()
+            if np.linalg.norm(S[:3]) > 1e-12 or abs(np.linalg.norm(S[3:]) - 1.0) > 1e-9:
+                raise ValueError(f"joint {model.names[i]} is not revolute")
+            axes.append(S[3:])
+        arrays = (
+            np.array([model.jointPlacements[i].rotation for i in range(1, n + 1)]),
+            np.array([model.jointPlacements[i].translation for i in range(1, n + 1)]),
+            np.array(axes),
+            np.array(frame.placement.rotation),
+            np.array(frame.placement.translation),
+        )
+        return cls(*(np.ascontiguousarray(a, dtype=np.float64) for a in arrays))
+
+    def forward(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Tool rotation (3, 3) and position (3,) at ``q``."""
+        J = np.empty((6, self.axis.shape[0]))
+        R, p = np.empty((3, 3)), np.empty(3)
+        forward_kinematics(
+            self.R_joint,
+            self.p_joint,
+            self.axis,
+            self.R_tool,
+            self.p_tool,
+            np.ascontiguousarray(q, dtype=np.float64),
+            R,
+            p,
+            J,
+            False,
+        )
+        return R, p
+
+    def pose_distance(self, q: np.ndarray, R_target: np.ndarray, p_target: np.ndarray) -> float:
+        """|p* - p| + 0.1 m/rad * |log(R* R^T)| at ``q`` (the seed library's metric)."""
+        return _pose_distance(
+            self.R_joint,
+            self.p_joint,
+            self.axis,
+            self.R_tool,
+            self.p_tool,
+            np.ascontiguousarray(q, dtype=np.float64),
+            R_target,
+            p_target,
+        )
+
+    def jacobian(self, q: np.ndarray) -> np.ndarray:
+        """World-aligned 6 x n Jacobian of the tool frame at ``q``."""
+        J = np.empty((6, self.axis.shape[0]))
+        R, p = np.empty((3, 3)), np.empty(3)
+        forward_kinematics(
+            self.R_joint,
+            self.p_joint,
+            self.axis,
+            self.R_tool,
+            self.p_tool,
+            np.ascontiguousarray(q, dtype=np.float64),
+            R,
+            p,
+            J,
+            True,
+        )
+        return J
+
+
+@njit(cache=True)
+def _axis_rotation(axis: np.ndarray, angle: float, out: np.ndarray) -> None:
+    """Rodrigues: the rotation by ``angle`` about unit ``axis``, written into ``out``."""
+    x, y, z = axis[0], axis[1], axis[2]
+    c, s = math.cos(angle), math.sin(angle)
+    t = 1.0 - c
+    out[0, 0] = c + x * x * t
+    out[0, 1] = x * y * t - z * s
+    out[0, 2] = x * z * t + y * s
+    out[1, 0] = y * x * t + z * s
+    out[1, 1] = c + y * y * t
+    out[1, 2] = y * z * t - x * s
+    out[2, 0] = z * x * t - y * s
+    out[2, 1] = z * y * t + x * s
+    out[2, 2] = c + z * z * t
+
+
+@njit(cache=True)
+def forward_kinematics(
+    R_joint: np.ndarray,
+    p_joint: np.ndarray,
+    axis: np.ndarray,
+    R_tool: np.ndarray,
+    p_tool: np.ndarray,
+    q: np.ndarray,
+    R_out: np.ndarray,
+    p_out: np.ndarray,
+    J_out: np.ndarray,
+    with_jacobian: bool,
+) -> None:
+    """Tool pose (into ``R_out``, ``p_out``) and, optionally, its world-aligned Jacobian.
+
+    Written as scalar loops: numpy-style small-matrix products inside numba allocate and go
+    through BLAS, ~1 us each, which would dominate a 7-joint chain.
+    """
+    n = q.size
+    R = np.eye(3)
+    p = np.zeros(3)
+    tmp = np.empty((3, 3))
+    rot = np.empty((3, 3))
+    origins = np.empty((n, 3))
+    axes_w = np.empty((n, 3))
+    for i in range(n):
+        # p += R p_joint[i]; R = R R_joint[i]
+        for r in range(3):
+            p[r] += R[r, 0] * p_joint[i, 0] + R[r, 1] * p_joint[i, 1] + R[r, 2] * p_joint[i, 2]
+        for r in range(3):
+            for c in range(3):
+                tmp[r, c] = (
+                    R[r, 0] * R_joint[i, 0, c]
+                    + R[r, 1] * R_joint[i, 1, c]
+                    + R[r, 2] * R_joint[i, 2, c]
+                )
+        for r in range(3):
+            origins[i, r] = p[r]
+            axes_w[i, r] = tmp[r, 0] * axis[i, 0] + tmp[r, 1] * axis[i, 1] + tmp[r, 2] * axis[i, 2]
+        _axis_rotation(axis[i], q[i], rot)
+        for r in range(3):
+            for c in range(3):
+                R[r, c] = tmp[r, 0] * rot[0, c] + tmp[r, 1] * rot[1, c] + tmp[r, 2] * rot[2, c]
+    for r in range(3):
+        p_out[r] = p[r] + R[r, 0] * p_tool[0] + R[r, 1] * p_tool[1] + R[r, 2] * p_tool[2]
+        for c in range(3):
+            R_out[r, c] = R[r, 0] * R_tool[0, c] + R[r, 1] * R_tool[1, c] + R[r, 2] * R_tool[2, c]
+    if with_jacobian:
+        for i in range(n):
+            z = axes_w[i]
+            r0 = p_out[0] - origins[i, 0]
+            r1 = p_out[1] - origins[i, 1]
+            r2 = p_out[2] - origins[i, 2]
+            J_out[0, i] = z[1] * r2 - z[2] * r1
+            J_out[1, i] = z[2] * r0 - z[0] * r2
+            J_out[2, i] = z[0] * r1 - z[1] * r0
+            J_out[3, i] = z[0]
+            J_out[4, i] = z[1]
+            J_out[5, i] = z[2]
+
+
+@njit(cache=True)
+def log3(R: np.ndarray) -> np.ndarray:
+    """Rotation vector (axis * angle, angle in [0, pi]) of a rotation matrix."""
+    cos_t = min(max((R[0, 0] + R[1, 1] + R[2, 2] - 1.0) / 2.0, -1.0), 1.0)
+    theta = math.acos(cos_t)
+    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    if theta < 1e-6:
+        return 0.5 * w  # sin(theta) ~ theta: the first-order term
+    if math.pi - theta > 1e-4:
+        return w * (theta / (2.0 * math.sin(theta)))
+    # Near pi the antisymmetric part vanishes: the axis from the diagonal of (R + I) / 2.
+    axis = np.empty(3)
+    for k in range(3):
+        axis[k] = math.sqrt(max((R[k, k] + 1.0) / 2.0, 0.0))
+    k = int(np.argmax(axis))
+    for m in range(3):
+        if m != k:
+            axis[m] = (R[k, m] + R[m, k]) / (4.0 * axis[k])
+    if axis @ w < 0.0:
+        axis = -axis
+    return axis / math.sqrt(axis @ axis) * theta
+
+
+@njit(cache=True)
+def _orientation_error(R: np.ndarray, R_target: np.ndarray) -> np.ndarray:
+    """log(R* R^T), world-aligned [rad]."""
+    M = np.empty((3, 3))
+    for r in range(3):
+        for c in range(3):
+            M[r, c] = R_target[r, 0] * R[c, 0] + R_target[r, 1] * R[c, 1] + R_target[r, 2] * R[c, 2]
+    return log3(M)
+
+
+@njit(cache=True)
+def _solve_spd(A: np.ndarray, b: np.ndarray, x: np.ndarray) -> None:
+    """x = A^-1 b for a small symmetric positive definite A (Cholesky; A is overwritten)."""
+    m = b.size
+    for j in range(m):
+        d = A[j, j]
+        for k in range(j):
+            d -= A[j, k] * A[j, k]
+        d = math.sqrt(max(d, 1e-300))
+        A[j, j] = d
+        for i in range(j + 1, m):
+            s = A[i, j]
+            for k in range(j):
+                s -= A[i, k] * A[j, k]
+            A[i, j] = s / d
+    for i in range(m):  # L y = b
+        s = b[i]
+        for k in range(i):
+            s -= A[i, k] * x[k]
+        x[i] = s / A[i, i]
+    for i in range(m - 1, -1, -1):  # L^T x = y
+        s = x[i]
+        for k in range(i + 1, m):
+            s -= A[k, i] * x[k]
+        x[i] = s / A[i, i]
+
+
+@njit(cache=True)
+def dls_solve(
+    R_joint: np.ndarray,
+    p_joint: np.ndarray,
+    axis: np.ndarray,
+    R_tool: np.ndarray,
+    p_tool: np.ndarray,
+    q0: np.ndarray,
+    R_target: np.ndarray,
+    p_target: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    posture: np.ndarray,
+    w_o: float,
+    posture_gain: float,
+    damping: float,
+    lm_coef: float,
+    position_tolerance: float,
+    orientation_tolerance: float,
+    max_iterations: int,
+) -> tuple[np.ndarray, float, float, int]:
+    """Damped least squares from ``q0`` with an active set for the joint limits (the step of
+    :mod:`anthro_stack.control.ik`); returns (best q, its position error [m], its orientation
+    error [rad], iterations)."""
+    n = q0.size
+    q = np.minimum(np.maximum(q0, lower), upper)
+    R = np.empty((3, 3))
+    p = np.empty(3)
+    J = np.empty((6, n))
+    e = np.empty(6)
+    r = np.empty(6)
+    x = np.empty(6)
+    A = np.empty((6, 6))
+    null = np.empty(n)
+    dq = np.empty(n)
+    q_base = np.empty(n)
+    q_new = np.empty(n)
+    free = np.empty(n, dtype=np.bool_)
+    best_q = q.copy()
+    best_ep, best_eo = np.inf, np.inf
+    it = 0
+    for it in range(max_iterations + 1):
+        forward_kinematics(R_joint, p_joint, axis, R_tool, p_tool, q, R, p, J, True)
+        e_o = _orientation_error(R, R_target)
+        for k in range(3):
+            e[k] = p_target[k] - p[k]
+            e[3 + k] = w_o * e_o[k]
+        ep = math.sqrt(e[0] ** 2 + e[1] ** 2 + e[2] ** 2)
+        eo = math.sqrt(e_o[0] ** 2 + e_o[1] ** 2 + e_o[2] ** 2)
+        # rank answers by position error first, 1 rad counted as 0.1 m
+        if ep + 0.1 * eo < best_ep + 0.1 * best_eo:
+            best_q[:] = q
+            best_ep, best_eo = ep, eo
+        if (ep < position_tolerance and (w_o == 0.0 or eo < orientation_tolerance)) or (
+            it == max_iterations
+        ):
+            break
+        for k in range(n):
+            J[3, k] *= w_o
+            J[4, k] *= w_o
+            J[5, k] *= w_o
+            null[k] = posture_gain * (posture[k] - q[k])
+            free[k] = True
+            q_base[k] = q[k]
+        lam2 = damping * damping + lm_coef * (ep * ep + (w_o * eo) ** 2)
+        # dq = n + J_f^T (J_f J_f^T + lam2 I)^-1 (e - J_f n) on the free joints; a joint whose
+        # step would cross its limit is pinned there and the step re-solved with the others.
+        while True:
+            for a in range(6):
+                s = e[a]
+                for k in range(n):
+                    if free[k]:
+                        s -= J[a, k] * null[k]
+                r[a] = s
+                for b in range(a + 1):
+                    s = lam2 if a == b else 0.0
+                    for k in range(n):
+                        if free[k]:
+                            s += J[a, k] * J[b, k]
+                    A[a, b] = s
+                    A[b, a] = s
+            _solve_spd(A, r, x)
+            crossed = False
+            for k in range(n):
+                if free[k]:
+                    dq[k] = null[k] + (
+                        J[0, k] * x[0]
+                        + J[1, k] * x[1]
+                        + J[2, k] * x[2]
+                        + J[3, k] * x[3]
+                        + J[4, k] * x[4]
+                        + J[5, k] * x[5]
+                    )
+                else:
+                    dq[k] = 0.0
+                q_new[k] = q_base[k] + dq[k]
+            for k in range(n):
+                if free[k] and (q_new[k] < lower[k] or q_new[k] > upper[k]):
+                    q_base[k] = lower[k] if q_new[k] < lower[k] else upper[k]
+                    free[k] = False
+                    crossed = True
+            if not crossed:
+                break
+            if not free.any():
+                q_new[:] = q_base
+                break
+        for k in range(n):
+            q[k] = min(max(q_new[k], lower[k]), upper[k])
+    return best_q, best_ep, best_eo, it
+
+
+@njit(cache=True)
+def _pose_distance(
+    R_joint: np.ndarray,
+    p_joint: np.ndarray,
+    axis: np.ndarray,
+    R_tool: np.ndarray,
+    p_tool: np.ndarray,
+    q: np.ndarray,
+    R_target: np.ndarray,
+    p_target: np.ndarray,
+) -> float:
+    R = np.empty((3, 3))
+    p = np.empty(3)
+    J = np.empty((6, q.size))
+    forward_kinematics(R_joint, p_joint, axis, R_tool, p_tool, q, R, p, J, False)
+    w = _orientation_error(R, R_target)
+    d = p_target - p
+    return math.sqrt(d @ d) + 0.1 * math.sqrt(w @ w)
+
+
+@njit(cache=True)
+def is_rotation(R: np.ndarray, tol: float) -> bool:
+    """Orthonormal (within ``tol``) with determinant +1."""
+    for i in range(3):
+        for j in range(i, 3):
+            dot = R[i, 0] * R[j, 0] + R[i, 1] * R[j, 1] + R[i, 2] * R[j, 2]
+            if abs(dot - (1.0 if i == j else 0.0)) > tol:
+                return False
+    det = (
+        R[0, 0] * (R[1, 1] * R[2, 2] - R[1, 2] * R[2, 1])
+        - R[0, 1] * (R[1, 0] * R[2, 2] - R[1, 2] * R[2, 0])
+        + R[0, 2] * (R[1, 0] * R[2, 1] - R[1, 1] * R[2, 0])
+    )
+    return det > 0.0

@@ -1,0 +1,49 @@
+"""The compiled chain kernels agree with Pinocchio, the reference model."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from anthro_stack.control.chain import is_rotation, log3
+from anthro_stack.control.ik import ArmKinematics
+
+
+@pytest.fixture(scope="module")
+def kin() -> ArmKinematics:
+    return ArmKinematics()
+
+
+def test_forward_kinematics_and_jacobian_match_pinocchio(kin, rng):
+    for _ in range(200):
+        q = kin.lower + (kin.upper - kin.lower) * rng.random(7)
+        T = kin.frame_pose(q)
+        R, p = kin.chain.forward(q)
+        np.testing.assert_allclose(R, T.rotation, atol=1e-12)
+        np.testing.assert_allclose(p, T.translation, atol=1e-12)
+        np.testing.assert_allclose(kin.chain.jacobian(q), kin.frame_jacobian(q), atol=1e-12)
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    axis=st.tuples(*[st.floats(-1, 1)] * 3).filter(lambda a: np.linalg.norm(a) > 1e-3),
+    angle=st.one_of(
+        st.floats(0, np.pi),
+        st.sampled_from([0.0, 1e-12, 1e-7, np.pi - 1e-9, np.pi - 1e-5, np.pi]),
+    ),
+)
+def test_log3_inverts_the_exponential_up_to_pi(axis, angle):
+    w = np.array(axis) / np.linalg.norm(axis) * angle
+    R = pin.exp3(w)
+    np.testing.assert_allclose(pin.exp3(log3(R)), R, atol=1e-7)
+    assert np.linalg.norm(log3(R)) == pytest.approx(angle, abs=1e-6)
+
+
+def test_is_rotation_refuses_reflections_and_scaled_matrices():
+    R = pin.exp3(np.array([0.3, -0.2, 0.9]))
+    assert is_rotation(R, 1e-9)
+    assert not is_rotation(R * 1.01, 1e-6)
+    assert not is_rotation(R @ np.diag([1.0, 1.0, -1.0]), 1e-6)
