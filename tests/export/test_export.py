@@ -71,15 +71,18 @@ def test_runtime_matches_eager_and_never_imports_torch(exported):
         "from anthro_stack.runtime import OnnxPolicy\n"
         f"p = OnnxPolicy({str(exported)!r})\n"
         "a = p.act(np.ones(27), np.zeros(3))\n"
+        "b = p.act(np.linspace(-2, 2, 27), np.ones(3))\n"  # the bound buffers are refilled
         "assert 'torch' not in sys.modules, 'torch imported'\n"
-        "print(' '.join(map(repr, a.tolist())))\n"
+        "print(' '.join(map(repr, [*a.tolist(), *b.tolist()])))\n"
     )
     out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True)
-    a = np.array([float(x) for x in out.stdout.split()])
+    got = np.array([float(x) for x in out.stdout.split()])
     policy, _ = load_policy(exported)
+    x = np.array([np.r_[np.ones(27), np.zeros(3)], np.r_[np.linspace(-2, 2, 27), np.ones(3)]])
     with torch.no_grad():
-        ref = policy(torch.as_tensor(np.r_[np.ones(27), np.zeros(3)], dtype=torch.float32)[None])
-    np.testing.assert_allclose(a, ref.numpy()[0], atol=1e-5)
+        ref = policy(torch.as_tensor(x, dtype=torch.float32))
+    np.testing.assert_allclose(got, ref.numpy().ravel(), atol=1e-5)
+    assert np.abs(ref.numpy()[0] - ref.numpy()[1]).max() > 1e-3  # the two inputs differ
 
 
 def test_runtime_refuses_bad_models(exported, tmp_path):
