@@ -105,6 +105,8 @@ class Scene:
         self.arm_indices = [self.joint_index[n] for n in ARM_JOINTS]
         self.hand_index = self.joint_index[HAND_JOINT]
         self.effort = np.array([c.getJointInfo(self.robot, i)[10] for i in self.indices])
+        self._effort_list = self.effort.tolist()
+        self._cid = c._client
         self.cube: int | None = None
         if with_cube:
             half = config.cube_size / 2
@@ -131,7 +133,9 @@ class Scene:
 
     def joint_states(self) -> tuple[np.ndarray, np.ndarray]:
         """Positions and velocities of the 8 joints (arm then hand)."""
-        states = self.client.getJointStates(self.robot, self.indices)
+        # The per-tick calls go to the pybullet module directly: BulletClient builds a
+        # functools.partial on every attribute access.
+        states = p.getJointStates(self.robot, self.indices, physicsClientId=self._cid)
         return np.array([s[0] for s in states]), np.array([s[1] for s in states])
 
     def set_position_targets(
@@ -142,16 +146,17 @@ class Scene:
         qd: np.ndarray | None = None,
     ) -> None:
         """Position-control targets for the 8 joints, forces limited to the URDF efforts."""
-        qd = np.zeros(len(self.indices)) if qd is None else qd
-        self.client.setJointMotorControlArray(
+        n = len(self.indices)
+        p.setJointMotorControlArray(
             self.robot,
             self.indices,
             p.POSITION_CONTROL,
-            targetPositions=list(map(float, q)),
-            targetVelocities=list(map(float, qd)),
-            forces=list(self.effort),
-            positionGains=[position_gain] * len(self.indices),
-            velocityGains=[velocity_gain] * len(self.indices),
+            targetPositions=np.asarray(q, dtype=float).tolist(),
+            targetVelocities=[0.0] * n if qd is None else np.asarray(qd, dtype=float).tolist(),
+            forces=self._effort_list,
+            positionGains=[position_gain] * n,
+            velocityGains=[velocity_gain] * n,
+            physicsClientId=self._cid,
         )
 
     def drive_motors(
@@ -180,7 +185,7 @@ class Scene:
             self.client.setJointMotorControl2(self.robot, i, p.VELOCITY_CONTROL, force=0.0)
 
     def step(self) -> None:
-        self.client.stepSimulation()
+        p.stepSimulation(physicsClientId=self._cid)
 
     # --- frames and bodies --------------------------------------------------------------
     def link_pose(self, name: str) -> tuple[np.ndarray, np.ndarray]:
