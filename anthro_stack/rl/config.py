@@ -108,6 +108,9 @@ class DemoConfig:
             expert's own goals, the only goals its actions were chosen for.
         pretrain_bc_steps: plain behaviour-cloning steps of the actor on the demonstrations
             (their own goals, batches of ``ddpg.batch_size``) before epoch 0 (mode "bc").
+        q_normalize: divide the actor's Q term by the batch's mean |Q| (TD3+BC, Fujimoto and
+            Gu 2021) so that ``bc_weight`` is a scale-free balance between following the critic
+            and staying near the demonstrations (mode "bc").
         pretrain_critic_steps: critic-only steps after that (policy evaluation of the
             pre-trained actor on HER-relabelled demonstration batches, target networks
             updated as in training), so the actor's first updates follow a fitted critic.
@@ -120,6 +123,7 @@ class DemoConfig:
     q_filter: bool = True
     recorded_clip_limit: float = 0.5
     relabel: bool = True
+    q_normalize: bool = False
     pretrain_bc_steps: int = 0
     pretrain_critic_steps: int = 0
 

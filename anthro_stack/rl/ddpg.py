@@ -10,6 +10,9 @@ normalized, clipped ``[o, g]``. One gradient step on a batch (o, g, a, r, o'):
     L_\pi = -\mathrm{mean}\, Q(o, g, \pi(o, g)) + \lambda\, \mathrm{mean}\, \pi(o, g)^2
             \ [+ \text{BC term on demonstrations}]
 
+With demonstrations and ``demo.q_normalize``, the Q term is divided by the batch's mean
+:math:`|Q|` (TD3+BC), so the BC weight is a fixed balance against it.
+
 Episodes are truncated, never terminated, so there is no terminal mask. Target networks follow
 by Polyak averaging after each update.
 """
@@ -107,7 +110,13 @@ class DDPG:
         critic_loss, q_mean = self._critic_step(batch, x, a)
         # --- actor: follow the critic, small actions; BC on demos with the Q-filter ---
         pi = self.actor(x)
-        actor_loss = -self.critic(x, pi).mean() + self.cfg.action_l2 * pi.pow(2).mean()
+        q_pi = self.critic(x, pi)
+        rl_loss = -q_pi.mean()
+        if demo_batch is not None and self.demo.q_normalize:
+            # TD3+BC's scaling: the Q term divided by the batch's mean |Q| (no gradient), so
+            # bc_weight sets the balance whatever the scale of the returns.
+            rl_loss = rl_loss / q_pi.abs().mean().detach().clamp(min=1e-6)
+        actor_loss = rl_loss + self.cfg.action_l2 * pi.pow(2).mean()
         bc_loss = torch.zeros(())
         if demo_batch is not None:
             n = demo_batch.o.shape[0]
