@@ -174,18 +174,21 @@ def cmd_collect_expert(args: argparse.Namespace) -> int:
 
 
 def cmd_train(args: argparse.Namespace) -> int:
-    import gymnasium as gym
+    from functools import partial
 
-    from anthro_stack.envs import ENV_IDS
+    from anthro_stack.envs import ENV_IDS, make
     from anthro_stack.envs.dataset import load_expert_episodes
     from anthro_stack.rl.config import load_train_config
     from anthro_stack.rl.train import Demonstrations, train
 
     cfg = load_train_config(Path(args.config))
-    if args.epochs is not None:
-        import dataclasses
+    import dataclasses
 
+    if args.epochs is not None:
         cfg = dataclasses.replace(cfg, loop=dataclasses.replace(cfg.loop, epochs=args.epochs))
+    if args.collector is not None:
+        loop = dataclasses.replace(cfg.loop, collector=args.collector)
+        cfg = dataclasses.replace(cfg, loop=loop)
     demos = None
     if cfg.demo.mode != "none":
         e = load_expert_episodes(cfg.task, Path(args.datasets))
@@ -193,9 +196,7 @@ def cmd_train(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and (out / "checkpoint.pt").exists() and not args.resume:
         raise ValueError(f"{out} already holds a run; pass --resume to continue it")
-    rows = train(
-        cfg, lambda: gym.make(ENV_IDS[cfg.task]), out, args.seed, demos, resume=args.resume
-    )
+    rows = train(cfg, partial(make, ENV_IDS[cfg.task]), out, args.seed, demos, resume=args.resume)
     if rows:
         print(f"last epoch {int(rows[-1]['epoch'])}: eval success {rows[-1]['success_rate']:.2f}")
     return 0
@@ -252,6 +253,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", required=True, help="run folder (runs/...)")
     p.add_argument("--epochs", type=int, default=None, help="override loop.epochs")
+    p.add_argument(
+        "--collector",
+        choices=("serial", "process"),
+        default=None,
+        help="override loop.collector (process: episodes in a second process during updates)",
+    )
     p.add_argument("--resume", action="store_true", help="continue the run in --out")
     p.add_argument("--datasets", default="datasets", help="expert dataset root")
     p.set_defaults(func=cmd_train)

@@ -2,8 +2,10 @@
 
 Both on ``AnthroPush-v0``, 3 x 256 networks, batch 256, one gradient step per env step
 (``train_freq=1, gradient_steps=1``; ours: 2 episodes then 300 gradient steps, the same ratio),
-one torch thread, measured in the same run. Also reports the resident memory of a replay buffer
-of 1 M transitions for each (peak RSS growth while allocating and filling it).
+one torch thread, measured in the same run; ours both with serial collection and with the
+next episodes collected in a second process during the updates. Also reports the resident
+memory of a replay buffer of 1 M transitions for each (peak RSS growth while allocating and
+filling it).
 
 Run: ``anthro-stack bench train-throughput [--steps 600]``.
 """
@@ -26,7 +28,7 @@ def rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
-def ours(steps: int) -> float:
+def ours(steps: int, collector: str = "serial") -> float:
     import torch
 
     from anthro_stack.rl.config import LoopConfig, TrainConfig
@@ -41,15 +43,23 @@ def ours(steps: int) -> float:
             episodes_per_update=2,
             gradient_steps=300,
             eval_episodes=0,
+            collector=collector,
         )
     )
     import tempfile
 
     with tempfile.TemporaryDirectory() as d:
-        tr = Trainer(cfg, lambda: gym.make("AnthroPush-v0"), Path(d), seed=0)
-        t0 = time.perf_counter()
-        tr.run_epoch()
-        return tr.env_steps / (time.perf_counter() - t0)
+        from functools import partial
+
+        from anthro_stack.envs import make
+
+        tr = Trainer(cfg, partial(make, "AnthroPush-v0"), Path(d), seed=0)
+        try:
+            t0 = time.perf_counter()
+            tr.run_epoch()
+            return tr.env_steps / (time.perf_counter() - t0)
+        finally:
+            tr.close()
 
 
 def sb3_ddpg_her(env: gym.Env, **kwargs: Any) -> Any:
@@ -127,11 +137,12 @@ def main(argv: list[str] | None = None) -> int:
     import anthro_stack.envs  # noqa: F401
 
     a = ours(args.steps)
+    a2 = ours(args.steps, collector="process")
     b = sb3(args.steps)
-    print(
-        f"env steps/s including updates (1 gradient step per env step, 1 thread): "
-        f"ours {a:.1f}, SB3 {b:.1f} -> {a / b:.2f}x (target >= 4x)"
-    )
+    print("env steps/s including updates (1 gradient step per env step, 1 torch thread):")
+    print(f"  ours, serial collection          {a:6.1f}   {a / b:.2f}x SB3")
+    print(f"  ours, episodes in a 2nd process  {a2:6.1f}   {a2 / b:.2f}x SB3 (target >= 4x)")
+    print(f"  SB3 DDPG + HerReplayBuffer       {b:6.1f}")
     m_ours, m_sb3 = buffer_memory("ours"), buffer_memory("sb3")
     print(
         f"replay buffer of 1 M transitions, resident memory: ours {m_ours:.0f} MB, "

@@ -6,6 +6,8 @@ task per id; 150 steps per episode (truncation).
 
 from __future__ import annotations
 
+from typing import Any
+
 import gymnasium as gym
 
 #: id suffix -> task name
@@ -23,3 +25,9 @@ for _suffix, _task in TASK_IDS.items():
             kwargs={"task": _task},
             max_episode_steps=MAX_EPISODE_STEPS,
         )
+
+
+def make(env_id: str, **kwargs: Any) -> gym.Env:
+    """``gym.make`` by a module-level name: ``functools.partial(make, id)`` pickles, so a
+    spawned worker process can build the same env (importing this module registers the ids)."""
+    return gym.make(env_id, **kwargs)

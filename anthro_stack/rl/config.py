@@ -151,6 +151,10 @@ class LoopConfig:
         eval_episodes: deterministic evaluation episodes after each epoch (paper: 50).
         eval_seed: first reset seed of the evaluation episodes (the same every epoch).
         threads: torch threads (1: one core per run; run seeds side by side).
+        collector: ``"serial"`` - episodes run in this process between updates; ``"process"``
+            - a second process runs the next update's episodes (and half of the evaluation)
+            while this one updates: the second core works, at one update of policy lag.
+        worker_timeout: the longest wait for the worker's episodes before the run fails [s].
     """
 
     epochs: int = 20
@@ -160,8 +164,13 @@ class LoopConfig:
     eval_episodes: int = 50
     eval_seed: int = 1_000_000
     threads: int = 1
+    collector: str = "serial"
+    worker_timeout: float = 600.0
 
     def __post_init__(self) -> None:
+        if self.collector not in ("serial", "process"):
+            raise ConfigError(f"loop.collector={self.collector!r}; valid: serial, process")
+        _check_range("loop.worker_timeout", self.worker_timeout, 1.0, 86_400.0)
         _check_range("loop.epochs", self.epochs, 1, 100_000)
         _check_range("loop.episodes_per_epoch", self.episodes_per_epoch, 1, 100_000)
         _check_range("loop.episodes_per_update", self.episodes_per_update, 1, 100_000)

@@ -25,6 +25,7 @@ import torch
 from tqdm import tqdm
 
 from anthro_stack.fileio import atomic_path
+from anthro_stack.rl.collector import EpisodeJob, ProcessCollector, run_episode
 from anthro_stack.rl.config import TrainConfig
 from anthro_stack.rl.ddpg import DDPG
 from anthro_stack.rl.her import EpisodeBuffer
@@ -59,35 +60,6 @@ class Demonstrations:
     a: np.ndarray
 
 
-def run_episode(
-    env: gym.Env,
-    agent: DDPG,
-    seed: int,
-    clip_limit: float,
-    rng: np.random.Generator | None,
-    cfg: TrainConfig,
-) -> tuple[dict[str, np.ndarray], bool]:
-    """One episode; exploration if ``rng`` is given, else deterministic."""
-    obs, _ = env.reset(seed=seed, options={"clip_limit": clip_limit})
-    o, ag, g, acts = [obs["observation"]], [obs["achieved_goal"]], [], []
-    done, success = False, False
-    while not done:
-        a = agent.act(obs["observation"], obs["desired_goal"])
-        if rng is not None:
-            a = np.clip(a + cfg.exploration.noise_std * rng.standard_normal(a.shape), -1, 1)
-            if rng.random() < cfg.exploration.random_prob:
-                a = rng.uniform(-1.0, 1.0, a.shape)
-        g.append(obs["desired_goal"])
-        obs, _, term, trunc, info = env.step(a.astype(np.float32))
-        o.append(obs["observation"])
-        ag.append(obs["achieved_goal"])
-        acts.append(a)
-        done = term or trunc
-        success = bool(info["is_success"])
-    ep = {"o": np.array(o), "ag": np.array(ag), "g": np.array(g), "a": np.array(acts)}
-    return ep, success
-
-
 class Trainer:
     """Holds one run's agent, buffers, RNG and logs."""
 
@@ -105,6 +77,9 @@ class Trainer:
         self.rng = np.random.default_rng(seed)
         self.env = make_env()
         self.eval_env = self.env
+        self.collector: ProcessCollector | None = None
+        if cfg.loop.collector == "process":
+            self.collector = ProcessCollector(make_env, cfg, seed, timeout=cfg.loop.worker_timeout)
         self.compute_reward = self.env.unwrapped.compute_reward  # type: ignore[attr-defined]
         spec = self.env.spec
         self.T = int(spec.max_episode_steps) if spec and spec.max_episode_steps else 150
@@ -173,43 +148,89 @@ class Trainer:
         return out
 
     def evaluate(self, limit: float) -> float:
-        """Deterministic success rate over the fixed evaluation seeds."""
+        """Deterministic success rate over the fixed evaluation seeds (with a worker, it runs
+        the second half of them meanwhile)."""
         cfg = self.cfg
-        successes = [
-            run_episode(self.eval_env, self.agent, cfg.loop.eval_seed + i, limit, None, cfg)[1]
-            for i in range(cfg.loop.eval_episodes)
+        jobs = [
+            EpisodeJob(cfg.loop.eval_seed + i, limit, False) for i in range(cfg.loop.eval_episodes)
         ]
-        return float(np.mean(successes)) if successes else float("nan")
+        if not jobs:
+            return float("nan")
+        mine, theirs = jobs, []
+        if self.collector is not None:
+            mine, theirs = jobs[: len(jobs) // 2], jobs[len(jobs) // 2 :]
+            self.collector.submit(self.agent, theirs)
+        successes = [run_episode(self.eval_env, self.agent, j, cfg, self.seed)[1] for j in mine]
+        if theirs:
+            successes += [ok for _, ok in self.collector.collect()]  # type: ignore[union-attr]
+        return float(np.mean(successes))
 
     def episode_seed(self) -> int:
         return self.seed * 10_000_000 + self.episodes
 
+    def close(self) -> None:
+        """Stop the episode worker (if any) and close the env."""
+        if self.collector is not None:
+            self.collector.close()
+            self.collector = None
+        self.env.close()
+
+    def _jobs(self, limit: float) -> list[EpisodeJob]:
+        """The next update's exploration episodes (seeds from the run seed and a counter)."""
+        n = self.cfg.loop.episodes_per_update
+        jobs = [EpisodeJob(self.episode_seed() + i, limit, True) for i in range(n)]
+        self.episodes += n
+        return jobs
+
+    def _store(self, episodes: list[tuple[dict[str, np.ndarray], bool]]) -> None:
+        for ep, _ in episodes:
+            self.env_steps += len(ep["a"])
+            self.buffer.add(ep["o"], ep["ag"], ep["g"], ep["a"])
+            self._update_normalizers(ep["o"], ep["ag"], ep["g"])
+
+    def _update(self, losses: list[dict[str, float]]) -> None:
+        cfg = self.cfg
+        p = cfg.her.relabel_probability
+        for _ in range(cfg.loop.gradient_steps):
+            batch = self.buffer.sample(cfg.ddpg.batch_size, self.rng, self.compute_reward, p)
+            demo = None
+            if self.demo_buffer is not None:
+                demo = self.demo_buffer.sample(
+                    cfg.demo.demo_batch_size,
+                    self.rng,
+                    self.compute_reward,
+                    p if cfg.demo.relabel else 0.0,
+                )
+            losses.append(self.agent.update(batch, demo))
+        self.agent.update_targets()
+
     def run_epoch(self) -> dict[str, float]:
+        """One epoch (module docstring). With ``loop.collector = "process"`` the worker runs
+        the next update's episodes while this process does the current update, so those
+        episodes act with the actor from before that update (one update of lag); the first
+        episodes of every epoch are collected with the current actor."""
         cfg = self.cfg
         limit = cfg.schedule.limit(self.epoch)
         t0 = time.perf_counter()
         losses: list[dict[str, float]] = []
         steps0 = self.env_steps
-        p = cfg.her.relabel_probability
-        for _ in range(cfg.loop.episodes_per_epoch // cfg.loop.episodes_per_update):
-            for _ in range(cfg.loop.episodes_per_update):
-                ep, _ = run_episode(self.env, self.agent, self.episode_seed(), limit, self.rng, cfg)
-                self.episodes += 1
-                self.env_steps += len(ep["a"])
-                self.buffer.add(ep["o"], ep["ag"], ep["g"], ep["a"])
-                self._update_normalizers(ep["o"], ep["ag"], ep["g"])
-            for _ in range(cfg.loop.gradient_steps):
-                batch = self.buffer.sample(cfg.ddpg.batch_size, self.rng, self.compute_reward, p)
-                demo = None
-                if self.demo_buffer is not None:
-                    demo = self.demo_buffer.sample(
-                        cfg.demo.demo_batch_size,
-                        self.rng,
-                        self.compute_reward,
-                        p if cfg.demo.relabel else 0.0,
-                    )
-                losses.append(self.agent.update(batch, demo))
-            self.agent.update_targets()
+        cycles = cfg.loop.episodes_per_epoch // cfg.loop.episodes_per_update
+        if self.collector is None:
+            for _ in range(cycles):
+                jobs = self._jobs(limit)
+                self._store([run_episode(self.env, self.agent, j, cfg, self.seed) for j in jobs])
+                self._update(losses)
+        else:
+            self.collector.submit(self.agent, self._jobs(limit))
+            episodes = self.collector.collect()
+            for c in range(cycles):
+                self._store(episodes)
+                more = c + 1 < cycles
+                if more:
+                    self.collector.submit(self.agent, self._jobs(limit))
+                self._update(losses)
+                if more:
+                    episodes = self.collector.collect()
         train_s = time.perf_counter() - t0
         success_rate = self.evaluate(limit)
         mean = {
@@ -293,47 +314,50 @@ def train(
     """Run (or resume) a training run into ``out``; returns the CSV rows written this call."""
     out = Path(out)
     trainer = Trainer(cfg, make_env, out, seed, demos)
-    csv_path = out / "progress.csv"
-    if resume:
-        trainer.load()
-    else:
-        with open(out / "config.json", "w") as f:
-            json.dump({"seed": seed, **cfg.to_dict()}, f, indent=2)
-        t0 = time.perf_counter()
-        pre = trainer.pretrain(progress)
-        if cfg.demo.pretrain_bc_steps or cfg.demo.pretrain_critic_steps:
-            with open(out / "pretrain.json", "w") as f:
-                json.dump({**pre, "wall_s": time.perf_counter() - t0}, f, indent=2)
-        with open(csv_path, "w", newline="") as f:
-            csv.DictWriter(f, CSV_FIELDS).writeheader()
-    from torch.utils.tensorboard import SummaryWriter
+    try:
+        csv_path = out / "progress.csv"
+        if resume:
+            trainer.load()
+        else:
+            with open(out / "config.json", "w") as f:
+                json.dump({"seed": seed, **cfg.to_dict()}, f, indent=2)
+            t0 = time.perf_counter()
+            pre = trainer.pretrain(progress)
+            if cfg.demo.pretrain_bc_steps or cfg.demo.pretrain_critic_steps:
+                with open(out / "pretrain.json", "w") as f:
+                    json.dump({**pre, "wall_s": time.perf_counter() - t0}, f, indent=2)
+            with open(csv_path, "w", newline="") as f:
+                csv.DictWriter(f, CSV_FIELDS).writeheader()
+        from torch.utils.tensorboard import SummaryWriter
 
-    writer = SummaryWriter(str(out / "tb"))
-    rows = []
-    bar = tqdm(
-        range(trainer.epoch, cfg.loop.epochs),
-        desc=f"train {cfg.task} s{seed}",
-        unit="epoch",
-        disable=not progress,
-        initial=trainer.epoch,
-        total=cfg.loop.epochs,
-    )
-    for _ in bar:
-        row = trainer.run_epoch()
-        rows.append(row)
-        with open(csv_path, "a", newline="") as f:
-            csv.DictWriter(f, CSV_FIELDS).writerow(row)
-        for k, v in row.items():
-            if k != "epoch":
-                writer.add_scalar(k, v, int(row["epoch"]))
-        writer.flush()
-        trainer.save()
-        bar.set_postfix(
-            success=f"{row['success_rate']:.2f}",
-            critic=f"{row['critic_loss']:.3f}",
-            q=f"{row['q_mean']:.2f}",
-            sps=f"{row['steps_per_s']:.0f}",
-            clip=row["clip_limit"],
+        writer = SummaryWriter(str(out / "tb"))
+        rows = []
+        bar = tqdm(
+            range(trainer.epoch, cfg.loop.epochs),
+            desc=f"train {cfg.task} s{seed}",
+            unit="epoch",
+            disable=not progress,
+            initial=trainer.epoch,
+            total=cfg.loop.epochs,
         )
-    writer.close()
+        for _ in bar:
+            row = trainer.run_epoch()
+            rows.append(row)
+            with open(csv_path, "a", newline="") as f:
+                csv.DictWriter(f, CSV_FIELDS).writerow(row)
+            for k, v in row.items():
+                if k != "epoch":
+                    writer.add_scalar(k, v, int(row["epoch"]))
+            writer.flush()
+            trainer.save()
+            bar.set_postfix(
+                success=f"{row['success_rate']:.2f}",
+                critic=f"{row['critic_loss']:.3f}",
+                q=f"{row['q_mean']:.2f}",
+                sps=f"{row['steps_per_s']:.0f}",
+                clip=row["clip_limit"],
+            )
+        writer.close()
+    finally:
+        trainer.close()
     return rows

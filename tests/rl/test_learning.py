@@ -55,6 +55,12 @@ class PointReach(gym.Env):
 
 gym.register("TestPointReach-v0", entry_point=PointReach, max_episode_steps=20)
 
+
+def make_point_reach() -> gym.Env:
+    """Module-level factory: picklable, so the episode worker process can build it."""
+    return gym.make("TestPointReach-v0")
+
+
 TINY = TrainConfig(
     ddpg=DDPGConfig(hidden=64, layers=2, batch_size=128),
     her=HERConfig(k=4, buffer_episodes=2000),
@@ -160,3 +166,32 @@ def test_corrupt_or_foreign_checkpoint_is_refused(tmp_path: Path):
         load_checkpoint(bad)
     with pytest.raises(CheckpointError, match="no checkpoint"):
         load_checkpoint(tmp_path / "missing.pt")
+
+
+def test_process_collector_matches_serial_collection(tmp_path: Path):
+    """An episode is a function of its job and the actor: the worker records the same data."""
+    from anthro_stack.rl.collector import EpisodeJob, run_episode
+
+    cfg = dataclasses.replace(TINY, loop=dataclasses.replace(TINY.loop, collector="process"))
+    trainer = Trainer(cfg, make_point_reach, tmp_path, 0)
+    try:
+        assert trainer.collector is not None
+        jobs = [EpisodeJob(5, 0.5, True), EpisodeJob(6, 0.5, False)]
+        trainer.collector.submit(trainer.agent, jobs)
+        remote = trainer.collector.collect()
+        local = [run_episode(trainer.env, trainer.agent, j, cfg, 0) for j in jobs]
+        for (ep_r, ok_r), (ep_l, ok_l) in zip(remote, local, strict=True):
+            assert ok_r == ok_l
+            for k in ("o", "ag", "g", "a"):
+                np.testing.assert_array_equal(ep_r[k], ep_l[k])
+        with pytest.raises(RuntimeError, match="without a submitted batch"):
+            trainer.collector.collect()
+    finally:
+        trainer.close()
+
+
+@pytest.mark.slow
+def test_process_collector_run_learns_and_resumes(tmp_path: Path):
+    cfg = dataclasses.replace(TINY, loop=dataclasses.replace(TINY.loop, collector="process"))
+    rows = train(cfg, make_point_reach, tmp_path / "run", seed=0, progress=False)
+    assert max(r["success_rate"] for r in rows) >= 0.8, [r["success_rate"] for r in rows]

@@ -1,0 +1,167 @@
+"""Episode collection, in this process or in a second one that runs while the learner updates.
+
+An episode is fully determined by its reset seed, its clip limit, whether it explores, and the
+actor's weights and normalizer statistics: exploration noise comes from a generator seeded
+with the episode's own seed, so where an episode runs does not change what it records.
+
+:class:`ProcessCollector` keeps one worker process with its own env. The trainer hands it a
+snapshot of the actor and a list of episodes, does its gradient steps meanwhile, and then
+takes the episodes back - the second core steps the simulator while the first runs torch.
+The worker holds no state beyond the last snapshot, so a checkpoint taken between epochs is
+complete and a resumed run continues exactly.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import torch
+
+from anthro_stack.rl.config import TrainConfig
+from anthro_stack.rl.ddpg import DDPG
+
+Episode = dict[str, np.ndarray]
+
+
+@dataclass(frozen=True)
+class EpisodeJob:
+    """One episode to run: reset seed, clip limit [m per step], exploration on or off."""
+
+    seed: int
+    clip_limit: float
+    explore: bool
+
+
+def exploration_rng(run_seed: int, episode_seed: int) -> np.random.Generator:
+    """The exploration noise generator of one episode (independent of where it runs)."""
+    return np.random.default_rng([run_seed, episode_seed])
+
+
+def run_episode(
+    env: gym.Env,
+    agent: DDPG,
+    job: EpisodeJob,
+    cfg: TrainConfig,
+    run_seed: int,
+) -> tuple[Episode, bool]:
+    """One episode; Gaussian noise and random actions if ``job.explore``, else deterministic.
+    Returns the episode arrays (o, ag: T+1 rows; g, a: T rows) and its final success flag."""
+    rng = exploration_rng(run_seed, job.seed) if job.explore else None
+    obs, _ = env.reset(seed=job.seed, options={"clip_limit": job.clip_limit})
+    o, ag, g, acts = [obs["observation"]], [obs["achieved_goal"]], [], []
+    done, success = False, False
+    while not done:
+        a = agent.act(obs["observation"], obs["desired_goal"])
+        if rng is not None:
+            a = np.clip(a + cfg.exploration.noise_std * rng.standard_normal(a.shape), -1, 1)
+            if rng.random() < cfg.exploration.random_prob:
+                a = rng.uniform(-1.0, 1.0, a.shape)
+        g.append(obs["desired_goal"])
+        obs, _, term, trunc, info = env.step(a.astype(np.float32))
+        o.append(obs["observation"])
+        ag.append(obs["achieved_goal"])
+        acts.append(a)
+        done = term or trunc
+        success = bool(info["is_success"])
+    ep = {"o": np.array(o), "ag": np.array(ag), "g": np.array(g), "a": np.array(acts)}
+    return ep, success
+
+
+def policy_snapshot(agent: DDPG) -> dict[str, Any]:
+    """What a worker needs to act like ``agent``: actor weights and normalizer statistics."""
+    return {
+        "actor": {k: v.clone() for k, v in agent.actor.state_dict().items()},
+        "o_norm": agent.o_norm.state_dict(),
+        "g_norm": agent.g_norm.state_dict(),
+    }
+
+
+def load_snapshot(agent: DDPG, snapshot: dict[str, Any]) -> None:
+    agent.actor.load_state_dict(snapshot["actor"])
+    agent.o_norm.load_state_dict(snapshot["o_norm"])
+    agent.g_norm.load_state_dict(snapshot["g_norm"])
+
+
+def _make_agent(env: gym.Env, cfg: TrainConfig) -> DDPG:
+    space = env.observation_space
+    n = int(space["observation"].shape[0])  # type: ignore[index]
+    k = int(space["desired_goal"].shape[0])  # type: ignore[index]
+    return DDPG(n, k, int(env.action_space.shape[0]), cfg.ddpg, cfg.demo, 0.5)  # type: ignore[index]
+
+
+def _worker(conn: Any, make_env: Callable[[], gym.Env], cfg: TrainConfig, run_seed: int) -> None:
+    torch.set_num_threads(1)
+    env = make_env()
+    agent = _make_agent(env, cfg)
+    try:
+        while True:
+            msg = conn.recv()
+            if msg is None:
+                break
+            snapshot, jobs = msg
+            load_snapshot(agent, snapshot)
+            conn.send([run_episode(env, agent, job, cfg, run_seed) for job in jobs])
+    except (EOFError, KeyboardInterrupt):
+        pass
+    finally:
+        env.close()
+
+
+class ProcessCollector:
+    """A worker process running episodes (see the module docstring).
+
+    ``make_env`` must be picklable (e.g. ``functools.partial(anthro_stack.envs.make, id)``):
+    the worker is started with the ``spawn`` method, which is safe with torch and PyBullet.
+    """
+
+    def __init__(
+        self, make_env: Callable[[], gym.Env], cfg: TrainConfig, run_seed: int, timeout: float
+    ) -> None:
+        ctx = mp.get_context("spawn")
+        self.conn, child = ctx.Pipe()
+        self.timeout = timeout
+        self.process = ctx.Process(
+            target=_worker, args=(child, make_env, cfg, run_seed), daemon=True
+        )
+        self.process.start()
+        child.close()
+        self.busy = False
+
+    def submit(self, agent: DDPG, jobs: list[EpisodeJob]) -> None:
+        """Start ``jobs`` in the worker with the agent's current actor (returns at once)."""
+        if self.busy:
+            raise RuntimeError("ProcessCollector.submit while a batch is still running")
+        self.conn.send((policy_snapshot(agent), jobs))
+        self.busy = True
+
+    def collect(self) -> list[tuple[Episode, bool]]:
+        """Wait for the submitted jobs; raises if the worker died or exceeds the timeout."""
+        if not self.busy:
+            raise RuntimeError("ProcessCollector.collect without a submitted batch")
+        if not self.conn.poll(self.timeout):
+            alive = self.process.is_alive()
+            self.close()
+            raise RuntimeError(
+                f"episode worker {'timed out' if alive else 'died'} "
+                f"(exit code {self.process.exitcode}) after {self.timeout:.0f} s"
+            )
+        self.busy = False
+        result: list[tuple[Episode, bool]] = self.conn.recv()
+        return result
+
+    def close(self) -> None:
+        if self.process.is_alive():
+            try:
+                self.conn.send(None)
+            except (BrokenPipeError, OSError):
+                pass
+            self.process.join(timeout=10)
+            if self.process.is_alive():
+                self.process.terminate()
+                self.process.join(timeout=5)
+        self.conn.close()
