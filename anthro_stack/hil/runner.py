@@ -7,6 +7,7 @@ check timing, limits and the reaction to the fault afterwards.
 
 from __future__ import annotations
 
+import sys
 import time
 from dataclasses import dataclass, field
 
@@ -52,7 +53,29 @@ def run_scenario(
     seed: int = 0,
     action: np.ndarray | None = None,
 ) -> RunLog:
-    """Start the rig, run the layer for ``duration`` s with a small constant action, stop."""
+    """Start the rig, run the layer for ``duration`` s with a small constant action, stop.
+
+    The mock rig is a thread of this process, so the two share the GIL: for the run, the
+    interpreter's thread switch interval drops from 5 ms to 0.1 ms, or a rig thread holding
+    the GIL could delay a control tick by a whole 5 ms slice (a real rig is another machine).
+    """
+    previous = sys.getswitchinterval()
+    sys.setswitchinterval(1e-4)
+    try:
+        return _run(ctrl, can_cfg, scenario, duration, kin, seed, action)
+    finally:
+        sys.setswitchinterval(previous)
+
+
+def _run(
+    ctrl: ControllerConfig,
+    can_cfg: CanConfig,
+    scenario: FaultScenario,
+    duration: float,
+    kin: ArmKinematics | None,
+    seed: int,
+    action: np.ndarray | None,
+) -> RunLog:
     q0 = np.array([*HOME_ARM, 0.04])
     log = RunLog(dt=1.0 / can_cfg.bus.control_rate)
     action = np.array([0.01, 0.0, -0.005, 0.0]) if action is None else action
