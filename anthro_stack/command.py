@@ -27,7 +27,7 @@ from anthro_stack.control.ik import ArmKinematics, IKOptions, solve_ik
 from anthro_stack.control.trajectory import OnlineTrajectory
 from anthro_stack.robot import ARM_JOINTS, JOINTS, hand_down_rotation, load_arm_model
 from anthro_stack.safety.guard import SafetyGuard
-from anthro_stack.safety.limits import StreamLimits, clamp_box
+from anthro_stack.safety.limits import StreamLimits
 from anthro_stack.targets.base import Target
 from anthro_stack.types import Status
 
@@ -103,6 +103,7 @@ class CommandLayer:
         self.limits = stream_limits(config)
         self.guard = SafetyGuard(target, self.limits, config.guard, rate_limit=not raw)
         self.joint_lower, self.joint_upper = joint_target_bounds(config)
+        self.grip_range = (float(self.joint_lower[N_ARM]), float(self.joint_upper[N_ARM]))
         # Ruckig plans inside the guard's bounds (PLANNING_FRACTION), so the guard only steps
         # in near position limits or on a stop.
         fv, fa, fj = PLANNING_FRACTION
@@ -119,8 +120,14 @@ class CommandLayer:
             max_iterations=config.ik.max_iterations,
             max_restarts=config.ik.max_restarts,
         )
+        if self.ik_options.backend in ("auto", "placo"):
+            # PlaCo's robot model loads in ~30 ms: now, not inside the control loop on the
+            # first target the first backend cannot reach.
+            _ = self.kin._placo
         self.ws_lower = np.array(config.workspace.lower)
         self.ws_upper = np.array(config.workspace.upper)
+        self.ws_lower_list = self.ws_lower.tolist()
+        self.ws_upper_list = self.ws_upper.tolist()
         self.clip_limit = 0.5
         self.set_clip_limit(clip_limit)
         self.joint_target = np.zeros(len(JOINTS))
@@ -155,21 +162,31 @@ class CommandLayer:
             self.trajectory.stop()
             self.joint_target = self.guard.q.copy()
             return report
+        # (plain-float arithmetic on the 4 + 3 numbers: numpy's per-call overhead here would
+        # be most of this method's cost)
         lim = self.clip_limit
-        delta = np.clip(a, -lim, lim)
-        report.action_clipped = bool(np.any(delta != a))
+        delta = [min(max(x, -lim), lim) for x in a.tolist()]
+        report.action_clipped = delta != a.tolist()
         measured = self.target.read_state().position
-        hand_target, report.envelope_clamped = clamp_box(
-            self.hand_position(measured) + delta[:3], self.ws_lower, self.ws_upper
-        )
-        grip_target = float(
-            np.clip(measured[N_ARM] + delta[3], self.joint_lower[N_ARM], self.joint_upper[N_ARM])
+        hand = self.hand_position(measured).tolist()
+        lo, hi = self.ws_lower_list, self.ws_upper_list
+        wish = [h + d for h, d in zip(hand, delta[:3], strict=True)]
+        box = [min(max(w, lo[i]), hi[i]) for i, w in enumerate(wish)]
+        report.envelope_clamped = box != wish
+        hand_target = np.array(box)
+        grip_target = min(
+            max(float(measured[N_ARM]) + delta[3], self.grip_range[0]), self.grip_range[1]
         )
         # Warm start from the last joint target: the IK's previous answer for a nearby target.
         result = solve_ik(
             self.kin, self.joint_target[:N_ARM], hand_target, self.R_hand, self.ik_options
         )
-        q_target = np.clip(np.r_[result.q, grip_target], self.joint_lower, self.joint_upper)
+        q_target = np.empty(N_ARM + 1)
+        q_target[:N_ARM] = result.q
+        q_target[N_ARM] = grip_target
+        np.minimum(
+            np.maximum(q_target, self.joint_lower, out=q_target), self.joint_upper, out=q_target
+        )
         report.hand_target, report.grip_target = hand_target, grip_target
         report.ik_position_error = result.position_error
         if not result.converged:
@@ -186,7 +203,7 @@ class CommandLayer:
         if self.raw:
             wish = self.joint_target
         else:
-            wish, _, _ = self.trajectory.step()
+            wish = self.trajectory.step_position()
         status = self.guard.tick(wish)
         if self.guard.last_modified and not self.raw:
             # The guard overrode the trajectory (a limit, or a stop): continue from what it

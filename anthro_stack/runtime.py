@@ -138,9 +138,8 @@ class ObservationBuilder:
         obj_ang: np.ndarray,
     ) -> np.ndarray:
         chain = self.kin.chain
-        arm = np.ascontiguousarray(q[:7], dtype=np.float64)
-        R, p = chain.forward(arm)
-        twist = chain.jacobian(arm) @ qd[:7]
+        R, p, J = chain.forward_jacobian(q[:7])
+        twist = J @ qd[:7]
         parts = [
             p,
             self.rpy(R),

@@ -96,6 +96,24 @@ class Chain:
             p_target,
         )
 
+    def forward_jacobian(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Tool rotation, position and world-aligned Jacobian at ``q`` in one pass."""
+        J = np.empty((6, self.axis.shape[0]))
+        R, p = np.empty((3, 3)), np.empty(3)
+        forward_kinematics(
+            self.R_joint,
+            self.p_joint,
+            self.axis,
+            self.R_tool,
+            self.p_tool,
+            np.ascontiguousarray(q, dtype=np.float64),
+            R,
+            p,
+            J,
+            True,
+        )
+        return R, p, J
+
     def jacobian(self, q: np.ndarray) -> np.ndarray:
         """World-aligned 6 x n Jacobian of the tool frame at ``q``."""
         J = np.empty((6, self.axis.shape[0]))

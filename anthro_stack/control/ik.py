@@ -149,8 +149,13 @@ class ArmKinematics:
         self.posture = np.ascontiguousarray(self.posture, dtype=np.float64)
         self.chain = Chain.from_pinocchio(self.model, self.frame_id)
         # Built now, not on the first cold solve: that solve may come inside a control loop,
-        # where a ~0.1 s stall makes the motors time out.
+        # where a ~0.1 s stall makes the motors time out. For the same reason the compiled
+        # kernels are loaded here with one solve.
         _ = self.seed_library
+        R, p = self.chain.forward(self.posture)
+        is_rotation(R, 1e-6)
+        self.chain.pose_distance(self.posture, R, p)
+        _solve_pinocchio_from(self, self.posture, R, p, IKOptions(max_iterations=1))
 
     def frame_position(self, q: np.ndarray) -> np.ndarray:
         """World (base) position of :attr:`frame` at ``q`` [m] (compiled chain, ~1 us)."""

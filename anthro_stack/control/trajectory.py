@@ -75,17 +75,18 @@ class OnlineTrajectory:
         self.inp.target_velocity = [0.0] * self.n
         self.inp.target_acceleration = [0.0] * self.n
 
-    def step(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Advance one control period; returns (position, velocity, acceleration)."""
+    def step_position(self) -> np.ndarray:
+        """Advance one control period; returns the new position (the per-tick call)."""
         try:
             result = self.otg.update(self.inp, self.out)
         except RuckigError as exc:
             raise TrajectoryError(str(exc)) from exc
-        if result not in (Result.Working, Result.Finished):
+        if result is not Result.Working and result is not Result.Finished:
             raise TrajectoryError(f"ruckig returned {result}")
         self.out.pass_to_input(self.inp)
-        return (
-            np.array(self.out.new_position),
-            np.array(self.out.new_velocity),
-            np.array(self.out.new_acceleration),
-        )
+        return np.array(self.out.new_position)
+
+    def step(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Advance one control period; returns (position, velocity, acceleration)."""
+        q = self.step_position()
+        return q, np.array(self.out.new_velocity), np.array(self.out.new_acceleration)

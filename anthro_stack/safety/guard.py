@@ -61,6 +61,12 @@ class SafetyGuard:
         self.dt = target.dt
         self.rate_limit = rate_limit
         self.n = len(limits.lower)
+        # Load the compiled limiter now, not on the first tick: that tick comes right after
+        # the motors are enabled, where a stall of tens of ms trips their command timeout.
+        mid = (limits.lower + limits.upper) / 2.0
+        zero = np.zeros(self.n)
+        limit_rate(mid, zero, zero, mid, limits, self.dt, config.tolerance)
+        limit_rate(mid, zero, zero, None, limits, self.dt, config.tolerance)
         self.q = np.zeros(self.n)
         self.v = np.zeros(self.n)
         self.a = np.zeros(self.n)

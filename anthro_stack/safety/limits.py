@@ -253,9 +253,3 @@ def limit_rate(
         float(dt),
         float(tol),
     )
-
-
-def clamp_box(x: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> tuple[np.ndarray, bool]:
-    """Clamp ``x`` into [lower, upper]; returns (clamped, whether anything changed)."""
-    y = np.minimum(np.maximum(x, lower), upper)
-    return y, bool(np.any(y != x))
