@@ -19,7 +19,9 @@ by Polyak averaging after each update.
 
 from __future__ import annotations
 
+import contextlib
 import copy
+from collections.abc import Iterator
 
 import numpy as np
 import torch
@@ -38,6 +40,19 @@ def mlp(inp: int, out: int, hidden: int, layers: int) -> nn.Sequential:
         size = hidden
     mods.append(nn.Linear(size, out))
     return nn.Sequential(*mods)
+
+
+@contextlib.contextmanager
+def frozen(net: nn.Module) -> Iterator[None]:
+    """No weight gradients for ``net`` inside the block (input gradients still flow)."""
+    params = [w for w in net.parameters() if w.requires_grad]
+    for w in params:
+        w.requires_grad_(False)
+    try:
+        yield
+    finally:
+        for w in params:
+            w.requires_grad_(True)
 
 
 class Actor(nn.Module):
@@ -110,7 +125,10 @@ class DDPG:
         critic_loss, q_mean = self._critic_step(batch, x, a)
         # --- actor: follow the critic, small actions; BC on demos with the Q-filter ---
         pi = self.actor(x)
-        q_pi = self.critic(x, pi)
+        # The critic is frozen for the actor's pass: its weight gradients would be thrown away
+        # (the critic has already stepped), and skipping them saves ~1/6 of the update.
+        with frozen(self.critic):
+            q_pi = self.critic(x, pi)
         rl_loss = -q_pi.mean()
         if demo_batch is not None and self.demo.q_normalize:
             # TD3+BC's scaling: the Q term divided by the batch's mean |Q| (no gradient), so
