@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import json
 import re
 from collections import defaultdict
 from pathlib import Path
@@ -18,6 +19,21 @@ def read_progress(run: Path) -> dict[str, np.ndarray]:
     if not rows:
         raise ValueError(f"{run}/progress.csv has no epochs yet")
     return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+
+
+def read_curve(run: Path) -> dict[str, np.ndarray]:
+    """Epoch and eval success of a run; with a ``pretrain.json`` (pre-training on the
+    demonstrations), its evaluation comes first as epoch -1."""
+    c = read_progress(run)
+    pre = Path(run) / "pretrain.json"
+    if pre.is_file():
+        rate = float(json.loads(pre.read_text()).get("success_rate", float("nan")))
+        if np.isfinite(rate):
+            return {
+                "epoch": np.r_[-1.0, c["epoch"]],
+                "success_rate": np.r_[rate, c["success_rate"]],
+            }
+    return {"epoch": c["epoch"], "success_rate": c["success_rate"]}
 
 
 def group_runs(runs: list[Path]) -> dict[str, list[Path]]:
@@ -38,7 +54,7 @@ def plot_curves(runs: list[Path], out: Path, title: str = "eval success rate") -
 
     fig, ax = plt.subplots(figsize=(8, 4.5))
     for i, (name, members) in enumerate(sorted(group_runs(runs).items())):
-        curves = [read_progress(m) for m in members]
+        curves = [read_curve(m) for m in members]
         if len(members) > 1:
             for m, c in zip(members, curves, strict=True):
                 ax.plot(
@@ -62,7 +78,7 @@ def plot_curves(runs: list[Path], out: Path, title: str = "eval success rate") -
         )
         if len(members) > 1:
             ax.fill_between(ep, S.min(axis=0), S.max(axis=0), color=f"C{i}", alpha=0.2)
-    ax.set_xlabel("epoch (100 episodes)")
+    ax.set_xlabel("epoch (100 episodes; -1: after pre-training on the demonstrations)")
     ax.set_ylabel("success rate (50 eval episodes)")
     ax.set_ylim(-0.02, 1.02)
     ax.grid(alpha=0.3)
