@@ -66,9 +66,11 @@ def plot_curves(runs: list[Path], out: Path, title: str = "eval success rate") -
                     ls="--",
                     label=f"  {Path(m).name}",
                 )
-        n = min(len(c["epoch"]) for c in curves)
-        S = np.array([c["success_rate"][:n] for c in curves])
-        ep = curves[0]["epoch"][:n]
+        # the epochs every seed reached (by value: a seed may lack the pre-training point)
+        ep = np.array(sorted(set.intersection(*(set(c["epoch"].tolist()) for c in curves))))
+        S = np.array(
+            [[dict(zip(c["epoch"], c["success_rate"], strict=True))[e] for e in ep] for c in curves]
+        )
         ax.plot(
             ep,
             np.median(S, axis=0),
