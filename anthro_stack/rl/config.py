@@ -111,6 +111,9 @@ class DemoConfig:
         q_normalize: divide the actor's Q term by the batch's mean |Q| (TD3+BC, Fujimoto and
             Gu 2021) so that ``bc_weight`` is a scale-free balance between following the critic
             and staying near the demonstrations (mode "bc").
+        rl_start_epoch: before this epoch the actor learns from the BC loss only (the critic
+            learns from the start), so a pre-trained actor is first evaluated by a critic that
+            has seen its own episodes (mode "bc").
         pretrain_critic_steps: critic-only steps after that (policy evaluation of the
             pre-trained actor on HER-relabelled demonstration batches, target networks
             updated as in training), so the actor's first updates follow a fitted critic.
@@ -124,6 +127,7 @@ class DemoConfig:
     recorded_clip_limit: float = 0.5
     relabel: bool = True
     q_normalize: bool = False
+    rl_start_epoch: int = 0
     pretrain_bc_steps: int = 0
     pretrain_critic_steps: int = 0
 
@@ -132,8 +136,11 @@ class DemoConfig:
             raise ConfigError(f"demo.mode={self.mode!r}; valid: none, init, bc")
         _check_range("demo.pretrain_bc_steps", self.pretrain_bc_steps, 0, 10_000_000)
         _check_range("demo.pretrain_critic_steps", self.pretrain_critic_steps, 0, 10_000_000)
-        if self.mode != "bc" and (self.pretrain_bc_steps or self.pretrain_critic_steps):
-            raise ConfigError('demo.pretrain_* steps need demo.mode = "bc"')
+        _check_range("demo.rl_start_epoch", self.rl_start_epoch, 0, 100_000)
+        if self.mode != "bc" and (
+            self.pretrain_bc_steps or self.pretrain_critic_steps or self.rl_start_epoch
+        ):
+            raise ConfigError('demo.pretrain_* steps and demo.rl_start_epoch need demo.mode = "bc"')
         _check_range("demo.episodes", self.episodes, 0, 10_000_000)
         _check_range("demo.bc_weight", self.bc_weight, 0.0, 1000.0)
         _check_range("demo.demo_batch_size", self.demo_batch_size, 1, 65536)

@@ -111,8 +111,14 @@ class DDPG:
         """Deterministic action for one observation/goal (or a batch)."""
         return self.actor(self.inputs(o, g)).numpy()
 
-    def update(self, batch: Batch, demo_batch: Batch | None = None) -> dict[str, float]:
-        """One gradient step for critic and actor; returns losses and the mean Q."""
+    def update(
+        self, batch: Batch, demo_batch: Batch | None = None, rl: bool = True
+    ) -> dict[str, float]:
+        """One gradient step for critic and actor; returns losses and the mean Q.
+
+        ``rl=False`` (with demonstrations): the actor follows only the BC loss while the critic
+        learns, so a pre-trained actor is not steered by a critic that has not seen its own
+        episodes yet."""
         if demo_batch is not None:
             batch = Batch(
                 *(
@@ -127,14 +133,16 @@ class DDPG:
         pi = self.actor(x)
         # The critic is frozen for the actor's pass: its weight gradients would be thrown away
         # (the critic has already stepped), and skipping them saves ~1/6 of the update.
-        with frozen(self.critic):
-            q_pi = self.critic(x, pi)
-        rl_loss = -q_pi.mean()
-        if demo_batch is not None and self.demo.q_normalize:
-            # TD3+BC's scaling: the Q term divided by the batch's mean |Q| (no gradient), so
-            # bc_weight sets the balance whatever the scale of the returns.
-            rl_loss = rl_loss / q_pi.abs().mean().detach().clamp(min=1e-6)
-        actor_loss = rl_loss + self.cfg.action_l2 * pi.pow(2).mean()
+        actor_loss = self.cfg.action_l2 * pi.pow(2).mean()
+        if rl or demo_batch is None:
+            with frozen(self.critic):
+                q_pi = self.critic(x, pi)
+            rl_loss = -q_pi.mean()
+            if demo_batch is not None and self.demo.q_normalize:
+                # TD3+BC's scaling: the Q term divided by the batch's mean |Q| (no gradient),
+                # so bc_weight sets the balance whatever the scale of the returns.
+                rl_loss = rl_loss / q_pi.abs().mean().detach().clamp(min=1e-6)
+            actor_loss = actor_loss + rl_loss
         bc_loss = torch.zeros(())
         if demo_batch is not None:
             n = demo_batch.o.shape[0]

@@ -201,7 +201,7 @@ class Trainer:
                     self.compute_reward,
                     p if cfg.demo.relabel else 0.0,
                 )
-            losses.append(self.agent.update(batch, demo))
+            losses.append(self.agent.update(batch, demo, rl=self.epoch >= cfg.demo.rl_start_epoch))
         self.agent.update_targets()
 
     def run_epoch(self) -> dict[str, float]:
