@@ -7,6 +7,7 @@ check timing, limits and the reaction to the fault afterwards.
 
 from __future__ import annotations
 
+import gc
 import sys
 import time
 from dataclasses import dataclass, field
@@ -57,13 +58,23 @@ def run_scenario(
 
     The mock rig is a thread of this process, so the two share the GIL: for the run, the
     interpreter's thread switch interval drops from 5 ms to 0.1 ms, or a rig thread holding
-    the GIL could delay a control tick by a whole 5 ms slice (a real rig is another machine).
+    the GIL could delay a control tick by a whole 5 ms slice (a real rig is another machine),
+    and the garbage collector is off.
     """
     previous = sys.getswitchinterval()
     sys.setswitchinterval(1e-4)
+    # No garbage-collector pauses inside the loop (a full collection can take milliseconds);
+    # collect before, freeze what exists, and re-enable after.
+    gc.collect()
+    gc.freeze()
+    was_enabled = gc.isenabled()
+    gc.disable()
     try:
         return _run(ctrl, can_cfg, scenario, duration, kin, seed, action)
     finally:
+        if was_enabled:
+            gc.enable()
+        gc.unfreeze()
         sys.setswitchinterval(previous)
 
 
