@@ -62,15 +62,20 @@ class OnlineTrajectory:
         self.inp.target_position = list(map(float, position))
         self.inp.target_velocity = zeros
         self.inp.target_acceleration = zeros
+        self._stopping = False
 
     def set_target(self, position: np.ndarray) -> None:
         """Move to ``position`` and stop there (position interface)."""
-        self.inp.control_interface = ControlInterface.Position
-        self.inp.target_position = list(map(float, position))
-        self.inp.target_velocity = [0.0] * self.n
+        if self._stopping:
+            # back from a stop: the position interface with zero target velocity again
+            self.inp.control_interface = ControlInterface.Position
+            self.inp.target_velocity = [0.0] * self.n
+            self._stopping = False
+        self.inp.target_position = np.asarray(position, dtype=float).tolist()
 
     def stop(self) -> None:
         """Jerk-limited stop: the velocity interface with target velocity 0."""
+        self._stopping = True
         self.inp.control_interface = ControlInterface.Velocity
         self.inp.target_velocity = [0.0] * self.n
         self.inp.target_acceleration = [0.0] * self.n
