@@ -133,8 +133,10 @@ class DDPG:
         pi = self.actor(x)
         # The critic is frozen for the actor's pass: its weight gradients would be thrown away
         # (the critic has already stepped), and skipping them saves ~1/6 of the update.
-        actor_loss = self.cfg.action_l2 * pi.pow(2).mean()
+        actor_loss = torch.zeros(())
         if rl or demo_batch is None:
+            # The action penalty belongs to the RL objective: alone (BC-only epochs) it would
+            # shrink the actions on every non-demonstration state.
             with frozen(self.critic):
                 q_pi = self.critic(x, pi)
             rl_loss = -q_pi.mean()
@@ -142,7 +144,7 @@ class DDPG:
                 # TD3+BC's scaling: the Q term divided by the batch's mean |Q| (no gradient),
                 # so bc_weight sets the balance whatever the scale of the returns.
                 rl_loss = rl_loss / q_pi.abs().mean().detach().clamp(min=1e-6)
-            actor_loss = actor_loss + rl_loss
+            actor_loss = rl_loss + self.cfg.action_l2 * pi.pow(2).mean()
         bc_loss = torch.zeros(())
         if demo_batch is not None:
             n = demo_batch.o.shape[0]
