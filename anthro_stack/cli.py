@@ -115,6 +115,8 @@ def cmd_package(args: argparse.Namespace) -> int:
         )
         if v
     }
+    if args.note:
+        extra["notes"] = list(args.note)
     meta = package_run(Path(args.run), Path(args.out), training_extra=extra)
     print(f"packaged {args.run} (epoch {meta['training']['epochs']}) into {args.out}")
     return 0
@@ -303,6 +305,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--command", default="", help="the training command (for the model card)")
     p.add_argument("--commit", default="", help="the commit that trained it")
     p.add_argument("--wall-clock", default="", help="training wall clock, e.g. '62 min'")
+    p.add_argument(
+        "--note", action="append", default=[], help="a limitation for the model card (repeatable)"
+    )
     p.set_defaults(func=cmd_package)
 
     p = sub.add_parser("export", help="export a policy folder to ONNX/TorchScript (parity-checked)")

@@ -47,6 +47,7 @@ def write_model_card(
         "",
         "## Limits",
         "- trained in simulation only (PyBullet), one cube size and mass, no sensor noise",
+        *(f"- {note}" for note in tr.get("notes", [])),
         "",
     ]
     path = Path(folder) / "MODEL_CARD.md"
