@@ -151,7 +151,7 @@ class LoopConfig:
     """The training loop (paper 5.2).
 
     Attributes:
-        epochs: training epochs.
+        epochs: training epochs (0: pre-training only, when the demo config has any).
         episodes_per_epoch: collected episodes per epoch (paper: 100).
         episodes_per_update: an update after every this many episodes (paper: 2).
         gradient_steps: gradient steps per update (HER reference: 40).
@@ -178,7 +178,7 @@ class LoopConfig:
         if self.collector not in ("serial", "process"):
             raise ConfigError(f"loop.collector={self.collector!r}; valid: serial, process")
         _check_range("loop.worker_timeout", self.worker_timeout, 1.0, 86_400.0)
-        _check_range("loop.epochs", self.epochs, 1, 100_000)
+        _check_range("loop.epochs", self.epochs, 0, 100_000)
         _check_range("loop.episodes_per_epoch", self.episodes_per_epoch, 1, 100_000)
         _check_range("loop.episodes_per_update", self.episodes_per_update, 1, 100_000)
         _check_range("loop.gradient_steps", self.gradient_steps, 0, 100_000)

@@ -328,6 +328,9 @@ def train(
                     json.dump({**pre, "wall_s": time.perf_counter() - t0}, f, indent=2)
             with open(csv_path, "w", newline="") as f:
                 csv.DictWriter(f, CSV_FIELDS).writeheader()
+            # A checkpoint before epoch 0: a resume continues from here without pre-training
+            # again, and ``loop.epochs = 0`` packages the pre-trained actor alone.
+            trainer.save()
         from torch.utils.tensorboard import SummaryWriter
 
         writer = SummaryWriter(str(out / "tb"))

@@ -195,3 +195,16 @@ def test_process_collector_run_learns_and_resumes(tmp_path: Path):
     cfg = dataclasses.replace(TINY, loop=dataclasses.replace(TINY.loop, collector="process"))
     rows = train(cfg, make_point_reach, tmp_path / "run", seed=0, progress=False)
     assert max(r["success_rate"] for r in rows) >= 0.8, [r["success_rate"] for r in rows]
+
+
+def test_pretraining_alone_writes_a_checkpoint_that_resumes(tmp_path: Path):
+    demo = DemoConfig(mode="bc", recorded_clip_limit=0.5, pretrain_bc_steps=50)
+    loop = dataclasses.replace(TINY.loop, epochs=0, episodes_per_epoch=2, eval_episodes=2)
+    cfg = dataclasses.replace(TINY, demo=demo, loop=loop)
+    demos = point_reach_demos(5)
+    assert train(cfg, make_point_reach, tmp_path / "run", 0, demos, progress=False) == []
+    state = load_checkpoint(tmp_path / "run" / "checkpoint.pt")
+    assert state["epoch"] == 0 and (tmp_path / "run" / "pretrain.json").is_file()
+    more = dataclasses.replace(cfg, loop=dataclasses.replace(loop, epochs=1))
+    rows = train(more, make_point_reach, tmp_path / "run", 0, demos, resume=True, progress=False)
+    assert [r["epoch"] for r in rows] == [0]
