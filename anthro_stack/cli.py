@@ -211,7 +211,7 @@ def cmd_plot(args: argparse.Namespace) -> int:
     for r in runs:
         if not (r / "progress.csv").is_file():
             raise FileNotFoundError(f"{r} has no progress.csv")
-    plot_curves(runs, Path(args.out))
+    plot_curves(runs, Path(args.out), title=args.title)
     print(f"wrote {args.out}")
     return 0
 
@@ -319,6 +319,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("kind", choices=["curves"])
     p.add_argument("runs", nargs="+", help="run folders; *_s<seed> are grouped")
     p.add_argument("--out", default="docs/results/fig3_success.png")
+    p.add_argument("--title", default="eval success rate", help="figure title")
     p.set_defaults(func=cmd_plot)
 
     p = sub.add_parser("info", help="model, limits, configs and shipped policies")

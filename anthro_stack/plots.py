@@ -80,6 +80,7 @@ def plot_curves(runs: list[Path], out: Path, title: str = "eval success rate") -
         )
         if len(members) > 1:
             ax.fill_between(ep, S.min(axis=0), S.max(axis=0), color=f"C{i}", alpha=0.2)
+    ax.axhline(0.9, color="0.4", lw=0.8, ls=":")
     ax.set_xlabel("epoch (100 episodes; -1: after pre-training on the demonstrations)")
     ax.set_ylabel("success rate (50 eval episodes)")
     ax.set_ylim(-0.02, 1.02)
