@@ -65,72 +65,39 @@ class Chain:
         )
         return cls(*(np.ascontiguousarray(a, dtype=np.float64) for a in arrays))
 
-    def forward(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Tool rotation (3, 3) and position (3,) at ``q``."""
+    def _evaluate(
+        self, q: np.ndarray, with_jacobian: bool
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         J = np.empty((6, self.axis.shape[0]))
         R, p = np.empty((3, 3)), np.empty(3)
         forward_kinematics(
-            self.R_joint,
-            self.p_joint,
-            self.axis,
-            self.R_tool,
-            self.p_tool,
-            np.ascontiguousarray(q, dtype=np.float64),
-            R,
-            p,
-            J,
-            False,
+            *self.arrays, np.ascontiguousarray(q, dtype=np.float64), R, p, J, with_jacobian
         )
+        return R, p, J
+
+    @property
+    def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The chain's arrays in the kernels' argument order."""
+        return (self.R_joint, self.p_joint, self.axis, self.R_tool, self.p_tool)
+
+    def forward(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Tool rotation (3, 3) and position (3,) at ``q``."""
+        R, p, _ = self._evaluate(q, False)
         return R, p
+
+    def forward_jacobian(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Tool rotation, position and world-aligned Jacobian at ``q`` in one pass."""
+        return self._evaluate(q, True)
+
+    def jacobian(self, q: np.ndarray) -> np.ndarray:
+        """World-aligned 6 x n Jacobian of the tool frame at ``q``."""
+        return self._evaluate(q, True)[2]
 
     def pose_distance(self, q: np.ndarray, R_target: np.ndarray, p_target: np.ndarray) -> float:
         """|p* - p| + 0.1 m/rad * |log(R* R^T)| at ``q`` (the seed library's metric)."""
         return _pose_distance(
-            self.R_joint,
-            self.p_joint,
-            self.axis,
-            self.R_tool,
-            self.p_tool,
-            np.ascontiguousarray(q, dtype=np.float64),
-            R_target,
-            p_target,
+            *self.arrays, np.ascontiguousarray(q, dtype=np.float64), R_target, p_target
         )
-
-    def forward_jacobian(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Tool rotation, position and world-aligned Jacobian at ``q`` in one pass."""
-        J = np.empty((6, self.axis.shape[0]))
-        R, p = np.empty((3, 3)), np.empty(3)
-        forward_kinematics(
-            self.R_joint,
-            self.p_joint,
-            self.axis,
-            self.R_tool,
-            self.p_tool,
-            np.ascontiguousarray(q, dtype=np.float64),
-            R,
-            p,
-            J,
-            True,
-        )
-        return R, p, J
-
-    def jacobian(self, q: np.ndarray) -> np.ndarray:
-        """World-aligned 6 x n Jacobian of the tool frame at ``q``."""
-        J = np.empty((6, self.axis.shape[0]))
-        R, p = np.empty((3, 3)), np.empty(3)
-        forward_kinematics(
-            self.R_joint,
-            self.p_joint,
-            self.axis,
-            self.R_tool,
-            self.p_tool,
-            np.ascontiguousarray(q, dtype=np.float64),
-            R,
-            p,
-            J,
-            True,
-        )
-        return J
 
 
 @njit(cache=True)

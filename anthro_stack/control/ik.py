@@ -267,13 +267,8 @@ def _solve_pinocchio_from(
     The loop runs compiled (:func:`anthro_stack.control.chain.dls_solve`) on the chain read
     from the Pinocchio model.
     """
-    c = kin.chain
     return dls_solve(
-        c.R_joint,
-        c.p_joint,
-        c.axis,
-        c.R_tool,
-        c.p_tool,
+        *kin.chain.arrays,
         np.ascontiguousarray(q0, dtype=np.float64),
         R,
         p,

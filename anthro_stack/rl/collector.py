@@ -91,6 +91,7 @@ def _make_agent(env: gym.Env, cfg: TrainConfig) -> DDPG:
     space = env.observation_space
     n = int(space["observation"].shape[0])  # type: ignore[index]
     k = int(space["desired_goal"].shape[0])  # type: ignore[index]
+    # the worker only acts: the discount (last argument) is never used here
     return DDPG(n, k, int(env.action_space.shape[0]), cfg.ddpg, cfg.demo, 0.5)  # type: ignore[index]
 
 
