@@ -2,10 +2,10 @@
 
 :class:`OnnxPolicy` loads ``policy.onnx`` with onnxruntime and refuses a model whose inputs,
 outputs or metadata do not match what this runtime expects (dimensions, keys, layout version)
-or a corrupt file. :class:`ObservationBuilder` assembles the observation from a target's joint
-state and an object estimate with the layout from the metadata, computing the hand's pose and
-velocity by kinematics (so it works on any target, CAN included). This module never imports
-torch.
+or a corrupt file. :class:`ObservationBuilder` (the env's own, from
+:mod:`anthro_stack.envs.observation`) assembles the observation from a target's joint state and
+an object estimate, computing the hand's pose and velocity by kinematics (so it works on any
+target, CAN included). This module never imports torch.
 """
 
 from __future__ import annotations
@@ -17,6 +17,9 @@ from typing import Any
 import numpy as np
 
 from anthro_stack.envs.layout import LAYOUT_VERSION, observation_fields, slices
+from anthro_stack.envs.observation import ObservationBuilder
+
+__all__ = ["ObservationBuilder", "OnnxPolicy", "PolicyLoadError"]
 
 REQUIRED_KEYS = ("format", "task", "layout_version", "layout", "network", "action", "rates")
 
@@ -111,46 +114,3 @@ class OnnxPolicy:
         self._x[0, self.n_obs :] = desired_goal
         self.session.run_with_iobinding(self._binding)
         return self._y[0].copy()
-
-
-class ObservationBuilder:
-    """Observation from joint state (positions, velocities) and an object estimate.
-
-    The hand's pose is forward kinematics of the measured joints, its velocity J(q) qdot;
-    Euler angles follow PyBullet's roll-pitch-yaw convention, as in training.
-    """
-
-    def __init__(self, task: str, kin: Any = None) -> None:
-        from anthro_stack.control.ik import ArmKinematics, rpy_from_rotation
-
-        self.rpy = rpy_from_rotation
-        self.kin = ArmKinematics() if kin is None else kin
-        self.task = task
-        self.fields = observation_fields(task)
-
-    def build(
-        self,
-        q: np.ndarray,
-        qd: np.ndarray,
-        obj_pos: np.ndarray,
-        obj_rpy: np.ndarray,
-        obj_lin: np.ndarray,
-        obj_ang: np.ndarray,
-    ) -> np.ndarray:
-        chain = self.kin.chain
-        R, p, J = chain.forward_jacobian(q[:7])
-        twist = J @ qd[:7]
-        parts = [
-            p,
-            self.rpy(R),
-            twist[:3],
-            twist[3:],
-            obj_pos,
-            obj_rpy,
-            obj_pos - p,
-            obj_lin,
-            obj_ang,
-        ]
-        if self.task == "pick_and_place":
-            parts.append(np.array([q[7]]))
-        return np.concatenate(parts)

@@ -3,14 +3,14 @@
 from __future__ import annotations
 
 import enum
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 
-@dataclass(frozen=True)
-class JointState:
-    """Feedback of the 8 joints (7 arm + hand) from a target.
+class JointState(NamedTuple):
+    """Feedback of the 8 joints (7 arm + hand) from a target (immutable; a NamedTuple because
+    one is built every control tick, at a fifth of a frozen dataclass's cost).
 
     Attributes:
         position: rad (arm), m (hand opening), shape (8,).
@@ -23,9 +23,9 @@ class JointState:
     timestamp: float
 
 
-@dataclass(frozen=True)
-class JointCommand:
-    """One command for the 8 joints, as written by the safety guard.
+class JointCommand(NamedTuple):
+    """One command for the 8 joints, as written by the safety guard (immutable, like
+    :class:`JointState`).
 
     ``velocity`` and ``acceleration`` are the finite differences of the written position stream
     (feed-forward for targets that use them).

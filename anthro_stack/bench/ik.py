@@ -20,7 +20,7 @@ from tqdm import tqdm
 
 from anthro_stack.control.ik import ArmKinematics, IKOptions, quaternion_xyzw, solve_ik
 from anthro_stack.robot import HOME_ARM
-from anthro_stack.sim import Scene
+from anthro_stack.sim import Scene, SceneConfig
 
 
 @dataclass
@@ -82,7 +82,7 @@ def run(n: int = 500, seed: int = 0) -> list[Row]:
                 )
                 row.violations += int(np.any((r.q < kin.lower - 1e-9) | (r.q > kin.upper + 1e-9)))
             rows.append(row)
-        with Scene() as scene:
+        with Scene(SceneConfig(merge_fixed_links=False)) as scene:
             settings: tuple[tuple[str, int | None, float | None], ...] = (
                 ("pybullet:default", None, None),
                 ("pybullet:100it/1e-5", 100, 1e-5),

@@ -25,6 +25,7 @@ from anthro_stack.command import CommandLayer, joint_target_bounds
 from anthro_stack.config import load_controller_config
 from anthro_stack.control.ik import ArmKinematics
 from anthro_stack.envs.layout import observation_size
+from anthro_stack.envs.observation import ObservationBuilder
 from anthro_stack.envs.tasks.base import Task
 from anthro_stack.envs.tasks.pick_and_place import PickAndPlace
 from anthro_stack.envs.tasks.push import Push
@@ -72,6 +73,7 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             raise ValueError("rates.physics must be an integer multiple of rates.control")
         self.target = PyBulletTarget(self.scene, physics_steps_per_tick=round(steps))
         self.kin = ArmKinematics()
+        self.observer = ObservationBuilder(task, self.kin)
         self.clip_limit = self.config.schedule(task).limit(0) if clip_limit is None else clip_limit
         self.layer: CommandLayer | None = None
         n = observation_size(task)
@@ -157,24 +159,13 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
 
     # --- observation -------------------------------------------------------------------------
     def _observation(self) -> dict[str, np.ndarray]:
+        # The robot's path: the hand's state by kinematics from the joint state (as the
+        # runtime does on a real arm), the cube's from PyBullet.
         s = self.scene
-        ee_pos, ee_quat, ee_lin, ee_ang = s.link_state("ee")
+        q, qd = s.joint_states()
         pos, quat, lin, ang = s.cube_state()
-        parts = [
-            ee_pos,
-            s.euler(ee_quat),
-            ee_lin,
-            ee_ang,
-            pos,
-            s.euler(quat),
-            pos - ee_pos,
-            lin,
-            ang,
-        ]
-        if not self.task.gripper_blocked:
-            parts.append(np.array([s.joint_states()[0][7]]))
         return {
-            "observation": np.concatenate(parts),
+            "observation": self.observer.build(q, qd, pos, s.euler(quat), lin, ang),
             "achieved_goal": pos.copy(),
             "desired_goal": self.task.goal.copy(),
         }

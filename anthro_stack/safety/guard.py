@@ -28,9 +28,17 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from anthro_stack.config import GuardConfig
-from anthro_stack.safety.limits import StreamLimits, limit_rate
+from anthro_stack.safety.limits import (
+    _FRACTIONS,
+    StreamLimits,
+    _limit_rate_kernel,
+    all_finite,
+    limit_rate,
+)
 from anthro_stack.targets.base import Target, TargetError
-from anthro_stack.types import JointCommand, Status
+from anthro_stack.types import JointCommand, JointState, Status
+
+_NONE = np.zeros(0)
 
 
 @dataclass
@@ -67,6 +75,7 @@ class SafetyGuard:
         zero = np.zeros(self.n)
         limit_rate(mid, zero, zero, mid, limits, self.dt, config.tolerance)
         limit_rate(mid, zero, zero, None, limits, self.dt, config.tolerance)
+        all_finite(mid, zero)
         self.q = np.zeros(self.n)
         self.v = np.zeros(self.n)
         self.a = np.zeros(self.n)
@@ -117,12 +126,15 @@ class SafetyGuard:
     # --- the tick ---------------------------------------------------------------------------
     def tick(self, q_desired: np.ndarray | None) -> Status:
         """Write one command towards ``q_desired`` (None: hold). Returns this tick's status."""
+        # Runs every control tick: plain branches and one compiled limiter call, no numpy
+        # temporaries (each costs ~1-3 us, and a tick has ~40 us to spend).
         if not self.started:
             raise RuntimeError("SafetyGuard.tick before start()")
-        now = self.target.now()
+        target = self.target
+        now = target.now()
         status = Status.OK
         if self.fault is None:
-            problem = self._feedback_problem()
+            problem = self._feedback_problem(target.read_state(), now)
             if problem is not None:
                 self.fault = problem
                 self._event(f"fault: {problem}")
@@ -134,19 +146,25 @@ class SafetyGuard:
         elif now - self.last_feed > self.config.command_timeout:
             status = Status.HOLD_STALE_COMMAND
             self.counters.stale_command_ticks += 1
-        elif q_desired is None:
-            status = Status.OK
-        else:
-            wish = np.asarray(q_desired, dtype=float)
-            if wish.shape != (self.n,) or not np.isfinite(wish).all():
+        elif q_desired is not None:
+            wish = np.ascontiguousarray(q_desired, dtype=np.float64)
+            if wish.shape != (self.n,) or not all_finite(wish, _NONE):
                 self.counters.refused_inputs += 1
                 status = Status.HOLD_STALE_COMMAND
                 wish = None
         if self.rate_limit:
-            q, v, a, modified = limit_rate(
-                self.q, self.v, self.a, wish, self.limits, self.dt, self.config.tolerance
+            q, v, a, modified = _limit_rate_kernel(
+                self.q,
+                self.v,
+                self.a,
+                self.q if wish is None else wish,
+                wish is None,
+                self.limits.packed,
+                _FRACTIONS,
+                self.dt,
+                self.config.tolerance,
             )
-            self.last_modified = bool(modified.any())
+            self.last_modified = modified
         else:
             q = self.q if wish is None else np.clip(wish, self.limits.lower, self.limits.upper)
             v = (q - self.q) / self.dt
@@ -154,11 +172,14 @@ class SafetyGuard:
             self.last_modified = wish is None or bool(np.any(q != wish))
         if self.last_modified and wish is not None:
             self.counters.modified_ticks += 1
-            status = max(status, Status.CLAMPED)
+            if status < Status.CLAMPED:
+                status = Status.CLAMPED
+        # q, v, a are new arrays every tick and never changed in place afterwards, so the
+        # command can hold them without copies.
         self.q, self.v, self.a = q, v, a
         self.counters.ticks += 1
         try:
-            self.target.write(JointCommand(q.copy(), v.copy(), a.copy(), now))
+            target.write(JointCommand(q, v, a, now))
         except TargetError as exc:
             # A failed send is a fault like stale feedback: latch it, keep trying to write the
             # stopping stream on the next ticks (the bus may recover), report it.
@@ -169,12 +190,20 @@ class SafetyGuard:
         return status
 
     # --- helpers ----------------------------------------------------------------------------
-    def _feedback_problem(self) -> str | None:
-        state = self.target.read_state()
-        age = self.target.now() - state.timestamp
+    def _feedback_problem(
+        self, state: JointState | None = None, now: float | None = None
+    ) -> str | None:
+        """What is wrong with the target's feedback (``state`` read at ``now``; default: read
+        it here), or None."""
+        if state is None:
+            state = self.target.read_state()
+        age = (self.target.now() if now is None else now) - state.timestamp
         if age > self.config.feedback_timeout:
             return f"feedback stale ({age:.3f} s > {self.config.feedback_timeout} s)"
-        if not (np.isfinite(state.position).all() and np.isfinite(state.velocity).all()):
+        if not all_finite(
+            np.ascontiguousarray(state.position, dtype=np.float64),
+            np.ascontiguousarray(state.velocity, dtype=np.float64),
+        ):
             return "feedback not finite"
         faults = self.target.faults()
         if faults:

@@ -14,7 +14,7 @@ hold jerk, acceleration, velocity and position bounds together.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numba import njit
@@ -52,6 +52,15 @@ class StreamLimits:
         for name in ("max_velocity", "max_acceleration", "max_jerk"):
             if not np.all(getattr(self, name) > 0):
                 raise ValueError(f"StreamLimits.{name} must be > 0")
+        packed = np.stack(
+            [self.lower, self.upper, self.max_velocity, self.max_acceleration, self.max_jerk]
+        )
+        packed.setflags(write=False)
+        object.__setattr__(self, "packed", packed)
+
+    #: rows lower, upper, max_velocity, max_acceleration, max_jerk as one (5, n) array (what
+    #: the compiled limiter takes: one argument to check per call instead of five)
+    packed: np.ndarray = field(init=False, repr=False, compare=False)
 
 
 # The per-tick kernels below are compiled with numba (plain float loops over the joints): the
@@ -158,20 +167,18 @@ def _limit_rate_kernel(
     a: np.ndarray,
     q_desired: np.ndarray,
     stop: bool,
-    lower: np.ndarray,
-    upper: np.ndarray,
-    V: np.ndarray,
-    A: np.ndarray,
-    J: np.ndarray,
+    packed: np.ndarray,
     fractions: np.ndarray,
     dt: float,
     tol: float,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
+    """See :func:`limit_rate`; ``packed`` is :attr:`StreamLimits.packed`. The last result says
+    whether any joint did not get its wish."""
     n = q.size
     q_next = np.empty(n)
-    modified = np.zeros(n, dtype=np.bool_)
+    any_modified = False
     for i in range(n):
-        lo, hi, Vi, Ai, Ji = lower[i], upper[i], V[i], A[i], J[i]
+        lo, hi, Vi, Ai, Ji = packed[0, i], packed[1, i], packed[2, i], packed[3, i], packed[4, i]
         u = 0.0
         if not stop:
             # The jerk that lands exactly on the wish next tick, and the state it leads to.
@@ -183,7 +190,7 @@ def _limit_rate_kernel(
             ):
                 q_next[i] = q_desired[i]
                 continue
-        modified[i] = True
+        any_modified = True
         # Candidate jerks: the viable one closest to the wish (or best for stopping).
         best_cost, best_q = np.inf, q[i]
         least_excess, fallback_q = np.inf, q[i]
@@ -211,7 +218,19 @@ def _limit_rate_kernel(
     # The state is the finite differences of what is actually written.
     v_next = (q_next - q) / dt
     a_next = (v_next - v) / dt
-    return q_next, v_next, a_next, modified
+    return q_next, v_next, a_next, any_modified
+
+
+@njit(cache=True)
+def all_finite(x: np.ndarray, y: np.ndarray) -> bool:
+    """True if every entry of both arrays is finite (one compiled pass, no temporaries)."""
+    for i in range(x.size):
+        if not math.isfinite(x[i]):
+            return False
+    for i in range(y.size):
+        if not math.isfinite(y[i]):
+            return False
+    return True
 
 
 def limit_rate(
@@ -222,7 +241,7 @@ def limit_rate(
     lim: StreamLimits,
     dt: float,
     tol: float = 1e-6,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
     """Next (q, v, a) of the stream towards ``q_desired``, within every bound.
 
     Args:
@@ -232,8 +251,8 @@ def limit_rate(
         lim: the bounds. dt: tick period [s]. tol: relative round-off slack.
 
     Returns:
-        (q_next, v_next, a_next, modified): ``modified[i]`` is True where joint i did not get
-        exactly ``q_desired[i]``.
+        (q_next, v_next, a_next, modified): ``modified`` is True if any joint did not get
+        exactly its ``q_desired`` entry (always, for a stop).
     """
     q, v, a = (np.ascontiguousarray(x, dtype=np.float64) for x in (q, v, a))
     stop = q_desired is None
@@ -244,11 +263,7 @@ def limit_rate(
         a,
         wish,
         stop,
-        lim.lower,
-        lim.upper,
-        lim.max_velocity,
-        lim.max_acceleration,
-        lim.max_jerk,
+        lim.packed,
         _FRACTIONS,
         float(dt),
         float(tol),

@@ -8,6 +8,11 @@ table surface), x forward over the table, z up. Units: m, rad, s, kg, N.
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
+import os
+import sys
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -30,6 +35,12 @@ class SceneConfig:
         cube_mass: its mass [kg] (0.1 kg: a 5 cm cube of light wood).
         cube_friction: its lateral friction coefficient [1].
         table_friction: the table's lateral friction coefficient [1].
+        merge_fixed_links: load the URDF with its fixed links merged into their parents
+            (PyBullet's ``URDF_MERGE_FIXED_LINKS``). Same rigid bodies and shapes, 8 links
+            instead of 13: a physics step costs ~15 % less. The merged frames (``ee``, the
+            tips, the pads) then exist only in the kinematics (:mod:`anthro_stack.control`),
+            which is where the env reads the hand's state from anyway. False keeps them as
+            PyBullet links, e.g. to compare PyBullet's kinematics with Pinocchio's.
     """
 
     time_step: float = 1.0 / 240.0
@@ -39,6 +50,7 @@ class SceneConfig:
     cube_mass: float = 0.1
     cube_friction: float = 0.6
     table_friction: float = 0.5
+    merge_fixed_links: bool = True
 
     def __post_init__(self) -> None:
         if not 0 < self.time_step <= 0.05:
@@ -84,12 +96,14 @@ class Scene:
             0.0, table_shape, table_visual, [config.table_x_min + sx / 2, 0.0, -0.02]
         )
         c.changeDynamics(self.table, -1, lateralFriction=config.table_friction)
-        self.robot = c.loadURDF(
-            str(urdf_path()),
-            basePosition=[0.0, 0.0, 0.0],
-            useFixedBase=True,
-            flags=p.URDF_USE_INERTIA_FROM_FILE,
-        )
+        flags = p.URDF_USE_INERTIA_FROM_FILE
+        if config.merge_fixed_links:
+            flags |= p.URDF_MERGE_FIXED_LINKS
+        # PyBullet prints a line per merged link on every load (every env reset).
+        with _c_stdout_silenced(config.merge_fixed_links):
+            self.robot = c.loadURDF(
+                str(urdf_path()), basePosition=[0.0, 0.0, 0.0], useFixedBase=True, flags=flags
+            )
         self.joint_index: dict[str, int] = {}
         self.link_index: dict[str, int] = {}
         for i in range(c.getNumJoints(self.robot)):
@@ -107,6 +121,8 @@ class Scene:
         self.effort = np.array([c.getJointInfo(self.robot, i)[10] for i in self.indices])
         self._effort_list = self.effort.tolist()
         self._cid = c._client
+        # per-joint gain lists by (position_gain, velocity_gain), built once
+        self._gains: dict[tuple[float, float], tuple[list[float], list[float]]] = {}
         self.cube: int | None = None
         if with_cube:
             half = config.cube_size / 2
@@ -136,7 +152,8 @@ class Scene:
         # The per-tick calls go to the pybullet module directly: BulletClient builds a
         # functools.partial on every attribute access.
         states = p.getJointStates(self.robot, self.indices, physicsClientId=self._cid)
-        return np.array([s[0] for s in states]), np.array([s[1] for s in states])
+        q, qd, _, _ = zip(*states, strict=True)
+        return np.array(q), np.array(qd)
 
     def set_position_targets(
         self,
@@ -147,6 +164,12 @@ class Scene:
     ) -> None:
         """Position-control targets for the 8 joints, forces limited to the URDF efforts."""
         n = len(self.indices)
+        gains = self._gains.get((position_gain, velocity_gain))
+        if gains is None:
+            gains = self._gains[(position_gain, velocity_gain)] = (
+                [float(position_gain)] * n,
+                [float(velocity_gain)] * n,
+            )
         p.setJointMotorControlArray(
             self.robot,
             self.indices,
@@ -154,8 +177,8 @@ class Scene:
             targetPositions=np.asarray(q, dtype=float).tolist(),
             targetVelocities=[0.0] * n if qd is None else np.asarray(qd, dtype=float).tolist(),
             forces=self._effort_list,
-            positionGains=[position_gain] * n,
-            velocityGains=[velocity_gain] * n,
+            positionGains=gains[0],
+            velocityGains=gains[1],
             physicsClientId=self._cid,
         )
 
@@ -191,7 +214,11 @@ class Scene:
     def link_pose(self, name: str) -> tuple[np.ndarray, np.ndarray]:
         """World position and quaternion (x, y, z, w) of a link's URDF frame."""
         if name not in self.link_index:
-            raise KeyError(f"no link {name!r}; valid: {', '.join(sorted(self.link_index))}")
+            merged = " (fixed links are merged: SceneConfig.merge_fixed_links)"
+            raise KeyError(
+                f"no link {name!r}; valid: {', '.join(sorted(self.link_index))}"
+                + (merged if self.config.merge_fixed_links else "")
+            )
         s = self.client.getLinkState(
             self.robot, self.link_index[name], computeForwardKinematics=True
         )
@@ -199,6 +226,8 @@ class Scene:
 
     def link_state(self, name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """World position, quaternion (x, y, z, w), linear and angular velocity of a link frame."""
+        if name not in self.link_index:
+            self.link_pose(name)  # raises the KeyError that lists the valid names
         s = self.client.getLinkState(
             self.robot,
             self.link_index[name],
@@ -245,7 +274,10 @@ class Scene:
         max_iterations: int | None = None,
         threshold: float | None = None,
     ) -> np.ndarray:
-        """PyBullet's ``calculateInverseKinematics`` for ``ee`` (defaults unless given)."""
+        """PyBullet's ``calculateInverseKinematics`` for ``ee`` (defaults unless given); needs a
+        scene with ``merge_fixed_links=False``, where ``ee`` is a PyBullet link."""
+        if "ee" not in self.link_index:
+            raise ValueError("pybullet_ik needs Scene(SceneConfig(merge_fixed_links=False))")
         kwargs: dict[str, float] = {}
         if max_iterations is not None:
             kwargs["maxNumIterations"] = max_iterations
@@ -289,3 +321,26 @@ class Scene:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+@contextlib.contextmanager
+def _c_stdout_silenced(active: bool = True) -> Iterator[None]:
+    """Drop what C code prints to stdout inside the block (file-descriptor level; C's stdio
+    buffer is flushed on both sides so nothing leaks out later). Another thread's prints in
+    that window are dropped too: scenes are built before any control thread starts."""
+    if not active:
+        yield
+        return
+    libc = ctypes.CDLL(None)
+    sys.stdout.flush()
+    libc.fflush(None)
+    saved = os.dup(1)
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 1)
+        yield
+    finally:
+        libc.fflush(None)
+        os.dup2(saved, 1)
+        os.close(saved)
+        os.close(devnull)

@@ -147,21 +147,29 @@ def test_corrupt_weights_are_refused(tmp_path):
 
 
 @pytest.mark.parametrize("task", ["push", "pick_and_place"])
-def test_runtime_observation_matches_the_env(task):
-    """The robot path (kinematics from joint states) rebuilds the env's observation."""
+def test_observation_hand_state_equals_pybullet_link_state(task):
+    """The env and the runtime compute the hand's state by kinematics from the joint state;
+    for the same joint state, PyBullet's own ``ee`` link (in a scene that keeps it as a link)
+    has the same pose and velocity."""
     import gymnasium as gym
 
     from anthro_stack.envs import ENV_IDS
-    from anthro_stack.runtime import ObservationBuilder
+    from anthro_stack.envs.layout import observation_fields, slices
+    from anthro_stack.sim import Scene, SceneConfig
 
+    sl = slices(observation_fields(task))
     env = gym.make(ENV_IDS[task])
-    obs, _ = env.reset(seed=4)
-    builder = ObservationBuilder(task, env.unwrapped.kin)
+    env.reset(seed=4)
     scene = env.unwrapped.scene
-    for a in np.random.default_rng(0).uniform(-0.5, 0.5, (5, 4)).astype(np.float32):
-        obs, *_ = env.step(a)
-        q, qd = scene.joint_states()
-        pos, quat, lin, ang = scene.cube_state()
-        rebuilt = builder.build(q, qd, pos, scene.euler(quat), lin, ang)
-        np.testing.assert_allclose(rebuilt, obs["observation"], atol=1e-6)
+    with Scene(SceneConfig(merge_fixed_links=False)) as reference:
+        for a in np.random.default_rng(0).uniform(-0.5, 0.5, (8, 4)).astype(np.float32):
+            obs, *_ = env.step(a)
+            q, qd = scene.joint_states()
+            reference.reset_joints(q, qd)
+            pos, quat, lin, ang = reference.link_state("ee")
+            o = obs["observation"]
+            np.testing.assert_allclose(o[sl["ee_position"]], pos, atol=1e-7)
+            np.testing.assert_allclose(o[sl["ee_euler"]], reference.euler(quat), atol=1e-6)
+            np.testing.assert_allclose(o[sl["ee_linear_velocity"]], lin, atol=1e-6)
+            np.testing.assert_allclose(o[sl["ee_angular_velocity"]], ang, atol=1e-6)
     env.close()

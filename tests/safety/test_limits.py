@@ -118,6 +118,6 @@ def test_a_ruckig_stream_with_the_same_limits_passes_untouched():
         for _ in range(200):
             wish, _, _ = traj.step()
             q, v, a, m = limit_rate(q, v, a, wish, LIM, DT, TOL)
-            modified += int(m.any())
+            modified += int(m)
     assert modified == 0
     np.testing.assert_allclose(q, [0.2, 0.05], atol=1e-9)

@@ -9,10 +9,13 @@ import tempfile
 import numpy as np
 import pinocchio as pin
 import placo
+import pytest
 
 from anthro_stack.paths import urdf_path
 from anthro_stack.robot import HOME_ARM, JOINTS, load_arm_model
-from anthro_stack.sim import Scene
+from anthro_stack.sim import Scene, SceneConfig
+
+UNMERGED = SceneConfig(merge_fixed_links=False)
 
 
 @contextlib.contextmanager
@@ -62,7 +65,7 @@ def test_three_loaders_agree_on_joints_and_limits():
 
 
 def test_ee_forward_kinematics_agree_pybullet_pinocchio(kin, rng):
-    with Scene() as scene:
+    with Scene(UNMERGED) as scene:
         worst = 0.0
         for _ in range(200):
             q = kin.lower + (kin.upper - kin.lower) * rng.random(7)
@@ -77,7 +80,7 @@ def test_ee_forward_kinematics_agree_pybullet_pinocchio(kin, rng):
 
 def test_scene_holds_home_pose_for_two_seconds_without_warnings():
     with capture_fd_output() as out:
-        scene = Scene(with_cube=True)
+        scene = Scene(UNMERGED, with_cube=True)
         q_home = np.array([*HOME_ARM, 0.04])
         scene.reset_joints(q_home)
         p0, _ = scene.link_pose("ee")
@@ -91,6 +94,44 @@ def test_scene_holds_home_pose_for_two_seconds_without_warnings():
     assert np.abs(q1 - q_home).max() < 1e-2
     assert "warning" not in out["text"].lower(), out["text"]
     assert "error" not in out["text"].lower(), out["text"]
+
+
+def test_merged_scene_is_the_same_arm_with_fewer_links(kin, rng):
+    """Merging the fixed links keeps every movable joint, the total mass and the frames of the
+    links it keeps; the merged frames are the kinematics' business (and say so)."""
+    with Scene() as merged, Scene(UNMERGED) as full:
+        assert list(merged.joint_index) == list(full.joint_index)  # names, in order
+        assert len(merged.link_index) == 8 and len(full.link_index) == 13
+
+        def mass(scene: Scene) -> float:
+            c = scene.client
+            return sum(
+                c.getDynamicsInfo(scene.robot, i)[0]
+                for i in range(-1, 13)
+                if i < c.getNumJoints(scene.robot)
+            )
+
+        assert abs(mass(merged) - mass(full)) < 1e-9
+        for _ in range(50):
+            q = np.r_[kin.lower + (kin.upper - kin.lower) * rng.random(7), rng.uniform(0, 0.08)]
+            merged.reset_joints(q)
+            full.reset_joints(q)
+            for link in ("palm", "thumb", "forearm"):
+                for a, b in zip(merged.link_pose(link), full.link_pose(link), strict=True):
+                    # PyBullet keeps a link frame as an offset of its (merged) centre of mass,
+                    # so the frame round-trips through different numbers: ~1e-8 m apart.
+                    np.testing.assert_allclose(a, b, atol=1e-7)
+        with pytest.raises(KeyError, match="merge_fixed_links"):
+            merged.link_pose("ee")
+        with pytest.raises(ValueError, match="merge_fixed_links=False"):
+            merged.pybullet_ik(np.zeros(3), np.array([0.0, 0.0, 0.0, 1.0]))
+
+
+def test_loading_a_merged_scene_prints_nothing(capfd):
+    with Scene(with_cube=True) as scene:
+        scene.rebuild()
+    out, err = capfd.readouterr()
+    assert "merge" not in out + err
 
 
 def test_render_gives_an_image():
