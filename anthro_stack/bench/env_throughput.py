@@ -1,8 +1,9 @@
 """Env throughput: our stack against panda-gym and bare PyBullet, measured in one run.
 
-Random actions, resets included. Reported per env: env steps/s and physics sub-steps/s
-(both envs take 20 physics sub-steps per action), and the overhead of our stack over bare
-stepping of our own scene.
+Random actions, resets included. Reported per env: env steps/s, physics sub-steps/s (both
+envs take 20 physics sub-steps per action) and the real-time factor (simulated seconds per
+wall-clock second: our sub-step is 1/240 s, panda-gym's 1/500 s), and the overhead of our stack
+over bare stepping of our own scene.
 
 Run: ``anthro-stack bench env-throughput`` (or ``python bench/env_throughput.py``).
 """
@@ -16,6 +17,8 @@ import gymnasium as gym
 import numpy as np
 
 SUBSTEPS = 20
+#: physics sub-step [s] of each env (ours: the paper's 1/240 s; panda-gym: 1/500 s)
+SUBSTEP_S = {"ours": 1.0 / 240.0, "panda": 1.0 / 500.0}
 
 
 def measure_env(env_id: str, steps: int, **kwargs: bool) -> float:
@@ -33,16 +36,22 @@ def measure_env(env_id: str, steps: int, **kwargs: bool) -> float:
 
 
 def measure_bare(steps: int) -> float:
-    """Our scene (arm + cube) stepped bare: no command layer and no motor commands (only the
-    guard may command the arm), so the arm settles limp onto the table."""
+    """Our scene (arm + cube) stepped bare, the way panda-gym drives its arm: one set of
+    PyBullet position-motor targets per 20 sub-steps (random, within 0.3 rad of the home pose),
+    no command layer, no trajectory, no checks."""
     from anthro_stack.robot import HOME_ARM
     from anthro_stack.sim import Scene
 
+    rng = np.random.default_rng(0)
+    home = np.array([*HOME_ARM, 0.005])
     with Scene(with_cube=True) as scene:
-        scene.reset_joints(np.array([*HOME_ARM, 0.005]))
+        scene.reset_joints(home)
         t0 = time.perf_counter()
-        for _ in range(steps * SUBSTEPS):
-            scene.step()
+        for _ in range(steps):
+            q = home + np.r_[rng.uniform(-0.3, 0.3, 7), 0.0]
+            scene.set_position_targets(q, position_gain=0.1, velocity_gain=1.0)
+            for _ in range(SUBSTEPS):
+                scene.step()
         return steps * SUBSTEPS / (time.perf_counter() - t0)
 
 
@@ -56,24 +65,26 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     import anthro_stack.envs  # noqa: F401  (registers the ids)
 
-    rows: list[tuple[str, float, float]] = []
+    rows: list[tuple[str, float, float, float]] = []
     ours = measure_env("AnthroPush-v0", args.steps)
-    rows.append(("AnthroPush-v0 (command layer)", ours, ours * SUBSTEPS))
+    h = SUBSTEP_S["ours"]
+    rows.append(("AnthroPush-v0 (command layer)", ours, ours * SUBSTEPS, ours * SUBSTEPS * h))
     raw = measure_env("AnthroPush-v0", args.steps, raw=True)
-    rows.append(("AnthroPush-v0 raw mode", raw, raw * SUBSTEPS))
+    rows.append(("AnthroPush-v0 raw mode", raw, raw * SUBSTEPS, raw * SUBSTEPS * h))
     try:
         import panda_gym  # noqa: F401
 
         panda = measure_env("PandaPush-v3", args.steps)
-        rows.append(("PandaPush-v3 (panda-gym)", panda, panda * SUBSTEPS))
+        hp = SUBSTEP_S["panda"]
+        rows.append(("PandaPush-v3 (panda-gym)", panda, panda * SUBSTEPS, panda * SUBSTEPS * hp))
     except ImportError:
         panda = float("nan")
         print("panda-gym not installed: pip install panda-gym")
     bare = measure_bare(args.steps)
-    rows.append(("bare PyBullet, our scene", bare / SUBSTEPS, bare))
-    print(f"{'env':<32}{'steps/s':>10}{'sub-steps/s':>14}")
-    for name, sps, sub in rows:
-        print(f"{name:<32}{sps:>10.0f}{sub:>14.0f}")
+    rows.append(("bare PyBullet, our scene", bare / SUBSTEPS, bare, bare * h))
+    print(f"{'env':<32}{'steps/s':>10}{'sub-steps/s':>14}{'real-time x':>14}")
+    for name, sps, sub, rtf in rows:
+        print(f"{name:<32}{sps:>10.0f}{sub:>14.0f}{rtf:>14.1f}")
     print(f"ours / panda-gym (sub-steps/s): {ours / panda:.2f}x (target >= 1.3x)")
     print(f"our stack's overhead over bare stepping: {bare / (ours * SUBSTEPS):.2f}x the time")
     return 0

@@ -7,7 +7,11 @@ next episodes collected in a second process during the updates. Also reports the
 memory of a replay buffer of 1 M transitions for each (peak RSS growth while allocating and
 filling it).
 
-Run: ``anthro-stack bench train-throughput [--steps 600]``.
+It also prints the arithmetic bound: the multiply-adds of one update, counted from the network
+shapes, at the matrix-multiply rate torch reaches on this CPU in the same run. No trainer with
+these networks and this batch can update faster than that on one core, whatever else it does.
+
+Run: ``anthro-stack bench train-throughput [--steps 600] [--threads 2]``.
 """
 
 from __future__ import annotations
@@ -23,7 +27,9 @@ import gymnasium as gym
 import numpy as np
 
 
-def ours(steps: int, collector: str = "serial", gradient_steps: int = 300) -> float:
+def ours(
+    steps: int, collector: str = "serial", gradient_steps: int = 300, threads: int = 1
+) -> float:
     """Env steps/s of our trainer over ``steps`` env steps, ``gradient_steps`` per 2 episodes
     (300: one per env step). A worker process is started and warmed up before the clock runs
     (its start-up, ~5 s of imports, is paid once per run)."""
@@ -36,10 +42,11 @@ def ours(steps: int, collector: str = "serial", gradient_steps: int = 300) -> fl
     from anthro_stack.rl.config import LoopConfig, TrainConfig
     from anthro_stack.rl.train import Trainer
 
-    torch.set_num_threads(1)
+    torch.set_num_threads(threads)
     episodes = max(2, steps // 150)
     cfg = TrainConfig(
         loop=LoopConfig(
+            threads=threads,
             epochs=1,
             episodes_per_epoch=episodes,
             episodes_per_update=2,
@@ -80,10 +87,10 @@ def sb3_ddpg_her(env: gym.Env, **kwargs: Any) -> Any:
     )
 
 
-def sb3(steps: int) -> float:
+def sb3(steps: int, threads: int = 1) -> float:
     import torch
 
-    torch.set_num_threads(1)
+    torch.set_num_threads(threads)
     model = sb3_ddpg_her(
         gym.make("AnthroPush-v0"),
         learning_starts=150,
@@ -127,6 +134,39 @@ MEM_SNIPPET = {
 }
 
 
+def update_multiply_adds(
+    obs: int, goal: int, act: int, hidden: int, layers: int, batch: int
+) -> int:
+    """Multiply-adds of one DDPG update (critic step, then actor step through the frozen
+    critic) with ``layers`` hidden layers of ``hidden`` units, per batch of ``batch``.
+
+    Per sample, with A and C the multiply-adds of one actor and one critic forward pass: target
+    actor and target critic (A + C); critic forward and backward (3C: the backward pass costs
+    two forwards, for the weight and the input gradients); actor forward (A), critic forward
+    (C) and backward to its action input only (C), actor backward (2A). Total 4A + 6C. Biases,
+    activations and the optimizer are left out (they are O(weights), not O(batch x weights)).
+    """
+    inp = obs + goal
+    A = inp * hidden + (layers - 1) * hidden * hidden + hidden * act
+    C = (inp + act) * hidden + (layers - 1) * hidden * hidden + hidden
+    return batch * (4 * A + 6 * C)
+
+
+def gemm_rate(threads: int = 1, n: int = 256) -> float:
+    """Multiply-adds per second of torch's float32 (n x n) @ (n x n) on this CPU."""
+    import torch
+
+    torch.set_num_threads(threads)
+    a, b = torch.randn(n, n), torch.randn(n, n)
+    for _ in range(20):
+        a @ b
+    reps = 400
+    t0 = time.perf_counter()
+    for _ in range(reps):
+        a @ b
+    return reps * n**3 / (time.perf_counter() - t0)
+
+
 def buffer_memory(which: str) -> float:
     out = subprocess.run(
         [sys.executable, "-c", MEM_SNIPPET[which]], capture_output=True, text=True, check=True
@@ -141,6 +181,12 @@ def main(argv: list[str] | None = None) -> int:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--steps", type=int, default=600, help="env steps per library")
+    parser.add_argument(
+        "--threads",
+        type=int,
+        default=1,
+        help="also measure ours (2nd process) and SB3 with this many torch threads",
+    )
     args = parser.parse_args(argv)
     import anthro_stack.envs  # noqa: F401
 
@@ -151,6 +197,22 @@ def main(argv: list[str] | None = None) -> int:
     print(f"  ours, serial collection          {a:6.1f}   {a / b:.2f}x SB3")
     print(f"  ours, episodes in a 2nd process  {a2:6.1f}   {a2 / b:.2f}x SB3 (target >= 4x)")
     print(f"  SB3 DDPG + HerReplayBuffer       {b:6.1f}")
+    if args.threads > 1:
+        t = args.threads
+        at = ours(args.steps, collector="process", threads=t)
+        bt = sb3(args.steps, threads=t)
+        print(
+            f"with {t} torch threads: ours (2nd process) {at:.1f}, SB3 {bt:.1f} -> {at / bt:.2f}x"
+        )
+    macs = update_multiply_adds(27, 3, 4, 256, 3, 256)
+    rate = gemm_rate()
+    bound = rate / macs
+    print(
+        f"arithmetic bound, 1 thread: one update = {2 * macs / 1e9:.2f} GFLOP; torch's 256^3 "
+        f"matmul runs at {2 * rate / 1e9:.1f} GFLOP/s here -> at most {bound:.0f} updates/s, "
+        f"i.e. {bound / b:.2f}x SB3's measured rate even with free env steps (4x needs "
+        f"{4 * b:.0f})"
+    )
     c = ours(args.steps, gradient_steps=40)
     c2 = ours(args.steps, collector="process", gradient_steps=40)
     print("at the paper's ratio (40 gradient steps per 2 episodes), ours:")

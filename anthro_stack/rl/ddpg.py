@@ -31,6 +31,10 @@ from anthro_stack.rl.config import DDPGConfig, DemoConfig
 from anthro_stack.rl.her import Batch
 from anthro_stack.rl.normalizer import Normalizer
 
+#: Adam's fused kernel (one pass over all of a network's tensors instead of ~10 small ops
+#: per tensor): ~2 ms less per update here. Same algorithm, rounding may differ in the last bit.
+ADAM: dict[str, bool] = {"fused": True}
+
 
 def mlp(inp: int, out: int, hidden: int, layers: int) -> nn.Sequential:
     mods: list[nn.Module] = []
@@ -95,8 +99,8 @@ class DDPG:
         self.critic = Critic(inp, action_size, cfg.hidden, cfg.layers)
         self.actor_target = copy.deepcopy(self.actor)
         self.critic_target = copy.deepcopy(self.critic)
-        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=cfg.lr_actor)
-        self.critic_opt = torch.optim.Adam(self.critic.parameters(), lr=cfg.lr_critic)
+        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=cfg.lr_actor, **ADAM)
+        self.critic_opt = torch.optim.Adam(self.critic.parameters(), lr=cfg.lr_critic, **ADAM)
         self.o_norm = Normalizer(obs_size, cfg.clip_norm)
         self.g_norm = Normalizer(goal_size, cfg.clip_norm)
 
