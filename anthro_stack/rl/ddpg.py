@@ -31,11 +31,6 @@ from anthro_stack.rl.config import DDPGConfig, DemoConfig
 from anthro_stack.rl.her import Batch
 from anthro_stack.rl.normalizer import Normalizer
 
-#: Adam's fused kernel (one pass over all of a network's tensors instead of ~10 small ops
-#: per tensor): ~2 ms less per update here. Same algorithm, rounding may differ in the last bit.
-ADAM: dict[str, bool] = {"fused": True}
-
-
 def mlp(inp: int, out: int, hidden: int, layers: int) -> nn.Sequential:
     mods: list[nn.Module] = []
     size = inp
@@ -99,8 +94,11 @@ class DDPG:
         self.critic = Critic(inp, action_size, cfg.hidden, cfg.layers)
         self.actor_target = copy.deepcopy(self.actor)
         self.critic_target = copy.deepcopy(self.critic)
-        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=cfg.lr_actor, **ADAM)
-        self.critic_opt = torch.optim.Adam(self.critic.parameters(), lr=cfg.lr_critic, **ADAM)
+        # Adam's fused kernel: one pass over all of a network's tensors instead of ~10 small
+        # ops per tensor, ~1.4 ms less per update here (same algorithm; the last bit of
+        # rounding may differ from the per-tensor loop).
+        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=cfg.lr_actor, fused=True)
+        self.critic_opt = torch.optim.Adam(self.critic.parameters(), lr=cfg.lr_critic, fused=True)
         self.o_norm = Normalizer(obs_size, cfg.clip_norm)
         self.g_norm = Normalizer(goal_size, cfg.clip_norm)
 
