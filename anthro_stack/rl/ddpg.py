@@ -31,6 +31,7 @@ from anthro_stack.rl.config import DDPGConfig, DemoConfig
 from anthro_stack.rl.her import Batch
 from anthro_stack.rl.normalizer import Normalizer
 
+
 def mlp(inp: int, out: int, hidden: int, layers: int) -> nn.Sequential:
     mods: list[nn.Module] = []
     size = inp
