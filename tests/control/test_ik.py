@@ -119,3 +119,15 @@ def test_task_workspace_reachable_with_hand_down(kin):
                 if not r.converged:
                     failures.append((x, y, z, r.position_error, r.orientation_error))
     assert not failures, failures
+
+
+def test_seed_library_finds_the_nearest_stored_pose(kin, rng):
+    """The compiled scan returns the same seed as an exhaustive numpy search."""
+    lib = kin.seed_library
+    for _ in range(200):
+        q = kin.lower + (kin.upper - kin.lower) * rng.random(7)
+        R, p = kin.chain.forward(q)
+        d = np.linalg.norm(lib.features - lib.feature(R, p), axis=1)
+        seed, distance = lib.nearest(R, p)
+        np.testing.assert_array_equal(seed, lib.configurations[int(np.argmin(d))])
+        assert abs(distance - d.min()) < 1e-12
