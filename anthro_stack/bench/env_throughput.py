@@ -35,6 +35,30 @@ def measure_env(env_id: str, steps: int, **kwargs: bool) -> float:
     return rate
 
 
+def physics_split(env_id: str, steps: int) -> tuple[float, float]:
+    """(physics, everything else) in us per sub-step: a second run with PyBullet's
+    ``stepSimulation`` timed (both envs call it through the pybullet module)."""
+    import pybullet
+
+    spent = [0.0]
+    step = pybullet.stepSimulation
+
+    def timed(*args: object, **kwargs: object) -> object:
+        t0 = time.perf_counter()
+        out = step(*args, **kwargs)
+        spent[0] += time.perf_counter() - t0
+        return out
+
+    pybullet.stepSimulation = timed
+    try:
+        rate = measure_env(env_id, steps)
+    finally:
+        pybullet.stepSimulation = step
+    total_us = 1e6 / (rate * SUBSTEPS)
+    physics_us = 1e6 * spent[0] / (steps * SUBSTEPS)
+    return physics_us, total_us - physics_us
+
+
 def measure_bare(steps: int) -> float:
     """Our scene (arm + cube) stepped bare, the way panda-gym drives its arm: one set of
     PyBullet position-motor targets per 20 sub-steps (random, within 0.3 rad of the home pose),
@@ -86,6 +110,16 @@ def main(argv: list[str] | None = None) -> int:
     for name, sps, sub, rtf in rows:
         print(f"{name:<32}{sps:>10.0f}{sub:>14.0f}{rtf:>14.1f}")
     print(f"ours / panda-gym (sub-steps/s): {ours / panda:.2f}x (target >= 1.3x)")
+    print(
+        f"ours / panda-gym (real-time factor, simulated s per s): "
+        f"{ours * SUBSTEP_S['ours'] / (panda * SUBSTEP_S['panda']):.2f}x"
+    )
+    print("per sub-step [us], second run with PyBullet's step timed:")
+    for name, env_id in (("AnthroPush-v0", "AnthroPush-v0"), ("PandaPush-v3", "PandaPush-v3")):
+        if env_id == "PandaPush-v3" and panda != panda:  # nan: panda-gym missing
+            continue
+        physics_us, rest_us = physics_split(env_id, args.steps)
+        print(f"  {name:<16} physics {physics_us:6.1f}   everything else {rest_us:6.1f}")
     print(f"our stack's overhead over bare stepping: {bare / (ours * SUBSTEPS):.2f}x the time")
     return 0
 
