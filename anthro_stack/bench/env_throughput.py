@@ -59,10 +59,11 @@ def physics_split(env_id: str, steps: int) -> tuple[float, float]:
     return physics_us, total_us - physics_us
 
 
-def measure_bare(steps: int) -> float:
+def measure_bare(steps: int, resend: bool = False) -> float:
     """Our scene (arm + cube) stepped bare, the way panda-gym drives its arm: one set of
     PyBullet position-motor targets per 20 sub-steps (random, within 0.3 rad of the home pose),
-    no command layer, no trajectory, no checks."""
+    no command layer, no trajectory, no checks. ``resend``: the same targets are sent again
+    before every sub-step (what streaming costs PyBullet itself)."""
     from anthro_stack.robot import HOME_ARM
     from anthro_stack.sim import Scene
 
@@ -75,6 +76,8 @@ def measure_bare(steps: int) -> float:
             q = home + np.r_[rng.uniform(-0.3, 0.3, 7), 0.0]
             scene.set_position_targets(q, position_gain=0.1, velocity_gain=1.0)
             for _ in range(SUBSTEPS):
+                if resend:
+                    scene.set_position_targets(q, position_gain=0.1, velocity_gain=1.0)
                 scene.step()
         return steps * SUBSTEPS / (time.perf_counter() - t0)
 
@@ -106,6 +109,8 @@ def main(argv: list[str] | None = None) -> int:
         print("panda-gym not installed: pip install panda-gym")
     bare = measure_bare(args.steps)
     rows.append(("bare PyBullet, our scene", bare / SUBSTEPS, bare, bare * h))
+    resent = measure_bare(args.steps, resend=True)
+    rows.append(("  same, targets every sub-step", resent / SUBSTEPS, resent, resent * h))
     print(f"{'env':<32}{'steps/s':>10}{'sub-steps/s':>14}{'real-time x':>14}")
     for name, sps, sub, rtf in rows:
         print(f"{name:<32}{sps:>10.0f}{sub:>14.0f}{rtf:>14.1f}")
