@@ -121,8 +121,15 @@ def test_only_the_guard_writes_to_targets():
                     "setJointMotorControlArray",
                     "setJointMotorControl2",
                     "drive_motors",
-                ) and rel not in ("targets/pybullet.py", "sim/scene.py", "hil/rig.py"):
+                ) and rel not in (
+                    "targets/pybullet.py",
+                    "sim/scene.py",
+                    "hil/rig.py",
+                    "bench/env_throughput.py",
+                ):
                     # hil/rig.py is the motor side of the bus: its motor targets come from
-                    # the CAN frames the guard wrote.
+                    # the CAN frames the guard wrote. bench/env_throughput.py's bare-PyBullet
+                    # baseline drives a scene of its own the way panda-gym does (no Target,
+                    # no command layer): it measures what the command layer costs.
                     offenders.append(f"{rel}:{node.lineno}")
     assert not offenders, offenders

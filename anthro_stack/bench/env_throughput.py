@@ -38,22 +38,10 @@ def measure_env(env_id: str, steps: int, **kwargs: bool) -> float:
 def physics_split(env_id: str, steps: int) -> tuple[float, float]:
     """(physics, everything else) in us per sub-step: a second run with PyBullet's
     ``stepSimulation`` timed (both envs call it through the pybullet module)."""
-    import pybullet
+    from anthro_stack.sim import timed_physics
 
-    spent = [0.0]
-    step = pybullet.stepSimulation
-
-    def timed(*args: object, **kwargs: object) -> object:
-        t0 = time.perf_counter()
-        out = step(*args, **kwargs)
-        spent[0] += time.perf_counter() - t0
-        return out
-
-    pybullet.stepSimulation = timed
-    try:
+    with timed_physics() as spent:
         rate = measure_env(env_id, steps)
-    finally:
-        pybullet.stepSimulation = step
     total_us = 1e6 / (rate * SUBSTEPS)
     physics_us = 1e6 * spent[0] / (steps * SUBSTEPS)
     return physics_us, total_us - physics_us

@@ -1,5 +1,5 @@
 """PyBullet scene of the arm on its table: the only package that imports pybullet."""
 
-from anthro_stack.sim.scene import Scene, SceneConfig
+from anthro_stack.sim.scene import Scene, SceneConfig, timed_physics
 
-__all__ = ["Scene", "SceneConfig"]
+__all__ = ["Scene", "SceneConfig", "timed_physics"]

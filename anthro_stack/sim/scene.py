@@ -12,6 +12,7 @@ import contextlib
 import ctypes
 import os
 import sys
+import time
 from collections.abc import Iterator
 from dataclasses import dataclass
 
@@ -37,7 +38,7 @@ class SceneConfig:
         table_friction: the table's lateral friction coefficient [1].
         merge_fixed_links: load the URDF with its fixed links merged into their parents
             (PyBullet's ``URDF_MERGE_FIXED_LINKS``). Same rigid bodies and shapes, 8 links
-            instead of 13: a physics step costs ~15 % less. The merged frames (``ee``, the
+            instead of 13, so a physics step is cheaper. The merged frames (``ee``, the
             tips, the pads) then exist only in the kinematics (:mod:`anthro_stack.control`),
             which is where the env reads the hand's state from anyway. False keeps them as
             PyBullet links, e.g. to compare PyBullet's kinematics with Pinocchio's.
@@ -344,3 +345,24 @@ def _c_stdout_silenced(active: bool = True) -> Iterator[None]:
         os.dup2(saved, 1)
         os.close(saved)
         os.close(devnull)
+
+
+@contextlib.contextmanager
+def timed_physics() -> Iterator[list[float]]:
+    """Time every ``pybullet.stepSimulation`` call in the block, by anyone in this process
+    (our scene and other PyBullet users such as panda-gym call it through the module). Yields
+    a one-element list holding the seconds spent so far. For benchmarks."""
+    spent = [0.0]
+    step = p.stepSimulation
+
+    def timed(*args: object, **kwargs: object) -> object:
+        t0 = time.perf_counter()
+        out = step(*args, **kwargs)
+        spent[0] += time.perf_counter() - t0
+        return out
+
+    p.stepSimulation = timed
+    try:
+        yield spent
+    finally:
+        p.stepSimulation = step
