@@ -114,6 +114,9 @@ class DemoConfig:
         rl_start_epoch: before this epoch the actor learns from the BC loss only (the critic
             learns from the start), so a pre-trained actor is first evaluated by a critic that
             has seen its own episodes (mode "bc").
+        rl_lr_actor: the actor's Adam learning rate from ``rl_start_epoch`` on (0: keep
+            ``ddpg.lr_actor``), so the RL term can move a pre-trained actor slowly while the
+            pre-training itself runs at the full rate (mode "bc").
         pretrain_critic_steps: critic-only steps after that (policy evaluation of the
             pre-trained actor on HER-relabelled demonstration batches, target networks
             updated as in training), so the actor's first updates follow a fitted critic.
@@ -128,6 +131,7 @@ class DemoConfig:
     relabel: bool = True
     q_normalize: bool = False
     rl_start_epoch: int = 0
+    rl_lr_actor: float = 0.0
     pretrain_bc_steps: int = 0
     pretrain_critic_steps: int = 0
 
@@ -137,10 +141,17 @@ class DemoConfig:
         _check_range("demo.pretrain_bc_steps", self.pretrain_bc_steps, 0, 10_000_000)
         _check_range("demo.pretrain_critic_steps", self.pretrain_critic_steps, 0, 10_000_000)
         _check_range("demo.rl_start_epoch", self.rl_start_epoch, 0, 100_000)
+        _check_range("demo.rl_lr_actor", self.rl_lr_actor, 0.0, 1.0)
         if self.mode != "bc" and (
-            self.pretrain_bc_steps or self.pretrain_critic_steps or self.rl_start_epoch
+            self.pretrain_bc_steps
+            or self.pretrain_critic_steps
+            or self.rl_start_epoch
+            or self.rl_lr_actor
         ):
-            raise ConfigError('demo.pretrain_* steps and demo.rl_start_epoch need demo.mode = "bc"')
+            raise ConfigError(
+                "demo.pretrain_* steps, demo.rl_start_epoch and demo.rl_lr_actor need "
+                'demo.mode = "bc"'
+            )
         _check_range("demo.episodes", self.episodes, 0, 10_000_000)
         _check_range("demo.bc_weight", self.bc_weight, 0.0, 1000.0)
         _check_range("demo.demo_batch_size", self.demo_batch_size, 1, 65536)

@@ -211,6 +211,9 @@ class Trainer:
         episodes of every epoch are collected with the current actor."""
         cfg = self.cfg
         limit = cfg.schedule.limit(self.epoch)
+        if cfg.demo.rl_lr_actor and self.epoch >= cfg.demo.rl_start_epoch:
+            for group in self.agent.actor_opt.param_groups:
+                group["lr"] = cfg.demo.rl_lr_actor
         t0 = time.perf_counter()
         losses: list[dict[str, float]] = []
         steps0 = self.env_steps

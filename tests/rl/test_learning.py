@@ -154,6 +154,25 @@ def test_pretraining_needs_the_bc_mode():
         DemoConfig(mode="init", pretrain_bc_steps=10)
 
 
+def test_rl_phase_actor_learning_rate(tmp_path: Path):
+    """demo.rl_lr_actor takes over from demo.rl_start_epoch on; before, ddpg.lr_actor."""
+    with pytest.raises(ConfigError, match="rl_lr_actor"):
+        DemoConfig(mode="init", rl_lr_actor=1e-4)
+    cfg = dataclasses.replace(
+        TINY,
+        ddpg=dataclasses.replace(TINY.ddpg, lr_actor=1e-3),
+        demo=DemoConfig(mode="bc", rl_start_epoch=1, rl_lr_actor=1e-4),
+        loop=dataclasses.replace(TINY.loop, episodes_per_epoch=2, eval_episodes=1),
+    )
+    trainer = Trainer(cfg, make_point_reach, tmp_path, 0, point_reach_demos(4))
+    lrs = []
+    for _ in range(2):
+        trainer.run_epoch()
+        lrs.append([g["lr"] for g in trainer.agent.actor_opt.param_groups])
+    trainer.close()
+    assert lrs == [[1e-3], [1e-4]]
+
+
 def test_corrupt_or_foreign_checkpoint_is_refused(tmp_path: Path):
     bad = tmp_path / "checkpoint.pt"
     bad.write_bytes(b"garbage")
