@@ -79,6 +79,26 @@ def cmd_deploy(args: argparse.Namespace) -> int:
     return 0
 
 
+def _git_commit() -> str | None:
+    """The checkout's commit (short hash, ``+changes`` if tracked files differ), or None
+    outside a git checkout."""
+    import subprocess
+
+    root = Path(__file__).resolve().parent.parent
+    try:
+        head = subprocess.run(
+            ["git", "rev-parse", "--short", "HEAD"],
+            cwd=root,
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout.strip()
+        dirty = subprocess.run(["git", "diff", "--quiet", "HEAD"], cwd=root).returncode != 0
+    except (OSError, subprocess.CalledProcessError):
+        return None
+    return head + ("+changes" if dirty else "")
+
+
 def cmd_eval(args: argparse.Namespace) -> int:
     from anthro_stack import deploy
 
@@ -93,7 +113,12 @@ def cmd_eval(args: argparse.Namespace) -> int:
             f"--episodes {args.episodes} --seed {args.seed}"
         )
         card = write_model_card(
-            Path(policy), read_metadata(Path(policy)), result.seeds, result.successes, command
+            Path(policy),
+            read_metadata(Path(policy)),
+            result.seeds,
+            result.successes,
+            command,
+            _git_commit(),
         )
         print(f"model card: {card}")
     print(

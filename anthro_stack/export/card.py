@@ -10,9 +10,15 @@ from anthro_stack.fileio import write_bytes_atomic
 
 
 def write_model_card(
-    folder: Path, meta: dict[str, Any], seeds: list[int], successes: list[bool], eval_command: str
+    folder: Path,
+    meta: dict[str, Any],
+    seeds: list[int],
+    successes: list[bool],
+    eval_command: str,
+    eval_commit: str | None = None,
 ) -> Path:
-    """``MODEL_CARD.md`` in ``folder`` from the policy metadata and a measured evaluation."""
+    """``MODEL_CARD.md`` in ``folder`` from the policy metadata and a measured evaluation
+    (``eval_commit``: the code the evaluation ran on, when known)."""
     tr = meta.get("training", {})
     cfg = tr.get("config", {})
     rate = 100.0 * sum(successes) / max(len(successes), 1)
@@ -29,6 +35,7 @@ def write_model_card(
         f"success = cube within 5 cm of the goal at the end of the 150-step episode",
         f"- evaluation seeds: {seeds[0]} .. {seeds[-1]} (consecutive)",
         f"- command: `{eval_command}`",
+        *([f"- evaluated at commit `{eval_commit}`"] if eval_commit else []),
         "",
         "## Made by",
         f"- training run: `{tr.get('run')}`, seed {tr.get('seed')}, {tr.get('epochs')} epochs, "
