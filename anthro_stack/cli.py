@@ -80,8 +80,8 @@ def cmd_deploy(args: argparse.Namespace) -> int:
 
 
 def _git_commit() -> str | None:
-    """The checkout's commit (short hash, ``+changes`` if tracked files differ), or None
-    outside a git checkout."""
+    """The checkout's commit (short hash, ``+changes`` if the code, models or controller
+    configs differ from it; docs do not count), or None outside a git checkout."""
     import subprocess
 
     root = Path(__file__).resolve().parent.parent
@@ -93,7 +93,13 @@ def _git_commit() -> str | None:
             text=True,
             check=True,
         ).stdout.strip()
-        dirty = subprocess.run(["git", "diff", "--quiet", "HEAD"], cwd=root).returncode != 0
+        dirty = (
+            subprocess.run(
+                ["git", "diff", "--quiet", "HEAD", "--", "anthro_stack", "models", "controllers"],
+                cwd=root,
+            ).returncode
+            != 0
+        )
     except (OSError, subprocess.CalledProcessError):
         return None
     return head + ("+changes" if dirty else "")
@@ -103,6 +109,7 @@ def cmd_eval(args: argparse.Namespace) -> int:
     from anthro_stack import deploy
 
     policy = args.policy or _default_policy(args.task)
+    commit = _git_commit() if args.write_card else None  # the code this evaluation runs
     result = deploy.run(args.task, policy, args.episodes, args.seed)
     if args.write_card:
         from anthro_stack.export.card import write_model_card
@@ -118,7 +125,7 @@ def cmd_eval(args: argparse.Namespace) -> int:
             result.seeds,
             result.successes,
             command,
-            _git_commit(),
+            commit,
         )
         print(f"model card: {card}")
     print(
