@@ -93,16 +93,14 @@ def _git_commit() -> str | None:
             text=True,
             check=True,
         ).stdout.strip()
-        dirty = (
-            subprocess.run(
-                ["git", "diff", "--quiet", "HEAD", "--", "anthro_stack", "models", "controllers"],
-                cwd=root,
-            ).returncode
-            != 0
-        )
+        diff = subprocess.run(
+            ["git", "diff", "--quiet", "HEAD", "--", "anthro_stack", "models", "controllers"],
+            cwd=root,
+        ).returncode
     except (OSError, subprocess.CalledProcessError):
         return None
-    return head + ("+changes" if dirty else "")
+    # git diff --quiet: 0 same, 1 different, anything else an error (e.g. a commit running)
+    return head + {0: "", 1: "+changes"}.get(diff, "+unknown")
 
 
 def cmd_eval(args: argparse.Namespace) -> int:

@@ -59,3 +59,12 @@ def test_info_lists_presets_and_policies(capsys):
     assert main(["info"]) == 0
     out = capsys.readouterr().out
     assert "push_paper" in out and "shipped policies" in out
+
+
+def test_git_commit_is_a_short_hash_or_none():
+    import re
+
+    from anthro_stack.cli import _git_commit
+
+    commit = _git_commit()
+    assert commit is None or re.fullmatch(r"[0-9a-f]{7,40}(\+changes|\+unknown)?", commit)
