@@ -45,18 +45,19 @@ def group_runs(runs: list[Path]) -> dict[str, list[Path]]:
 
 
 def plot_curves(runs: list[Path], out: Path, title: str = "eval success rate") -> None:
-    """Per configuration: each seed as a thin line, the median over the epochs that all its
-    seeds reached as a thick line with the min-max band."""
+    """Per configuration: each seed as a thin dashed line, the median over the epochs that all
+    its seeds reached as a thick line with the min-max band (one legend entry per
+    configuration)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(8, 4.5))
+    fig, ax = plt.subplots(figsize=(10, 4.5))
     for i, (name, members) in enumerate(sorted(group_runs(runs).items())):
         curves = [read_curve(m) for m in members]
         if len(members) > 1:
-            for m, c in zip(members, curves, strict=True):
+            for c in curves:
                 ax.plot(
                     c["epoch"],
                     c["success_rate"],
@@ -64,7 +65,6 @@ def plot_curves(runs: list[Path], out: Path, title: str = "eval success rate") -
                     lw=0.8,
                     alpha=0.7,
                     ls="--",
-                    label=f"  {Path(m).name}",
                 )
         # the epochs every seed reached (by value: a seed may lack the pre-training point)
         ep = np.array(sorted(set.intersection(*(set(c["epoch"].tolist()) for c in curves))))
@@ -85,7 +85,8 @@ def plot_curves(runs: list[Path], out: Path, title: str = "eval success rate") -
     ax.set_ylabel("success rate (50 eval episodes)")
     ax.set_ylim(-0.02, 1.02)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    # outside the axes: the curves run to the right edge; thin dashed lines are single seeds
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), title="median, range")
     ax.set_title(title)
     fig.tight_layout()
     with atomic_path(out) as tmp:
