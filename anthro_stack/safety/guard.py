@@ -29,11 +29,11 @@ import numpy as np
 
 from anthro_stack.config import GuardConfig
 from anthro_stack.safety.limits import (
-    _FRACTIONS,
+    FRACTIONS,
     StreamLimits,
-    _limit_rate_kernel,
     all_finite,
     limit_rate,
+    limit_rate_kernel,
 )
 from anthro_stack.targets.base import Target, TargetError
 from anthro_stack.types import JointCommand, JointState, Status
@@ -153,14 +153,14 @@ class SafetyGuard:
                 status = Status.HOLD_STALE_COMMAND
                 wish = None
         if self.rate_limit:
-            q, v, a, modified = _limit_rate_kernel(
+            q, v, a, modified = limit_rate_kernel(
                 self.q,
                 self.v,
                 self.a,
                 self.q if wish is None else wish,
                 wish is None,
                 self.limits.packed,
-                _FRACTIONS,
+                FRACTIONS,
                 self.dt,
                 self.config.tolerance,
             )

@@ -20,7 +20,7 @@ import numpy as np
 from numba import njit
 
 #: Candidate jerks per joint, as fractions of J (symmetric, includes 0 and +-1).
-_FRACTIONS = np.linspace(-1.0, 1.0, 41)
+FRACTIONS = np.linspace(-1.0, 1.0, 41)
 
 
 @dataclass(frozen=True)
@@ -161,7 +161,7 @@ def _viable(
 
 
 @njit(cache=True)
-def _limit_rate_kernel(
+def limit_rate_kernel(
     q: np.ndarray,
     v: np.ndarray,
     a: np.ndarray,
@@ -172,8 +172,11 @@ def _limit_rate_kernel(
     dt: float,
     tol: float,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
-    """See :func:`limit_rate`; ``packed`` is :attr:`StreamLimits.packed`. The last result says
-    whether any joint did not get its wish."""
+    """The compiled core of :func:`limit_rate`, for callers whose state already is float64
+    arrays in C order (the guard, every tick: it saves the wrapper's conversions). ``packed``
+    is :attr:`StreamLimits.packed`, ``fractions`` is :data:`FRACTIONS`; with ``stop`` the
+    ``q_desired`` argument is ignored (pass ``q``). The last result says whether any joint did
+    not get its wish."""
     n = q.size
     q_next = np.empty(n)
     any_modified = False
@@ -257,14 +260,14 @@ def limit_rate(
     q, v, a = (np.ascontiguousarray(x, dtype=np.float64) for x in (q, v, a))
     stop = q_desired is None
     wish = q if q_desired is None else np.ascontiguousarray(q_desired, dtype=np.float64)
-    return _limit_rate_kernel(
+    return limit_rate_kernel(
         q,
         v,
         a,
         wish,
         stop,
         lim.packed,
-        _FRACTIONS,
+        FRACTIONS,
         float(dt),
         float(tol),
     )
