@@ -214,8 +214,8 @@ class SeedLibrary:
 @njit(cache=True)
 def _nearest_row(F: np.ndarray, R: np.ndarray, p: np.ndarray) -> tuple[int, float]:
     """Index of the row of F nearest to the feature of (R, p), and the distance. A compiled
-    linear scan: 4096 x 12 numbers take ~5 us, where a k-d tree query from Python costs ~45 us
-    of call overhead (the tree pays off only for far larger libraries)."""
+    linear scan with early exit: for 4096 x 12 numbers it is several times faster than a
+    scipy k-d tree query, whose per-call overhead dominates at this size."""
     f = np.empty(12)
     f[:3] = p
     for r in range(3):
