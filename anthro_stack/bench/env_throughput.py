@@ -108,11 +108,10 @@ def main(argv: list[str] | None = None) -> int:
         f"{ours * SUBSTEP_S['ours'] / (panda * SUBSTEP_S['panda']):.2f}x"
     )
     print("per sub-step [us], second run with PyBullet's step timed:")
-    for name, env_id in (("AnthroPush-v0", "AnthroPush-v0"), ("PandaPush-v3", "PandaPush-v3")):
-        if env_id == "PandaPush-v3" and panda != panda:  # nan: panda-gym missing
-            continue
+    split_ids = ["AnthroPush-v0"] + ([] if np.isnan(panda) else ["PandaPush-v3"])
+    for env_id in split_ids:
         physics_us, rest_us = physics_split(env_id, args.steps)
-        print(f"  {name:<16} physics {physics_us:6.1f}   everything else {rest_us:6.1f}")
+        print(f"  {env_id:<16} physics {physics_us:6.1f}   everything else {rest_us:6.1f}")
     print(f"our stack's overhead over bare stepping: {bare / (ours * SUBSTEPS):.2f}x the time")
     return 0
 

@@ -12,7 +12,6 @@ from __future__ import annotations
 import numpy as np
 
 from anthro_stack.control.ik import ArmKinematics, rpy_from_rotation
-from anthro_stack.envs.layout import observation_fields
 
 
 class ObservationBuilder:
@@ -26,7 +25,6 @@ class ObservationBuilder:
     def __init__(self, task: str, kin: ArmKinematics | None = None) -> None:
         self.kin = ArmKinematics() if kin is None else kin
         self.task = task
-        self.fields = observation_fields(task)
         self.with_hand = task == "pick_and_place"
 
     def build(
