@@ -247,6 +247,7 @@ def cmd_plot(args: argparse.Namespace) -> int:
 
 
 BENCHES = {
+    "contact-audit": "contact_audit",
     "ik": "ik",
     "command-layer": "command_layer",
     "env-throughput": "env_throughput",

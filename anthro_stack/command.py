@@ -24,7 +24,7 @@ import numpy as np
 
 from anthro_stack.config import ControllerConfig
 from anthro_stack.control.ik import ArmKinematics, IKOptions, solve_ik
-from anthro_stack.control.trajectory import OnlineTrajectory
+from anthro_stack.control.trajectory import OnlineTrajectory, TrajectoryError
 from anthro_stack.robot import ARM_JOINTS, JOINTS, hand_down_rotation, load_arm_model
 from anthro_stack.safety.guard import SafetyGuard
 from anthro_stack.safety.limits import StreamLimits
@@ -132,6 +132,9 @@ class CommandLayer:
         self.set_clip_limit(clip_limit)
         self.joint_target = np.zeros(len(JOINTS))
         self.refused_actions = 0
+        #: ticks on which the trajectory planner failed and the guard's stop took over
+        self.planner_failures = 0
+        self.last_planner_error = ""
 
     def set_clip_limit(self, limit: float) -> None:
         """Action Clip Scaling: the clip limit [m per step] (changed between episodes)."""
@@ -199,18 +202,32 @@ class CommandLayer:
         return report
 
     def tick(self) -> Status:
-        """One control period: sample the trajectory and let the guard write it."""
+        """One control period: sample the trajectory and let the guard write it.
+
+        Never raises on a planner failure: if Ruckig refuses its input (it can, for states
+        inside every limit), the guard writes its own jerk-limited stop for this tick, the
+        trajectory continues from what the guard wrote (a stop), and the next :meth:`act`
+        plans again from there. The tick reports :attr:`Status.PLANNER_STOP`."""
+        planner_failed = False
+        wish: np.ndarray | None
         if self.raw:
             wish = self.joint_target
         else:
-            wish = self.trajectory.step_position()
+            try:
+                wish = self.trajectory.step_position()
+            except TrajectoryError as exc:
+                wish, planner_failed = None, True
+                self.planner_failures += 1
+                self.last_planner_error = str(exc)
         status = self.guard.tick(wish)
-        if self.guard.last_modified and not self.raw:
+        if (self.guard.last_modified or planner_failed) and not self.raw:
             # The guard overrode the trajectory (a limit, or a stop): continue from what it
             # wrote, so the next action starts from the real command state.
             self.trajectory.reset(self.guard.q, self.guard.v, self.guard.a)
-            if status >= Status.HOLD_STALE_COMMAND:
+            if planner_failed or status >= Status.HOLD_STALE_COMMAND:
                 self.trajectory.stop()
+        if planner_failed and status < Status.PLANNER_STOP:
+            status = Status.PLANNER_STOP
         return status
 
     def step(self, action: np.ndarray) -> StepReport:

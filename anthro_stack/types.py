@@ -52,10 +52,17 @@ class Status(enum.IntEnum):
     CLAMPED = 1
     #: IK could not reach the hand target; the nearest reachable joint target is used.
     UNREACHABLE = 2
+    #: The trajectory planner (Ruckig) failed on this tick: the guard's own jerk-limited stop
+    #: wrote the command instead, and the next action plans again from what the guard wrote.
+    PLANNER_STOP = 3
     #: No new policy action within the command timeout (or a refused non-finite action):
     #: jerk-limited stop, then hold.
-    HOLD_STALE_COMMAND = 3
-    #: Feedback from the target stale, missing or faulty: stop; latched until reset.
-    FAULT_FEEDBACK = 4
+    HOLD_STALE_COMMAND = 4
+    #: Feedback from the target stale, missing, implausible or faulty: stop; latched until
+    #: reset.
+    FAULT_FEEDBACK = 5
+    #: Commanded and measured joint state disagree beyond the configured thresholds (a
+    #: collision, a blocked joint, a motor driven by someone else): stop; latched until reset.
+    FAULT_TRACKING = 6
     #: Emergency stop: stop within limits; latched until reset.
-    ESTOP = 5
+    ESTOP = 7

@@ -133,3 +133,64 @@ def test_only_the_guard_writes_to_targets():
                     # no command layer): it measures what the command layer costs.
                     offenders.append(f"{rel}:{node.lineno}")
     assert not offenders, offenders
+
+
+# Two states inside every limit on which Ruckig 0.19.4 raised and killed training runs
+# (issue 12; dt 1/240 s, the layer's planning limits). Position, velocity, acceleration, target.
+RUCKIG_FAILURES = [
+    (
+        [-0.3406573934314888, -0.009041724503235156, 0.6008534496602647, 1.835062589554362,
+         1.511261700876309, 0.3034518513127934, -0.5740566639249375, 0.005],
+        [-0.7100593417755297, 0.1436552446735665, 0.2454574759567437, 0.7608554431781027,
+         0.2784412173968637, -0.2165991485128438, -0.0437949591822813, 0.0],
+        [9.0442700647306, 0, 0, -6.290585414331062, 0, 0, 0, 0],
+        [-0.3778215764905311, 0.006347615408176768, 0.6233833758332812, 1.877706942739334,
+         1.54, 0.2797197115306403, -0.58, 0.005],
+    ),
+    (
+        [0.5207477939232125, 1.458057823928906, 0.5444661956048902, 1.198093138279576,
+         0.254262397979928, 0.1924056120292085, 0.1086666456336051, 0.005],
+        [-1.636285067364635, -0.4657380316821219, -2.272140203513562, 0.7285727897778126,
+         0.1609741344860913, 0.5708789074532593, 0.2217679665383721, 0.0],
+        [0.3666761912271314, -2.353684052860897, -0.9515506057155507, 0, 0, 0, 0, 0],
+        [-0.84, 0.992896744547789, -1.27229648471919, 1.851540710099593, 0.4088076228913657,
+         0.7198388233099671, 0.32, 0.005],
+    ),
+]
+
+
+@pytest.mark.parametrize("case", range(len(RUCKIG_FAILURES)))
+def test_planner_failure_becomes_a_guard_stop_not_an_exception(shared_kin, case):
+    q, v, a, goal = (np.array(x, dtype=float) for x in RUCKIG_FAILURES[case])
+    # Ruckig alone still refuses this state (if a newer Ruckig accepts it, the layer's path
+    # below is no longer exercised by this case and the regression needs a new state).
+    from anthro_stack.control.trajectory import TrajectoryError
+
+    probe = CommandLayer(KinematicTarget(q, DT), CFG, kin=shared_kin).trajectory
+    probe.reset(q, v, a)
+    probe.set_target(goal)
+    with pytest.raises(TrajectoryError):
+        probe.step_position()
+
+    target = KinematicTarget(q, DT)
+    layer = CommandLayer(target, CFG, kin=shared_kin)
+    layer.start()
+    # Put the layer in the failing state: the guard's stream and the planner at (q, v, a).
+    layer.guard.q, layer.guard.v, layer.guard.a = q.copy(), v.copy(), a.copy()
+    target.v = v.copy()
+    layer.trajectory.reset(q, v, a)
+    layer.trajectory.set_target(goal)
+    layer.guard.feed()
+    statuses = [layer.tick() for _ in range(20)]
+    assert statuses[0] is Status.PLANNER_STOP
+    assert layer.planner_failures >= 1 and "ruckig" in layer.last_planner_error.lower()
+    # The next action plans again from what the guard wrote, and the arm moves on.
+    for _ in range(5):
+        report = layer.step(np.array([0.0, 0.0, 0.01, 0.0]))
+    assert report.status < Status.PLANNER_STOP
+    Q = np.array([q - v * DT, q] + [c.position for c in target.commands])
+    lim = layer.limits
+    V = np.diff(Q, axis=0) / DT
+    assert np.all(np.abs(V) <= lim.max_velocity * (1 + 1e-5))
+    A = np.diff(V, axis=0)[1:] / DT
+    assert np.all(np.abs(A) <= lim.max_acceleration * (1 + 1e-5))

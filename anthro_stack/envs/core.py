@@ -131,15 +131,25 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         if self.layer is None:
             raise RuntimeError("step() before reset()")
         a = np.asarray(action, dtype=float)
-        scaled = np.clip(a, -1.0, 1.0) * self.clip_limit  # NaN stays NaN: the layer refuses it
-        if self.task.gripper_blocked:
-            scaled[3] = -self.clip_limit  # keep the pads closed
+        if a.shape != (4,) or not np.isfinite(a).all():
+            # A non-finite action is a broken policy whatever its sign (+-inf is not "full
+            # speed"): the layer refuses it, the arm stops and holds.
+            scaled = np.full(4, np.nan)
+            saturated = False
+        else:
+            clipped = np.clip(a, -1.0, 1.0)
+            saturated = bool(np.any(clipped != a))
+            scaled = clipped * self.clip_limit
+            if self.task.gripper_blocked:
+                scaled[3] = -self.clip_limit  # keep the pads closed
         report = self.layer.step(scaled)
         obs = self._observation()
         reward = float(self.task.compute_reward(obs["achieved_goal"], self.task.goal))
         info = {
             "is_success": bool(self.task.is_success(obs["achieved_goal"], self.task.goal)),
             "status": report.status.name,
+            "action_refused": report.refused,
+            "action_saturated": saturated,
         }
         return obs, reward, False, False, info
 

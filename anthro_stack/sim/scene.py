@@ -70,7 +70,8 @@ class Scene:
     def __init__(self, config: SceneConfig = SceneConfig(), with_cube: bool = False) -> None:
         self.config = config
         self.with_cube = with_cube
-        self.client = BulletClient(connection_mode=p.DIRECT)
+        with _c_stdout_silenced():  # PyBullet prints argv[0] and its build time on connect
+            self.client = BulletClient(connection_mode=p.DIRECT)
         self._build()
 
     def rebuild(self) -> None:
@@ -120,6 +121,9 @@ class Scene:
         self.arm_indices = [self.joint_index[n] for n in ARM_JOINTS]
         self.hand_index = self.joint_index[HAND_JOINT]
         self.effort = np.array([c.getJointInfo(self.robot, i)[10] for i in self.indices])
+        #: the URDF's velocity limits [rad/s, m/s]: the position motors' speed cap (see
+        #: :meth:`engage_position_motors`)
+        self.max_velocity = np.array([c.getJointInfo(self.robot, i)[11] for i in self.indices])
         self._effort_list = self.effort.tolist()
         self._cid = c._client
         # per-joint gain lists by (position_gain, velocity_gain), built once
@@ -183,6 +187,26 @@ class Scene:
             physicsClientId=self._cid,
         )
 
+    def engage_position_motors(self, q: np.ndarray) -> None:
+        """Switch the 8 joints to position motors holding ``q``, each capped at its URDF
+        velocity limit and effort, as a real drive is.
+
+        PyBullet's position motor otherwise has no speed cap: after contact it catches up with
+        its target at many times the joint's limit. The cap (PyBullet's ``maxVelocity``, only
+        settable per joint) persists across later ``setJointMotorControlArray`` calls in the
+        same mode, so the per-tick :meth:`set_position_targets` keeps it; a mode change (e.g.
+        :meth:`release_motors`) drops it, so call this again after one."""
+        for j, idx in enumerate(self.indices):
+            p.setJointMotorControl2(
+                self.robot,
+                idx,
+                p.POSITION_CONTROL,
+                targetPosition=float(q[j]),
+                force=float(self.effort[j]),
+                maxVelocity=float(self.max_velocity[j]),
+                physicsClientId=self._cid,
+            )
+
     def drive_motors(
         self, q: np.ndarray, qd: np.ndarray, max_force: np.ndarray, active: np.ndarray
     ) -> None:
@@ -199,6 +223,7 @@ class Scene:
                     force=float(max_force[i]),
                     positionGain=0.1,
                     velocityGain=1.0,
+                    maxVelocity=float(self.max_velocity[i]),
                 )
             else:
                 self.client.setJointMotorControl2(self.robot, idx, p.VELOCITY_CONTROL, force=0.0)

@@ -1,8 +1,9 @@
 """The PyBullet target: the arm of a :class:`anthro_stack.sim.Scene` under joint position control.
 
-Each :meth:`write` sets the position targets (with the command's velocity as feed-forward, forces
-limited by the URDF efforts) and advances the physics by one control period. Outside ``sim``,
-this is the only module that moves the simulated arm.
+Each :meth:`write` sets the position targets (with the command's velocity as feed-forward,
+forces limited by the URDF efforts, speeds capped at the URDF velocity limits) and advances the
+physics by one control period. Outside ``sim``, this is the only module that moves the
+simulated arm.
 """
 
 from __future__ import annotations
@@ -42,6 +43,8 @@ class PyBulletTarget(Target):
         self.log: list[JointCommand] | None = None
 
     def enable(self) -> None:
+        # Position motors with the URDF's velocity caps, holding the measured pose.
+        self.scene.engage_position_motors(self.scene.joint_states()[0])
         self.enabled = True
 
     def disable(self) -> None:

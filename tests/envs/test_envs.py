@@ -134,3 +134,18 @@ def test_expert_full_rate(task, target):
 
     res = expert_success(task, range(5000, 5500), progress=False)
     assert sum(res) / len(res) >= target
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_non_finite_action_is_refused_not_run_at_full_speed(bad):
+    env = gym.make("AnthroPush-v0")
+    env.reset(seed=3)
+    _, _, _, _, info = env.step(np.array([0.0, 0.0, 0.0, 0.0]))
+    q_before = env.unwrapped.scene.joint_states()[0]
+    _, _, _, _, info = env.step(np.array([bad, 0.0, 0.0, 0.0]))
+    assert info["action_refused"] and info["status"] == "HOLD_STALE_COMMAND"
+    q_after = env.unwrapped.scene.joint_states()[0]
+    assert np.abs(q_after - q_before)[:7].max() < 0.02  # held, not driven at full speed
+    _, _, _, _, info = env.step(np.array([3.0, 0.0, 0.0, 0.0]))
+    assert info["action_saturated"] and not info["action_refused"]
+    env.close()

@@ -1,0 +1,161 @@
+"""Contact audit: what the joints *measure* under adversarial but legal action streams.
+
+The command layer keeps every commanded stream inside the limits; this audit checks what
+PyBullet's arm really does when the hand meets the table or the cube. For each env and each of
+20 action streams (alternating +-1, uniform random, constant, sudden reversals) it runs one
+150-step episode and reads the joint states after every physics sub-step (the target writes
+once per sub-step when the control rate equals the physics rate). Reported per stream: the worst
+measured joint speed as a multiple of the configured velocity limit (``controllers/
+anthro_arm.toml``) and of the URDF limit, the worst position beyond the URDF limits [rad, m],
+and the statuses the command layer reported.
+
+Run: ``anthro-stack bench contact-audit [--envs push,pick_and_place] [--streams 20]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import numpy as np
+from tqdm import tqdm
+
+STEPS = 150
+
+
+def action_streams(n: int, steps: int = STEPS) -> Iterator[tuple[str, np.ndarray]]:
+    """``n`` named adversarial streams of ``steps`` actions in [-1, 1]^4 (deterministic)."""
+    kinds = ("alternating", "random", "constant", "reversal")
+    for i in range(n):
+        kind = kinds[i % len(kinds)]
+        rng = np.random.default_rng(1000 + i)
+        sign = rng.choice([-1.0, 1.0], size=4)
+        if kind == "alternating":
+            flip = np.where(np.arange(steps) % 2 == 0, 1.0, -1.0)[:, None]
+            a = flip * sign
+        elif kind == "random":
+            a = rng.uniform(-1.0, 1.0, size=(steps, 4))
+        elif kind == "constant":
+            a = np.tile(sign, (steps, 1))
+        else:  # full speed one way, then the other, every 5-15 steps
+            a = np.empty((steps, 4))
+            t = 0
+            s = sign.copy()
+            while t < steps:
+                k = int(rng.integers(5, 16))
+                a[t : t + k] = s
+                s = -s
+                t += k
+        yield f"{kind}-{i}", a
+
+
+@dataclass(frozen=True)
+class StreamResult:
+    env: str
+    stream: str
+    velocity_ratio: float  # max |qd| / configured limit, over joints and sub-steps
+    velocity_ratio_urdf: float  # the same against the URDF limit
+    worst_joint: str
+    position_excess: float  # max distance beyond the URDF limits [rad or m]
+    statuses: tuple[str, ...]
+    exceptions: int
+
+
+def audit_stream(task: str, name: str, actions: np.ndarray, seed: int) -> StreamResult:
+    """One episode of ``actions`` on ``task``'s env; joint states read after every sub-step."""
+    import gymnasium as gym
+
+    import anthro_stack.envs  # noqa: F401  (registers the env ids)
+    from anthro_stack.envs import ENV_IDS
+    from anthro_stack.robot import JOINTS, load_arm_model
+
+    env = gym.make(ENV_IDS[task])
+    core = env.unwrapped
+    model = load_arm_model()
+    lower, upper = model.lower(JOINTS), model.upper(JOINTS)
+    v_urdf = model.max_velocity(JOINTS)
+    v_cfg = np.array(core.config.limits.max_velocity)  # type: ignore[attr-defined]
+    target = core.target  # type: ignore[attr-defined]
+    peak_v = np.zeros(len(JOINTS))
+    peak_excess = [0.0]
+    write = target.write
+
+    def write_and_measure(command: object) -> None:
+        write(command)
+        q, qd = target.scene.joint_states()
+        np.maximum(peak_v, np.abs(qd), out=peak_v)
+        excess = max(float(np.max(lower - q)), float(np.max(q - upper)), 0.0)
+        peak_excess[0] = max(peak_excess[0], excess)
+
+    target.write = write_and_measure
+    statuses: set[str] = set()
+    exceptions = 0
+    env.reset(seed=seed)
+    for a in actions:
+        try:
+            _, _, _, _, info = env.step(a)
+            statuses.add(info["status"])
+        except Exception:  # counted: the audit's point is that there are none
+            exceptions += 1
+    env.close()
+    v = peak_v
+    worst = int(np.argmax(v / v_cfg))
+    return StreamResult(
+        env=task,
+        stream=name,
+        velocity_ratio=float(np.max(v / v_cfg)),
+        velocity_ratio_urdf=float(np.max(v / v_urdf)),
+        worst_joint=JOINTS[worst],
+        position_excess=peak_excess[0],
+        statuses=tuple(sorted(statuses)),
+        exceptions=exceptions,
+    )
+
+
+def run_audit(
+    tasks: tuple[str, ...] = ("push", "pick_and_place"), n_streams: int = 20, progress: bool = True
+) -> list[StreamResult]:
+    jobs = [(t, name, a) for t in tasks for name, a in action_streams(n_streams)]
+    return [
+        audit_stream(t, name, a, seed=7_000_000 + i)
+        for i, (t, name, a) in enumerate(tqdm(jobs, "contact audit", disable=not progress))
+    ]
+
+
+def format_results(results: list[StreamResult]) -> str:
+    lines = [
+        f"{'env':15s} {'stream':15s} {'v/limit':>8s} {'v/urdf':>7s} {'worst joint':19s} "
+        f"{'beyond urdf':>11s}  statuses"
+    ]
+    for r in results:
+        lines.append(
+            f"{r.env:15s} {r.stream:15s} {r.velocity_ratio:8.2f} {r.velocity_ratio_urdf:7.2f} "
+            f"{r.worst_joint:19s} {r.position_excess:11.4f}  {','.join(r.statuses)}"
+            + (f"  EXCEPTIONS {r.exceptions}" if r.exceptions else "")
+        )
+    for env in sorted({r.env for r in results}):
+        rs = [r for r in results if r.env == env]
+        lines.append(
+            f"{env}: worst v/limit {max(r.velocity_ratio for r in rs):.2f} "
+            f"(v/urdf {max(r.velocity_ratio_urdf for r in rs):.2f}), worst position beyond the "
+            f"URDF limits {max(r.position_excess for r in rs):.4f}, exceptions "
+            f"{sum(r.exceptions for r in rs)} in {len(rs)} streams x {STEPS} steps"
+        )
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="anthro-stack bench contact-audit", description=__doc__)
+    ap.add_argument("--envs", default="push,pick_and_place", help="comma-separated tasks")
+    ap.add_argument("--streams", type=int, default=20, help="action streams per env")
+    args = ap.parse_args(argv)
+    if args.streams < 1:
+        raise SystemExit(f"--streams must be >= 1, got {args.streams}")
+    results = run_audit(tuple(args.envs.split(",")), args.streams)
+    print(format_results(results))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
