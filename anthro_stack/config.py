@@ -186,16 +186,22 @@ class GuardConfig:
         command_timeout: no new policy action for longer than this -> stop and hold [s].
         feedback_timeout: no fresh joint state for longer than this -> fault and stop [s].
         tolerance: slack on the per-tick checks for floating-point round-off [1, relative].
+        feedback_position_margin: a measured position further than this outside the guard's
+            position bounds cannot be true (the stream never goes there) -> ``FAULT_FEEDBACK``
+            [rad (arm), m (hand)].
     """
 
     command_timeout: float = 0.25
     feedback_timeout: float = 0.05
     tolerance: float = 1e-6
+    feedback_position_margin: tuple[float, float] = (0.1, 0.02)
 
     def __post_init__(self) -> None:
         _check_range("guard.command_timeout", self.command_timeout, 0.001, 10.0)
         _check_range("guard.feedback_timeout", self.feedback_timeout, 0.001, 10.0)
         _check_range("guard.tolerance", self.tolerance, 0.0, 0.01)
+        _check_vector("guard.feedback_position_margin", self.feedback_position_margin, 2, 0.0,
+                      1.0, lo_open=True)  # fmt: skip
 
 
 @dataclass(frozen=True)

@@ -61,8 +61,5 @@ class Status(enum.IntEnum):
     #: Feedback from the target stale, missing, implausible or faulty: stop; latched until
     #: reset.
     FAULT_FEEDBACK = 5
-    #: Commanded and measured joint state disagree beyond the configured thresholds (a
-    #: collision, a blocked joint, a motor driven by someone else): stop; latched until reset.
-    FAULT_TRACKING = 6
     #: Emergency stop: stop within limits; latched until reset.
-    ESTOP = 7
+    ESTOP = 6

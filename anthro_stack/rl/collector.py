@@ -24,6 +24,7 @@ import torch
 
 from anthro_stack.rl.config import TrainConfig
 from anthro_stack.rl.ddpg import DDPG
+from anthro_stack.rl.finetune import FinetuneAgent
 
 Episode = dict[str, np.ndarray]
 
@@ -74,15 +75,23 @@ def run_episode(
 
 def policy_snapshot(agent: DDPG) -> dict[str, Any]:
     """What a worker needs to act like ``agent``: actor weights and normalizer statistics."""
+    finetuning = bool(getattr(agent, "finetuning", False))
+    module = agent.policy() if isinstance(agent, FinetuneAgent) else agent.actor
     return {
-        "actor": {k: v.clone() for k, v in agent.actor.state_dict().items()},
+        "finetuning": finetuning,
+        "policy": {k: v.clone() for k, v in module.state_dict().items()},
         "o_norm": agent.o_norm.state_dict(),
         "g_norm": agent.g_norm.state_dict(),
     }
 
 
 def load_snapshot(agent: DDPG, snapshot: dict[str, Any]) -> None:
-    agent.actor.load_state_dict(snapshot["actor"])
+    if isinstance(agent, FinetuneAgent):
+        if snapshot["finetuning"]:
+            agent.start_finetuning()
+        agent.policy().load_state_dict(snapshot["policy"])
+    else:
+        agent.actor.load_state_dict(snapshot["policy"])
     agent.o_norm.load_state_dict(snapshot["o_norm"])
     agent.g_norm.load_state_dict(snapshot["g_norm"])
 
@@ -91,8 +100,11 @@ def _make_agent(env: gym.Env, cfg: TrainConfig) -> DDPG:
     space = env.observation_space
     n = int(space["observation"].shape[0])  # type: ignore[index]
     k = int(space["desired_goal"].shape[0])  # type: ignore[index]
-    # the worker only acts: the discount (last argument) is never used here
-    return DDPG(n, k, int(env.action_space.shape[0]), cfg.ddpg, cfg.demo, 0.5)  # type: ignore[index]
+    a = int(env.action_space.shape[0])  # type: ignore[index]
+    # the worker only acts: the discount is never used here
+    if cfg.finetune.method != "none":
+        return FinetuneAgent(n, k, a, cfg.ddpg, cfg.demo, 0.5, cfg.finetune)
+    return DDPG(n, k, a, cfg.ddpg, cfg.demo, 0.5)
 
 
 def _worker(conn: Any, make_env: Callable[[], gym.Env], cfg: TrainConfig, run_seed: int) -> None:

@@ -158,6 +158,42 @@ class DemoConfig:
 
 
 @dataclass(frozen=True)
+class FinetuneConfig:
+    """RL fine-tuning that keeps the behaviour-cloned actor (:mod:`anthro_stack.rl.finetune`).
+
+    Attributes:
+        method: ``"none"`` - plain DDPG (the paper's and the earlier presets); ``"ibrl"`` - the
+            cloned actor stays a frozen proposal, acting and the TD target take whichever of
+            its action and the RL actor's the critics rate higher; ``"residual"`` - a bounded,
+            zero-initialised residual on the frozen cloned actor. Both switch on at
+            ``demo.rl_start_epoch`` (the actor is cloned until then).
+        critics: size of the critic ensemble; the TD target takes the minimum (TD3: 2).
+        layer_norm: LayerNorm after every hidden layer of the critics.
+        target_noise: std of the Gaussian noise on the target action [action units] (TD3).
+        target_noise_clip: that noise is clipped to +-this [action units].
+        policy_delay: the actor steps once every this many critic steps (TD3: 2).
+        residual_bound: the residual's bound [action units] (method "residual").
+    """
+
+    method: str = "none"
+    critics: int = 2
+    layer_norm: bool = True
+    target_noise: float = 0.2
+    target_noise_clip: float = 0.5
+    policy_delay: int = 2
+    residual_bound: float = 0.2
+
+    def __post_init__(self) -> None:
+        if self.method not in ("none", "ibrl", "residual"):
+            raise ConfigError(f"finetune.method={self.method!r}; valid: none, ibrl, residual")
+        _check_range("finetune.critics", self.critics, 1, 64)
+        _check_range("finetune.target_noise", self.target_noise, 0.0, 2.0)
+        _check_range("finetune.target_noise_clip", self.target_noise_clip, 0.0, 2.0)
+        _check_range("finetune.policy_delay", self.policy_delay, 1, 100)
+        _check_range("finetune.residual_bound", self.residual_bound, 0.0, 2.0, lo_open=True)
+
+
+@dataclass(frozen=True)
 class LoopConfig:
     """The training loop (paper 5.2).
 
@@ -215,10 +251,16 @@ class TrainConfig:
     demo: DemoConfig = field(default_factory=DemoConfig)
     loop: LoopConfig = field(default_factory=LoopConfig)
     schedule: ClipSchedule = field(default_factory=ClipSchedule)
+    finetune: FinetuneConfig = field(default_factory=FinetuneConfig)
 
     def __post_init__(self) -> None:
         if self.task not in ("push", "pick_and_place"):
             raise ConfigError(f"task={self.task!r}; valid: push, pick_and_place")
+        if self.finetune.method != "none" and self.demo.mode != "bc":
+            raise ConfigError(
+                f"finetune.method={self.finetune.method!r} fine-tunes a cloned actor and needs "
+                'demo.mode = "bc"'
+            )
 
     def to_dict(self) -> dict[str, object]:
         return asdict(self)

@@ -28,6 +28,7 @@ from anthro_stack.fileio import atomic_path
 from anthro_stack.rl.collector import EpisodeJob, ProcessCollector, run_episode
 from anthro_stack.rl.config import TrainConfig
 from anthro_stack.rl.ddpg import DDPG
+from anthro_stack.rl.finetune import FinetuneAgent
 from anthro_stack.rl.her import EpisodeBuffer
 
 CHECKPOINT = "checkpoint.pt"
@@ -60,6 +61,13 @@ class Demonstrations:
     a: np.ndarray
 
 
+def make_agent(cfg: TrainConfig, n_obs: int, n_goal: int, n_action: int, gamma: float) -> DDPG:
+    """The run's agent: plain DDPG, or the fine-tuning agent when ``finetune.method`` says so."""
+    if cfg.finetune.method == "none":
+        return DDPG(n_obs, n_goal, n_action, cfg.ddpg, cfg.demo, gamma)
+    return FinetuneAgent(n_obs, n_goal, n_action, cfg.ddpg, cfg.demo, gamma, cfg.finetune)
+
+
 class Trainer:
     """Holds one run's agent, buffers, RNG and logs."""
 
@@ -88,7 +96,7 @@ class Trainer:
         self.goal_size = int(space["desired_goal"].shape[0])  # type: ignore[index]
         self.action_size = int(self.env.action_space.shape[0])  # type: ignore[index]
         gamma = cfg.ddpg.gamma if cfg.ddpg.gamma > 0 else 1.0 - 1.0 / self.T
-        self.agent = DDPG(n, self.goal_size, self.action_size, cfg.ddpg, cfg.demo, gamma)
+        self.agent = make_agent(cfg, n, self.goal_size, self.action_size, gamma)
         self.buffer = EpisodeBuffer(
             cfg.her.buffer_episodes, self.T, n, self.goal_size, self.action_size
         )

@@ -5,8 +5,10 @@ writing it checks, in order of severity:
 
 1. **E-stop** (latched by :meth:`estop`): controlled stop within limits, then hold; cleared only
    by :meth:`reset`.
-2. **Feedback** (latched): a state older than ``feedback_timeout``, a non-finite state or a fault
-   reported by the target -> stop and hold; cleared by :meth:`reset` once feedback is good.
+2. **Feedback** (latched): a state older than ``feedback_timeout``, a non-finite state, a position
+   further than ``feedback_position_margin`` outside the position bounds (it cannot be true: the
+   stream never goes there) or a fault reported by the target -> stop and hold
+   (``FAULT_FEEDBACK``); cleared by :meth:`reset` once feedback is good.
 3. **Watchdog**: no :meth:`feed` (a new policy action) for longer than ``command_timeout`` ->
    stop and hold until the next feed.
 4. **Refused input**: a non-finite or mis-shaped wish -> stop and hold for this tick (counted).
@@ -28,10 +30,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from anthro_stack.config import GuardConfig
+from anthro_stack.robot import JOINTS
 from anthro_stack.safety.limits import (
     FRACTIONS,
     StreamLimits,
     all_finite,
+    check_feedback,
     limit_rate,
     limit_rate_kernel,
 )
@@ -76,6 +80,11 @@ class SafetyGuard:
         limit_rate(mid, zero, zero, mid, limits, self.dt, config.tolerance)
         limit_rate(mid, zero, zero, None, limits, self.dt, config.tolerance)
         all_finite(mid, zero)
+        arm, hand = config.feedback_position_margin
+        margin = np.array([arm] * (self.n - 1) + [hand])
+        self.plausible_lower = limits.lower - margin
+        self.plausible_upper = limits.upper + margin
+        check_feedback(mid, self.plausible_lower, self.plausible_upper)
         self.q = np.zeros(self.n)
         self.v = np.zeros(self.n)
         self.a = np.zeros(self.n)
@@ -114,6 +123,8 @@ class SafetyGuard:
     def reset(self) -> bool:
         """Clear a latched e-stop or feedback fault; refused while feedback is still bad."""
         problem = self._feedback_problem()
+        if problem is None:
+            problem = self._check_plausible(self.target.read_state().position)
         if problem is not None:
             self._event(f"reset refused: {problem}")
             return False
@@ -134,7 +145,10 @@ class SafetyGuard:
         now = target.now()
         status = Status.OK
         if self.fault is None:
-            problem = self._feedback_problem(target.read_state(), now)
+            state = target.read_state()
+            problem = self._feedback_problem(state, now)
+            if problem is None:
+                problem = self._check_plausible(state.position)
             if problem is not None:
                 self.fault = problem
                 self._event(f"fault: {problem}")
@@ -209,6 +223,22 @@ class SafetyGuard:
         if faults:
             return "target fault: " + "; ".join(faults)
         return None
+
+    def _check_plausible(self, position: np.ndarray) -> str | None:
+        """None if a finite measured position can be true, else the fault's message."""
+        j = check_feedback(
+            np.ascontiguousarray(position, dtype=np.float64),
+            self.plausible_lower,
+            self.plausible_upper,
+        )
+        if j < 0:
+            return None
+        name = JOINTS[j] if self.n == len(JOINTS) else f"joint {j}"
+        return (
+            f"implausible feedback: {name} measured at {float(position[j]):.4f}, outside "
+            f"[{self.plausible_lower[j]:.4f}, {self.plausible_upper[j]:.4f}] (the position "
+            "bounds plus guard.feedback_position_margin)"
+        )
 
     def _event(self, what: str) -> None:
         self.counters.events.append((self.target.now(), what))

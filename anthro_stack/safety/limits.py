@@ -236,6 +236,17 @@ def all_finite(x: np.ndarray, y: np.ndarray) -> bool:
     return True
 
 
+@njit(cache=True)
+def check_feedback(q_measured: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> int:
+    """Plausibility of one measured state in one compiled pass: -1 if ``lower <= q_measured
+    <= upper`` for every joint, else the index of the first joint outside (its measurement
+    cannot be true)."""
+    for j in range(q_measured.size):
+        if q_measured[j] < lower[j] or q_measured[j] > upper[j]:
+            return j
+    return -1
+
+
 def limit_rate(
     q: np.ndarray,
     v: np.ndarray,

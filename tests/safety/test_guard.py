@@ -144,3 +144,30 @@ def test_raw_mode_passes_jumps_but_keeps_position_bounds():
     guard.tick(far)
     q = target.commands[-1].position
     assert np.all(q <= LIM.upper) and q[0] == far[0]
+
+
+def test_feedback_outside_the_limits_faults_naming_the_joint():
+    """A well-formed state far outside a joint's limits cannot be true: fault at once, and the
+    stream is not moved towards it."""
+    target, guard = make()
+    guard.feed()
+    guard.tick(Q0)
+    target.q = target.q.copy()
+    target.q[5] = LIM.upper[5] + 0.5  # wrist_flexion, 0.5 rad past its bound
+    assert guard.tick(Q0) is Status.FAULT_FEEDBACK
+    assert "wrist_flexion" in guard.fault and "implausible" in guard.fault
+    written = target.commands[-1].position
+    assert written[5] <= LIM.upper[5]
+    target.q[5] = LIM.upper[5] + 0.5  # (the kinematic target follows the written stream)
+    assert not guard.reset()  # refused while the feedback is still implausible
+    target.q[5] = LIM.upper[5]
+    assert guard.reset() and guard.tick(Q0) is not Status.FAULT_FEEDBACK
+
+
+def test_feedback_just_past_the_bounds_is_plausible():
+    """Contact can push a joint slightly past the stream's bounds (measured <= 0.02 rad)."""
+    target, guard = make()
+    guard.feed()
+    target.q = target.q.copy()
+    target.q[0] = LIM.upper[0] + 0.03
+    assert guard.tick(Q0) is not Status.FAULT_FEEDBACK

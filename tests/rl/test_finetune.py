@@ -1,0 +1,130 @@
+"""Fine-tuning on a cloned actor: the residual starts at the clone and stays within its bound,
+IBRL's acting rule picks by the critics, the ensemble is K critics, and runs resume exactly."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from anthro_stack.config import ConfigError
+from anthro_stack.rl.config import DemoConfig, FinetuneConfig, TrainConfig
+from anthro_stack.rl.finetune import CriticEnsemble, FinetuneAgent
+from anthro_stack.rl.train import Trainer, train
+from tests.rl.test_learning import TINY, make_point_reach, point_reach_demos
+
+
+def finetune_config(method: str, **loop: int) -> TrainConfig:
+    return dataclasses.replace(
+        TINY,
+        demo=DemoConfig(
+            mode="bc", recorded_clip_limit=0.5, pretrain_bc_steps=300, rl_start_epoch=1,
+            bc_weight=0.0,
+        ),
+        finetune=FinetuneConfig(method=method, residual_bound=0.2),
+        loop=dataclasses.replace(
+            TINY.loop, **{"epochs": 2, "episodes_per_epoch": 4, "eval_episodes": 4, **loop}
+        ),
+    )  # fmt: skip
+
+
+def test_critic_ensemble_members_are_independent_linear_stacks():
+    torch.manual_seed(0)
+    ens = CriticEnsemble(3, 5, 2, 16, 2, layer_norm=False)
+    x, a = torch.randn(7, 5), torch.randn(7, 2)
+    q = ens(x, a)
+    assert q.shape == (3, 7)
+    for k in range(3):  # member k by hand: plain matmuls with its own weights
+        h = torch.cat([x, a], -1)
+        for layer in ens.layers:
+            h = torch.relu(h @ layer.weight[k] + layer.bias[k])
+        ref = (h @ ens.head.weight[k] + ens.head.bias[k]).squeeze(-1)
+        torch.testing.assert_close(q[k], ref)
+
+
+def test_finetune_needs_bc_demonstrations():
+    with pytest.raises(ConfigError, match=r"finetune\.method"):
+        FinetuneConfig(method="sac")
+    with pytest.raises(ConfigError, match=r'demo\.mode = "bc"'):
+        dataclasses.replace(TINY, finetune=FinetuneConfig(method="ibrl"))
+
+
+@pytest.mark.parametrize("method", ["residual", "ibrl"])
+def test_switch_starts_exactly_at_the_cloned_actor(tmp_path: Path, method: str):
+    cfg = finetune_config(method)
+    trainer = Trainer(cfg, make_point_reach, tmp_path, 0, point_reach_demos(20))
+    try:
+        trainer.pretrain(progress=False)
+        agent = trainer.agent
+        assert isinstance(agent, FinetuneAgent)
+        rng = np.random.default_rng(0)
+        o, g = rng.uniform(-1, 1, (64, 2)), rng.uniform(-1, 1, (64, 2))
+        before = agent.act(o, g)
+        agent.start_finetuning()
+        np.testing.assert_allclose(agent.act(o, g), before, atol=1e-6)
+        assert agent.bc_actor is not None
+        assert not any(w.requires_grad for w in agent.bc_actor.parameters())
+    finally:
+        trainer.close()
+
+
+def test_residual_never_leaves_its_bound(tmp_path: Path):
+    cfg = finetune_config("residual", epochs=2)
+    trainer = Trainer(cfg, make_point_reach, tmp_path, 0, point_reach_demos(20))
+    try:
+        trainer.pretrain(progress=False)
+        for _ in range(2):
+            trainer.run_epoch()
+        agent = trainer.agent
+        assert isinstance(agent, FinetuneAgent) and agent.bc_actor is not None
+        rng = np.random.default_rng(1)
+        o, g = rng.uniform(-2, 2, (512, 2)), rng.uniform(-2, 2, (512, 2))
+        x = agent.inputs(o, g)
+        with torch.no_grad():
+            gap = (agent.actor(x) - agent.bc_actor(x)).abs().max().item()
+        assert 0 < gap <= cfg.finetune.residual_bound + 1e-6  # it learned, within the bound
+    finally:
+        trainer.close()
+
+
+def test_ibrl_acts_with_the_higher_rated_proposal(tmp_path: Path):
+    cfg = finetune_config("ibrl")
+    trainer = Trainer(cfg, make_point_reach, tmp_path, 0, point_reach_demos(10))
+    try:
+        agent = trainer.agent
+        assert isinstance(agent, FinetuneAgent)
+        agent.start_finetuning()
+        assert agent.bc_actor is not None
+        with torch.no_grad():  # make the RL actor differ from the clone
+            for w in agent.actor.parameters():
+                w.add_(0.5 * torch.randn_like(w))
+        rng = np.random.default_rng(2)
+        o, g = rng.uniform(-1, 1, (256, 2)), rng.uniform(-1, 1, (256, 2))
+        x = agent.inputs(o, g)
+        with torch.no_grad():
+            a_bc, a_rl = agent.bc_actor(x), agent.actor(x)
+            q_bc = agent.critic(x, a_bc).min(0).values
+            q_rl = agent.critic(x, a_rl).min(0).values
+        chosen = torch.as_tensor(agent.act(o, g))
+        pick_rl = q_rl > q_bc
+        assert 0 < int(pick_rl.sum()) < len(pick_rl)  # both proposals win somewhere
+        torch.testing.assert_close(chosen[pick_rl], a_rl[pick_rl])
+        torch.testing.assert_close(chosen[~pick_rl], a_bc[~pick_rl])
+    finally:
+        trainer.close()
+
+
+@pytest.mark.parametrize("method", ["residual", "ibrl"])
+def test_finetune_run_resumes_exactly(tmp_path: Path, method: str):
+    cfg = finetune_config(method, epochs=3)
+    demos = point_reach_demos(10)
+    full = train(cfg, make_point_reach, tmp_path / "full", 3, demos, progress=False)
+    two = dataclasses.replace(cfg, loop=dataclasses.replace(cfg.loop, epochs=2))
+    train(two, make_point_reach, tmp_path / "part", 3, demos, progress=False)
+    resumed = train(cfg, make_point_reach, tmp_path / "part", 3, demos, resume=True,
+                    progress=False)  # fmt: skip
+    for k in ("success_rate", "critic_loss", "q_mean", "env_steps"):
+        assert resumed[0][k] == full[2][k], k
