@@ -115,8 +115,10 @@ def cmd_eval(args: argparse.Namespace) -> int:
 
         command = (
             f"anthro-stack eval --task {args.task} --policy {policy} "
-            f"--episodes {args.episodes} --seed {args.seed}"
+            f"--episodes {args.episodes} --seed {args.seed} --write-card"
         )
+        # the scripted expert on the same seeds, for the card's comparison
+        expert = deploy.run(args.task, "expert", args.episodes, args.seed)
         card = write_model_card(
             Path(policy),
             read_metadata(Path(policy)),
@@ -124,11 +126,18 @@ def cmd_eval(args: argparse.Namespace) -> int:
             result.successes,
             command,
             commit,
+            summary=result.summary(),
+            expert_summary=expert.summary(),
         )
         print(f"model card: {card}")
+    m = result.summary()
     print(
         f"eval {args.task}, policy {policy}: {sum(result.successes)}/{len(result.successes)} "
-        f"= {100 * result.success_rate:.1f} %, seeds {result.seeds[0]}..{result.seeds[-1]}"
+        f"= {100 * result.success_rate:.1f} %, seeds {result.seeds[0]}..{result.seeds[-1]}\n"
+        f"  mean return {m['mean_return']:.2f}, mean steps to success "
+        f"{m['mean_steps_to_success']:.1f}, RMS commanded acceleration "
+        f"{m['rms_acceleration']:.3f} rad/s^2, RMS jerk {m['rms_jerk']:.2f} rad/s^3, "
+        f"ticks at a limit {100 * m['at_limit_fraction']:.2f} %"
     )
     return 0
 

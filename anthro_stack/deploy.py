@@ -21,6 +21,27 @@ from anthro_stack.runtime import OnnxPolicy
 from anthro_stack.types import JointCommand
 
 
+@dataclass(frozen=True)
+class EpisodeMetrics:
+    """What one episode measured, beyond success.
+
+    Attributes:
+        episode_return: sum of the sparse rewards (-1 per step the cube is off the goal).
+        steps_to_success: first policy step (1-based) at which the task was solved, or None.
+        rms_acceleration, rms_jerk: RMS over ticks and arm joints of the commanded joint
+            acceleration [rad/s^2] and jerk [rad/s^3] (finite differences of the stream the
+            guard wrote, as in the ``deploy --plot`` figure).
+        at_limit_fraction: fraction of ticks on which some arm joint's commanded velocity,
+            acceleration or jerk was within 1 % of its configured limit.
+    """
+
+    episode_return: float
+    steps_to_success: int | None
+    rms_acceleration: float
+    rms_jerk: float
+    at_limit_fraction: float
+
+
 @dataclass
 class DeployResult:
     seeds: list[int]
@@ -29,10 +50,46 @@ class DeployResult:
     commands: list[JointCommand] = field(default_factory=list)
     statuses: dict[str, int] = field(default_factory=dict)  # ticks per status (CAN runs)
     faults: list[str] = field(default_factory=list)
+    metrics: list[EpisodeMetrics] = field(default_factory=list)
 
     @property
     def success_rate(self) -> float:
         return float(np.mean(self.successes)) if self.successes else float("nan")
+
+    def summary(self) -> dict[str, float]:
+        """Means over the episodes (steps to success over the successful ones)."""
+        m = self.metrics
+        steps = [x.steps_to_success for x in m if x.steps_to_success is not None]
+        mean = lambda xs: float(np.mean(xs)) if len(xs) else float("nan")  # noqa: E731
+        return {
+            "success_rate": self.success_rate,
+            "mean_return": mean([x.episode_return for x in m]),
+            "mean_steps_to_success": mean(steps),
+            "rms_acceleration": mean([x.rms_acceleration for x in m]),
+            "rms_jerk": mean([x.rms_jerk for x in m]),
+            "at_limit_fraction": mean([x.at_limit_fraction for x in m]),
+        }
+
+
+def stream_smoothness(
+    commands: list[JointCommand], v_max: np.ndarray, a_max: np.ndarray, j_max: np.ndarray,
+    dt: float,
+) -> tuple[float, float, float]:  # fmt: skip
+    """(RMS acceleration, RMS jerk, fraction of ticks at a limit) of the arm joints of a
+    written stream (see :class:`EpisodeMetrics`)."""
+    Q = np.array([c.position[:7] for c in commands])
+    if len(Q) < 4:
+        return float("nan"), float("nan"), float("nan")
+    V = np.diff(Q, axis=0) / dt
+    A = np.diff(V, axis=0) / dt
+    Jk = np.diff(A, axis=0) / dt
+    near = 0.99
+    at = (
+        (np.abs(V[2:]) >= near * v_max[:7]).any(1)
+        | (np.abs(A[1:]) >= near * a_max[:7]).any(1)
+        | (np.abs(Jk) >= near * j_max[:7]).any(1)
+    )
+    return float(np.sqrt(np.mean(A**2))), float(np.sqrt(np.mean(Jk**2))), float(at.mean())
 
 
 def make_policy(task: str, policy: str | Path) -> tuple[ScriptedExpert | OnnxPolicy, float]:
@@ -57,6 +114,10 @@ def run(
 ) -> DeployResult:
     agent, clip = make_policy(task, policy)
     env = gym.make(ENV_IDS[task], render_mode="rgb_array" if record else None)
+    limits = env.unwrapped.config.limits  # type: ignore[attr-defined]
+    v_max, a_max, j_max = (
+        np.array(x) for x in (limits.max_velocity, limits.max_acceleration, limits.max_jerk)
+    )
     result = DeployResult([], [])
     bar = tqdm(range(episodes), desc=f"deploy {task}", unit="ep", disable=not progress)
     for i in bar:
@@ -65,20 +126,29 @@ def run(
         if isinstance(agent, ScriptedExpert):
             agent.reset()
         target = env.unwrapped.target  # type: ignore[attr-defined]
-        target.log = result.commands if (log_commands and i == 0) else None
+        episode_log: list[JointCommand] = []
+        target.log = episode_log
         info: dict[str, object] = {"is_success": False}
         steps = env.spec.max_episode_steps if env.spec and env.spec.max_episode_steps else 150
+        episode_return, first_success = 0.0, None
         for t in range(steps):
             if isinstance(agent, ScriptedExpert):
                 a = agent.act(obs)
             else:
                 a = agent.act(obs["observation"], obs["desired_goal"])
-            obs, _, term, trunc, info = env.step(a.astype(np.float32))
+            obs, reward, term, trunc, info = env.step(a.astype(np.float32))
+            episode_return += float(reward)
+            if first_success is None and info["is_success"]:
+                first_success = t + 1
             if record and i == 0 and t % 2 == 0:
                 result.frames.append(env.render())  # type: ignore[arg-type]
             if term or trunc:
                 break
         target.log = None
+        if log_commands and i == 0:
+            result.commands.extend(episode_log)
+        rms_a, rms_j, at_limit = stream_smoothness(episode_log, v_max, a_max, j_max, target.dt)
+        result.metrics.append(EpisodeMetrics(episode_return, first_success, rms_a, rms_j, at_limit))
         result.seeds.append(s)
         result.successes.append(bool(info["is_success"]))
         bar.write(f"episode {i} seed {s}: {'success' if info['is_success'] else 'failure'}")

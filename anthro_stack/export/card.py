@@ -16,9 +16,13 @@ def write_model_card(
     successes: list[bool],
     eval_command: str,
     eval_commit: str | None = None,
+    summary: dict[str, float] | None = None,
+    expert_summary: dict[str, float] | None = None,
 ) -> Path:
     """``MODEL_CARD.md`` in ``folder`` from the policy metadata and a measured evaluation
-    (``eval_commit``: the code the evaluation ran on, when known)."""
+    (``eval_commit``: the code the evaluation ran on, when known; ``summary`` and
+    ``expert_summary``: :meth:`anthro_stack.deploy.DeployResult.summary` of the policy and of
+    the scripted expert on the same seeds)."""
     tr = meta.get("training", {})
     cfg = tr.get("config", {})
     rate = 100.0 * sum(successes) / max(len(successes), 1)
@@ -26,7 +30,7 @@ def write_model_card(
     lines = [
         f"# Policy: {meta['task']}",
         "",
-        f"DDPG + HER actor for `{env_id}`, "
+        f"{_describe(meta)} for `{env_id}`, "
         "exported with its normalizer folded in (`policy.onnx`, `policy.pt`; weights and "
         "metadata in `policy.safetensors` and `policy.json`).",
         "",
@@ -36,6 +40,7 @@ def write_model_card(
         f"- evaluation seeds: {seeds[0]} .. {seeds[-1]} (consecutive)",
         f"- command: `{eval_command}`",
         *([f"- evaluated at commit `{eval_commit}`"] if eval_commit else []),
+        *_comparison(summary, expert_summary),
         "",
         "## Made by",
         f"- training run: `{tr.get('run')}`, seed {tr.get('seed')}, {tr.get('epochs')} epochs, "
@@ -60,3 +65,30 @@ def write_model_card(
     path = Path(folder) / "MODEL_CARD.md"
     write_bytes_atomic(path, "\n".join(lines).encode())
     return path
+
+
+def _describe(meta: dict[str, Any]) -> str:
+    kind = meta["network"].get("kind", "mlp")
+    return {
+        "mlp": "DDPG + HER actor",
+        "residual": "Behaviour-cloned actor plus a bounded RL residual (TD3 + HER)",
+        "ibrl": "IBRL policy (frozen behaviour-cloned proposal, RL actor, critic choosing)",
+    }.get(kind, kind)
+
+
+def _comparison(summary: dict[str, float] | None, expert: dict[str, float] | None) -> list[str]:
+    if summary is None:
+        return []
+    rows = [
+        ("success rate", "success_rate", "{:.3f}"),
+        ("mean episode return", "mean_return", "{:.2f}"),
+        ("mean steps to success", "mean_steps_to_success", "{:.1f}"),
+        ("RMS commanded joint acceleration [rad/s²]", "rms_acceleration", "{:.3f}"),
+        ("RMS commanded joint jerk [rad/s³]", "rms_jerk", "{:.2f}"),
+        ("fraction of ticks at a limit", "at_limit_fraction", "{:.4f}"),
+    ]
+    out = ["", "| on the same seeds | this policy | scripted expert |", "|---|---|---|"]
+    for label, key, fmt in rows:
+        theirs = fmt.format(expert[key]) if expert is not None else "-"
+        out.append(f"| {label} | {fmt.format(summary[key])} | {theirs} |")
+    return out

@@ -6,12 +6,14 @@ import json
 from pathlib import Path
 from typing import Any
 
+from torch import nn
+
 from anthro_stack.config import load_controller_config
 from anthro_stack.envs.layout import LAYOUT_VERSION, layout_dict
 from anthro_stack.export.policy import save_policy
 from anthro_stack.rl.config import TrainConfig
-from anthro_stack.rl.ddpg import DDPG
-from anthro_stack.rl.train import load_checkpoint
+from anthro_stack.rl.finetune import FinetuneAgent
+from anthro_stack.rl.train import load_checkpoint, make_agent
 
 
 def package_run(
@@ -24,8 +26,18 @@ def package_run(
     cfg = from_dict(TrainConfig, json.loads(state["config"]))
     layout = layout_dict(cfg.task)
     n_obs = int(layout["policy_input_size"]) - 3  # type: ignore[call-overload]
-    agent = DDPG(n_obs, 3, 4, cfg.ddpg, cfg.demo, gamma=0.98)
+    agent = make_agent(cfg, n_obs, 3, 4, gamma=0.98)  # (the discount is not used here)
     agent.load_state_dict(state["agent"])
+    network: dict[str, Any] = {"kind": "mlp"}
+    module: nn.Module = agent.actor
+    if isinstance(agent, FinetuneAgent) and agent.finetuning:
+        module = agent.policy()
+        ft = cfg.finetune
+        network = {"kind": ft.method}
+        if ft.method == "residual":
+            network["residual_bound"] = ft.residual_bound
+        else:
+            network.update(critics=ft.critics, layer_norm=ft.layer_norm)
     ctrl = load_controller_config()
     epoch = int(state["epoch"])
     meta: dict[str, Any] = {
@@ -33,6 +45,7 @@ def package_run(
         "layout_version": LAYOUT_VERSION,
         "layout": layout,
         "network": {
+            **network,
             "input_size": n_obs + 3,
             "action_size": 4,
             "hidden": cfg.ddpg.hidden,
@@ -68,7 +81,7 @@ def package_run(
     }
     save_policy(
         Path(out),
-        agent.actor,
+        module,
         agent.o_norm.mean,
         agent.o_norm.std,
         agent.g_norm.mean,

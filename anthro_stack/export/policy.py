@@ -40,10 +40,13 @@ class ExportError(RuntimeError):
 
 
 class NormalizedPolicy(nn.Module):
-    """x (raw policy input) -> clip -> standardize -> clip -> actor -> action."""
+    """x (raw policy input) -> clip -> standardize -> clip -> actor -> action.
+
+    ``actor`` is any module from normalized input to action: the DDPG actor, or a fine-tuned
+    policy (:class:`~anthro_stack.rl.finetune.ResidualPolicy`, :class:`IBRLPolicy`)."""
 
     def __init__(
-        self, actor: Actor, mean: np.ndarray, std: np.ndarray, clip_obs: float, clip_norm: float
+        self, actor: nn.Module, mean: np.ndarray, std: np.ndarray, clip_obs: float, clip_norm: float
     ) -> None:
         super().__init__()
         self.actor = actor
@@ -82,9 +85,32 @@ def versions() -> dict[str, str]:
     return out
 
 
+def build_actor(net: dict[str, Any]) -> nn.Module:
+    """The acting module described by a policy's ``network`` metadata (weights not loaded).
+
+    ``network.kind``: ``"mlp"`` (the DDPG actor; the default for older policies),
+    ``"residual"`` (frozen cloned actor + bounded residual) or ``"ibrl"`` (cloned actor, RL
+    actor and the critic ensemble that chooses between them)."""
+    from anthro_stack.rl.finetune import CriticEnsemble, IBRLPolicy, ResidualPolicy
+
+    kind = net.get("kind", "mlp")
+    n_in, n_act = net["input_size"], net["action_size"]
+    hidden, layers = net["hidden"], net["layers"]
+    if kind == "mlp":
+        return Actor(n_in, n_act, hidden, layers)
+    bc = Actor(n_in, n_act, hidden, layers)
+    if kind == "residual":
+        return ResidualPolicy(bc, n_in, n_act, hidden, layers, float(net["residual_bound"]))
+    if kind == "ibrl":
+        critic = CriticEnsemble(int(net["critics"]), n_in, n_act, hidden, layers,
+                                bool(net["layer_norm"]))  # fmt: skip
+        return IBRLPolicy(bc, Actor(n_in, n_act, hidden, layers), critic)
+    raise ExportError(f"network.kind={kind!r}; valid: mlp, residual, ibrl")
+
+
 def save_policy(
     folder: Path,
-    actor: Actor,
+    actor: nn.Module,
     o_mean: np.ndarray,
     o_std: np.ndarray,
     g_mean: np.ndarray,
@@ -123,7 +149,7 @@ def load_policy(folder: Path) -> tuple[NormalizedPolicy, dict[str, Any]]:
     except Exception as exc:  # safetensors raises several types on damaged files
         raise ExportError(f"{folder / WEIGHTS_FILE} is corrupt or missing: {exc}") from exc
     net = meta["network"]
-    actor = Actor(net["input_size"], net["action_size"], net["hidden"], net["layers"])
+    actor = build_actor(net)
     actor.load_state_dict(
         {k[len("actor.") :]: v for k, v in tensors.items() if k.startswith("actor.")}
     )
@@ -169,7 +195,9 @@ def export_policy(
     if unknown:
         raise ExportError(f"unknown format(s) {sorted(unknown)}; valid: onnx, torchscript")
     if "torchscript" in formats:
-        scripted = torch.jit.script(policy)
+        # traced, not scripted: every policy kind is a fixed graph (no data-dependent
+        # control flow; IBRL's choice is a torch.where), and parity is checked below
+        scripted = torch.jit.trace(policy, (torch.as_tensor(x[:2]),))
         with atomic_path(folder / "policy.pt") as tmp:  # renamed only if parity holds
             torch.jit.save(scripted, str(tmp))
             loaded: torch.jit.ScriptModule = torch.jit.load(str(tmp))

@@ -73,7 +73,7 @@ class CriticEnsemble(nn.Module):
 
     def forward(self, x: torch.Tensor, a: torch.Tensor) -> torch.Tensor:
         h = torch.cat([x, a], dim=-1)
-        h = h.unsqueeze(0).expand(self.k, *h.shape) if h.dim() == 2 else h
+        h = h.unsqueeze(0).expand(self.k, -1, -1) if h.dim() == 2 else h
         for layer, norm in zip(self.layers, self.norms, strict=True):
             h = F.relu(norm(layer(h)))
         return self.head(h).squeeze(-1)
@@ -93,8 +93,7 @@ class ResidualPolicy(nn.Module):
         self.bound = float(bound)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        with torch.no_grad():
-            base = self.bc(x)
+        base = self.bc(x).detach()  # frozen: no gradient into the cloned actor
         return torch.clamp(base + self.bound * self.residual(x), -1.0, 1.0)
 
 

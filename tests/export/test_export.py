@@ -173,3 +173,29 @@ def test_observation_hand_state_equals_pybullet_link_state(task):
             np.testing.assert_allclose(o[sl["ee_linear_velocity"]], lin, atol=1e-6)
             np.testing.assert_allclose(o[sl["ee_angular_velocity"]], ang, atol=1e-6)
     env.close()
+
+
+@pytest.mark.parametrize("kind", ["residual", "ibrl"])
+def test_fine_tuned_policies_export_with_parity(tmp_path: Path, kind: str):
+    """Both fine-tuned kinds become one graph (the IBRL choice included) that onnxruntime and
+    TorchScript run like the eager module, and that the runtime loads without torch."""
+    from anthro_stack.export.policy import build_actor
+
+    folder = make_policy_folder(tmp_path / "push")
+    meta = json.loads((folder / "policy.json").read_text())
+    meta.pop("format"), meta.pop("versions")
+    extra = {"residual_bound": 0.2} if kind == "residual" else {"critics": 2, "layer_norm": True}
+    meta["network"] = {**meta["network"], "kind": kind, **extra}
+    torch.manual_seed(1)
+    module = build_actor(meta["network"])
+    with torch.no_grad():  # non-trivial residual / RL actor
+        for w in module.parameters():
+            w.add_(0.05 * torch.randn_like(w))
+    rng = np.random.default_rng(0)
+    n = meta["network"]["input_size"]
+    save_policy(folder, module, rng.normal(size=n - 3), rng.uniform(0.5, 2, n - 3),
+                rng.normal(size=3), rng.uniform(0.5, 2, 3), meta)  # fmt: skip
+    diffs = export_policy(folder)
+    assert diffs["onnx"] <= 1e-5 and diffs["torchscript"] <= 1e-5
+    policy, _ = load_policy(folder)
+    assert type(policy.actor).__name__ == {"residual": "ResidualPolicy", "ibrl": "IBRLPolicy"}[kind]
