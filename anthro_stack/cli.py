@@ -148,7 +148,7 @@ def cmd_package(args: argparse.Namespace) -> int:
     extra = {
         k: v
         for k, v in (
-            ("command", args.command),
+            ("command", args.training_command),
             ("commit", args.commit),
             ("wall_clock", args.wall_clock),
         )
@@ -342,7 +342,12 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("package", help="turn a training run's checkpoint into a policy folder")
     p.add_argument("--run", required=True, help="run folder with checkpoint.pt")
     p.add_argument("--out", required=True, help="policy folder, e.g. policies/push")
-    p.add_argument("--command", default="", help="the training command (for the model card)")
+    p.add_argument(
+        "--command",
+        dest="training_command",
+        default="",
+        help="the training command (for the model card)",
+    )
     p.add_argument("--commit", default="", help="the commit that trained it")
     p.add_argument("--wall-clock", default="", help="training wall clock, e.g. '62 min'")
     p.add_argument(

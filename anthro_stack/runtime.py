@@ -53,6 +53,20 @@ class OnnxPolicy:
                 meta[k] = json.loads(v)
             except json.JSONDecodeError:
                 meta[k] = v
+        json_path = Path(folder) / "policy.json"
+        if json_path.is_file():
+            # policy.json and the ONNX metadata are written from the same dict; a folder
+            # where they differ was edited or mixed from two exports: run neither.
+            try:
+                side = json.loads(json_path.read_text())
+            except json.JSONDecodeError as exc:
+                raise PolicyLoadError(f"{json_path} is corrupt: {exc}") from exc
+            differ = sorted(k for k in set(side) | set(meta) if side.get(k) != meta.get(k))
+            if differ:
+                raise PolicyLoadError(
+                    f"{json_path} and {path} disagree on {', '.join(differ)}; re-export the "
+                    "policy (`anthro-stack export`)"
+                )
         if int(meta["layout_version"]) != LAYOUT_VERSION:
             raise PolicyLoadError(
                 f"{path}: observation layout v{meta['layout_version']}, this "

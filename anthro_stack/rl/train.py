@@ -3,16 +3,21 @@
 Per epoch (paper 5.2): set the clip limit from the schedule; ``episodes_per_epoch`` episodes,
 an update (``gradient_steps`` gradient steps, then a target-network step) after every
 ``episodes_per_update`` of them; then ``eval_episodes`` deterministic episodes with fixed seeds.
-Every epoch appends a CSV row and TensorBoard scalars and writes a checkpoint atomically
-(temp file, then rename) with networks, optimizers, normalizers, RNG states, the episode
-counter and the epoch; the replay buffer goes next to it. ``resume`` continues exactly: episode
-seeds derive from the run seed and the episode counter, and all random state is restored.
+Every epoch commits its state in one atomic step (:meth:`Trainer.save`): the replay buffer is
+written to ``buffer-<episodes>.npz``, then the checkpoint (networks, optimizers, normalizers, RNG
+states, the episode counter, the epoch, the progress rows so far and the name of that buffer
+file) is renamed into place as ``checkpoint.pt`` - that rename is the commit. ``progress.csv``
+is derived from the committed checkpoint, and older buffer files are removed after it. A kill
+at any point leaves either the old or the new epoch, never a mixture: no duplicated row, no
+buffer of another epoch. ``resume`` continues exactly: episode seeds derive from the run seed
+and the episode counter, and all random state is restored.
 """
 
 from __future__ import annotations
 
 import csv
 import json
+import pickle
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -32,7 +37,7 @@ from anthro_stack.rl.finetune import FinetuneAgent
 from anthro_stack.rl.her import EpisodeBuffer
 
 CHECKPOINT = "checkpoint.pt"
-BUFFER = "buffer.npz"
+PROGRESS = "progress.csv"
 CSV_FIELDS = (
     "epoch",
     "success_rate",
@@ -104,6 +109,10 @@ class Trainer:
         self.epoch = 0
         self.episodes = 0
         self.env_steps = 0
+        #: the progress rows of the epochs run so far (committed with each checkpoint)
+        self.rows: list[dict[str, float]] = []
+        #: called with the name of each step of :meth:`save` (tests kill the commit there)
+        self.commit_hook: Callable[[str], None] | None = None
         if demos is not None and cfg.demo.mode != "none":
             d = demos
             if cfg.demo.episodes:
@@ -261,7 +270,13 @@ class Trainer:
         return row
 
     # --- persistence ----------------------------------------------------------------------
+    def _step(self, name: str) -> None:
+        if self.commit_hook is not None:
+            self.commit_hook(name)
+
     def save(self) -> None:
+        """Commit this epoch's state atomically (module docstring)."""
+        buffer_name = f"buffer-{self.episodes:09d}.npz"
         state = {
             "format": "anthro_stack.rl.checkpoint/1",
             "agent": self.agent.state_dict(),
@@ -272,12 +287,30 @@ class Trainer:
             "rng": json.dumps(self.rng.bit_generator.state),
             "torch_rng": torch.get_rng_state(),
             "config": json.dumps(self.cfg.to_dict()),
+            "rows": json.dumps(self.rows),
+            "buffer_file": buffer_name,
+            "buffer_shape": [self.buffer.size, self.buffer.next],
         }
-
-        with atomic_path(self.out / BUFFER) as tmp, open(tmp, "wb") as f:
+        self._step("buffer")
+        with atomic_path(self.out / buffer_name) as tmp, open(tmp, "wb") as f:
             np.savez(f, **self.buffer.state_dict())  # type: ignore[arg-type]
+        self._step("checkpoint")
         with atomic_path(self.out / CHECKPOINT) as tmp:
             torch.save(state, tmp)
+            self._step("commit")
+        # committed; what follows is derived from the checkpoint and redone on resume
+        self._step("progress")
+        self._write_progress()
+        self._step("cleanup")
+        for old in self.out.glob("buffer-*.npz"):
+            if old.name != buffer_name:
+                old.unlink()
+
+    def _write_progress(self) -> None:
+        with atomic_path(self.out / PROGRESS) as tmp, open(tmp, "w", newline="") as f:
+            writer = csv.DictWriter(f, CSV_FIELDS)
+            writer.writeheader()
+            writer.writerows(self.rows)
 
     def load(self) -> None:
         path = self.out / CHECKPOINT
@@ -296,8 +329,23 @@ class Trainer:
         self.env_steps = int(state["env_steps"])
         self.rng.bit_generator.state = json.loads(state["rng"])
         torch.set_rng_state(state["torch_rng"])
-        with np.load(self.out / BUFFER) as data:
-            self.buffer.load_state_dict({k: data[k] for k in data.files})
+        self.rows = json.loads(state["rows"])
+        buffer_path = self.out / str(state["buffer_file"])
+        try:
+            with np.load(buffer_path) as data:
+                arrays = {k: data[k] for k in data.files}
+        except (OSError, ValueError) as exc:  # missing, truncated, or pickled object arrays
+            reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            msg = f"{buffer_path}: not a readable replay buffer ({reason})"
+            raise CheckpointError(msg) from exc
+        got = [int(arrays.get(k, np.array(-1))) for k in ("size", "next")]
+        if got != list(state["buffer_shape"]):
+            raise CheckpointError(
+                f"{buffer_path} holds a ring buffer at (size, next) = {got}, {path} expects "
+                f"{list(state['buffer_shape'])}; refusing to resume"
+            )
+        self.buffer.load_state_dict(arrays)
+        self._write_progress()  # derived from the committed checkpoint (no duplicate rows)
 
 
 def load_checkpoint(path: Path) -> dict[str, Any]:
@@ -306,8 +354,15 @@ def load_checkpoint(path: Path) -> dict[str, Any]:
         raise CheckpointError(f"no checkpoint at {path}")
     try:
         state = torch.load(path, map_location="cpu", weights_only=True)
-    except Exception as exc:  # torch raises several types for corrupt or unsafe files
-        raise CheckpointError(f"{path} is not a readable checkpoint: {exc}") from exc
+    except pickle.UnpicklingError as exc:
+        # torch's message spans several lines and suggests weights_only=False: never that.
+        raise CheckpointError(
+            f"{path} is not a readable checkpoint: refused by the safe loader (it holds "
+            "objects other than tensors and plain containers, which this project never writes)"
+        ) from exc
+    except Exception as exc:  # torch raises several types for corrupt or truncated files
+        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise CheckpointError(f"{path} is not a readable checkpoint: {reason}") from exc
     if not isinstance(state, dict) or state.get("format") != "anthro_stack.rl.checkpoint/1":
         raise CheckpointError(f"{path} is not an anthro_stack training checkpoint")
     return state
@@ -326,7 +381,6 @@ def train(
     out = Path(out)
     trainer = Trainer(cfg, make_env, out, seed, demos)
     try:
-        csv_path = out / "progress.csv"
         if resume:
             trainer.load()
         else:
@@ -337,8 +391,6 @@ def train(
             if cfg.demo.pretrain_bc_steps or cfg.demo.pretrain_critic_steps:
                 with open(out / "pretrain.json", "w") as f:
                     json.dump({**pre, "wall_s": time.perf_counter() - t0}, f, indent=2)
-            with open(csv_path, "w", newline="") as f:
-                csv.DictWriter(f, CSV_FIELDS).writeheader()
             # A checkpoint before epoch 0: a resume continues from here without pre-training
             # again, and ``loop.epochs = 0`` packages the pre-trained actor alone.
             trainer.save()
@@ -357,13 +409,12 @@ def train(
         for _ in bar:
             row = trainer.run_epoch()
             rows.append(row)
-            with open(csv_path, "a", newline="") as f:
-                csv.DictWriter(f, CSV_FIELDS).writerow(row)
+            trainer.rows.append(row)
+            trainer.save()  # the epoch's commit: checkpoint, buffer and row together
             for k, v in row.items():
                 if k != "epoch":
                     writer.add_scalar(k, v, int(row["epoch"]))
             writer.flush()
-            trainer.save()
             bar.set_postfix(
                 success=f"{row['success_rate']:.2f}",
                 critic=f"{row['critic_loss']:.3f}",

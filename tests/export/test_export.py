@@ -199,3 +199,20 @@ def test_fine_tuned_policies_export_with_parity(tmp_path: Path, kind: str):
     assert diffs["onnx"] <= 1e-5 and diffs["torchscript"] <= 1e-5
     policy, _ = load_policy(folder)
     assert type(policy.actor).__name__ == {"residual": "ResidualPolicy", "ibrl": "IBRLPolicy"}[kind]
+
+
+def test_runtime_refuses_a_policy_json_that_disagrees_with_the_onnx_metadata(exported, tmp_path):
+    """One source of truth: deploy must not run a folder whose policy.json says layout v99
+    while the ONNX file says otherwise."""
+    import shutil
+
+    from anthro_stack.runtime import OnnxPolicy, PolicyLoadError
+
+    d = tmp_path / "mixed"
+    shutil.copytree(exported, d)
+    OnnxPolicy(d)  # the exported folder itself is consistent
+    meta = json.loads((d / "policy.json").read_text())
+    meta["layout_version"] = 99
+    (d / "policy.json").write_text(json.dumps(meta))
+    with pytest.raises(PolicyLoadError, match="disagree on layout_version"):
+        OnnxPolicy(d)

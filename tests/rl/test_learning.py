@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 from pathlib import Path
 
@@ -227,3 +228,76 @@ def test_pretraining_alone_writes_a_checkpoint_that_resumes(tmp_path: Path):
     more = dataclasses.replace(cfg, loop=dataclasses.replace(loop, epochs=1))
     rows = train(more, make_point_reach, tmp_path / "run", 0, demos, resume=True, progress=False)
     assert [r["epoch"] for r in rows] == [0]
+
+
+class Killed(Exception):
+    """Stands for the process dying at one step of the epoch commit."""
+
+
+@pytest.mark.parametrize("step", ["buffer", "checkpoint", "commit", "progress", "cleanup"])
+def test_kill_at_each_step_of_the_commit_resumes_without_duplicates(tmp_path: Path, step: str):
+    """Kill the run inside the commit of epoch 1; the resumed run writes exactly the rows of an
+    uninterrupted one (no duplicate, none missing) with the same numbers, and a buffer from the
+    same epoch as its checkpoint."""
+    import csv
+
+    cfg = dataclasses.replace(
+        TINY, loop=dataclasses.replace(TINY.loop, epochs=3, episodes_per_epoch=4, eval_episodes=2)
+    )
+    full = train(cfg, make_point_reach, tmp_path / "full", seed=1, progress=False)
+
+    out = tmp_path / "killed"
+    trainer = Trainer(cfg, make_point_reach, out, 1)
+    trainer.save()
+    try:
+        for epoch in range(2):
+            trainer.rows.append(trainer.run_epoch())
+            if epoch == 1:
+
+                def hook(name: str) -> None:
+                    if name == step:
+                        raise Killed(name)
+
+                trainer.commit_hook = hook
+            with pytest.raises(Killed) if epoch == 1 else contextlib.nullcontext():
+                trainer.save()
+    finally:
+        trainer.close()
+    resumed = train(cfg, make_point_reach, out, seed=1, resume=True, progress=False)
+    with open(out / "progress.csv") as f:
+        epochs = [int(r["epoch"]) for r in csv.DictReader(f)]
+    assert epochs == [0, 1, 2]
+    with open(tmp_path / "full" / "progress.csv") as f:
+        ref = list(csv.DictReader(f))
+    with open(out / "progress.csv") as f:
+        got = list(csv.DictReader(f))
+    for a, b in zip(ref, got, strict=True):
+        for k in ("success_rate", "critic_loss", "q_mean", "env_steps"):
+            assert a[k] == b[k], (step, k)
+    assert resumed[-1]["env_steps"] == full[-1]["env_steps"]
+    assert len(list(out.glob("buffer-*.npz"))) == 1  # older buffers removed after a commit
+
+
+def test_refused_checkpoint_and_buffer_errors_are_one_line_and_name_the_file(tmp_path: Path):
+    import datetime
+
+    bad = tmp_path / "checkpoint.pt"
+    torch.save({"format": datetime.date(2026, 1, 1)}, bad)  # not on the safe loader's list
+    with pytest.raises(CheckpointError) as info:
+        load_checkpoint(bad)
+    msg = str(info.value)
+    assert str(bad) in msg and "\n" not in msg and "\x1b" not in msg
+    assert "weights_only=False" not in msg
+
+    cfg = dataclasses.replace(
+        TINY, loop=dataclasses.replace(TINY.loop, epochs=1, episodes_per_epoch=2, eval_episodes=1)
+    )
+    train(cfg, make_point_reach, tmp_path / "run", seed=0, progress=False)
+    (buffer,) = (tmp_path / "run").glob("buffer-*.npz")
+    np.savez(
+        buffer, o=np.array([datetime.date(2026, 1, 1)], dtype=object)
+    )  # a pickled object array
+    with pytest.raises(CheckpointError) as info:
+        train(cfg, make_point_reach, tmp_path / "run", seed=0, resume=True, progress=False)
+    msg = str(info.value)
+    assert str(buffer) in msg and "\n" not in msg
