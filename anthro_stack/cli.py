@@ -215,41 +215,52 @@ def cmd_collect_expert(args: argparse.Namespace) -> int:
 
 
 def cmd_train(args: argparse.Namespace) -> int:
-    from functools import partial
-
-    from anthro_stack.envs import ENV_IDS, make
-    from anthro_stack.envs.dataset import load_expert_episodes
-    from anthro_stack.rl.config import load_train_config
-    from anthro_stack.rl.train import Demonstrations, train
-
-    cfg = load_train_config(Path(args.config))
     import dataclasses
 
-    if args.epochs is not None:
-        cfg = dataclasses.replace(cfg, loop=dataclasses.replace(cfg.loop, epochs=args.epochs))
+    from anthro_stack.rl.config import load_train_config
+    from anthro_stack.runs import train_run, with_epochs
+
+    cfg = with_epochs(load_train_config(Path(args.config)), args.epochs)
     if args.collector is not None:
         loop = dataclasses.replace(cfg.loop, collector=args.collector)
         cfg = dataclasses.replace(cfg, loop=loop)
-    demos = None
-    if cfg.demo.mode != "none":
-        e = load_expert_episodes(cfg.task, Path(args.datasets))
-        demos = Demonstrations(e.observation, e.achieved_goal, e.desired_goal, e.action)
-    out = Path(args.out)
-    if out.exists() and (out / "checkpoint.pt").exists() and not args.resume:
-        raise ValueError(f"{out} already holds a run; pass --resume to continue it")
-    rows = train(cfg, partial(make, ENV_IDS[cfg.task]), out, args.seed, demos, resume=args.resume)
+    rows = train_run(cfg, args.seed, Path(args.out), Path(args.datasets), resume=args.resume)
     if rows:
         print(f"last epoch {int(rows[-1]['epoch'])}: eval success {rows[-1]['success_rate']:.2f}")
+    return 0
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from anthro_stack.runs import parse_seeds, sweep
+
+    if args.max_concurrent is not None and args.max_concurrent < 1:
+        raise ValueError(f"--max-concurrent must be >= 1, got {args.max_concurrent}")
+    results = sweep(
+        [Path(c) for c in args.config],
+        parse_seeds(args.seeds),
+        Path(args.out),
+        epochs=args.epochs,
+        datasets=Path(args.datasets),
+        max_concurrent=args.max_concurrent,
+        address=args.address,
+        num_cpus=args.num_cpus,
+    )
+    print(f"sweep done: {len(results)} trials under {args.out}; plot them with")
+    print(f"  anthro-stack plot curves {args.out} --out {Path(args.out) / 'curves.png'}")
     return 0
 
 
 def cmd_plot(args: argparse.Namespace) -> int:
     from anthro_stack.plots import plot_curves
 
-    runs = [Path(r) for r in args.runs]
-    for r in runs:
-        if not (r / "progress.csv").is_file():
-            raise FileNotFoundError(f"{r} has no progress.csv")
+    runs: list[Path] = []
+    for r in map(Path, args.runs):
+        if (r / "progress.csv").is_file():
+            runs.append(r)
+        elif r.is_dir() and any(r.glob("*/progress.csv")):  # a sweep folder: all its trials
+            runs.extend(sorted(p.parent for p in r.glob("*/progress.csv")))
+        else:
+            raise FileNotFoundError(f"{r} has no progress.csv (nor trial folders holding one)")
     plot_curves(runs, Path(args.out), title=args.title)
     print(f"wrote {args.out}")
     return 0
@@ -304,6 +315,25 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--resume", action="store_true", help="continue the run in --out")
     p.add_argument("--datasets", default="datasets", help="expert dataset root")
     p.set_defaults(func=cmd_train)
+
+    p = sub.add_parser(
+        "sweep", help="train configs x seeds as Ray tasks (local by default, or a cluster)"
+    )
+    p.add_argument(
+        "--config", action="append", required=True, help="preset TOML (repeat for several)"
+    )
+    p.add_argument("--seeds", default="0", help="e.g. 0-2 or 0,3,5")
+    p.add_argument("--epochs", type=int, default=None, help="override loop.epochs")
+    p.add_argument("--out", required=True, help="sweep folder; one run folder per trial")
+    p.add_argument("--datasets", default="datasets", help="expert dataset root")
+    p.add_argument("--max-concurrent", type=int, default=None, help="trials running at once")
+    p.add_argument(
+        "--num-cpus", type=int, default=None, help="CPUs of the local Ray (default: all cores)"
+    )
+    p.add_argument(
+        "--address", default=None, help="an existing Ray cluster (default: start a local one)"
+    )
+    p.set_defaults(func=cmd_sweep)
 
     p = sub.add_parser("deploy", help="run a shipped/exported policy in simulation")
     p.add_argument("--task", choices=["push", "pick_and_place"], default="push")

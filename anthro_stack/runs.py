@@ -1,0 +1,190 @@
+"""Training runs from presets: one run (``anthro-stack train``) or a sweep of configs x seeds
+on Ray (``anthro-stack sweep``).
+
+A sweep hands each (config, seed) trial to Ray as a task that needs one CPU. Each trial is an
+ordinary run folder ``<out>/<config stem>_s<seed>`` (the layout ``plot curves`` groups by), so
+a trial can be inspected, packaged or resumed like any run. Ray retries a task whose worker
+process dies (``max_retries``); the retried trial resumes from its last committed epoch (the
+trainer's epoch commit is atomic, so no epoch is lost or written twice). Every start of a trial
+is appended to ``<trial>/attempts.log``.
+
+By default the sweep starts a private local Ray instance (``address="local"``) with one CPU
+per core of this machine and never contacts another address; ``address`` submits to an
+existing cluster, whose nodes must all see ``out`` and the datasets at the same paths (shared
+storage) and have this package installed.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import os
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from functools import partial
+from pathlib import Path
+
+from anthro_stack.rl.config import TrainConfig, load_train_config
+
+
+def train_run(
+    cfg: TrainConfig,
+    seed: int,
+    out: Path,
+    datasets: Path,
+    resume: bool = False,
+    progress: bool = True,
+) -> list[dict[str, float]]:
+    """One training run of ``cfg`` into ``out`` (expert data from ``datasets`` if the preset
+    uses them); returns the progress rows written by this call."""
+    from anthro_stack.envs import ENV_IDS, make
+    from anthro_stack.envs.dataset import load_expert_episodes
+    from anthro_stack.rl.train import Demonstrations, train
+
+    demos = None
+    if cfg.demo.mode != "none":
+        e = load_expert_episodes(cfg.task, Path(datasets))
+        demos = Demonstrations(e.observation, e.achieved_goal, e.desired_goal, e.action)
+    out = Path(out)
+    if out.exists() and (out / "checkpoint.pt").exists() and not resume:
+        raise ValueError(f"{out} already holds a run; pass --resume to continue it")
+    return train(
+        cfg, partial(make, ENV_IDS[cfg.task]), out, seed, demos, resume=resume, progress=progress
+    )
+
+
+def with_epochs(cfg: TrainConfig, epochs: int | None) -> TrainConfig:
+    if epochs is None:
+        return cfg
+    return dataclasses.replace(cfg, loop=dataclasses.replace(cfg.loop, epochs=epochs))
+
+
+@dataclass(frozen=True)
+class Trial:
+    """One (config, seed) of a sweep."""
+
+    config: Path
+    seed: int
+    folder: Path
+
+    @property
+    def name(self) -> str:
+        return self.folder.name
+
+
+def parse_seeds(text: str) -> list[int]:
+    """``"0-2"`` -> [0, 1, 2]; ``"0,3,5"`` -> [0, 3, 5]; ``"0-1,4"`` -> [0, 1, 4]."""
+    seeds: list[int] = []
+    for part in text.split(","):
+        part = part.strip()
+        lo, sep, hi = part.partition("-")
+        try:
+            r = range(int(lo), int(hi) + 1) if sep else range(int(part), int(part) + 1)
+        except ValueError:
+            raise ValueError(f"--seeds {text!r}: expected e.g. 0-2 or 0,3,5") from None
+        if not r:
+            raise ValueError(f"--seeds {text!r}: empty range {part!r}")
+        seeds.extend(r)
+    if len(set(seeds)) != len(seeds) or any(s < 0 for s in seeds):
+        raise ValueError(f"--seeds {text!r}: seeds must be distinct and >= 0")
+    return seeds
+
+
+def plan_trials(configs: Sequence[Path], seeds: Sequence[int], out: Path) -> list[Trial]:
+    stems = [Path(c).stem for c in configs]
+    if len(set(stems)) != len(stems):
+        raise ValueError(f"two --config files share a name: {stems}")
+    return [Trial(Path(c), s, Path(out) / f"{Path(c).stem}_s{s}") for c in configs for s in seeds]
+
+
+def run_trial(
+    config: str, seed: int, folder: str, epochs: int | None, datasets: str
+) -> dict[str, float]:
+    """The body of one trial (a Ray task): train, or resume after a lost attempt."""
+    import torch
+
+    torch.set_num_threads(1)
+    out = Path(folder)
+    out.mkdir(parents=True, exist_ok=True)
+    resume = (out / "checkpoint.pt").is_file()
+    with open(out / "attempts.log", "a") as f:
+        f.write(f"{time.time():.3f} pid {os.getpid()} {'resume' if resume else 'start'}\n")
+    cfg = with_epochs(load_train_config(Path(config)), epochs)
+    train_run(cfg, seed, out, Path(datasets), resume=resume, progress=False)
+    rows = read_rows(out)
+    return {"epochs": len(rows), "success_rate": rows[-1]["success_rate"] if rows else -1.0}
+
+
+def read_rows(folder: Path) -> list[dict[str, float]]:
+    path = Path(folder) / "progress.csv"
+    if not path.is_file():
+        return []
+    with open(path) as f:
+        return [{k: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
+
+
+def sweep(
+    configs: Sequence[Path],
+    seeds: Sequence[int],
+    out: Path,
+    epochs: int | None = None,
+    datasets: Path = Path("datasets"),
+    max_concurrent: int | None = None,
+    address: str | None = None,
+    num_cpus: int | None = None,
+    max_retries: int = 3,
+    poll_s: float = 5.0,
+    report: Callable[[str], None] = print,
+) -> dict[str, dict[str, float]]:
+    """Run every (config, seed) as a Ray task of one CPU (module docstring); returns each
+    trial's last epoch count and success rate by trial name."""
+    import ray
+
+    for c in configs:
+        load_train_config(Path(c))  # refuse a bad preset before anything starts
+    trials = plan_trials(configs, seeds, out)
+    Path(out).mkdir(parents=True, exist_ok=True)
+    if address is None:
+        ray.init(address="local", num_cpus=num_cpus or os.cpu_count() or 1,
+                 include_dashboard=False, log_to_driver=False)  # fmt: skip
+    else:
+        ray.init(address=address, log_to_driver=False)
+    try:
+        task = ray.remote(num_cpus=1, max_retries=max_retries)(run_trial)
+        limit = max_concurrent or len(trials)
+        pending = list(trials)
+        running: dict[ray.ObjectRef, Trial] = {}
+        results: dict[str, dict[str, float]] = {}
+        seen: dict[str, int] = {}
+        failed: dict[str, str] = {}
+        report(f"sweep: {len(trials)} trials into {out} (at most {limit} at once)")
+        while pending or running:
+            while pending and len(running) < limit:
+                t = pending.pop(0)
+                ref = task.remote(str(t.config), t.seed, str(t.folder), epochs, str(datasets))
+                running[ref] = t
+            done, _ = ray.wait(list(running), num_returns=1, timeout=poll_s)
+            for t in running.values():  # progress per trial while it runs
+                rows = read_rows(t.folder)
+                if rows and len(rows) != seen.get(t.name):
+                    seen[t.name] = len(rows)
+                    r = rows[-1]
+                    report(f"  {t.name}: epoch {int(r['epoch'])}, success {r['success_rate']:.2f}")
+            for ref in done:
+                t = running.pop(ref)
+                try:
+                    results[t.name] = ray.get(ref)
+                except ray.exceptions.RayError as exc:  # failed after all its retries
+                    failed[t.name] = str(exc).splitlines()[0]
+                    report(f"  {t.name}: FAILED: {failed[t.name]}")
+                    continue
+                report(
+                    f"  {t.name}: done, {int(results[t.name]['epochs'])} epochs, last success "
+                    f"{results[t.name]['success_rate']:.2f}"
+                )
+        if failed:
+            raise RuntimeError(f"{len(failed)} trial(s) failed: {', '.join(sorted(failed))}")
+        return results
+    finally:
+        ray.shutdown()
