@@ -30,7 +30,8 @@ def package_run(
     agent.load_state_dict(state["agent"])
     network: dict[str, Any] = {"kind": "mlp"}
     module: nn.Module = agent.actor
-    if isinstance(agent, FinetuneAgent) and agent.finetuning:
+    if isinstance(agent, FinetuneAgent) and agent.finetuning and cfg.finetune.method != "awr":
+        # (an AWR-fine-tuned actor is a plain MLP)
         module = agent.policy()
         ft = cfg.finetune
         network = {"kind": ft.method}

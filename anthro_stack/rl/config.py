@@ -165,7 +165,8 @@ class FinetuneConfig:
         method: ``"none"`` - plain DDPG (the paper's and the earlier presets); ``"ibrl"`` - the
             cloned actor stays a frozen proposal, acting and the TD target take whichever of
             its action and the RL actor's the critics rate higher; ``"residual"`` - a bounded,
-            zero-initialised residual on the frozen cloned actor. Both switch on at
+            zero-initialised residual on the frozen cloned actor; ``"awr"`` - the actor
+            regresses onto buffer actions weighted by their advantage. All switch on at
             ``demo.rl_start_epoch`` (the actor is cloned until then).
         critics: size of the critic ensemble; the TD target takes the minimum (TD3: 2).
         layer_norm: LayerNorm after every hidden layer of the critics.
@@ -173,6 +174,9 @@ class FinetuneConfig:
         target_noise_clip: that noise is clipped to +-this [action units].
         policy_delay: the actor steps once every this many critic steps (TD3: 2).
         residual_bound: the residual's bound [action units] (method "residual").
+        awr_temperature: advantages are divided by this times their batch standard deviation
+            before the exponential (method "awr"; smaller: greedier).
+        awr_max_weight: exponential weights are capped here before normalization ("awr").
     """
 
     method: str = "none"
@@ -182,10 +186,16 @@ class FinetuneConfig:
     target_noise_clip: float = 0.5
     policy_delay: int = 2
     residual_bound: float = 0.2
+    awr_temperature: float = 1.0
+    awr_max_weight: float = 20.0
 
     def __post_init__(self) -> None:
-        if self.method not in ("none", "ibrl", "residual"):
-            raise ConfigError(f"finetune.method={self.method!r}; valid: none, ibrl, residual")
+        if self.method not in ("none", "ibrl", "residual", "awr"):
+            raise ConfigError(
+                f"finetune.method={self.method!r}; valid: none, ibrl, residual, awr"
+            )
+        _check_range("finetune.awr_temperature", self.awr_temperature, 0.0, 100.0, lo_open=True)
+        _check_range("finetune.awr_max_weight", self.awr_max_weight, 1.0, 1e6)
         _check_range("finetune.critics", self.critics, 1, 64)
         _check_range("finetune.target_noise", self.target_noise, 0.0, 2.0)
         _check_range("finetune.target_noise_clip", self.target_noise_clip, 0.0, 2.0)

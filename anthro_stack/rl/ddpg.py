@@ -103,6 +103,12 @@ class DDPG:
         self.o_norm = Normalizer(obs_size, cfg.clip_norm)
         self.g_norm = Normalizer(goal_size, cfg.clip_norm)
 
+    @property
+    def normalizers_frozen(self) -> bool:
+        """True once the input statistics must stay as they are (a frozen network reads them);
+        plain DDPG keeps updating them with every stored episode."""
+        return False
+
     def inputs(self, o: np.ndarray, g: np.ndarray) -> torch.Tensor:
         o = np.clip(o, -self.cfg.clip_obs, self.cfg.clip_obs)
         g = np.clip(g, -self.cfg.clip_obs, self.cfg.clip_obs)

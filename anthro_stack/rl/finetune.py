@@ -17,6 +17,20 @@ target, target policy smoothing, optional LayerNorm) and, from the epoch the RL 
     (the target side uses the target networks and smoothed RL actions). The RL actor starts
     as a copy of the cloned one and follows :math:`\max \bar Q` alone.
 
+``awr`` (advantage-weighted regression on buffer actions: AWAC, Nair et al. 2020; WGCSL,
+Yang et al. 2022, for HER-relabelled goals)
+    The actor only ever regresses onto actions that are in the buffers (demonstrations, its
+    own exploration), each weighted by how much better the critics rate it than the actor's
+    own action,
+
+    .. math::
+        A = \min_k Q_k(x, a) - \min_k Q_k(x, \pi(x)), \qquad
+        w = \min\big(e^{A / (\tau\,\sigma_A)}, w_{max}\big) / \overline{w}, \qquad
+        L_\pi = \overline{w\,\lVert \pi(x) - a \rVert^2}
+
+    (:math:`\sigma_A` the batch's standard deviation of A), so it can move towards better
+    actions it has seen but never towards an action the critic merely over-rates.
+
 ``residual`` (Silver et al. 2018; Ankile et al. 2025)
     :math:`\pi(x) = \mathrm{clip}(\pi_{BC}(x) + \beta \tanh r_\theta(x), -1, 1)` with
     :math:`\pi_{BC}` frozen and the residual's last layer zero-initialised, so fine-tuning
@@ -24,7 +38,10 @@ target, target policy smoothing, optional LayerNorm) and, from the epoch the RL 
     (action units) from it - the bound is also a safety knob on what RL may change.
 
 Before the switch (pre-training and the BC-only epochs) the agent acts with its actor, like
-:class:`DDPG`; the critic ensemble learns from the start.
+:class:`DDPG`; the critic ensemble learns from the start. At the switch the observation and
+goal normalizers freeze: the cloned actor was fitted to their statistics, and letting them
+drift with new episodes degrades a frozen network (measured: a frozen clone at 0.90 eval
+success fell to 0.50 after 5 epochs of drift, push seed 0).
 """
 
 from __future__ import annotations
@@ -149,7 +166,9 @@ class FinetuneAgent(DDPG):
         for w in bc.parameters():
             w.requires_grad_(False)
         self.bc_actor = bc
-        if self.ft.method == "residual":
+        if self.ft.method == "awr":
+            params = self.actor.parameters()
+        elif self.ft.method == "residual":
             residual = ResidualPolicy(
                 bc, self.inp, self.action_size, self.cfg.hidden, self.cfg.layers,
                 self.ft.residual_bound,
@@ -162,6 +181,10 @@ class FinetuneAgent(DDPG):
         self.actor_opt = torch.optim.Adam(params, lr=lr, fused=True)
         self.actor_target = copy.deepcopy(self.actor)
         self.finetuning = True
+
+    @property
+    def normalizers_frozen(self) -> bool:
+        return self.finetuning
 
     # --- acting ------------------------------------------------------------------------------
     def policy(self) -> nn.Module:
@@ -230,7 +253,14 @@ class FinetuneAgent(DDPG):
             return out  # TD3's delayed actor update
         pi = self.actor(x)
         actor_loss = torch.zeros(())
-        if self.finetuning:
+        if self.finetuning and self.ft.method == "awr":
+            with torch.no_grad():
+                adv = self.critic(x, a).min(dim=0).values - self.critic(x, pi).min(dim=0).values
+                z = adv / (self.ft.awr_temperature * adv.std().clamp(min=1e-6))
+                w = torch.exp(z.clamp(max=math.log(self.ft.awr_max_weight)))
+                w = w / w.mean()
+            actor_loss = (w * (pi - a).pow(2).sum(-1)).mean()
+        elif self.finetuning:
             with frozen(self.critic):
                 q_pi = self.critic(x, pi).mean(dim=0)
             rl_loss = -q_pi.mean()

@@ -203,7 +203,8 @@ class Trainer:
         for ep, _ in episodes:
             self.env_steps += len(ep["a"])
             self.buffer.add(ep["o"], ep["ag"], ep["g"], ep["a"])
-            self._update_normalizers(ep["o"], ep["ag"], ep["g"])
+            if not self.agent.normalizers_frozen:
+                self._update_normalizers(ep["o"], ep["ag"], ep["g"])
 
     def _update(self, losses: list[dict[str, float]]) -> None:
         cfg = self.cfg
@@ -228,6 +229,8 @@ class Trainer:
         episodes of every epoch are collected with the current actor."""
         cfg = self.cfg
         limit = cfg.schedule.limit(self.epoch)
+        if isinstance(self.agent, FinetuneAgent) and self.epoch >= cfg.demo.rl_start_epoch:
+            self.agent.start_finetuning()  # before this epoch's first episode is stored
         if cfg.demo.rl_lr_actor and self.epoch >= cfg.demo.rl_start_epoch:
             for group in self.agent.actor_opt.param_groups:
                 group["lr"] = cfg.demo.rl_lr_actor

@@ -128,3 +128,42 @@ def test_finetune_run_resumes_exactly(tmp_path: Path, method: str):
                     progress=False)  # fmt: skip
     for k in ("success_rate", "critic_loss", "q_mean", "env_steps"):
         assert resumed[0][k] == full[2][k], k
+
+
+def test_normalizers_freeze_at_the_switch(tmp_path: Path):
+    """The clone was fitted to the normalizer's statistics: after the switch they stay put."""
+    cfg = finetune_config("awr", epochs=2)
+    trainer = Trainer(cfg, make_point_reach, tmp_path, 0, point_reach_demos(10))
+    try:
+        trainer.run_epoch()  # epoch 0: cloning, statistics follow the new episodes
+        agent = trainer.agent
+        n0 = agent.o_norm.state_dict()["count"].copy()
+        trainer.run_epoch()  # epoch 1: fine-tuning
+        assert agent.normalizers_frozen
+        np.testing.assert_array_equal(agent.o_norm.state_dict()["count"], n0)
+    finally:
+        trainer.close()
+
+
+def test_awr_actor_moves_towards_buffer_actions_only(tmp_path: Path):
+    """AWR regresses onto stored actions: with every stored action equal to c, the actor's
+    output moves towards c, whatever the critics prefer elsewhere."""
+    from anthro_stack.rl.her import Batch
+
+    cfg = finetune_config("awr")
+    trainer = Trainer(cfg, make_point_reach, tmp_path, 0, point_reach_demos(4))
+    try:
+        agent = trainer.agent
+        assert isinstance(agent, FinetuneAgent)
+        agent.start_finetuning()
+        rng = np.random.default_rng(0)
+        o, g = rng.uniform(-1, 1, (128, 2)), rng.uniform(-1, 1, (128, 2))
+        c = np.array([0.3, -0.4])
+        batch = Batch(o, g, np.tile(c, (128, 1)), np.full(128, -1.0), o)
+        before = np.abs(agent.act(o, g) - c).mean()
+        for _ in range(200):
+            agent.update(batch, None, rl=True)
+        after = np.abs(agent.act(o, g) - c).mean()
+        assert after < 0.5 * before, (before, after)
+    finally:
+        trainer.close()
