@@ -44,7 +44,8 @@ def test_scenario_reaches_safe_state(path, kin):
         return
     t_fault = log.first(Status.FAULT_FEEDBACK)
     assert t_fault is not None, log.events
-    detectable = sc.fault_at + (0.0 if sc.bus_off or sc.hot_motor else CAN.bus.reply_timeout)
+    immediate = sc.bus_off or sc.hot_motor or sc.lying_motor or sc.foreign_commander
+    detectable = sc.fault_at + (0.0 if immediate else CAN.bus.reply_timeout)
     if sc.latency:
         detectable = sc.fault_at + CAN.bus.reply_timeout
     delay_periods = (t_fault - detectable) / dt

@@ -83,11 +83,16 @@ class MockMotor:
         t = c.kp * (c.p - self.plant.p) + c.kd * (c.v - self.plant.v) + c.t
         return float(np.clip(t, -self.ranges.t_max, self.ranges.t_max))
 
-    def reply(self, hot: bool = False) -> bytes:
+    def reply(self, hot: bool = False, offset: float = 0.0) -> bytes:
         temp = 120 if hot else int(min(self.plant.temperature, 255))
         data, _ = mit.encode_reply(
             mit.Reply(
-                self.can_id & 0xF, self.plant.p, self.plant.v, self.torque, t_mos=temp, t_rotor=temp
+                self.can_id & 0xF,
+                self.plant.p + offset,
+                self.plant.v,
+                self.torque,
+                t_mos=temp,
+                t_rotor=temp,
             ),
             self.ranges,
         )
@@ -117,6 +122,7 @@ class MockRig(threading.Thread):
         self.rng = np.random.default_rng(seed)
         self.scene = scene
         self.transmissions = [m.transmission for m in config.motors.values()]
+        self.transmission_by_id = {m.can_id: m.transmission for m in config.motors.values()}
         self.dt = scene.config.time_step if scene is not None else 1.0 / plant_rate
         self.stop_event = threading.Event()
         self.start_time = time.monotonic()
@@ -146,6 +152,16 @@ class MockRig(threading.Thread):
                 if msg is not None:
                     self.frames_in += 1
                     out = self._handle(msg, now)
+                    foreign = self.scenario.foreign_commander
+                    if (
+                        foreign
+                        and self.fault_active()
+                        and self.names.get(msg.arbitration_id) == foreign
+                    ):
+                        # another node on the bus commands the same motor (same id, its data)
+                        seq += 1
+                        payload = msg.arbitration_id.to_bytes(2, "big") + bytes(msg.data)
+                        heapq.heappush(self.pending, (now, seq, payload))
                     if out is not None:
                         delay = 0.0
                         if self.fault_active():
@@ -189,7 +205,10 @@ class MockRig(threading.Thread):
             return None
         if active and self.rng.random() < sc.drop_rate:
             return None
-        reply = m.reply(hot=active and name == sc.hot_motor)
+        lie = 0.0
+        if active and name == sc.lying_motor:
+            lie = sc.lying_offset * self.transmission_by_id[m.can_id]
+        reply = m.reply(hot=active and name == sc.hot_motor, offset=lie)
         if active and m.last_reply is not None and self.rng.random() < sc.stale_rate:
             reply = m.last_reply
         m.last_reply = reply

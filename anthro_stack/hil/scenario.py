@@ -24,6 +24,11 @@ class FaultScenario:
         silent_motor: this motor stops answering ("" = none).
         hot_motor: this motor reports a temperature above the fault threshold ("" = none).
         bus_off: the host's sends fail (bus-off) from ``fault_at`` on.
+        lying_motor: this motor's replies report its position plus ``lying_offset`` [rad,
+            joint units] - well-formed frames with a value that cannot be true ("" = none).
+        lying_offset: that offset; small ones (inside the limits) show as a jump, large ones
+            land outside the joint limits.
+        foreign_commander: another node sends command frames to this motor ("" = none).
         expected_status: the status the stack must reach: "FAULT_FEEDBACK" or "OK" (the
             fault is tolerable: the stack keeps running).
         detect_periods: the stack reaches its safe state within this many control periods
@@ -40,6 +45,9 @@ class FaultScenario:
     silent_motor: str = ""
     hot_motor: str = ""
     bus_off: bool = False
+    lying_motor: str = ""
+    lying_offset: float = 0.0
+    foreign_commander: str = ""
     expected_status: str = "FAULT_FEEDBACK"
     detect_periods: int = 3
 
@@ -50,7 +58,8 @@ class FaultScenario:
         _check_range("scenario.jitter", self.jitter, 0.0, 1.0)
         _check_range("scenario.fault_at", self.fault_at, 0.0, 60.0)
         _check_range("scenario.detect_periods", self.detect_periods, 1, 1000)
-        for name in ("silent_motor", "hot_motor"):
+        _check_range("scenario.lying_offset", self.lying_offset, -12.0, 12.0)
+        for name in ("silent_motor", "hot_motor", "lying_motor", "foreign_commander"):
             v = getattr(self, name)
             if v and v not in JOINTS:
                 raise ConfigError(f"scenario.{name}={v!r}; valid: {', '.join(JOINTS)}")

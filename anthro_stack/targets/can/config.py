@@ -22,6 +22,9 @@ class BusConfig:
         reply_timeout: reply age beyond which a motor is silent [s].
         enable_timeout: time every motor has to answer the enable frame [s].
         max_temperature: MOS/rotor temperature fault threshold [degC].
+        max_speed_factor: a reported position that moved faster than this times the joint's
+            URDF velocity limit since the motor's previous reply cannot be true (a fault)
+            [1]; the elapsed time is at least one control period (replies can arrive bunched).
         check_load: refuse rates above ``max_load``; false only to benchmark the host loop on
             the virtual bus beyond what one real bus carries.
     """
@@ -34,6 +37,7 @@ class BusConfig:
     reply_timeout: float = 0.02
     enable_timeout: float = 0.2
     max_temperature: float = 80.0
+    max_speed_factor: float = 2.0
     check_load: bool = True
 
     def __post_init__(self) -> None:
@@ -43,6 +47,7 @@ class BusConfig:
         _check_range("bus.reply_timeout", self.reply_timeout, 0.0005, 1.0)
         _check_range("bus.enable_timeout", self.enable_timeout, 0.001, 10.0)
         _check_range("bus.max_temperature", self.max_temperature, 20.0, 200.0)
+        _check_range("bus.max_speed_factor", self.max_speed_factor, 1.0, 100.0)
 
 
 @dataclass(frozen=True)

@@ -6,8 +6,12 @@ assembled from the latest reply of each motor and stamped with the *oldest* of t
 silent motor ages the whole state and the guard's feedback timeout trips.
 
 Faults (:meth:`faults`): a motor silent for longer than ``reply_timeout``, a reply error code,
-over-temperature, feedback at the end of the encoding range (saturated, hence unknown), a send
-failure or bus error. Every call is non-blocking or has a timeout.
+over-temperature, feedback at the end of the encoding range (saturated, hence unknown), a
+reported position that moved faster than ``max_speed_factor`` x the joint's URDF velocity limit
+since the motor's previous reply (it cannot be true), command frames on a motor's command id
+that this node did not send (another node drives the motor), a send failure or bus error.
+Positions outside the joint limits are the guard's check (every target). Every call is
+non-blocking or has a timeout; :meth:`faults` only reads.
 
 The MIT firmware zeroes its command and goes limp when commands stop; the host therefore never
 stops sending while enabled - the guard writes every tick, a "hold" included. Disabling sends
@@ -44,6 +48,8 @@ class MotorStatus:
     last_reply: float = -float("inf")  # host monotonic time [s]
     replies: int = 0
     clamped_commands: int = 0
+    implausible: str = ""  # why a reply could not be true (latched)
+    foreign_commands: int = 0  # command frames for this motor that another node sent
 
 
 @dataclass
@@ -77,6 +83,11 @@ class CanTarget(Target):
         self.motors = list(config.motors.values())
         self.status = [MotorStatus(n) for n in JOINTS]
         self.by_master = {m.master_id: i for i, m in enumerate(self.motors)}
+        self.by_command = {m.can_id: i for i, m in enumerate(self.motors)}
+        from anthro_stack.robot import load_arm_model
+
+        #: fastest believable joint speed per motor [rad/s, m/s] (joint units)
+        self.max_speed = config.bus.max_speed_factor * load_arm_model().max_velocity(JOINTS)
         self.enabled = False
         self.counters = CanCounters()
         self._send_failed: str | None = None
@@ -92,6 +103,8 @@ class CanTarget(Target):
                 timeout=self.dt / 4,
             )
             self.counters.sent += 1
+            if self._send_failed is not None and self._send_failed.startswith("send failed"):
+                self._send_failed = None  # the bus takes frames again
         except can.CanError as exc:
             self.counters.send_failures += 1
             self._send_failed = f"send failed: {exc}"
@@ -107,12 +120,18 @@ class CanTarget(Target):
                 self._send_failed = f"bus error: {exc}"
                 return n
             if msg is None:
+                if self._send_failed is not None and self._send_failed.startswith("bus error"):
+                    self._send_failed = None  # reading works again
                 return n
             n += 1
             self._handle(msg, time.monotonic())
 
     def _handle(self, msg: can.Message, stamp: float) -> None:
         i = self.by_master.get(msg.arbitration_id)
+        if i is None and msg.arbitration_id in self.by_command:
+            # our own sends are not received back: this frame came from another node
+            self.status[self.by_command[msg.arbitration_id]].foreign_commands += 1
+            return
         if i is None or len(msg.data) != 8:
             self.counters.undecodable += 1
             return
@@ -124,7 +143,17 @@ class CanTarget(Target):
         r = motor.ranges
         step = mit.quantization_step(-r.p_max, r.p_max, 16)
         st.saturated = abs(rep.p) >= r.p_max - step / 2
-        st.position = rep.p / motor.transmission
+        position = rep.p / motor.transmission
+        if st.replies and not st.implausible:
+            elapsed = max(stamp - st.last_reply, self.dt)
+            moved = abs(position - st.position)
+            allowed = self.max_speed[i] * elapsed + 2 * step / motor.transmission
+            if moved > allowed:
+                st.implausible = (
+                    f"{st.name} position jumped {moved:.4f} in {elapsed * 1e3:.1f} ms "
+                    f"(> {allowed:.4f}: bus.max_speed_factor x its velocity limit)"
+                )
+        st.position = position
         st.velocity = rep.v / motor.transmission
         st.torque = rep.t
         st.temperature = float(max(rep.t_mos, rep.t_rotor))
@@ -208,9 +237,14 @@ class CanTarget(Target):
                 out.append(f"{s.name} over temperature ({s.temperature:.0f} C)")
             if s.saturated:
                 out.append(f"{s.name} feedback out of range")
+            if s.implausible:
+                out.append(f"implausible feedback: {s.implausible}")
+            if s.foreign_commands:
+                out.append(
+                    f"{s.name} commanded by another node ({s.foreign_commands} foreign frames)"
+                )
         if self._send_failed:
             out.append(self._send_failed)
-            self._send_failed = None
         return tuple(out)
 
     def close(self) -> None:
