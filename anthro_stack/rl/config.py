@@ -177,6 +177,10 @@ class FinetuneConfig:
         awr_temperature: advantages are divided by this times their batch standard deviation
             before the exponential (method "awr"; smaller: greedier).
         awr_max_weight: exponential weights are capped here before normalization ("awr").
+        tau: 0 - target networks follow ``ddpg.polyak`` once per update (every
+            ``loop.gradient_steps`` steps, the HER reference); > 0 - after every gradient step,
+            target <- (1 - tau) target + tau main (TD3: 0.005), so values propagate per step.
+        n_step: TD targets over this many steps of (HER-relabelled) rewards (IBRL: 3).
     """
 
     method: str = "none"
@@ -188,6 +192,8 @@ class FinetuneConfig:
     residual_bound: float = 0.2
     awr_temperature: float = 1.0
     awr_max_weight: float = 20.0
+    tau: float = 0.0
+    n_step: int = 1
 
     def __post_init__(self) -> None:
         if self.method not in ("none", "ibrl", "residual", "awr"):
@@ -196,6 +202,8 @@ class FinetuneConfig:
             )
         _check_range("finetune.awr_temperature", self.awr_temperature, 0.0, 100.0, lo_open=True)
         _check_range("finetune.awr_max_weight", self.awr_max_weight, 1.0, 1e6)
+        _check_range("finetune.tau", self.tau, 0.0, 1.0)
+        _check_range("finetune.n_step", self.n_step, 1, 50)
         _check_range("finetune.critics", self.critics, 1, 64)
         _check_range("finetune.target_noise", self.target_noise, 0.0, 2.0)
         _check_range("finetune.target_noise_clip", self.target_noise_clip, 0.0, 2.0)

@@ -207,6 +207,11 @@ class DDPG:
         return critic_loss.item(), q.mean().item()
 
     @torch.no_grad()
+    def q_values(self, o: np.ndarray, g: np.ndarray, a: np.ndarray) -> np.ndarray:
+        """Q(o, g, a) (for calibration against returns)."""
+        return self.critic(self.inputs(o, g), torch.as_tensor(a, dtype=torch.float32)).numpy()
+
+    @torch.no_grad()
     def sync_targets(self) -> None:
         """Copy the main networks into the targets (after pre-training the actor)."""
         self.actor_target.load_state_dict(self.actor.state_dict())

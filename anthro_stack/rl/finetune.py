@@ -224,14 +224,39 @@ class FinetuneAgent(DDPG):
         r = torch.as_tensor(batch.r, dtype=torch.float32)
         with torch.no_grad():
             q2 = self.critic_target(x2, self._target_action(x2)).min(dim=0).values
-            y = (r + self.gamma * q2).clamp(-1.0 / (1.0 - self.gamma), 0.0)
+            disc = (
+                self.gamma
+                if batch.discount is None
+                else torch.as_tensor(batch.discount, dtype=torch.float32)
+            )
+            y = (r + disc * q2).clamp(-1.0 / (1.0 - self.gamma), 0.0)
         q = self.critic(x, a)  # (K, B)
         critic_loss = (q - y.unsqueeze(0)).pow(2).mean(dim=1).sum()
         self.critic_opt.zero_grad()
         critic_loss.backward()
         self.critic_opt.step()
         self.critic_steps += 1
+        if self.ft.tau > 0:
+            self._soft_update(self.critic, self.critic_target, self.ft.tau)
         return critic_loss.item() / self.ft.critics, q.mean().item()
+
+    @staticmethod
+    @torch.no_grad()
+    def _soft_update(net: nn.Module, target: nn.Module, tau: float) -> None:
+        for w, wt in zip(net.parameters(), target.parameters(), strict=True):
+            wt.lerp_(w, tau)
+
+    @torch.no_grad()
+    def update_targets(self) -> None:
+        """Per update (``ddpg.polyak``) unless ``finetune.tau`` updates them every step."""
+        if self.ft.tau == 0:
+            super().update_targets()
+
+    @torch.no_grad()
+    def q_values(self, o: np.ndarray, g: np.ndarray, a: np.ndarray) -> np.ndarray:
+        """The critics' minimum Q(o, g, a) (for calibration against returns)."""
+        x = self.inputs(o, g)
+        return self.critic(x, torch.as_tensor(a, dtype=torch.float32)).min(dim=0).values.numpy()
 
     def update(
         self, batch: Batch, demo_batch: Batch | None = None, rl: bool = True
@@ -277,6 +302,8 @@ class FinetuneAgent(DDPG):
             self.actor_opt.zero_grad()
             actor_loss.backward()
             self.actor_opt.step()
+            if self.ft.tau > 0:
+                self._soft_update(self.actor, self.actor_target, self.ft.tau)
         out.update(actor_loss=actor_loss.item(), bc_loss=bc_loss.item())
         return out
 

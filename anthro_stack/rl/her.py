@@ -22,11 +22,15 @@ RewardFn = Callable[[np.ndarray, np.ndarray, object], np.ndarray]
 
 @dataclass
 class Batch:
+    """Transitions (o, g, a, r, o2). With n-step returns, ``r`` is the discounted reward sum
+    over the n steps and ``discount`` the per-row gamma^n that bootstraps from ``o2``."""
+
     o: np.ndarray
     g: np.ndarray
     a: np.ndarray
     r: np.ndarray
     o2: np.ndarray
+    discount: np.ndarray | None = None
 
 
 class EpisodeBuffer:
@@ -57,7 +61,13 @@ class EpisodeBuffer:
         self.size = int(min(self.size + E, self.capacity))
 
     def sample(
-        self, n: int, rng: np.random.Generator, compute_reward: RewardFn, relabel_probability: float
+        self,
+        n: int,
+        rng: np.random.Generator,
+        compute_reward: RewardFn,
+        relabel_probability: float,
+        n_step: int = 1,
+        gamma: float = 1.0,
     ) -> Batch:
         if self.size == 0:
             raise ValueError("cannot sample from an empty buffer")
@@ -68,9 +78,24 @@ class EpisodeBuffer:
         # f uniform on t+1 .. T (inclusive): strictly later achieved goals of the same episode
         f = t + 1 + (rng.random(n) * (self.T - t)).astype(np.int64)
         g[relabel] = self.ag[e[relabel], f[relabel]]
-        ag_next = self.ag[e, t + 1]
-        r = np.asarray(compute_reward(ag_next, g, None), dtype=np.float32)
-        return Batch(self.o[e, t], g, self.a[e, t], r, self.o[e, t + 1])
+        if n_step == 1:
+            ag_next = self.ag[e, t + 1]
+            r = np.asarray(compute_reward(ag_next, g, None), dtype=np.float32)
+            return Batch(self.o[e, t], g, self.a[e, t], r, self.o[e, t + 1])
+        # n-step: rewards of steps t .. t+k-1 under the (relabelled) goal, k = min(n, T - t);
+        # the episode is truncated, not terminated, so the last row bootstraps too
+        k = np.minimum(n_step, self.T - t)
+        steps = np.arange(n_step)
+        valid = steps[None, :] < k[:, None]
+        idx = np.minimum(t[:, None] + 1 + steps[None, :], self.T)  # achieved goal after step
+        ag_seq = self.ag[e[:, None], idx]  # (n, n_step, 3)
+        rew = np.asarray(
+            compute_reward(ag_seq.reshape(-1, ag_seq.shape[-1]), np.repeat(g, n_step, 0), None),
+            dtype=np.float32,
+        ).reshape(n, n_step)
+        r = (rew * valid * gamma ** steps[None, :]).sum(1).astype(np.float32)
+        disc = (gamma**k).astype(np.float32)
+        return Batch(self.o[e, t], g, self.a[e, t], r, self.o[e, t + k], disc)
 
     def state_dict(self) -> dict[str, np.ndarray]:
         n = self.size

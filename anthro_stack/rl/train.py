@@ -34,7 +34,7 @@ from anthro_stack.rl.collector import EpisodeJob, ProcessCollector, run_episode
 from anthro_stack.rl.config import TrainConfig
 from anthro_stack.rl.ddpg import DDPG
 from anthro_stack.rl.finetune import FinetuneAgent
-from anthro_stack.rl.her import EpisodeBuffer
+from anthro_stack.rl.her import Batch, EpisodeBuffer
 
 CHECKPOINT = "checkpoint.pt"
 PROGRESS = "progress.csv"
@@ -45,6 +45,7 @@ CSV_FIELDS = (
     "actor_loss",
     "bc_loss",
     "q_mean",
+    "q_bias",
     "clip_limit",
     "env_steps",
     "steps_per_s",
@@ -111,6 +112,7 @@ class Trainer:
         self.env_steps = 0
         #: the progress rows of the epochs run so far (committed with each checkpoint)
         self.rows: list[dict[str, float]] = []
+        self.q_bias = float("nan")  # set by evaluate()
         #: called with the name of each step of :meth:`save` (tests kill the commit there)
         self.commit_hook: Callable[[str], None] | None = None
         if demos is not None and cfg.demo.mode != "none":
@@ -157,30 +159,42 @@ class Trainer:
         self.agent.sync_targets()
         steps = demo.pretrain_critic_steps
         for i in tqdm(range(steps), "pretrain critic", disable=not progress):
-            out.update(self.agent.update_critic(buf.sample(n, self.rng, self.compute_reward, p)))
+            out.update(self.agent.update_critic(self._sample(buf, n, p)))
             if (i + 1) % self.cfg.loop.gradient_steps == 0:
                 self.agent.update_targets()
         limit = self.cfg.schedule.limit(0)
         out["success_rate"] = self.evaluate(limit)
+        out["q_bias"] = self.q_bias
         return out
 
     def evaluate(self, limit: float) -> float:
         """Deterministic success rate over the fixed evaluation seeds (with a worker, it runs
-        the second half of them meanwhile)."""
+        the second half of them meanwhile). Also sets :attr:`q_bias`: the mean over those
+        episodes of Q(o_0, g, a_0) - G_0, the critic's value of the first step minus the
+        discounted return the episode really got (0: calibrated; > 0: optimistic)."""
         cfg = self.cfg
         jobs = [
             EpisodeJob(cfg.loop.eval_seed + i, limit, False) for i in range(cfg.loop.eval_episodes)
         ]
         if not jobs:
+            self.q_bias = float("nan")
             return float("nan")
         mine, theirs = jobs, []
         if self.collector is not None:
             mine, theirs = jobs[: len(jobs) // 2], jobs[len(jobs) // 2 :]
             self.collector.submit(self.agent, theirs)
-        successes = [run_episode(self.eval_env, self.agent, j, cfg, self.seed)[1] for j in mine]
+        done = [run_episode(self.eval_env, self.agent, j, cfg, self.seed) for j in mine]
         if theirs:
-            successes += [ok for _, ok in self.collector.collect()]  # type: ignore[union-attr]
-        return float(np.mean(successes))
+            done += self.collector.collect()  # type: ignore[union-attr]
+        gamma = self.agent.gamma
+        bias = []
+        for ep, _ in done:
+            r = np.asarray(self.compute_reward(ep["ag"][1:], ep["g"], None), dtype=float)
+            g0 = float(np.sum(r * gamma ** np.arange(len(r))))
+            q0 = float(self.agent.q_values(ep["o"][:1], ep["g"][:1], ep["a"][:1])[0])
+            bias.append(q0 - g0)
+        self.q_bias = float(np.mean(bias))
+        return float(np.mean([ok for _, ok in done]))
 
     def episode_seed(self) -> int:
         return self.seed * 10_000_000 + self.episodes
@@ -206,18 +220,20 @@ class Trainer:
             if not self.agent.normalizers_frozen:
                 self._update_normalizers(ep["o"], ep["ag"], ep["g"])
 
+    def _sample(self, buffer: EpisodeBuffer, n: int, relabel: float) -> Batch:
+        """A batch with the run's TD horizon (``finetune.n_step``; 1 for plain DDPG)."""
+        n_step = self.cfg.finetune.n_step if self.cfg.finetune.method != "none" else 1
+        return buffer.sample(n, self.rng, self.compute_reward, relabel, n_step, self.agent.gamma)
+
     def _update(self, losses: list[dict[str, float]]) -> None:
         cfg = self.cfg
         p = cfg.her.relabel_probability
         for _ in range(cfg.loop.gradient_steps):
-            batch = self.buffer.sample(cfg.ddpg.batch_size, self.rng, self.compute_reward, p)
+            batch = self._sample(self.buffer, cfg.ddpg.batch_size, p)
             demo = None
             if self.demo_buffer is not None:
-                demo = self.demo_buffer.sample(
-                    cfg.demo.demo_batch_size,
-                    self.rng,
-                    self.compute_reward,
-                    p if cfg.demo.relabel else 0.0,
+                demo = self._sample(
+                    self.demo_buffer, cfg.demo.demo_batch_size, p if cfg.demo.relabel else 0.0
                 )
             losses.append(self.agent.update(batch, demo, rl=self.epoch >= cfg.demo.rl_start_epoch))
         self.agent.update_targets()
@@ -264,6 +280,7 @@ class Trainer:
             "epoch": self.epoch,
             "success_rate": success_rate,
             **mean,
+            "q_bias": self.q_bias,
             "clip_limit": limit,
             "env_steps": self.env_steps,
             "steps_per_s": (self.env_steps - steps0) / train_s,

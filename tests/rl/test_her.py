@@ -50,3 +50,25 @@ def test_ring_buffer_overwrites_oldest(rng):
     o = np.zeros((11, 2)) + 7
     buf.add(o, np.zeros((11, 3)), np.zeros((10, 3)), np.zeros((10, 4)))
     assert buf.size == 3 and buf.o[0, 0, 0] == 7
+
+
+def test_n_step_returns_sum_the_relabelled_rewards_and_bootstrap_after_k_steps(rng):
+    """r = sum_{i<k} gamma^i r_{t+i} under the batch's goal, o2 = o_{t+k}, discount = gamma^k,
+    k = min(n, T - t): checked against a step-by-step recomputation."""
+    T, n, gamma = 10, 3, 0.9
+    buf = make_buffer(rng, T=T)
+    b = buf.sample(3000, rng, reward, relabel_probability=0.8, n_step=n, gamma=gamma)
+    assert b.discount is not None
+    episode, t = b.o[:, 0].astype(int), b.o[:, 1].astype(int)
+    k = np.minimum(n, T - t)
+    np.testing.assert_array_equal(b.o2[:, 1], t + k)
+    np.testing.assert_allclose(b.discount, gamma**k, rtol=1e-6)
+    for i in range(0, 3000, 97):
+        e, ti = episode[i], t[i]
+        ref = sum(
+            gamma**j * reward(buf.ag[e, ti + 1 + j][None], b.g[i][None], None)[0]
+            for j in range(k[i])
+        )
+        assert abs(b.r[i] - ref) < 1e-5
+    one = buf.sample(10, rng, reward, 0.8)  # n = 1 keeps the one-step form, no discount column
+    assert one.discount is None
