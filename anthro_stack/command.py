@@ -2,8 +2,12 @@
 
 Per policy step (:meth:`CommandLayer.act`):
 
-1. **Action clip scaling** - ``[dx, dy, dz, dgrip]`` [m per step] clipped to the schedule's
-   current limit (paper eq. 8); a non-finite action is refused: the arm stops and holds.
+1. **Action clip scaling** - the policy's ``[dx, dy, dz, dgrip]`` becomes metres per step,
+   the one place this happens: in ``"scale"`` mode the action in [-1, 1] (clipped there) times
+   the current limit, in ``"clip"`` mode (paper eq. 8) the action is metres, clipped to the
+   limit. With the gripper blocked (Push) the pads are commanded closed. Saturation is
+   reported (``StepReport.action_clipped``); a non-finite action is refused: the arm stops and
+   holds.
 2. **Cartesian envelope** - hand target = *measured* hand position + delta (paper eq. 9),
    clamped to the workspace box; grip target = measured opening + dgrip, clamped to the hand's
    range.
@@ -22,7 +26,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from anthro_stack.config import ControllerConfig
+from anthro_stack.config import ACTION_MODES, ControllerConfig
 from anthro_stack.control.ik import ArmKinematics, IKOptions, solve_ik
 from anthro_stack.control.trajectory import OnlineTrajectory, TrajectoryError
 from anthro_stack.robot import ARM_JOINTS, JOINTS, hand_down_rotation, load_arm_model
@@ -85,6 +89,9 @@ class CommandLayer:
         target: where commands go. config: controller configuration.
         kin: kinematic model (shared, read-only use). clip_limit: initial clip [m per step].
         raw: the paper's path (comparison only).
+        action_mode: ``"clip"`` (the action is metres; the default, for callers that command
+            the hand directly) or ``"scale"`` (module docstring, step 1).
+        gripper_blocked: the hand stays closed whatever the action's ``dgrip`` (Push).
     """
 
     def __init__(
@@ -94,7 +101,13 @@ class CommandLayer:
         kin: ArmKinematics | None = None,
         clip_limit: float = 0.5,
         raw: bool = False,
+        action_mode: str = "clip",
+        gripper_blocked: bool = False,
     ) -> None:
+        if action_mode not in ACTION_MODES:
+            raise ValueError(f"action_mode={action_mode!r}; valid: {', '.join(ACTION_MODES)}")
+        self.action_mode = action_mode
+        self.gripper_blocked = gripper_blocked
         self.target = target
         self.config = config
         self.kin = kin if kin is not None else ArmKinematics()
@@ -153,7 +166,7 @@ class CommandLayer:
         return self.kin.frame_position(np.asarray(q[:N_ARM], dtype=float))
 
     def act(self, action: np.ndarray) -> StepReport:
-        """Take one policy action ``[dx, dy, dz, dgrip]`` [m per step] (see module docstring)."""
+        """Take one policy action ``[dx, dy, dz, dgrip]`` (see module docstring, step 1)."""
         report = StepReport()
         a = np.asarray(action, dtype=float)
         if a.shape != (4,) or not np.isfinite(a).all():
@@ -168,8 +181,18 @@ class CommandLayer:
         # (plain-float arithmetic on the 4 + 3 numbers: numpy's per-call overhead here would
         # be most of this method's cost)
         lim = self.clip_limit
-        delta = [min(max(x, -lim), lim) for x in a.tolist()]
-        report.action_clipped = delta != a.tolist()
+        wish = a.tolist()
+        if self.action_mode == "scale":
+            bounded = [min(max(x, -1.0), 1.0) for x in wish]
+            delta = [x * lim for x in bounded]
+        else:
+            bounded = [min(max(x, -lim), lim) for x in wish]
+            delta = bounded
+        report.action_clipped = bounded[:3] != wish[:3] or (
+            not self.gripper_blocked and bounded[3] != wish[3]
+        )
+        if self.gripper_blocked:
+            delta[3] = -lim  # pads stay closed
         measured = self.target.read_state().position
         hand = self.hand_position(measured).tolist()
         lo, hi = self.ws_lower_list, self.ws_upper_list

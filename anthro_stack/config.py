@@ -204,6 +204,10 @@ class GuardConfig:
                       1.0, lo_open=True)  # fmt: skip
 
 
+#: How a clip limit acts on a policy action (see :class:`ClipSchedule`).
+ACTION_MODES = ("scale", "clip")
+
+
 @dataclass(frozen=True)
 class ClipSchedule:
     """Action Clip Scaling: the clip limit per epoch (paper eq. 8 and section 5.2).
@@ -211,12 +215,19 @@ class ClipSchedule:
     Attributes:
         limits: clip limits [m per policy step], one per stage.
         starts: first epoch of each stage; ``starts[0]`` must be 0.
+        mode: how the limit acts on the policy's action (:data:`ACTION_MODES`): ``"scale"`` -
+            the action in [-1, 1] is multiplied by the limit (a stored action changes its
+            meaning in metres when the limit changes); ``"clip"`` - the paper's eq. 8: the
+            action is in metres and the limit clips it (a stored action keeps its meaning).
     """
 
     limits: tuple[float, ...] = (0.5,)
     starts: tuple[int, ...] = (0,)
+    mode: str = "scale"
 
     def __post_init__(self) -> None:
+        if self.mode not in ACTION_MODES:
+            raise ConfigError(f"schedule.mode={self.mode!r}; valid: {', '.join(ACTION_MODES)}")
         if len(self.limits) != len(self.starts) or not self.limits:
             raise ConfigError("schedule.limits and schedule.starts must be non-empty, equal length")
         if self.starts[0] != 0 or list(self.starts) != sorted(set(self.starts)):

@@ -92,15 +92,18 @@ def stream_smoothness(
     return float(np.sqrt(np.mean(A**2))), float(np.sqrt(np.mean(Jk**2))), float(at.mean())
 
 
-def make_policy(task: str, policy: str | Path) -> tuple[ScriptedExpert | OnnxPolicy, float]:
-    """``"expert"`` or a policy folder; returns (act(obs) -> action, clip limit)."""
+def make_policy(
+    task: str, policy: str | Path
+) -> tuple[ScriptedExpert | OnnxPolicy, float, str]:
+    """``"expert"`` or a policy folder; returns (act(obs) -> action, clip limit [m per step],
+    action mode: how the limit acts on the action, "scale" or "clip")."""
     if str(policy) == "expert":
         expert = ScriptedExpert(task, clip_limit=0.5)
-        return expert, 0.5
+        return expert, 0.5, "scale"
     onnx_policy = OnnxPolicy(Path(policy))
     if onnx_policy.task != task:
         raise ValueError(f"policy {policy} was trained for {onnx_policy.task!r}, not {task!r}")
-    return onnx_policy, onnx_policy.clip_limit
+    return onnx_policy, onnx_policy.clip_limit, onnx_policy.action_mode
 
 
 def run(
@@ -112,7 +115,7 @@ def run(
     log_commands: bool = False,
     progress: bool = True,
 ) -> DeployResult:
-    agent, clip = make_policy(task, policy)
+    agent, clip, mode = make_policy(task, policy)
     env = gym.make(ENV_IDS[task], render_mode="rgb_array" if record else None)
     limits = env.unwrapped.config.limits  # type: ignore[attr-defined]
     v_max, a_max, j_max = (
@@ -122,7 +125,7 @@ def run(
     bar = tqdm(range(episodes), desc=f"deploy {task}", unit="ep", disable=not progress)
     for i in bar:
         s = seed + i
-        obs, _ = env.reset(seed=s, options={"clip_limit": clip})
+        obs, _ = env.reset(seed=s, options={"clip_limit": clip, "action_mode": mode})
         if isinstance(agent, ScriptedExpert):
             agent.reset()
         target = env.unwrapped.target  # type: ignore[attr-defined]
@@ -247,7 +250,7 @@ def run_can(
     from anthro_stack.targets.can.config import load_can_config
     from anthro_stack.targets.can.target import CanTarget
 
-    agent, clip = make_policy(task, policy)
+    agent, clip, mode = make_policy(task, policy)
     ctrl = load_controller_config()
     can_cfg = load_can_config()
     can_cfg = dataclasses.replace(can_cfg, bus=dataclasses.replace(can_cfg.bus, channel=channel))
@@ -274,7 +277,14 @@ def run_can(
         if isinstance(agent, ScriptedExpert):
             agent.reset()
         with MockRig(can_cfg, q0, scene=scene, seed=s) as rig, CanTarget(can_cfg) as target:
-            layer = CommandLayer(target, ctrl, kin=kin, clip_limit=clip)
+            layer = CommandLayer(
+                target,
+                ctrl,
+                kin=kin,
+                clip_limit=clip,
+                action_mode=mode,
+                gripper_blocked=task_obj.gripper_blocked,
+            )
             layer.start()
             next_tick = time.perf_counter()
             cube_pos = obj
@@ -290,10 +300,7 @@ def run_can(
                     )
                 else:
                     a = agent.act(o, goal)
-                scaled = np.clip(a, -1.0, 1.0) * clip
-                if task_obj.gripper_blocked:
-                    scaled[3] = -clip
-                layer.act(scaled)
+                layer.act(a)  # the layer makes it metres (scale or clip), pads closed in Push
                 for _ in range(ctrl.rates.ticks_per_action):
                     delay = next_tick - time.perf_counter()
                     if delay > 0:

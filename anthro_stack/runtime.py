@@ -105,6 +105,10 @@ class OnnxPolicy:
         self.input_name = inputs[0].name
         self.output_name = outputs[0].name
         self.clip_limit = float(meta["action"]["clip_limit"])
+        #: how clip_limit acts on the action: "scale" (older policies) or "clip"
+        self.action_mode = str(meta["action"].get("mode", "scale"))
+        if self.action_mode not in ("scale", "clip"):
+            raise PolicyLoadError(f"{path}: action.mode={self.action_mode!r}; valid: scale, clip")
         # Input and output bound once to fixed buffers (IO binding): each call then only
         # copies the observation in and runs, ~1/3 less overhead than session.run here.
         self._x = np.zeros((1, self.n_obs + 3), np.float32)

@@ -63,7 +63,13 @@ def main(argv: list[str] | None = None) -> int:
     )
     ctrl = load_controller_config()
     target = KinematicTarget(np.array([*HOME_ARM, 0.04]), 1.0 / ctrl.rates.control)
-    layer = CommandLayer(target, ctrl, clip_limit=onnx_policy.clip_limit)
+    layer = CommandLayer(
+        target,
+        ctrl,
+        clip_limit=onnx_policy.clip_limit,
+        action_mode=onnx_policy.action_mode,
+        gripper_blocked=onnx_policy.task == "push",
+    )
     layer.start()
     builder = ObservationBuilder(onnx_policy.task, layer.kin)
     cube = (np.array([0.35, -0.1, 0.025]), np.zeros(3), np.zeros(3), np.zeros(3))
@@ -76,7 +82,7 @@ def main(argv: list[str] | None = None) -> int:
         t1 = time.perf_counter()
         a = onnx_policy.act(o, goal)
         t2 = time.perf_counter()
-        layer.act(np.clip(a, -1, 1) * onnx_policy.clip_limit)
+        layer.act(a)
         t3 = time.perf_counter()
         layer.tick()
         t4 = time.perf_counter()

@@ -1,8 +1,10 @@
 """Goal-conditioned Gymnasium env = Robot (the arm behind the command layer) + Task.
 
-Actions ``[dx, dy, dz, dgrip]`` in [-1, 1] are scaled by the current action-clip limit to metres
-per policy step and handed to :class:`anthro_stack.command.CommandLayer`, the same path the sim
-deployment and the CAN target use. One step = 20 control ticks of 1/240 s (12 Hz, paper).
+Actions ``[dx, dy, dz, dgrip]`` in [-1, 1] go to :class:`anthro_stack.command.CommandLayer`,
+the same path the sim deployment and the CAN target use, which makes them metres per policy
+step: scaled by the current action-clip limit (``action_mode="scale"``, the default) or taken
+as metres and clipped to it (``"clip"``, the paper's eq. 8; reset option ``action_mode``).
+One step = 20 control ticks of 1/240 s (12 Hz, paper).
 
 Episodes: the env never terminates; it is truncated after 150 steps (``max_episode_steps`` at
 registration), as in the paper, so every stored episode has the same length and HER needs no
@@ -22,7 +24,7 @@ import gymnasium as gym
 import numpy as np
 
 from anthro_stack.command import CommandLayer, joint_target_bounds
-from anthro_stack.config import load_controller_config
+from anthro_stack.config import ACTION_MODES, load_controller_config
 from anthro_stack.control.ik import ArmKinematics
 from anthro_stack.envs.layout import observation_size
 from anthro_stack.envs.observation import ObservationBuilder
@@ -75,6 +77,9 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         self.kin = ArmKinematics()
         self.observer = ObservationBuilder(task, self.kin)
         self.clip_limit = self.config.schedule(task).limit(0) if clip_limit is None else clip_limit
+        #: how the clip limit acts on actions (reset option ``action_mode``): "scale" - the
+        #: action in [-1, 1] times the limit; "clip" - the action in metres, clipped to it
+        self.action_mode = "scale"
         self.layer: CommandLayer | None = None
         n = observation_size(task)
         box = gym.spaces.Box
@@ -105,11 +110,19 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
     ) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         super().reset(seed=seed)
         options = options or {}
-        unknown = set(options) - {"clip_limit"}
+        unknown = set(options) - {"clip_limit", "action_mode"}
         if unknown:
-            raise ValueError(f"unknown reset option(s) {sorted(unknown)}; valid: clip_limit")
+            raise ValueError(
+                f"unknown reset option(s) {sorted(unknown)}; valid: clip_limit, action_mode"
+            )
         if "clip_limit" in options:
             self.set_clip_limit(float(options["clip_limit"]))
+        if "action_mode" in options:
+            if options["action_mode"] not in ACTION_MODES:
+                raise ValueError(
+                    f"action_mode={options['action_mode']!r}; valid: {', '.join(ACTION_MODES)}"
+                )
+            self.action_mode = str(options["action_mode"])
         self.scene.rebuild()
         self.goal_marker = self.scene.add_goal_marker(np.zeros(3), 0.025)
         obj, goal = self.task.reset(self.np_random)
@@ -119,7 +132,13 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         self.target.enabled = False  # the rebuilt arm starts limp
         self.target.t = 0.0
         self.layer = CommandLayer(
-            self.target, self.config, kin=self.kin, clip_limit=self.clip_limit, raw=self.raw
+            self.target,
+            self.config,
+            kin=self.kin,
+            clip_limit=self.clip_limit,
+            raw=self.raw,
+            action_mode=self.action_mode,
+            gripper_blocked=self.task.gripper_blocked,
         )
         self.layer.start()
         obs = self._observation()
@@ -130,26 +149,16 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
     ) -> tuple[dict[str, np.ndarray], float, bool, bool, dict[str, Any]]:
         if self.layer is None:
             raise RuntimeError("step() before reset()")
-        a = np.asarray(action, dtype=float)
-        if a.shape != (4,) or not np.isfinite(a).all():
-            # A non-finite action is a broken policy whatever its sign (+-inf is not "full
-            # speed"): the layer refuses it, the arm stops and holds.
-            scaled = np.full(4, np.nan)
-            saturated = False
-        else:
-            clipped = np.clip(a, -1.0, 1.0)
-            saturated = bool(np.any(clipped != a))
-            scaled = clipped * self.clip_limit
-            if self.task.gripper_blocked:
-                scaled[3] = -self.clip_limit  # keep the pads closed
-        report = self.layer.step(scaled)
+        # The command layer turns the action into metres (scale or clip, pads closed in Push)
+        # and refuses a non-finite one: +-inf is a broken policy, not "full speed".
+        report = self.layer.step(np.asarray(action, dtype=float))
         obs = self._observation()
         reward = float(self.task.compute_reward(obs["achieved_goal"], self.task.goal))
         info = {
             "is_success": bool(self.task.is_success(obs["achieved_goal"], self.task.goal)),
             "status": report.status.name,
             "action_refused": report.refused,
-            "action_saturated": saturated,
+            "action_saturated": report.action_clipped,
         }
         return obs, reward, False, False, info
 

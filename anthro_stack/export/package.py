@@ -63,7 +63,12 @@ def package_run(
                 "limits": list(cfg.schedule.limits),
                 "starts": list(cfg.schedule.starts),
             },
-            "scale": "metres per policy step = action x clip_limit",
+            "mode": cfg.schedule.mode,
+            "scale": (
+                "metres per policy step = action x clip_limit"
+                if cfg.schedule.mode == "scale"
+                else "metres per policy step = clip(action, -clip_limit, clip_limit)"
+            ),
         },
         "rates": {
             "policy_hz": ctrl.rates.policy,

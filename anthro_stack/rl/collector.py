@@ -31,11 +31,14 @@ Episode = dict[str, np.ndarray]
 
 @dataclass(frozen=True)
 class EpisodeJob:
-    """One episode to run: reset seed, clip limit [m per step], exploration on or off."""
+    """One episode to run: reset seed, clip limit [m per step], exploration on or off, and how
+    the limit acts on actions (``"scale"`` or ``"clip"``, :class:`~anthro_stack.config.
+    ClipSchedule`)."""
 
     seed: int
     clip_limit: float
     explore: bool
+    action_mode: str = "scale"
 
 
 def exploration_rng(run_seed: int, episode_seed: int) -> np.random.Generator:
@@ -53,7 +56,10 @@ def run_episode(
     """One episode; Gaussian noise and random actions if ``job.explore``, else deterministic.
     Returns the episode arrays (o, ag: T+1 rows; g, a: T rows) and its final success flag."""
     rng = exploration_rng(run_seed, job.seed) if job.explore else None
-    obs, _ = env.reset(seed=job.seed, options={"clip_limit": job.clip_limit})
+    options: dict[str, Any] = {"clip_limit": job.clip_limit}
+    if job.action_mode != "scale":
+        options["action_mode"] = job.action_mode
+    obs, _ = env.reset(seed=job.seed, options=options)
     o, ag, g, acts = [obs["observation"]], [obs["achieved_goal"]], [], []
     done, success = False, False
     while not done:
@@ -62,6 +68,9 @@ def run_episode(
             a = np.clip(a + cfg.exploration.noise_std * rng.standard_normal(a.shape), -1, 1)
             if rng.random() < cfg.exploration.random_prob:
                 a = rng.uniform(-1.0, 1.0, a.shape)
+        if job.action_mode == "clip":
+            # the executed motion [m]: a stored action keeps its meaning when the limit changes
+            a = np.clip(a, -job.clip_limit, job.clip_limit)
         g.append(obs["desired_goal"])
         obs, _, term, trunc, info = env.step(a.astype(np.float32))
         o.append(obs["observation"])

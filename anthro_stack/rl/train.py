@@ -119,9 +119,14 @@ class Trainer:
             d = demos
             if cfg.demo.episodes:
                 d = Demonstrations(*(x[: cfg.demo.episodes] for x in (d.o, d.ag, d.g, d.a)))
-            scale = cfg.demo.recorded_clip_limit / cfg.schedule.limit(0)
-            if scale != 1.0:
-                d = Demonstrations(d.o, d.ag, d.g, np.clip(d.a * scale, -1.0, 1.0))
+            if cfg.schedule.mode == "clip":
+                # recorded in scale mode at the recorded limit: the motion in metres
+                metres = d.a * cfg.demo.recorded_clip_limit
+                d = Demonstrations(d.o, d.ag, d.g, np.clip(metres, -1.0, 1.0))
+            else:
+                scale = cfg.demo.recorded_clip_limit / cfg.schedule.limit(0)
+                if scale != 1.0:
+                    d = Demonstrations(d.o, d.ag, d.g, np.clip(d.a * scale, -1.0, 1.0))
             if d.a.shape[1] != self.T or d.o.shape[2] != n:
                 raise ValueError(
                     f"demonstrations have shape {d.o.shape}, expected (E, {self.T + 1}, {n})"
@@ -174,7 +179,8 @@ class Trainer:
         discounted return the episode really got (0: calibrated; > 0: optimistic)."""
         cfg = self.cfg
         jobs = [
-            EpisodeJob(cfg.loop.eval_seed + i, limit, False) for i in range(cfg.loop.eval_episodes)
+            EpisodeJob(cfg.loop.eval_seed + i, limit, False, cfg.schedule.mode)
+            for i in range(cfg.loop.eval_episodes)
         ]
         if not jobs:
             self.q_bias = float("nan")
@@ -209,7 +215,8 @@ class Trainer:
     def _jobs(self, limit: float) -> list[EpisodeJob]:
         """The next update's exploration episodes (seeds from the run seed and a counter)."""
         n = self.cfg.loop.episodes_per_update
-        jobs = [EpisodeJob(self.episode_seed() + i, limit, True) for i in range(n)]
+        mode = self.cfg.schedule.mode
+        jobs = [EpisodeJob(self.episode_seed() + i, limit, True, mode) for i in range(n)]
         self.episodes += n
         return jobs
 

@@ -149,3 +149,40 @@ def test_non_finite_action_is_refused_not_run_at_full_speed(bad):
     _, _, _, _, info = env.step(np.array([3.0, 0.0, 0.0, 0.0]))
     assert info["action_saturated"] and not info["action_refused"]
     env.close()
+
+
+def _replay(mode: str, limit: float, actions: np.ndarray) -> np.ndarray:
+    env = gym.make("AnthroPush-v0")
+    obs, _ = env.reset(seed=11, options={"clip_limit": limit, "action_mode": mode})
+    hand = [obs["observation"][:3]]
+    for a in actions:
+        obs, *_ = env.step(a)
+        hand.append(obs["observation"][:3])
+    env.close()
+    return np.array(hand)
+
+
+def test_clip_mode_keeps_a_stored_action_meaningful_across_a_limit_change():
+    """Actions stored at the paper's first limit (0.5 m) replay to the same hand motion after
+    it narrows to 0.1 m in "clip" mode (metres, clipped); in "scale" mode they move 5x less."""
+    rng = np.random.default_rng(0)
+    stored = rng.uniform(-0.06, 0.06, (12, 4)).astype(np.float32)  # inside both limits [m]
+    before = _replay("clip", 0.5, stored)
+    after = _replay("clip", 0.1, stored)
+    np.testing.assert_array_equal(before, after)
+    scaled_before = _replay("scale", 0.5, stored)
+    scaled_after = _replay("scale", 0.1, stored)
+    moved = lambda h: np.linalg.norm(h[-1] - h[0])  # noqa: E731
+    assert moved(scaled_after) < 0.5 * moved(scaled_before)
+
+
+def test_clip_mode_clips_in_metres_and_reports_saturation():
+    env = gym.make("AnthroPush-v0")
+    env.reset(seed=3, options={"clip_limit": 0.1, "action_mode": "clip"})
+    _, _, _, _, info = env.step(np.array([0.05, 0.0, 0.0, 0.0]))
+    assert not info["action_saturated"]
+    _, _, _, _, info = env.step(np.array([0.3, 0.0, 0.0, 0.0]))  # beyond 0.1 m: clipped
+    assert info["action_saturated"]
+    with pytest.raises(ValueError, match="action_mode"):
+        env.reset(seed=3, options={"action_mode": "stretch"})
+    env.close()

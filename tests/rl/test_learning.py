@@ -301,3 +301,19 @@ def test_refused_checkpoint_and_buffer_errors_are_one_line_and_name_the_file(tmp
         train(cfg, make_point_reach, tmp_path / "run", seed=0, resume=True, progress=False)
     msg = str(info.value)
     assert str(buffer) in msg and "\n" not in msg
+
+
+def test_clip_mode_stores_the_executed_action(tmp_path: Path):
+    """In "clip" mode the buffer holds the action as executed (metres, within the limit), so a
+    later change of the limit does not change what a stored transition means."""
+    from anthro_stack.config import ClipSchedule
+    from anthro_stack.rl.collector import EpisodeJob, run_episode
+
+    cfg = dataclasses.replace(TINY, schedule=ClipSchedule((0.5, 0.1), (0, 1), mode="clip"))
+    trainer = Trainer(cfg, make_point_reach, tmp_path, 0)
+    try:
+        ep, _ = run_episode(trainer.env, trainer.agent, EpisodeJob(5, 0.1, True, "clip"), cfg, 0)
+        assert np.abs(ep["a"]).max() <= 0.1 + 1e-12
+        assert [j.action_mode for j in trainer._jobs(0.1)] == ["clip", "clip"]
+    finally:
+        trainer.close()
