@@ -56,6 +56,7 @@ class StreamResult:
     stream: str
     velocity_ratio: float  # max |qd| / configured limit, over joints and sub-steps
     velocity_ratio_urdf: float  # the same against the URDF limit
+    velocity_ratio_arm: float  # max over the 7 arm joints only, against the configured limit
     worst_joint: str
     position_excess: float  # max distance beyond the URDF limits [rad or m]
     statuses: tuple[str, ...]
@@ -106,6 +107,7 @@ def audit_stream(task: str, name: str, actions: np.ndarray, seed: int) -> Stream
         stream=name,
         velocity_ratio=float(np.max(v / v_cfg)),
         velocity_ratio_urdf=float(np.max(v / v_urdf)),
+        velocity_ratio_arm=float(np.max(v[:7] / v_cfg[:7])),
         worst_joint=JOINTS[worst],
         position_excess=peak_excess[0],
         statuses=tuple(sorted(statuses)),
@@ -138,7 +140,8 @@ def format_results(results: list[StreamResult]) -> str:
         rs = [r for r in results if r.env == env]
         lines.append(
             f"{env}: worst v/limit {max(r.velocity_ratio for r in rs):.2f} "
-            f"(v/urdf {max(r.velocity_ratio_urdf for r in rs):.2f}), worst position beyond the "
+            f"(v/urdf {max(r.velocity_ratio_urdf for r in rs):.2f}; arm joints alone "
+            f"{max(r.velocity_ratio_arm for r in rs):.2f}), worst position beyond the "
             f"URDF limits {max(r.position_excess for r in rs):.4f}, exceptions "
             f"{sum(r.exceptions for r in rs)} in {len(rs)} streams x {STEPS} steps"
         )
