@@ -331,8 +331,9 @@ def load_toml(path: Path) -> dict[str, Any]:
 
 def load_dataclass(cls: type[T], path: Path) -> T:
     """Read a TOML file into dataclass ``cls``; every error names the file."""
+    data = load_toml(path)  # its errors already name the file
     try:
-        return from_dict(cls, load_toml(path))
+        return from_dict(cls, data)
     except ConfigError as exc:
         raise ConfigError(f"{path}: {exc}") from exc
 

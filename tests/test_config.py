@@ -58,3 +58,13 @@ def test_schedule_validation():
         ClipSchedule(limits=(0.5, 2.0), starts=(0, 100))
     s = ClipSchedule(limits=(0.5, 0.1), starts=(0, 100))
     assert [s.limit(e) for e in (0, 99, 100, 1000)] == [0.5, 0.5, 0.1, 0.1]
+
+
+def test_a_toml_syntax_error_names_the_file_once(tmp_path):
+    from anthro_stack.rl.config import load_train_config
+
+    bad = tmp_path / "dup.toml"
+    bad.write_text('task = "push"\n[ddpg]\nhidden = 64\nhidden = 32\n')
+    with pytest.raises(ConfigError) as info:
+        load_train_config(bad)
+    assert str(info.value).count(str(bad)) == 1
