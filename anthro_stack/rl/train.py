@@ -48,6 +48,7 @@ CSV_FIELDS = (
     "q_bias",
     "clip_limit",
     "env_steps",
+    "gradient_steps",
     "steps_per_s",
     "wall_s",
 )
@@ -110,6 +111,7 @@ class Trainer:
         self.epoch = 0
         self.episodes = 0
         self.env_steps = 0
+        self.gradient_steps = 0  # optimizer steps of the updates, pre-training included
         #: the progress rows of the epochs run so far (committed with each checkpoint)
         self.rows: list[dict[str, float]] = []
         self.q_bias = float("nan")  # set by evaluate()
@@ -161,10 +163,12 @@ class Trainer:
             out["bc_loss"] = self.agent.behaviour_cloning_step(
                 buf.sample(n, self.rng, self.compute_reward, 0.0)
             )
+            self.gradient_steps += 1
         self.agent.sync_targets()
         steps = demo.pretrain_critic_steps
         for i in tqdm(range(steps), "pretrain critic", disable=not progress):
             out.update(self.agent.update_critic(self._sample(buf, n, p)))
+            self.gradient_steps += 1
             if (i + 1) % self.cfg.loop.gradient_steps == 0:
                 self.agent.update_targets()
         limit = self.cfg.schedule.limit(0)
@@ -243,6 +247,7 @@ class Trainer:
                     self.demo_buffer, cfg.demo.demo_batch_size, p if cfg.demo.relabel else 0.0
                 )
             losses.append(self.agent.update(batch, demo, rl=self.epoch >= cfg.demo.rl_start_epoch))
+            self.gradient_steps += 1
         self.agent.update_targets()
 
     def run_epoch(self) -> dict[str, float]:
@@ -290,6 +295,7 @@ class Trainer:
             "q_bias": self.q_bias,
             "clip_limit": limit,
             "env_steps": self.env_steps,
+            "gradient_steps": self.gradient_steps,
             "steps_per_s": (self.env_steps - steps0) / train_s,
             "wall_s": time.perf_counter() - t0,
         }
@@ -310,6 +316,7 @@ class Trainer:
             "epoch": self.epoch,
             "episodes": self.episodes,
             "env_steps": self.env_steps,
+            "gradient_steps": self.gradient_steps,
             "seed": self.seed,
             "rng": json.dumps(self.rng.bit_generator.state),
             "torch_rng": torch.get_rng_state(),
@@ -354,6 +361,7 @@ class Trainer:
         self.agent.load_state_dict(state["agent"])
         self.epoch, self.episodes = int(state["epoch"]), int(state["episodes"])
         self.env_steps = int(state["env_steps"])
+        self.gradient_steps = int(state.get("gradient_steps", 0))
         self.rng.bit_generator.state = json.loads(state["rng"])
         torch.set_rng_state(state["torch_rng"])
         self.rows = json.loads(state["rows"])
