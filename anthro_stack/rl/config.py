@@ -181,6 +181,10 @@ class FinetuneConfig:
             ``loop.gradient_steps`` steps, the HER reference); > 0 - after every gradient step,
             target <- (1 - tau) target + tau main (TD3: 0.005), so values propagate per step.
         n_step: TD targets over this many steps of (HER-relabelled) rewards (IBRL: 3).
+        mc_lower_bound: the TD target is raised to at least the discounted return that the
+            stored episode got under the batch's goal, where that episode ends at the goal
+            (Cal-QL's calibration, Nakamoto et al. 2023), so the critic cannot rate a state far
+            below what the data already achieved from it.
     """
 
     method: str = "none"
@@ -194,6 +198,7 @@ class FinetuneConfig:
     awr_max_weight: float = 20.0
     tau: float = 0.0
     n_step: int = 1
+    mc_lower_bound: bool = False
 
     def __post_init__(self) -> None:
         if self.method not in ("none", "ibrl", "residual", "awr"):

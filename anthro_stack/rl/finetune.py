@@ -230,6 +230,9 @@ class FinetuneAgent(DDPG):
                 else torch.as_tensor(batch.discount, dtype=torch.float32)
             )
             y = (r + disc * q2).clamp(-1.0 / (1.0 - self.gamma), 0.0)
+            if batch.mc_return is not None:
+                mc = torch.as_tensor(batch.mc_return, dtype=torch.float32)
+                y = torch.where(torch.isnan(mc), y, torch.maximum(y, mc))
         q = self.critic(x, a)  # (K, B)
         critic_loss = (q - y.unsqueeze(0)).pow(2).mean(dim=1).sum()
         self.critic_opt.zero_grad()

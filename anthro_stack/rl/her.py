@@ -31,6 +31,10 @@ class Batch:
     r: np.ndarray
     o2: np.ndarray
     discount: np.ndarray | None = None
+    #: per row, the discounted return of the rest of the stored episode under the batch's goal
+    #: where that episode ends at the goal (a lower bound on the value of reaching it), NaN
+    #: elsewhere; None unless asked for
+    mc_return: np.ndarray | None = None
 
 
 class EpisodeBuffer:
@@ -68,6 +72,7 @@ class EpisodeBuffer:
         relabel_probability: float,
         n_step: int = 1,
         gamma: float = 1.0,
+        mc_return: bool = False,
     ) -> Batch:
         if self.size == 0:
             raise ValueError("cannot sample from an empty buffer")
@@ -78,10 +83,12 @@ class EpisodeBuffer:
         # f uniform on t+1 .. T (inclusive): strictly later achieved goals of the same episode
         f = t + 1 + (rng.random(n) * (self.T - t)).astype(np.int64)
         g[relabel] = self.ag[e[relabel], f[relabel]]
+        mc = self._mc_return(e, t, g, compute_reward, gamma) if mc_return else None
         if n_step == 1:
             ag_next = self.ag[e, t + 1]
             r = np.asarray(compute_reward(ag_next, g, None), dtype=np.float32)
-            return Batch(self.o[e, t], g, self.a[e, t], r, self.o[e, t + 1])
+            disc1 = None if mc is None else np.full(n, gamma, np.float32)
+            return Batch(self.o[e, t], g, self.a[e, t], r, self.o[e, t + 1], disc1, mc)
         # n-step: rewards of steps t .. t+k-1 under the (relabelled) goal, k = min(n, T - t);
         # the episode is truncated, not terminated, so the last row bootstraps too
         k = np.minimum(n_step, self.T - t)
@@ -95,7 +102,23 @@ class EpisodeBuffer:
         ).reshape(n, n_step)
         r = (rew * valid * gamma ** steps[None, :]).sum(1).astype(np.float32)
         disc = (gamma**k).astype(np.float32)
-        return Batch(self.o[e, t], g, self.a[e, t], r, self.o[e, t + k], disc)
+        return Batch(self.o[e, t], g, self.a[e, t], r, self.o[e, t + k], disc, mc)
+
+    def _mc_return(
+        self, e: np.ndarray, t: np.ndarray, g: np.ndarray, compute_reward: RewardFn, gamma: float
+    ) -> np.ndarray:
+        """sum_{j >= t} gamma^(j-t) r_j over the rest of each stored episode under goal g, for
+        episodes whose last step is at the goal (the cube stays: the value after T is ~0);
+        NaN for the others, whose truncated sum would overstate the value."""
+        n, T = len(e), self.T
+        ag = self.ag[e, 1:]  # achieved goal after each step, (n, T, 3)
+        rew = np.asarray(
+            compute_reward(ag.reshape(-1, ag.shape[-1]), np.repeat(g, T, 0), None), dtype=float
+        ).reshape(n, T)
+        j = np.arange(T)[None, :]
+        w = np.where(j >= t[:, None], gamma ** np.maximum(j - t[:, None], 0), 0.0)
+        mc = (rew * w).sum(1)
+        return np.where(rew[:, -1] == 0.0, mc, np.nan).astype(np.float32)
 
     def state_dict(self) -> dict[str, np.ndarray]:
         n = self.size

@@ -233,8 +233,12 @@ class Trainer:
 
     def _sample(self, buffer: EpisodeBuffer, n: int, relabel: float) -> Batch:
         """A batch with the run's TD horizon (``finetune.n_step``; 1 for plain DDPG)."""
-        n_step = self.cfg.finetune.n_step if self.cfg.finetune.method != "none" else 1
-        return buffer.sample(n, self.rng, self.compute_reward, relabel, n_step, self.agent.gamma)
+        ft = self.cfg.finetune
+        n_step = ft.n_step if ft.method != "none" else 1
+        mc = ft.mc_lower_bound and ft.method != "none"
+        return buffer.sample(
+            n, self.rng, self.compute_reward, relabel, n_step, self.agent.gamma, mc_return=mc
+        )
 
     def _update(self, losses: list[dict[str, float]]) -> None:
         cfg = self.cfg

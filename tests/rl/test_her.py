@@ -72,3 +72,21 @@ def test_n_step_returns_sum_the_relabelled_rewards_and_bootstrap_after_k_steps(r
         assert abs(b.r[i] - ref) < 1e-5
     one = buf.sample(10, rng, reward, 0.8)  # n = 1 keeps the one-step form, no discount column
     assert one.discount is None
+
+
+def test_mc_return_is_the_discounted_rest_of_a_successful_episode(rng):
+    """Episodes that end at the batch's goal get sum_{j>=t} gamma^(j-t) r_j; others NaN."""
+    T, gamma = 10, 0.9
+    buf = make_buffer(rng, T=T)
+    b = buf.sample(2000, rng, reward, relabel_probability=0.8, gamma=gamma, mc_return=True)
+    assert b.mc_return is not None
+    episode, t = b.o[:, 0].astype(int), b.o[:, 1].astype(int)
+    for i in range(0, 2000, 37):
+        r = reward(buf.ag[episode[i], 1:], np.repeat(b.g[i][None], T, 0), None)
+        if r[-1] != 0:
+            assert np.isnan(b.mc_return[i])
+        else:
+            ref = sum(gamma ** (j - t[i]) * r[j] for j in range(t[i], T))
+            assert abs(b.mc_return[i] - ref) < 1e-5
+    # the final achieved goal relabels to a success: some rows carry a bound
+    assert np.isfinite(b.mc_return).any() and np.isnan(b.mc_return).any()
