@@ -19,3 +19,17 @@ def test_package_import_is_light():
         "print(heavy); assert not heavy"
     )
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_importing_the_package_registers_the_env_ids_and_stays_light():
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, gymnasium, anthro_stack;"
+        "assert 'AnthroPush-v0' in gymnasium.registry, 'not registered';"
+        "assert 'AnthroPickAndPlace-v0' in gymnasium.registry;"
+        "heavy = [m for m in ('torch', 'pybullet', 'can', 'pinocchio') if m in sys.modules];"
+        "assert not heavy, heavy"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True)

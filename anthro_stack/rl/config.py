@@ -15,7 +15,7 @@ class DDPGConfig:
     """Actor-critic settings.
 
     Attributes:
-        hidden: width of each of the 3 hidden layers (ReLU) of actor and critic.
+        hidden: width of each hidden layer (ReLU) of actor and critic.
         layers: number of hidden layers.
         lr_actor, lr_critic: Adam learning rates.
         gamma: discount; 0 means ``1 - 1/T`` (the reference implementations' choice).

@@ -15,8 +15,8 @@ non-blocking or has a timeout; :meth:`faults` only reads.
 
 The MIT firmware zeroes its command and goes limp when commands stop; the host therefore never
 stops sending while enabled - the guard writes every tick, a "hold" included. Disabling sends
-the disable frame to every motor; it happens on :meth:`close`, on leaving the context manager
-(also on an exception) and when the guard e-stops (``disable_on_estop``).
+the disable frame to every motor; it happens on :meth:`close` and on leaving the context manager
+(also on an exception). An e-stop is the guard's controlled stop and hold, not a disable.
 """
 
 from __future__ import annotations
