@@ -205,7 +205,9 @@ def cmd_collect_expert(args: argparse.Namespace) -> int:
 
     if args.episodes < 1:
         raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
-    kept, attempted = collect_expert(args.task, args.episodes, Path(args.out), seed=args.seed)
+    kept, attempted = collect_expert(
+        args.task, args.episodes, Path(args.out), seed=args.seed, command_state=args.command_state
+    )
     print(
         f"{args.task}: kept {kept} successful episodes of {attempted} "
         f"({100 * kept / attempted:.1f} % expert success), seeds {args.seed}..."
@@ -267,6 +269,7 @@ def cmd_plot(args: argparse.Namespace) -> int:
 
 
 BENCHES = {
+    "markov-gap": "markov_gap",
     "contact-audit": "contact_audit",
     "ik": "ik",
     "command-layer": "command_layer",
@@ -297,6 +300,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--episodes", type=int, default=1000, help="successful episodes to keep")
     p.add_argument("--seed", type=int, default=0, help="first reset seed")
     p.add_argument("--out", default="datasets", help="dataset root folder (Minari layout)")
+    p.add_argument(
+        "--command-state",
+        action="store_true",
+        help="observations with the command layer's state (for presets with command_state)",
+    )
     p.set_defaults(func=cmd_collect_expert)
 
     p = sub.add_parser("train", help="train DDPG + HER on a task from a preset TOML")

@@ -92,9 +92,7 @@ def stream_smoothness(
     return float(np.sqrt(np.mean(A**2))), float(np.sqrt(np.mean(Jk**2))), float(at.mean())
 
 
-def make_policy(
-    task: str, policy: str | Path
-) -> tuple[ScriptedExpert | OnnxPolicy, float, str]:
+def make_policy(task: str, policy: str | Path) -> tuple[ScriptedExpert | OnnxPolicy, float, str]:
     """``"expert"`` or a policy folder; returns (act(obs) -> action, clip limit [m per step],
     action mode: how the limit acts on the action, "scale" or "clip")."""
     if str(policy) == "expert":
@@ -116,7 +114,12 @@ def run(
     progress: bool = True,
 ) -> DeployResult:
     agent, clip, mode = make_policy(task, policy)
-    env = gym.make(ENV_IDS[task], render_mode="rgb_array" if record else None)
+    command_state = isinstance(agent, OnnxPolicy) and agent.command_state
+    env = gym.make(
+        ENV_IDS[task],
+        render_mode="rgb_array" if record else None,
+        command_state=command_state,
+    )
     limits = env.unwrapped.config.limits  # type: ignore[attr-defined]
     v_max, a_max, j_max = (
         np.array(x) for x in (limits.max_velocity, limits.max_acceleration, limits.max_jerk)
@@ -259,7 +262,8 @@ def run_can(
             ctrl, rates=dataclasses.replace(ctrl.rates, control=can_cfg.bus.control_rate)
         )
     kin = ArmKinematics()
-    builder = ObservationBuilder(task, kin)
+    command_state = isinstance(agent, OnnxPolicy) and agent.command_state
+    builder = ObservationBuilder(task, kin, command_state=command_state)
     task_obj = TASKS[task](ctrl.task_region)
     scene = Scene(with_cube=True)
     result = DeployResult([], [])
@@ -293,7 +297,11 @@ def run_can(
                 with rig.lock:
                     cube_pos, quat, lin, ang = scene.cube_state()
                     rpy = scene.euler(quat)
-                o = builder.build(st.position, st.velocity, cube_pos, rpy, lin, ang)
+                g = layer.guard  # what the guard last wrote (command-state observations)
+                o = builder.build(
+                    st.position, st.velocity, cube_pos, rpy, lin, ang,
+                    command=JointCommand(g.q, g.v, g.a, st.timestamp),
+                )  # fmt: skip
                 if isinstance(agent, ScriptedExpert):
                     a = agent.act(
                         {"observation": o, "achieved_goal": cube_pos, "desired_goal": goal}

@@ -44,14 +44,13 @@ def train_run(
 
     demos = None
     if cfg.demo.mode != "none":
-        e = load_expert_episodes(cfg.task, Path(datasets))
+        e = load_expert_episodes(cfg.task, Path(datasets), cfg.command_state)
         demos = Demonstrations(e.observation, e.achieved_goal, e.desired_goal, e.action)
     out = Path(out)
     if out.exists() and (out / "checkpoint.pt").exists() and not resume:
         raise ValueError(f"{out} already holds a run; pass --resume to continue it")
-    return train(
-        cfg, partial(make, ENV_IDS[cfg.task]), out, seed, demos, resume=resume, progress=progress
-    )
+    make_env = partial(make, ENV_IDS[cfg.task], command_state=cfg.command_state)
+    return train(cfg, make_env, out, seed, demos, resume=resume, progress=progress)
 
 
 def with_epochs(cfg: TrainConfig, epochs: int | None) -> TrainConfig:

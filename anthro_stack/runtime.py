@@ -74,7 +74,9 @@ class OnnxPolicy:
             )
         self.meta = meta
         self.task = str(meta["task"])
-        fields = observation_fields(self.task)
+        #: the policy reads the command layer's state too (layout option ``command_state``)
+        self.command_state = bool(meta["layout"].get("command_state", False))
+        fields = observation_fields(self.task, self.command_state)
         self.n_obs = sum(f.size for f in fields)
         expected = [
             {"name": f.name, "start": sl.start, "stop": sl.stop}

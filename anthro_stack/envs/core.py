@@ -34,6 +34,7 @@ from anthro_stack.envs.tasks.push import Push
 from anthro_stack.robot import HOME_ARM
 from anthro_stack.sim import Scene
 from anthro_stack.targets.pybullet import PyBulletTarget
+from anthro_stack.types import JointCommand
 
 TASKS: dict[str, type[Task]] = {"push": Push, "pick_and_place": PickAndPlace}
 
@@ -48,6 +49,8 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         clip_limit: initial action-clip limit [m per step]; default: the task's schedule at
             epoch 0 (``controllers/anthro_arm.toml``).
         config_path: another controller TOML.
+        command_state: append the command layer's state to the observation (the layout's
+            ``COMMAND_STATE`` fields: what the guard last wrote against what is measured).
     """
 
     metadata = {"render_modes": ("rgb_array",), "render_fps": 12}  # noqa: RUF012
@@ -59,6 +62,7 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         raw: bool = False,
         clip_limit: float | None = None,
         config_path: str | Path | None = None,
+        command_state: bool = False,
     ) -> None:
         if task not in TASKS:
             raise ValueError(f"unknown task {task!r}; valid: {', '.join(TASKS)}")
@@ -75,13 +79,13 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             raise ValueError("rates.physics must be an integer multiple of rates.control")
         self.target = PyBulletTarget(self.scene, physics_steps_per_tick=round(steps))
         self.kin = ArmKinematics()
-        self.observer = ObservationBuilder(task, self.kin)
+        self.observer = ObservationBuilder(task, self.kin, command_state=command_state)
         self.clip_limit = self.config.schedule(task).limit(0) if clip_limit is None else clip_limit
         #: how the clip limit acts on actions (reset option ``action_mode``): "scale" - the
         #: action in [-1, 1] times the limit; "clip" - the action in metres, clipped to it
         self.action_mode = "scale"
         self.layer: CommandLayer | None = None
-        n = observation_size(task)
+        n = observation_size(task, command_state)
         box = gym.spaces.Box
         self.observation_space = gym.spaces.Dict(  # type: ignore[assignment]
             {
@@ -177,6 +181,13 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         self.scene.close()
 
     # --- observation -------------------------------------------------------------------------
+    def _last_command(self) -> JointCommand | None:
+        """What the guard last wrote (its stream state), for command-state observations."""
+        if not self.observer.command_state or self.layer is None:
+            return None
+        g = self.layer.guard
+        return JointCommand(g.q, g.v, g.a, self.target.t)
+
     def _observation(self) -> dict[str, np.ndarray]:
         # The robot's path: the hand's state by kinematics from the joint state (as the
         # runtime does on a real arm), the cube's from PyBullet.
@@ -184,7 +195,9 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         q, qd = s.joint_states()
         pos, quat, lin, ang = s.cube_state()
         return {
-            "observation": self.observer.build(q, qd, pos, s.euler(quat), lin, ang),
+            "observation": self.observer.build(
+                q, qd, pos, s.euler(quat), lin, ang, command=self._last_command()
+            ),
             "achieved_goal": pos.copy(),
             "desired_goal": self.task.goal.copy(),
         }

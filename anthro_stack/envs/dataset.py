@@ -30,8 +30,10 @@ class DatasetError(ValueError):
     """A dataset that is missing, corrupt, or of another task/layout."""
 
 
-def dataset_id(task: str) -> str:
-    return f"anthro/{task}/expert-v{LAYOUT_VERSION}"
+def dataset_id(task: str, command_state: bool = False) -> str:
+    """Minari id; observations with the command layer's state are another dataset."""
+    name = f"{task}-command-state" if command_state else task
+    return f"anthro/{name}/expert-v{LAYOUT_VERSION}"
 
 
 @contextlib.contextmanager
@@ -93,12 +95,13 @@ def collect_expert(
     root: Path = DEFAULT_ROOT,
     seed: int = 0,
     max_attempts_factor: float = 2.0,
+    command_state: bool = False,
 ) -> tuple[int, int]:
     """Record ``episodes`` successful expert episodes; returns (kept, attempted)."""
     from minari import create_dataset_from_buffers
     from minari.data_collector import EpisodeBuffer
 
-    env = gym.make(ENV_IDS[task])
+    env = gym.make(ENV_IDS[task], command_state=command_state)
     expert = ScriptedExpert(task, clip_limit=env.unwrapped.clip_limit)  # type: ignore[attr-defined]
     buffers: list[EpisodeBuffer] = []
     attempted = 0
@@ -132,10 +135,11 @@ def collect_expert(
     with _minari_root(root):
         from minari import delete_dataset, list_local_datasets
 
-        if dataset_id(task) in list_local_datasets():
-            delete_dataset(dataset_id(task))
+        ds_id = dataset_id(task, command_state)
+        if ds_id in list_local_datasets():
+            delete_dataset(ds_id)
         create_dataset_from_buffers(
-            dataset_id=dataset_id(task),
+            dataset_id=ds_id,
             buffer=buffers,
             env=ENV_IDS[task],
             eval_env=ENV_IDS[task],
@@ -148,35 +152,36 @@ def collect_expert(
     return len(buffers), attempted
 
 
-def load_expert_episodes(task: str, root: Path = DEFAULT_ROOT) -> ExpertEpisodes:
+def load_expert_episodes(
+    task: str, root: Path = DEFAULT_ROOT, command_state: bool = False
+) -> ExpertEpisodes:
     """Read a task's expert dataset; refuse a missing, corrupt or mismatched one."""
     import minari
 
+    ds_id = dataset_id(task, command_state)
     with _minari_root(root):
         try:
-            ds = minari.load_dataset(dataset_id(task))
+            ds = minari.load_dataset(ds_id)
         except Exception as exc:  # minari raises several types for missing/corrupt files
             raise DatasetError(
-                f"cannot load expert dataset {dataset_id(task)!r} from "
+                f"cannot load expert dataset {ds_id!r} from "
                 f"{Path(root).resolve()}: {exc}. Create it with "
                 f"`anthro-stack collect-expert --task {task}`"
             ) from exc
         env_id = ds.spec.env_spec.id if ds.spec.env_spec is not None else None
         if env_id != ENV_IDS[task]:
-            raise DatasetError(
-                f"dataset {dataset_id(task)!r} is for {env_id!r}, not {ENV_IDS[task]!r}"
-            )
-        n = observation_size(task)
+            raise DatasetError(f"dataset {ds_id!r} is for {env_id!r}, not {ENV_IDS[task]!r}")
+        n = observation_size(task, command_state)
         obs, ag, dg, act, seeds = [], [], [], [], []
         try:
             episodes = list(ds.iterate_episodes())
         except Exception as exc:  # h5py raises OSError and others on damaged files
-            raise DatasetError(f"dataset {dataset_id(task)!r} is corrupt: {exc}") from exc
+            raise DatasetError(f"dataset {ds_id!r} is corrupt: {exc}") from exc
         for ep in episodes:
             o = ep.observations
             if not isinstance(o, dict) or o["observation"].shape[-1] != n:
                 raise DatasetError(
-                    f"dataset {dataset_id(task)!r}: observation layout does not "
+                    f"dataset {ds_id!r}: observation layout does not "
                     f"match {task} (expected {n} values per observation)"
                 )
             obs.append(o["observation"])
@@ -186,5 +191,5 @@ def load_expert_episodes(task: str, root: Path = DEFAULT_ROOT) -> ExpertEpisodes
             seeds.append(ep.id)
     lengths = {a.shape[0] for a in act}
     if len(lengths) != 1:
-        raise DatasetError(f"dataset {dataset_id(task)!r}: episodes of unequal length {lengths}")
+        raise DatasetError(f"dataset {ds_id!r}: episodes of unequal length {lengths}")
     return ExpertEpisodes(np.array(obs), np.array(ag), np.array(dg), np.array(act), np.array(seeds))

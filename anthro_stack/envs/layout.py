@@ -36,14 +36,24 @@ _COMMON = (
 )
 _HAND = Field("hand_opening", 1, "m", "gap between the pads (joint 'hand')")
 GOAL = Field("goal_position", 3, "m", "target of the cube centre, world")
+#: The command layer's own state (option ``command_state``): what the guard last wrote against
+#: what the joints measure. Known on any robot (it is this software's state), and it makes the
+#: next hand motion predictable from the observation (``anthro-stack bench markov-gap``).
+COMMAND_STATE = (
+    Field("command_position_error", 8, "rad, m", "last written command - measured, 8 joints"),
+    Field("command_velocity_error", 8, "rad/s, m/s", "written velocity - measured, 8 joints"),
+    Field("command_acceleration", 8, "rad/s^2, m/s^2", "written acceleration, 8 joints"),
+)
 
 
-def observation_fields(task: str) -> tuple[Field, ...]:
-    """The fields of ``observation`` for a task (``push`` or ``pick_and_place``)."""
+def observation_fields(task: str, command_state: bool = False) -> tuple[Field, ...]:
+    """The fields of ``observation`` for a task (``push`` or ``pick_and_place``), with the
+    command layer's state appended if ``command_state``."""
+    extra = COMMAND_STATE if command_state else ()
     if task == "push":
-        return _COMMON
+        return (*_COMMON, *extra)
     if task == "pick_and_place":
-        return (*_COMMON, _HAND)
+        return (*_COMMON, _HAND, *extra)
     raise ValueError(f"unknown task {task!r}; valid: push, pick_and_place")
 
 
@@ -55,18 +65,19 @@ def slices(fields: tuple[Field, ...]) -> dict[str, slice]:
     return out
 
 
-def observation_size(task: str) -> int:
-    return sum(f.size for f in observation_fields(task))
+def observation_size(task: str, command_state: bool = False) -> int:
+    return sum(f.size for f in observation_fields(task, command_state))
 
 
-def layout_dict(task: str) -> dict[str, object]:
+def layout_dict(task: str, command_state: bool = False) -> dict[str, object]:
     """A JSON-ready description of the policy input (for export metadata and docs)."""
-    fields = observation_fields(task)
+    fields = observation_fields(task, command_state)
     sl = slices(fields)
-    n = observation_size(task)
+    n = observation_size(task, command_state)
     return {
         "version": LAYOUT_VERSION,
         "task": task,
+        "command_state": command_state,
         "frame": "world = arm base: origin at pedestal foot on the table top, x forward, z up",
         "observation": [
             {

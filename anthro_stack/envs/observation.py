@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from anthro_stack.control.ik import ArmKinematics, rpy_from_rotation
+from anthro_stack.types import JointCommand
 
 
 class ObservationBuilder:
@@ -22,10 +23,13 @@ class ObservationBuilder:
         kin: the arm's kinematics (default: a new :class:`ArmKinematics`).
     """
 
-    def __init__(self, task: str, kin: ArmKinematics | None = None) -> None:
+    def __init__(
+        self, task: str, kin: ArmKinematics | None = None, command_state: bool = False
+    ) -> None:
         self.kin = ArmKinematics() if kin is None else kin
         self.task = task
         self.with_hand = task == "pick_and_place"
+        self.command_state = command_state
 
     def build(
         self,
@@ -35,12 +39,14 @@ class ObservationBuilder:
         obj_rpy: np.ndarray,
         obj_lin: np.ndarray,
         obj_ang: np.ndarray,
+        command: JointCommand | None = None,
     ) -> np.ndarray:
         """The observation [SI units, world frame].
 
         Args:
             q, qd: the 8 joint positions [rad, m] and velocities [rad/s, m/s].
             obj_pos [m], obj_rpy [rad], obj_lin [m/s], obj_ang [rad/s]: the cube's state.
+            command: the last command the guard wrote (needed with ``command_state``).
         """
         R, p, J = self.kin.chain.forward_jacobian(q[:7])
         twist = J @ qd[:7]
@@ -57,4 +63,8 @@ class ObservationBuilder:
         ]
         if self.with_hand:
             parts.append(np.array([q[7]]))
+        if self.command_state:
+            if command is None:
+                raise ValueError("command_state observations need the last written command")
+            parts += [command.position - q, command.velocity - qd, command.acceleration]
         return np.concatenate(parts)

@@ -264,10 +264,13 @@ class TrainConfig:
 
     Attributes:
         task: ``"push"`` or ``"pick_and_place"``.
+        command_state: observe the command layer's state too (the layout's ``COMMAND_STATE``
+            fields; needs an expert dataset collected with ``--command-state``).
         schedule: Action Clip Scaling: clip limit [m per step] per epoch.
     """
 
     task: str = "push"
+    command_state: bool = False
     ddpg: DDPGConfig = field(default_factory=DDPGConfig)
     exploration: ExplorationConfig = field(default_factory=ExplorationConfig)
     her: HERConfig = field(default_factory=HERConfig)

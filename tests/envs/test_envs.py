@@ -186,3 +186,26 @@ def test_clip_mode_clips_in_metres_and_reports_saturation():
     with pytest.raises(ValueError, match="action_mode"):
         env.reset(seed=3, options={"action_mode": "stretch"})
     env.close()
+
+
+def test_command_state_observation_is_the_guard_stream_against_the_measurement():
+    from anthro_stack.envs.layout import layout_dict, observation_fields, observation_size, slices
+
+    env = gym.make("AnthroPush-v0", command_state=True)
+    obs, _ = env.reset(seed=5)
+    assert obs["observation"].shape == (observation_size("push", True),) == (51,)
+    assert layout_dict("push", True)["command_state"] is True
+    for _ in range(2):
+        obs, *_ = env.step(np.array([1.0, 0.0, 0.0, 0.0]))
+    core = env.unwrapped
+    sl = slices(observation_fields("push", True))
+    q, qd = core.scene.joint_states()
+    g = core.layer.guard
+    o = obs["observation"]
+    np.testing.assert_allclose(o[sl["command_position_error"]], g.q - q)
+    np.testing.assert_allclose(o[sl["command_velocity_error"]], g.v - qd)
+    np.testing.assert_allclose(o[sl["command_acceleration"]], g.a)
+    plain = gym.make("AnthroPush-v0")
+    p, _ = plain.reset(seed=5)
+    np.testing.assert_array_equal(obs["observation"][:27].shape, p["observation"].shape)
+    env.close(), plain.close()
