@@ -69,6 +69,13 @@ def write_model_card(
 
 def _describe(meta: dict[str, Any]) -> str:
     kind = meta["network"].get("kind", "mlp")
+    cfg = meta.get("training", {}).get("config", {})
+    method = cfg.get("finetune", {}).get("method", "none")
+    if kind == "mlp" and method == "awr":
+        return (
+            "Behaviour-cloned actor fine-tuned by advantage-weighted regression on its "
+            "buffers (TD3 critics + HER)"
+        )
     return {
         "mlp": "DDPG + HER actor",
         "residual": "Behaviour-cloned actor plus a bounded RL residual (TD3 + HER)",
