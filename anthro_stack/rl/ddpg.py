@@ -129,12 +129,7 @@ class DDPG:
         learns, so a pre-trained actor is not steered by a critic that has not seen its own
         episodes yet."""
         if demo_batch is not None:
-            batch = Batch(
-                *(
-                    np.concatenate([getattr(batch, k), getattr(demo_batch, k)])
-                    for k in ("o", "g", "a", "r", "o2")
-                )
-            )
+            batch = batch.concat(demo_batch)
         x = self.inputs(batch.o, batch.g)
         a = torch.as_tensor(batch.a, dtype=torch.float32)
         critic_loss, q_mean = self._critic_step(batch, x, a)

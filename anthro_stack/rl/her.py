@@ -12,8 +12,10 @@ the env's pure ``compute_reward``, never through a live env.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -35,6 +37,17 @@ class Batch:
     #: where that episode ends at the goal (a lower bound on the value of reaching it), NaN
     #: elsewhere; None unless asked for
     mc_return: np.ndarray | None = None
+
+    def concat(self, other: Batch) -> Batch:
+        """This batch's rows followed by ``other``'s, every field included (both batches must
+        carry the same optional fields)."""
+        out: dict[str, Any] = {}
+        for f in dataclasses.fields(self):
+            a, b = getattr(self, f.name), getattr(other, f.name)
+            if (a is None) != (b is None):
+                raise ValueError(f"cannot concatenate batches: only one has {f.name}")
+            out[f.name] = None if a is None else np.concatenate([a, b])
+        return Batch(**out)
 
 
 class EpisodeBuffer:

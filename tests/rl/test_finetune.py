@@ -167,3 +167,41 @@ def test_awr_actor_moves_towards_buffer_actions_only(tmp_path: Path):
         assert after < 0.5 * before, (before, after)
     finally:
         trainer.close()
+
+
+def test_demo_rows_keep_their_n_step_discount_and_mc_bound(tmp_path: Path):
+    """Merging the replay and demonstration batches keeps every field: an n-step row must
+    bootstrap with gamma^k and carry its Monte-Carlo bound (a merge that dropped them made the
+    critic bootstrap n-step returns with a single gamma)."""
+    from anthro_stack.rl.her import Batch
+
+    rng = np.random.default_rng(0)
+
+    def batch(n: int) -> Batch:
+        return Batch(rng.normal(size=(n, 2)), rng.normal(size=(n, 2)), rng.normal(size=(n, 2)),
+                     -np.ones(n), rng.normal(size=(n, 2)), np.full(n, 0.9**3),
+                     np.full(n, -2.0))  # fmt: skip
+
+    merged = batch(5).concat(batch(3))
+    assert merged.discount is not None and merged.discount.shape == (8,)
+    np.testing.assert_allclose(merged.discount, 0.9**3)
+    assert merged.mc_return is not None and merged.mc_return.shape == (8,)
+    plain = Batch(*(x[:3] for x in (merged.o, merged.g, merged.a, merged.r, merged.o2)))
+    with pytest.raises(ValueError, match="only one has discount"):
+        plain.concat(batch(2))
+    # and the agent's update hands the merged n-step batch, discount included, to the critic
+    cfg = finetune_config("awr")
+    cfg = dataclasses.replace(cfg, finetune=dataclasses.replace(cfg.finetune, n_step=3))
+    trainer = Trainer(cfg, make_point_reach, tmp_path, 0, point_reach_demos(4))
+    try:
+        agent = trainer.agent
+        assert trainer.demo_buffer is not None
+        seen = []
+        step = agent._critic_step
+        agent._critic_step = lambda b, x, a: (seen.append(b), step(b, x, a))[1]  # type: ignore
+        replay = trainer._sample(trainer.demo_buffer, 16, 0.8)
+        demo = trainer._sample(trainer.demo_buffer, 8, 0.0)
+        agent.update(replay, demo, rl=False)
+        assert seen[0].discount is not None and seen[0].discount.shape == (24,)
+    finally:
+        trainer.close()
