@@ -79,3 +79,38 @@ def test_sim_control_targets_import_only_small_shared_modules():
         for path in modules(sub):
             own = {m for m in imports_of(path) if m.startswith("anthro_stack")}
             assert all(m.startswith(shared) for m in own), (path, own)
+
+
+def test_only_the_guard_writes_to_targets():
+    """No module but safety/guard.py calls ``.write(`` on a target or sets motor targets."""
+    root = ROOT
+    offenders = []
+    for path in root.rglob("*.py"):
+        rel = path.relative_to(root).as_posix()
+        tree = ast.parse(path.read_text())
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute):
+                name = node.func.attr
+                if (
+                    name == "write"
+                    and rel != "safety/guard.py"
+                    and "target" in ast.unparse(node.func.value)
+                ):
+                    offenders.append(f"{rel}:{node.lineno}")
+                if name in (
+                    "set_position_targets",
+                    "setJointMotorControlArray",
+                    "setJointMotorControl2",
+                    "drive_motors",
+                ) and rel not in (
+                    "targets/pybullet.py",
+                    "sim/scene.py",
+                    "hil/rig.py",
+                    "bench/env_throughput.py",
+                ):
+                    # hil/rig.py is the motor side of the bus: its motor targets come from
+                    # the CAN frames the guard wrote. bench/env_throughput.py's bare-PyBullet
+                    # baseline drives a scene of its own the way panda-gym does (no Target,
+                    # no command layer): it measures what the command layer costs.
+                    offenders.append(f"{rel}:{node.lineno}")
+    assert not offenders, offenders

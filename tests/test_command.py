@@ -2,15 +2,11 @@
 
 from __future__ import annotations
 
-import ast
-from pathlib import Path
-
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-import anthro_stack
 from anthro_stack.command import CommandLayer
 from anthro_stack.config import load_controller_config
 from anthro_stack.robot import HOME_ARM
@@ -98,41 +94,6 @@ def test_clip_limit_is_validated(shared_kin):
     for bad in (0.0, -0.1, 2.0, np.nan):
         with pytest.raises(ValueError, match="clip limit"):
             layer.set_clip_limit(bad)
-
-
-def test_only_the_guard_writes_to_targets():
-    """No module but safety/guard.py calls ``.write(`` on a target or sets motor targets."""
-    root = Path(anthro_stack.__file__).parent
-    offenders = []
-    for path in root.rglob("*.py"):
-        rel = path.relative_to(root).as_posix()
-        tree = ast.parse(path.read_text())
-        for node in ast.walk(tree):
-            if isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute):
-                name = node.func.attr
-                if (
-                    name == "write"
-                    and rel != "safety/guard.py"
-                    and "target" in ast.unparse(node.func.value)
-                ):
-                    offenders.append(f"{rel}:{node.lineno}")
-                if name in (
-                    "set_position_targets",
-                    "setJointMotorControlArray",
-                    "setJointMotorControl2",
-                    "drive_motors",
-                ) and rel not in (
-                    "targets/pybullet.py",
-                    "sim/scene.py",
-                    "hil/rig.py",
-                    "bench/env_throughput.py",
-                ):
-                    # hil/rig.py is the motor side of the bus: its motor targets come from
-                    # the CAN frames the guard wrote. bench/env_throughput.py's bare-PyBullet
-                    # baseline drives a scene of its own the way panda-gym does (no Target,
-                    # no command layer): it measures what the command layer costs.
-                    offenders.append(f"{rel}:{node.lineno}")
-    assert not offenders, offenders
 
 
 # Two states inside every limit on which Ruckig 0.19.4 raised and killed training runs

@@ -133,8 +133,7 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         self.scene.reset_joints(np.array([*HOME_ARM, self.hand_start]))
         self.scene.reset_cube(obj)
         self.scene.move_marker(self.goal_marker, goal)
-        self.target.enabled = False  # the rebuilt arm starts limp
-        self.target.t = 0.0
+        self.target.reset()  # the rebuilt arm starts limp, its clock at 0
         self.layer = CommandLayer(
             self.target,
             self.config,
@@ -186,7 +185,7 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         if not self.observer.command_state or self.layer is None:
             return None
         g = self.layer.guard
-        return JointCommand(g.q, g.v, g.a, self.target.t)
+        return JointCommand(g.q, g.v, g.a, self.target.now())
 
     def _observation(self) -> dict[str, np.ndarray]:
         # The robot's path: the hand's state by kinematics from the joint state (as the

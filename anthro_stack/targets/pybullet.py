@@ -42,6 +42,11 @@ class PyBulletTarget(Target):
         #: if a list, every written command is appended (for plots of the written stream)
         self.log: list[JointCommand] | None = None
 
+    def reset(self) -> None:
+        """After the scene was rebuilt (a new episode): the arm starts limp, the clock at 0."""
+        self.enabled = False
+        self.t = 0.0
+
     def enable(self) -> None:
         # Position motors with the URDF's velocity caps, holding the measured pose.
         self.scene.engage_position_motors(self.scene.joint_states()[0])
