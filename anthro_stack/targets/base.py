@@ -61,6 +61,10 @@ class Target(abc.ABC):
         """Current fault conditions; empty when healthy."""
         return ()
 
+    def reset(self) -> None:  # noqa: B027  (a no-op is the right default for real hardware)
+        """Prepare for a new episode (a simulated target whose world was rebuilt restarts
+        disabled at t = 0); real targets keep their state and clock."""
+
     def close(self) -> None:
         """Disable and release resources."""
         self.disable()
