@@ -7,6 +7,7 @@ Imports of heavy modules (pybullet, torch, can) happen inside the subcommand tha
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -206,7 +207,12 @@ def cmd_collect_expert(args: argparse.Namespace) -> int:
     if args.episodes < 1:
         raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
     kept, attempted = collect_expert(
-        args.task, args.episodes, Path(args.out), seed=args.seed, command_state=args.command_state
+        args.task,
+        args.episodes,
+        Path(args.out),
+        seed=args.seed,
+        command_state=args.command_state,
+        workers=args.workers,
     )
     print(
         f"{args.task}: kept {kept} successful episodes of {attempted} "
@@ -300,6 +306,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--episodes", type=int, default=1000, help="successful episodes to keep")
     p.add_argument("--seed", type=int, default=0, help="first reset seed")
     p.add_argument("--out", default="datasets", help="dataset root folder (Minari layout)")
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=os.cpu_count() or 1,
+        help="episode processes side by side (default: one per core; same dataset as 1)",
+    )
     p.add_argument(
         "--command-state",
         action="store_true",

@@ -10,10 +10,12 @@ call only, so nothing is written to the user's home directory.
 from __future__ import annotations
 
 import contextlib
+import multiprocessing as mp
 import os
-from collections.abc import Iterator
+from collections.abc import Generator, Iterator
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -89,6 +91,45 @@ def run_expert_episode(
     return observations, actions, rewards, success
 
 
+#: the env and expert of one collection worker process (built once per process by
+#: :func:`_init_worker`; the parent process never sets it)
+_WORKER: tuple[gym.Env, ScriptedExpert] | None = None
+
+
+def _make_expert(task: str, command_state: bool) -> tuple[gym.Env, ScriptedExpert]:
+    env = gym.make(ENV_IDS[task], command_state=command_state)
+    expert = ScriptedExpert(task, clip_limit=env.unwrapped.clip_limit)  # type: ignore[attr-defined]
+    return env, expert
+
+
+def _init_worker(task: str, command_state: bool) -> None:
+    global _WORKER
+    _WORKER = _make_expert(task, command_state)
+
+
+def _run_seed(ep_seed: int) -> tuple[int, tuple[Any, ...]]:
+    assert _WORKER is not None
+    return ep_seed, run_expert_episode(*_WORKER, ep_seed)
+
+
+def _episodes_in_seed_order(
+    task: str, command_state: bool, seeds: range, workers: int
+) -> Generator[tuple[int, tuple[Any, ...]], None, None]:
+    """(seed, episode) for ``seeds`` in order; ``workers`` > 1 runs them in that many
+    processes (each episode is a function of its seed: every reset rebuilds the world)."""
+    if workers <= 1:
+        env, expert = _make_expert(task, command_state)
+        try:
+            for s in seeds:
+                yield s, run_expert_episode(env, expert, s)
+        finally:
+            env.close()
+        return
+    ctx = mp.get_context("spawn")
+    with ctx.Pool(workers, _init_worker, (task, command_state)) as pool:
+        yield from pool.imap(_run_seed, seeds, chunksize=2)
+
+
 def collect_expert(
     task: str,
     episodes: int,
@@ -96,21 +137,22 @@ def collect_expert(
     seed: int = 0,
     max_attempts_factor: float = 2.0,
     command_state: bool = False,
+    workers: int = 1,
 ) -> tuple[int, int]:
-    """Record ``episodes`` successful expert episodes; returns (kept, attempted)."""
+    """Record ``episodes`` successful expert episodes; returns (kept, attempted).
+
+    The kept episodes are the first successful ones in seed order from ``seed`` on, whatever
+    ``workers`` (processes running episodes side by side): the same dataset as a serial run."""
     from minari import create_dataset_from_buffers
     from minari.data_collector import EpisodeBuffer
 
-    env = gym.make(ENV_IDS[task], command_state=command_state)
-    expert = ScriptedExpert(task, clip_limit=env.unwrapped.clip_limit)  # type: ignore[attr-defined]
     buffers: list[EpisodeBuffer] = []
     attempted = 0
     limit = int(episodes * max_attempts_factor) + 10
+    run = _episodes_in_seed_order(task, command_state, range(seed, seed + limit), workers)
     with tqdm(total=episodes, desc=f"expert {task}", unit="ep") as bar:
-        while len(buffers) < episodes and attempted < limit:
-            ep_seed = seed + attempted
+        for ep_seed, (obs, actions, rewards, success) in run:
             attempted += 1
-            obs, actions, rewards, success = run_expert_episode(env, expert, ep_seed)
             bar.set_postfix(success_rate=f"{(len(buffers) + success) / attempted:.3f}")
             if not success:
                 continue
@@ -128,6 +170,9 @@ def collect_expert(
                 )
             )
             bar.update(1)
+            if len(buffers) >= episodes:
+                break
+    run.close()  # stops the workers
     if len(buffers) < episodes:
         raise RuntimeError(
             f"only {len(buffers)} of {episodes} expert episodes succeeded in {attempted} attempts"
@@ -148,7 +193,6 @@ def collect_expert(
             f"(observation layout v{LAYOUT_VERSION}), first seed {seed}.",
             code_permalink="anthro_stack/envs/expert.py",
         )
-    env.close()
     return len(buffers), attempted
 
 

@@ -42,3 +42,18 @@ def test_corrupt_dataset_is_refused(root, tmp_path):
         f.write_bytes(b"not hdf5")
     with pytest.raises(DatasetError):
         load_expert_episodes("push", bad)
+
+
+def test_parallel_collection_writes_the_serial_dataset(tmp_path):
+    """Episodes are a function of their seed: two worker processes keep the same episodes, in
+    the same order, as one process."""
+    from anthro_stack.envs.dataset import collect_expert, load_expert_episodes
+
+    kept1, att1 = collect_expert("push", 3, tmp_path / "serial", seed=40, workers=1)
+    kept2, att2 = collect_expert("push", 3, tmp_path / "parallel", seed=40, workers=2)
+    assert (kept1, att1) == (kept2, att2)
+    a = load_expert_episodes("push", tmp_path / "serial")
+    b = load_expert_episodes("push", tmp_path / "parallel")
+    np.testing.assert_array_equal(a.seeds, b.seeds)
+    np.testing.assert_array_equal(a.observation, b.observation)
+    np.testing.assert_array_equal(a.action, b.action)
