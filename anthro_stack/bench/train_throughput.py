@@ -28,7 +28,11 @@ import numpy as np
 
 
 def ours(
-    steps: int, collector: str = "serial", gradient_steps: int = 300, threads: int = 1
+    steps: int,
+    collector: str = "serial",
+    gradient_steps: int = 300,
+    threads: int = 1,
+    precision: str = "fp32",
 ) -> float:
     """Env steps/s of our trainer over ``steps`` env steps, ``gradient_steps`` per 2 episodes
     (300: one per env step). A worker process is started and warmed up before the clock runs
@@ -44,7 +48,10 @@ def ours(
 
     torch.set_num_threads(threads)
     episodes = max(2, steps // 150)
+    from anthro_stack.rl.config import DDPGConfig
+
     cfg = TrainConfig(
+        ddpg=DDPGConfig(precision=precision),
         loop=LoopConfig(
             threads=threads,
             epochs=1,
@@ -53,7 +60,7 @@ def ours(
             gradient_steps=gradient_steps,
             eval_episodes=0,
             collector=collector,
-        )
+        ),
     )
     with tempfile.TemporaryDirectory() as d:
         tr = Trainer(cfg, partial(make, "AnthroPush-v0"), Path(d), seed=0)
@@ -197,6 +204,18 @@ def main(argv: list[str] | None = None) -> int:
     print(f"  ours, serial collection          {a:6.1f}   {a / b:.2f}x SB3")
     print(f"  ours, episodes in a 2nd process  {a2:6.1f}   {a2 / b:.2f}x SB3 (target >= 4x)")
     print(f"  SB3 DDPG + HerReplayBuffer       {b:6.1f}")
+    from anthro_stack.rl.ddpg import cpu_bf16_flags
+
+    flags = cpu_bf16_flags()
+    if flags:
+        h = ours(args.steps, precision="bf16")
+        h2 = ours(args.steps, collector="process", precision="bf16")
+        print(
+            f"  ours, bf16 autocast (CPU has {', '.join(flags)}): serial {h:.1f} "
+            f"({h / b:.2f}x SB3), 2nd process {h2:.1f} ({h2 / b:.2f}x SB3; target >= 3x)"
+        )
+    else:
+        print("  (no bf16 matrix units on this CPU: the bf16 path is not measured; fp32 ran)")
     if args.threads > 1:
         t = args.threads
         at = ours(args.steps, collector="process", threads=t)

@@ -25,6 +25,11 @@ class DDPGConfig:
         batch_size: transitions per gradient step.
         clip_obs: observations are clipped to +-this before normalization.
         clip_norm: normalized inputs are clipped to +-this (reference: 5).
+        precision: numerics of the gradient steps: ``"fp32"``; ``"bf16"`` - matrix products
+            under ``torch.autocast("cpu", bfloat16)``, losses and weights in fp32; ``"auto"``
+            - bf16 where the CPU has bf16 matrix units (AMX-BF16 or AVX512-BF16), else fp32.
+            Acting and evaluation always run in fp32. The resolved choice and the CPU flags
+            are recorded in the run's ``config.json``.
     """
 
     hidden: int = 256
@@ -37,8 +42,11 @@ class DDPGConfig:
     batch_size: int = 256
     clip_obs: float = 200.0
     clip_norm: float = 5.0
+    precision: str = "fp32"
 
     def __post_init__(self) -> None:
+        if self.precision not in ("fp32", "bf16", "auto"):
+            raise ConfigError(f"ddpg.precision={self.precision!r}; valid: fp32, bf16, auto")
         _check_range("ddpg.hidden", self.hidden, 8, 4096)
         _check_range("ddpg.layers", self.layers, 1, 8)
         _check_range("ddpg.lr_actor", self.lr_actor, 0.0, 1.0, lo_open=True)
@@ -202,9 +210,7 @@ class FinetuneConfig:
 
     def __post_init__(self) -> None:
         if self.method not in ("none", "ibrl", "residual", "awr"):
-            raise ConfigError(
-                f"finetune.method={self.method!r}; valid: none, ibrl, residual, awr"
-            )
+            raise ConfigError(f"finetune.method={self.method!r}; valid: none, ibrl, residual, awr")
         _check_range("finetune.awr_temperature", self.awr_temperature, 0.0, 100.0, lo_open=True)
         _check_range("finetune.awr_max_weight", self.awr_max_weight, 1.0, 1e6)
         _check_range("finetune.tau", self.tau, 0.0, 1.0)

@@ -32,6 +32,24 @@ from anthro_stack.rl.her import Batch
 from anthro_stack.rl.normalizer import Normalizer
 
 
+def cpu_bf16_flags() -> list[str]:
+    """The CPU's bf16 matrix features this machine reports (Linux ``/proc/cpuinfo``)."""
+    try:
+        with open("/proc/cpuinfo") as f:
+            lines = [line for line in f if line.startswith("flags")]
+        flags = lines[0].split(":", 1)[1].split() if lines else []
+    except OSError:
+        return []
+    return sorted(set(flags) & {"amx_bf16", "avx512_bf16"})
+
+
+def resolve_precision(precision: str) -> str:
+    """``"auto"`` -> ``"bf16"`` where the CPU has bf16 matrix units, else ``"fp32"``."""
+    if precision == "auto":
+        return "bf16" if cpu_bf16_flags() else "fp32"
+    return precision
+
+
 def mlp(inp: int, out: int, hidden: int, layers: int) -> nn.Sequential:
     mods: list[nn.Module] = []
     size = inp
@@ -63,7 +81,7 @@ class Actor(nn.Module):
         self.net = mlp(inp, act, hidden, layers)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        return torch.tanh(self.net(x))
+        return torch.tanh(self.net(x)).float()  # fp32 out also under bf16 autocast
 
 
 class Critic(nn.Module):
@@ -74,7 +92,7 @@ class Critic(nn.Module):
         self.net = mlp(inp + act, 1, hidden, layers)
 
     def forward(self, x: torch.Tensor, a: torch.Tensor) -> torch.Tensor:
-        return self.net(torch.cat([x, a], dim=-1)).squeeze(-1)
+        return self.net(torch.cat([x, a.to(x.dtype)], dim=-1)).squeeze(-1).float()
 
 
 class DDPG:
@@ -102,6 +120,14 @@ class DDPG:
         self.critic_opt = torch.optim.Adam(self.critic.parameters(), lr=cfg.lr_critic, fused=True)
         self.o_norm = Normalizer(obs_size, cfg.clip_norm)
         self.g_norm = Normalizer(goal_size, cfg.clip_norm)
+        #: the numerics the gradient steps run in ("fp32" or "bf16"; ddpg.precision resolved)
+        self.precision = resolve_precision(cfg.precision)
+
+    def autocast(self) -> contextlib.AbstractContextManager[object]:
+        """bf16 autocast for a gradient step when ``precision`` says so (acting stays fp32)."""
+        if self.precision == "bf16":
+            return torch.autocast("cpu", dtype=torch.bfloat16)
+        return contextlib.nullcontext()
 
     @property
     def normalizers_frozen(self) -> bool:
@@ -128,6 +154,10 @@ class DDPG:
         ``rl=False`` (with demonstrations): the actor follows only the BC loss while the critic
         learns, so a pre-trained actor is not steered by a critic that has not seen its own
         episodes yet."""
+        with self.autocast():
+            return self._update(batch, demo_batch, rl)
+
+    def _update(self, batch: Batch, demo_batch: Batch | None, rl: bool) -> dict[str, float]:
         if demo_batch is not None:
             batch = batch.concat(demo_batch)
         x = self.inputs(batch.o, batch.g)
@@ -172,15 +202,17 @@ class DDPG:
     def update_critic(self, batch: Batch) -> dict[str, float]:
         """One critic-only gradient step (policy evaluation of the current actor)."""
         x = self.inputs(batch.o, batch.g)
-        critic_loss, q_mean = self._critic_step(
-            batch, x, torch.as_tensor(batch.a, dtype=torch.float32)
-        )
+        with self.autocast():
+            critic_loss, q_mean = self._critic_step(
+                batch, x, torch.as_tensor(batch.a, dtype=torch.float32)
+            )
         return {"critic_loss": critic_loss, "q_mean": q_mean}
 
     def behaviour_cloning_step(self, batch: Batch) -> float:
         """One actor step on the plain BC loss ``mean |pi(o, g) - a|^2`` (pre-training)."""
-        pi = self.actor(self.inputs(batch.o, batch.g))
-        loss = (pi - torch.as_tensor(batch.a, dtype=torch.float32)).pow(2).sum(-1).mean()
+        with self.autocast():
+            pi = self.actor(self.inputs(batch.o, batch.g))
+            loss = (pi - torch.as_tensor(batch.a, dtype=torch.float32)).pow(2).sum(-1).mean()
         self.actor_opt.zero_grad()
         loss.backward()
         self.actor_opt.step()

@@ -93,7 +93,7 @@ class CriticEnsemble(nn.Module):
         h = h.unsqueeze(0).expand(self.k, -1, -1) if h.dim() == 2 else h
         for layer, norm in zip(self.layers, self.norms, strict=True):
             h = F.relu(norm(layer(h)))
-        return self.head(h).squeeze(-1)
+        return self.head(h).squeeze(-1).float()  # fp32 out also under bf16 autocast
 
 
 class ResidualPolicy(nn.Module):
@@ -261,9 +261,7 @@ class FinetuneAgent(DDPG):
         x = self.inputs(o, g)
         return self.critic(x, torch.as_tensor(a, dtype=torch.float32)).min(dim=0).values.numpy()
 
-    def update(
-        self, batch: Batch, demo_batch: Batch | None = None, rl: bool = True
-    ) -> dict[str, float]:
+    def _update(self, batch: Batch, demo_batch: Batch | None, rl: bool) -> dict[str, float]:
         if rl and not self.finetuning:
             self.start_finetuning()
         if demo_batch is not None:

@@ -32,7 +32,7 @@ from tqdm import tqdm
 from anthro_stack.fileio import atomic_path
 from anthro_stack.rl.collector import EpisodeJob, ProcessCollector, run_episode
 from anthro_stack.rl.config import TrainConfig
-from anthro_stack.rl.ddpg import DDPG
+from anthro_stack.rl.ddpg import DDPG, cpu_bf16_flags
 from anthro_stack.rl.finetune import FinetuneAgent
 from anthro_stack.rl.her import Batch, EpisodeBuffer
 
@@ -424,7 +424,16 @@ def train(
             trainer.load()
         else:
             with open(out / "config.json", "w") as f:
-                json.dump({"seed": seed, **cfg.to_dict()}, f, indent=2)
+                json.dump(
+                    {
+                        "seed": seed,
+                        **cfg.to_dict(),
+                        "precision_resolved": trainer.agent.precision,
+                        "cpu_bf16_flags": cpu_bf16_flags(),
+                    },
+                    f,
+                    indent=2,
+                )
             t0 = time.perf_counter()
             pre = trainer.pretrain(progress)
             if cfg.demo.pretrain_bc_steps or cfg.demo.pretrain_critic_steps:

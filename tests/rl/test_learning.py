@@ -317,3 +317,27 @@ def test_clip_mode_stores_the_executed_action(tmp_path: Path):
         assert [j.action_mode for j in trainer._jobs(0.1)] == ["clip", "clip"]
     finally:
         trainer.close()
+
+
+def test_bf16_precision_trains_in_fp32_numbers_and_is_recorded(tmp_path: Path):
+    """ddpg.precision = "bf16": the update runs under bf16 autocast, weights and losses stay
+    fp32 and finite; the resolved choice and the CPU flags go into config.json."""
+    import json
+
+    from anthro_stack.rl.ddpg import resolve_precision
+
+    assert resolve_precision("fp32") == "fp32" and resolve_precision("bf16") == "bf16"
+    assert resolve_precision("auto") in ("fp32", "bf16")
+    with pytest.raises(ConfigError, match="precision"):
+        DDPGConfig(precision="fp8")
+    cfg = dataclasses.replace(
+        TINY,
+        ddpg=dataclasses.replace(TINY.ddpg, precision="bf16"),
+        loop=dataclasses.replace(TINY.loop, epochs=1, episodes_per_epoch=4, eval_episodes=2),
+    )
+    rows = train(cfg, make_point_reach, tmp_path / "run", seed=0, progress=False)
+    assert np.isfinite(rows[0]["critic_loss"]) and np.isfinite(rows[0]["actor_loss"])
+    saved = json.loads((tmp_path / "run" / "config.json").read_text())
+    assert saved["precision_resolved"] == "bf16" and isinstance(saved["cpu_bf16_flags"], list)
+    state = load_checkpoint(tmp_path / "run" / "checkpoint.pt")
+    assert all(v.dtype == torch.float32 for v in state["agent"]["actor"].values())
