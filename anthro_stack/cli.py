@@ -275,6 +275,7 @@ def cmd_plot(args: argparse.Namespace) -> int:
 
 
 BENCHES = {
+    "epoch": "epoch",
     "markov-gap": "markov_gap",
     "contact-audit": "contact_audit",
     "ik": "ik",
