@@ -258,6 +258,17 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_analyze(args: argparse.Namespace) -> int:
+    from anthro_stack.analysis import analyze_run, summarize
+
+    if args.episodes < 1:
+        raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
+    results = analyze_run(Path(args.run), args.episodes, args.seed)
+    print(summarize(results))
+    print(f"per episode: {Path(args.run) / 'analysis.csv'}")
+    return 0
+
+
 def cmd_plot(args: argparse.Namespace) -> int:
     from anthro_stack.plots import plot_curves
 
@@ -336,6 +347,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--resume", action="store_true", help="continue the run in --out")
     p.add_argument("--datasets", default="datasets", help="expert dataset root")
     p.set_defaults(func=cmd_train)
+
+    p = sub.add_parser(
+        "analyze", help="where and why a run's policy fails: regions, outcomes, critic scale"
+    )
+    p.add_argument("--run", required=True, help="training run folder (with checkpoint.pt)")
+    p.add_argument("--episodes", type=int, default=50)
+    p.add_argument("--seed", type=int, default=1_000_000, help="first evaluation seed")
+    p.set_defaults(func=cmd_analyze)
 
     p = sub.add_parser(
         "sweep", help="train configs x seeds as Ray tasks (local by default, or a cluster)"

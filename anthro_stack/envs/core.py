@@ -162,6 +162,7 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             "status": report.status.name,
             "action_refused": report.refused,
             "action_saturated": report.action_clipped,
+            "envelope_clamped": report.envelope_clamped,
         }
         return obs, reward, False, False, info
 

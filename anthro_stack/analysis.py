@@ -1,0 +1,148 @@
+"""Why a training run's policy fails where it fails: ``anthro-stack analyze --run RUN``.
+
+Runs the checkpoint's acting policy deterministically on ``episodes`` evaluation seeds through
+the same env path as training (the run's clip limit and action mode) and reports:
+
+- success by region of the cube's start (a 2 x 2 grid over the task region) and by failure mode:
+  ``untouched`` (the cube never moved 1 cm), ``short`` (moved, but ended farther from the goal than
+  5 cm), ``lost`` (was within 5 cm of the goal at some step but not at the end);
+- how often actions saturate (clipped to the action range or the clip limit) and how often the
+  hand target is clamped to the workspace box, per step;
+- the critic's scale against what happened: Q(o_0, g, a_0) against the discounted return G_0 of
+  each episode (mean bias and correlation).
+
+Writes ``analysis.csv`` (one row per episode) into the run folder and prints a summary.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from anthro_stack.fileio import atomic_path
+
+DELTA = 0.05  # success distance [m] (the tasks' delta)
+
+
+@dataclass(frozen=True)
+class EpisodeAnalysis:
+    seed: int
+    success: bool
+    mode: str  # "success", "untouched", "short", "lost"
+    cube_x: float  # start [m]
+    cube_y: float
+    start_distance: float  # cube to goal at the start [m]
+    final_distance: float
+    saturated_fraction: float  # steps whose action was clipped
+    clamped_fraction: float  # steps whose hand target was clamped to the workspace
+    q0: float  # the critics' Q of the first step
+    return0: float  # the discounted return the episode got
+
+
+def failure_mode(cube: np.ndarray, goal: np.ndarray, success: bool) -> str:
+    """``cube``: (T+1, 3) positions [m]; ``goal`` (3,)."""
+    if success:
+        return "success"
+    if np.linalg.norm(cube - cube[0], axis=1).max() < 0.01:
+        return "untouched"
+    if (np.linalg.norm(cube - goal, axis=1) < DELTA).any():
+        return "lost"
+    return "short"
+
+
+def analyze_run(run: Path, episodes: int = 50, seed: int = 1_000_000) -> list[EpisodeAnalysis]:
+    import gymnasium as gym
+
+    from anthro_stack.config import from_dict
+    from anthro_stack.envs import ENV_IDS
+    from anthro_stack.envs.layout import observation_size
+    from anthro_stack.rl.config import TrainConfig
+    from anthro_stack.rl.train import load_checkpoint, make_agent
+
+    state = load_checkpoint(Path(run) / "checkpoint.pt")
+    cfg = from_dict(TrainConfig, json.loads(state["config"]))
+    gamma = cfg.ddpg.gamma if cfg.ddpg.gamma > 0 else 1.0 - 1.0 / 150
+    agent = make_agent(cfg, observation_size(cfg.task, cfg.command_state), 3, 4, gamma)
+    agent.load_state_dict(state["agent"])
+    epoch = int(state["epoch"])
+    limit = cfg.schedule.limit(max(epoch - 1, 0))
+    env = gym.make(ENV_IDS[cfg.task], command_state=cfg.command_state)
+    compute_reward = env.unwrapped.compute_reward  # type: ignore[attr-defined]
+    out = []
+    for i in range(episodes):
+        s = seed + i
+        obs, _ = env.reset(seed=s, options={"clip_limit": limit, "action_mode": cfg.schedule.mode})
+        o0, g = obs["observation"], obs["desired_goal"]
+        cubes, sat, clamp, ags = [obs["achieved_goal"]], 0, 0, []
+        a0 = None
+        info: dict[str, object] = {}
+        for _ in range(150):
+            a = agent.act(obs["observation"], obs["desired_goal"])
+            a0 = a if a0 is None else a0
+            obs, _, _, _, info = env.step(a.astype(np.float32))
+            cubes.append(obs["achieved_goal"])
+            ags.append(obs["achieved_goal"])
+            sat += bool(info["action_saturated"])
+            clamp += bool(info["envelope_clamped"])
+        cube = np.array(cubes)
+        r = np.asarray(compute_reward(np.array(ags), np.tile(g, (150, 1)), None), dtype=float)
+        success = bool(info["is_success"])
+        assert a0 is not None
+        out.append(
+            EpisodeAnalysis(
+                seed=s,
+                success=success,
+                mode=failure_mode(cube, g, success),
+                cube_x=float(cube[0, 0]),
+                cube_y=float(cube[0, 1]),
+                start_distance=float(np.linalg.norm(cube[0] - g)),
+                final_distance=float(np.linalg.norm(cube[-1] - g)),
+                saturated_fraction=sat / 150,
+                clamped_fraction=clamp / 150,
+                q0=float(agent.q_values(o0[None], g[None], a0[None])[0]),
+                return0=float(np.sum(r * gamma ** np.arange(150))),
+            )
+        )
+    env.close()
+    rows = [asdict(x) for x in out]
+    with atomic_path(Path(run) / "analysis.csv") as tmp, open(tmp, "w", newline="") as f:
+        writer = csv.DictWriter(f, list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    return out
+
+
+def summarize(results: list[EpisodeAnalysis]) -> str:
+    n = len(results)
+    xs = np.array([r.cube_x for r in results])
+    ys = np.array([r.cube_y for r in results])
+    ok = np.array([r.success for r in results])
+    lines = [f"{n} episodes: success {ok.mean():.2f}"]
+    modes = {
+        m: sum(r.mode == m for r in results) for m in ("success", "untouched", "short", "lost")
+    }
+    lines.append("by outcome: " + ", ".join(f"{m} {c}" for m, c in modes.items()))
+    xm, ym = np.median(xs), np.median(ys)
+    for name, sel in (
+        (f"x < {xm:.2f}, y < {ym:.2f}", (xs < xm) & (ys < ym)),
+        (f"x < {xm:.2f}, y >= {ym:.2f}", (xs < xm) & (ys >= ym)),
+        (f"x >= {xm:.2f}, y < {ym:.2f}", (xs >= xm) & (ys < ym)),
+        (f"x >= {xm:.2f}, y >= {ym:.2f}", (xs >= xm) & (ys >= ym)),
+    ):
+        if sel.any():
+            lines.append(f"  cube start {name}: success {ok[sel].mean():.2f} ({sel.sum()} eps)")
+    sat = np.mean([r.saturated_fraction for r in results])
+    clamp = np.mean([r.clamped_fraction for r in results])
+    lines.append(f"steps with a saturated action {sat:.3f}, with a clamped hand target {clamp:.3f}")
+    q = np.array([r.q0 for r in results])
+    g = np.array([r.return0 for r in results])
+    corr = float(np.corrcoef(q, g)[0, 1]) if n > 2 and q.std() > 0 and g.std() > 0 else float("nan")
+    lines.append(
+        f"critic at the first step: mean Q {q.mean():.2f} against mean discounted return "
+        f"{g.mean():.2f} (bias {np.mean(q - g):+.2f}, correlation {corr:.2f})"
+    )
+    return "\n".join(lines)

@@ -1,0 +1,39 @@
+"""anthro-stack analyze on a real (tiny) run: per-episode rows and a summary."""
+
+from __future__ import annotations
+
+import csv
+from functools import partial
+
+import numpy as np
+
+from anthro_stack.analysis import analyze_run, failure_mode, summarize
+from anthro_stack.envs import make
+from anthro_stack.rl.config import DDPGConfig, LoopConfig, TrainConfig
+from anthro_stack.rl.train import train
+
+
+def test_failure_modes():
+    goal = np.array([0.3, 0.0, 0.025])
+    still = np.tile([0.4, 0.0, 0.025], (5, 1))
+    assert failure_mode(still, goal, False) == "untouched"
+    moved = still + np.linspace(0, 0.03, 5)[:, None] * [1, 0, 0]
+    assert failure_mode(moved, goal, False) == "short"
+    passed = np.vstack([still[:2], [[0.31, 0.0, 0.025]], [[0.45, 0.0, 0.025]]])
+    assert failure_mode(passed, goal, False) == "lost"
+    assert failure_mode(still, goal, True) == "success"
+
+
+def test_analyze_a_run(tmp_path):
+    cfg = TrainConfig(
+        ddpg=DDPGConfig(hidden=16, layers=1, batch_size=8),
+        loop=LoopConfig(epochs=0, eval_episodes=0),
+    )
+    run = tmp_path / "run"
+    train(cfg, partial(make, "AnthroPush-v0"), run, seed=0, progress=False)
+    results = analyze_run(run, episodes=2)
+    assert len(results) == 2 and all(np.isfinite(r.q0) and r.return0 <= 0 for r in results)
+    with open(run / "analysis.csv") as f:
+        assert len(list(csv.DictReader(f))) == 2
+    text = summarize(results)
+    assert "success" in text and "critic at the first step" in text
