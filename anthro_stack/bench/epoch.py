@@ -15,10 +15,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import tempfile
 import time
-from functools import partial
-from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -29,26 +26,14 @@ def ours(collector: str) -> float:
     warmed up before the clock runs)."""
     import torch
 
-    from anthro_stack.envs import make
+    from anthro_stack.bench.train_throughput import timed_epoch
     from anthro_stack.paths import data_dir
-    from anthro_stack.rl.collector import EpisodeJob
     from anthro_stack.rl.config import load_train_config
-    from anthro_stack.rl.train import Trainer
 
     torch.set_num_threads(1)
     cfg = load_train_config(data_dir("controllers") / "training" / "push_paper_no_expert.toml")
     cfg = dataclasses.replace(cfg, loop=dataclasses.replace(cfg.loop, collector=collector))
-    with tempfile.TemporaryDirectory() as d:
-        tr = Trainer(cfg, partial(make, "AnthroPush-v0"), Path(d), seed=0)
-        try:
-            if tr.collector is not None:
-                tr.collector.submit(tr.agent, [EpisodeJob(0, 0.5, False)])
-                tr.collector.collect()
-            t0 = time.perf_counter()
-            tr.run_epoch()
-            return time.perf_counter() - t0
-        finally:
-            tr.close()
+    return timed_epoch(cfg)[0]
 
 
 def sb3() -> float:

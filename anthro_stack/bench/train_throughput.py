@@ -37,19 +37,12 @@ def ours(
     """Env steps/s of our trainer over ``steps`` env steps, ``gradient_steps`` per 2 episodes
     (300: one per env step). A worker process is started and warmed up before the clock runs
     (its start-up, ~5 s of imports, is paid once per run)."""
-    import tempfile
-    from functools import partial
-
     import torch
 
-    from anthro_stack.envs import make
-    from anthro_stack.rl.config import LoopConfig, TrainConfig
-    from anthro_stack.rl.train import Trainer
+    from anthro_stack.rl.config import DDPGConfig, LoopConfig, TrainConfig
 
     torch.set_num_threads(threads)
     episodes = max(2, steps // 150)
-    from anthro_stack.rl.config import DDPGConfig
-
     cfg = TrainConfig(
         ddpg=DDPGConfig(precision=precision),
         loop=LoopConfig(
@@ -62,17 +55,29 @@ def ours(
             collector=collector,
         ),
     )
+    seconds, env_steps = timed_epoch(cfg)
+    return env_steps / seconds
+
+
+def timed_epoch(cfg: Any) -> tuple[float, int]:
+    """(wall clock [s], env steps) of one epoch of ``cfg`` on AnthroPush-v0; a worker process is
+    started and warmed up before the clock runs."""
+    import tempfile
+    from functools import partial
+
+    from anthro_stack.envs import make
+    from anthro_stack.rl.collector import EpisodeJob
+    from anthro_stack.rl.train import Trainer
+
     with tempfile.TemporaryDirectory() as d:
         tr = Trainer(cfg, partial(make, "AnthroPush-v0"), Path(d), seed=0)
         try:
             if tr.collector is not None:
-                from anthro_stack.rl.collector import EpisodeJob
-
                 tr.collector.submit(tr.agent, [EpisodeJob(0, 0.5, False)])
                 tr.collector.collect()
             t0 = time.perf_counter()
             tr.run_epoch()
-            return tr.env_steps / (time.perf_counter() - t0)
+            return time.perf_counter() - t0, tr.env_steps
         finally:
             tr.close()
 
