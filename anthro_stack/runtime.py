@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from anthro_stack.config import ACTION_MODES
 from anthro_stack.envs.layout import LAYOUT_VERSION, observation_fields, slices
 from anthro_stack.envs.observation import ObservationBuilder
 
@@ -109,8 +110,10 @@ class OnnxPolicy:
         self.clip_limit = float(meta["action"]["clip_limit"])
         #: how clip_limit acts on the action: "scale" (older policies) or "clip"
         self.action_mode = str(meta["action"].get("mode", "scale"))
-        if self.action_mode not in ("scale", "clip"):
-            raise PolicyLoadError(f"{path}: action.mode={self.action_mode!r}; valid: scale, clip")
+        if self.action_mode not in ACTION_MODES:
+            raise PolicyLoadError(
+                f"{path}: action.mode={self.action_mode!r}; valid: {', '.join(ACTION_MODES)}"
+            )
         # Input and output bound once to fixed buffers (IO binding): each call then only
         # copies the observation in and runs, ~1/3 less overhead than session.run here.
         self._x = np.zeros((1, self.n_obs + 3), np.float32)

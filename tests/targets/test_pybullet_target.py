@@ -58,3 +58,31 @@ def test_clock_advances_one_period_per_write():
         for _ in range(3):
             target.write(JointCommand(q, np.zeros(8), np.zeros(8), target.now()))
         assert target.now() == pytest.approx(3 * 2 / 240)
+
+
+def test_position_motors_are_capped_at_the_urdf_velocity_limits():
+    """A +1 rad step target on two arm joints and a full hand stroke: PyBullet's position motor
+    would catch up far faster than the joint can (measured 14 rad/s uncapped); once the target
+    is enabled, no joint moves faster than its URDF velocity limit."""
+    import numpy as np
+
+    from anthro_stack.robot import HOME_ARM
+    from anthro_stack.sim import Scene
+    from anthro_stack.targets.pybullet import PyBulletTarget
+
+    with Scene(with_cube=True) as scene:
+        q0 = np.array([*HOME_ARM, 0.04])
+        scene.reset_joints(q0)
+        target = PyBulletTarget(scene)
+        target.enable()
+        goal = q0 + np.r_[1.0, 0, 0, 1.0, 0, 0, 0, 0.04]
+        peak = np.zeros(8)
+        for _ in range(120):
+            scene.set_position_targets(goal, 0.1, 1.0)
+            scene.step()
+            peak = np.maximum(peak, np.abs(scene.joint_states()[1]))
+        assert np.all(peak <= scene.max_velocity * (1 + 1e-4)), (
+            peak,
+            scene.max_velocity,
+        )  # solver round-off
+        assert peak[0] > 0.9 * scene.max_velocity[0]  # it does move, at the cap
