@@ -13,6 +13,13 @@ special case. ``info["is_success"]`` is reported at every step.
 Determinism: each reset rebuilds the PyBullet world (PyBullet's state snapshots do not restore
 contact caches), so ``reset(seed=s)`` plus the same actions reproduce the observations bit for
 bit, whatever ran before.
+
+Randomization (``randomization=`` a profile name, file or :class:`Profile`): every reset draws
+the episode's :class:`~anthro_stack.randomization.Perturbation` from its own generator, seeded by
+the reset seed (the cube and goal of a seed stay the nominal ones). It acts on the scene that is
+built, the target (late commands, jitter, motor model, friction, noisy quantized joint states)
+and the cube estimate in the observation (a camera); reward, success and ``achieved_goal`` stay
+on the true cube. ``info["perturbation"]`` at reset lists what differs from nominal.
 """
 
 from __future__ import annotations
@@ -26,14 +33,17 @@ import numpy as np
 from anthro_stack.command import CommandLayer, joint_target_bounds
 from anthro_stack.config import ACTION_MODES, load_controller_config
 from anthro_stack.control.ik import ArmKinematics
+from anthro_stack.envs import perturb
 from anthro_stack.envs.layout import observation_size
+from anthro_stack.envs.object_sensor import ObjectSensor
 from anthro_stack.envs.observation import ObservationBuilder
 from anthro_stack.envs.tasks.base import Task
 from anthro_stack.envs.tasks.pick_and_place import PickAndPlace
 from anthro_stack.envs.tasks.push import Push
+from anthro_stack.randomization import NOMINAL, Perturbation, Profile, episode_rng, load_profile
 from anthro_stack.robot import HOME_ARM
 from anthro_stack.sim import Scene
-from anthro_stack.targets.pybullet import PyBulletTarget
+from anthro_stack.targets.pybullet import Actuation, PyBulletTarget
 from anthro_stack.types import JointCommand
 
 TASKS: dict[str, type[Task]] = {"push": Push, "pick_and_place": PickAndPlace}
@@ -51,6 +61,8 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         config_path: another controller TOML.
         command_state: append the command layer's state to the observation (the layout's
             ``COMMAND_STATE`` fields: what the guard last wrote against what is measured).
+        randomization: a perturbation profile (name in ``controllers/randomization``, a TOML
+            path or a :class:`Profile`); default: nominal.
     """
 
     metadata = {"render_modes": ("rgb_array",), "render_fps": 12}  # noqa: RUF012
@@ -63,6 +75,7 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         clip_limit: float | None = None,
         config_path: str | Path | None = None,
         command_state: bool = False,
+        randomization: str | Path | Profile | None = None,
     ) -> None:
         if task not in TASKS:
             raise ValueError(f"unknown task {task!r}; valid: {', '.join(TASKS)}")
@@ -73,7 +86,17 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         self.task = TASKS[task](self.config.task_region)
         self.render_mode = render_mode
         self.raw = raw
+        if randomization is None:
+            self.profile = NOMINAL
+        elif isinstance(randomization, Profile):
+            self.profile = randomization
+        else:
+            self.profile = load_profile(randomization)
+        self.perturbation = Perturbation()
+        self._prng = episode_rng(0)
+        self.object_sensor: ObjectSensor | None = None
         self.scene = Scene(with_cube=True)
+        self._scene_base = self.scene.config
         steps = self.config.rates.physics / self.config.rates.control
         if abs(steps - round(steps)) > 1e-9:
             raise ValueError("rates.physics must be an integer multiple of rates.control")
@@ -127,13 +150,37 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
                     f"action_mode={options['action_mode']!r}; valid: {', '.join(ACTION_MODES)}"
                 )
             self.action_mode = str(options["action_mode"])
-        self.scene.rebuild()
+        randomized = not self.profile.is_nominal
+        if randomized:
+            if seed is not None:
+                self._prng = episode_rng(seed)
+            self.perturbation = self.profile.sample(self._prng)
+            self.scene.rebuild(self.perturbation.scene_config(self._scene_base))
+        else:
+            self.scene.rebuild()
         self.goal_marker = self.scene.add_goal_marker(np.zeros(3), 0.025)
         obj, goal = self.task.reset(self.np_random)
+        if randomized:
+            # the real cube rests on the real table; goals are set relative to the table
+            table, half = self.scene.config.table_height, self.scene.config.cube_size / 2
+            obj = np.array([obj[0], obj[1], table + half])
+            goal = goal + np.array([0.0, 0.0, table])
+            self.task.goal = goal
         self.scene.reset_joints(np.array([*HOME_ARM, self.hand_start]))
         self.scene.reset_cube(obj)
         self.scene.move_marker(self.goal_marker, goal)
         self.target.reset()  # the rebuilt arm starts limp, its clock at 0
+        self.target.after_tick.clear()
+        self.object_sensor = None
+        if randomized:
+            perturb.apply_physics(self.perturbation, self.scene)
+            self.target.configure(perturb.actuation(self.perturbation, self.target.dt), self._prng)
+            camera = perturb.camera(self.perturbation)
+            if not camera.exact:
+                self.object_sensor = ObjectSensor(camera, self._true_cube, self._prng, self.target.dt)
+                self.target.after_tick.append(self.object_sensor.record)
+        elif not self.target.actuation.nominal:
+            self.target.configure(Actuation(), self._prng)
         self.layer = CommandLayer(
             self.target,
             self.config,
@@ -145,7 +192,12 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         )
         self.layer.start()
         obs = self._observation()
-        return obs, {"is_success": bool(self.task.is_success(obs["achieved_goal"], goal))}
+        info: dict[str, Any] = {
+            "is_success": bool(self.task.is_success(obs["achieved_goal"], goal))
+        }
+        if randomized:
+            info["perturbation"] = self.perturbation.changed()
+        return obs, info
 
     def step(
         self, action: np.ndarray
@@ -188,16 +240,23 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         g = self.layer.guard
         return JointCommand(g.q, g.v, g.a, self.target.now())
 
+    def _true_cube(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        pos, quat, lin, ang = self.scene.cube_state()
+        return pos, self.scene.euler(quat), lin, ang
+
     def _observation(self) -> dict[str, np.ndarray]:
-        # The robot's path: the hand's state by kinematics from the joint state (as the
-        # runtime does on a real arm), the cube's from PyBullet.
-        s = self.scene
-        q, qd = s.joint_states()
-        pos, quat, lin, ang = s.cube_state()
+        # The robot's path: the hand's state by kinematics from the joint state the target
+        # reports (as the runtime does on a real arm), the cube's from PyBullet or its camera.
+        state = self.target.read_state()
+        true_pos, quat, lin, ang = self.scene.cube_state()
+        if self.object_sensor is None:
+            pos, rpy = true_pos, self.scene.euler(quat)
+        else:
+            pos, rpy, lin, ang = self.object_sensor.estimate(self.target.now())
         return {
             "observation": self.observer.build(
-                q, qd, pos, s.euler(quat), lin, ang, command=self._last_command()
+                state.position, state.velocity, pos, rpy, lin, ang, command=self._last_command()
             ),
-            "achieved_goal": pos.copy(),
+            "achieved_goal": true_pos.copy(),
             "desired_goal": self.task.goal.copy(),
         }

@@ -36,6 +36,8 @@ class SceneConfig:
         cube_mass: its mass [kg] (0.1 kg: a 5 cm cube of light wood).
         cube_friction: its lateral friction coefficient [1].
         table_friction: the table's lateral friction coefficient [1].
+        table_height: z of the table top in the base frame [m]: 0 where the robot believes
+            it is; a randomization profile moves it (``dynamics.table_height_offset``).
         merge_fixed_links: load the URDF with its fixed links merged into their parents
             (PyBullet's ``URDF_MERGE_FIXED_LINKS``). Same rigid bodies and shapes, 8 links
             instead of 13, so a physics step is cheaper. The merged frames (``ee``, the
@@ -51,6 +53,7 @@ class SceneConfig:
     cube_mass: float = 0.1
     cube_friction: float = 0.6
     table_friction: float = 0.5
+    table_height: float = 0.0
     merge_fixed_links: bool = True
 
     def __post_init__(self) -> None:
@@ -62,6 +65,10 @@ class SceneConfig:
             )
         if not self.cube_mass > 0:
             raise ValueError(f"SceneConfig.cube_mass must be > 0 kg, got {self.cube_mass}")
+        if not -0.1 <= self.table_height <= 0.1:
+            raise ValueError(
+                f"SceneConfig.table_height must be in [-0.1, 0.1] m, got {self.table_height}"
+            )
 
 
 class Scene:
@@ -74,12 +81,15 @@ class Scene:
             self.client = BulletClient(connection_mode=p.DIRECT)
         self._build()
 
-    def rebuild(self) -> None:
-        """Reset the physics world and load every body again (bit-exact fresh start).
+    def rebuild(self, config: SceneConfig | None = None) -> None:
+        """Reset the physics world and load every body again (bit-exact fresh start), with
+        ``config`` from now on if given (a randomized episode's cube and table).
 
         PyBullet's saveState/restoreState does not bring back the contact and solver caches,
         so an episode after a different history would diverge; rebuilding costs ~10 ms.
         """
+        if config is not None:
+            self.config = config
         self.client.resetSimulation()
         self._build()
 
@@ -95,7 +105,10 @@ class Scene:
             p.GEOM_BOX, halfExtents=[sx / 2, sy / 2, 0.02], rgbaColor=[0.55, 0.45, 0.35, 1]
         )
         self.table = c.createMultiBody(
-            0.0, table_shape, table_visual, [config.table_x_min + sx / 2, 0.0, -0.02]
+            0.0,
+            table_shape,
+            table_visual,
+            [config.table_x_min + sx / 2, 0.0, config.table_height - 0.02],
         )
         c.changeDynamics(self.table, -1, lateralFriction=config.table_friction)
         flags = p.URDF_USE_INERTIA_FROM_FILE
@@ -135,7 +148,9 @@ class Scene:
             visual = c.createVisualShape(
                 p.GEOM_BOX, halfExtents=[half] * 3, rgbaColor=[0.1, 0.5, 0.9, 1]
             )
-            self.cube = c.createMultiBody(config.cube_mass, shape, visual, [0.3, 0.0, half])
+            self.cube = c.createMultiBody(
+                config.cube_mass, shape, visual, [0.3, 0.0, config.table_height + half]
+            )
             c.changeDynamics(
                 self.cube,
                 -1,
@@ -232,6 +247,48 @@ class Scene:
         """Zero-force velocity motors on every joint: the arm goes limp."""
         for i in self.indices:
             self.client.setJointMotorControl2(self.robot, i, p.VELOCITY_CONTROL, force=0.0)
+
+    def apply_torques(self, tau: np.ndarray) -> None:
+        """Joint torques [N m; N for the hand] for the next physics step only (PyBullet clears
+        applied torques after each step); added to whatever motor is active."""
+        p.setJointMotorControlArray(
+            self.robot,
+            self.indices,
+            p.TORQUE_CONTROL,
+            forces=np.asarray(tau, dtype=float).tolist(),
+            physicsClientId=self._cid,
+        )
+
+    def scale_arm_dynamics(
+        self, mass_scale: float = 1.0, inertia_scale: float = 1.0, damping_scale: float = 1.0
+    ) -> None:
+        """Scale every moving link's mass and inertia and every joint's damping against the
+        URDF's values (call after a (re)build; the next build starts from the URDF again)."""
+        if mass_scale == inertia_scale == damping_scale == 1.0:
+            return
+        c = self.client
+        for i in range(c.getNumJoints(self.robot)):
+            mass, _, inertia = c.getDynamicsInfo(self.robot, i)[:3]
+            damping = c.getJointInfo(self.robot, i)[6]
+            c.changeDynamics(
+                self.robot,
+                i,
+                mass=mass * mass_scale,
+                localInertiaDiagonal=[x * inertia_scale for x in inertia],
+                jointDamping=damping * damping_scale,
+            )
+
+    def joint_inertia(self) -> np.ndarray:
+        """The inertia each joint's motor drives at the current pose with the other joints free,
+        ``1 / (M^-1)_ii`` of the joint-space mass matrix M [kg m^2; kg for the hand] (smaller
+        than ``M_ii`` where joints couple, as the three wrist joints do)."""
+        q = [float(x) for x in self.joint_states()[0]]
+        m = np.asarray(p.calculateMassMatrix(self.robot, q, physicsClientId=self._cid))
+        return 1.0 / np.diag(np.linalg.inv(m))[: len(self.indices)]
+
+    def set_time_step(self, dt: float) -> None:
+        """The length of the following physics steps [s] (a jittering control tick)."""
+        p.setTimeStep(dt, physicsClientId=self._cid)
 
     def step(self) -> None:
         p.stepSimulation(physicsClientId=self._cid)

@@ -4,13 +4,99 @@ Each :meth:`write` sets the position targets (with the command's velocity as fee
 forces limited by the URDF efforts, speeds capped at the URDF velocity limits) and advances the
 physics by one control period. Outside ``sim``, this is the only module that moves the
 simulated arm.
+
+An :class:`Actuation` (per episode, :meth:`PyBulletTarget.configure`) makes the plant less
+ideal, as a real arm is: commands act late, the tick jitters, an MIT PD motor replaces the
+position motor, the joints have friction, and the joint states read back are noisy and
+quantized. The nominal :class:`Actuation` is the exact path above, bit for bit.
 """
 
 from __future__ import annotations
 
+import collections
+from dataclasses import dataclass
+
+import numpy as np
+
+from anthro_stack.control.dynamics import InverseDynamics
 from anthro_stack.sim import Scene
 from anthro_stack.targets.base import Target, TargetError
 from anthro_stack.types import JointCommand, JointState
+
+#: explicit Coulomb friction: per substep h at most the torque that stops FRICTION_STOP of the
+#: joint's speed, tau_f = -clip(FRICTION_STOP M v / h, -f, f) (a bare -f sign(v) chatters at v = 0)
+FRICTION_STOP = 0.5
+#: the MIT PD law is integrated explicitly by PyBullet, at MIT_SUBSTEPS physics steps per nominal
+#: one: per joint kd <= KD_STABILITY M / h and kp <= KP_STABILITY M / h^2 (h the substep, M the
+#: inertia the joint drives at the episode's start, Scene.joint_inertia), or a stiff motor on a
+#: light link (the hand: 50 kN/m on 0.06 kg; the wrist: 1 N m s/rad on 0.001 kg m^2) blows up
+KD_STABILITY = 0.5
+KP_STABILITY = 0.25
+MIT_SUBSTEPS = 4
+
+
+@dataclass(frozen=True)
+class Actuation:
+    """How written commands become motion, and how the joints are measured (per episode).
+
+    Attributes:
+        latency_ticks: a written command acts this many control ticks later [ticks].
+        tick_jitter_std: std of a tick's real duration around the nominal period [s]
+            (clipped to +-50 %).
+        motor: "position" (PyBullet's position motors) or "mit_pd" (the MIT law
+            tau = kp (q* - q) + kd (v* - v) + tau_ff, clipped to ``max_torque``, with the
+            host's feed-forward tau_ff the URDF model's inverse dynamics of the command,
+            :class:`anthro_stack.control.dynamics.InverseDynamics`).
+        kp, kd, max_torque: per joint, for "mit_pd" [N m/rad, N m s/rad, N m; N/m, N s/m, N
+            for the hand].
+        friction: Coulomb friction on every joint [N m; N for the hand].
+        position_noise_std, velocity_noise_std: Gaussian noise on the read joint state [rad,
+            m; rad/s, m/s].
+        position_step, position_origin, velocity_step, velocity_origin: per joint, the grid
+            the read state is rounded to (``origin + k * step``); None = exact.
+    """
+
+    latency_ticks: int = 0
+    tick_jitter_std: float = 0.0
+    motor: str = "position"
+    kp: tuple[float, ...] | None = None
+    kd: tuple[float, ...] | None = None
+    max_torque: tuple[float, ...] | None = None
+    friction: float = 0.0
+    position_noise_std: float = 0.0
+    velocity_noise_std: float = 0.0
+    position_step: tuple[float, ...] | None = None
+    position_origin: tuple[float, ...] | None = None
+    velocity_step: tuple[float, ...] | None = None
+    velocity_origin: tuple[float, ...] | None = None
+
+    def __post_init__(self) -> None:
+        if self.latency_ticks < 0:
+            raise ValueError(f"Actuation.latency_ticks must be >= 0, got {self.latency_ticks}")
+        if self.motor not in ("position", "mit_pd"):
+            raise ValueError(f"Actuation.motor={self.motor!r}; valid: position, mit_pd")
+        if self.motor == "mit_pd" and None in (self.kp, self.kd, self.max_torque):
+            raise ValueError("Actuation.motor='mit_pd' needs kp, kd and max_torque per joint")
+        for name in ("tick_jitter_std", "friction", "position_noise_std", "velocity_noise_std"):
+            if not getattr(self, name) >= 0:
+                raise ValueError(f"Actuation.{name} must be >= 0, got {getattr(self, name)}")
+
+    @property
+    def nominal(self) -> bool:
+        return self == Actuation()
+
+    @property
+    def senses_exactly(self) -> bool:
+        return (
+            self.position_noise_std == self.velocity_noise_std == 0.0
+            and self.position_step is None
+            and self.velocity_step is None
+        )
+
+
+def _quantize(x: np.ndarray, step: tuple[float, ...], origin: tuple[float, ...]) -> np.ndarray:
+    s, o = np.asarray(step), np.asarray(origin)
+    return o + np.round((x - o) / s) * s
 
 
 class PyBulletTarget(Target):
@@ -41,15 +127,52 @@ class PyBulletTarget(Target):
         self.enabled = False
         #: if a list, every written command is appended (for plots of the written stream)
         self.log: list[JointCommand] | None = None
+        #: called with the target's time after every control tick (e.g. a camera model)
+        self.after_tick: list[collections.abc.Callable[[float], None]] = []
+        self.actuation = Actuation()
+        self._rng = np.random.default_rng(0)
+        self._queue: collections.deque[JointCommand] = collections.deque()
+        self._kp = self._kd = self._max_torque = np.zeros(0)
+        self._dynamics: InverseDynamics | None = None
+        self._substeps = 1
+        self.gains_capped: tuple[bool, ...] = ()
 
     def reset(self) -> None:
         """After the scene was rebuilt (a new episode): the arm starts limp, the clock at 0."""
         self.enabled = False
         self.t = 0.0
+        self._queue.clear()
+
+    def configure(self, actuation: Actuation, rng: np.random.Generator) -> None:
+        """This episode's actuation and sensing (after :meth:`reset`, before enabling);
+        ``rng`` draws the noise. The MIT law runs ``MIT_SUBSTEPS`` physics steps per nominal
+        one, its gains capped at the explicit-integration stability limits
+        (``KD_STABILITY``, ``KP_STABILITY``); :attr:`gains_capped` says where they bit."""
+        self.actuation = actuation
+        self._rng = rng
+        self._substeps = 1
+        self.gains_capped: tuple[bool, ...] = ()
+        if actuation.friction > 0 or actuation.motor == "mit_pd":
+            self._inertia = self.scene.joint_inertia()
+        if actuation.motor == "mit_pd":
+            assert actuation.kp is not None and actuation.kd is not None
+            self._substeps = MIT_SUBSTEPS
+            h = self.scene.config.time_step / MIT_SUBSTEPS
+            m = self._inertia
+            kp_cap, kd_cap = KP_STABILITY * m / h**2, KD_STABILITY * m / h
+            kp, kd = np.asarray(actuation.kp), np.asarray(actuation.kd)
+            self._kp, self._kd = np.minimum(kp, kp_cap), np.minimum(kd, kd_cap)
+            self._max_torque = np.asarray(actuation.max_torque)
+            if self._dynamics is None:
+                self._dynamics = InverseDynamics()
+            self.gains_capped = tuple(bool(x) for x in (kp > kp_cap) | (kd > kd_cap))
 
     def enable(self) -> None:
-        # Position motors with the URDF's velocity caps, holding the measured pose.
-        self.scene.engage_position_motors(self.scene.joint_states()[0])
+        if self.actuation.motor == "mit_pd":
+            self.scene.release_motors()  # torque control: PyBullet's motors off
+        else:
+            # Position motors with the URDF's velocity caps, holding the measured pose.
+            self.scene.engage_position_motors(self.scene.joint_states()[0])
         self.enabled = True
 
     def disable(self) -> None:
@@ -60,6 +183,16 @@ class PyBulletTarget(Target):
 
     def read_state(self) -> JointState:
         q, v = self.scene.joint_states()
+        act = self.actuation
+        if not act.senses_exactly:
+            if act.position_noise_std > 0:
+                q = q + self._rng.normal(0.0, act.position_noise_std, q.shape)
+            if act.velocity_noise_std > 0:
+                v = v + self._rng.normal(0.0, act.velocity_noise_std, v.shape)
+            if act.position_step is not None and act.position_origin is not None:
+                q = _quantize(q, act.position_step, act.position_origin)
+            if act.velocity_step is not None and act.velocity_origin is not None:
+                v = _quantize(v, act.velocity_step, act.velocity_origin)
         return JointState(q, v, self.t)
 
     def write(self, command: JointCommand) -> None:
@@ -67,12 +200,56 @@ class PyBulletTarget(Target):
             raise TargetError("PyBulletTarget.write while disabled; call enable() first")
         if self.log is not None:
             self.log.append(command)
-        self.scene.set_position_targets(
-            command.position, self.position_gain, self.velocity_gain, qd=command.velocity
-        )
-        for _ in range(self.steps):
+        act = self.actuation
+        if act.nominal:
+            self.scene.set_position_targets(
+                command.position, self.position_gain, self.velocity_gain, qd=command.velocity
+            )
+            for _ in range(self.steps):
+                self.scene.step()
+            self.t += self.dt
+        else:
+            self._write_perturbed(command, act)
+        for hook in self.after_tick:
+            hook(self.t)
+
+    def _write_perturbed(self, command: JointCommand, act: Actuation) -> None:
+        if act.latency_ticks:
+            self._queue.append(command)
+            # the command written latency_ticks ticks ago (the first one until then)
+            command = self._queue.popleft() if len(self._queue) > act.latency_ticks else (
+                self._queue[0]
+            )
+        mit_pd = act.motor == "mit_pd"
+        if not mit_pd:
+            self.scene.set_position_targets(
+                command.position, self.position_gain, self.velocity_gain, qd=command.velocity
+            )
+        if mit_pd:
+            assert self._dynamics is not None
+            feed_forward = self._dynamics.torque(
+                command.position, command.velocity, command.acceleration
+            )
+        dt = self.dt
+        if act.tick_jitter_std > 0:
+            jitter = self._rng.normal(0.0, act.tick_jitter_std / dt)
+            dt = self.dt * (1.0 + float(np.clip(jitter, -0.5, 0.5)))
+        n = self.steps * self._substeps
+        stop = FRICTION_STOP * self._inertia * n / dt if act.friction > 0 else 0.0
+        if n != self.steps or dt != self.dt:
+            self.scene.set_time_step(dt / n)
+        for _ in range(n):
+            if mit_pd or act.friction > 0:
+                q, v = self.scene.joint_states()
+                tau = -np.clip(stop * v, -act.friction, act.friction)
+                if mit_pd:
+                    pd = self._kp * (command.position - q) + self._kd * (command.velocity - v)
+                    tau = tau + np.clip(pd + feed_forward, -self._max_torque, self._max_torque)
+                self.scene.apply_torques(tau)
             self.scene.step()
-        self.t += self.dt
+        if n != self.steps or dt != self.dt:
+            self.scene.set_time_step(self.scene.config.time_step)
+        self.t += dt
 
     def now(self) -> float:
         return self.t

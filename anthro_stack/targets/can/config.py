@@ -8,6 +8,7 @@ from pathlib import Path
 from anthro_stack.config import ConfigError, _check_range, load_dataclass
 from anthro_stack.paths import controller_config_path
 from anthro_stack.robot import JOINTS
+from anthro_stack.targets.can import protocol as mit
 from anthro_stack.targets.can.protocol import MotorRanges, bus_load
 
 
@@ -75,6 +76,35 @@ class MotorConfig:
     @property
     def ranges(self) -> MotorRanges:
         return MotorRanges(self.p_max, self.v_max, self.kp_max, self.kd_max, self.t_max)
+
+    def joint_space(self) -> JointSpaceMotor:
+        """This motor seen from its joint (the transmission folded in): gains, torque limit,
+        and the resolution of the reply's position and velocity fields."""
+        n = self.transmission
+        return JointSpaceMotor(
+            kp=self.kp * n * n,
+            kd=self.kd * n * n,
+            max_torque=self.t_max * n,
+            position_step=mit.quantization_step(-self.p_max, self.p_max, mit.POSITION_BITS) / n,
+            position_origin=-self.p_max / n,
+            velocity_step=mit.quantization_step(-self.v_max, self.v_max, mit.VELOCITY_BITS) / n,
+            velocity_origin=-self.v_max / n,
+        )
+
+
+@dataclass(frozen=True)
+class JointSpaceMotor:
+    """A motor in joint units (rad or m): MIT gains kp [N m/rad] and kd [N m s/rad] (N/m, N s/m
+    for the hand), torque limit [N m] (N), and the protocol's grid of measured values: every
+    reported position is ``position_origin + k * position_step`` (likewise velocity)."""
+
+    kp: float
+    kd: float
+    max_torque: float
+    position_step: float
+    position_origin: float
+    velocity_step: float
+    velocity_origin: float
 
 
 @dataclass(frozen=True)

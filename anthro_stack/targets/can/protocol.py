@@ -31,6 +31,9 @@ ENABLE = bytes([0xFF] * 7 + [0xFC])
 DISABLE = bytes([0xFF] * 7 + [0xFD])
 SET_ZERO = bytes([0xFF] * 7 + [0xFE])
 SPECIAL = {ENABLE: "enable", DISABLE: "disable", SET_ZERO: "set_zero"}
+#: field widths of the position and velocity fields [bits] (commands and replies)
+POSITION_BITS = 16
+VELOCITY_BITS = 12
 
 
 @dataclass(frozen=True)
@@ -90,8 +93,8 @@ class Reply:
 
 def encode_command(cmd: Command, r: MotorRanges) -> tuple[bytes, tuple[str, ...]]:
     """8-byte MIT command and the names of fields that had to be clamped."""
-    p, cp = float_to_uint(cmd.p, -r.p_max, r.p_max, 16)
-    v, cv = float_to_uint(cmd.v, -r.v_max, r.v_max, 12)
+    p, cp = float_to_uint(cmd.p, -r.p_max, r.p_max, POSITION_BITS)
+    v, cv = float_to_uint(cmd.v, -r.v_max, r.v_max, VELOCITY_BITS)
     kp, ckp = float_to_uint(cmd.kp, 0.0, r.kp_max, 12)
     kd, ckd = float_to_uint(cmd.kd, 0.0, r.kd_max, 12)
     t, ct = float_to_uint(cmd.t, -r.t_max, r.t_max, 12)
@@ -122,8 +125,8 @@ def decode_command(data: bytes, r: MotorRanges) -> Command:
     kd = (data[5] << 4) | (data[6] >> 4)
     t = ((data[6] & 0xF) << 8) | data[7]
     return Command(
-        uint_to_float(p, -r.p_max, r.p_max, 16),
-        uint_to_float(v, -r.v_max, r.v_max, 12),
+        uint_to_float(p, -r.p_max, r.p_max, POSITION_BITS),
+        uint_to_float(v, -r.v_max, r.v_max, VELOCITY_BITS),
         uint_to_float(kp, 0.0, r.kp_max, 12),
         uint_to_float(kd, 0.0, r.kd_max, 12),
         uint_to_float(t, -r.t_max, r.t_max, 12),
@@ -133,8 +136,8 @@ def decode_command(data: bytes, r: MotorRanges) -> Command:
 def encode_reply(rep: Reply, r: MotorRanges) -> tuple[bytes, tuple[str, ...]]:
     if not (0 <= rep.motor_id <= 15 and 0 <= rep.error <= 15):
         raise ValueError("motor_id and error must fit in 4 bits")
-    p, cp = float_to_uint(rep.p, -r.p_max, r.p_max, 16)
-    v, cv = float_to_uint(rep.v, -r.v_max, r.v_max, 12)
+    p, cp = float_to_uint(rep.p, -r.p_max, r.p_max, POSITION_BITS)
+    v, cv = float_to_uint(rep.v, -r.v_max, r.v_max, VELOCITY_BITS)
     t, ct = float_to_uint(rep.t, -r.t_max, r.t_max, 12)
     data = bytes(
         [
@@ -160,8 +163,8 @@ def decode_reply(data: bytes, r: MotorRanges) -> Reply:
     t = ((data[4] & 0xF) << 8) | data[5]
     return Reply(
         data[0] & 0xF,
-        uint_to_float(p, -r.p_max, r.p_max, 16),
-        uint_to_float(v, -r.v_max, r.v_max, 12),
+        uint_to_float(p, -r.p_max, r.p_max, POSITION_BITS),
+        uint_to_float(v, -r.v_max, r.v_max, VELOCITY_BITS),
         uint_to_float(t, -r.t_max, r.t_max, 12),
         error=data[0] >> 4,
         t_mos=data[6],
