@@ -109,7 +109,9 @@ def cmd_eval(args: argparse.Namespace) -> int:
 
     policy = args.policy or _default_policy(args.task)
     commit = _git_commit() if args.write_card else None  # the code this evaluation runs
-    result = deploy.run(args.task, policy, args.episodes, args.seed)
+    if args.randomize is not None and args.write_card:
+        raise ValueError("--write-card records the nominal evaluation; drop --randomize")
+    result = deploy.run(args.task, policy, args.episodes, args.seed, randomization=args.randomize)
     if args.write_card:
         from anthro_stack.export.card import write_model_card
         from anthro_stack.export.policy import read_metadata
@@ -132,8 +134,10 @@ def cmd_eval(args: argparse.Namespace) -> int:
         )
         print(f"model card: {card}")
     m = result.summary()
+    profile = args.randomize or "nominal"
     print(
-        f"eval {args.task}, policy {policy}: {sum(result.successes)}/{len(result.successes)} "
+        f"eval {args.task}, policy {policy}, profile {profile}: "
+        f"{sum(result.successes)}/{len(result.successes)} "
         f"= {100 * result.success_rate:.1f} %, seeds {result.seeds[0]}..{result.seeds[-1]}\n"
         f"  mean return {m['mean_return']:.2f}, mean steps to success "
         f"{m['mean_steps_to_success']:.1f}, RMS commanded acceleration "
@@ -298,6 +302,29 @@ BENCHES = {
 }
 
 
+RANDOMIZE_HELP = (
+    "perturbation profile: a name in controllers/randomization (nominal, realistic, harsh) or a "
+    "TOML path"
+)
+
+
+def cmd_robustness(args: argparse.Namespace) -> int:
+    from anthro_stack import robustness
+
+    policy = args.policy or _default_policy(args.task)
+    factors = None if args.factors is None else [f for f in args.factors.split(",") if f]
+    profiles = tuple(p for p in args.profiles.split(",") if p)
+    rows = robustness.sweep(args.task, policy, args.episodes, args.seed, factors, profiles)
+    out = Path(args.out) if args.out else Path(policy) / "robustness"
+    title = f"{args.task}, policy {policy}"
+    for path in robustness.write_report(rows, out, title):
+        print(f"wrote {path}")
+    for r in rows:
+        if not r.condition.factor:
+            print(f"  {r.condition.name}: success {100 * r.success_rate:.1f} %")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="anthro-stack",
@@ -402,12 +429,27 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--policy", default=None, help="policy folder or 'expert'")
     p.add_argument("--episodes", type=int, default=100)
     p.add_argument("--seed", type=int, default=3_000_000, help="first reset seed")
+    p.add_argument("--randomize", default=None, metavar="PROFILE", help=RANDOMIZE_HELP)
     p.add_argument(
         "--write-card",
         action="store_true",
         help="write MODEL_CARD.md into the policy folder with this evaluation",
     )
     p.set_defaults(func=cmd_eval)
+
+    p = sub.add_parser(
+        "robustness", help="success under each perturbation factor alone and whole profiles"
+    )
+    p.add_argument("--task", choices=["push", "pick_and_place"], default="push")
+    p.add_argument("--policy", default=None, help="policy folder or 'expert'")
+    p.add_argument("--episodes", type=int, default=20, help="episodes per condition")
+    p.add_argument("--seed", type=int, default=6_000_000, help="first reset seed")
+    p.add_argument(
+        "--factors", default=None, help="comma-separated factors (default: all), e.g. object.delay"
+    )
+    p.add_argument("--profiles", default="realistic,harsh", help="whole profiles to run too")
+    p.add_argument("--out", default=None, help="report folder (default: the policy folder)")
+    p.set_defaults(func=cmd_robustness)
 
     p = sub.add_parser("package", help="turn a training run's checkpoint into a policy folder")
     p.add_argument("--run", required=True, help="run folder with checkpoint.pt")

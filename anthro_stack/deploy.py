@@ -17,6 +17,7 @@ from tqdm import tqdm
 from anthro_stack.envs import ENV_IDS
 from anthro_stack.envs.expert import ScriptedExpert
 from anthro_stack.fileio import atomic_path
+from anthro_stack.randomization import Profile
 from anthro_stack.runtime import OnnxPolicy
 from anthro_stack.types import JointCommand
 
@@ -112,13 +113,18 @@ def run(
     record: bool = False,
     log_commands: bool = False,
     progress: bool = True,
+    randomization: str | Path | Profile | None = None,
+    agent: tuple[ScriptedExpert | OnnxPolicy, float, str] | None = None,
 ) -> DeployResult:
-    agent, clip, mode = make_policy(task, policy)
-    command_state = isinstance(agent, OnnxPolicy) and agent.command_state
+    """``episodes`` episodes from reset seed ``seed`` on, under a perturbation profile if
+    given (:mod:`anthro_stack.randomization`); ``agent`` reuses a :func:`make_policy`."""
+    agent_, clip, mode = make_policy(task, policy) if agent is None else agent
+    command_state = isinstance(agent_, OnnxPolicy) and agent_.command_state
     env = gym.make(
         ENV_IDS[task],
         render_mode="rgb_array" if record else None,
         command_state=command_state,
+        randomization=randomization,
     )
     limits = env.unwrapped.config.limits  # type: ignore[attr-defined]
     v_max, a_max, j_max = (
@@ -129,8 +135,8 @@ def run(
     for i in bar:
         s = seed + i
         obs, _ = env.reset(seed=s, options={"clip_limit": clip, "action_mode": mode})
-        if isinstance(agent, ScriptedExpert):
-            agent.reset()
+        if isinstance(agent_, ScriptedExpert):
+            agent_.reset()
         target = env.unwrapped.target  # type: ignore[attr-defined]
         episode_log: list[JointCommand] = []
         target.log = episode_log
@@ -138,10 +144,10 @@ def run(
         steps = env.spec.max_episode_steps if env.spec and env.spec.max_episode_steps else 150
         episode_return, first_success = 0.0, None
         for t in range(steps):
-            if isinstance(agent, ScriptedExpert):
-                a = agent.act(obs)
+            if isinstance(agent_, ScriptedExpert):
+                a = agent_.act(obs)
             else:
-                a = agent.act(obs["observation"], obs["desired_goal"])
+                a = agent_.act(obs["observation"], obs["desired_goal"])
             obs, reward, term, trunc, info = env.step(a.astype(np.float32))
             episode_return += float(reward)
             if first_success is None and info["is_success"]:
@@ -157,7 +163,8 @@ def run(
         result.metrics.append(EpisodeMetrics(episode_return, first_success, rms_a, rms_j, at_limit))
         result.seeds.append(s)
         result.successes.append(bool(info["is_success"]))
-        bar.write(f"episode {i} seed {s}: {'success' if info['is_success'] else 'failure'}")
+        if progress:
+            bar.write(f"episode {i} seed {s}: {'success' if info['is_success'] else 'failure'}")
         bar.set_postfix(success_rate=f"{np.mean(result.successes):.2f}")
     env.close()
     return result

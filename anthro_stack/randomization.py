@@ -313,7 +313,7 @@ def profile_from_dict(data: dict[str, Any], where: str) -> Profile:
     data = dict(data)
     name = data.pop("name", None)
     if not isinstance(name, str) or not name:
-        raise ConfigError(f"{where}: needs name = \"...\"")
+        raise ConfigError(f'{where}: needs name = "..."')
     description = data.pop("description", "")
     if not isinstance(description, str):
         raise ConfigError(f"{where}: description must be a string")
@@ -321,9 +321,7 @@ def profile_from_dict(data: dict[str, Any], where: str) -> Profile:
     factors: dict[str, Distribution] = {}
     for section, table in data.items():
         if section not in sections or not isinstance(table, dict):
-            raise ConfigError(
-                f"{where}: unknown section [{section}]; valid: {', '.join(sections)}"
-            )
+            raise ConfigError(f"{where}: unknown section [{section}]; valid: {', '.join(sections)}")
         for key, spec in table.items():
             fname = f"{section}_{key}"
             if fname not in FACTORS:

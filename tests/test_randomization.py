@@ -68,7 +68,10 @@ def test_every_factor_declares_unit_range_and_sweep():
         ({"encoder": {"bogus": 1.0}}, "unknown factor encoder.bogus"),
         ({"camera": {"rate": 1.0}}, "unknown section [camera]"),
         ({"object": {"delay": {"mean": 0.05, "std": -0.01}}}, "object.delay.std=-0.01"),
-        ({"command": {"latency": 20.0}}, "command.latency=20.0 is out of range; valid: [0.0, 1.0] s"),
+        (
+            {"command": {"latency": 20.0}},
+            "command.latency=20.0 is out of range; valid: [0.0, 1.0] s",
+        ),
         ({"object": {"delay": {"low": 0.1, "high": 0.05}}}, "low=0.1 is above high=0.05"),
         ({"motor": {"model": "hydraulic"}}, "motor.model='hydraulic'; valid: position, mit_pd"),
         ({"dynamics": {"cube_mass": {"median": 1}}}, "a distribution is"),
@@ -82,7 +85,7 @@ def test_bad_profiles_are_refused_with_the_field_named(table, message):
 
 
 def test_unknown_profile_name_lists_the_valid_ones(tmp_path):
-    with pytest.raises(ConfigError, match="valid: .*realistic"):
+    with pytest.raises(ConfigError, match=r"valid: .*realistic"):
         load_profile("realistik")
     bad = tmp_path / "p.toml"
     bad.write_text('name = "p"\n[object]\nrate = -1\n')
@@ -155,9 +158,7 @@ def test_object_rate_makes_the_estimate_a_frame_stream():
 
 
 def test_encoder_noise_and_quantization_reach_the_joint_state():
-    env = gym.make(
-        "AnthroPush-v0", randomization=profile(encoder__position_noise_std=0.002)
-    )
+    env = gym.make("AnthroPush-v0", randomization=profile(encoder__position_noise_std=0.002))
     env.reset(seed=0)
     target = env.unwrapped.target
     true_q = env.unwrapped.scene.joint_states()[0]

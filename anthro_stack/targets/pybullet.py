@@ -151,7 +151,7 @@ class PyBulletTarget(Target):
         self.actuation = actuation
         self._rng = rng
         self._substeps = 1
-        self.gains_capped: tuple[bool, ...] = ()
+        self.gains_capped = ()
         if actuation.friction > 0 or actuation.motor == "mit_pd":
             self._inertia = self.scene.joint_inertia()
         if actuation.motor == "mit_pd":
@@ -217,8 +217,8 @@ class PyBulletTarget(Target):
         if act.latency_ticks:
             self._queue.append(command)
             # the command written latency_ticks ticks ago (the first one until then)
-            command = self._queue.popleft() if len(self._queue) > act.latency_ticks else (
-                self._queue[0]
+            command = (
+                self._queue.popleft() if len(self._queue) > act.latency_ticks else (self._queue[0])
             )
         mit_pd = act.motor == "mit_pd"
         if not mit_pd:
