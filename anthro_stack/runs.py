@@ -40,8 +40,10 @@ def train_run(
     uses them); returns the progress rows written by this call."""
     from anthro_stack.envs import ENV_IDS, make
     from anthro_stack.envs.dataset import load_expert_episodes
+    from anthro_stack.randomization import load_profile
     from anthro_stack.rl.train import Demonstrations, train
 
+    load_profile(cfg.randomization.profile)  # a bad profile fails here, not in a worker
     demos = None
     if cfg.demo.mode != "none":
         e = load_expert_episodes(cfg.task, Path(datasets), cfg.command_state)
@@ -49,7 +51,12 @@ def train_run(
     out = Path(out)
     if out.exists() and (out / "checkpoint.pt").exists() and not resume:
         raise ValueError(f"{out} already holds a run; pass --resume to continue it")
-    make_env = partial(make, ENV_IDS[cfg.task], command_state=cfg.command_state)
+    make_env = partial(
+        make,
+        ENV_IDS[cfg.task],
+        command_state=cfg.command_state,
+        randomization=cfg.randomization.profile,
+    )
     return train(cfg, make_env, out, seed, demos, resume=resume, progress=progress)
 
 

@@ -261,3 +261,41 @@ def test_perturbation_changed_names_profile_keys():
     p = dataclasses.replace(Perturbation(), object_delay=0.04, motor_model="mit_pd")
     assert p.changed() == {"object.delay": 0.04, "motor.model": "mit_pd"}
     assert factor_key("dynamics_cube_mass") == "dynamics.cube_mass"
+
+
+# --- training and the model card ----------------------------------------------------------
+def test_a_training_run_refuses_an_unknown_profile_before_it_starts(tmp_path):
+    from anthro_stack.rl.config import RandomizationConfig, TrainConfig
+    from anthro_stack.runs import train_run
+
+    cfg = TrainConfig(randomization=RandomizationConfig(profile="realistik"))
+    with pytest.raises(ConfigError, match="no randomization profile 'realistik'"):
+        train_run(cfg, 0, tmp_path / "run", tmp_path)
+    assert not (tmp_path / "run").exists()
+
+
+def test_model_card_names_the_training_profile_and_the_robustness_summary(tmp_path):
+    from anthro_stack import robustness
+    from anthro_stack.export.card import write_model_card
+
+    rows = [
+        robustness.Row(robustness.Condition("nominal", NOMINAL), 4, 1.0, -20.0, 19.0),
+        robustness.Row(
+            robustness.Condition("object.delay=0.1", NOMINAL, "object.delay", 0.1),
+            4, 0.5, -40.0, 30.0,
+        ),  # fmt: skip
+        robustness.Row(robustness.Condition("profile realistic", NOMINAL), 4, 0.75, -30, 25),
+    ]
+    robustness.write_report(rows, tmp_path / "robustness", "push, policy p")
+    assert (tmp_path / "robustness" / "robustness.png").stat().st_size > 0
+    meta = {
+        "task": "push",
+        "network": {"kind": "mlp", "input_size": 28},
+        "action": {"clip_limit": 0.1},
+        "rates": {},
+        "training": {"config": {"randomization": {"profile": "realistic"}}},
+    }
+    card = write_model_card(tmp_path, meta, [1, 2], [True, False], "cmd").read_text()
+    assert "randomization profile `realistic`" in card
+    assert "| profile realistic | 75 % | -30.0 |" in card
+    assert "object.delay=0.1" not in card  # the per-factor table stays in robustness.md

@@ -57,14 +57,41 @@ def write_model_card(
         f"{meta['action']['clip_limit']} m per policy step",
         f"- rates: {json.dumps(meta['rates'])}",
         "",
+        *_robustness(Path(folder)),
         "## Limits",
-        "- trained in simulation only (PyBullet), one cube size and mass, no sensor noise",
+        *_training_conditions(cfg),
         *(f"- {note}" for note in tr.get("notes", [])),
         "",
     ]
     path = Path(folder) / "MODEL_CARD.md"
     write_bytes_atomic(path, "\n".join(lines).encode())
     return path
+
+
+def _training_conditions(cfg: dict[str, Any]) -> list[str]:
+    profile = cfg.get("randomization", {}).get("profile", "nominal")
+    if profile == "nominal":
+        return ["- trained in simulation only (PyBullet), nominal: one cube size and mass, exact "
+                "joint states and cube pose, PyBullet position motors"]  # fmt: skip
+    return [f"- trained in simulation only (PyBullet) under the randomization profile "
+            f"`{profile}` (controllers/randomization/{profile}.toml)"]  # fmt: skip
+
+
+def _robustness(folder: Path) -> list[str]:
+    """The robustness report's summary table, if ``anthro-stack robustness`` wrote one here."""
+    report = folder / "robustness" / "robustness.md"
+    if not report.is_file():
+        return []
+    lines = report.read_text().splitlines()
+    header = "| condition | success | mean return |"
+    if header not in lines:
+        return []
+    start = lines.index(header)
+    end = next((i for i in range(start, len(lines)) if not lines[i]), len(lines))
+    intro = [ln for ln in lines[:start] if ln.startswith("Success over")]
+    return ["## Robustness", "", "`anthro-stack robustness` on this policy (every factor alone "
+            "in `robustness/robustness.md` and `.png`):", "", *intro, "",
+            *lines[start:end], ""]  # fmt: skip
 
 
 def _describe(meta: dict[str, Any]) -> str:

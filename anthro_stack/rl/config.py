@@ -166,6 +166,23 @@ class DemoConfig:
 
 
 @dataclass(frozen=True)
+class RandomizationConfig:
+    """Training under a perturbation profile (:mod:`anthro_stack.randomization`).
+
+    Attributes:
+        profile: a profile name in ``controllers/randomization`` or a TOML path; every
+            training and evaluation episode of the run draws its perturbation from it (so the
+            run's eval success is success under the profile). "nominal": none.
+    """
+
+    profile: str = "nominal"
+
+    def __post_init__(self) -> None:
+        if not self.profile:
+            raise ConfigError('randomization.profile must name a profile, e.g. "realistic"')
+
+
+@dataclass(frozen=True)
 class FinetuneConfig:
     """RL fine-tuning that keeps the behaviour-cloned actor (:mod:`anthro_stack.rl.finetune`).
 
@@ -273,6 +290,7 @@ class TrainConfig:
         command_state: observe the command layer's state too (the layout's ``COMMAND_STATE``
             fields; needs an expert dataset collected with ``--command-state``).
         schedule: Action Clip Scaling: clip limit [m per step] per epoch.
+        randomization: the perturbation profile the run trains and evaluates under.
     """
 
     task: str = "push"
@@ -284,6 +302,7 @@ class TrainConfig:
     loop: LoopConfig = field(default_factory=LoopConfig)
     schedule: ClipSchedule = field(default_factory=ClipSchedule)
     finetune: FinetuneConfig = field(default_factory=FinetuneConfig)
+    randomization: RandomizationConfig = field(default_factory=RandomizationConfig)
 
     def __post_init__(self) -> None:
         if self.task not in ("push", "pick_and_place"):
