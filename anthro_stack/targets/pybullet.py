@@ -20,19 +20,9 @@ import numpy as np
 
 from anthro_stack.control.dynamics import InverseDynamics
 from anthro_stack.sim import Scene
+from anthro_stack.sim.motors import MitMotors, friction_torque
 from anthro_stack.targets.base import Target, TargetError
 from anthro_stack.types import JointCommand, JointState
-
-#: explicit Coulomb friction: per substep h at most the torque that stops FRICTION_STOP of the
-#: joint's speed, tau_f = -clip(FRICTION_STOP M v / h, -f, f) (a bare -f sign(v) chatters at v = 0)
-FRICTION_STOP = 0.5
-#: the MIT PD law is integrated explicitly by PyBullet, at MIT_SUBSTEPS physics steps per nominal
-#: one: per joint kd <= KD_STABILITY M / h and kp <= KP_STABILITY M / h^2 (h the substep, M the
-#: inertia the joint drives at the episode's start, Scene.joint_inertia), or a stiff motor on a
-#: light link (the hand: 50 kN/m on 0.06 kg; the wrist: 1 N m s/rad on 0.001 kg m^2) blows up
-KD_STABILITY = 0.5
-KP_STABILITY = 0.25
-MIT_SUBSTEPS = 4
 
 
 @dataclass(frozen=True)
@@ -132,9 +122,11 @@ class PyBulletTarget(Target):
         self.actuation = Actuation()
         self._rng = np.random.default_rng(0)
         self._queue: collections.deque[JointCommand] = collections.deque()
-        self._kp = self._kd = self._max_torque = np.zeros(0)
+        self._kp = self._kd = np.zeros(0)
         self._dynamics: InverseDynamics | None = None
-        self._substeps = 1
+        self._mit: MitMotors | None = None
+        self._inertia = np.zeros(0)
+        #: per joint: the MIT gains were capped for stability (see anthro_stack.sim.motors)
         self.gains_capped: tuple[bool, ...] = ()
 
     def reset(self) -> None:
@@ -145,27 +137,24 @@ class PyBulletTarget(Target):
 
     def configure(self, actuation: Actuation, rng: np.random.Generator) -> None:
         """This episode's actuation and sensing (after :meth:`reset`, before enabling);
-        ``rng`` draws the noise. The MIT law runs ``MIT_SUBSTEPS`` physics steps per nominal
-        one, its gains capped at the explicit-integration stability limits
-        (``KD_STABILITY``, ``KP_STABILITY``); :attr:`gains_capped` says where they bit."""
+        ``rng`` draws the noise. The MIT law runs through
+        :class:`anthro_stack.sim.motors.MitMotors` (substepped, gains capped for stability:
+        :attr:`gains_capped` says where)."""
         self.actuation = actuation
         self._rng = rng
-        self._substeps = 1
+        self._mit = None
         self.gains_capped = ()
-        if actuation.friction > 0 or actuation.motor == "mit_pd":
+        if actuation.friction > 0:
             self._inertia = self.scene.joint_inertia()
         if actuation.motor == "mit_pd":
-            assert actuation.kp is not None and actuation.kd is not None
-            self._substeps = MIT_SUBSTEPS
-            h = self.scene.config.time_step / MIT_SUBSTEPS
-            m = self._inertia
-            kp_cap, kd_cap = KP_STABILITY * m / h**2, KD_STABILITY * m / h
-            kp, kd = np.asarray(actuation.kp), np.asarray(actuation.kd)
-            self._kp, self._kd = np.minimum(kp, kp_cap), np.minimum(kd, kd_cap)
-            self._max_torque = np.asarray(actuation.max_torque)
+            assert actuation.max_torque is not None
+            self._mit = MitMotors(self.scene, np.asarray(actuation.max_torque), actuation.friction)
+            self._kp, self._kd = np.asarray(actuation.kp), np.asarray(actuation.kd)
+            self.gains_capped = tuple(
+                bool(x) for x in (self._kp > self._mit.kp_cap) | (self._kd > self._mit.kd_cap)
+            )
             if self._dynamics is None:
                 self._dynamics = InverseDynamics()
-            self.gains_capped = tuple(bool(x) for x in (kp > kp_cap) | (kd > kd_cap))
 
     def enable(self) -> None:
         if self.actuation.motor == "mit_pd":
@@ -217,38 +206,31 @@ class PyBulletTarget(Target):
         if act.latency_ticks:
             self._queue.append(command)
             # the command written latency_ticks ticks ago (the first one until then)
-            command = (
-                self._queue.popleft() if len(self._queue) > act.latency_ticks else (self._queue[0])
-            )
-        mit_pd = act.motor == "mit_pd"
-        if not mit_pd:
-            self.scene.set_position_targets(
-                command.position, self.position_gain, self.velocity_gain, qd=command.velocity
-            )
-        if mit_pd:
-            assert self._dynamics is not None
-            feed_forward = self._dynamics.torque(
-                command.position, command.velocity, command.acceleration
-            )
+            late = len(self._queue) > act.latency_ticks
+            command = self._queue.popleft() if late else self._queue[0]
         dt = self.dt
         if act.tick_jitter_std > 0:
             jitter = self._rng.normal(0.0, act.tick_jitter_std / dt)
             dt = self.dt * (1.0 + float(np.clip(jitter, -0.5, 0.5)))
-        n = self.steps * self._substeps
-        stop = FRICTION_STOP * self._inertia * n / dt if act.friction > 0 else 0.0
-        if n != self.steps or dt != self.dt:
-            self.scene.set_time_step(dt / n)
-        for _ in range(n):
-            if mit_pd or act.friction > 0:
-                q, v = self.scene.joint_states()
-                tau = -np.clip(stop * v, -act.friction, act.friction)
-                if mit_pd:
-                    pd = self._kp * (command.position - q) + self._kd * (command.velocity - v)
-                    tau = tau + np.clip(pd + feed_forward, -self._max_torque, self._max_torque)
-                self.scene.apply_torques(tau)
-            self.scene.step()
-        if n != self.steps or dt != self.dt:
-            self.scene.set_time_step(self.scene.config.time_step)
+        if self._mit is not None:
+            assert self._dynamics is not None
+            # the host's feed-forward: the URDF model's inverse dynamics of the command
+            tau_ff = self._dynamics.torque(command.position, command.velocity, command.acceleration)
+            self._mit.advance(command.position, command.velocity, self._kp, self._kd, tau_ff, dt)
+        else:
+            self.scene.set_position_targets(
+                command.position, self.position_gain, self.velocity_gain, qd=command.velocity
+            )
+            h = dt / self.steps
+            if dt != self.dt:
+                self.scene.set_time_step(h)
+            for _ in range(self.steps):
+                if act.friction > 0:
+                    v = self.scene.joint_states()[1]
+                    self.scene.apply_torques(friction_torque(v, act.friction, self._inertia, h))
+                self.scene.step()
+            if dt != self.dt:
+                self.scene.set_time_step(self.scene.config.time_step)
         self.t += dt
 
     def now(self) -> float:

@@ -1,0 +1,83 @@
+"""Torque-level motor models on a :class:`~anthro_stack.sim.scene.Scene`'s joints: the MIT PD law
+of the CAN motors' firmware and Coulomb joint friction. The PyBullet target and the HIL rig's
+PyBullet plant both step the physics through :class:`MitMotors`.
+
+PyBullet integrates an applied torque explicitly, so a stiff PD on a light link diverges: the
+law runs ``substeps`` physics steps per nominal step and each joint's gains are capped at
+``kd <= KD_STABILITY M / h`` and ``kp <= KP_STABILITY M / h^2`` (h the substep, M the inertia
+the joint drives at the start pose, :meth:`Scene.joint_inertia`; the wrist drives ~1e-3 kg m^2,
+the hand's pads 0.06 kg). :attr:`MitMotors.capped` says where the caps bite.
+
+Units: rad, rad/s, N m (the hand: m, m/s, N), s.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from anthro_stack.sim.scene import Scene
+
+KD_STABILITY = 0.5
+KP_STABILITY = 0.25
+#: physics substeps per nominal step under the MIT law
+MIT_SUBSTEPS = 4
+#: explicit Coulomb friction: per substep h at most the torque that stops FRICTION_STOP of the
+#: joint's speed, tau_f = -clip(FRICTION_STOP M v / h, -f, f) (a bare -f sign(v) chatters)
+FRICTION_STOP = 0.5
+
+
+def friction_torque(v: np.ndarray, friction: float, inertia: np.ndarray, h: float) -> np.ndarray:
+    """Coulomb friction ``friction`` [N m] opposing joint velocity ``v``, at most what stops
+    ``FRICTION_STOP`` of it within one step of ``h`` seconds."""
+    return -np.clip(FRICTION_STOP * inertia * v / h, -friction, friction)
+
+
+class MitMotors:
+    """The MIT law ``tau = kp (q* - q) + kd (v* - v) + tau_ff``, clipped to ``max_torque`` per
+    joint, plus ``friction``, on every joint of ``scene`` (whose motors must be released)."""
+
+    def __init__(
+        self,
+        scene: Scene,
+        max_torque: np.ndarray,
+        friction: float = 0.0,
+        substeps: int = MIT_SUBSTEPS,
+    ) -> None:
+        if substeps < 1:
+            raise ValueError(f"substeps must be >= 1, got {substeps}")
+        self.scene, self.max_torque = scene, np.asarray(max_torque, dtype=float)
+        self.friction, self.substeps = friction, substeps
+        self.inertia = scene.joint_inertia()
+        h = scene.config.time_step / substeps
+        self.kp_cap = KP_STABILITY * self.inertia / h**2
+        self.kd_cap = KD_STABILITY * self.inertia / h
+        self.capped = np.zeros(len(self.inertia), dtype=bool)
+
+    def advance(
+        self,
+        q: np.ndarray,
+        v: np.ndarray,
+        kp: np.ndarray,
+        kd: np.ndarray,
+        tau_ff: np.ndarray,
+        duration: float,
+    ) -> None:
+        """Hold the command (q*, v*, kp, kd, tau_ff) for ``duration`` seconds of physics."""
+        kp_ = np.minimum(kp, self.kp_cap)
+        kd_ = np.minimum(kd, self.kd_cap)
+        self.capped = (kp > self.kp_cap) | (kd > self.kd_cap)
+        s = self.scene
+        nominal = s.config.time_step
+        n = self.substeps * max(1, round(duration / nominal))
+        h = duration / n
+        s.set_time_step(h)
+        for _ in range(n):
+            qm, vm = s.joint_states()
+            tau = np.clip(
+                kp_ * (q - qm) + kd_ * (v - vm) + tau_ff, -self.max_torque, self.max_torque
+            )
+            if self.friction > 0:
+                tau = tau + friction_torque(vm, self.friction, self.inertia, h)
+            s.apply_torques(tau)
+            s.step()
+        s.set_time_step(nominal)
