@@ -42,7 +42,9 @@ def cmd_deploy(args: argparse.Namespace) -> int:
     if args.target == "can-mock":
         if args.record or args.plot:
             raise ValueError("--record and --plot are available with --target pybullet")
-        result = deploy.run_can(args.task, policy, args.episodes, args.seed)
+        result = deploy.run_can(
+            args.task, policy, args.episodes, args.seed, randomization=args.randomize
+        )
     else:
         result = deploy.run(
             args.task,
@@ -51,10 +53,12 @@ def cmd_deploy(args: argparse.Namespace) -> int:
             args.seed,
             record=args.record is not None,
             log_commands=args.plot is not None,
+            randomization=args.randomize,
         )
     n = len(result.successes)
     print(
-        f"{args.task} on {args.target}, policy {policy}: success {sum(result.successes)}/{n} "
+        f"{args.task} on {args.target}, policy {policy}, profile {args.randomize or 'nominal'}: "
+        f"success {sum(result.successes)}/{n} "
         f"= {100 * result.success_rate:.1f} % (seeds {result.seeds[0]}..{result.seeds[-1]})"
     )
     if args.record is not None:
@@ -416,6 +420,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--episodes", type=int, default=10)
     p.add_argument("--seed", type=int, default=2_000_000, help="first reset seed")
     p.add_argument("--record", default=None, metavar="FILE.gif", help="GIF of episode 0")
+    p.add_argument("--randomize", default=None, metavar="PROFILE", help=RANDOMIZE_HELP)
     p.add_argument(
         "--plot",
         default=None,

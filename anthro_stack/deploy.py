@@ -239,12 +239,17 @@ def run_can(
     max_steps: int = 150,
     progress: bool = True,
     channel: str = "anthro_deploy",
+    randomization: str | Path | Profile | None = None,
 ) -> DeployResult:
     """The same episodes over CAN: runtime -> command layer -> CanTarget -> virtual bus ->
     mock motors on a PyBullet plant of the same scene (arm + cube), in real time.
 
     The observation comes from the CAN joint states (kinematics) and the cube's pose from the
     plant (the "object estimate"); goals and success come from the same task code as the env.
+    Under a perturbation profile each episode draws its perturbation from its seed as the env
+    does and applies it through the same pieces: the scene's physics, the rig's motors and
+    encoders (:class:`~anthro_stack.hil.rig.MockRig` ``actuation``), the cube camera
+    (:class:`~anthro_stack.envs.object_sensor.ObjectSensor`) and the host loop's tick jitter.
     """
     import dataclasses
     import time
@@ -252,8 +257,12 @@ def run_can(
     from anthro_stack.command import CommandLayer
     from anthro_stack.config import load_controller_config
     from anthro_stack.control.ik import ArmKinematics
+    from anthro_stack.envs import perturb
     from anthro_stack.envs.core import TASKS
+    from anthro_stack.envs.object_sensor import ObjectSensor
     from anthro_stack.hil.rig import MockRig
+    from anthro_stack.hil.runner import realtime
+    from anthro_stack.randomization import NOMINAL, Perturbation, episode_rng, load_profile
     from anthro_stack.robot import HOME_ARM
     from anthro_stack.runtime import ObservationBuilder
     from anthro_stack.sim import Scene
@@ -272,22 +281,47 @@ def run_can(
     command_state = isinstance(agent, OnnxPolicy) and agent.command_state
     builder = ObservationBuilder(task, kin, command_state=command_state)
     task_obj = TASKS[task](ctrl.task_region)
+    if randomization is None:
+        profile = NOMINAL
+    elif isinstance(randomization, Profile):
+        profile = randomization
+    else:
+        profile = load_profile(randomization)
     scene = Scene(with_cube=True)
+    base = scene.config
     result = DeployResult([], [])
     dt = 1.0 / ctrl.rates.control
     bar = tqdm(range(episodes), desc=f"deploy {task} over CAN", unit="ep", disable=not progress)
     for i in bar:
         s = seed + i
         rng = np.random.default_rng(s)
-        scene.rebuild()
+        prng = episode_rng(s)
+        p = Perturbation() if profile.is_nominal else profile.sample(prng)
+        scene.rebuild(p.scene_config(base))
         obj, goal = task_obj.reset(rng)
+        obj, goal = perturb.on_table(obj, goal, scene.config)
+        task_obj.goal = goal
         hand = 0.005 if task_obj.gripper_blocked else 0.075
         q0 = np.array([*HOME_ARM, hand])
         scene.reset_joints(q0)
         scene.reset_cube(obj)
+        perturb.apply_physics(p, scene)
+        actuation = perturb.actuation(p, dt)
+
+        def true_cube() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+            with rig.lock:
+                pos, quat, lin, ang = scene.cube_state()
+                return pos, scene.euler(quat), lin, ang
+
         if isinstance(agent, ScriptedExpert):
             agent.reset()
-        with MockRig(can_cfg, q0, scene=scene, seed=s) as rig, CanTarget(can_cfg) as target:
+        with (
+            realtime(),
+            MockRig(can_cfg, q0, scene=scene, seed=s, actuation=actuation) as rig,
+            CanTarget(can_cfg) as target,
+        ):
+            camera = ObjectSensor(perturb.camera(p), true_cube, prng, dt)
+            t_episode = 0.0
             layer = CommandLayer(
                 target,
                 ctrl,
@@ -301,9 +335,7 @@ def run_can(
             cube_pos = obj
             for _ in range(max_steps):
                 st = target.read_state()
-                with rig.lock:
-                    cube_pos, quat, lin, ang = scene.cube_state()
-                    rpy = scene.euler(quat)
+                cube_pos, rpy, lin, ang = camera.estimate(t_episode)
                 g = layer.guard  # what the guard last wrote (command-state observations)
                 o = builder.build(
                     st.position, st.velocity, cube_pos, rpy, lin, ang,
@@ -322,9 +354,15 @@ def run_can(
                         time.sleep(delay)
                     status = layer.tick()
                     result.statuses[status.name] = result.statuses.get(status.name, 0) + 1
-                    next_tick += dt
+                    period = dt
+                    if actuation.tick_jitter_std > 0:  # the host loop's jitter
+                        jitter = prng.normal(0.0, actuation.tick_jitter_std / dt)
+                        period = dt * (1.0 + float(np.clip(jitter, -0.5, 0.5)))
+                    next_tick += period
+                    t_episode += period
+                    camera.record(t_episode)
             with rig.lock:
-                cube_pos = scene.cube_state()[0]
+                cube_pos = scene.cube_state()[0]  # success on the true cube
             if layer.guard.fault:
                 result.faults.append(layer.guard.fault)
         success = bool(task_obj.is_success(cube_pos, goal))

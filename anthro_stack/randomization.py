@@ -71,11 +71,12 @@ class Perturbation:
 
     encoder_position_noise_std: float = _factor(
         0.0, "rad", (0.0, 0.05), (0.001, 0.003, 0.01, 0.03),
-        "Gaussian noise on every measured joint position (m for the hand)",
+        "Gaussian noise of every motor's encoder (at the motor shaft: a joint sees it divided "
+        "by its transmission, controllers/can.toml; the hand's 50 rad/m makes 1 mrad 20 um)",
     )  # fmt: skip
     encoder_velocity_noise_std: float = _factor(
         0.0, "rad/s", (0.0, 1.0), (0.01, 0.03, 0.1, 0.3),
-        "Gaussian noise on every measured joint velocity (m/s for the hand)",
+        "Gaussian noise on every motor's velocity (at the motor shaft, as position_noise_std)",
     )  # fmt: skip
     encoder_quantization: float = _factor(
         0.0, "x CAN resolution", (0.0, 100.0), (1.0, 4.0, 16.0, 64.0),

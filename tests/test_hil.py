@@ -67,3 +67,76 @@ def test_enable_fails_cleanly_without_motors(kin):
         pytest.raises(TargetError, match="no answer"),
     ):
         target.enable()
+
+
+def _hold(can_cfg, seconds: float, scene=None, actuation=None):  # type: ignore[no-untyped-def]
+    """Enable, then stream the home pose for ``seconds`` in real time; (sent, read) states."""
+    import time
+
+    from anthro_stack.hil.rig import MockRig
+    from anthro_stack.hil.runner import realtime
+    from anthro_stack.robot import HOME_ARM
+    from anthro_stack.targets.can.target import CanTarget
+    from anthro_stack.types import JointCommand
+
+    q0 = np.array([*HOME_ARM, 0.04])
+    if scene is not None:
+        scene.reset_joints(q0)
+    reads = []
+    with (
+        realtime(),
+        MockRig(can_cfg, q0, scene=scene, actuation=actuation),
+        CanTarget(can_cfg) as target,
+    ):
+        target.enable()
+        hold = JointCommand(q0, np.zeros(8), np.zeros(8), 0.0)
+        next_tick = time.perf_counter()
+        for _ in range(round(seconds / target.dt)):
+            next_tick += target.dt
+            time.sleep(max(0.0, next_tick - time.perf_counter()))
+            target.write(hold)
+            reads.append(target.read_state())
+        target.disable()
+    return q0, reads
+
+
+@pytest.mark.hil
+def test_torque_feed_forward_holds_the_arm_up():
+    # the cheap plant carries the URDF's weight: without the feed-forward the PD alone holds it
+    # (and sags by g / kp), with it the motors only correct errors
+    sag = []
+    for ff in (False, True):
+        cfg = unique_channel(f"ff_{ff}")
+        cfg = dataclasses.replace(cfg, bus=dataclasses.replace(cfg.bus, torque_feed_forward=ff))
+        q0, reads = _hold(cfg, 0.6)
+        sag.append(np.abs(reads[-1].position - q0)[:7].max())
+    assert sag[0] > 0.02  # shoulder: ~10 N m of weight on kp = 80 N m/rad
+    assert sag[1] < 0.25 * sag[0]
+
+
+@pytest.mark.hil
+def test_rig_encoders_under_an_actuation_are_noisy_at_the_motor():
+    from anthro_stack.envs import perturb
+    from anthro_stack.randomization import NOMINAL
+    from anthro_stack.sim import Scene
+
+    p = NOMINAL.with_factor("encoder.position_noise_std", 0.003).sample(np.random.default_rng(0))
+    cfg = unique_channel("encoder_noise")
+    with Scene(with_cube=False) as scene:
+        q0, reads = _hold(cfg, 0.5, scene=scene, actuation=perturb.actuation(p, 1 / 240))
+    q = np.array([r.position for r in reads[20:]])
+    wiggle = np.std(np.diff(q, axis=0), axis=0) / np.sqrt(2)  # reply-to-reply noise
+    assert wiggle[:7] == pytest.approx(np.full(7, 0.003), rel=0.3)
+    assert wiggle[7] == pytest.approx(0.003 / 50, rel=0.3)  # through the hand's lead screw
+
+
+@pytest.mark.hil
+def test_deploy_over_can_runs_a_profile_and_keeps_the_seeds_task():
+    from anthro_stack import deploy
+
+    nominal = deploy.run_can("push", "expert", 1, 11, max_steps=6, progress=False,
+                             channel="hil_deploy_nominal")  # fmt: skip
+    realistic = deploy.run_can("push", "expert", 1, 11, max_steps=6, progress=False,
+                               channel="hil_deploy_realistic", randomization="realistic")  # fmt: skip
+    assert not realistic.faults, realistic.faults
+    assert sum(realistic.statuses.values()) == sum(nominal.statuses.values()) == 6 * 20

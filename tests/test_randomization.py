@@ -163,7 +163,10 @@ def test_encoder_noise_and_quantization_reach_the_joint_state():
     target = env.unwrapped.target
     true_q = env.unwrapped.scene.joint_states()[0]
     reads = np.array([target.read_state().position for _ in range(2000)])
-    assert np.std(reads - true_q, axis=0) == pytest.approx(np.full(8, 0.002), rel=0.1)
+    # motor-side noise: the arm's motors drive their joints directly, the hand's through a
+    # 50 rad/m lead screw (controllers/can.toml)
+    expected = np.r_[np.full(7, 0.002), 0.002 / 50.0]
+    assert np.std(reads - true_q, axis=0) == pytest.approx(expected, rel=0.1)
 
     env = gym.make("AnthroPush-v0", randomization=profile(encoder__quantization=16.0))
     env.reset(seed=0)
@@ -282,7 +285,10 @@ def test_model_card_names_the_training_profile_and_the_robustness_summary(tmp_pa
         robustness.Row(robustness.Condition("nominal", NOMINAL), 4, 1.0, -20.0, 19.0),
         robustness.Row(
             robustness.Condition("object.delay=0.1", NOMINAL, "object.delay", 0.1),
-            4, 0.5, -40.0, 30.0,
+            4,
+            0.5,
+            -40.0,
+            30.0,
         ),  # fmt: skip
         robustness.Row(robustness.Condition("profile realistic", NOMINAL), 4, 0.75, -30, 25),
     ]

@@ -161,10 +161,7 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         self.goal_marker = self.scene.add_goal_marker(np.zeros(3), 0.025)
         obj, goal = self.task.reset(self.np_random)
         if randomized:
-            # the real cube rests on the real table; goals are set relative to the table
-            table, half = self.scene.config.table_height, self.scene.config.cube_size / 2
-            obj = np.array([obj[0], obj[1], table + half])
-            goal = goal + np.array([0.0, 0.0, table])
+            obj, goal = perturb.on_table(obj, goal, self.scene.config)
             self.task.goal = goal
         self.scene.reset_joints(np.array([*HOME_ARM, self.hand_start]))
         self.scene.reset_cube(obj)

@@ -6,9 +6,11 @@ from __future__ import annotations
 
 from functools import cache
 
+import numpy as np
+
 from anthro_stack.envs.object_sensor import CameraModel
 from anthro_stack.randomization import Perturbation
-from anthro_stack.sim import Scene
+from anthro_stack.sim import Scene, SceneConfig
 from anthro_stack.targets.can.config import JointSpaceMotor, load_can_config
 from anthro_stack.targets.pybullet import Actuation
 
@@ -21,7 +23,8 @@ def _motors() -> tuple[JointSpaceMotor, ...]:
 
 def actuation(p: Perturbation, tick: float) -> Actuation:
     """The target's actuation and sensing under ``p``; ``tick`` is the control period [s]."""
-    motors = _motors() if (p.motor_model == "mit_pd" or p.encoder_quantization > 0) else ()
+    noisy = p.encoder_position_noise_std > 0 or p.encoder_velocity_noise_std > 0
+    motors = _motors() if (p.motor_model == "mit_pd" or p.encoder_quantization > 0 or noisy) else ()
     grid: dict[str, tuple[float, ...] | None] = {
         "position_step": None,
         "position_origin": None,
@@ -48,8 +51,17 @@ def actuation(p: Perturbation, tick: float) -> Actuation:
         tick_jitter_std=p.command_tick_jitter_std,
         motor=p.motor_model,
         friction=p.dynamics_joint_friction,
-        position_noise_std=p.encoder_position_noise_std,
-        velocity_noise_std=p.encoder_velocity_noise_std,
+        # the encoders sit on the motors: joint noise = motor-side noise / transmission
+        position_noise_std=(
+            tuple(p.encoder_position_noise_std * m.joint_per_motor for m in motors)
+            if p.encoder_position_noise_std > 0
+            else None
+        ),
+        velocity_noise_std=(
+            tuple(p.encoder_velocity_noise_std * m.joint_per_motor for m in motors)
+            if p.encoder_velocity_noise_std > 0
+            else None
+        ),
         **gains,
         **grid,
     )
@@ -70,3 +82,12 @@ def apply_physics(p: Perturbation, scene: Scene) -> None:
     scene.scale_arm_dynamics(
         p.dynamics_link_mass_scale, p.dynamics_link_inertia_scale, p.dynamics_joint_damping_scale
     )
+
+
+def on_table(
+    obj: np.ndarray, goal: np.ndarray, scene: SceneConfig
+) -> tuple[np.ndarray, np.ndarray]:
+    """A task's nominal cube start and goal on the episode's table: the cube rests on the real
+    table top, goals are set relative to it."""
+    obj = np.array([obj[0], obj[1], scene.table_height + scene.cube_size / 2])
+    return obj, goal + np.array([0.0, 0.0, scene.table_height])

@@ -4,7 +4,8 @@ Each :class:`MockMotor` answers every command with its state, quantized by the s
 format; it does not answer while disabled, goes limp (zero command) when commands stop for
 longer than ``command_timeout``, and heats with the square of its torque. The motors' dynamics
 come from a :class:`MotorPlant` - a cheap per-joint model (inertia, viscous damping, the MIT PD
-law, torque limit) integrated in real time at 2 kHz - or from a PyBullet plant: the arm of a
+law, torque limit, the arm's weight as the URDF's gravity torque) integrated in real time at
+2 kHz - or from a PyBullet plant: the arm of a
 :class:`~anthro_stack.sim.Scene` (with the cube, so a whole task runs over CAN) stepped at its
 physics rate in real time, each motor tracking its MIT command with PyBullet's (implicit,
 stable) position motor limited to the motor's torque. The rig runs in its own thread on its own
@@ -22,11 +23,14 @@ from dataclasses import dataclass
 import can
 import numpy as np
 
+from anthro_stack.control.dynamics import InverseDynamics
 from anthro_stack.hil.scenario import FaultScenario
+from anthro_stack.sim.motors import MitMotors, friction_torque
 from anthro_stack.sim.scene import Scene
 from anthro_stack.targets.can import protocol as mit
 from anthro_stack.targets.can.config import CanConfig
 from anthro_stack.targets.can.target import open_bus
+from anthro_stack.targets.pybullet import Actuation
 
 
 @dataclass
@@ -83,13 +87,13 @@ class MockMotor:
         t = c.kp * (c.p - self.plant.p) + c.kd * (c.v - self.plant.v) + c.t
         return float(np.clip(t, -self.ranges.t_max, self.ranges.t_max))
 
-    def reply(self, hot: bool = False, offset: float = 0.0) -> bytes:
+    def reply(self, hot: bool = False, offset: float = 0.0, velocity_offset: float = 0.0) -> bytes:
         temp = 120 if hot else int(min(self.plant.temperature, 255))
         data, _ = mit.encode_reply(
             mit.Reply(
                 self.can_id & 0xF,
                 self.plant.p + offset,
-                self.plant.v,
+                self.plant.v + velocity_offset,
                 self.torque,
                 t_mos=temp,
                 t_rotor=temp,
@@ -100,7 +104,16 @@ class MockMotor:
 
 
 class MockRig(threading.Thread):
-    """The mock motors of a :class:`CanConfig` on the same bus channel, in a thread."""
+    """The mock motors of a :class:`CanConfig` on the same bus channel, in a thread.
+
+    ``actuation`` (with the PyBullet plant) makes the rig a less ideal arm, the same
+    :class:`~anthro_stack.targets.pybullet.Actuation` the simulated target takes: commands act
+    ``latency_ticks`` control periods after they arrive, the encoders are noisy (and quantized
+    beyond the protocol's grid), the motors run the MIT law on the joints
+    (:class:`~anthro_stack.sim.motors.MitMotors`, with ``kp``/``kd`` as the motors' effective
+    gains and the frame's torque as feed-forward) and the joints have friction. Tick jitter is
+    the host's (its loop), not the rig's.
+    """
 
     def __init__(
         self,
@@ -110,6 +123,7 @@ class MockRig(threading.Thread):
         seed: int = 0,
         plant_rate: float = 2000.0,
         scene: Scene | None = None,
+        actuation: Actuation | None = None,
     ) -> None:
         super().__init__(daemon=True, name="mock-rig")
         self.bus = open_bus(config.bus.interface, config.bus.channel, config.bus.bitrate)
@@ -127,9 +141,27 @@ class MockRig(threading.Thread):
         self.stop_event = threading.Event()
         self.start_time = time.monotonic()
         self.pending: list[tuple[float, int, bytes]] = []
+        self.seq = 0
         self.frames_in = 0
         self.replies_out = 0
         self.lock = threading.Lock()
+        self.dynamics = InverseDynamics()
+        self.actuation = actuation or Actuation()
+        if not self.actuation.nominal and scene is None:
+            raise ValueError("MockRig: an actuation needs the PyBullet plant (scene=...)")
+        self.command_delay = self.actuation.latency_ticks / config.bus.control_rate
+        #: commands on their way to the motors: (time they act, seq, can id, command)
+        self.arriving: list[tuple[float, int, int, mit.Command]] = []
+        self.mit = None
+        if scene is not None and self.actuation.motor == "mit_pd":
+            assert self.actuation.max_torque is not None
+            scene.release_motors()
+            self.mit = MitMotors(
+                scene, np.asarray(self.actuation.max_torque), self.actuation.friction
+            )
+        self._friction_inertia = (
+            scene.joint_inertia() if scene is not None and self.actuation.friction > 0 else None
+        )
 
     def fault_active(self) -> bool:
         return time.monotonic() - self.start_time >= self.scenario.fault_at
@@ -141,11 +173,15 @@ class MockRig(threading.Thread):
             msg = self.bus.recv(timeout=self.dt)
             now = time.monotonic()
             with self.lock:
+                while self.arriving and self.arriving[0][0] <= now:
+                    at, _, can_id, command = heapq.heappop(self.arriving)
+                    self.motors[can_id].command, self.motors[can_id].last_command = command, at
                 while last + self.dt <= now:  # the plant runs in real time
                     if self.scene is None:
-                        for m in self.motors.values():
+                        load = self._gravity_load()
+                        for i, m in enumerate(self.motors.values()):
                             m.torque = m.torque_now(last)
-                            m.plant.advance(m.torque, self.dt)
+                            m.plant.advance(m.torque - load[i], self.dt)
                     else:
                         self._step_scene(last)
                     last += self.dt
@@ -197,8 +233,14 @@ class MockRig(threading.Thread):
             elif kind == "set_zero":
                 m.plant.p = 0.0
         elif m.enabled:
-            m.command = mit.decode_command(data, m.ranges)
-            m.last_command = now
+            command = mit.decode_command(data, m.ranges)
+            if self.command_delay > 0:
+                self.seq += 1
+                heapq.heappush(
+                    self.arriving, (now + self.command_delay, self.seq, m.can_id, command)
+                )
+            else:
+                m.command, m.last_command = command, now
         else:
             return None
         if active and name == sc.silent_motor:
@@ -208,7 +250,10 @@ class MockRig(threading.Thread):
         lie = 0.0
         if active and name == sc.lying_motor:
             lie = sc.lying_offset * self.transmission_by_id[m.can_id]
-        reply = m.reply(hot=active and name == sc.hot_motor, offset=lie)
+        noise_p, noise_v = self._encoder_error(m)
+        reply = m.reply(
+            hot=active and name == sc.hot_motor, offset=lie + noise_p, velocity_offset=noise_v
+        )
         if active and m.last_reply is not None and self.rng.random() < sc.stale_rate:
             reply = m.last_reply
         m.last_reply = reply
@@ -217,6 +262,35 @@ class MockRig(threading.Thread):
             reply = bytes(garbled)
         return m.master_id.to_bytes(2, "big") + reply
 
+    def _encoder_error(self, m: MockMotor) -> tuple[float, float]:
+        """What this motor's encoder adds to the true state [motor units]: noise, and the
+        rounding onto a grid coarser than the protocol's."""
+        act = self.actuation
+        if act.senses_exactly:
+            return 0.0, 0.0
+        j = list(self.motors).index(m.can_id)
+        tr = self.transmissions[j]
+        p, v = m.plant.p / tr, m.plant.v / tr  # joint units
+        p_seen, v_seen = p, v
+        if act.position_noise_std is not None:
+            p_seen = p + self.rng.normal(0.0, act.position_noise_std[j])
+        if act.velocity_noise_std is not None:
+            v_seen = v + self.rng.normal(0.0, act.velocity_noise_std[j])
+        if act.position_step is not None and act.position_origin is not None:
+            o, st = act.position_origin[j], act.position_step[j]
+            p_seen = o + round((p_seen - o) / st) * st
+        if act.velocity_step is not None and act.velocity_origin is not None:
+            o, st = act.velocity_origin[j], act.velocity_step[j]
+            v_seen = o + round((v_seen - o) / st) * st
+        return (p_seen - p) * tr, (v_seen - v) * tr
+
+    def _gravity_load(self) -> np.ndarray:
+        """The arm's weight on each motor of the cheap plant [motor N m]: the URDF's gravity
+        torque at the motors' positions (what the host's feed-forward compensates)."""
+        tr = np.array(self.transmissions)
+        q = np.array([m.plant.p for m in self.motors.values()]) / tr
+        return self.dynamics.gravity(q) / tr
+
     def _step_scene(self, now: float) -> None:
         """One physics step of the PyBullet plant; motor states follow the joints."""
         assert self.scene is not None
@@ -224,13 +298,24 @@ class MockRig(threading.Thread):
         motors = list(self.motors.values())
         tr = np.array(self.transmissions)
         active = np.array([m.enabled and now - m.last_command <= m.command_timeout for m in motors])
-        s.drive_motors(
-            np.array([m.command.p for m in motors]) / tr,
-            np.array([m.command.v for m in motors]) / tr,
-            np.array([m.ranges.t_max for m in motors]) * tr,
-            active,
-        )
-        s.step()
+        q_cmd = np.array([m.command.p for m in motors]) / tr
+        v_cmd = np.array([m.command.v for m in motors]) / tr
+        if self.mit is not None:
+            act = self.actuation
+            assert act.kp is not None and act.kd is not None
+            on = active.astype(float)  # a motor without commands goes limp
+            tau_ff = np.array([m.command.t for m in motors]) * tr * on
+            self.mit.advance(
+                q_cmd, v_cmd, np.asarray(act.kp) * on, np.asarray(act.kd) * on, tau_ff, self.dt
+            )
+        else:
+            s.drive_motors(q_cmd, v_cmd, np.array([m.ranges.t_max for m in motors]) * tr, active)
+            if self._friction_inertia is not None:
+                v = s.joint_states()[1]
+                s.apply_torques(
+                    friction_torque(v, self.actuation.friction, self._friction_inertia, self.dt)
+                )
+            s.step()
         q, qd = s.joint_states()
         for i, m in enumerate(motors):
             m.plant.p, m.plant.v = float(q[i] * tr[i]), float(qd[i] * tr[i])

@@ -7,9 +7,11 @@ check timing, limits and the reaction to the fault afterwards.
 
 from __future__ import annotations
 
+import contextlib
 import gc
 import sys
 import time
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -45,6 +47,28 @@ class RunLog:
         return None
 
 
+@contextlib.contextmanager
+def realtime() -> Iterator[None]:
+    """A real-time section for a host loop that shares its process with a mock rig thread:
+    the interpreter's thread switch interval drops from 5 ms to 0.1 ms (else a rig thread
+    holding the GIL delays a control tick by a whole slice; a real rig is another machine) and
+    the garbage collector is off (collected and frozen before; a full collection can take
+    milliseconds)."""
+    previous = sys.getswitchinterval()
+    sys.setswitchinterval(1e-4)
+    gc.collect()
+    gc.freeze()
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
+        gc.unfreeze()
+        sys.setswitchinterval(previous)
+
+
 def run_scenario(
     ctrl: ControllerConfig,
     can_cfg: CanConfig,
@@ -54,28 +78,10 @@ def run_scenario(
     seed: int = 0,
     action: np.ndarray | None = None,
 ) -> RunLog:
-    """Start the rig, run the layer for ``duration`` s with a small constant action, stop.
-
-    The mock rig is a thread of this process, so the two share the GIL: for the run, the
-    interpreter's thread switch interval drops from 5 ms to 0.1 ms, or a rig thread holding
-    the GIL could delay a control tick by a whole 5 ms slice (a real rig is another machine),
-    and the garbage collector is off.
-    """
-    previous = sys.getswitchinterval()
-    sys.setswitchinterval(1e-4)
-    # No garbage-collector pauses inside the loop (a full collection can take milliseconds);
-    # collect before, freeze what exists, and re-enable after.
-    gc.collect()
-    gc.freeze()
-    was_enabled = gc.isenabled()
-    gc.disable()
-    try:
+    """Start the rig, run the layer for ``duration`` s with a small constant action, stop
+    (inside :func:`realtime`)."""
+    with realtime():
         return _run(ctrl, can_cfg, scenario, duration, kin, seed, action)
-    finally:
-        if was_enabled:
-            gc.enable()
-        gc.unfreeze()
-        sys.setswitchinterval(previous)
 
 
 def _run(

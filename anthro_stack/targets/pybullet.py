@@ -40,8 +40,8 @@ class Actuation:
         kp, kd, max_torque: per joint, for "mit_pd" [N m/rad, N m s/rad, N m; N/m, N s/m, N
             for the hand].
         friction: Coulomb friction on every joint [N m; N for the hand].
-        position_noise_std, velocity_noise_std: Gaussian noise on the read joint state [rad,
-            m; rad/s, m/s].
+        position_noise_std, velocity_noise_std: per joint, the std of Gaussian noise on the
+            read joint state [rad, m; rad/s, m/s]; None = none.
         position_step, position_origin, velocity_step, velocity_origin: per joint, the grid
             the read state is rounded to (``origin + k * step``); None = exact.
     """
@@ -53,8 +53,8 @@ class Actuation:
     kd: tuple[float, ...] | None = None
     max_torque: tuple[float, ...] | None = None
     friction: float = 0.0
-    position_noise_std: float = 0.0
-    velocity_noise_std: float = 0.0
+    position_noise_std: tuple[float, ...] | None = None
+    velocity_noise_std: tuple[float, ...] | None = None
     position_step: tuple[float, ...] | None = None
     position_origin: tuple[float, ...] | None = None
     velocity_step: tuple[float, ...] | None = None
@@ -67,9 +67,13 @@ class Actuation:
             raise ValueError(f"Actuation.motor={self.motor!r}; valid: position, mit_pd")
         if self.motor == "mit_pd" and None in (self.kp, self.kd, self.max_torque):
             raise ValueError("Actuation.motor='mit_pd' needs kp, kd and max_torque per joint")
-        for name in ("tick_jitter_std", "friction", "position_noise_std", "velocity_noise_std"):
+        for name in ("tick_jitter_std", "friction"):
             if not getattr(self, name) >= 0:
                 raise ValueError(f"Actuation.{name} must be >= 0, got {getattr(self, name)}")
+        for name in ("position_noise_std", "velocity_noise_std"):
+            stds = getattr(self, name)
+            if stds is not None and not all(x >= 0 for x in stds):
+                raise ValueError(f"Actuation.{name} must be >= 0 per joint, got {stds}")
 
     @property
     def nominal(self) -> bool:
@@ -78,7 +82,8 @@ class Actuation:
     @property
     def senses_exactly(self) -> bool:
         return (
-            self.position_noise_std == self.velocity_noise_std == 0.0
+            self.position_noise_std is None
+            and self.velocity_noise_std is None
             and self.position_step is None
             and self.velocity_step is None
         )
@@ -174,10 +179,10 @@ class PyBulletTarget(Target):
         q, v = self.scene.joint_states()
         act = self.actuation
         if not act.senses_exactly:
-            if act.position_noise_std > 0:
-                q = q + self._rng.normal(0.0, act.position_noise_std, q.shape)
-            if act.velocity_noise_std > 0:
-                v = v + self._rng.normal(0.0, act.velocity_noise_std, v.shape)
+            if act.position_noise_std is not None:
+                q = q + self._rng.normal(0.0, act.position_noise_std)
+            if act.velocity_noise_std is not None:
+                v = v + self._rng.normal(0.0, act.velocity_noise_std)
             if act.position_step is not None and act.position_origin is not None:
                 q = _quantize(q, act.position_step, act.position_origin)
             if act.velocity_step is not None and act.velocity_origin is not None:

@@ -28,6 +28,9 @@ class BusConfig:
             [1]; the elapsed time is at least one control period (replies can arrive bunched).
         check_load: refuse rates above ``max_load``; false only to benchmark the host loop on
             the virtual bus beyond what one real bus carries.
+        torque_feed_forward: send the URDF model's inverse dynamics of each command (gravity
+            and the commanded acceleration, :mod:`anthro_stack.control.dynamics`) as the MIT
+            feed-forward torque, so the motors' PD terms only correct errors; false sends 0.
     """
 
     interface: str = "virtual"
@@ -40,6 +43,7 @@ class BusConfig:
     max_temperature: float = 80.0
     max_speed_factor: float = 2.0
     check_load: bool = True
+    torque_feed_forward: bool = True
 
     def __post_init__(self) -> None:
         _check_range("bus.bitrate", self.bitrate, 10_000.0, 1_000_000.0)
@@ -82,6 +86,7 @@ class MotorConfig:
         and the resolution of the reply's position and velocity fields."""
         n = self.transmission
         return JointSpaceMotor(
+            joint_per_motor=1.0 / n,
             kp=self.kp * n * n,
             kd=self.kd * n * n,
             max_torque=self.t_max * n,
@@ -96,8 +101,10 @@ class MotorConfig:
 class JointSpaceMotor:
     """A motor in joint units (rad or m): MIT gains kp [N m/rad] and kd [N m s/rad] (N/m, N s/m
     for the hand), torque limit [N m] (N), and the protocol's grid of measured values: every
-    reported position is ``position_origin + k * position_step`` (likewise velocity)."""
+    reported position is ``position_origin + k * position_step`` (likewise velocity);
+    ``joint_per_motor``: joint units per motor radian (1 / transmission)."""
 
+    joint_per_motor: float
     kp: float
     kd: float
     max_torque: float

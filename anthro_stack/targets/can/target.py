@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 import can
 import numpy as np
 
+from anthro_stack.control.dynamics import InverseDynamics
 from anthro_stack.robot import JOINTS
 from anthro_stack.targets.base import Target, TargetError
 from anthro_stack.targets.can import protocol as mit
@@ -94,6 +95,7 @@ class CanTarget(Target):
         self.sent_at = [-float("inf")] * len(self.motors)
         #: command -> reply latencies [s] (bounded ring of the last 100 000)
         self.latencies: list[float] = []
+        self.dynamics = InverseDynamics() if config.bus.torque_feed_forward else None
 
     # --- bus I/O ------------------------------------------------------------------------
     def _send(self, can_id: int, data: bytes) -> None:
@@ -207,13 +209,18 @@ class CanTarget(Target):
         if not self.enabled:
             raise TargetError("CanTarget.write while disabled")
         self.poll()
+        tau = (
+            np.zeros(len(self.motors))
+            if self.dynamics is None
+            else self.dynamics.torque(command.position, command.velocity, command.acceleration)
+        )
         for j, m in enumerate(self.motors):
             cmd = mit.Command(
                 p=float(command.position[j]) * m.transmission,
                 v=float(command.velocity[j]) * m.transmission,
                 kp=m.kp,
                 kd=m.kd,
-                t=0.0,
+                t=float(tau[j]) / m.transmission,  # joint torque -> motor torque
             )
             data, clamped = mit.encode_command(cmd, m.ranges)
             if clamped:
