@@ -123,7 +123,7 @@ def test_rig_encoders_under_an_actuation_are_noisy_at_the_motor():
     p = NOMINAL.with_factor("encoder.position_noise_std", 0.003).sample(np.random.default_rng(0))
     cfg = unique_channel("encoder_noise")
     with Scene(with_cube=False) as scene:
-        q0, reads = _hold(cfg, 0.5, scene=scene, actuation=perturb.actuation(p, 1 / 240))
+        _, reads = _hold(cfg, 0.5, scene=scene, actuation=perturb.actuation(p, 1 / 240))
     q = np.array([r.position for r in reads[20:]])
     wiggle = np.std(np.diff(q, axis=0), axis=0) / np.sqrt(2)  # reply-to-reply noise
     assert wiggle[:7] == pytest.approx(np.full(7, 0.003), rel=0.3)
@@ -134,9 +134,10 @@ def test_rig_encoders_under_an_actuation_are_noisy_at_the_motor():
 def test_deploy_over_can_runs_a_profile_and_keeps_the_seeds_task():
     from anthro_stack import deploy
 
-    nominal = deploy.run_can("push", "expert", 1, 11, max_steps=6, progress=False,
-                             channel="hil_deploy_nominal")  # fmt: skip
-    realistic = deploy.run_can("push", "expert", 1, 11, max_steps=6, progress=False,
-                               channel="hil_deploy_realistic", randomization="realistic")  # fmt: skip
+    run = dict(max_steps=6, progress=False)
+    nominal = deploy.run_can("push", "expert", 1, 11, channel="hil_dn", **run)
+    realistic = deploy.run_can(
+        "push", "expert", 1, 11, channel="hil_dr", randomization="realistic", **run
+    )
     assert not realistic.faults, realistic.faults
     assert sum(realistic.statuses.values()) == sum(nominal.statuses.values()) == 6 * 20
