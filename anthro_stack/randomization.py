@@ -123,7 +123,8 @@ class Perturbation:
     )  # fmt: skip
     dynamics_joint_friction: float = _factor(
         0.0, "N m", (0.0, 5.0), (0.05, 0.2, 0.5, 1.0),
-        "Coulomb friction torque on every joint (N for the hand), smoothed over 0.01 rad/s",
+        "Coulomb friction torque on every joint (N for the hand) under the MIT motor model (a "
+        "position motor, stiff up to the joint's effort, absorbs it)",
     )  # fmt: skip
     dynamics_joint_damping_scale: float = _factor(
         1.0, "1", (0.0, 10.0), (0.5, 2.0, 4.0, 8.0),

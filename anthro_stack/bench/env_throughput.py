@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -21,7 +22,7 @@ SUBSTEPS = 20
 SUBSTEP_S = {"ours": 1.0 / 240.0, "panda": 1.0 / 500.0}
 
 
-def measure_env(env_id: str, steps: int, **kwargs: bool) -> float:
+def measure_env(env_id: str, steps: int, **kwargs: Any) -> float:
     env = gym.make(env_id, **kwargs)
     env.reset(seed=0)
     env.action_space.seed(0)
@@ -77,6 +78,12 @@ def main(argv: list[str] | None = None) -> int:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--steps", type=int, default=1500, help="env steps per measurement")
+    parser.add_argument(
+        "--randomize",
+        default="realistic",
+        help="also measure under this perturbation profile, as it is and with position motors "
+        "(what the randomization itself costs); '' to skip",
+    )
     args = parser.parse_args(argv)
     import anthro_stack.envs  # noqa: F401  (registers the ids)
 
@@ -113,6 +120,17 @@ def main(argv: list[str] | None = None) -> int:
         physics_us, rest_us = physics_split(env_id, args.steps)
         print(f"  {env_id:<16} physics {physics_us:6.1f}   everything else {rest_us:6.1f}")
     print(f"our stack's overhead over bare stepping: {bare / (ours * SUBSTEPS):.2f}x the time")
+    if args.randomize:
+        from anthro_stack.randomization import load_profile
+
+        profile = load_profile(args.randomize)
+        machinery = profile.with_factor(
+            "motor.model", "position", f"{profile.name}, position motors"
+        )
+        print(f"randomization (step time against nominal AnthroPush-v0, {ours:.0f} steps/s):")
+        for p in (machinery, profile):
+            rate = measure_env("AnthroPush-v0", args.steps, randomization=p)
+            print(f"  {p.name:<36} {rate:6.0f} steps/s, step time {ours / rate:.2f}x nominal")
     return 0
 
 

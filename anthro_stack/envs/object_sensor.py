@@ -65,6 +65,7 @@ class ObjectSensor:
         dt: float,
     ) -> None:
         self.model, self.read, self.rng, self.dt = model, read, rng, dt
+        self.exact = model.exact
         self.period = 1.0 / model.rate if model.rate > 0 else 0.0
         self.next_frame = float(rng.uniform(0.0, self.period)) if self.period else 0.0
         #: frames taken, not yet superseded: (time taken, state)
@@ -83,7 +84,7 @@ class ObjectSensor:
 
     def record(self, t: float) -> None:
         """Called after every control tick at time ``t`` [s]: takes a frame when one is due."""
-        if self.model.exact:
+        if self.exact:
             return
         if self.period == 0.0 or t + 1e-9 >= self.next_frame or not self.frames:
             self.frames.append((t, self._frame()))
@@ -97,7 +98,7 @@ class ObjectSensor:
     def estimate(self, t: float) -> CubeState:
         """The cube state the policy has at time ``t``: the newest frame at least ``delay``
         old (the first frame before any is that old)."""
-        if self.model.exact:
+        if self.exact:
             return self.read()
         ready = [f for f in self.frames if f[0] <= t - self.model.delay + 1e-9]
         taken, (pos, rpy, lin, ang) = ready[-1] if ready else self.frames[0]

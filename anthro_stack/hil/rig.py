@@ -25,7 +25,7 @@ import numpy as np
 
 from anthro_stack.control.dynamics import InverseDynamics
 from anthro_stack.hil.scenario import FaultScenario
-from anthro_stack.sim.motors import MitMotors, friction_torque
+from anthro_stack.sim.motors import MitMotors
 from anthro_stack.sim.scene import Scene
 from anthro_stack.targets.can import protocol as mit
 from anthro_stack.targets.can.config import CanConfig
@@ -111,7 +111,7 @@ class MockRig(threading.Thread):
     ``latency_ticks`` control periods after they arrive, the encoders are noisy (and quantized
     beyond the protocol's grid), the motors run the MIT law on the joints
     (:class:`~anthro_stack.sim.motors.MitMotors`, with ``kp``/``kd`` as the motors' effective
-    gains and the frame's torque as feed-forward) and the joints have friction. Tick jitter is
+    gains and the frame's torque as feed-forward, and the joints' friction). Tick jitter is
     the host's (its loop), not the rig's.
     """
 
@@ -159,9 +159,6 @@ class MockRig(threading.Thread):
             self.mit = MitMotors(
                 scene, np.asarray(self.actuation.max_torque), self.actuation.friction
             )
-        self._friction_inertia = (
-            scene.joint_inertia() if scene is not None and self.actuation.friction > 0 else None
-        )
 
     def fault_active(self) -> bool:
         return time.monotonic() - self.start_time >= self.scenario.fault_at
@@ -310,11 +307,6 @@ class MockRig(threading.Thread):
             )
         else:
             s.drive_motors(q_cmd, v_cmd, np.array([m.ranges.t_max for m in motors]) * tr, active)
-            if self._friction_inertia is not None:
-                v = s.joint_states()[1]
-                s.apply_torques(
-                    friction_torque(v, self.actuation.friction, self._friction_inertia, self.dt)
-                )
             s.step()
         q, qd = s.joint_states()
         for i, m in enumerate(motors):

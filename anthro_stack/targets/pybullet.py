@@ -17,10 +17,11 @@ import collections
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from anthro_stack.control.dynamics import InverseDynamics
 from anthro_stack.sim import Scene
-from anthro_stack.sim.motors import MitMotors, friction_torque
+from anthro_stack.sim.motors import MitMotors
 from anthro_stack.targets.base import Target, TargetError
 from anthro_stack.types import JointCommand, JointState
 
@@ -39,7 +40,8 @@ class Actuation:
             :class:`anthro_stack.control.dynamics.InverseDynamics`).
         kp, kd, max_torque: per joint, for "mit_pd" [N m/rad, N m s/rad, N m; N/m, N s/m, N
             for the hand].
-        friction: Coulomb friction on every joint [N m; N for the hand].
+        friction: Coulomb friction on every joint [N m; N for the hand], under the MIT law
+            (a position motor, stiff up to the joint's effort, absorbs it).
         position_noise_std, velocity_noise_std: per joint, the std of Gaussian noise on the
             read joint state [rad, m; rad/s, m/s]; None = none.
         position_step, position_origin, velocity_step, velocity_origin: per joint, the grid
@@ -89,9 +91,22 @@ class Actuation:
         )
 
 
-def _quantize(x: np.ndarray, step: tuple[float, ...], origin: tuple[float, ...]) -> np.ndarray:
-    s, o = np.asarray(step), np.asarray(origin)
-    return o + np.round((x - o) / s) * s
+#: standard-normal draws made at once for the encoder noise (one draw per read is the cost)
+NOISE_BLOCK = 256
+
+
+@njit(cache=True)
+def _sense(  # pragma: no cover - compiled
+    x: np.ndarray, noise: np.ndarray, std: np.ndarray, step: np.ndarray, origin: np.ndarray
+) -> np.ndarray:
+    """``x + noise * std`` rounded onto ``origin + k * step`` (step 0: not rounded)."""
+    out = np.empty_like(x)
+    for i in range(x.shape[0]):
+        y = x[i] + noise[i] * std[i]
+        if step[i] > 0.0:
+            y = origin[i] + np.round((y - origin[i]) / step[i]) * step[i]
+        out[i] = y
+    return out
 
 
 class PyBulletTarget(Target):
@@ -125,12 +140,16 @@ class PyBulletTarget(Target):
         #: called with the target's time after every control tick (e.g. a camera model)
         self.after_tick: list[collections.abc.Callable[[float], None]] = []
         self.actuation = Actuation()
+        self._nominal = self._exact = True
+        self._q_sense: tuple[np.ndarray, ...] = ()
+        self._v_sense: tuple[np.ndarray, ...] = ()
+        self._noise = np.zeros((0, 2, 8))
+        self._noise_i = 0
         self._rng = np.random.default_rng(0)
         self._queue: collections.deque[JointCommand] = collections.deque()
         self._kp = self._kd = np.zeros(0)
         self._dynamics: InverseDynamics | None = None
         self._mit: MitMotors | None = None
-        self._inertia = np.zeros(0)
         #: per joint: the MIT gains were capped for stability (see anthro_stack.sim.motors)
         self.gains_capped: tuple[bool, ...] = ()
 
@@ -147,10 +166,21 @@ class PyBulletTarget(Target):
         :attr:`gains_capped` says where)."""
         self.actuation = actuation
         self._rng = rng
+        self._nominal = actuation.nominal
+        self._exact = actuation.senses_exactly
+        n = len(self.scene.indices)
+
+        def arr(x: tuple[float, ...] | None) -> np.ndarray:
+            return np.zeros(n) if x is None else np.asarray(x, dtype=float)
+
+        # per read: (std, grid step, grid origin) of positions and of velocities
+        a = actuation
+        self._q_sense = (arr(a.position_noise_std), arr(a.position_step), arr(a.position_origin))
+        self._v_sense = (arr(a.velocity_noise_std), arr(a.velocity_step), arr(a.velocity_origin))
+        self._noise = np.zeros((0, 2, n))
+        self._noise_i = 0
         self._mit = None
         self.gains_capped = ()
-        if actuation.friction > 0:
-            self._inertia = self.scene.joint_inertia()
         if actuation.motor == "mit_pd":
             assert actuation.max_torque is not None
             self._mit = MitMotors(self.scene, np.asarray(actuation.max_torque), actuation.friction)
@@ -177,16 +207,14 @@ class PyBulletTarget(Target):
 
     def read_state(self) -> JointState:
         q, v = self.scene.joint_states()
-        act = self.actuation
-        if not act.senses_exactly:
-            if act.position_noise_std is not None:
-                q = q + self._rng.normal(0.0, act.position_noise_std)
-            if act.velocity_noise_std is not None:
-                v = v + self._rng.normal(0.0, act.velocity_noise_std)
-            if act.position_step is not None and act.position_origin is not None:
-                q = _quantize(q, act.position_step, act.position_origin)
-            if act.velocity_step is not None and act.velocity_origin is not None:
-                v = _quantize(v, act.velocity_step, act.velocity_origin)
+        if not self._exact:
+            if self._noise_i == len(self._noise):
+                self._noise = self._rng.standard_normal((NOISE_BLOCK, 2, len(q)))
+                self._noise_i = 0
+            noise = self._noise[self._noise_i]
+            self._noise_i += 1
+            q = _sense(q, noise[0], *self._q_sense)
+            v = _sense(v, noise[1], *self._v_sense)
         return JointState(q, v, self.t)
 
     def write(self, command: JointCommand) -> None:
@@ -195,7 +223,7 @@ class PyBulletTarget(Target):
         if self.log is not None:
             self.log.append(command)
         act = self.actuation
-        if act.nominal:
+        if self._nominal:
             self.scene.set_position_targets(
                 command.position, self.position_gain, self.velocity_gain, qd=command.velocity
             )
@@ -226,13 +254,9 @@ class PyBulletTarget(Target):
             self.scene.set_position_targets(
                 command.position, self.position_gain, self.velocity_gain, qd=command.velocity
             )
-            h = dt / self.steps
             if dt != self.dt:
-                self.scene.set_time_step(h)
+                self.scene.set_time_step(dt / self.steps)
             for _ in range(self.steps):
-                if act.friction > 0:
-                    v = self.scene.joint_states()[1]
-                    self.scene.apply_torques(friction_torque(v, act.friction, self._inertia, h))
                 self.scene.step()
             if dt != self.dt:
                 self.scene.set_time_step(self.scene.config.time_step)
