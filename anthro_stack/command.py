@@ -33,7 +33,7 @@ from anthro_stack.robot import ARM_JOINTS, JOINTS, hand_down_rotation, load_arm_
 from anthro_stack.safety.guard import SafetyGuard
 from anthro_stack.safety.limits import StreamLimits
 from anthro_stack.targets.base import Target
-from anthro_stack.types import Status
+from anthro_stack.types import JointCommand, Status
 
 N_ARM = len(ARM_JOINTS)
 #: Fractions of the configured velocity, acceleration and jerk limits that Ruckig plans with.
@@ -144,6 +144,9 @@ class CommandLayer:
         self.clip_limit = 0.5
         self.set_clip_limit(clip_limit)
         self.joint_target = np.zeros(len(JOINTS))
+        n = len(JOINTS)
+        #: what the guard last wrote (the stream's state; its start state before the first tick)
+        self.written = JointCommand(np.zeros(n), np.zeros(n), np.zeros(n), 0.0)
         self.refused_actions = 0
         #: ticks on which the trajectory planner failed and the guard's stop took over
         self.planner_failures = 0
@@ -157,9 +160,13 @@ class CommandLayer:
 
     def start(self) -> None:
         """Enable the target and start the stream at the measured state (no jump)."""
-        self.guard.start()
-        self.trajectory.reset(self.guard.q)
-        self.joint_target = self.guard.q.copy()
+        self.written = self.guard.start()
+        self.trajectory.reset(self.written.position)
+        self.joint_target = self.written.position.copy()
+
+    def _continue_from_written(self) -> None:
+        w = self.written
+        self.trajectory.reset(w.position, w.velocity, w.acceleration)
 
     def hand_position(self, q: np.ndarray) -> np.ndarray:
         """Position of ``ee`` [m] for joint positions ``q`` (8 or 7 entries)."""
@@ -174,9 +181,9 @@ class CommandLayer:
             self.refused_actions += 1
             report.refused = True
             report.status = Status.HOLD_STALE_COMMAND
-            self.trajectory.reset(self.guard.q, self.guard.v, self.guard.a)
+            self._continue_from_written()
             self.trajectory.stop()
-            self.joint_target = self.guard.q.copy()
+            self.joint_target = self.written.position.copy()
             return report
         # (plain-float arithmetic on the 4 + 3 numbers: numpy's per-call overhead here would
         # be most of this method's cost)
@@ -242,11 +249,12 @@ class CommandLayer:
                 wish, planner_failed = None, True
                 self.planner_failures += 1
                 self.last_planner_error = str(exc)
-        status = self.guard.tick(wish)
-        if (self.guard.last_modified or planner_failed) and not self.raw:
+        tick = self.guard.tick(wish)
+        self.written, status = tick.command, tick.status
+        if (tick.modified or planner_failed) and not self.raw:
             # The guard overrode the trajectory (a limit, or a stop): continue from what it
             # wrote, so the next action starts from the real command state.
-            self.trajectory.reset(self.guard.q, self.guard.v, self.guard.a)
+            self._continue_from_written()
             if planner_failed or status >= Status.HOLD_STALE_COMMAND:
                 self.trajectory.stop()
         if planner_failed and status < Status.PLANNER_STOP:
@@ -269,6 +277,6 @@ class CommandLayer:
         """Clear a latched e-stop/fault; motion resumes from the held state with the next act."""
         ok = self.guard.reset()
         if ok:
-            self.trajectory.reset(self.guard.q, self.guard.v, self.guard.a)
-            self.joint_target = self.guard.q.copy()
+            self._continue_from_written()
+            self.joint_target = self.written.position.copy()
         return ok

@@ -336,10 +336,9 @@ def run_can(
             for _ in range(max_steps):
                 st = target.read_state()
                 cube_pos, rpy, lin, ang = camera.estimate(t_episode)
-                g = layer.guard  # what the guard last wrote (command-state observations)
                 o = builder.build(
                     st.position, st.velocity, cube_pos, rpy, lin, ang,
-                    command=JointCommand(g.q, g.v, g.a, st.timestamp),
+                    command=layer.written,  # what the guard last wrote (command-state obs)
                 )  # fmt: skip
                 if isinstance(agent, ScriptedExpert):
                     a = agent.act(

@@ -236,8 +236,7 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         """What the guard last wrote (its stream state), for command-state observations."""
         if not self.observer.command_state or self.layer is None:
             return None
-        g = self.layer.guard
-        return JointCommand(g.q, g.v, g.a, self.target.now())
+        return self.layer.written
 
     def _true_cube(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         pos, quat, lin, ang = self.scene.cube_state()

@@ -126,7 +126,7 @@ def _run(
                 log.tick_s.append(time.perf_counter() - now)
                 log.t.append(t_rel)
                 log.status.append(s)
-                log.q.append(layer.guard.q.copy())
+                log.q.append(layer.written.position.copy())
                 next_tick += log.dt
                 k += 1
             log.fault = layer.guard.fault

@@ -45,6 +45,21 @@ from anthro_stack.types import JointCommand, JointState, Status
 _NONE = np.zeros(0)
 
 
+@dataclass(frozen=True, slots=True)
+class GuardTick:
+    """What one :meth:`SafetyGuard.tick` did.
+
+    Attributes:
+        status: the tick's status.
+        command: the command written (attempted, if the write failed): the stream's state.
+        modified: the guard changed the wish (a limit, a stop or a hold).
+    """
+
+    status: Status
+    command: JointCommand
+    modified: bool
+
+
 @dataclass
 class GuardCounters:
     """What the guard did since start (for logs and tests)."""
@@ -96,8 +111,9 @@ class SafetyGuard:
         self.counters = GuardCounters()
 
     # --- lifecycle ------------------------------------------------------------------------
-    def start(self) -> None:
-        """Enable the target and begin the stream at the measured position, at rest."""
+    def start(self) -> JointCommand:
+        """Enable the target and begin the stream at the measured position, at rest; returns
+        that starting state of the stream (nothing written yet)."""
         self.target.enable()
         state = self.target.read_state()
         if not (np.isfinite(state.position).all() and state.position.shape == (self.n,)):
@@ -109,6 +125,7 @@ class SafetyGuard:
         self.started = True
         self.last_feed = self.target.now()
         self._event("start")
+        return JointCommand(self.q, self.v, self.a, self.last_feed)
 
     def feed(self) -> None:
         """A new policy action arrived (feeds the watchdog)."""
@@ -135,8 +152,8 @@ class SafetyGuard:
         return True
 
     # --- the tick ---------------------------------------------------------------------------
-    def tick(self, q_desired: np.ndarray | None) -> Status:
-        """Write one command towards ``q_desired`` (None: hold). Returns this tick's status."""
+    def tick(self, q_desired: np.ndarray | None) -> GuardTick:
+        """Write one command towards ``q_desired`` (None: hold); returns what it wrote."""
         # Runs every control tick: plain branches and one compiled limiter call, no numpy
         # temporaries (each costs ~1-3 us, and a tick has ~40 us to spend).
         if not self.started:
@@ -192,8 +209,9 @@ class SafetyGuard:
         # command can hold them without copies.
         self.q, self.v, self.a = q, v, a
         self.counters.ticks += 1
+        command = JointCommand(q, v, a, now)
         try:
-            target.write(JointCommand(q, v, a, now))
+            target.write(command)
         except TargetError as exc:
             # A failed send is a fault like stale feedback: latch it, keep trying to write the
             # stopping stream on the next ticks (the bus may recover), report it.
@@ -201,7 +219,7 @@ class SafetyGuard:
                 self.fault = f"write failed: {exc}"
                 self._event(f"fault: {self.fault}")
             status = Status.FAULT_FEEDBACK
-        return status
+        return GuardTick(status, command, self.last_modified)
 
     # --- helpers ----------------------------------------------------------------------------
     def _feedback_problem(

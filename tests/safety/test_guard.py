@@ -57,7 +57,7 @@ def test_watchdog_trips_within_one_tick_and_stops_within_limits():
     t_feed = guard.last_feed
     statuses = []
     for _ in range(400):
-        statuses.append((target.now(), guard.tick(None)))
+        statuses.append((target.now(), guard.tick(None).status))
     first_hold = next(t for t, s in statuses if s is Status.HOLD_STALE_COMMAND)
     assert first_hold - t_feed <= CFG.guard.command_timeout + DT + 1e-9
     assert guard.at_rest or np.abs(guard.v).max() < 1e-3
@@ -70,7 +70,7 @@ def test_watchdog_trips_within_one_tick_and_stops_within_limits():
 def test_stale_feedback_faults_and_stops_until_reset():
     target, guard = moving_guard()
     target.freeze_feedback()
-    statuses = [guard.tick(guard.q) for _ in range(300)]
+    statuses = [guard.tick(guard.q).status for _ in range(300)]
     n_ok = next(i for i, s in enumerate(statuses) if s is Status.FAULT_FEEDBACK)
     assert n_ok <= int(np.ceil(CFG.guard.feedback_timeout / DT)) + 1
     assert all(s is Status.FAULT_FEEDBACK for s in statuses[n_ok:])
@@ -79,7 +79,7 @@ def test_stale_feedback_faults_and_stops_until_reset():
     target.feedback_frozen_at = None
     assert guard.reset() is True
     guard.feed()
-    assert guard.tick(guard.q) is Status.OK
+    assert guard.tick(guard.q).status is Status.OK
 
 
 def test_estop_latches_until_reset_then_motion_resumes_cleanly():
@@ -87,7 +87,7 @@ def test_estop_latches_until_reset_then_motion_resumes_cleanly():
     guard.estop()
     for _ in range(200):
         guard.feed()  # even with fresh commands
-        assert guard.tick(guard.q + 0.3) is Status.ESTOP
+        assert guard.tick(guard.q + 0.3).status is Status.ESTOP
     assert np.abs(guard.v).max() < 1e-3
     assert guard.reset()
     wish = guard.q.copy()
@@ -110,7 +110,7 @@ def test_non_finite_wish_is_refused_and_counted(bad):
     wish = Q0.copy()
     wish[3] = bad
     guard.feed()
-    assert guard.tick(wish) is Status.HOLD_STALE_COMMAND
+    assert guard.tick(wish).status is Status.HOLD_STALE_COMMAND
     assert guard.counters.refused_inputs == 1
     assert np.all(np.isfinite(target.commands[-1].position))
 
@@ -123,7 +123,7 @@ def test_faulty_target_faults_the_guard():
 
     target.faults = faults  # type: ignore[method-assign]
     guard.feed()
-    assert guard.tick(Q0) is Status.FAULT_FEEDBACK
+    assert guard.tick(Q0).status is Status.FAULT_FEEDBACK
     assert "over temperature" in guard.fault
 
 
@@ -154,14 +154,14 @@ def test_feedback_outside_the_limits_faults_naming_the_joint():
     guard.tick(Q0)
     target.q = target.q.copy()
     target.q[5] = LIM.upper[5] + 0.5  # wrist_flexion, 0.5 rad past its bound
-    assert guard.tick(Q0) is Status.FAULT_FEEDBACK
+    assert guard.tick(Q0).status is Status.FAULT_FEEDBACK
     assert "wrist_flexion" in guard.fault and "implausible" in guard.fault
     written = target.commands[-1].position
     assert written[5] <= LIM.upper[5]
     target.q[5] = LIM.upper[5] + 0.5  # (the kinematic target follows the written stream)
     assert not guard.reset()  # refused while the feedback is still implausible
     target.q[5] = LIM.upper[5]
-    assert guard.reset() and guard.tick(Q0) is not Status.FAULT_FEEDBACK
+    assert guard.reset() and guard.tick(Q0).status is not Status.FAULT_FEEDBACK
 
 
 def test_feedback_just_past_the_bounds_is_plausible():
@@ -170,4 +170,18 @@ def test_feedback_just_past_the_bounds_is_plausible():
     guard.feed()
     target.q = target.q.copy()
     target.q[0] = LIM.upper[0] + 0.03
-    assert guard.tick(Q0) is not Status.FAULT_FEEDBACK
+    assert guard.tick(Q0).status is not Status.FAULT_FEEDBACK
+
+
+def test_tick_returns_the_command_it_wrote():
+    target = KinematicTarget(Q0, DT)
+    guard = SafetyGuard(target, LIM, CFG.guard)
+    start = guard.start()
+    assert np.array_equal(start.position, Q0) and not start.velocity.any()
+    guard.feed()
+    far = guard.tick(Q0 + 0.2)  # too far for one tick: the guard limits the step
+    assert far.command is target.commands[-1]
+    assert far.modified and far.status is Status.CLAMPED
+    guard.feed()
+    held = guard.tick(None)  # no wish: the guard holds (a stop), which is a modification
+    assert held.command is target.commands[-1] and held.modified
