@@ -289,7 +289,7 @@ def test_model_card_names_the_training_profile_and_the_robustness_summary(tmp_pa
             0.5,
             -40.0,
             30.0,
-        ),  # fmt: skip
+        ),
         robustness.Row(robustness.Condition("profile realistic", NOMINAL), 4, 0.75, -30, 25),
     ]
     robustness.write_report(rows, tmp_path / "robustness", "push, policy p")
