@@ -29,7 +29,7 @@ import numpy as np
 from anthro_stack.config import ACTION_MODES, ControllerConfig
 from anthro_stack.control.ik import ArmKinematics, IKOptions, solve_ik
 from anthro_stack.control.trajectory import OnlineTrajectory, TrajectoryError
-from anthro_stack.robot import ARM_JOINTS, JOINTS, hand_down_rotation, load_arm_model
+from anthro_stack.robot import ARM_JOINTS, HOME_ARM, JOINTS, hand_down_rotation, load_arm_model
 from anthro_stack.safety.guard import SafetyGuard
 from anthro_stack.safety.limits import StreamLimits
 from anthro_stack.targets.base import Target
@@ -53,6 +53,13 @@ def joint_target_bounds(config: ControllerConfig) -> tuple[np.ndarray, np.ndarra
     model = load_arm_model()
     m = _margins(config)
     return model.lower(JOINTS) + m, model.upper(JOINTS) - m
+
+
+def start_pose(config: ControllerConfig, hand_closed: bool) -> np.ndarray:
+    """The episode's start pose [rad, m]: the arm at ``HOME_ARM``, the hand at its target bound
+    (closed for a task with the pads blocked, Push; open otherwise)."""
+    lower, upper = joint_target_bounds(config)
+    return np.array([*HOME_ARM, lower[N_ARM] if hand_closed else upper[N_ARM]])
 
 
 def stream_limits(config: ControllerConfig, guard_margin: float = 0.5) -> StreamLimits:

@@ -18,7 +18,7 @@ from anthro_stack.envs import ENV_IDS
 from anthro_stack.envs.expert import ScriptedExpert
 from anthro_stack.fileio import atomic_path
 from anthro_stack.randomization import Profile
-from anthro_stack.runtime import OnnxPolicy
+from anthro_stack.runtime import OnnxPolicy, Policy, TickClock
 from anthro_stack.types import JointCommand
 
 
@@ -93,16 +93,18 @@ def stream_smoothness(
     return float(np.sqrt(np.mean(A**2))), float(np.sqrt(np.mean(Jk**2))), float(at.mean())
 
 
-def make_policy(task: str, policy: str | Path) -> tuple[ScriptedExpert | OnnxPolicy, float, str]:
-    """``"expert"`` or a policy folder; returns (act(obs) -> action, clip limit [m per step],
-    action mode: how the limit acts on the action, "scale" or "clip")."""
+#: the scripted expert's clip limit [m per policy step] (its actions are scaled by it)
+EXPERT_CLIP_LIMIT = 0.5
+
+
+def make_policy(task: str, policy: str | Path) -> Policy:
+    """``"expert"`` (the scripted expert) or a policy folder (its ONNX export)."""
     if str(policy) == "expert":
-        expert = ScriptedExpert(task, clip_limit=0.5)
-        return expert, 0.5, "scale"
+        return ScriptedExpert(task, clip_limit=EXPERT_CLIP_LIMIT)
     onnx_policy = OnnxPolicy(Path(policy))
     if onnx_policy.task != task:
         raise ValueError(f"policy {policy} was trained for {onnx_policy.task!r}, not {task!r}")
-    return onnx_policy, onnx_policy.clip_limit, onnx_policy.action_mode
+    return onnx_policy
 
 
 def run(
@@ -114,18 +116,18 @@ def run(
     log_commands: bool = False,
     progress: bool = True,
     randomization: str | Path | Profile | None = None,
-    agent: tuple[ScriptedExpert | OnnxPolicy, float, str] | None = None,
+    agent: Policy | None = None,
 ) -> DeployResult:
     """``episodes`` episodes from reset seed ``seed`` on, under a perturbation profile if
     given (:mod:`anthro_stack.randomization`); ``agent`` reuses a :func:`make_policy`."""
-    agent_, clip, mode = make_policy(task, policy) if agent is None else agent
-    command_state = isinstance(agent_, OnnxPolicy) and agent_.command_state
+    agent_ = make_policy(task, policy) if agent is None else agent
     env = gym.make(
         ENV_IDS[task],
         render_mode="rgb_array" if record else None,
-        command_state=command_state,
+        command_state=agent_.command_state,
         randomization=randomization,
     )
+    options = {"clip_limit": agent_.clip_limit, "action_mode": agent_.action_mode}
     limits = env.unwrapped.config.limits  # type: ignore[attr-defined]
     v_max, a_max, j_max = (
         np.array(x) for x in (limits.max_velocity, limits.max_acceleration, limits.max_jerk)
@@ -134,9 +136,8 @@ def run(
     bar = tqdm(range(episodes), desc=f"deploy {task}", unit="ep", disable=not progress)
     for i in bar:
         s = seed + i
-        obs, _ = env.reset(seed=s, options={"clip_limit": clip, "action_mode": mode})
-        if isinstance(agent_, ScriptedExpert):
-            agent_.reset()
+        obs, _ = env.reset(seed=s, options=options)
+        agent_.reset()
         target = env.unwrapped.target  # type: ignore[attr-defined]
         episode_log: list[JointCommand] = []
         target.log = episode_log
@@ -144,10 +145,7 @@ def run(
         steps = env.spec.max_episode_steps if env.spec and env.spec.max_episode_steps else 150
         episode_return, first_success = 0.0, None
         for t in range(steps):
-            if isinstance(agent_, ScriptedExpert):
-                a = agent_.act(obs)
-            else:
-                a = agent_.act(obs["observation"], obs["desired_goal"])
+            a = agent_.act_obs(obs)
             obs, reward, term, trunc, info = env.step(a.astype(np.float32))
             episode_return += float(reward)
             if first_success is None and info["is_success"]:
@@ -252,9 +250,8 @@ def run_can(
     (:class:`~anthro_stack.envs.object_sensor.ObjectSensor`) and the host loop's tick jitter.
     """
     import dataclasses
-    import time
 
-    from anthro_stack.command import CommandLayer
+    from anthro_stack.command import CommandLayer, start_pose
     from anthro_stack.config import load_controller_config
     from anthro_stack.control.ik import ArmKinematics
     from anthro_stack.envs import perturb
@@ -263,13 +260,12 @@ def run_can(
     from anthro_stack.hil.rig import MockRig
     from anthro_stack.hil.runner import realtime
     from anthro_stack.randomization import NOMINAL, Perturbation, episode_rng, load_profile
-    from anthro_stack.robot import HOME_ARM
     from anthro_stack.runtime import ObservationBuilder
     from anthro_stack.sim import Scene
     from anthro_stack.targets.can.config import load_can_config
     from anthro_stack.targets.can.target import CanTarget
 
-    agent, clip, mode = make_policy(task, policy)
+    agent = make_policy(task, policy)
     ctrl = load_controller_config()
     can_cfg = load_can_config()
     can_cfg = dataclasses.replace(can_cfg, bus=dataclasses.replace(can_cfg.bus, channel=channel))
@@ -278,8 +274,7 @@ def run_can(
             ctrl, rates=dataclasses.replace(ctrl.rates, control=can_cfg.bus.control_rate)
         )
     kin = ArmKinematics()
-    command_state = isinstance(agent, OnnxPolicy) and agent.command_state
-    builder = ObservationBuilder(task, kin, command_state=command_state)
+    builder = ObservationBuilder(task, kin, command_state=agent.command_state)
     task_obj = TASKS[task](ctrl.task_region)
     if randomization is None:
         profile = NOMINAL
@@ -301,8 +296,7 @@ def run_can(
         obj, goal = task_obj.reset(rng)
         obj, goal = perturb.on_table(obj, goal, scene.config)
         task_obj.goal = goal
-        hand = 0.005 if task_obj.gripper_blocked else 0.075
-        q0 = np.array([*HOME_ARM, hand])
+        q0 = start_pose(ctrl, hand_closed=task_obj.gripper_blocked)
         scene.reset_joints(q0)
         scene.reset_cube(obj)
         perturb.apply_physics(p, scene)
@@ -313,8 +307,7 @@ def run_can(
                 pos, quat, lin, ang = scene.cube_state()
                 return pos, scene.euler(quat), lin, ang
 
-        if isinstance(agent, ScriptedExpert):
-            agent.reset()
+        agent.reset()
         with (
             realtime(),
             MockRig(can_cfg, q0, scene=scene, seed=s, actuation=actuation) as rig,
@@ -326,13 +319,12 @@ def run_can(
                 target,
                 ctrl,
                 kin=kin,
-                clip_limit=clip,
-                action_mode=mode,
+                clip_limit=agent.clip_limit,
+                action_mode=agent.action_mode,
                 gripper_blocked=task_obj.gripper_blocked,
             )
             layer.start()
-            next_tick = time.perf_counter()
-            cube_pos = obj
+            clock = TickClock(dt)
             for _ in range(max_steps):
                 st = target.read_state()
                 cube_pos, rpy, lin, ang = camera.estimate(t_episode)
@@ -340,24 +332,18 @@ def run_can(
                     st.position, st.velocity, cube_pos, rpy, lin, ang,
                     command=layer.written,  # what the guard last wrote (command-state obs)
                 )  # fmt: skip
-                if isinstance(agent, ScriptedExpert):
-                    a = agent.act(
-                        {"observation": o, "achieved_goal": cube_pos, "desired_goal": goal}
-                    )
-                else:
-                    a = agent.act(o, goal)
+                a = agent.act_obs(
+                    {"observation": o, "achieved_goal": cube_pos, "desired_goal": goal}
+                )
                 layer.act(a)  # the layer makes it metres (scale or clip), pads closed in Push
                 for _ in range(ctrl.rates.ticks_per_action):
-                    delay = next_tick - time.perf_counter()
-                    if delay > 0:
-                        time.sleep(delay)
-                    status = layer.tick()
-                    result.statuses[status.name] = result.statuses.get(status.name, 0) + 1
                     period = dt
                     if actuation.tick_jitter_std > 0:  # the host loop's jitter
                         jitter = prng.normal(0.0, actuation.tick_jitter_std / dt)
                         period = dt * (1.0 + float(np.clip(jitter, -0.5, 0.5)))
-                    next_tick += period
+                    clock.wait(period)
+                    status = layer.tick()
+                    result.statuses[status.name] = result.statuses.get(status.name, 0) + 1
                     t_episode += period
                     camera.record(t_episode)
             with rig.lock:

@@ -11,8 +11,10 @@ target, CAN included). This module never imports torch.
 from __future__ import annotations
 
 import json
+import time
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -20,7 +22,52 @@ from anthro_stack.config import ACTION_MODES
 from anthro_stack.envs.layout import LAYOUT_VERSION, observation_fields, slices
 from anthro_stack.envs.observation import ObservationBuilder
 
-__all__ = ["ObservationBuilder", "OnnxPolicy", "PolicyLoadError"]
+__all__ = ["ObservationBuilder", "OnnxPolicy", "Policy", "PolicyLoadError", "TickClock"]
+
+
+class Policy(Protocol):
+    """What a deployment runs: an exported policy or the scripted expert.
+
+    Attributes: ``clip_limit`` [m per policy step] and ``action_mode`` ("scale" or "clip") tell
+    the command layer how its actions become metres; ``command_state``: it observes the
+    command layer's state too.
+    """
+
+    clip_limit: float
+    action_mode: str
+    command_state: bool
+
+    def reset(self) -> None:
+        """A new episode begins."""
+
+    def act_obs(self, obs: Mapping[str, np.ndarray]) -> np.ndarray:
+        """Action in [-1, 1]^4 for a goal-env observation (``observation``,
+        ``achieved_goal``, ``desired_goal``)."""
+        ...
+
+
+class TickClock:
+    """The pacing of a real-time host loop: :meth:`wait` returns at the next tick, every
+    ``dt`` seconds (sleeping, then spinning the last ``spin`` seconds for precision); a late
+    tick is not made up by shortening later ones beyond one period."""
+
+    def __init__(self, dt: float, spin: float = 0.0002) -> None:
+        self.dt, self.spin = dt, spin
+        self.next_tick = time.perf_counter()
+
+    def wait(self, period: float | None = None) -> float:
+        """Block until the tick; the one after comes ``period`` (default ``dt``) later.
+        Returns the time of this tick [s, perf_counter]."""
+        while True:
+            now = time.perf_counter()
+            if now >= self.next_tick:
+                break
+            time.sleep(max(0.0, self.next_tick - now - self.spin))
+        self.next_tick = max(self.next_tick, now - self.dt) + (
+            self.dt if period is None else period
+        )
+        return now
+
 
 REQUIRED_KEYS = ("format", "task", "layout_version", "layout", "network", "action", "rates")
 
@@ -125,6 +172,12 @@ class OnnxPolicy:
         self._binding.bind_ortvalue_output(
             self.output_name, ort.OrtValue.ortvalue_from_numpy(self._y)
         )
+
+    def reset(self) -> None:
+        """A new episode: nothing to forget (the network has no state)."""
+
+    def act_obs(self, obs: Mapping[str, np.ndarray]) -> np.ndarray:
+        return self.act(obs["observation"], obs["desired_goal"])
 
     def act(self, observation: np.ndarray, desired_goal: np.ndarray) -> np.ndarray:
         """Action in [-1, 1]^4 for one observation (raw SI values, layout of the metadata)."""

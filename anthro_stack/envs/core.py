@@ -30,7 +30,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from anthro_stack.command import CommandLayer, joint_target_bounds
+from anthro_stack.command import CommandLayer, start_pose
 from anthro_stack.config import ACTION_MODES, load_controller_config
 from anthro_stack.control.ik import ArmKinematics
 from anthro_stack.envs import perturb
@@ -41,7 +41,6 @@ from anthro_stack.envs.tasks.base import Task
 from anthro_stack.envs.tasks.pick_and_place import PickAndPlace
 from anthro_stack.envs.tasks.push import Push
 from anthro_stack.randomization import NOMINAL, Perturbation, Profile, episode_rng, load_profile
-from anthro_stack.robot import HOME_ARM
 from anthro_stack.sim import Scene
 from anthro_stack.targets.pybullet import Actuation, PyBulletTarget
 from anthro_stack.types import JointCommand
@@ -118,9 +117,8 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             }
         )
         self.action_space = box(-1.0, 1.0, (4,), np.float32)
-        lower, upper = joint_target_bounds(self.config)
         # Push: pads closed; Pick-and-Place: open
-        self.hand_start = float(lower[7] if self.task.gripper_blocked else upper[7])
+        self.start_pose = start_pose(self.config, hand_closed=self.task.gripper_blocked)
 
     # --- the clip schedule, set by the trainer between episodes ---------------------------
     def set_clip_limit(self, limit: float) -> None:
@@ -163,7 +161,7 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         if randomized:
             obj, goal = perturb.on_table(obj, goal, self.scene.config)
             self.task.goal = goal
-        self.scene.reset_joints(np.array([*HOME_ARM, self.hand_start]))
+        self.scene.reset_joints(self.start_pose)
         self.scene.reset_cube(obj)
         self.scene.move_marker(self.goal_marker, goal)
         self.target.reset()  # the rebuilt arm starts limp, its clock at 0

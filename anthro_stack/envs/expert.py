@@ -9,6 +9,8 @@ y -0.025 .. +0.05.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 import numpy as np
 
 from anthro_stack.envs.layout import observation_fields, slices
@@ -22,7 +24,11 @@ HAND_Z = 0.03  # ee height when pushing or grasping [m] (cube centre at 0.025)
 
 
 class ScriptedExpert:
-    """A state machine per task. ``clip_limit`` [m per step] must match the env's."""
+    """A state machine per task. ``clip_limit`` [m per step] must match the env's; its actions
+    are scaled by it (``action_mode`` "scale"). A :class:`anthro_stack.runtime.Policy`."""
+
+    action_mode = "scale"
+    command_state = False
 
     def __init__(self, task: str, clip_limit: float = 0.5) -> None:
         self.task = task
@@ -42,7 +48,10 @@ class ScriptedExpert:
             d *= max_step / n
         return np.clip(d / self.clip_limit, -1.0, 1.0)
 
-    def act(self, obs: dict[str, np.ndarray]) -> np.ndarray:
+    def act_obs(self, obs: Mapping[str, np.ndarray]) -> np.ndarray:
+        return self.act(obs)
+
+    def act(self, obs: Mapping[str, np.ndarray]) -> np.ndarray:
         o = obs["observation"]
         ee = o[self.sl["ee_position"]]
         cube = o[self.sl["object_position"]]

@@ -16,12 +16,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from anthro_stack.command import CommandLayer
+from anthro_stack.command import CommandLayer, start_pose
 from anthro_stack.config import ControllerConfig
 from anthro_stack.control.ik import ArmKinematics
 from anthro_stack.hil.rig import BusOffWrapper, MockRig
 from anthro_stack.hil.scenario import FaultScenario
-from anthro_stack.robot import HOME_ARM
+from anthro_stack.runtime import TickClock
 from anthro_stack.targets.can.config import CanConfig
 from anthro_stack.targets.can.target import CanTarget, open_bus
 from anthro_stack.types import Status
@@ -93,7 +93,7 @@ def _run(
     seed: int,
     action: np.ndarray | None,
 ) -> RunLog:
-    q0 = np.array([*HOME_ARM, 0.04])
+    q0 = start_pose(ctrl, hand_closed=False)
     log = RunLog(dt=1.0 / can_cfg.bus.control_rate)
     action = np.array([0.01, 0.0, -0.005, 0.0]) if action is None else action
     with MockRig(can_cfg, q0, scenario, seed=seed) as rig:
@@ -107,14 +107,11 @@ def _run(
             layer.start()
             log.start = time.monotonic()
             ticks_per_action = ctrl.rates.ticks_per_action
-            next_tick = time.perf_counter()
+            clock = TickClock(log.dt)
             k = 0
-            last = next_tick
+            last = clock.next_tick
             while time.monotonic() - log.start < duration:
-                now = time.perf_counter()
-                if now < next_tick:
-                    time.sleep(max(0.0, next_tick - now - 0.0002))
-                    continue
+                now = clock.wait()
                 log.period_s.append(now - last)
                 last = now
                 t_rel = time.monotonic() - log.start
@@ -127,7 +124,6 @@ def _run(
                 log.t.append(t_rel)
                 log.status.append(s)
                 log.q.append(layer.written.position.copy())
-                next_tick += log.dt
                 k += 1
             log.fault = layer.guard.fault
             log.events = list(layer.guard.counters.events) + list(target.counters.events)
