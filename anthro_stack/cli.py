@@ -197,8 +197,6 @@ def cmd_info(args: argparse.Namespace) -> int:
         f"  max velocity {cfg.limits.max_velocity}, acceleration {cfg.limits.max_acceleration}, "
         f"jerk {cfg.limits.max_jerk}"
     )
-    for task, sched in cfg.schedules.items():
-        print(f"  clip schedule {task}: {sched.limits} from epochs {sched.starts}")
     training = data_dir("controllers") / "training"
     print(f"training presets: {', '.join(sorted(p.stem for p in training.glob('*.toml')))}")
     try:

@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from anthro_stack.config import ACTION_MODES, ControllerConfig
+from anthro_stack.config import ACTION_MODES, DEFAULT_CLIP_LIMIT, ControllerConfig
 from anthro_stack.control.ik import ArmKinematics, IKOptions, solve_ik
 from anthro_stack.control.trajectory import OnlineTrajectory, TrajectoryError
 from anthro_stack.robot import ARM_JOINTS, HOME_ARM, JOINTS, hand_down_rotation, load_arm_model
@@ -106,7 +106,7 @@ class CommandLayer:
         target: Target,
         config: ControllerConfig,
         kin: ArmKinematics | None = None,
-        clip_limit: float = 0.5,
+        clip_limit: float = DEFAULT_CLIP_LIMIT,
         raw: bool = False,
         action_mode: str = "clip",
         gripper_blocked: bool = False,
@@ -148,7 +148,7 @@ class CommandLayer:
         self.ws_upper = np.array(config.workspace.upper)
         self.ws_lower_list = self.ws_lower.tolist()
         self.ws_upper_list = self.ws_upper.tolist()
-        self.clip_limit = 0.5
+        self.clip_limit = DEFAULT_CLIP_LIMIT
         self.set_clip_limit(clip_limit)
         self.joint_target = np.zeros(len(JOINTS))
         n = len(JOINTS)

@@ -206,6 +206,10 @@ class GuardConfig:
 
 #: How a clip limit acts on a policy action (see :class:`ClipSchedule`).
 ACTION_MODES = ("scale", "clip")
+#: The clip limit an env, a command layer or the scripted expert starts with when none is given
+#: [m per policy step]: the paper's initial +-0.5 m. Schedules that narrow it live in the
+#: training presets (``[schedule]``), which travel in a policy's metadata.
+DEFAULT_CLIP_LIMIT = 0.5
 
 
 @dataclass(frozen=True)
@@ -256,14 +260,6 @@ class ControllerConfig:
     ik: IKConfig = field(default_factory=IKConfig)
     limits: JointLimitsConfig = field(default_factory=JointLimitsConfig)
     guard: GuardConfig = field(default_factory=GuardConfig)
-    schedules: dict[str, ClipSchedule] = field(default_factory=dict)
-
-    def schedule(self, task: str) -> ClipSchedule:
-        if task not in self.schedules:
-            raise KeyError(
-                f"no clip schedule for {task!r}; valid: {', '.join(sorted(self.schedules))}"
-            )
-        return self.schedules[task]
 
 
 def _convert(value: Any, hint: Any, where: str) -> Any:

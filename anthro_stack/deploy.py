@@ -93,14 +93,10 @@ def stream_smoothness(
     return float(np.sqrt(np.mean(A**2))), float(np.sqrt(np.mean(Jk**2))), float(at.mean())
 
 
-#: the scripted expert's clip limit [m per policy step] (its actions are scaled by it)
-EXPERT_CLIP_LIMIT = 0.5
-
-
 def make_policy(task: str, policy: str | Path) -> Policy:
     """``"expert"`` (the scripted expert) or a policy folder (its ONNX export)."""
     if str(policy) == "expert":
-        return ScriptedExpert(task, clip_limit=EXPERT_CLIP_LIMIT)
+        return ScriptedExpert(task)  # at DEFAULT_CLIP_LIMIT, scaled
     onnx_policy = OnnxPolicy(Path(policy))
     if onnx_policy.task != task:
         raise ValueError(f"policy {policy} was trained for {onnx_policy.task!r}, not {task!r}")

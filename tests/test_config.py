@@ -18,9 +18,20 @@ from anthro_stack.paths import controller_config_path
 def test_shipped_config_loads():
     cfg = load_controller_config()
     assert cfg.rates.ticks_per_action == 20
-    assert cfg.schedule("push").limit(0) == 0.5
-    assert cfg.schedule("push").limit(100) == 0.1
-    assert cfg.schedule("pick_and_place").limit(250) == 0.15
+
+
+
+def test_the_paper_schedule_lives_in_the_paper_presets_alone():
+    from anthro_stack.config import DEFAULT_CLIP_LIMIT
+    from anthro_stack.paths import data_dir
+    from anthro_stack.rl.config import load_train_config
+
+    training = data_dir("controllers") / "training"
+    push = load_train_config(training / "push_paper.toml").schedule
+    pnp = load_train_config(training / "pick_and_place_paper.toml").schedule
+    assert push.limit(0) == pnp.limit(0) == DEFAULT_CLIP_LIMIT  # the paper's +-0.5 m first
+    assert (push.limit(100), pnp.limit(250)) == (0.1, 0.15)  # then narrowed at epoch 100
+    assert "schedules" not in load_toml(controller_config_path())
 
 
 def test_unknown_key_is_named():

@@ -31,7 +31,7 @@ import gymnasium as gym
 import numpy as np
 
 from anthro_stack.command import CommandLayer, start_pose
-from anthro_stack.config import ACTION_MODES, load_controller_config
+from anthro_stack.config import ACTION_MODES, DEFAULT_CLIP_LIMIT, load_controller_config
 from anthro_stack.control.ik import ArmKinematics
 from anthro_stack.envs import perturb
 from anthro_stack.envs.layout import observation_size
@@ -55,8 +55,9 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         task: ``"push"`` or ``"pick_and_place"``.
         render_mode: ``None`` or ``"rgb_array"`` (PyBullet TinyRenderer, no display needed).
         raw: the paper's action path (IK straight to the motors), for comparison only.
-        clip_limit: initial action-clip limit [m per step]; default: the task's schedule at
-            epoch 0 (``controllers/anthro_arm.toml``).
+        clip_limit: initial action-clip limit [m per step]; default
+            :data:`anthro_stack.config.DEFAULT_CLIP_LIMIT` (a trainer sets its preset's
+            schedule between episodes).
         config_path: another controller TOML.
         command_state: append the command layer's state to the observation (the layout's
             ``COMMAND_STATE`` fields: what the guard last wrote against what is measured).
@@ -102,7 +103,7 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         self.target = PyBulletTarget(self.scene, physics_steps_per_tick=round(steps))
         self.kin = ArmKinematics()
         self.observer = ObservationBuilder(task, self.kin, command_state=command_state)
-        self.clip_limit = self.config.schedule(task).limit(0) if clip_limit is None else clip_limit
+        self.clip_limit = DEFAULT_CLIP_LIMIT if clip_limit is None else clip_limit
         #: how the clip limit acts on actions (reset option ``action_mode``): "scale" - the
         #: action in [-1, 1] times the limit; "clip" - the action in metres, clipped to it
         self.action_mode = "scale"

@@ -13,6 +13,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from anthro_stack.config import DEFAULT_CLIP_LIMIT
 from anthro_stack.envs.layout import observation_fields, slices
 
 #: centre of the closed pad block relative to ee (world, hand-down pose) [m]
@@ -30,7 +31,7 @@ class ScriptedExpert:
     action_mode = "scale"
     command_state = False
 
-    def __init__(self, task: str, clip_limit: float = 0.5) -> None:
+    def __init__(self, task: str, clip_limit: float = DEFAULT_CLIP_LIMIT) -> None:
         self.task = task
         self.clip_limit = clip_limit
         self.sl = slices(observation_fields(task))
