@@ -134,12 +134,7 @@ class CommandLayer:
             fj * np.array(config.limits.max_jerk),
         )
         self.R_hand = hand_down_rotation(config.ik.hand_pitch, config.ik.hand_yaw)
-        self.ik_options = IKOptions(
-            backend=config.ik.backend,
-            orientation_weight=config.ik.orientation_weight,
-            max_iterations=config.ik.max_iterations,
-            max_restarts=config.ik.max_restarts,
-        )
+        self.ik_options = IKOptions.from_config(config.ik)
         if self.ik_options.backend in ("auto", "placo"):
             # PlaCo's robot model loads in ~30 ms: now, not inside the control loop on the
             # first target the first backend cannot reach.

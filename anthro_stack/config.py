@@ -39,6 +39,30 @@ def _check_range(name: str, value: float, lo: float, hi: float, *, lo_open: bool
         raise ConfigError(f"{name}={value!r} is out of range; valid: {bracket}{lo}, {hi}]")
 
 
+def ranged(
+    default: Any, lo: float, hi: float, *, lo_open: bool = False, n: int | None = None
+) -> Any:
+    """A dataclass field with its valid range declared on it: a number in [lo, hi] (or (lo,
+    hi] with ``lo_open``), or with ``n`` a vector of ``n`` such numbers. :func:`check_ranges`
+    checks every such field of an instance, with one message style."""
+    return field(default=default, metadata={"range": (lo, hi, lo_open, n)})
+
+
+def check_ranges(obj: Any, section: str) -> None:
+    """Check each :func:`ranged` field of dataclass instance ``obj``; errors name
+    ``section.field`` and the valid range."""
+    for f in dataclasses.fields(obj):
+        spec = f.metadata.get("range")
+        if spec is None:
+            continue
+        lo, hi, lo_open, n = spec
+        name = f"{section}.{f.name}"
+        if n is None:
+            _check_range(name, getattr(obj, f.name), lo, hi, lo_open=lo_open)
+        else:
+            _check_vector(name, getattr(obj, f.name), n, lo, hi, lo_open=lo_open)
+
+
 def _check_vector(
     name: str, values: Sequence[float], n: int, lo: float, hi: float, *, lo_open: bool = False
 ) -> None:
@@ -58,13 +82,12 @@ class RatesConfig:
         policy: policy action rate [Hz] (paper: 12, one action per 20 physics steps).
     """
 
-    physics: float = 240.0
-    control: float = 240.0
+    physics: float = ranged(240.0, 1.0, 10000.0)
+    control: float = ranged(240.0, 1.0, 10000.0)
     policy: float = 12.0
 
     def __post_init__(self) -> None:
-        _check_range("rates.physics", self.physics, 1.0, 10000.0)
-        _check_range("rates.control", self.control, 1.0, 10000.0)
+        check_ranges(self, "rates")
         _check_range("rates.policy", self.policy, 0.1, self.control)
         ticks = self.control / self.policy
         if abs(ticks - round(ticks)) > 1e-9:
@@ -84,12 +107,11 @@ class WorkspaceConfig:
         upper: (x, y, z) upper corner [m].
     """
 
-    lower: tuple[float, float, float] = (0.17, -0.32, 0.03)
-    upper: tuple[float, float, float] = (0.53, 0.14, 0.30)
+    lower: tuple[float, float, float] = ranged((0.17, -0.32, 0.03), -1.0, 1.0, n=3)
+    upper: tuple[float, float, float] = ranged((0.53, 0.14, 0.30), -1.0, 1.0, n=3)
 
     def __post_init__(self) -> None:
-        _check_vector("workspace.lower", self.lower, 3, -1.0, 1.0)
-        _check_vector("workspace.upper", self.upper, 3, -1.0, 1.0)
+        check_ranges(self, "workspace")
         if not all(lo < hi for lo, hi in zip(self.lower, self.upper, strict=True)):
             raise ConfigError("workspace.lower must be below workspace.upper on every axis")
 
@@ -105,14 +127,12 @@ class TaskRegionConfig:
             (object centre above the cube's resting height).
     """
 
-    object_low: tuple[float, float] = (0.25, -0.25)
-    object_high: tuple[float, float] = (0.45, 0.05)
-    goal_height: tuple[float, float] = (0.05, 0.20)
+    object_low: tuple[float, float] = ranged((0.25, -0.25), -1.0, 1.0, n=2)
+    object_high: tuple[float, float] = ranged((0.45, 0.05), -1.0, 1.0, n=2)
+    goal_height: tuple[float, float] = ranged((0.05, 0.20), 0.0, 0.5, n=2)
 
     def __post_init__(self) -> None:
-        _check_vector("task_region.object_low", self.object_low, 2, -1.0, 1.0)
-        _check_vector("task_region.object_high", self.object_high, 2, -1.0, 1.0)
-        _check_vector("task_region.goal_height", self.goal_height, 2, 0.0, 0.5)
+        check_ranges(self, "task_region")
         if not (
             self.object_low[0] < self.object_high[0] and self.object_low[1] < self.object_high[1]
         ):
@@ -136,20 +156,16 @@ class IKConfig:
     """
 
     backend: str = "auto"
-    orientation_weight: float = 0.1
-    hand_pitch: float = 0.349066
-    hand_yaw: float = 0.0
-    max_iterations: int = 15
-    max_restarts: int = 1
+    orientation_weight: float = ranged(0.1, 0.0, 10.0)
+    hand_pitch: float = ranged(0.349066, -1.6, 1.6)
+    hand_yaw: float = ranged(0.0, -math.pi, math.pi)
+    max_iterations: int = ranged(15, 1, 1000)
+    max_restarts: int = ranged(1, 0, 100)
 
     def __post_init__(self) -> None:
         if self.backend not in ("auto", "pinocchio", "placo"):
             raise ConfigError(f"ik.backend={self.backend!r}; valid: auto, pinocchio, placo")
-        _check_range("ik.orientation_weight", self.orientation_weight, 0.0, 10.0)
-        _check_range("ik.hand_pitch", self.hand_pitch, -1.6, 1.6)
-        _check_range("ik.hand_yaw", self.hand_yaw, -math.pi, math.pi)
-        _check_range("ik.max_iterations", self.max_iterations, 1, 1000)
-        _check_range("ik.max_restarts", self.max_restarts, 0, 100)
+        check_ranges(self, "ik")
 
 
 @dataclass(frozen=True)
@@ -166,16 +182,19 @@ class JointLimitsConfig:
         max_jerk: per joint [rad/s^3, hand m/s^3].
     """
 
-    position_margin: tuple[float, float] = (0.03, 0.005)
-    max_velocity: tuple[float, ...] = (2.4, 2.4, 2.4, 2.8, 4.0, 4.0, 4.0, 0.12)
-    max_acceleration: tuple[float, ...] = (9.6, 9.6, 9.6, 11.2, 16.0, 16.0, 16.0, 0.48)
-    max_jerk: tuple[float, ...] = (96.0, 96.0, 96.0, 112.0, 160.0, 160.0, 160.0, 4.8)
+    position_margin: tuple[float, float] = ranged((0.03, 0.005), 0.0, 0.2, n=2)
+    max_velocity: tuple[float, ...] = ranged(
+        (2.4, 2.4, 2.4, 2.8, 4.0, 4.0, 4.0, 0.12), 0.0, 50.0, lo_open=True, n=8
+    )
+    max_acceleration: tuple[float, ...] = ranged(
+        (9.6, 9.6, 9.6, 11.2, 16.0, 16.0, 16.0, 0.48), 0.0, 1e3, lo_open=True, n=8
+    )
+    max_jerk: tuple[float, ...] = ranged(
+        (96.0, 96.0, 96.0, 112.0, 160.0, 160.0, 160.0, 4.8), 0.0, 1e5, lo_open=True, n=8
+    )
 
     def __post_init__(self) -> None:
-        _check_vector("limits.position_margin", self.position_margin, 2, 0.0, 0.2)
-        _check_vector("limits.max_velocity", self.max_velocity, 8, 0.0, 50.0, lo_open=True)
-        _check_vector("limits.max_acceleration", self.max_acceleration, 8, 0.0, 1e3, lo_open=True)
-        _check_vector("limits.max_jerk", self.max_jerk, 8, 0.0, 1e5, lo_open=True)
+        check_ranges(self, "limits")
 
 
 @dataclass(frozen=True)
@@ -191,17 +210,13 @@ class GuardConfig:
             [rad (arm), m (hand)].
     """
 
-    command_timeout: float = 0.25
-    feedback_timeout: float = 0.05
-    tolerance: float = 1e-6
-    feedback_position_margin: tuple[float, float] = (0.1, 0.02)
+    command_timeout: float = ranged(0.25, 0.001, 10.0)
+    feedback_timeout: float = ranged(0.05, 0.001, 10.0)
+    tolerance: float = ranged(1e-6, 0.0, 0.01)
+    feedback_position_margin: tuple[float, float] = ranged((0.1, 0.02), 0.0, 1.0, lo_open=True, n=2)
 
     def __post_init__(self) -> None:
-        _check_range("guard.command_timeout", self.command_timeout, 0.001, 10.0)
-        _check_range("guard.feedback_timeout", self.feedback_timeout, 0.001, 10.0)
-        _check_range("guard.tolerance", self.tolerance, 0.0, 0.01)
-        _check_vector("guard.feedback_position_margin", self.feedback_position_margin, 2, 0.0,
-                      1.0, lo_open=True)  # fmt: skip
+        check_ranges(self, "guard")
 
 
 #: How a clip limit acts on a policy action (see :class:`ClipSchedule`).

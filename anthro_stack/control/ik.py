@@ -42,6 +42,7 @@ import numpy as np
 import pinocchio as pin
 from numba import njit
 
+from anthro_stack.config import IKConfig
 from anthro_stack.control.chain import Chain, dls_solve, is_rotation
 from anthro_stack.paths import urdf_path
 from anthro_stack.robot import ARM_JOINTS, EE_FRAME, HAND_JOINT, HOME_ARM
@@ -91,6 +92,17 @@ class IKOptions:
     seed: int = 0
     seed_library: bool = True
     seed_distance: float = 0.05
+
+    @classmethod
+    def from_config(cls, config: IKConfig) -> IKOptions:
+        """The solver settings of ``controllers/anthro_arm.toml``'s ``[ik]`` (the fields it
+        has; the solver's own defaults for the rest)."""
+        return cls(
+            backend=config.backend,
+            orientation_weight=config.orientation_weight,
+            max_iterations=config.max_iterations,
+            max_restarts=config.max_restarts,
+        )
 
     def __post_init__(self) -> None:
         if self.backend not in ("pinocchio", "placo", "auto"):

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from anthro_stack.config import ConfigError, _check_range, load_dataclass
+from anthro_stack.config import ConfigError, check_ranges, load_dataclass, ranged
 from anthro_stack.paths import data_dir
 from anthro_stack.robot import JOINTS
 
@@ -36,29 +36,23 @@ class FaultScenario:
     """
 
     description: str = ""
-    fault_at: float = 0.3
-    drop_rate: float = 0.0
-    latency: float = 0.0
-    jitter: float = 0.0
-    stale_rate: float = 0.0
-    corrupt_rate: float = 0.0
+    fault_at: float = ranged(0.3, 0.0, 60.0)
+    drop_rate: float = ranged(0.0, 0.0, 1.0)
+    latency: float = ranged(0.0, 0.0, 1.0)
+    jitter: float = ranged(0.0, 0.0, 1.0)
+    stale_rate: float = ranged(0.0, 0.0, 1.0)
+    corrupt_rate: float = ranged(0.0, 0.0, 1.0)
     silent_motor: str = ""
     hot_motor: str = ""
     bus_off: bool = False
     lying_motor: str = ""
-    lying_offset: float = 0.0
+    lying_offset: float = ranged(0.0, -12.0, 12.0)
     foreign_commander: str = ""
     expected_status: str = "FAULT_FEEDBACK"
-    detect_periods: int = 3
+    detect_periods: int = ranged(3, 1, 1000)
 
     def __post_init__(self) -> None:
-        for name in ("drop_rate", "stale_rate", "corrupt_rate"):
-            _check_range(f"scenario.{name}", getattr(self, name), 0.0, 1.0)
-        _check_range("scenario.latency", self.latency, 0.0, 1.0)
-        _check_range("scenario.jitter", self.jitter, 0.0, 1.0)
-        _check_range("scenario.fault_at", self.fault_at, 0.0, 60.0)
-        _check_range("scenario.detect_periods", self.detect_periods, 1, 1000)
-        _check_range("scenario.lying_offset", self.lying_offset, -12.0, 12.0)
+        check_ranges(self, "scenario")
         for name in ("silent_motor", "hot_motor", "lying_motor", "foreign_commander"):
             v = getattr(self, name)
             if v and v not in JOINTS:

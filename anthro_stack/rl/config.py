@@ -7,7 +7,13 @@ import json
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from anthro_stack.config import ClipSchedule, ConfigError, _check_range, load_dataclass
+from anthro_stack.config import (
+    ClipSchedule,
+    ConfigError,
+    check_ranges,
+    load_dataclass,
+    ranged,
+)
 
 
 @dataclass(frozen=True)
@@ -32,14 +38,14 @@ class DDPGConfig:
             are recorded in the run's ``config.json``.
     """
 
-    hidden: int = 256
-    layers: int = 3
-    lr_actor: float = 1e-3
-    lr_critic: float = 1e-3
-    gamma: float = 0.0
-    polyak: float = 0.95
-    action_l2: float = 1.0
-    batch_size: int = 256
+    hidden: int = ranged(256, 8, 4096)
+    layers: int = ranged(3, 1, 8)
+    lr_actor: float = ranged(1e-3, 0.0, 1.0, lo_open=True)
+    lr_critic: float = ranged(1e-3, 0.0, 1.0, lo_open=True)
+    gamma: float = ranged(0.0, 0.0, 0.9999)
+    polyak: float = ranged(0.95, 0.0, 1.0)
+    action_l2: float = ranged(1.0, 0.0, 100.0)
+    batch_size: int = ranged(256, 1, 65536)
     clip_obs: float = 200.0
     clip_norm: float = 5.0
     precision: str = "fp32"
@@ -47,14 +53,7 @@ class DDPGConfig:
     def __post_init__(self) -> None:
         if self.precision not in ("fp32", "bf16", "auto"):
             raise ConfigError(f"ddpg.precision={self.precision!r}; valid: fp32, bf16, auto")
-        _check_range("ddpg.hidden", self.hidden, 8, 4096)
-        _check_range("ddpg.layers", self.layers, 1, 8)
-        _check_range("ddpg.lr_actor", self.lr_actor, 0.0, 1.0, lo_open=True)
-        _check_range("ddpg.lr_critic", self.lr_critic, 0.0, 1.0, lo_open=True)
-        _check_range("ddpg.gamma", self.gamma, 0.0, 0.9999)
-        _check_range("ddpg.polyak", self.polyak, 0.0, 1.0)
-        _check_range("ddpg.action_l2", self.action_l2, 0.0, 100.0)
-        _check_range("ddpg.batch_size", self.batch_size, 1, 65536)
+        check_ranges(self, "ddpg")
 
 
 @dataclass(frozen=True)
@@ -66,12 +65,11 @@ class ExplorationConfig:
         random_prob: probability of a uniformly random action instead.
     """
 
-    noise_std: float = 0.2
-    random_prob: float = 0.3
+    noise_std: float = ranged(0.2, 0.0, 2.0)
+    random_prob: float = ranged(0.3, 0.0, 1.0)
 
     def __post_init__(self) -> None:
-        _check_range("exploration.noise_std", self.noise_std, 0.0, 2.0)
-        _check_range("exploration.random_prob", self.random_prob, 0.0, 1.0)
+        check_ranges(self, "exploration")
 
 
 @dataclass(frozen=True)
@@ -84,12 +82,11 @@ class HERConfig:
         buffer_episodes: replay capacity in episodes (oldest overwritten).
     """
 
-    k: int = 4
-    buffer_episodes: int = 7000
+    k: int = ranged(4, 0, 64)
+    buffer_episodes: int = ranged(7000, 1, 10_000_000)
 
     def __post_init__(self) -> None:
-        _check_range("her.k", self.k, 0, 64)
-        _check_range("her.buffer_episodes", self.buffer_episodes, 1, 10_000_000)
+        check_ranges(self, "her")
 
     @property
     def relabel_probability(self) -> float:
@@ -131,25 +128,22 @@ class DemoConfig:
     """
 
     mode: str = "none"
-    episodes: int = 0
-    bc_weight: float = 1.0
-    demo_batch_size: int = 128
+    episodes: int = ranged(0, 0, 10_000_000)
+    bc_weight: float = ranged(1.0, 0.0, 1000.0)
+    demo_batch_size: int = ranged(128, 1, 65536)
     q_filter: bool = True
     recorded_clip_limit: float = 0.5
     relabel: bool = True
     q_normalize: bool = False
-    rl_start_epoch: int = 0
-    rl_lr_actor: float = 0.0
-    pretrain_bc_steps: int = 0
-    pretrain_critic_steps: int = 0
+    rl_start_epoch: int = ranged(0, 0, 100_000)
+    rl_lr_actor: float = ranged(0.0, 0.0, 1.0)
+    pretrain_bc_steps: int = ranged(0, 0, 10_000_000)
+    pretrain_critic_steps: int = ranged(0, 0, 10_000_000)
 
     def __post_init__(self) -> None:
         if self.mode not in ("none", "init", "bc"):
             raise ConfigError(f"demo.mode={self.mode!r}; valid: none, init, bc")
-        _check_range("demo.pretrain_bc_steps", self.pretrain_bc_steps, 0, 10_000_000)
-        _check_range("demo.pretrain_critic_steps", self.pretrain_critic_steps, 0, 10_000_000)
-        _check_range("demo.rl_start_epoch", self.rl_start_epoch, 0, 100_000)
-        _check_range("demo.rl_lr_actor", self.rl_lr_actor, 0.0, 1.0)
+        check_ranges(self, "demo")
         if self.mode != "bc" and (
             self.pretrain_bc_steps
             or self.pretrain_critic_steps
@@ -160,9 +154,6 @@ class DemoConfig:
                 "demo.pretrain_* steps, demo.rl_start_epoch and demo.rl_lr_actor need "
                 'demo.mode = "bc"'
             )
-        _check_range("demo.episodes", self.episodes, 0, 10_000_000)
-        _check_range("demo.bc_weight", self.bc_weight, 0.0, 1000.0)
-        _check_range("demo.demo_batch_size", self.demo_batch_size, 1, 65536)
 
 
 @dataclass(frozen=True)
@@ -213,30 +204,22 @@ class FinetuneConfig:
     """
 
     method: str = "none"
-    critics: int = 2
+    critics: int = ranged(2, 1, 64)
     layer_norm: bool = True
-    target_noise: float = 0.2
-    target_noise_clip: float = 0.5
-    policy_delay: int = 2
-    residual_bound: float = 0.2
-    awr_temperature: float = 1.0
-    awr_max_weight: float = 20.0
-    tau: float = 0.0
-    n_step: int = 1
+    target_noise: float = ranged(0.2, 0.0, 2.0)
+    target_noise_clip: float = ranged(0.5, 0.0, 2.0)
+    policy_delay: int = ranged(2, 1, 100)
+    residual_bound: float = ranged(0.2, 0.0, 2.0, lo_open=True)
+    awr_temperature: float = ranged(1.0, 0.0, 100.0, lo_open=True)
+    awr_max_weight: float = ranged(20.0, 1.0, 1e6)
+    tau: float = ranged(0.0, 0.0, 1.0)
+    n_step: int = ranged(1, 1, 50)
     mc_lower_bound: bool = False
 
     def __post_init__(self) -> None:
         if self.method not in ("none", "ibrl", "residual", "awr"):
             raise ConfigError(f"finetune.method={self.method!r}; valid: none, ibrl, residual, awr")
-        _check_range("finetune.awr_temperature", self.awr_temperature, 0.0, 100.0, lo_open=True)
-        _check_range("finetune.awr_max_weight", self.awr_max_weight, 1.0, 1e6)
-        _check_range("finetune.tau", self.tau, 0.0, 1.0)
-        _check_range("finetune.n_step", self.n_step, 1, 50)
-        _check_range("finetune.critics", self.critics, 1, 64)
-        _check_range("finetune.target_noise", self.target_noise, 0.0, 2.0)
-        _check_range("finetune.target_noise_clip", self.target_noise_clip, 0.0, 2.0)
-        _check_range("finetune.policy_delay", self.policy_delay, 1, 100)
-        _check_range("finetune.residual_bound", self.residual_bound, 0.0, 2.0, lo_open=True)
+        check_ranges(self, "finetune")
 
 
 @dataclass(frozen=True)
@@ -257,26 +240,20 @@ class LoopConfig:
         worker_timeout: the longest wait for the worker's episodes before the run fails [s].
     """
 
-    epochs: int = 20
-    episodes_per_epoch: int = 100
-    episodes_per_update: int = 2
-    gradient_steps: int = 40
-    eval_episodes: int = 50
+    epochs: int = ranged(20, 0, 100_000)
+    episodes_per_epoch: int = ranged(100, 1, 100_000)
+    episodes_per_update: int = ranged(2, 1, 100_000)
+    gradient_steps: int = ranged(40, 0, 100_000)
+    eval_episodes: int = ranged(50, 0, 100_000)
     eval_seed: int = 1_000_000
-    threads: int = 1
+    threads: int = ranged(1, 1, 64)
     collector: str = "serial"
-    worker_timeout: float = 600.0
+    worker_timeout: float = ranged(600.0, 1.0, 86_400.0)
 
     def __post_init__(self) -> None:
         if self.collector not in ("serial", "process"):
             raise ConfigError(f"loop.collector={self.collector!r}; valid: serial, process")
-        _check_range("loop.worker_timeout", self.worker_timeout, 1.0, 86_400.0)
-        _check_range("loop.epochs", self.epochs, 0, 100_000)
-        _check_range("loop.episodes_per_epoch", self.episodes_per_epoch, 1, 100_000)
-        _check_range("loop.episodes_per_update", self.episodes_per_update, 1, 100_000)
-        _check_range("loop.gradient_steps", self.gradient_steps, 0, 100_000)
-        _check_range("loop.eval_episodes", self.eval_episodes, 0, 100_000)
-        _check_range("loop.threads", self.threads, 1, 64)
+        check_ranges(self, "loop")
         if self.episodes_per_epoch % self.episodes_per_update:
             raise ConfigError("loop.episodes_per_epoch must be a multiple of episodes_per_update")
 

@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 
-from anthro_stack.config import ConfigError, _check_range, load_dataclass
+from anthro_stack.config import ConfigError, _check_range, check_ranges, load_dataclass, ranged
 from anthro_stack.paths import controller_config_path
 from anthro_stack.robot import JOINTS
 from anthro_stack.targets.can import protocol as mit
@@ -35,32 +36,26 @@ class BusConfig:
 
     interface: str = "virtual"
     channel: str = "anthro_hil"
-    bitrate: float = 1_000_000.0
-    max_load: float = 0.8
-    control_rate: float = 250.0
-    reply_timeout: float = 0.02
-    enable_timeout: float = 0.2
-    max_temperature: float = 80.0
-    max_speed_factor: float = 2.0
+    bitrate: float = ranged(1_000_000.0, 10_000.0, 1_000_000.0)
+    max_load: float = ranged(0.8, 0.0, 1.0, lo_open=True)
+    control_rate: float = ranged(250.0, 1.0, 2000.0)
+    reply_timeout: float = ranged(0.02, 0.0005, 1.0)
+    enable_timeout: float = ranged(0.2, 0.001, 10.0)
+    max_temperature: float = ranged(80.0, 20.0, 200.0)
+    max_speed_factor: float = ranged(2.0, 1.0, 100.0)
     check_load: bool = True
     torque_feed_forward: bool = True
 
     def __post_init__(self) -> None:
-        _check_range("bus.bitrate", self.bitrate, 10_000.0, 1_000_000.0)
-        _check_range("bus.max_load", self.max_load, 0.0, 1.0, lo_open=True)
-        _check_range("bus.control_rate", self.control_rate, 1.0, 2000.0)
-        _check_range("bus.reply_timeout", self.reply_timeout, 0.0005, 1.0)
-        _check_range("bus.enable_timeout", self.enable_timeout, 0.001, 10.0)
-        _check_range("bus.max_temperature", self.max_temperature, 20.0, 200.0)
-        _check_range("bus.max_speed_factor", self.max_speed_factor, 1.0, 100.0)
+        check_ranges(self, "bus")
 
 
 @dataclass(frozen=True)
 class MotorConfig:
     """One motor: ids, MIT ranges, PD gains and the joint-to-motor transmission."""
 
-    can_id: int = 1
-    master_id: int = 17
+    can_id: int = ranged(1, 1, 0x7FF)
+    master_id: int = ranged(17, 0, 0x7FF)
     p_max: float = 12.5
     v_max: float = 30.0
     kp_max: float = 500.0
@@ -68,17 +63,16 @@ class MotorConfig:
     t_max: float = 10.0
     kp: float = 30.0
     kd: float = 1.0
-    transmission: float = 1.0
+    transmission: float = ranged(1.0, 1e-3, 1e4)
 
     def __post_init__(self) -> None:
-        _check_range("motor.can_id", self.can_id, 1, 0x7FF)
-        _check_range("motor.master_id", self.master_id, 0, 0x7FF)
+        check_ranges(self, "motor")
         _check_range("motor.kp", self.kp, 0.0, self.kp_max)
         _check_range("motor.kd", self.kd, 0.0, self.kd_max)
-        _check_range("motor.transmission", self.transmission, 1e-3, 1e4)
 
-    @property
+    @cached_property
     def ranges(self) -> MotorRanges:
+        """The firmware's MIT ranges (built once per motor, not per frame)."""
         return MotorRanges(self.p_max, self.v_max, self.kp_max, self.kd_max, self.t_max)
 
     def joint_space(self) -> JointSpaceMotor:
