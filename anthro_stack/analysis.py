@@ -60,17 +60,23 @@ def analyze_run(run: Path, episodes: int = 50, seed: int = 1_000_000) -> list[Ep
     from anthro_stack.config import from_dict
     from anthro_stack.envs import ENV_IDS
     from anthro_stack.envs.layout import observation_size
-    from anthro_stack.rl.config import TrainConfig
+    from anthro_stack.rl.config import TrainConfig, discount
     from anthro_stack.rl.train import load_checkpoint, make_agent
 
     state = load_checkpoint(Path(run) / "checkpoint.pt")
     cfg = from_dict(TrainConfig, json.loads(state["config"]))
-    gamma = cfg.ddpg.gamma if cfg.ddpg.gamma > 0 else 1.0 - 1.0 / 150
+    # the run's own env: its observation option and its randomization profile
+    env = gym.make(
+        ENV_IDS[cfg.task],
+        command_state=cfg.command_state,
+        randomization=cfg.randomization.profile,
+    )
+    assert env.spec is not None and env.spec.max_episode_steps, "registered with a time limit"
+    gamma = discount(cfg.ddpg, env.spec.max_episode_steps)
     agent = make_agent(cfg, observation_size(cfg.task, cfg.command_state), 3, 4, gamma)
     agent.load_state_dict(state["agent"])
     epoch = int(state["epoch"])
     limit = cfg.schedule.limit(max(epoch - 1, 0))
-    env = gym.make(ENV_IDS[cfg.task], command_state=cfg.command_state)
     compute_reward = env.unwrapped.compute_reward  # type: ignore[attr-defined]
     out = []
     for i in range(episodes):

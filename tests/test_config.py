@@ -20,7 +20,6 @@ def test_shipped_config_loads():
     assert cfg.rates.ticks_per_action == 20
 
 
-
 def test_the_paper_schedule_lives_in_the_paper_presets_alone():
     from anthro_stack.config import DEFAULT_CLIP_LIMIT
     from anthro_stack.paths import data_dir

@@ -26,7 +26,7 @@ def package_run(
     cfg = from_dict(TrainConfig, json.loads(state["config"]))
     layout = layout_dict(cfg.task, cfg.command_state)
     n_obs = int(layout["policy_input_size"]) - 3  # type: ignore[call-overload]
-    agent = make_agent(cfg, n_obs, 3, 4, gamma=0.98)  # (the discount is not used here)
+    agent = make_agent(cfg, n_obs, 3, 4)  # acts only: no discount
     agent.load_state_dict(state["agent"])
     network: dict[str, Any] = {"kind": "mlp"}
     module: nn.Module = agent.actor

@@ -110,10 +110,10 @@ def _make_agent(env: gym.Env, cfg: TrainConfig) -> DDPG:
     n = int(space["observation"].shape[0])  # type: ignore[index]
     k = int(space["desired_goal"].shape[0])  # type: ignore[index]
     a = int(env.action_space.shape[0])  # type: ignore[index]
-    # the worker only acts: the discount is never used here
+    # the worker only acts: an agent without a discount
     if cfg.finetune.method != "none":
-        return FinetuneAgent(n, k, a, cfg.ddpg, cfg.demo, 0.5, cfg.finetune)
-    return DDPG(n, k, a, cfg.ddpg, cfg.demo, 0.5)
+        return FinetuneAgent(n, k, a, cfg.ddpg, cfg.demo, None, cfg.finetune)
+    return DDPG(n, k, a, cfg.ddpg, cfg.demo)
 
 
 def _worker(conn: Any, make_env: Callable[[], gym.Env], cfg: TrainConfig, run_seed: int) -> None:

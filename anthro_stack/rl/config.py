@@ -298,5 +298,13 @@ class TrainConfig:
         return hashlib.sha256(json.dumps(self.to_dict(), sort_keys=True).encode()).hexdigest()
 
 
+def discount(cfg: DDPGConfig, horizon: int) -> float:
+    """The run's discount: ``ddpg.gamma``, or ``1 - 1/horizon`` when it is 0 (the reference
+    implementations' choice; ``horizon`` = the env's episode length in steps)."""
+    if horizon < 1:
+        raise ValueError(f"horizon must be >= 1 step, got {horizon}")
+    return cfg.gamma if cfg.gamma > 0 else 1.0 - 1.0 / horizon
+
+
 def load_train_config(path: Path) -> TrainConfig:
     return load_dataclass(TrainConfig, path)

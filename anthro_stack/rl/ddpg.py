@@ -96,7 +96,12 @@ class Critic(nn.Module):
 
 
 class DDPG:
-    """Networks, optimizers and normalizers of one agent."""
+    """Networks, optimizers and normalizers of one agent.
+
+    ``gamma`` (the discount, :func:`anthro_stack.rl.config.discount`) is needed to learn;
+    an agent made only to act (a collector worker, export) is built without one, and its
+    learning methods refuse to run.
+    """
 
     def __init__(
         self,
@@ -105,9 +110,10 @@ class DDPG:
         action_size: int,
         cfg: DDPGConfig,
         demo: DemoConfig,
-        gamma: float,
+        gamma: float | None = None,
     ) -> None:
-        self.cfg, self.demo, self.gamma = cfg, demo, gamma
+        self.cfg, self.demo = cfg, demo
+        self._gamma = gamma
         inp = obs_size + goal_size
         self.actor = Actor(inp, action_size, cfg.hidden, cfg.layers)
         self.critic = Critic(inp, action_size, cfg.hidden, cfg.layers)
@@ -122,6 +128,12 @@ class DDPG:
         self.g_norm = Normalizer(goal_size, cfg.clip_norm)
         #: the numerics the gradient steps run in ("fp32" or "bf16"; ddpg.precision resolved)
         self.precision = resolve_precision(cfg.precision)
+
+    @property
+    def gamma(self) -> float:
+        if self._gamma is None:
+            raise RuntimeError("this agent was built to act only (no discount): it cannot learn")
+        return self._gamma
 
     def autocast(self) -> contextlib.AbstractContextManager[object]:
         """bf16 autocast for a gradient step when ``precision`` says so (acting stays fp32)."""

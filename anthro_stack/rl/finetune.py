@@ -139,7 +139,7 @@ class FinetuneAgent(DDPG):
         action_size: int,
         cfg: DDPGConfig,
         demo: DemoConfig,
-        gamma: float,
+        gamma: float | None,
         ft: FinetuneConfig,
     ) -> None:
         super().__init__(obs_size, goal_size, action_size, cfg, demo, gamma)

@@ -31,7 +31,7 @@ from tqdm import tqdm
 
 from anthro_stack.fileio import atomic_path
 from anthro_stack.rl.collector import EpisodeJob, ProcessCollector, run_episode
-from anthro_stack.rl.config import TrainConfig
+from anthro_stack.rl.config import TrainConfig, discount
 from anthro_stack.rl.ddpg import DDPG, cpu_bf16_flags
 from anthro_stack.rl.finetune import FinetuneAgent
 from anthro_stack.rl.her import Batch, EpisodeBuffer
@@ -68,8 +68,11 @@ class Demonstrations:
     a: np.ndarray
 
 
-def make_agent(cfg: TrainConfig, n_obs: int, n_goal: int, n_action: int, gamma: float) -> DDPG:
-    """The run's agent: plain DDPG, or the fine-tuning agent when ``finetune.method`` says so."""
+def make_agent(
+    cfg: TrainConfig, n_obs: int, n_goal: int, n_action: int, gamma: float | None = None
+) -> DDPG:
+    """The run's agent: plain DDPG, or the fine-tuning agent when ``finetune.method`` says so
+    (``gamma``: the discount to learn with; None for an agent that only acts)."""
     if cfg.finetune.method == "none":
         return DDPG(n_obs, n_goal, n_action, cfg.ddpg, cfg.demo, gamma)
     return FinetuneAgent(n_obs, n_goal, n_action, cfg.ddpg, cfg.demo, gamma, cfg.finetune)
@@ -102,7 +105,7 @@ class Trainer:
         n = int(space["observation"].shape[0])  # type: ignore[index]
         self.goal_size = int(space["desired_goal"].shape[0])  # type: ignore[index]
         self.action_size = int(self.env.action_space.shape[0])  # type: ignore[index]
-        gamma = cfg.ddpg.gamma if cfg.ddpg.gamma > 0 else 1.0 - 1.0 / self.T
+        gamma = discount(cfg.ddpg, self.T)
         self.agent = make_agent(cfg, n, self.goal_size, self.action_size, gamma)
         self.buffer = EpisodeBuffer(
             cfg.her.buffer_episodes, self.T, n, self.goal_size, self.action_size
