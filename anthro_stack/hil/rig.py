@@ -325,22 +325,24 @@ class MockRig(threading.Thread):
 
 
 class BusOffWrapper(can.BusABC):
-    """A host bus whose sends fail once ``failing`` is set (bus-off injection)."""
+    """A host bus whose sends fail once ``failing`` is set (bus-off injection); a python-can
+    bus by its contract: received frames come through ``_recv_internal``."""
 
     def __init__(self, inner: can.BusABC) -> None:
         self.inner = inner
         self.failing = False
         self.channel_info = "bus-off wrapper"
-        self._periodic_tasks = []  # BusABC bookkeeping
-        self._filters = None
+        super().__init__(channel=getattr(inner, "channel_info", "inner"))
 
     def send(self, msg: can.Message, timeout: float | None = None) -> None:
         if self.failing:
             raise can.CanOperationError("bus off (injected)")
         self.inner.send(msg, timeout)
 
-    def recv(self, timeout: float | None = None) -> can.Message | None:
-        return self.inner.recv(timeout)
+    def _recv_internal(self, timeout: float | None) -> tuple[can.Message | None, bool]:
+        # the inner bus already applied its filters (none are set on this wrapper)
+        return self.inner.recv(timeout), True
 
     def shutdown(self) -> None:
+        super().shutdown()
         self.inner.shutdown()
