@@ -312,18 +312,29 @@ RANDOMIZE_HELP = (
 
 def cmd_robustness(args: argparse.Namespace) -> int:
     from anthro_stack import robustness
+    from anthro_stack.fileio import write_bytes_atomic
 
-    policy = args.policy or _default_policy(args.task)
+    policies = args.policy or [_default_policy(args.task)]
+    if len(policies) > 1 and args.out is None:
+        raise ValueError("--out is needed with several --policy (one report folder each)")
     factors = None if args.factors is None else [f for f in args.factors.split(",") if f]
     profiles = tuple(p for p in args.profiles.split(",") if p)
-    rows = robustness.sweep(args.task, policy, args.episodes, args.seed, factors, profiles)
-    out = Path(args.out) if args.out else Path(policy) / "robustness"
-    title = f"{args.task}, policy {policy}"
-    for path in robustness.write_report(rows, out, title):
+    results: dict[str, list[robustness.Row]] = {}
+    for i, policy in enumerate(policies):
+        rows = robustness.sweep(args.task, policy, args.episodes, args.seed, factors, profiles)
+        results[policy] = rows
+        out = Path(policy) / "robustness" if args.out is None else Path(args.out)
+        if len(policies) > 1:
+            out = out / f"{i}_{Path(policy).name}"
+        for path in robustness.write_report(rows, out, f"{args.task}, policy {policy}"):
+            print(f"wrote {path}")
+        for r in rows:
+            if not r.condition.factor:
+                print(f"  {policy}, {r.condition.name}: success {100 * r.success_rate:.1f} %")
+    if len(policies) > 1:
+        path = Path(args.out) / "comparison.md"
+        write_bytes_atomic(path, robustness.comparison(results).encode())
         print(f"wrote {path}")
-    for r in rows:
-        if not r.condition.factor:
-            print(f"  {r.condition.name}: success {100 * r.success_rate:.1f} %")
     return 0
 
 
@@ -444,7 +455,12 @@ def build_parser() -> argparse.ArgumentParser:
         "robustness", help="success under each perturbation factor alone and whole profiles"
     )
     p.add_argument("--task", choices=["push", "pick_and_place"], default="push")
-    p.add_argument("--policy", default=None, help="policy folder or 'expert'")
+    p.add_argument(
+        "--policy",
+        action="append",
+        default=None,
+        help="policy folder or 'expert'; repeat to compare policies side by side",
+    )
     p.add_argument("--episodes", type=int, default=20, help="episodes per condition")
     p.add_argument("--seed", type=int, default=6_000_000, help="first reset seed")
     p.add_argument(

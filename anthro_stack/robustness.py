@@ -174,3 +174,21 @@ def write_report(rows: list[Row], out: Path, title: str) -> list[Path]:
         Path(tmp).write_text(markdown(rows, title))
     plot(rows, paths[2], title)
     return paths
+
+
+def comparison(results: dict[str, list[Row]]) -> str:
+    """Markdown: success of each policy (column) under each whole-profile condition (row),
+    all on the same seeds."""
+    names = list(results)
+    conditions_ = [r.condition.name for r in next(iter(results.values())) if not r.condition.factor]
+    n = next(iter(results.values()))[0].episodes
+    lines = [f"Success (mean return) over {n} episodes, the same seeds for every cell.", "",
+             "| condition | " + " | ".join(f"`{p}`" for p in names) + " |",
+             "|---|" + "---|" * len(names)]  # fmt: skip
+    for c in conditions_:
+        cells = []
+        for p in names:
+            r = next(x for x in results[p] if x.condition.name == c)
+            cells.append(f"{100 * r.success_rate:.0f} % ({r.mean_return:.1f})")
+        lines.append(f"| {c} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"

@@ -305,3 +305,19 @@ def test_model_card_names_the_training_profile_and_the_robustness_summary(tmp_pa
     assert "randomization profile `realistic`" in card
     assert "| profile realistic | 75 % | -30.0 |" in card
     assert "object.delay=0.1" not in card  # the per-factor table stays in robustness.md
+
+
+def test_comparison_puts_policies_side_by_side_on_whole_profiles():
+    from anthro_stack import robustness
+
+    def rows(nominal: float, realistic: float) -> list:
+        c = robustness.Condition
+        return [
+            robustness.Row(c("nominal", NOMINAL), 10, nominal, -20.0, 19.0),
+            robustness.Row(c("object.delay=0.1", NOMINAL, "object.delay", 0.1), 10, 0.1, -90, 9),
+            robustness.Row(c("profile realistic", NOMINAL), 10, realistic, -30.0, 25.0),
+        ]
+
+    table = robustness.comparison({"a": rows(1.0, 0.8), "b": rows(0.9, 0.95)})
+    assert "| profile realistic | 80 % (-30.0) | 95 % (-30.0) |" in table
+    assert "object.delay" not in table
