@@ -60,11 +60,11 @@ def analyze_run(run: Path, episodes: int = 50, seed: int = 1_000_000) -> list[Ep
     from anthro_stack.config import from_dict
     from anthro_stack.envs import ENV_IDS
     from anthro_stack.envs.layout import observation_size
-    from anthro_stack.rl.config import TrainConfig, discount
+    from anthro_stack.rl.config import TrainConfig, discount, migrate_config
     from anthro_stack.rl.train import load_checkpoint, make_agent
 
     state = load_checkpoint(Path(run) / "checkpoint.pt")
-    cfg = from_dict(TrainConfig, json.loads(state["config"]))
+    cfg = from_dict(TrainConfig, migrate_config(json.loads(state["config"])))
     # the run's own env: its observation option and its randomization profile
     env = gym.make(
         ENV_IDS[cfg.task],

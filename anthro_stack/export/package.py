@@ -11,7 +11,7 @@ from torch import nn
 from anthro_stack.config import load_controller_config
 from anthro_stack.envs.layout import LAYOUT_VERSION, layout_dict
 from anthro_stack.export.policy import save_policy
-from anthro_stack.rl.config import TrainConfig
+from anthro_stack.rl.config import TrainConfig, migrate_config
 from anthro_stack.rl.finetune import FinetuneAgent
 from anthro_stack.rl.train import load_checkpoint, make_agent
 
@@ -23,7 +23,7 @@ def package_run(
     from anthro_stack.config import from_dict
 
     state = load_checkpoint(Path(run) / "checkpoint.pt")
-    cfg = from_dict(TrainConfig, json.loads(state["config"]))
+    cfg = from_dict(TrainConfig, migrate_config(json.loads(state["config"])))
     layout = layout_dict(cfg.task, cfg.command_state)
     n_obs = int(layout["policy_input_size"]) - 3  # type: ignore[call-overload]
     agent = make_agent(cfg, n_obs, 3, 4)  # acts only: no discount

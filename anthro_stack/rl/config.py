@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from typing import Any
 
 from anthro_stack.config import (
     ClipSchedule,
@@ -94,45 +96,36 @@ class HERConfig:
 
 
 @dataclass(frozen=True)
-class DemoConfig:
-    """Use of the expert dataset.
+class BCConfig:
+    """Mode "bc" of the demonstrations (Nair et al.): a separate demonstration buffer, a
+    behaviour-cloning loss on it, optional pre-training and a late start of the RL term.
 
     Attributes:
-        mode: ``"none"``; ``"init"`` - the paper's Expert Data Initialization: the episodes are
-            put into the replay buffer before training; ``"bc"`` - Nair et al.: a separate
-            demonstration buffer, a behaviour-cloning loss on it and the Q-filter (BC only
-            where the critic rates the demo action above the actor's).
-        episodes: how many expert episodes to use (0: all).
-        bc_weight: weight of the BC loss relative to the Q loss (mode "bc").
-        demo_batch_size: demo transitions added to each batch (mode "bc").
-        q_filter: apply the Q-filter (mode "bc").
-        recorded_clip_limit: clip limit the expert data were recorded with [m per step];
-            demo actions are rescaled to the run's clip limit at epoch 0 (``a * recorded /
-            limit``, clipped to [-1, 1]), so they keep their meaning in metres.
-        relabel: HER-relabel the demonstration batches too (mode "bc"); False keeps the
-            expert's own goals, the only goals its actions were chosen for.
-        pretrain_bc_steps: plain behaviour-cloning steps of the actor on the demonstrations
-            (their own goals, batches of ``ddpg.batch_size``) before epoch 0 (mode "bc").
+        bc_weight: weight of the BC loss relative to the Q loss.
+        demo_batch_size: demo transitions added to each batch.
+        q_filter: the Q-filter: BC only where the critic rates the demo action above the
+            actor's.
+        relabel: HER-relabel the demonstration batches too; False keeps the expert's own
+            goals, the only goals its actions were chosen for.
         q_normalize: divide the actor's Q term by the batch's mean |Q| (TD3+BC, Fujimoto and
             Gu 2021) so that ``bc_weight`` is a scale-free balance between following the critic
-            and staying near the demonstrations (mode "bc").
+            and staying near the demonstrations.
         rl_start_epoch: before this epoch the actor learns from the BC loss only (the critic
             learns from the start), so a pre-trained actor is first evaluated by a critic that
-            has seen its own episodes (mode "bc").
+            has seen its own episodes.
         rl_lr_actor: the actor's Adam learning rate from ``rl_start_epoch`` on (0: keep
             ``ddpg.lr_actor``), so the RL term can move a pre-trained actor slowly while the
-            pre-training itself runs at the full rate (mode "bc").
+            pre-training itself runs at the full rate.
+        pretrain_bc_steps: plain behaviour-cloning steps of the actor on the demonstrations
+            (their own goals, batches of ``ddpg.batch_size``) before epoch 0.
         pretrain_critic_steps: critic-only steps after that (policy evaluation of the
             pre-trained actor on HER-relabelled demonstration batches, target networks
             updated as in training), so the actor's first updates follow a fitted critic.
     """
 
-    mode: str = "none"
-    episodes: int = ranged(0, 0, 10_000_000)
     bc_weight: float = ranged(1.0, 0.0, 1000.0)
     demo_batch_size: int = ranged(128, 1, 65536)
     q_filter: bool = True
-    recorded_clip_limit: float = 0.5
     relabel: bool = True
     q_normalize: bool = False
     rl_start_epoch: int = ranged(0, 0, 100_000)
@@ -141,19 +134,50 @@ class DemoConfig:
     pretrain_critic_steps: int = ranged(0, 0, 10_000_000)
 
     def __post_init__(self) -> None:
+        check_ranges(self, "demo.bc")
+
+
+@dataclass(frozen=True)
+class DemoConfig:
+    """Use of the expert dataset.
+
+    Attributes:
+        mode: ``"none"``; ``"init"`` - the paper's Expert Data Initialization: the episodes are
+            put into the replay buffer before training; ``"bc"`` - a demonstration buffer and a
+            behaviour-cloning loss, set in ``bc`` (:class:`BCConfig`).
+        episodes: how many expert episodes to use (0: all).
+        recorded_clip_limit: clip limit the expert data were recorded with [m per step];
+            demo actions are rescaled to the run's clip limit at epoch 0 (``a * recorded /
+            limit``, clipped to [-1, 1]), so they keep their meaning in metres.
+        bc: the settings of mode "bc" (a preset's ``[demo.bc]`` table).
+    """
+
+    mode: str = "none"
+    episodes: int = ranged(0, 0, 10_000_000)
+    recorded_clip_limit: float = 0.5
+    bc: BCConfig = field(default_factory=BCConfig)
+
+    def __post_init__(self) -> None:
         if self.mode not in ("none", "init", "bc"):
             raise ConfigError(f"demo.mode={self.mode!r}; valid: none, init, bc")
         check_ranges(self, "demo")
-        if self.mode != "bc" and (
-            self.pretrain_bc_steps
-            or self.pretrain_critic_steps
-            or self.rl_start_epoch
-            or self.rl_lr_actor
-        ):
-            raise ConfigError(
-                "demo.pretrain_* steps, demo.rl_start_epoch and demo.rl_lr_actor need "
-                'demo.mode = "bc"'
-            )
+        if self.mode != "bc" and self.bc != BCConfig():
+            raise ConfigError('the [demo.bc] settings need demo.mode = "bc"')
+
+
+#: the fields that moved from [demo] into [demo.bc] (stored configs of older runs)
+_BC_KEYS = tuple(f.name for f in dataclasses.fields(BCConfig))
+
+
+def migrate_config(table: dict[str, Any]) -> dict[str, Any]:
+    """A stored training config (a checkpoint's, a policy's metadata) in today's layout: the
+    mode-"bc" settings that older runs kept flat in ``demo`` move into ``demo.bc``."""
+    demo = dict(table.get("demo", {}))
+    moved = {k: demo.pop(k) for k in _BC_KEYS if k in demo}
+    if moved:
+        demo["bc"] = {**demo.get("bc", {}), **moved}
+        table = {**table, "demo": demo}
+    return table
 
 
 @dataclass(frozen=True)
@@ -183,7 +207,7 @@ class FinetuneConfig:
             its action and the RL actor's the critics rate higher; ``"residual"`` - a bounded,
             zero-initialised residual on the frozen cloned actor; ``"awr"`` - the actor
             regresses onto buffer actions weighted by their advantage. All switch on at
-            ``demo.rl_start_epoch`` (the actor is cloned until then).
+            ``demo.bc.rl_start_epoch`` (the actor is cloned until then).
         critics: size of the critic ensemble; the TD target takes the minimum (TD3: 2).
         layer_norm: LayerNorm after every hidden layer of the critics.
         target_noise: std of the Gaussian noise on the target action [action units] (TD3).

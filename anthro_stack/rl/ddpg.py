@@ -10,7 +10,7 @@ normalized, clipped ``[o, g]``. One gradient step on a batch (o, g, a, r, o'):
     L_\pi = -\mathrm{mean}\, Q(o, g, \pi(o, g)) + \lambda\, \mathrm{mean}\, \pi(o, g)^2
             \ [+ \text{BC term on demonstrations}]
 
-With demonstrations and ``demo.q_normalize``, the Q term is divided by the batch's mean
+With demonstrations and ``demo.bc.q_normalize``, the Q term is divided by the batch's mean
 :math:`|Q|` (TD3+BC), so the BC weight is a fixed balance against it.
 
 Episodes are truncated, never terminated, so there is no terminal mask. Target networks follow
@@ -186,7 +186,7 @@ class DDPG:
             with frozen(self.critic):
                 q_pi = self.critic(x, pi)
             rl_loss = -q_pi.mean()
-            if demo_batch is not None and self.demo.q_normalize:
+            if demo_batch is not None and self.demo.bc.q_normalize:
                 # TD3+BC's scaling: the Q term divided by the batch's mean |Q| (no gradient),
                 # so bc_weight sets the balance whatever the scale of the returns.
                 rl_loss = rl_loss / q_pi.abs().mean().detach().clamp(min=1e-6)
@@ -196,11 +196,11 @@ class DDPG:
             n = demo_batch.o.shape[0]
             pi_d, a_d, x_d = pi[-n:], a[-n:], x[-n:]
             mask = torch.ones(n)
-            if self.demo.q_filter:
+            if self.demo.bc.q_filter:
                 with torch.no_grad():
                     mask = (self.critic(x_d, a_d) > self.critic(x_d, pi_d)).float()
             bc_loss = (mask * (pi_d - a_d).pow(2).sum(-1)).sum() / n
-            actor_loss = actor_loss + self.demo.bc_weight * bc_loss
+            actor_loss = actor_loss + self.demo.bc.bc_weight * bc_loss
         self.actor_opt.zero_grad()
         actor_loss.backward()
         self.actor_opt.step()

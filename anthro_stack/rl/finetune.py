@@ -177,7 +177,7 @@ class FinetuneAgent(DDPG):
             self.actor = residual  # type: ignore[assignment]
         else:  # ibrl: the RL actor starts as a copy of the cloned one
             params = self.actor.parameters()
-        lr = self.demo.rl_lr_actor or self.cfg.lr_actor
+        lr = self.demo.bc.rl_lr_actor or self.cfg.lr_actor
         self.actor_opt = torch.optim.Adam(params, lr=lr, fused=True)
         self.actor_target = copy.deepcopy(self.actor)
         self.finetuning = True
@@ -285,14 +285,14 @@ class FinetuneAgent(DDPG):
             with frozen(self.critic):
                 q_pi = self.critic(x, pi).mean(dim=0)
             rl_loss = -q_pi.mean()
-            if demo_batch is not None and self.demo.q_normalize:
+            if demo_batch is not None and self.demo.bc.q_normalize:
                 rl_loss = rl_loss / q_pi.abs().mean().detach().clamp(min=1e-6)
             actor_loss = rl_loss + self.cfg.action_l2 * pi.pow(2).mean()
         bc_loss = torch.zeros(())
-        if demo_batch is not None and (self.demo.bc_weight > 0 or not self.finetuning):
+        if demo_batch is not None and (self.demo.bc.bc_weight > 0 or not self.finetuning):
             n = demo_batch.o.shape[0]
             bc_loss = (pi[-n:] - a[-n:]).pow(2).sum(-1).mean()
-            weight = self.demo.bc_weight if self.demo.bc_weight > 0 else 1.0
+            weight = self.demo.bc.bc_weight if self.demo.bc.bc_weight > 0 else 1.0
             actor_loss = actor_loss + weight * bc_loss
         if actor_loss.requires_grad:
             self.actor_opt.zero_grad()

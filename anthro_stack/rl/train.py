@@ -29,9 +29,10 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
+from anthro_stack.config import from_dict
 from anthro_stack.fileio import atomic_path
 from anthro_stack.rl.collector import EpisodeJob, ProcessCollector, run_episode
-from anthro_stack.rl.config import TrainConfig, discount
+from anthro_stack.rl.config import TrainConfig, discount, migrate_config
 from anthro_stack.rl.ddpg import DDPG, cpu_bf16_flags
 from anthro_stack.rl.finetune import FinetuneAgent
 from anthro_stack.rl.her import Batch, EpisodeBuffer
@@ -159,16 +160,18 @@ class Trainer:
         demo, buf = self.cfg.demo, self.demo_buffer
         nan = float("nan")
         out = {"bc_loss": nan, "critic_loss": nan, "q_mean": nan, "success_rate": nan}
-        if buf is None or not (demo.pretrain_bc_steps or demo.pretrain_critic_steps):
+        if buf is None or not (demo.bc.pretrain_bc_steps or demo.bc.pretrain_critic_steps):
             return out
         n, p = self.cfg.ddpg.batch_size, self.cfg.her.relabel_probability
-        for _ in tqdm(range(demo.pretrain_bc_steps), "pretrain actor (BC)", disable=not progress):
+        for _ in tqdm(
+            range(demo.bc.pretrain_bc_steps), "pretrain actor (BC)", disable=not progress
+        ):
             out["bc_loss"] = self.agent.behaviour_cloning_step(
                 buf.sample(n, self.rng, self.compute_reward, 0.0)
             )
             self.gradient_steps += 1
         self.agent.sync_targets()
-        steps = demo.pretrain_critic_steps
+        steps = demo.bc.pretrain_critic_steps
         for i in tqdm(range(steps), "pretrain critic", disable=not progress):
             out.update(self.agent.update_critic(self._sample(buf, n, p)))
             self.gradient_steps += 1
@@ -251,9 +254,11 @@ class Trainer:
             demo = None
             if self.demo_buffer is not None:
                 demo = self._sample(
-                    self.demo_buffer, cfg.demo.demo_batch_size, p if cfg.demo.relabel else 0.0
+                    self.demo_buffer, cfg.demo.bc.demo_batch_size, p if cfg.demo.bc.relabel else 0.0
                 )
-            losses.append(self.agent.update(batch, demo, rl=self.epoch >= cfg.demo.rl_start_epoch))
+            losses.append(
+                self.agent.update(batch, demo, rl=self.epoch >= cfg.demo.bc.rl_start_epoch)
+            )
             self.gradient_steps += 1
         self.agent.update_targets()
 
@@ -264,11 +269,11 @@ class Trainer:
         episodes of every epoch are collected with the current actor."""
         cfg = self.cfg
         limit = cfg.schedule.limit(self.epoch)
-        if isinstance(self.agent, FinetuneAgent) and self.epoch >= cfg.demo.rl_start_epoch:
+        if isinstance(self.agent, FinetuneAgent) and self.epoch >= cfg.demo.bc.rl_start_epoch:
             self.agent.start_finetuning()  # before this epoch's first episode is stored
-        if cfg.demo.rl_lr_actor and self.epoch >= cfg.demo.rl_start_epoch:
+        if cfg.demo.bc.rl_lr_actor and self.epoch >= cfg.demo.bc.rl_start_epoch:
             for group in self.agent.actor_opt.param_groups:
-                group["lr"] = cfg.demo.rl_lr_actor
+                group["lr"] = cfg.demo.bc.rl_lr_actor
         t0 = time.perf_counter()
         losses: list[dict[str, float]] = []
         steps0 = self.env_steps
@@ -357,7 +362,10 @@ class Trainer:
         path = self.out / CHECKPOINT
         state = load_checkpoint(path)
         # The epoch budget is the one setting a resumed run may change (to train longer).
-        saved, wanted = json.loads(state["config"]), json.loads(json.dumps(self.cfg.to_dict()))
+        # (a stored config in today's layout, fields added since at their defaults)
+        stored = from_dict(TrainConfig, migrate_config(json.loads(state["config"])))
+        saved = json.loads(json.dumps(stored.to_dict()))
+        wanted = json.loads(json.dumps(self.cfg.to_dict()))
         saved["loop"].pop("epochs", None)
         wanted["loop"].pop("epochs", None)
         if saved != wanted:
@@ -439,7 +447,7 @@ def train(
                 )
             t0 = time.perf_counter()
             pre = trainer.pretrain(progress)
-            if cfg.demo.pretrain_bc_steps or cfg.demo.pretrain_critic_steps:
+            if cfg.demo.bc.pretrain_bc_steps or cfg.demo.bc.pretrain_critic_steps:
                 with open(out / "pretrain.json", "w") as f:
                     json.dump({**pre, "wall_s": time.perf_counter() - t0}, f, indent=2)
             # A checkpoint before epoch 0: a resume continues from here without pre-training

@@ -11,7 +11,7 @@ import pytest
 import torch
 
 from anthro_stack.config import ConfigError
-from anthro_stack.rl.config import DemoConfig, FinetuneConfig, TrainConfig
+from anthro_stack.rl.config import BCConfig, DemoConfig, FinetuneConfig, TrainConfig
 from anthro_stack.rl.finetune import CriticEnsemble, FinetuneAgent
 from anthro_stack.rl.train import Trainer, train
 from tests.rl.test_learning import TINY, make_point_reach, point_reach_demos
@@ -21,8 +21,8 @@ def finetune_config(method: str, **loop: int) -> TrainConfig:
     return dataclasses.replace(
         TINY,
         demo=DemoConfig(
-            mode="bc", recorded_clip_limit=0.5, pretrain_bc_steps=300, rl_start_epoch=1,
-            bc_weight=0.0,
+            mode="bc", recorded_clip_limit=0.5,
+            bc=BCConfig(pretrain_bc_steps=300, rl_start_epoch=1, bc_weight=0.0),
         ),
         finetune=FinetuneConfig(method=method, residual_bound=0.2),
         loop=dataclasses.replace(

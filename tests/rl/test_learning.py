@@ -12,7 +12,14 @@ import pytest
 import torch
 
 from anthro_stack.config import ConfigError
-from anthro_stack.rl.config import DDPGConfig, DemoConfig, HERConfig, LoopConfig, TrainConfig
+from anthro_stack.rl.config import (
+    BCConfig,
+    DDPGConfig,
+    DemoConfig,
+    HERConfig,
+    LoopConfig,
+    TrainConfig,
+)
 from anthro_stack.rl.train import CheckpointError, Demonstrations, Trainer, load_checkpoint, train
 
 
@@ -132,8 +139,7 @@ def test_behaviour_cloning_pretraining_imitates_the_expert(tmp_path: Path):
         demo=DemoConfig(
             mode="bc",
             recorded_clip_limit=0.5,
-            pretrain_bc_steps=400,
-            pretrain_critic_steps=40,
+            bc=BCConfig(pretrain_bc_steps=400, pretrain_critic_steps=40),
         ),
     )
     trainer = Trainer(
@@ -151,18 +157,18 @@ def test_behaviour_cloning_pretraining_imitates_the_expert(tmp_path: Path):
 
 
 def test_pretraining_needs_the_bc_mode():
-    with pytest.raises(ConfigError, match="pretrain"):
-        DemoConfig(mode="init", pretrain_bc_steps=10)
+    with pytest.raises(ConfigError, match=r'demo\.bc\] settings need demo.mode = "bc"'):
+        DemoConfig(mode="init", bc=BCConfig(pretrain_bc_steps=10))
 
 
 def test_rl_phase_actor_learning_rate(tmp_path: Path):
-    """demo.rl_lr_actor takes over from demo.rl_start_epoch on; before, ddpg.lr_actor."""
-    with pytest.raises(ConfigError, match="rl_lr_actor"):
-        DemoConfig(mode="init", rl_lr_actor=1e-4)
+    """demo.bc.rl_lr_actor takes over from demo.bc.rl_start_epoch on; before, ddpg.lr_actor."""
+    with pytest.raises(ConfigError, match=r"demo\.bc"):
+        DemoConfig(mode="init", bc=BCConfig(rl_lr_actor=1e-4))
     cfg = dataclasses.replace(
         TINY,
         ddpg=dataclasses.replace(TINY.ddpg, lr_actor=1e-3),
-        demo=DemoConfig(mode="bc", rl_start_epoch=1, rl_lr_actor=1e-4),
+        demo=DemoConfig(mode="bc", bc=BCConfig(rl_start_epoch=1, rl_lr_actor=1e-4)),
         loop=dataclasses.replace(TINY.loop, episodes_per_epoch=2, eval_episodes=1),
     )
     trainer = Trainer(cfg, make_point_reach, tmp_path, 0, point_reach_demos(4))
@@ -218,7 +224,7 @@ def test_process_collector_run_learns_and_resumes(tmp_path: Path):
 
 
 def test_pretraining_alone_writes_a_checkpoint_that_resumes(tmp_path: Path):
-    demo = DemoConfig(mode="bc", recorded_clip_limit=0.5, pretrain_bc_steps=50)
+    demo = DemoConfig(mode="bc", recorded_clip_limit=0.5, bc=BCConfig(pretrain_bc_steps=50))
     loop = dataclasses.replace(TINY.loop, epochs=0, episodes_per_epoch=2, eval_episodes=2)
     cfg = dataclasses.replace(TINY, demo=demo, loop=loop)
     demos = point_reach_demos(5)
@@ -341,3 +347,13 @@ def test_bf16_precision_trains_in_fp32_numbers_and_is_recorded(tmp_path: Path):
     assert saved["precision_resolved"] == "bf16" and isinstance(saved["cpu_bf16_flags"], list)
     state = load_checkpoint(tmp_path / "run" / "checkpoint.pt")
     assert all(v.dtype == torch.float32 for v in state["agent"]["actor"].values())
+
+
+def test_a_stored_config_of_the_flat_demo_layout_migrates():
+    from anthro_stack.config import from_dict
+    from anthro_stack.rl.config import migrate_config
+
+    old = {"task": "push", "demo": {"mode": "bc", "episodes": 10, "bc_weight": 2.0}}
+    cfg = from_dict(TrainConfig, migrate_config(old))
+    assert cfg.demo.bc.bc_weight == 2.0 and cfg.demo.episodes == 10
+    assert old["demo"]["bc_weight"] == 2.0  # the stored table itself is left as it was
