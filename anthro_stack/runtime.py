@@ -48,8 +48,9 @@ class Policy(Protocol):
 
 class TickClock:
     """The pacing of a real-time host loop: :meth:`wait` returns at the next tick, every
-    ``dt`` seconds (sleeping, then spinning the last ``spin`` seconds for precision); a late
-    tick is not made up by shortening later ones beyond one period."""
+    ``dt`` seconds (sleeping, then spinning the last ``spin`` seconds for precision). Ticks keep
+    their phase while they are on time; a tick more than one period late restarts the schedule
+    from itself, so lost time is never made up by a burst of back-to-back ticks."""
 
     def __init__(self, dt: float, spin: float = 0.0002) -> None:
         self.dt, self.spin = dt, spin
@@ -63,9 +64,8 @@ class TickClock:
             if now >= self.next_tick:
                 break
             time.sleep(max(0.0, self.next_tick - now - self.spin))
-        self.next_tick = max(self.next_tick, now - self.dt) + (
-            self.dt if period is None else period
-        )
+        base = now if now - self.next_tick > self.dt else self.next_tick
+        self.next_tick = base + (self.dt if period is None else period)
         return now
 
 

@@ -69,3 +69,35 @@ def test_eval_reports_return_and_steps_for_the_expert(capsys):
     # sparse -1/0 reward: the return counts the steps the cube was off the goal
     assert -150 <= m["mean_return"] <= -m["mean_steps_to_success"] + 1
     assert m["rms_acceleration"] > 0 and 0 <= m["at_limit_fraction"] <= 1
+
+
+def test_the_expert_and_an_exported_policy_are_both_policies():
+    from anthro_stack.deploy import make_policy
+    from anthro_stack.envs.layout import observation_size
+    from anthro_stack.paths import data_dir
+
+    for task in ("push", "pick_and_place"):
+        for name in ("expert", str(data_dir("policies") / task)):
+            p = make_policy(task, name)
+            assert p.action_mode in ("scale", "clip") and 0 < p.clip_limit <= 1
+            p.reset()
+            n = observation_size(task, p.command_state)
+            obs = {"observation": np.zeros(n), "achieved_goal": np.zeros(3),
+                   "desired_goal": np.array([0.3, 0.0, 0.1])}  # fmt: skip
+            assert p.act_obs(obs).shape == (4,)
+
+
+def test_tick_clock_paces_and_does_not_burst_after_a_late_tick():
+    import time
+
+    from anthro_stack.runtime import TickClock
+
+    clock = TickClock(0.002)
+    t0 = clock.wait()
+    time.sleep(0.02)  # ten periods late
+    late = clock.wait()  # at once
+    after = [clock.wait() for _ in range(3)]
+    assert late - t0 >= 0.02
+    # no burst of catch-up ticks: the next ones keep (about) one period apart
+    gaps = np.diff([late, *after])
+    assert gaps.min() >= 0.002 * 0.5
