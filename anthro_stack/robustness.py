@@ -130,6 +130,7 @@ def plot(rows: list[Row], path: Path, title: str) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import MaxNLocator
 
     nominal = next((r for r in rows if r.condition.name == "nominal"), None)
     by_factor: dict[str, list[Row]] = {}
@@ -155,6 +156,8 @@ def plot(rows: list[Row], path: Path, title: str) -> None:
         ax.set_xlabel(f.metadata["unit"], fontsize=8)
         ax.set_ylim(-0.05, 1.05)
         ax.tick_params(labelsize=7)
+        if numeric:
+            ax.xaxis.set_major_locator(MaxNLocator(4))
     for ax in list(axes.flat)[len(by_factor) :]:
         ax.axis("off")
     profiles = [r for r in rows if r.condition.name.startswith("profile ")]
