@@ -61,6 +61,14 @@ def cmd_deploy(args: argparse.Namespace) -> int:
         f"success {sum(result.successes)}/{n} "
         f"= {100 * result.success_rate:.1f} % (seeds {result.seeds[0]}..{result.seeds[-1]})"
     )
+    if result.statuses:  # (the CAN path counts the guard's status per tick)
+        total = sum(result.statuses.values())
+        share = ", ".join(
+            f"{k} {100 * v / total:.2f} %" for k, v in sorted(result.statuses.items())
+        )
+        print(f"  ticks by status: {share}")
+    for seed, fault in result.faults:
+        print(f"  fault in episode of seed {seed}: {fault}")
     if args.record is not None:
         deploy.write_gif(result.frames, Path(args.record))
         print(f"GIF of episode 0: {args.record}")

@@ -50,7 +50,7 @@ class DeployResult:
     frames: list[np.ndarray] = field(default_factory=list)
     commands: list[JointCommand] = field(default_factory=list)
     statuses: dict[str, int] = field(default_factory=dict)  # ticks per status (CAN runs)
-    faults: list[str] = field(default_factory=list)
+    faults: list[tuple[int, str]] = field(default_factory=list)  # (seed, fault) (CAN runs)
     metrics: list[EpisodeMetrics] = field(default_factory=list)
 
     @property
@@ -345,7 +345,7 @@ def run_can(
             with rig.lock:
                 cube_pos = scene.cube_state()[0]  # success on the true cube
             if layer.guard.fault:
-                result.faults.append(layer.guard.fault)
+                result.faults.append((s, layer.guard.fault))
         success = bool(task_obj.is_success(cube_pos, goal))
         result.seeds.append(s)
         result.successes.append(success)
