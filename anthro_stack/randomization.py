@@ -55,9 +55,11 @@ def _factor(
     valid: tuple[float, float] | tuple[str, ...],
     sweep: tuple[Any, ...],
     doc: str,
+    mit_only: bool = False,
 ) -> Any:
-    """A factor: its nominal value, unit, valid range (or choices), sweep magnitudes, meaning."""
-    meta = {"unit": unit, "valid": valid, "sweep": sweep, "doc": doc}
+    """A factor: its nominal value, unit, valid range (or choices), sweep magnitudes, meaning;
+    ``mit_only``: it acts only under ``motor.model = "mit_pd"``."""
+    meta = {"unit": unit, "valid": valid, "sweep": sweep, "doc": doc, "mit_only": mit_only}
     return field(default=default, metadata=meta)
 
 
@@ -116,15 +118,18 @@ class Perturbation:
     motor_kp_scale: float = _factor(
         1.0, "1", (0.1, 10.0), (0.5, 0.75, 1.5, 2.0),
         "mit_pd: factor on every motor's kp of controllers/can.toml",
+        mit_only=True,
     )  # fmt: skip
     motor_kd_scale: float = _factor(
         1.0, "1", (0.1, 10.0), (0.5, 0.75, 1.5, 2.0),
         "mit_pd: factor on every motor's kd of controllers/can.toml",
+        mit_only=True,
     )  # fmt: skip
     dynamics_joint_friction: float = _factor(
         0.0, "N m", (0.0, 5.0), (0.05, 0.2, 0.5, 1.0),
         "Coulomb friction torque on every joint (N for the hand) under the MIT motor model (a "
         "position motor, stiff up to the joint's effort, absorbs it)",
+        mit_only=True,
     )  # fmt: skip
     dynamics_joint_damping_scale: float = _factor(
         1.0, "1", (0.0, 10.0), (0.5, 2.0, 4.0, 8.0),
@@ -332,6 +337,13 @@ def profile_from_dict(data: dict[str, Any], where: str) -> Profile:
                     f"{where}: unknown factor {section}.{key}; valid: {', '.join(valid)}"
                 )
             factors[fname] = _parse(fname, spec, where)
+    motor = factors.get("motor_model")
+    for fname in factors:
+        needs_mit = FACTORS[fname].metadata["mit_only"]
+        if needs_mit and (motor is None or "mit_pd" not in motor.args):
+            raise ConfigError(
+                f'{where}: {factor_key(fname)} acts only under motor.model = "mit_pd"; set it'
+            )
     return Profile(name, factors, description)
 
 

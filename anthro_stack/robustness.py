@@ -41,16 +41,20 @@ class Row:
 
 
 def conditions(factors: list[str] | None, profiles: list[str]) -> list[Condition]:
-    """Nominal, each factor alone at each of its sweep magnitudes, then each whole profile."""
+    """Nominal, each factor alone at each of its sweep magnitudes (with the MIT motor model for
+    the factors that act only on it), then each whole profile."""
     keys = [factor_key(n) for n in FACTORS]
     chosen = keys if factors is None else factors
     unknown = sorted(set(chosen) - set(keys))
     if unknown:
         raise ValueError(f"unknown factor(s) {', '.join(unknown)}; valid: {', '.join(keys)}")
     out = [Condition("nominal", NOMINAL)]
+    mit = NOMINAL.with_factor("motor.model", "mit_pd")
     for key in chosen:
-        for m in FACTORS[key.replace(".", "_", 1)].metadata["sweep"]:
-            out.append(Condition(f"{key}={m}", NOMINAL.with_factor(key, m), key, m))
+        meta = FACTORS[key.replace(".", "_", 1)].metadata
+        base = mit if meta["mit_only"] else NOMINAL  # (gains and friction act on MIT motors)
+        for m in meta["sweep"]:
+            out.append(Condition(f"{key}={m}", base.with_factor(key, m), key, m))
     out += [Condition(f"profile {p}", load_profile(p)) for p in profiles]
     return out
 
