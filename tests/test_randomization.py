@@ -326,7 +326,7 @@ def test_comparison_puts_policies_side_by_side_on_whole_profiles():
 def test_motor_only_factors_need_the_mit_model_and_are_swept_on_it():
     from anthro_stack import robustness
 
-    with pytest.raises(ConfigError, match='acts only under motor.model = "mit_pd"'):
+    with pytest.raises(ConfigError, match=r'acts only under motor\.model = "mit_pd"'):
         profile_from_dict({"name": "p", "dynamics": {"joint_friction": 0.1}}, "p.toml")
     sweep = robustness.conditions(["dynamics.joint_friction", "object.delay"], [])
     motors = {c.factor: c.profile.sample(np.random.default_rng(0)).motor_model for c in sweep[1:]}
