@@ -11,7 +11,10 @@ Per policy step (:meth:`CommandLayer.act`):
 2. **Cartesian envelope** - hand target = *measured* hand position + delta (paper eq. 9),
    clamped to the workspace box; grip target = measured opening + dgrip, clamped to the hand's
    range.
-3. **Whole-arm IK** (hand down) -> joint targets, kept inside the joint limits minus a margin.
+3. **Whole-arm IK** (hand down) -> joint targets, kept inside the joint limits minus a margin,
+   then **whole-arm clearance** (:mod:`anthro_stack.control.clearance`): the target is moved
+   so that no point of the arm's collision shapes is below the table, and shortened where the
+   path to it would cross (reported as ``StepReport.clearance_clamped``).
 4. Per control tick (:meth:`CommandLayer.tick`): **Ruckig** samples a jerk-limited trajectory
    to those targets and the **safety guard** writes it to the target.
 
@@ -27,6 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from anthro_stack.config import ACTION_MODES, DEFAULT_CLIP_LIMIT, ControllerConfig
+from anthro_stack.control.clearance import Clearance
 from anthro_stack.control.ik import ArmKinematics, IKOptions, solve_ik
 from anthro_stack.control.trajectory import OnlineTrajectory, TrajectoryError
 from anthro_stack.robot import ARM_JOINTS, HOME_ARM, JOINTS, hand_down_rotation, load_arm_model
@@ -86,6 +90,8 @@ class StepReport:
     ik_position_error: float = 0.0
     action_clipped: bool = False
     envelope_clamped: bool = False
+    #: the clearance step moved the IK's answer or shortened the path to it
+    clearance_clamped: bool = False
     refused: bool = False
 
 
@@ -139,6 +145,12 @@ class CommandLayer:
             # PlaCo's robot model loads in ~30 ms: now, not inside the control loop on the
             # first target the first backend cannot reach.
             _ = self.kin._placo
+        self.clearance = (
+            Clearance(self.kin.chain, config.clearance)
+            if config.clearance.enabled and not raw
+            else None
+        )
+        self._task_weights = np.array([1.0] * 3 + [config.ik.orientation_weight] * 3)
         self.ws_lower = np.array(config.workspace.lower)
         self.ws_upper = np.array(config.workspace.upper)
         self.ws_lower_list = self.ws_lower.tolist()
@@ -222,16 +234,62 @@ class CommandLayer:
         np.minimum(
             np.maximum(q_target, self.joint_lower, out=q_target), self.joint_upper, out=q_target
         )
+        if self.clearance is not None:
+            report.clearance_clamped = self._keep_clear(q_target)
         report.hand_target, report.grip_target = hand_target, grip_target
         report.ik_position_error = result.position_error
         if not result.converged:
             report.status = Status.UNREACHABLE
-        elif report.action_clipped or report.envelope_clamped:
+        elif report.action_clipped or report.envelope_clamped or report.clearance_clamped:
             report.status = Status.CLAMPED
         self.trajectory.set_target(q_target)
         self.joint_target = q_target
         self.guard.feed()
         return report
+
+    def _keep_clear(self, q_target: np.ndarray) -> bool:
+        """The clearance step on ``q_target`` (8 joints, in place): the QP moves the arm joints
+        clear of the floor, then a target whose jerk-limited plan from the current state would
+        cross the floor is pulled back towards the previous target (whose plan was checked to
+        its end). Returns whether anything changed."""
+        clearance = self.clearance
+        assert clearance is not None
+        hand = float(q_target[N_ARM])
+        arm = q_target[:N_ARM]
+        changed = False
+        if clearance.min_height(arm, hand) < clearance.floor - clearance.config.tolerance:
+            J = self.kin.chain.jacobian(arm) * self._task_weights[:, None]
+            arm, _ = clearance.project(
+                arm, hand, J, self.joint_lower[:N_ARM], self.joint_upper[:N_ARM]
+            )
+            q_target[:N_ARM] = arm
+            changed = True
+        cfg = clearance.config
+        start = self.trajectory.position
+        start_height = clearance.min_height(start[:N_ARM], start[N_ARM])
+
+        def clear(q: np.ndarray) -> bool:
+            try:
+                plan = self.trajectory.preview(q, cfg.path_horizon, cfg.path_step)
+            except TrajectoryError:
+                return False
+            return clearance.path_clear(plan, start_height)
+
+        if not clear(q_target):
+            # Fall back towards the previous target: its plan was checked to the end, so the
+            # arm always has a clear way to rest (stopping where it is may not be: momentum).
+            clearance.shortened += 1
+            previous = self.joint_target
+            lo, hi = 0.0, 1.0
+            for _ in range(cfg.path_bisections):
+                mid = 0.5 * (lo + hi)
+                if clear(previous + mid * (q_target - previous)):
+                    lo = mid
+                else:
+                    hi = mid
+            q_target[:] = previous + lo * (q_target - previous)
+            changed = True
+        return changed
 
     def tick(self) -> Status:
         """One control period: sample the trajectory and let the guard write it.
@@ -279,6 +337,8 @@ class CommandLayer:
         """Clear a latched e-stop/fault; motion resumes from the held state with the next act."""
         ok = self.guard.reset()
         if ok:
+            g = self.guard  # after a tracking fault it restarts where the arm is
+            self.written = JointCommand(g.q, g.v, g.a, self.target.now())
             self._continue_from_written()
             self.joint_target = self.written.position.copy()
         return ok

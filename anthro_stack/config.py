@@ -198,6 +198,47 @@ class JointLimitsConfig:
 
 
 @dataclass(frozen=True)
+class ClearanceConfig:
+    """Whole-arm clearance (see :mod:`anthro_stack.control.clearance`): points on the
+    collision shapes of ``links`` (read from the URDF) are kept at or above the floor
+    ``table_height + min_height`` in every commanded configuration and along the planned
+    (jerk-limited) path to it.
+
+    Attributes:
+        enabled: run the clearance step after the IK (off: the hand target's box only).
+        table_height: where the robot believes the table top is, base frame z [m].
+        min_height: clearance of every point above the table top [m].
+        links: URDF links whose collision boxes (corners) and cylinders (end rims) are kept
+            clear.
+        path_horizon: how far ahead each new plan is checked [s]; longer than a plan lasts
+            checks it to its end, which the fallback to the previous target relies on.
+        path_step: the time between two checked samples of a plan [s].
+        path_bisections: halvings of the target's step when pulling a target back.
+        tolerance: a point this far below the floor still counts as clear [m].
+        band: points less than this above the floor enter the QP as constraints [m].
+        regularization: weight of |dq|^2 beside the hand task in the QP [m^2/rad^2].
+        max_iterations: QP re-linearizations per target.
+    """
+
+    enabled: bool = True
+    table_height: float = ranged(0.0, -0.5, 0.5)
+    min_height: float = ranged(0.0, -0.01, 0.1)
+    links: tuple[str, ...] = ("upper_arm", "forearm", "palm", "fingers", "finger_pad", "thumb")
+    path_horizon: float = ranged(2.0, 0.0, 10.0, lo_open=True)
+    path_step: float = ranged(0.025, 0.0, 1.0, lo_open=True)
+    path_bisections: int = ranged(5, 0, 30)
+    tolerance: float = ranged(5e-4, 0.0, 0.01, lo_open=True)
+    band: float = ranged(0.03, 0.0, 0.5)
+    regularization: float = ranged(1e-4, 0.0, 1.0, lo_open=True)
+    max_iterations: int = ranged(4, 1, 50)
+
+    def __post_init__(self) -> None:
+        check_ranges(self, "clearance")
+        if not self.links:
+            raise ConfigError("clearance.links must name at least one link")
+
+
+@dataclass(frozen=True)
 class GuardConfig:
     """Safety guard timing.
 
@@ -208,12 +249,17 @@ class GuardConfig:
         feedback_position_margin: a measured position further than this outside the guard's
             position bounds cannot be true (the stream never goes there) -> ``FAULT_FEEDBACK``
             [rad (arm), m (hand)].
+        max_tracking_error: the collision/following-error reflex: a measured position further
+            than this from the last written command (a collision, a blocked joint, a motor
+            moved by something else) -> controlled stop and ``FAULT_FEEDBACK`` [rad (arm),
+            m (hand)].
     """
 
     command_timeout: float = ranged(0.25, 0.001, 10.0)
     feedback_timeout: float = ranged(0.05, 0.001, 10.0)
     tolerance: float = ranged(1e-6, 0.0, 0.01)
     feedback_position_margin: tuple[float, float] = ranged((0.1, 0.02), 0.0, 1.0, lo_open=True, n=2)
+    max_tracking_error: tuple[float, float] = ranged((0.3, 0.06), 0.0, 10.0, lo_open=True, n=2)
 
     def __post_init__(self) -> None:
         check_ranges(self, "guard")
@@ -275,6 +321,7 @@ class ControllerConfig:
     ik: IKConfig = field(default_factory=IKConfig)
     limits: JointLimitsConfig = field(default_factory=JointLimitsConfig)
     guard: GuardConfig = field(default_factory=GuardConfig)
+    clearance: ClearanceConfig = field(default_factory=ClearanceConfig)
 
 
 def _convert(value: Any, hint: Any, where: str) -> Any:

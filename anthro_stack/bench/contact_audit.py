@@ -6,8 +6,10 @@ PyBullet's arm really does when the hand meets the table or the cube. For each e
 150-step episode and reads the joint states after every physics sub-step (the target writes
 once per sub-step when the control rate equals the physics rate). Reported per stream: the worst
 measured joint speed as a multiple of the configured velocity limit (``controllers/
-anthro_arm.toml``) and of the URDF limit, the worst position beyond the URDF limits [rad, m],
-and the statuses the command layer reported.
+anthro_arm.toml``) and of the URDF limit, for all joints and for the arm joints alone, the
+worst position beyond the URDF limits [rad, m], the lowest point of the arm's clearance model
+(:mod:`anthro_stack.control.clearance`) above the table in the commanded and in the measured
+stream [m], and the statuses the command layer reported.
 
 Run: ``anthro-stack bench contact-audit [--envs push,pick_and_place] [--streams 20]``.
 """
@@ -59,6 +61,8 @@ class StreamResult:
     velocity_ratio_arm: float  # max over the 7 arm joints only, against the configured limit
     worst_joint: str
     position_excess: float  # max distance beyond the URDF limits [rad or m]
+    clearance_commanded: float  # lowest clearance point over the commanded stream [m]
+    clearance_measured: float  # ... over the measured joint states [m]
     statuses: tuple[str, ...]
     exceptions: int
 
@@ -68,8 +72,11 @@ def audit_stream(task: str, name: str, actions: np.ndarray, seed: int) -> Stream
     import gymnasium as gym
 
     import anthro_stack.envs  # noqa: F401  (registers the env ids)
+    from anthro_stack.control.clearance import Clearance
+    from anthro_stack.control.ik import ArmKinematics
     from anthro_stack.envs import ENV_IDS
     from anthro_stack.robot import JOINTS, load_arm_model
+    from anthro_stack.types import JointCommand
 
     env = gym.make(ENV_IDS[task])
     core = env.unwrapped
@@ -78,16 +85,21 @@ def audit_stream(task: str, name: str, actions: np.ndarray, seed: int) -> Stream
     v_urdf = model.max_velocity(JOINTS)
     v_cfg = np.array(core.config.limits.max_velocity)  # type: ignore[attr-defined]
     target = core.target  # type: ignore[attr-defined]
+    clearance = Clearance(ArmKinematics().chain, core.config.clearance)  # type: ignore[attr-defined]
+    table = clearance.config.table_height
     peak_v = np.zeros(len(JOINTS))
     peak_excess = [0.0]
+    lowest = [np.inf, np.inf]
     write = target.write
 
-    def write_and_measure(command: object) -> None:
+    def write_and_measure(command: JointCommand) -> None:
         write(command)
         q, qd = target.scene.joint_states()
         np.maximum(peak_v, np.abs(qd), out=peak_v)
         excess = max(float(np.max(lower - q)), float(np.max(q - upper)), 0.0)
         peak_excess[0] = max(peak_excess[0], excess)
+        for k, x in enumerate((command.position, q)):
+            lowest[k] = min(lowest[k], clearance.min_height(x[:-1], x[-1]) - table)
 
     target.write = write_and_measure
     statuses: set[str] = set()
@@ -110,6 +122,8 @@ def audit_stream(task: str, name: str, actions: np.ndarray, seed: int) -> Stream
         velocity_ratio_arm=float(np.max(v[:7] / v_cfg[:7])),
         worst_joint=JOINTS[worst],
         position_excess=peak_excess[0],
+        clearance_commanded=lowest[0],
+        clearance_measured=lowest[1],
         statuses=tuple(sorted(statuses)),
         exceptions=exceptions,
     )
@@ -127,13 +141,14 @@ def run_audit(
 
 def format_results(results: list[StreamResult]) -> str:
     lines = [
-        f"{'env':15s} {'stream':15s} {'v/limit':>8s} {'v/urdf':>7s} {'worst joint':19s} "
-        f"{'beyond urdf':>11s}  statuses"
+        f"{'env':15s} {'stream':15s} {'v/limit':>8s} {'v/urdf':>7s} {'arm':>5s} "
+        f"{'worst joint':18s} {'beyond urdf':>11s} {'clear cmd':>9s} {'meas':>7s}  statuses"
     ]
     for r in results:
         lines.append(
             f"{r.env:15s} {r.stream:15s} {r.velocity_ratio:8.2f} {r.velocity_ratio_urdf:7.2f} "
-            f"{r.worst_joint:19s} {r.position_excess:11.4f}  {','.join(r.statuses)}"
+            f"{r.velocity_ratio_arm:5.2f} {r.worst_joint:18s} {r.position_excess:11.4f} "
+            f"{r.clearance_commanded:9.4f} {r.clearance_measured:7.4f}  {','.join(r.statuses)}"
             + (f"  EXCEPTIONS {r.exceptions}" if r.exceptions else "")
         )
     for env in sorted({r.env for r in results}):
@@ -142,7 +157,9 @@ def format_results(results: list[StreamResult]) -> str:
             f"{env}: worst v/limit {max(r.velocity_ratio for r in rs):.2f} "
             f"(v/urdf {max(r.velocity_ratio_urdf for r in rs):.2f}; arm joints alone "
             f"{max(r.velocity_ratio_arm for r in rs):.2f}), worst position beyond the "
-            f"URDF limits {max(r.position_excess for r in rs):.4f}, exceptions "
+            f"URDF limits {max(r.position_excess for r in rs):.4f}, lowest clearance point "
+            f"{min(r.clearance_commanded for r in rs):.4f} m commanded / "
+            f"{min(r.clearance_measured for r in rs):.4f} m measured, exceptions "
             f"{sum(r.exceptions for r in rs)} in {len(rs)} streams x {STEPS} steps"
         )
     return "\n".join(lines)

@@ -71,6 +71,27 @@ def measure_bare(steps: int, resend: bool = False) -> float:
         return steps * SUBSTEPS / (time.perf_counter() - t0)
 
 
+def _without_clearance() -> str:
+    """A copy of ``controllers/anthro_arm.toml`` with ``[clearance] enabled = false`` (in a
+    temporary folder that lives as long as the process)."""
+    import atexit
+    import re
+    import tempfile
+    from pathlib import Path
+
+    from anthro_stack.paths import data_dir
+
+    text = (data_dir("controllers") / "anthro_arm.toml").read_text()
+    text, n = re.subn(r"(?m)^(\[clearance\][^\[]*?)^enabled = true", r"\1enabled = false", text)
+    if n != 1:
+        raise RuntimeError("controllers/anthro_arm.toml: no [clearance] enabled = true to turn off")
+    folder = tempfile.TemporaryDirectory()
+    atexit.register(folder.cleanup)
+    path = Path(folder.name) / "anthro_arm.toml"
+    path.write_text(text)
+    return str(path)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="anthro-stack bench env-throughput",
@@ -93,6 +114,10 @@ def main(argv: list[str] | None = None) -> int:
     rows.append(("AnthroPush-v0 (command layer)", ours, ours * SUBSTEPS, ours * SUBSTEPS * h))
     raw = measure_env("AnthroPush-v0", args.steps, raw=True)
     rows.append(("AnthroPush-v0 raw mode", raw, raw * SUBSTEPS, raw * SUBSTEPS * h))
+    unclear = measure_env("AnthroPush-v0", args.steps, config_path=_without_clearance())
+    rows.append(
+        ("  command layer, no clearance", unclear, unclear * SUBSTEPS, unclear * SUBSTEPS * h)
+    )
     try:
         import panda_gym  # noqa: F401
 
@@ -120,6 +145,7 @@ def main(argv: list[str] | None = None) -> int:
         physics_us, rest_us = physics_split(env_id, args.steps)
         print(f"  {env_id:<16} physics {physics_us:6.1f}   everything else {rest_us:6.1f}")
     print(f"our stack's overhead over bare stepping: {bare / (ours * SUBSTEPS):.2f}x the time")
+    print(f"whole-arm clearance: {unclear / ours:.2f}x the step time without it")
     if args.randomize:
         from anthro_stack.randomization import load_profile
 

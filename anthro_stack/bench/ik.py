@@ -5,6 +5,12 @@ each one is reachable. Cold: every solver starts from the home pose. Warm: it st
 configuration whose hand is within 2 cm of the target (the command layer's case). Success means
 a final position error below 1 mm; limit violations count answers outside the URDF's ranges.
 
+Clearance (:mod:`anthro_stack.control.clearance`, the command layer's step after the IK): of
+the warm answers for targets with the hand above the workspace floor, those with a point of the
+arm below the table are projected clear; reported are how many needed it, how many came out
+clear and inside the joint bounds, the time of the whole clearance-constrained step, and its QP
+solved by our compiled least-distance solver against OSQP on the same problems.
+
 Run: ``anthro-stack bench ik`` (or ``python bench/ik.py``).
 """
 
@@ -18,6 +24,8 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
+from anthro_stack.config import load_controller_config
+from anthro_stack.control.clearance import Clearance, solve_qp
 from anthro_stack.control.ik import ArmKinematics, IKOptions, quaternion_xyzw, solve_ik
 from anthro_stack.robot import HOME_ARM
 from anthro_stack.sim import Scene, SceneConfig
@@ -104,6 +112,73 @@ def run(n: int = 500, seed: int = 0) -> list[Row]:
     return rows
 
 
+@dataclass
+class ClearanceRow:
+    targets: int  # warm targets with the hand above the workspace floor
+    projected: int  # answers with a point below the table
+    clear: int  # of those, clear after the step and inside the joint bounds
+    step_us: list[float]  # the whole clearance-constrained step (all QP iterations)
+    qp_us: list[float]  # our QP on the first iteration's problem
+    osqp_us: list[float]  # OSQP on the same problem
+
+    def lines(self) -> list[str]:
+        if not self.projected:
+            return [f"clearance: {self.targets} targets, none needed the clearance step"]
+        step, ours, peer = (np.array(x) for x in (self.step_us, self.qp_us, self.osqp_us))
+        return [
+            f"clearance: {self.projected} of {self.targets} warm answers had a point below the "
+            f"table; {self.clear} clear after the step, inside the joint bounds",
+            f"clearance step: median {np.median(step):.1f} us, p95 {np.percentile(step, 95):.1f} "
+            f"us; its QP median {np.median(ours):.1f} us vs OSQP {np.median(peer):.1f} us "
+            f"({np.median(peer) / np.median(ours):.2f}x faster)",
+        ]
+
+
+def run_clearance(n: int = 500, seed: int = 0) -> ClearanceRow:
+    """The clearance step on warm IK answers (see the module docstring)."""
+    import osqp
+    import scipy.sparse as sp
+
+    config = load_controller_config()
+    kin = ArmKinematics()
+    clearance = Clearance(kin.chain, config.clearance)
+    weights = np.r_[np.ones(3), config.ik.orientation_weight * np.ones(3)][:, None]
+    opt = IKOptions.from_config(config.ik)
+    rng = np.random.default_rng(seed + 1)
+    floor_z = config.workspace.lower[2]
+    row = ClearanceRow(0, 0, 0, [], [], [])
+    hand = 0.005
+    while row.targets < n:
+        ((_, T, q_warm),) = make_targets(kin, 1, rng)
+        if T.translation[2] < floor_z:
+            continue
+        row.targets += 1
+        q = solve_ik(kin, q_warm, T.translation, T.rotation, opt).q
+        if clearance.min_height(q, hand) >= clearance.floor - config.clearance.tolerance:
+            continue
+        row.projected += 1
+        J = kin.chain.jacobian(q) * weights
+        t0 = time.perf_counter()
+        q2, ok = clearance.project(q, hand, J, kin.lower, kin.upper)
+        row.step_us.append(1e6 * (time.perf_counter() - t0))
+        inside = bool(np.all(q2 >= kin.lower - 1e-12) and np.all(q2 <= kin.upper + 1e-12))
+        row.clear += int(ok and inside)
+        # the first iteration's QP, as project builds it
+        H = J.T @ J + config.clearance.regularization * np.eye(7)
+        A, b = clearance.qp(q, hand, H, kin.lower, kin.upper)
+        g = np.zeros(7)
+        t0 = time.perf_counter()
+        solve_qp(H, g, A, b)
+        row.qp_us.append(1e6 * (time.perf_counter() - t0))
+        P, Asp = sp.csc_matrix(np.triu(H)), sp.csc_matrix(A)
+        t0 = time.perf_counter()
+        solver = osqp.OSQP()  # the row count changes between problems: a fresh setup
+        solver.setup(P, g, Asp, b, np.full(b.size, np.inf), verbose=False, polishing=False)
+        solver.solve()
+        row.osqp_us.append(1e6 * (time.perf_counter() - t0))
+    return row
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="anthro-stack bench ik",
@@ -132,6 +207,8 @@ def main(argv: list[str] | None = None) -> int:
             f"(>1 = faster); success {100 * np.mean(np.array(ours.errors) < 1e-3):.1f} % vs "
             f"{100 * np.mean(np.array(peer.errors) < 1e-3):.1f} %"
         )
+    for line in run_clearance(args.targets, args.seed).lines():
+        print(line)
     return 0
 
 

@@ -11,7 +11,15 @@ limits (minus a margin) and the guard checks the stream.
 from __future__ import annotations
 
 import numpy as np
-from ruckig import ControlInterface, InputParameter, OutputParameter, Result, Ruckig, RuckigError
+from ruckig import (
+    ControlInterface,
+    InputParameter,
+    OutputParameter,
+    Result,
+    Ruckig,
+    RuckigError,
+    Trajectory,
+)
 
 
 class TrajectoryError(RuntimeError):
@@ -43,6 +51,13 @@ class OnlineTrajectory:
         self.inp.max_velocity = list(map(float, max_velocity))
         self.inp.max_acceleration = list(map(float, max_acceleration))
         self.inp.max_jerk = list(map(float, max_jerk))
+        # previews plan offline on their own instance: the online one keeps its trajectory
+        self._preview_otg = Ruckig(n)
+        self._preview_inp = InputParameter(n)
+        self._preview_inp.max_velocity = self.inp.max_velocity
+        self._preview_inp.max_acceleration = self.inp.max_acceleration
+        self._preview_inp.max_jerk = self.inp.max_jerk
+        self._preview = Trajectory(n)
         self.reset(np.zeros(n))
 
     def reset(
@@ -79,6 +94,36 @@ class OnlineTrajectory:
         self.inp.control_interface = ControlInterface.Velocity
         self.inp.target_velocity = [0.0] * self.n
         self.inp.target_acceleration = [0.0] * self.n
+
+    @property
+    def position(self) -> np.ndarray:
+        """Where the next period starts [rad, m]."""
+        return np.array(self.inp.current_position)
+
+    def preview(self, position: np.ndarray, horizon: float, step: float) -> np.ndarray:
+        """Positions of the plan from the current state to ``position`` (at rest), sampled every
+        ``step`` seconds over its first ``horizon`` seconds (and its end, if sooner), shape
+        (k, n). Plans offline: the online trajectory is not touched.
+
+        Raises:
+            TrajectoryError: Ruckig refused the input.
+        """
+        inp = self._preview_inp
+        inp.current_position = self.inp.current_position
+        inp.current_velocity = self.inp.current_velocity
+        inp.current_acceleration = self.inp.current_acceleration
+        inp.target_position = np.asarray(position, dtype=float).tolist()
+        try:
+            result = self._preview_otg.calculate(inp, self._preview)
+        except RuckigError as exc:
+            raise TrajectoryError(str(exc)) from exc
+        if result is not Result.Working and result is not Result.Finished:
+            raise TrajectoryError(f"ruckig returned {result}")
+        duration = self._preview.duration
+        end = min(duration, horizon)
+        times = [*np.arange(step, end, step).tolist(), end]
+        at = self._preview.at_time
+        return np.array([at(t)[0] for t in times])
 
     def step_position(self) -> np.ndarray:
         """Advance one control period; returns the new position (the per-tick call)."""

@@ -213,6 +213,7 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             "action_refused": report.refused,
             "action_saturated": report.action_clipped,
             "envelope_clamped": report.envelope_clamped,
+            "clearance_clamped": report.clearance_clamped,
         }
         return obs, reward, False, False, info
 

@@ -7,8 +7,11 @@ writing it checks, in order of severity:
    by :meth:`reset`.
 2. **Feedback** (latched): a state older than ``feedback_timeout``, a non-finite state, a position
    further than ``feedback_position_margin`` outside the position bounds (it cannot be true: the
-   stream never goes there) or a fault reported by the target -> stop and hold
-   (``FAULT_FEEDBACK``); cleared by :meth:`reset` once feedback is good.
+   stream never goes there), a position further than ``max_tracking_error`` from the last
+   written command (the collision/following-error reflex: a collision, a blocked joint, a motor
+   moved by something else) or a fault reported by the target -> stop and hold
+   (``FAULT_FEEDBACK``); cleared by :meth:`reset` once feedback is good (if the arm is then
+   further than ``max_tracking_error`` from the held command, the stream restarts where it is).
 3. **Watchdog**: no :meth:`feed` (a new policy action) for longer than ``command_timeout`` ->
    stop and hold until the next feed.
 4. **Refused input**: a non-finite or mis-shaped wish -> stop and hold for this tick (counted).
@@ -36,6 +39,7 @@ from anthro_stack.safety.limits import (
     StreamLimits,
     all_finite,
     check_feedback,
+    check_tracking,
     limit_rate,
     limit_rate_kernel,
 )
@@ -100,6 +104,9 @@ class SafetyGuard:
         self.plausible_lower = limits.lower - margin
         self.plausible_upper = limits.upper + margin
         check_feedback(mid, self.plausible_lower, self.plausible_upper)
+        arm, hand = config.max_tracking_error
+        self.max_tracking_error = np.array([arm] * (self.n - 1) + [hand])
+        check_tracking(mid, mid, self.max_tracking_error)
         self.q = np.zeros(self.n)
         self.v = np.zeros(self.n)
         self.a = np.zeros(self.n)
@@ -145,6 +152,14 @@ class SafetyGuard:
         if problem is not None:
             self._event(f"reset refused: {problem}")
             return False
+        measured = np.ascontiguousarray(self.target.read_state().position, dtype=np.float64)
+        if check_tracking(measured, self.q, self.max_tracking_error) >= 0:
+            # The arm is not where the held command is (it was pushed, or blocked): restart
+            # the stream where it is, at rest, instead of pulling it back at full effort.
+            self.q = np.clip(measured, self.limits.lower, self.limits.upper)
+            self.v = np.zeros(self.n)
+            self.a = np.zeros(self.n)
+            self._event("reset: stream restarted at the measured position")
         self.estopped = False
         self.fault = None
         self.last_feed = self.target.now()
@@ -166,6 +181,8 @@ class SafetyGuard:
             problem = self._feedback_problem(state, now)
             if problem is None:
                 problem = self._check_plausible(state.position)
+            if problem is None:
+                problem = self._check_tracking(state.position)
             if problem is not None:
                 self.fault = problem
                 self._event(f"fault: {problem}")
@@ -256,6 +273,22 @@ class SafetyGuard:
             f"implausible feedback: {name} measured at {float(position[j]):.4f}, outside "
             f"[{self.plausible_lower[j]:.4f}, {self.plausible_upper[j]:.4f}] (the position "
             "bounds plus guard.feedback_position_margin)"
+        )
+
+    def _check_tracking(self, position: np.ndarray) -> str | None:
+        """None if the measured position follows the last written command, else the fault's
+        message."""
+        j = check_tracking(
+            np.ascontiguousarray(position, dtype=np.float64), self.q, self.max_tracking_error
+        )
+        if j < 0:
+            return None
+        name = JOINTS[j] if self.n == len(JOINTS) else f"joint {j}"
+        error = float(position[j] - self.q[j])
+        return (
+            f"tracking error: {name} measured at {float(position[j]):.4f}, {error:+.4f} from "
+            f"its command {float(self.q[j]):.4f} (more than guard.max_tracking_error "
+            f"{self.max_tracking_error[j]}: a collision or a blocked joint)"
         )
 
     def _event(self, what: str) -> None:

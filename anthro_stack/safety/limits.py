@@ -247,6 +247,16 @@ def check_feedback(q_measured: np.ndarray, lower: np.ndarray, upper: np.ndarray)
     return -1
 
 
+@njit(cache=True)
+def check_tracking(q_measured: np.ndarray, q_commanded: np.ndarray, max_error: np.ndarray) -> int:
+    """The following-error check in one compiled pass: -1 if ``|q_measured - q_commanded| <=
+    max_error`` for every joint, else the index of the first joint further off."""
+    for j in range(q_measured.size):
+        if abs(q_measured[j] - q_commanded[j]) > max_error[j]:
+            return j
+    return -1
+
+
 def limit_rate(
     q: np.ndarray,
     v: np.ndarray,

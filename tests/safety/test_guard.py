@@ -166,10 +166,62 @@ def test_feedback_outside_the_limits_faults_naming_the_joint():
 
 def test_feedback_just_past_the_bounds_is_plausible():
     """Contact can push a joint slightly past the stream's bounds (measured <= 0.02 rad)."""
-    target, guard = make()
+    q0 = Q0.copy()
+    q0[0] = LIM.upper[0]  # the stream at the bound, so the tracking reflex stays quiet
+    target, guard = make(q0=q0)
     guard.feed()
     target.q = target.q.copy()
     target.q[0] = LIM.upper[0] + 0.03
+    assert guard.tick(q0).status is not Status.FAULT_FEEDBACK
+
+
+def test_tracking_error_beyond_the_threshold_faults_and_stops():
+    """The collision reflex: a joint held back (blocked, in a collision) while its command
+    moves on faults once |command - measured| passes guard.max_tracking_error; the stream
+    then stops within the limits, and a reset restarts it where the arm is."""
+    target, guard = make()
+    limit = CFG.guard.max_tracking_error[0]
+    blocked = Q0[1]
+    wish = Q0.copy()
+    status = Status.OK
+    ticks = 0
+    while ticks < 2000:
+        ticks += 1
+        guard.feed()
+        wish[1] = min(wish[1] + 0.01, LIM.upper[1])
+        status = guard.tick(wish).status
+        target.q = target.q.copy()
+        target.q[1] = blocked  # the joint does not follow
+        if status is Status.FAULT_FEEDBACK:
+            break
+    assert status is Status.FAULT_FEEDBACK
+    assert "tracking error: shoulder_abduction" in guard.fault
+    # it faulted on the first tick whose check saw the error past the threshold
+    assert ticks > 1
+    assert abs(target.commands[-3].position[1] - blocked) <= limit
+    assert abs(target.commands[-2].position[1] - blocked) > limit
+    # the stop stays inside the rate limits and brings the stream to rest
+    for _ in range(400):
+        guard.feed()
+        guard.tick(wish)
+        target.q = target.q.copy()
+        target.q[1] = blocked
+    Q = written(target)
+    V = np.diff(Q, axis=0) / DT
+    assert np.all(np.abs(V) <= LIM.max_velocity * (1 + 1e-5))
+    assert guard.at_rest
+    assert guard.reset()
+    assert guard.q[1] == pytest.approx(blocked)  # restarted where the arm is
+    assert guard.tick(guard.q).status is not Status.FAULT_FEEDBACK
+
+
+def test_tracking_within_the_threshold_is_quiet():
+    target, guard = make()
+    target.q = target.q.copy()
+    target.q[:7] += 0.9 * CFG.guard.max_tracking_error[0]
+    target.q[7] += 0.9 * CFG.guard.max_tracking_error[1]
+    guard.feed()
+    # (the kinematic target then follows the stream: the offset only lasts one tick)
     assert guard.tick(Q0).status is not Status.FAULT_FEEDBACK
 
 
