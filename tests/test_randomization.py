@@ -21,6 +21,7 @@ from anthro_stack.randomization import (
     profile_dir,
     profile_from_dict,
 )
+from anthro_stack.robot import HOME_ARM
 
 IDS = {"push": "AnthroPush-v0", "pick_and_place": "AnthroPickAndPlace-v0"}
 SHIPPED = sorted(p.stem for p in profile_dir().glob("*.toml"))
@@ -242,6 +243,40 @@ def test_mit_pd_motor_holds_still_and_tracks():
         errors.append(np.abs(u.layer.guard.q - u.scene.joint_states()[0])[:7].max())
     assert max(errors) < 0.03
     assert u.layer.guard.fault is None
+
+
+def test_torque_speed_envelope():
+    from anthro_stack.sim.motors import envelope
+
+    tau_max, w0 = np.array([10.0, 10.0, 10.0, 10.0]), np.array([2.0, 2.0, 2.0, 2.0])
+    v = np.array([0.0, 1.0, 1.0, 3.0])
+    tau = np.array([10.0, 10.0, -10.0, 10.0])
+    # at rest all of it; at half the no-load speed half of it when driving, all when braking;
+    # nothing beyond the no-load speed
+    np.testing.assert_allclose(envelope(tau, v, tau_max, w0), [10.0, 5.0, -10.0, 0.0])
+
+
+def test_mit_motors_cannot_drive_a_joint_past_its_no_load_speed():
+    """A large step under the MIT law at full torque: the joint's speed stays below the
+    no-load speed (NO_LOAD_SPEED x its URDF limit), where without the envelope the PD would
+    keep accelerating it."""
+    from anthro_stack.sim import Scene
+    from anthro_stack.sim.motors import NO_LOAD_SPEED, MitMotors
+
+    with Scene() as scene:
+        q0 = np.array([*HOME_ARM, 0.04])
+        scene.reset_joints(q0)
+        scene.release_motors()
+        effort = scene.effort
+        motors = MitMotors(scene, effort)
+        target = q0.copy()
+        target[4] += 1.5  # forearm_rotation, a light joint with a strong motor
+        peak = 0.0
+        for _ in range(120):
+            motors.advance(target, np.zeros(8), motors.kp_cap, motors.kd_cap, np.zeros(8), 1 / 240)
+            peak = max(peak, abs(scene.joint_states()[1][4]))
+        assert peak <= NO_LOAD_SPEED * scene.max_velocity[4] * 1.02
+        assert peak > 0.5 * scene.max_velocity[4]  # it did move fast
 
 
 def test_friction_slows_a_limp_joint():

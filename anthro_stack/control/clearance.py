@@ -390,6 +390,31 @@ def _project(
     return q, h.min() >= floor - tolerance, iterations
 
 
+@njit(cache=True)
+def _path_clear(
+    R_joint: np.ndarray,
+    p_joint: np.ndarray,
+    axis: np.ndarray,
+    joint: np.ndarray,
+    local: np.ndarray,
+    hand_direction: np.ndarray,
+    positions: np.ndarray,
+    floor: float,
+) -> bool:
+    """Whether no point is below ``floor`` in any row of ``positions`` (k x 8, the hand last)."""
+    n = positions.shape[1] - 1
+    h = np.empty(joint.size)
+    Jz = np.empty((1, 1))
+    for r in range(positions.shape[0]):
+        q = np.ascontiguousarray(positions[r, :n])
+        point_heights(
+            R_joint, p_joint, axis, q, positions[r, n], joint, local, hand_direction, h, Jz, False
+        )
+        if h.min() < floor:
+            return False
+    return True
+
+
 class Clearance:
     """The clearance model of ``controllers/anthro_arm.toml``'s ``[clearance]`` on the IK's
     chain. One instance per command layer (it holds work buffers)."""
@@ -411,6 +436,7 @@ class Clearance:
         solve_qp(np.eye(n), np.zeros(n), np.eye(n), np.zeros(n))
         self.project(np.zeros(n), 0.0, np.eye(6, n), -np.ones(n), np.ones(n))
         self.qp(np.zeros(n), 0.0, np.eye(n), -np.ones(n), np.ones(n))
+        self.path_clear(np.zeros((1, n + 1)), 0.0)
         self.projections = 0
 
     def heights(self, q: np.ndarray, hand: float, jacobian: bool = False) -> np.ndarray:
@@ -474,7 +500,9 @@ class Clearance:
         that starts below the floor (after contact) counts as clear while it goes no lower than
         ``start_height``, the start's lowest point [m]."""
         floor = min(self.floor - self.config.tolerance, start_height)
-        for q in positions:
-            if self.heights(q[:-1], q[-1]).min() < floor:
-                return False
-        return True
+        c, pts = self.chain, self.points
+        clear = _path_clear(
+            c.R_joint, c.p_joint, c.axis, pts.joint, pts.local, pts.hand_direction,
+            np.ascontiguousarray(positions, dtype=np.float64), float(floor),
+        )  # fmt: skip
+        return bool(clear)

@@ -8,6 +8,12 @@ law runs ``substeps`` physics steps per nominal step and each joint's gains are 
 the joint drives at the start pose, :meth:`Scene.joint_inertia`; the wrist drives ~1e-3 kg m^2,
 the hand's pads 0.06 kg). :attr:`MitMotors.capped` says where the caps bite.
 
+Each motor also has a **torque-speed envelope** (back-EMF): the torque it can drive *in the
+direction it is turning* falls linearly from ``max_torque`` at rest to zero at its no-load speed,
+``NO_LOAD_SPEED`` times the joint's URDF velocity limit (the rated speed); braking torque stays
+available in full. So the law cannot drive a joint faster than a real motor could, even with a
+large position error (external forces, e.g. contact, still can).
+
 Units: rad, rad/s, N m (the hand: m, m/s, N), s.
 """
 
@@ -24,6 +30,9 @@ MIT_SUBSTEPS = 4
 #: explicit Coulomb friction: per substep h at most the torque that stops FRICTION_STOP of the
 #: joint's speed, tau_f = -clip(FRICTION_STOP M v / h, -f, f) (a bare -f sign(v) chatters)
 FRICTION_STOP = 0.5
+#: no-load speed / the URDF velocity limit: geared BLDC joint motors are rated at ~80 % of their
+#: no-load speed
+NO_LOAD_SPEED = 1.25
 
 
 def friction_torque(v: np.ndarray, friction: float, inertia: np.ndarray, h: float) -> np.ndarray:
@@ -32,9 +41,20 @@ def friction_torque(v: np.ndarray, friction: float, inertia: np.ndarray, h: floa
     return -np.clip(FRICTION_STOP * inertia * v / h, -friction, friction)
 
 
+def envelope(
+    tau: np.ndarray, v: np.ndarray, max_torque: np.ndarray, no_load_speed: np.ndarray
+) -> np.ndarray:
+    """``tau`` limited by the torque-speed line: where it drives the joint the way it turns
+    (tau v > 0), |tau| <= max_torque (1 - |v| / no_load_speed), and 0 beyond the no-load
+    speed; braking torque (tau v <= 0) is kept."""
+    available = max_torque * np.clip(1.0 - np.abs(v) / no_load_speed, 0.0, 1.0)
+    return np.where(tau * v > 0.0, np.clip(tau, -available, available), tau)
+
+
 class MitMotors:
     """The MIT law ``tau = kp (q* - q) + kd (v* - v) + tau_ff``, clipped to ``max_torque`` per
-    joint, plus ``friction``, on every joint of ``scene`` (whose motors must be released)."""
+    joint and to the torque-speed envelope (module docstring), plus ``friction``, on every joint
+    of ``scene`` (whose motors must be released)."""
 
     def __init__(
         self,
@@ -52,6 +72,8 @@ class MitMotors:
         self.kp_cap = KP_STABILITY * self.inertia / h**2
         self.kd_cap = KD_STABILITY * self.inertia / h
         self.capped = np.zeros(len(self.inertia), dtype=bool)
+        #: speed at which a motor's driving torque reaches zero [rad/s; m/s for the hand]
+        self.no_load_speed = NO_LOAD_SPEED * np.asarray(scene.max_velocity, dtype=float)
 
     def advance(
         self,
@@ -76,6 +98,7 @@ class MitMotors:
             tau = np.clip(
                 kp_ * (q - qm) + kd_ * (v - vm) + tau_ff, -self.max_torque, self.max_torque
             )
+            tau = envelope(tau, vm, self.max_torque, self.no_load_speed)
             if self.friction > 0:
                 tau = tau + friction_torque(vm, self.friction, self.inertia, h)
             s.apply_torques(tau)
