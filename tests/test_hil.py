@@ -48,6 +48,8 @@ def test_scenario_reaches_safe_state(path, kin):
     detectable = sc.fault_at + (0.0 if immediate else CAN.bus.reply_timeout)
     if sc.latency:
         detectable = sc.fault_at + CAN.bus.reply_timeout
+    if sc.pushed_motor:  # the following error passes the reflex's threshold
+        detectable = sc.fault_at + CTRL.guard.max_tracking_error[0] / sc.push_speed
     delay_periods = (t_fault - detectable) / dt
     assert delay_periods <= sc.detect_periods, (t_fault, detectable, log.events)
     assert log.fault  # reported
@@ -55,6 +57,8 @@ def test_scenario_reaches_safe_state(path, kin):
     after = Q[int(len(Q) * 0.9) :]
     assert np.abs(np.diff(after, axis=0)).max() / dt < 0.05
     assert any("fault" in e for _, e in log.events)  # logged
+    if sc.pushed_motor:
+        assert f"tracking error: {sc.pushed_motor}" in log.fault
 
 
 @pytest.mark.hil

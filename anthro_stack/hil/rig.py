@@ -147,6 +147,8 @@ class MockRig(threading.Thread):
         self.lock = threading.Lock()
         self.dynamics = InverseDynamics()
         self.actuation = actuation or Actuation()
+        if self.scenario.pushed_motor and scene is not None:
+            raise ValueError("MockRig: scenario.pushed_motor needs the cheap plant (scene=None)")
         if not self.actuation.nominal and scene is None:
             raise ValueError("MockRig: an actuation needs the PyBullet plant (scene=...)")
         self.command_delay = self.actuation.latency_ticks / config.bus.control_rate
@@ -176,8 +178,16 @@ class MockRig(threading.Thread):
                 while last + self.dt <= now:  # the plant runs in real time
                     if self.scene is None:
                         load = self._gravity_load()
+                        pushed = self.scenario.pushed_motor if self.fault_active() else ""
                         for i, m in enumerate(self.motors.values()):
                             m.torque = m.torque_now(last)
+                            if pushed and self.names[m.can_id] == pushed:
+                                # moved from outside at push_speed, whatever the motor does
+                                m.plant.v = (
+                                    self.scenario.push_speed * self.transmission_by_id[m.can_id]
+                                )
+                                m.plant.p += m.plant.v * self.dt
+                                continue
                             m.plant.advance(m.torque - load[i], self.dt)
                     else:
                         self._step_scene(last)

@@ -29,6 +29,11 @@ class FaultScenario:
         lying_offset: that offset; small ones (inside the limits) show as a jump, large ones
             land outside the joint limits.
         foreign_commander: another node sends command frames to this motor ("" = none).
+        pushed_motor: something external (a person, a collision) moves this joint at
+            ``push_speed`` whatever its motor does - the guard's tracking reflex must catch it
+            ("" = none; the rig's cheap plant only).
+        push_speed: that speed [rad/s, joint units]; below the CAN target's jump check, so only
+            the following error shows it.
         expected_status: the status the stack must reach: "FAULT_FEEDBACK" or "OK" (the
             fault is tolerable: the stack keeps running).
         detect_periods: the stack reaches its safe state within this many control periods
@@ -48,15 +53,25 @@ class FaultScenario:
     lying_motor: str = ""
     lying_offset: float = ranged(0.0, -12.0, 12.0)
     foreign_commander: str = ""
+    pushed_motor: str = ""
+    push_speed: float = ranged(0.0, 0.0, 10.0)
     expected_status: str = "FAULT_FEEDBACK"
     detect_periods: int = ranged(3, 1, 1000)
 
     def __post_init__(self) -> None:
         check_ranges(self, "scenario")
-        for name in ("silent_motor", "hot_motor", "lying_motor", "foreign_commander"):
+        for name in (
+            "silent_motor",
+            "hot_motor",
+            "lying_motor",
+            "foreign_commander",
+            "pushed_motor",
+        ):
             v = getattr(self, name)
             if v and v not in JOINTS:
                 raise ConfigError(f"scenario.{name}={v!r}; valid: {', '.join(JOINTS)}")
+        if self.pushed_motor and self.push_speed <= 0:
+            raise ConfigError("scenario.push_speed must be > 0 with a pushed_motor")
         if self.expected_status not in ("FAULT_FEEDBACK", "OK"):
             raise ConfigError("scenario.expected_status must be FAULT_FEEDBACK or OK")
 
