@@ -73,7 +73,7 @@ def timed_epoch(cfg: Any) -> tuple[float, int]:
         tr = Trainer(cfg, partial(make, "AnthroPush-v0"), Path(d), seed=0)
         try:
             if tr.collector is not None:
-                tr.collector.submit(tr.agent, [EpisodeJob(0, 0.5, False)])
+                tr.collector.submit(tr.agent.acting_policy(), [EpisodeJob(0, 0.5, False)])
                 tr.collector.collect()
             t0 = time.perf_counter()
             tr.run_epoch()

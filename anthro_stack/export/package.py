@@ -6,14 +6,12 @@ import json
 from pathlib import Path
 from typing import Any
 
-from torch import nn
-
 from anthro_stack.config import load_controller_config
 from anthro_stack.envs.layout import LAYOUT_VERSION, layout_dict
 from anthro_stack.export.policy import save_policy
 from anthro_stack.rl.config import TrainConfig, migrate_config
-from anthro_stack.rl.finetune import FinetuneAgent
-from anthro_stack.rl.train import load_checkpoint, make_agent
+from anthro_stack.rl.policy import policy_from_checkpoint
+from anthro_stack.rl.train import load_checkpoint
 
 
 def package_run(
@@ -26,19 +24,13 @@ def package_run(
     cfg = from_dict(TrainConfig, migrate_config(json.loads(state["config"])))
     layout = layout_dict(cfg.task, cfg.command_state)
     n_obs = int(layout["policy_input_size"]) - 3  # type: ignore[call-overload]
-    agent = make_agent(cfg, n_obs, 3, 4)  # acts only: no discount
-    agent.load_state_dict(state["agent"])
-    network: dict[str, Any] = {"kind": "mlp"}
-    module: nn.Module = agent.actor
-    if isinstance(agent, FinetuneAgent) and agent.finetuning and cfg.finetune.method != "awr":
-        # (an AWR-fine-tuned actor is a plain MLP)
-        module = agent.policy()
-        ft = cfg.finetune
-        network = {"kind": ft.method}
-        if ft.method == "residual":
-            network["residual_bound"] = ft.residual_bound
-        else:
-            network.update(critics=ft.critics, layer_norm=ft.layer_norm)
+    # the acting half only: no learner, no discount
+    policy, network = policy_from_checkpoint(cfg, n_obs, 3, 4, state["agent"])
+    network = {
+        k: v
+        for k, v in network.items()
+        if k not in ("input_size", "action_size", "hidden", "layers")
+    }
     ctrl = load_controller_config()
     epoch = int(state["epoch"])
     meta: dict[str, Any] = {
@@ -87,11 +79,11 @@ def package_run(
     }
     save_policy(
         Path(out),
-        module,
-        agent.o_norm.mean,
-        agent.o_norm.std,
-        agent.g_norm.mean,
-        agent.g_norm.std,
+        policy.module,
+        policy.o_norm.mean,
+        policy.o_norm.std,
+        policy.g_norm.mean,
+        policy.g_norm.std,
         meta,
     )
     return meta

@@ -28,7 +28,7 @@ from safetensors.torch import load_file, save_file
 from torch import nn
 
 from anthro_stack.fileio import atomic_path, write_bytes_atomic
-from anthro_stack.rl.ddpg import Actor
+from anthro_stack.rl.policy import build_policy_module
 
 METADATA_FILE = "policy.json"
 WEIGHTS_FILE = "policy.safetensors"
@@ -85,29 +85,6 @@ def versions() -> dict[str, str]:
     return out
 
 
-def build_actor(net: dict[str, Any]) -> nn.Module:
-    """The acting module described by a policy's ``network`` metadata (weights not loaded).
-
-    ``network.kind``: ``"mlp"`` (the DDPG actor; the default for older policies),
-    ``"residual"`` (frozen cloned actor + bounded residual) or ``"ibrl"`` (cloned actor, RL
-    actor and the critic ensemble that chooses between them)."""
-    from anthro_stack.rl.finetune import CriticEnsemble, IBRLPolicy, ResidualPolicy
-
-    kind = net.get("kind", "mlp")
-    n_in, n_act = net["input_size"], net["action_size"]
-    hidden, layers = net["hidden"], net["layers"]
-    if kind == "mlp":
-        return Actor(n_in, n_act, hidden, layers)
-    bc = Actor(n_in, n_act, hidden, layers)
-    if kind == "residual":
-        return ResidualPolicy(bc, n_in, n_act, hidden, layers, float(net["residual_bound"]))
-    if kind == "ibrl":
-        critic = CriticEnsemble(int(net["critics"]), n_in, n_act, hidden, layers,
-                                bool(net["layer_norm"]))  # fmt: skip
-        return IBRLPolicy(bc, Actor(n_in, n_act, hidden, layers), critic)
-    raise ExportError(f"network.kind={kind!r}; valid: mlp, residual, ibrl")
-
-
 def save_policy(
     folder: Path,
     actor: nn.Module,
@@ -149,7 +126,10 @@ def load_policy(folder: Path) -> tuple[NormalizedPolicy, dict[str, Any]]:
     except Exception as exc:  # safetensors raises several types on damaged files
         raise ExportError(f"{folder / WEIGHTS_FILE} is corrupt or missing: {exc}") from exc
     net = meta["network"]
-    actor = build_actor(net)
+    try:
+        actor = build_policy_module(net)
+    except ValueError as exc:
+        raise ExportError(f"{folder / METADATA_FILE}: {exc}") from exc
     actor.load_state_dict(
         {k[len("actor.") :]: v for k, v in tensors.items() if k.startswith("actor.")}
     )

@@ -1,14 +1,15 @@
 """Episode collection, in this process or in a second one that runs while the learner updates.
 
 An episode is fully determined by its reset seed, its clip limit, whether it explores, and the
-actor's weights and normalizer statistics: exploration noise comes from a generator seeded
-with the episode's own seed, so where an episode runs does not change what it records.
+acting policy's weights and normalizer statistics: exploration noise comes from a generator
+seeded with the episode's own seed, so where an episode runs does not change what it records.
 
-:class:`ProcessCollector` keeps one worker process with its own env. The trainer hands it a
-snapshot of the actor and a list of episodes, does its gradient steps meanwhile, and then
-takes the episodes back - the second core steps the simulator while the first runs torch.
-The worker holds no state beyond the last snapshot, so a checkpoint taken between epochs is
-complete and a resumed run continues exactly.
+Episodes are run by a :class:`~anthro_stack.rl.policy.GoalPolicy` - the acting half of an
+agent; this module never sees a learner. :class:`ProcessCollector` keeps one worker process
+with its own env. The trainer hands it a snapshot of the acting policy and a list of episodes,
+does its gradient steps meanwhile, and then takes the episodes back - the second core steps the
+simulator while the first runs torch. The worker holds no state beyond the last snapshot, so a
+checkpoint taken between epochs is complete and a resumed run continues exactly.
 """
 
 from __future__ import annotations
@@ -23,8 +24,7 @@ import numpy as np
 import torch
 
 from anthro_stack.rl.config import TrainConfig
-from anthro_stack.rl.ddpg import DDPG
-from anthro_stack.rl.finetune import FinetuneAgent
+from anthro_stack.rl.policy import GoalPolicy
 
 Episode = dict[str, np.ndarray]
 
@@ -48,7 +48,7 @@ def exploration_rng(run_seed: int, episode_seed: int) -> np.random.Generator:
 
 def run_episode(
     env: gym.Env,
-    agent: DDPG,
+    policy: GoalPolicy,
     job: EpisodeJob,
     cfg: TrainConfig,
     run_seed: int,
@@ -63,7 +63,7 @@ def run_episode(
     o, ag, g, acts = [obs["observation"]], [obs["achieved_goal"]], [], []
     done, success = False, False
     while not done:
-        a = agent.act(obs["observation"], obs["desired_goal"])
+        a = policy.act(obs["observation"], obs["desired_goal"])
         if rng is not None:
             a = np.clip(a + cfg.exploration.noise_std * rng.standard_normal(a.shape), -1, 1)
             if rng.random() < cfg.exploration.random_prob:
@@ -82,52 +82,16 @@ def run_episode(
     return ep, success
 
 
-def policy_snapshot(agent: DDPG) -> dict[str, Any]:
-    """What a worker needs to act like ``agent``: actor weights and normalizer statistics."""
-    finetuning = bool(getattr(agent, "finetuning", False))
-    module = agent.policy() if isinstance(agent, FinetuneAgent) else agent.actor
-    return {
-        "finetuning": finetuning,
-        "policy": {k: v.clone() for k, v in module.state_dict().items()},
-        "o_norm": agent.o_norm.state_dict(),
-        "g_norm": agent.g_norm.state_dict(),
-    }
-
-
-def load_snapshot(agent: DDPG, snapshot: dict[str, Any]) -> None:
-    if isinstance(agent, FinetuneAgent):
-        if snapshot["finetuning"]:
-            agent.start_finetuning()
-        agent.policy().load_state_dict(snapshot["policy"])
-    else:
-        agent.actor.load_state_dict(snapshot["policy"])
-    agent.o_norm.load_state_dict(snapshot["o_norm"])
-    agent.g_norm.load_state_dict(snapshot["g_norm"])
-
-
-def _make_agent(env: gym.Env, cfg: TrainConfig) -> DDPG:
-    space = env.observation_space
-    n = int(space["observation"].shape[0])  # type: ignore[index]
-    k = int(space["desired_goal"].shape[0])  # type: ignore[index]
-    a = int(env.action_space.shape[0])  # type: ignore[index]
-    # the worker only acts: an agent without a discount
-    if cfg.finetune.method != "none":
-        return FinetuneAgent(n, k, a, cfg.ddpg, cfg.demo, None, cfg.finetune)
-    return DDPG(n, k, a, cfg.ddpg, cfg.demo)
-
-
 def _worker(conn: Any, make_env: Callable[[], gym.Env], cfg: TrainConfig, run_seed: int) -> None:
     torch.set_num_threads(1)
     env = make_env()
-    agent = _make_agent(env, cfg)
     try:
         while True:
             msg = conn.recv()
             if msg is None:
                 break
-            snapshot, jobs = msg
-            load_snapshot(agent, snapshot)
-            conn.send([run_episode(env, agent, job, cfg, run_seed) for job in jobs])
+            policy, jobs = msg  # a GoalPolicy snapshot
+            conn.send([run_episode(env, policy, job, cfg, run_seed) for job in jobs])
     except (EOFError, KeyboardInterrupt):
         pass
     finally:
@@ -154,11 +118,11 @@ class ProcessCollector:
         child.close()
         self.busy = False
 
-    def submit(self, agent: DDPG, jobs: list[EpisodeJob]) -> None:
-        """Start ``jobs`` in the worker with the agent's current actor (returns at once)."""
+    def submit(self, policy: GoalPolicy, jobs: list[EpisodeJob]) -> None:
+        """Start ``jobs`` in the worker with a snapshot of ``policy`` (returns at once)."""
         if self.busy:
             raise RuntimeError("ProcessCollector.submit while a batch is still running")
-        self.conn.send((policy_snapshot(agent), jobs))
+        self.conn.send((policy.snapshot(), jobs))
         self.busy = True
 
     def collect(self) -> list[tuple[Episode, bool]]:

@@ -30,6 +30,7 @@ from torch import nn
 from anthro_stack.rl.config import DDPGConfig, DemoConfig
 from anthro_stack.rl.her import Batch
 from anthro_stack.rl.normalizer import Normalizer
+from anthro_stack.rl.policy import GoalPolicy, policy_inputs
 
 
 def cpu_bf16_flags() -> list[str]:
@@ -96,11 +97,11 @@ class Critic(nn.Module):
 
 
 class DDPG:
-    """Networks, optimizers and normalizers of one agent.
+    """The learner: networks, targets, optimizers and normalizers of one agent, and its
+    discount ``gamma`` (:func:`anthro_stack.rl.config.discount`).
 
-    ``gamma`` (the discount, :func:`anthro_stack.rl.config.discount`) is needed to learn;
-    an agent made only to act (a collector worker, export) is built without one, and its
-    learning methods refuse to run.
+    What acts is :meth:`acting_policy` (:class:`~anthro_stack.rl.policy.GoalPolicy`, a view
+    of the policy module and the normalizers); collector workers and export use that alone.
     """
 
     def __init__(
@@ -110,10 +111,12 @@ class DDPG:
         action_size: int,
         cfg: DDPGConfig,
         demo: DemoConfig,
-        gamma: float | None = None,
+        gamma: float,
     ) -> None:
+        if not 0.0 < gamma < 1.0:
+            raise ValueError(f"gamma must be in (0, 1), got {gamma}")
         self.cfg, self.demo = cfg, demo
-        self._gamma = gamma
+        self.gamma = float(gamma)
         inp = obs_size + goal_size
         self.actor = Actor(inp, action_size, cfg.hidden, cfg.layers)
         self.critic = Critic(inp, action_size, cfg.hidden, cfg.layers)
@@ -129,12 +132,6 @@ class DDPG:
         #: the numerics the gradient steps run in ("fp32" or "bf16"; ddpg.precision resolved)
         self.precision = resolve_precision(cfg.precision)
 
-    @property
-    def gamma(self) -> float:
-        if self._gamma is None:
-            raise RuntimeError("this agent was built to act only (no discount): it cannot learn")
-        return self._gamma
-
     def autocast(self) -> contextlib.AbstractContextManager[object]:
         """bf16 autocast for a gradient step when ``precision`` says so (acting stays fp32)."""
         if self.precision == "bf16":
@@ -148,15 +145,19 @@ class DDPG:
         return False
 
     def inputs(self, o: np.ndarray, g: np.ndarray) -> torch.Tensor:
-        o = np.clip(o, -self.cfg.clip_obs, self.cfg.clip_obs)
-        g = np.clip(g, -self.cfg.clip_obs, self.cfg.clip_obs)
-        x = np.concatenate([self.o_norm.normalize(o), self.g_norm.normalize(g)], axis=-1)
-        return torch.as_tensor(x, dtype=torch.float32)
+        return policy_inputs(o, g, self.o_norm, self.g_norm, self.cfg.clip_obs)
 
-    @torch.no_grad()
+    def policy(self) -> nn.Module:
+        """The acting module: normalized input -> action in [-1, 1] (here: the actor)."""
+        return self.actor
+
+    def acting_policy(self) -> GoalPolicy:
+        """A live view of what acts: :meth:`policy` and the normalizers."""
+        return GoalPolicy(self.policy(), self.o_norm, self.g_norm, self.cfg.clip_obs)
+
     def act(self, o: np.ndarray, g: np.ndarray) -> np.ndarray:
         """Deterministic action for one observation/goal (or a batch)."""
-        return self.actor(self.inputs(o, g)).numpy()
+        return self.acting_policy().act(o, g)
 
     def update(
         self, batch: Batch, demo_batch: Batch | None = None, rl: bool = True

@@ -139,7 +139,7 @@ class FinetuneAgent(DDPG):
         action_size: int,
         cfg: DDPGConfig,
         demo: DemoConfig,
-        gamma: float | None,
+        gamma: float,
         ft: FinetuneConfig,
     ) -> None:
         super().__init__(obs_size, goal_size, action_size, cfg, demo, gamma)
@@ -193,13 +193,6 @@ class FinetuneAgent(DDPG):
             assert self.bc_actor is not None
             return IBRLPolicy(self.bc_actor, self.actor, self.critic)
         return self.actor
-
-    @torch.no_grad()
-    def act(self, o: np.ndarray, g: np.ndarray) -> np.ndarray:
-        x = self.inputs(o, g)
-        single = x.dim() == 1
-        a = self.policy()(x.unsqueeze(0) if single else x)
-        return (a[0] if single else a).numpy()
 
     # --- learning ----------------------------------------------------------------------------
     def _smoothed(self, a: torch.Tensor) -> torch.Tensor:

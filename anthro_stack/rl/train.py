@@ -69,11 +69,9 @@ class Demonstrations:
     a: np.ndarray
 
 
-def make_agent(
-    cfg: TrainConfig, n_obs: int, n_goal: int, n_action: int, gamma: float | None = None
-) -> DDPG:
-    """The run's agent: plain DDPG, or the fine-tuning agent when ``finetune.method`` says so
-    (``gamma``: the discount to learn with; None for an agent that only acts)."""
+def make_agent(cfg: TrainConfig, n_obs: int, n_goal: int, n_action: int, gamma: float) -> DDPG:
+    """The run's learner: plain DDPG, or the fine-tuning agent when ``finetune.method`` says so
+    (``gamma``: the discount, :func:`anthro_stack.rl.config.discount`)."""
     if cfg.finetune.method == "none":
         return DDPG(n_obs, n_goal, n_action, cfg.ddpg, cfg.demo, gamma)
     return FinetuneAgent(n_obs, n_goal, n_action, cfg.ddpg, cfg.demo, gamma, cfg.finetune)
@@ -198,8 +196,10 @@ class Trainer:
         mine, theirs = jobs, []
         if self.collector is not None:
             mine, theirs = jobs[: len(jobs) // 2], jobs[len(jobs) // 2 :]
-            self.collector.submit(self.agent, theirs)
-        done = [run_episode(self.eval_env, self.agent, j, cfg, self.seed) for j in mine]
+            self.collector.submit(self.agent.acting_policy(), theirs)
+        done = [
+            run_episode(self.eval_env, self.agent.acting_policy(), j, cfg, self.seed) for j in mine
+        ]
         if theirs:
             done += self.collector.collect()  # type: ignore[union-attr]
         gamma = self.agent.gamma
@@ -281,16 +281,21 @@ class Trainer:
         if self.collector is None:
             for _ in range(cycles):
                 jobs = self._jobs(limit)
-                self._store([run_episode(self.env, self.agent, j, cfg, self.seed) for j in jobs])
+                self._store(
+                    [
+                        run_episode(self.env, self.agent.acting_policy(), j, cfg, self.seed)
+                        for j in jobs
+                    ]
+                )
                 self._update(losses)
         else:
-            self.collector.submit(self.agent, self._jobs(limit))
+            self.collector.submit(self.agent.acting_policy(), self._jobs(limit))
             episodes = self.collector.collect()
             for c in range(cycles):
                 self._store(episodes)
                 more = c + 1 < cycles
                 if more:
-                    self.collector.submit(self.agent, self._jobs(limit))
+                    self.collector.submit(self.agent.acting_policy(), self._jobs(limit))
                 self._update(losses)
                 if more:
                     episodes = self.collector.collect()

@@ -179,7 +179,7 @@ def test_observation_hand_state_equals_pybullet_link_state(task):
 def test_fine_tuned_policies_export_with_parity(tmp_path: Path, kind: str):
     """Both fine-tuned kinds become one graph (the IBRL choice included) that onnxruntime and
     TorchScript run like the eager module, and that the runtime loads without torch."""
-    from anthro_stack.export.policy import build_actor
+    from anthro_stack.rl.policy import build_policy_module
 
     folder = make_policy_folder(tmp_path / "push")
     meta = json.loads((folder / "policy.json").read_text())
@@ -187,7 +187,7 @@ def test_fine_tuned_policies_export_with_parity(tmp_path: Path, kind: str):
     extra = {"residual_bound": 0.2} if kind == "residual" else {"critics": 2, "layer_norm": True}
     meta["network"] = {**meta["network"], "kind": kind, **extra}
     torch.manual_seed(1)
-    module = build_actor(meta["network"])
+    module = build_policy_module(meta["network"])
     with torch.no_grad():  # non-trivial residual / RL actor
         for w in module.parameters():
             w.add_(0.05 * torch.randn_like(w))

@@ -1,21 +1,86 @@
-"""The DDPG agent: acting without a discount, the discount's one home."""
+"""The learner and its acting half: the discount's one home, GoalPolicy views and snapshots,
+and a checkpoint's acting policy rebuilt without the learner."""
 
 from __future__ import annotations
 
+import ast
+import dataclasses
+from pathlib import Path
+
 import numpy as np
 import pytest
+import torch
 
-from anthro_stack.rl.config import DemoConfig
+from anthro_stack.rl.config import DDPGConfig, DemoConfig, FinetuneConfig, TrainConfig, discount
 from anthro_stack.rl.ddpg import DDPG
+from anthro_stack.rl.finetune import FinetuneAgent
+from anthro_stack.rl.policy import policy_from_checkpoint
 
 
-def test_an_agent_built_to_act_refuses_to_learn_and_the_discount_has_one_home():
-    from anthro_stack.rl.config import DDPGConfig as Cfg
-    from anthro_stack.rl.config import discount
+def test_the_learner_needs_a_discount_and_the_discount_has_one_home():
+    with pytest.raises(ValueError, match="gamma"):
+        DDPG(3, 3, 4, DDPGConfig(), DemoConfig(), 1.0)
+    assert discount(DDPGConfig(gamma=0.0), 150) == pytest.approx(1 - 1 / 150)
+    assert discount(DDPGConfig(gamma=0.98), 150) == 0.98
 
-    actor_only = DDPG(3, 3, 4, Cfg(), DemoConfig())
-    actor_only.act(np.zeros(3), np.zeros(3))  # acting needs no discount
-    with pytest.raises(RuntimeError, match="act only"):
-        _ = actor_only.gamma
-    assert discount(Cfg(gamma=0.0), 150) == pytest.approx(1 - 1 / 150)
-    assert discount(Cfg(gamma=0.98), 150) == 0.98
+
+def _fed(agent: DDPG, rng: np.random.Generator) -> DDPG:
+    agent.o_norm.update(rng.normal(size=(50, 3)))
+    agent.g_norm.update(rng.normal(size=(50, 3)))
+    return agent
+
+
+def test_acting_policy_is_a_view_and_a_snapshot_is_independent():
+    rng = np.random.default_rng(0)
+    agent = _fed(DDPG(3, 3, 4, DDPGConfig(), DemoConfig(), 0.98), rng)
+    o, g = rng.normal(size=3), rng.normal(size=3)
+    view, snap = agent.acting_policy(), agent.acting_policy().snapshot()
+    np.testing.assert_array_equal(view.act(o, g), agent.act(o, g))
+    np.testing.assert_array_equal(snap.act(o, g), agent.act(o, g))
+    with torch.no_grad():
+        for w in agent.actor.parameters():
+            w.add_(0.5)
+    assert not np.allclose(snap.act(o, g), agent.act(o, g))  # the snapshot kept its weights
+    np.testing.assert_array_equal(view.act(o, g), agent.act(o, g))  # the view follows
+    batch = rng.normal(size=(5, 3))
+    assert agent.act(batch, batch).shape == (5, 4)
+
+
+@pytest.mark.parametrize("method", ["none", "awr", "residual", "ibrl"])
+def test_a_checkpoint_acts_the_same_rebuilt_without_the_learner(method):
+    rng = np.random.default_rng(1)
+    cfg = TrainConfig()
+    cfg = dataclasses.replace(
+        cfg,
+        ddpg=dataclasses.replace(cfg.ddpg, hidden=32, layers=2),
+        demo=dataclasses.replace(cfg.demo, mode="bc"),
+        finetune=dataclasses.replace(FinetuneConfig(), method=method),
+    )
+    if method == "none":
+        agent: DDPG = DDPG(3, 3, 4, cfg.ddpg, cfg.demo, 0.98)
+    else:
+        agent = FinetuneAgent(3, 3, 4, cfg.ddpg, cfg.demo, 0.98, cfg.finetune)
+        agent.start_finetuning()
+        with torch.no_grad():  # move the RL part away from the clone
+            for w in agent.actor.parameters():
+                if w.requires_grad:
+                    w.add_(0.1 * torch.randn_like(w))
+    _fed(agent, rng)
+    policy, net = policy_from_checkpoint(cfg, 3, 3, 4, agent.state_dict())
+    assert net["kind"] == {"none": "mlp", "awr": "mlp"}.get(method, method)
+    x = rng.normal(size=(8, 3))
+    np.testing.assert_allclose(policy.act(x, x), agent.act(x, x), atol=1e-6)
+
+
+def test_the_collector_never_sees_a_learner():
+    """Episode collection runs a GoalPolicy: ``rl/collector.py`` imports neither the DDPG
+    learner nor the fine-tuning agent."""
+    import anthro_stack.rl.collector as collector
+
+    tree = ast.parse(Path(collector.__file__).read_text())
+    imported = {
+        node.module
+        for node in ast.walk(tree)
+        if isinstance(node, ast.ImportFrom) and node.module is not None
+    }
+    assert not imported & {"anthro_stack.rl.ddpg", "anthro_stack.rl.finetune"}

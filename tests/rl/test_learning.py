@@ -203,9 +203,9 @@ def test_process_collector_matches_serial_collection(tmp_path: Path):
     try:
         assert trainer.collector is not None
         jobs = [EpisodeJob(5, 0.5, True), EpisodeJob(6, 0.5, False)]
-        trainer.collector.submit(trainer.agent, jobs)
+        trainer.collector.submit(trainer.agent.acting_policy(), jobs)
         remote = trainer.collector.collect()
-        local = [run_episode(trainer.env, trainer.agent, j, cfg, 0) for j in jobs]
+        local = [run_episode(trainer.env, trainer.agent.acting_policy(), j, cfg, 0) for j in jobs]
         for (ep_r, ok_r), (ep_l, ok_l) in zip(remote, local, strict=True):
             assert ok_r == ok_l
             for k in ("o", "ag", "g", "a"):
@@ -318,7 +318,9 @@ def test_clip_mode_stores_the_executed_action(tmp_path: Path):
     cfg = dataclasses.replace(TINY, schedule=ClipSchedule((0.5, 0.1), (0, 1), mode="clip"))
     trainer = Trainer(cfg, make_point_reach, tmp_path, 0)
     try:
-        ep, _ = run_episode(trainer.env, trainer.agent, EpisodeJob(5, 0.1, True, "clip"), cfg, 0)
+        ep, _ = run_episode(
+            trainer.env, trainer.agent.acting_policy(), EpisodeJob(5, 0.1, True, "clip"), cfg, 0
+        )
         assert np.abs(ep["a"]).max() <= 0.1 + 1e-12
         assert [j.action_mode for j in trainer._jobs(0.1)] == ["clip", "clip"]
     finally:
