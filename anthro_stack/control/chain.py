@@ -118,31 +118,28 @@ def _axis_rotation(axis: np.ndarray, angle: float, out: np.ndarray) -> None:
 
 
 @njit(cache=True)
-def forward_kinematics(
+def joint_frames(
     R_joint: np.ndarray,
     p_joint: np.ndarray,
     axis: np.ndarray,
-    R_tool: np.ndarray,
-    p_tool: np.ndarray,
     q: np.ndarray,
-    R_out: np.ndarray,
-    p_out: np.ndarray,
-    J_out: np.ndarray,
-    with_jacobian: bool,
+    origins: np.ndarray,
+    axes_w: np.ndarray,
+    frames_R: np.ndarray,
+    frames_p: np.ndarray,
 ) -> None:
-    """Tool pose (into ``R_out``, ``p_out``) and, optionally, its world-aligned Jacobian.
+    """Every joint's world frame at ``q``: its origin and world axis (``origins``, ``axes_w``,
+    (n, 3)), and the frame after its rotation (``frames_R`` (n, 3, 3), ``frames_p`` (n, 3)),
+    in which the links it carries are fixed.
 
     Written as scalar loops: numpy-style small-matrix products inside numba allocate and go
     through BLAS, ~1 us each, which would dominate a 7-joint chain.
     """
-    n = q.size
     R = np.eye(3)
     p = np.zeros(3)
     tmp = np.empty((3, 3))
     rot = np.empty((3, 3))
-    origins = np.empty((n, 3))
-    axes_w = np.empty((n, 3))
-    for i in range(n):
+    for i in range(q.size):
         # p += R p_joint[i]; R = R R_joint[i]
         for r in range(3):
             p[r] += R[r, 0] * p_joint[i, 0] + R[r, 1] * p_joint[i, 1] + R[r, 2] * p_joint[i, 2]
@@ -160,6 +157,31 @@ def forward_kinematics(
         for r in range(3):
             for c in range(3):
                 R[r, c] = tmp[r, 0] * rot[0, c] + tmp[r, 1] * rot[1, c] + tmp[r, 2] * rot[2, c]
+            frames_p[i, r] = p[r]
+        frames_R[i] = R
+
+
+@njit(cache=True)
+def forward_kinematics(
+    R_joint: np.ndarray,
+    p_joint: np.ndarray,
+    axis: np.ndarray,
+    R_tool: np.ndarray,
+    p_tool: np.ndarray,
+    q: np.ndarray,
+    R_out: np.ndarray,
+    p_out: np.ndarray,
+    J_out: np.ndarray,
+    with_jacobian: bool,
+) -> None:
+    """Tool pose (into ``R_out``, ``p_out``) and, optionally, its world-aligned Jacobian."""
+    n = q.size
+    origins = np.empty((n, 3))
+    axes_w = np.empty((n, 3))
+    frames_R = np.empty((n, 3, 3))
+    frames_p = np.empty((n, 3))
+    joint_frames(R_joint, p_joint, axis, q, origins, axes_w, frames_R, frames_p)
+    R, p = frames_R[n - 1], frames_p[n - 1]
     for r in range(3):
         p_out[r] = p[r] + R[r, 0] * p_tool[0] + R[r, 1] * p_tool[1] + R[r, 2] * p_tool[2]
         for c in range(3):

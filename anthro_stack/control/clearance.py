@@ -46,7 +46,7 @@ import pinocchio as pin
 from numba import njit
 
 from anthro_stack.config import ClearanceConfig
-from anthro_stack.control.chain import Chain
+from anthro_stack.control.chain import Chain, joint_frames
 from anthro_stack.paths import urdf_path
 from anthro_stack.robot import ARM_JOINTS, HAND_JOINT
 
@@ -174,33 +174,11 @@ def point_heights(
     """Heights of the points (into ``h_out``) and, optionally, d height / d q (``Jz_out``, m x n)
     for arm joints ``q`` [rad] and hand opening ``hand`` [m]."""
     n = q.size
-    R = np.eye(3)
-    p = np.zeros(3)
-    tmp = np.empty((3, 3))
-    rot = np.empty((3, 3))
     origins = np.empty((n, 3))
     axes_w = np.empty((n, 3))
     frames_R = np.empty((n, 3, 3))
     frames_p = np.empty((n, 3))
-    for i in range(n):
-        for r in range(3):
-            p[r] += R[r, 0] * p_joint[i, 0] + R[r, 1] * p_joint[i, 1] + R[r, 2] * p_joint[i, 2]
-        for r in range(3):
-            for c in range(3):
-                tmp[r, c] = (
-                    R[r, 0] * R_joint[i, 0, c]
-                    + R[r, 1] * R_joint[i, 1, c]
-                    + R[r, 2] * R_joint[i, 2, c]
-                )
-        for r in range(3):
-            origins[i, r] = p[r]
-            axes_w[i, r] = tmp[r, 0] * axis[i, 0] + tmp[r, 1] * axis[i, 1] + tmp[r, 2] * axis[i, 2]
-        _rotation(axis[i], q[i], rot)
-        for r in range(3):
-            for c in range(3):
-                R[r, c] = tmp[r, 0] * rot[0, c] + tmp[r, 1] * rot[1, c] + tmp[r, 2] * rot[2, c]
-            frames_p[i, r] = p[r]
-        frames_R[i] = R
+    joint_frames(R_joint, p_joint, axis, q, origins, axes_w, frames_R, frames_p)
     x = np.empty(3)
     for k in range(joint.size):
         j = joint[k]
@@ -216,22 +194,6 @@ def point_heights(
                     Jz_out[k, i] = z[0] * (x[1] - origins[i, 1]) - z[1] * (x[0] - origins[i, 0])
                 else:
                     Jz_out[k, i] = 0.0
-
-
-@njit(cache=True)
-def _rotation(axis: np.ndarray, angle: float, out: np.ndarray) -> None:
-    x, y, z = axis[0], axis[1], axis[2]
-    c, s = math.cos(angle), math.sin(angle)
-    t = 1.0 - c
-    out[0, 0] = c + x * x * t
-    out[0, 1] = x * y * t - z * s
-    out[0, 2] = x * z * t + y * s
-    out[1, 0] = y * x * t + z * s
-    out[1, 1] = c + y * y * t
-    out[1, 2] = y * z * t - x * s
-    out[2, 0] = z * x * t - y * s
-    out[2, 1] = z * y * t + x * s
-    out[2, 2] = c + z * z * t
 
 
 @njit(cache=True)
