@@ -109,6 +109,25 @@ def _sense(  # pragma: no cover - compiled
     return out
 
 
+@njit(cache=True)
+def _sense_state(  # pragma: no cover - compiled
+    q: np.ndarray,
+    v: np.ndarray,
+    noise: np.ndarray,
+    q_std: np.ndarray,
+    q_step: np.ndarray,
+    q_origin: np.ndarray,
+    v_std: np.ndarray,
+    v_step: np.ndarray,
+    v_origin: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_sense` on positions and velocities in one call (``noise``: (2, n))."""
+    return (
+        _sense(q, noise[0], q_std, q_step, q_origin),
+        _sense(v, noise[1], v_std, v_step, v_origin),
+    )
+
+
 class PyBulletTarget(Target):
     """Drive ``scene``'s arm.
 
@@ -145,6 +164,7 @@ class PyBulletTarget(Target):
         self._v_sense: tuple[np.ndarray, ...] = ()
         self._noise = np.zeros((0, 2, 8))
         self._noise_i = 0
+        self._jitter: list[float] = []
         self._rng = np.random.default_rng(0)
         self._queue: collections.deque[JointCommand] = collections.deque()
         self._kp = self._kd = np.zeros(0)
@@ -179,6 +199,7 @@ class PyBulletTarget(Target):
         self._v_sense = (arr(a.velocity_noise_std), arr(a.velocity_step), arr(a.velocity_origin))
         self._noise = np.zeros((0, 2, n))
         self._noise_i = 0
+        self._jitter = []
         self._mit = None
         self.gains_capped = ()
         if actuation.motor == "mit_pd":
@@ -213,8 +234,7 @@ class PyBulletTarget(Target):
                 self._noise_i = 0
             noise = self._noise[self._noise_i]
             self._noise_i += 1
-            q = _sense(q, noise[0], *self._q_sense)
-            v = _sense(v, noise[1], *self._v_sense)
+            q, v = _sense_state(q, v, noise, *self._q_sense, *self._v_sense)
         return JointState(q, v, self.t)
 
     def write(self, command: JointCommand) -> None:
@@ -243,8 +263,10 @@ class PyBulletTarget(Target):
             command = self._queue.popleft() if late else self._queue[0]
         dt = self.dt
         if act.tick_jitter_std > 0:
-            jitter = self._rng.normal(0.0, act.tick_jitter_std / dt)
-            dt = self.dt * (1.0 + float(np.clip(jitter, -0.5, 0.5)))
+            if not self._jitter:  # standard normals drawn a block at a time (per-call cost)
+                self._jitter = self._rng.standard_normal(NOISE_BLOCK).tolist()
+            jitter = self._jitter.pop() * act.tick_jitter_std / dt
+            dt = self.dt * (1.0 + min(max(jitter, -0.5), 0.5))
         if self._mit is not None:
             assert self._dynamics is not None
             # the host's feed-forward: the URDF model's inverse dynamics of the command
