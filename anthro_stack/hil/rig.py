@@ -74,6 +74,10 @@ class MockMotor:
         self.can_id, self.master_id, self.ranges = can_id, master_id, ranges
         self.plant = MotorPlant(p=p0)
         self.enabled = False
+        #: the joint rests on its holding brake until the motor is first enabled (the stack
+        #: takes tens of ms from the rig's start to its enable frames; gravity would otherwise
+        #: drop the arm meanwhile)
+        self.braked = True
         self.command = mit.Command(0.0, 0.0, 0.0, 0.0, 0.0)
         self.last_command = -np.inf
         self.command_timeout = command_timeout
@@ -188,6 +192,8 @@ class MockRig(threading.Thread):
                                 )
                                 m.plant.p += m.plant.v * self.dt
                                 continue
+                            if m.braked:
+                                continue
                             m.plant.advance(m.torque - load[i], self.dt)
                     else:
                         self._step_scene(last)
@@ -234,6 +240,7 @@ class MockRig(threading.Thread):
             kind = mit.SPECIAL[data]
             if kind == "enable":
                 m.enabled = True
+                m.braked = False
             elif kind == "disable":
                 m.enabled = False
                 return None  # no reply while disabled
