@@ -256,6 +256,21 @@ def test_torque_speed_envelope():
     np.testing.assert_allclose(envelope(tau, v, tau_max, w0), [10.0, 5.0, -10.0, 0.0])
 
 
+def test_compiled_mit_torque_matches_the_numpy_reference():
+    from anthro_stack.sim.motors import envelope, friction_torque, mit_torque
+
+    rng = np.random.default_rng(0)
+    for _ in range(50):
+        q, v, qm, vm = (rng.normal(size=8) for _ in range(4))
+        kp, kd, ff = rng.uniform(0, 50, 8), rng.uniform(0, 2, 8), rng.normal(size=8)
+        tmax, w0, inertia = rng.uniform(1, 20, 8), rng.uniform(0.5, 3, 8), rng.uniform(1e-3, 1, 8)
+        friction, h = float(rng.uniform(0, 0.5)), 1 / 960
+        ref = np.clip(kp * (q - qm) + kd * (v - vm) + ff, -tmax, tmax)
+        ref = envelope(ref, vm, tmax, w0) + friction_torque(vm, friction, inertia, h)
+        got = mit_torque(q, v, qm, vm, kp, kd, ff, tmax, w0, friction, inertia, h)
+        np.testing.assert_allclose(got, ref, atol=1e-12)
+
+
 def test_mit_motors_cannot_drive_a_joint_past_its_no_load_speed():
     """A large step under the MIT law at full torque: the joint's speed stays below the
     no-load speed (NO_LOAD_SPEED x its URDF limit), where without the envelope the PD would

@@ -20,6 +20,7 @@ Units: rad, rad/s, N m (the hand: m, m/s, N), s.
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from anthro_stack.sim.scene import Scene
 
@@ -51,6 +52,39 @@ def envelope(
     return np.where(tau * v > 0.0, np.clip(tau, -available, available), tau)
 
 
+@njit(cache=True)
+def mit_torque(  # pragma: no cover - compiled
+    q: np.ndarray,
+    v: np.ndarray,
+    qm: np.ndarray,
+    vm: np.ndarray,
+    kp: np.ndarray,
+    kd: np.ndarray,
+    tau_ff: np.ndarray,
+    max_torque: np.ndarray,
+    no_load_speed: np.ndarray,
+    friction: float,
+    inertia: np.ndarray,
+    h: float,
+) -> np.ndarray:
+    """One substep's joint torques in one compiled pass: the MIT law clipped to ``max_torque``,
+    then :func:`envelope`, then :func:`friction_torque` (the numpy functions are the reference;
+    a test checks they agree)."""
+    n = q.size
+    tau = np.empty(n)
+    for i in range(n):
+        t = kp[i] * (q[i] - qm[i]) + kd[i] * (v[i] - vm[i]) + tau_ff[i]
+        t = min(max(t, -max_torque[i]), max_torque[i])
+        if t * vm[i] > 0.0:
+            available = max_torque[i] * min(max(1.0 - abs(vm[i]) / no_load_speed[i], 0.0), 1.0)
+            t = min(max(t, -available), available)
+        if friction > 0.0:
+            stop = FRICTION_STOP * inertia[i] * vm[i] / h
+            t -= min(max(stop, -friction), friction)
+        tau[i] = t
+    return tau
+
+
 class MitMotors:
     """The MIT law ``tau = kp (q* - q) + kd (v* - v) + tau_ff``, clipped to ``max_torque`` per
     joint and to the torque-speed envelope (module docstring), plus ``friction``, on every joint
@@ -65,7 +99,8 @@ class MitMotors:
     ) -> None:
         if substeps < 1:
             raise ValueError(f"substeps must be >= 1, got {substeps}")
-        self.scene, self.max_torque = scene, np.asarray(max_torque, dtype=float)
+        self.scene = scene
+        self.max_torque = np.ascontiguousarray(max_torque, dtype=np.float64)
         self.friction, self.substeps = friction, substeps
         self.inertia = scene.joint_inertia()
         h = scene.config.time_step / substeps
@@ -73,7 +108,8 @@ class MitMotors:
         self.kd_cap = KD_STABILITY * self.inertia / h
         self.capped = np.zeros(len(self.inertia), dtype=bool)
         #: speed at which a motor's driving torque reaches zero [rad/s; m/s for the hand]
-        self.no_load_speed = NO_LOAD_SPEED * np.asarray(scene.max_velocity, dtype=float)
+        self.no_load_speed = NO_LOAD_SPEED * np.ascontiguousarray(scene.max_velocity, dtype=float)
+        self.inertia = np.ascontiguousarray(self.inertia, dtype=np.float64)
 
     def advance(
         self,
@@ -93,14 +129,13 @@ class MitMotors:
         n = self.substeps * max(1, round(duration / nominal))
         h = duration / n
         s.set_time_step(h)
+        q, v, tau_ff = (np.ascontiguousarray(x, dtype=np.float64) for x in (q, v, tau_ff))
         for _ in range(n):
             qm, vm = s.joint_states()
-            tau = np.clip(
-                kp_ * (q - qm) + kd_ * (v - vm) + tau_ff, -self.max_torque, self.max_torque
-            )
-            tau = envelope(tau, vm, self.max_torque, self.no_load_speed)
-            if self.friction > 0:
-                tau = tau + friction_torque(vm, self.friction, self.inertia, h)
+            tau = mit_torque(
+                q, v, qm, vm, kp_, kd_, tau_ff, self.max_torque, self.no_load_speed,
+                float(self.friction), self.inertia, h,
+            )  # fmt: skip
             s.apply_torques(tau)
             s.step()
         s.set_time_step(nominal)
