@@ -1,0 +1,56 @@
+"""The adversarial contact audit (``anthro-stack bench contact-audit``) as tests: one stream in
+the default suite, the whole audit's targets as a slow test (issue 12's measured targets)."""
+
+from __future__ import annotations
+
+import pytest
+
+from anthro_stack.bench.contact_audit import action_streams, audit_stream, run_audit
+
+#: the targets: measured speed / configured limit, position beyond the URDF limits [rad, m],
+#: the lowest clearance point of the commanded stream [m] (the plan is checked at 25 ms samples)
+MAX_SPEED_RATIO = 1.2
+MAX_POSITION_EXCESS = 0.005
+MIN_COMMANDED_CLEARANCE = -0.002
+
+
+def test_one_adversarial_stream_keeps_the_arm_clear_and_inside_its_limits():
+    name, actions = next(s for s in action_streams(20) if s[0] == "alternating-16")
+    r = audit_stream("push", name, actions[:60], seed=7_000_016)
+    assert r.exceptions == 0
+    assert r.clearance_commanded >= MIN_COMMANDED_CLEARANCE
+    assert r.position_excess <= MAX_POSITION_EXCESS
+    assert r.velocity_ratio_arm <= MAX_SPEED_RATIO
+
+
+@pytest.fixture(scope="module")
+def audit():
+    return run_audit(progress=False)
+
+
+@pytest.mark.slow
+def test_audit_positions_clearance_and_exceptions(audit):
+    for r in audit:
+        assert r.exceptions == 0, r
+        assert r.position_excess <= MAX_POSITION_EXCESS, r
+        assert r.clearance_commanded >= MIN_COMMANDED_CLEARANCE, r
+
+
+@pytest.mark.slow
+def test_audit_arm_joint_speeds(audit):
+    """The arm joints stay within 1.2x their limit, except a stream whose collision the
+    guard's tracking reflex caught (it faults, and stops the arm)."""
+    for r in audit:
+        if "FAULT_FEEDBACK" not in r.statuses:
+            assert r.velocity_ratio_arm <= MAX_SPEED_RATIO, r
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(
+    strict=True,
+    reason="the thumb pad is backdriven by cube impacts (no self-locking drive model): "
+    "up to 13.5x its limit at b8cbaf1, see docs/command_layer.md",
+)
+def test_audit_hand_speed(audit):
+    for r in audit:
+        assert r.velocity_ratio <= MAX_SPEED_RATIO, r
