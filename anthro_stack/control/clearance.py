@@ -197,6 +197,41 @@ def point_heights(
 
 
 @njit(cache=True)
+def _least_squares(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """argmin |A z - b| for a tall A of independent columns, by the normal equations and a
+    small Cholesky (the passive sets of :func:`_nnls` have at most a handful of columns);
+    LAPACK's least squares if A'A is not numerically positive definite."""
+    p = A.shape[1]
+    M = A.T @ A
+    y = A.T @ b
+    L = np.zeros((p, p))
+    for j in range(p):
+        d = M[j, j]
+        for k in range(j):
+            d -= L[j, k] * L[j, k]
+        if d <= 1e-12 * (1.0 + M[j, j]):
+            return np.linalg.lstsq(A, b)[0]
+        L[j, j] = math.sqrt(d)
+        for i in range(j + 1, p):
+            t = M[i, j]
+            for k in range(j):
+                t -= L[i, k] * L[j, k]
+            L[i, j] = t / L[j, j]
+    z = np.empty(p)
+    for i in range(p):  # L w = y
+        t = y[i]
+        for k in range(i):
+            t -= L[i, k] * z[k]
+        z[i] = t / L[i, i]
+    for i in range(p - 1, -1, -1):  # L' z = w
+        t = z[i]
+        for k in range(i + 1, p):
+            t -= L[k, i] * z[k]
+        z[i] = t / L[i, i]
+    return z
+
+
+@njit(cache=True)
 def _nnls(E: np.ndarray, f: np.ndarray, max_iterations: int) -> tuple[np.ndarray, bool]:
     """Lawson-Hanson non-negative least squares: argmin |E u - f| over u >= 0."""
     m = E.shape[1]
@@ -219,7 +254,7 @@ def _nnls(E: np.ndarray, f: np.ndarray, max_iterations: int) -> tuple[np.ndarray
             if iterations > max_iterations:
                 return u, False
             idx = np.nonzero(passive)[0]
-            z = np.linalg.lstsq(E[:, idx], f)[0]
+            z = _least_squares(E[:, idx], f)
             if z.min() > 0.0:
                 u[:] = 0.0
                 u[idx] = z
