@@ -110,6 +110,10 @@ class MitMotors:
         #: speed at which a motor's driving torque reaches zero [rad/s; m/s for the hand]
         self.no_load_speed = NO_LOAD_SPEED * np.ascontiguousarray(scene.max_velocity, dtype=float)
         self.inertia = np.ascontiguousarray(self.inertia, dtype=np.float64)
+        # compile (or load) the torque kernel now: a first call inside a real-time loop stalls it
+        zero = np.zeros(len(self.inertia))
+        mit_torque(zero, zero, zero, zero, zero, zero, zero, self.max_torque,
+                   self.no_load_speed, 0.0, self.inertia, 1.0)  # fmt: skip
 
     def advance(
         self,

@@ -197,6 +197,8 @@ class PyBulletTarget(Target):
         a = actuation
         self._q_sense = (arr(a.position_noise_std), arr(a.position_step), arr(a.position_origin))
         self._v_sense = (arr(a.velocity_noise_std), arr(a.velocity_step), arr(a.velocity_origin))
+        if not self._exact:  # compile (or load) the sensing kernel now, not on the first read
+            _sense_state(np.zeros(n), np.zeros(n), np.zeros((2, n)), *self._q_sense, *self._v_sense)
         self._noise = np.zeros((0, 2, n))
         self._noise_i = 0
         self._jitter = []
