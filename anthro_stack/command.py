@@ -270,7 +270,7 @@ class CommandLayer:
 
         def clear(q: np.ndarray) -> bool:
             try:
-                plan = self.trajectory.preview(q, cfg.path_horizon, cfg.path_step)
+                plan = self.trajectory.preview(q, cfg.path_step)
             except TrajectoryError:
                 return False
             return clearance.path_clear(plan, start_height)
@@ -278,7 +278,6 @@ class CommandLayer:
         if not clear(q_target):
             # Fall back towards the previous target: its plan was checked to the end, so the
             # arm always has a clear way to rest (stopping where it is may not be: momentum).
-            clearance.shortened += 1
             previous = self.joint_target
             lo, hi = 0.0, 1.0
             for _ in range(cfg.path_bisections):
@@ -337,8 +336,8 @@ class CommandLayer:
         """Clear a latched e-stop/fault; motion resumes from the held state with the next act."""
         ok = self.guard.reset()
         if ok:
-            g = self.guard  # after a tracking fault it restarts where the arm is
-            self.written = JointCommand(g.q, g.v, g.a, self.target.now())
+            # (a reset may restart the stream where the arm is, if it was pushed away)
+            self.written = self.guard.stream_state()
             self._continue_from_written()
             self.joint_target = self.written.position.copy()
         return ok

@@ -210,9 +210,8 @@ class ClearanceConfig:
         min_height: clearance of every point above the table top [m].
         links: URDF links whose collision boxes (corners) and cylinders (end rims) are kept
             clear.
-        path_horizon: how far ahead each new plan is checked [s]; longer than a plan lasts
-            checks it to its end, which the fallback to the previous target relies on.
-        path_step: the time between two checked samples of a plan [s].
+        path_step: the time between two checked samples of a plan [s]; every plan is
+            checked to its end, which the fallback to the previous target relies on.
         path_bisections: halvings of the target's step when pulling a target back.
         tolerance: a point this far below the floor still counts as clear [m].
         band: points less than this above the floor enter the QP as constraints [m].
@@ -224,7 +223,6 @@ class ClearanceConfig:
     table_height: float = ranged(0.0, -0.5, 0.5)
     min_height: float = ranged(0.0, -0.01, 0.1)
     links: tuple[str, ...] = ("upper_arm", "forearm", "palm", "fingers", "finger_pad", "thumb")
-    path_horizon: float = ranged(2.0, 0.0, 10.0, lo_open=True)
     path_step: float = ranged(0.025, 0.0, 1.0, lo_open=True)
     path_bisections: int = ranged(5, 0, 30)
     tolerance: float = ranged(5e-4, 0.0, 0.01, lo_open=True)

@@ -23,6 +23,8 @@ from dataclasses import dataclass
 import numpy as np
 from tqdm import tqdm
 
+from anthro_stack.control.clearance import Clearance
+
 STEPS = 150
 
 
@@ -67,13 +69,15 @@ class StreamResult:
     exceptions: int
 
 
-def audit_stream(task: str, name: str, actions: np.ndarray, seed: int) -> StreamResult:
-    """One episode of ``actions`` on ``task``'s env; joint states read after every sub-step."""
+def audit_stream(
+    task: str, name: str, actions: np.ndarray, seed: int, clearance: Clearance | None = None
+) -> StreamResult:
+    """One episode of ``actions`` on ``task``'s env; joint states read after every sub-step.
+    ``clearance``: the model the heights are measured with (default: the controller config's,
+    built here; pass one to share it across streams)."""
     import gymnasium as gym
 
     import anthro_stack.envs  # noqa: F401  (registers the env ids)
-    from anthro_stack.control.clearance import Clearance
-    from anthro_stack.control.ik import ArmKinematics
     from anthro_stack.envs import ENV_IDS
     from anthro_stack.robot import JOINTS, load_arm_model
     from anthro_stack.types import JointCommand
@@ -85,7 +89,8 @@ def audit_stream(task: str, name: str, actions: np.ndarray, seed: int) -> Stream
     v_urdf = model.max_velocity(JOINTS)
     v_cfg = np.array(core.config.limits.max_velocity)  # type: ignore[attr-defined]
     target = core.target  # type: ignore[attr-defined]
-    clearance = Clearance(ArmKinematics().chain, core.config.clearance)  # type: ignore[attr-defined]
+    if clearance is None:
+        clearance = _clearance_model()
     table = clearance.config.table_height
     peak_v = np.zeros(len(JOINTS))
     peak_excess = [0.0]
@@ -129,12 +134,20 @@ def audit_stream(task: str, name: str, actions: np.ndarray, seed: int) -> Stream
     )
 
 
+def _clearance_model() -> Clearance:
+    from anthro_stack.config import load_controller_config
+    from anthro_stack.control.ik import ArmKinematics
+
+    return Clearance(ArmKinematics().chain, load_controller_config().clearance)
+
+
 def run_audit(
     tasks: tuple[str, ...] = ("push", "pick_and_place"), n_streams: int = 20, progress: bool = True
 ) -> list[StreamResult]:
     jobs = [(t, name, a) for t in tasks for name, a in action_streams(n_streams)]
+    clearance = _clearance_model()
     return [
-        audit_stream(t, name, a, seed=7_000_000 + i)
+        audit_stream(t, name, a, seed=7_000_000 + i, clearance=clearance)
         for i, (t, name, a) in enumerate(tqdm(jobs, "contact audit", disable=not progress))
     ]
 

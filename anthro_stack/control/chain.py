@@ -119,27 +119,25 @@ def _axis_rotation(axis: np.ndarray, angle: float, out: np.ndarray) -> None:
 
 @njit(cache=True)
 def joint_frames(
-    R_joint: np.ndarray,
-    p_joint: np.ndarray,
-    axis: np.ndarray,
-    q: np.ndarray,
-    origins: np.ndarray,
-    axes_w: np.ndarray,
-    frames_R: np.ndarray,
-    frames_p: np.ndarray,
-) -> None:
-    """Every joint's world frame at ``q``: its origin and world axis (``origins``, ``axes_w``,
-    (n, 3)), and the frame after its rotation (``frames_R`` (n, 3, 3), ``frames_p`` (n, 3)),
-    in which the links it carries are fixed.
+    R_joint: np.ndarray, p_joint: np.ndarray, axis: np.ndarray, q: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Every joint's world frame at ``q``: (origins (n, 3), world axes (n, 3), the rotation
+    (n, 3, 3) and origin (n, 3) of the frame after its rotation, in which the links it carries
+    are fixed).
 
     Written as scalar loops: numpy-style small-matrix products inside numba allocate and go
     through BLAS, ~1 us each, which would dominate a 7-joint chain.
     """
+    n = q.size
+    origins = np.empty((n, 3))
+    axes_w = np.empty((n, 3))
+    frames_R = np.empty((n, 3, 3))
+    frames_p = np.empty((n, 3))
     R = np.eye(3)
     p = np.zeros(3)
     tmp = np.empty((3, 3))
     rot = np.empty((3, 3))
-    for i in range(q.size):
+    for i in range(n):
         # p += R p_joint[i]; R = R R_joint[i]
         for r in range(3):
             p[r] += R[r, 0] * p_joint[i, 0] + R[r, 1] * p_joint[i, 1] + R[r, 2] * p_joint[i, 2]
@@ -159,6 +157,7 @@ def joint_frames(
                 R[r, c] = tmp[r, 0] * rot[0, c] + tmp[r, 1] * rot[1, c] + tmp[r, 2] * rot[2, c]
             frames_p[i, r] = p[r]
         frames_R[i] = R
+    return origins, axes_w, frames_R, frames_p
 
 
 @njit(cache=True)
@@ -176,11 +175,7 @@ def forward_kinematics(
 ) -> None:
     """Tool pose (into ``R_out``, ``p_out``) and, optionally, its world-aligned Jacobian."""
     n = q.size
-    origins = np.empty((n, 3))
-    axes_w = np.empty((n, 3))
-    frames_R = np.empty((n, 3, 3))
-    frames_p = np.empty((n, 3))
-    joint_frames(R_joint, p_joint, axis, q, origins, axes_w, frames_R, frames_p)
+    origins, axes_w, frames_R, frames_p = joint_frames(R_joint, p_joint, axis, q)
     R, p = frames_R[n - 1], frames_p[n - 1]
     for r in range(3):
         p_out[r] = p[r] + R[r, 0] * p_tool[0] + R[r, 1] * p_tool[1] + R[r, 2] * p_tool[2]

@@ -174,11 +174,7 @@ def point_heights(
     """Heights of the points (into ``h_out``) and, optionally, d height / d q (``Jz_out``, m x n)
     for arm joints ``q`` [rad] and hand opening ``hand`` [m]."""
     n = q.size
-    origins = np.empty((n, 3))
-    axes_w = np.empty((n, 3))
-    frames_R = np.empty((n, 3, 3))
-    frames_p = np.empty((n, 3))
-    joint_frames(R_joint, p_joint, axis, q, origins, axes_w, frames_R, frames_p)
+    origins, axes_w, frames_R, frames_p = joint_frames(R_joint, p_joint, axis, q)
     x = np.empty(3)
     for k in range(joint.size):
         j = joint[k]
@@ -366,25 +362,25 @@ def _project(
     tolerance: float,
     band: float,
     iterations: int,
-) -> tuple[np.ndarray, bool, int]:
+) -> tuple[np.ndarray, bool]:
     """:meth:`Clearance.project`: the QP step, re-linearized up to ``iterations`` times.
-    Returns (q, clear, QP solves taken)."""
+    Returns (q, clear)."""
     n, m = q0.size, joint.size
     h = np.empty(m)
     Jz = np.empty((m, n))
     q = q0.copy()
     g = np.zeros(n)
     H = J.T @ J + regularization
-    for it in range(iterations):
+    for _ in range(iterations):
         point_heights(R_joint, p_joint, axis, q, hand, joint, local, hand_direction, h, Jz, True)
         if h.min() >= floor - tolerance:
-            return q, True, it
+            return q, True
         A, b = _qp_rows(h, Jz, q, lower, upper, floor, tolerance, band)
         dq, _ = solve_qp(H, g, A, b)
         for j in range(n):
             q[j] = min(max(q[j] + dq[j], lower[j]), upper[j])
     point_heights(R_joint, p_joint, axis, q, hand, joint, local, hand_direction, h, Jz, False)
-    return q, h.min() >= floor - tolerance, iterations
+    return q, h.min() >= floor - tolerance
 
 
 @njit(cache=True)
@@ -425,16 +421,12 @@ class Clearance:
         self._h = np.empty(m)
         self._Jz = np.empty((m, n))
         self._regularization = config.regularization * np.eye(n)
-        #: QP steps taken and paths shortened since construction (for reports and benches)
-        self.projections = 0
-        self.shortened = 0
         # compile (or load) the kernels now, not inside a control loop
         self.heights(np.zeros(n), 0.0, jacobian=True)
         solve_qp(np.eye(n), np.zeros(n), np.eye(n), np.zeros(n))
         self.project(np.zeros(n), 0.0, np.eye(6, n), -np.ones(n), np.ones(n))
         self.qp(np.zeros(n), 0.0, np.eye(n), -np.ones(n), np.ones(n))
         self.path_clear(np.zeros((1, n + 1)), 0.0)
-        self.projections = 0
 
     def heights(self, q: np.ndarray, hand: float, jacobian: bool = False) -> np.ndarray:
         """Height of every point [m] at arm joints ``q`` and hand opening ``hand``."""
@@ -470,7 +462,7 @@ class Clearance:
         """
         cfg = self.config
         c, pts = self.chain, self.points
-        q_out, ok, steps = _project(
+        q_out, ok = _project(
             c.R_joint, c.p_joint, c.axis, pts.joint, pts.local, pts.hand_direction,
             np.ascontiguousarray(q, dtype=np.float64), float(hand),
             np.ascontiguousarray(task_jacobian, dtype=np.float64), self._regularization,
@@ -478,7 +470,6 @@ class Clearance:
             np.ascontiguousarray(upper, dtype=np.float64), self.floor, cfg.tolerance, cfg.band,
             cfg.max_iterations,
         )  # fmt: skip
-        self.projections += steps > 0
         return q_out, bool(ok)
 
     def qp(

@@ -100,10 +100,10 @@ class OnlineTrajectory:
         """Where the next period starts [rad, m]."""
         return np.array(self.inp.current_position)
 
-    def preview(self, position: np.ndarray, horizon: float, step: float) -> np.ndarray:
+    def preview(self, position: np.ndarray, step: float) -> np.ndarray:
         """Positions of the plan from the current state to ``position`` (at rest), sampled every
-        ``step`` seconds over its first ``horizon`` seconds (and its end, if sooner), shape
-        (k, n). Plans offline: the online trajectory is not touched.
+        ``step`` seconds and at its end, shape (k, n). Plans offline: the online trajectory is
+        not touched.
 
         Raises:
             TrajectoryError: Ruckig refused the input.
@@ -119,8 +119,7 @@ class OnlineTrajectory:
             raise TrajectoryError(str(exc)) from exc
         if result is not Result.Working and result is not Result.Finished:
             raise TrajectoryError(f"ruckig returned {result}")
-        duration = self._preview.duration
-        end = min(duration, horizon)
+        end = self._preview.duration
         times = [*np.arange(step, end, step).tolist(), end]
         at = self._preview.at_time
         return np.array([at(t)[0] for t in times])

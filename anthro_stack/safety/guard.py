@@ -147,12 +147,12 @@ class SafetyGuard:
     def reset(self) -> bool:
         """Clear a latched e-stop or feedback fault; refused while feedback is still bad."""
         problem = self._feedback_problem()
+        measured = np.ascontiguousarray(self.target.read_state().position, dtype=np.float64)
         if problem is None:
-            problem = self._check_plausible(self.target.read_state().position)
+            problem = self._check_plausible(measured)
         if problem is not None:
             self._event(f"reset refused: {problem}")
             return False
-        measured = np.ascontiguousarray(self.target.read_state().position, dtype=np.float64)
         if check_tracking(measured, self.q, self.max_tracking_error) >= 0:
             # The arm is not where the held command is (it was pushed, or blocked): restart
             # the stream where it is, at rest, instead of pulling it back at full effort.
@@ -165,6 +165,11 @@ class SafetyGuard:
         self.last_feed = self.target.now()
         self._event("reset")
         return True
+
+    def stream_state(self) -> JointCommand:
+        """The stream's state: what the guard last wrote, or where it (re)starts the stream
+        (after :meth:`start`, or a :meth:`reset` that restarted it at the measured position)."""
+        return JointCommand(self.q, self.v, self.a, self.target.now())
 
     # --- the tick ---------------------------------------------------------------------------
     def tick(self, q_desired: np.ndarray | None) -> GuardTick:
@@ -180,9 +185,10 @@ class SafetyGuard:
             state = target.read_state()
             problem = self._feedback_problem(state, now)
             if problem is None:
-                problem = self._check_plausible(state.position)
-            if problem is None:
-                problem = self._check_tracking(state.position)
+                position = np.ascontiguousarray(state.position, dtype=np.float64)
+                problem = self._check_plausible(position)
+                if problem is None:
+                    problem = self._check_tracking(position)
             if problem is not None:
                 self.fault = problem
                 self._event(f"fault: {problem}")
@@ -260,12 +266,9 @@ class SafetyGuard:
         return None
 
     def _check_plausible(self, position: np.ndarray) -> str | None:
-        """None if a finite measured position can be true, else the fault's message."""
-        j = check_feedback(
-            np.ascontiguousarray(position, dtype=np.float64),
-            self.plausible_lower,
-            self.plausible_upper,
-        )
+        """None if a finite measured position (contiguous float64) can be true, else the
+        fault's message."""
+        j = check_feedback(position, self.plausible_lower, self.plausible_upper)
         if j < 0:
             return None
         name = JOINTS[j] if self.n == len(JOINTS) else f"joint {j}"
@@ -276,11 +279,9 @@ class SafetyGuard:
         )
 
     def _check_tracking(self, position: np.ndarray) -> str | None:
-        """None if the measured position follows the last written command, else the fault's
-        message."""
-        j = check_tracking(
-            np.ascontiguousarray(position, dtype=np.float64), self.q, self.max_tracking_error
-        )
+        """None if the measured position (contiguous float64) follows the last written
+        command, else the fault's message."""
+        j = check_tracking(position, self.q, self.max_tracking_error)
         if j < 0:
             return None
         name = JOINTS[j] if self.n == len(JOINTS) else f"joint {j}"
