@@ -26,11 +26,6 @@ def package_run(
     n_obs = int(layout["policy_input_size"]) - 3  # type: ignore[call-overload]
     # the acting half only: no learner, no discount
     policy, network = policy_from_checkpoint(cfg, n_obs, 3, 4, state["agent"])
-    network = {
-        k: v
-        for k, v in network.items()
-        if k not in ("input_size", "action_size", "hidden", "layers")
-    }
     ctrl = load_controller_config()
     epoch = int(state["epoch"])
     meta: dict[str, Any] = {
@@ -38,11 +33,7 @@ def package_run(
         "layout_version": LAYOUT_VERSION,
         "layout": layout,
         "network": {
-            **network,
-            "input_size": n_obs + 3,
-            "action_size": 4,
-            "hidden": cfg.ddpg.hidden,
-            "layers": cfg.ddpg.layers,
+            **network,  # kind (and its settings), input and action sizes, hidden, layers
             "clip_obs": cfg.ddpg.clip_obs,
             "clip_norm": cfg.ddpg.clip_norm,
             "normalizer": "folded into the exported graph",
