@@ -38,6 +38,15 @@ class SceneConfig:
         table_friction: the table's lateral friction coefficient [1].
         table_height: z of the table top in the base frame [m]: 0 where the robot believes
             it is; a randomization profile moves it (``dynamics.table_height_offset``).
+        hand_holding_force: the force cap of the hand's position motor [N]. The hand is a
+            lead-screw slider: its 30 N drive (the URDF effort) cannot be backdriven, the
+            screw holds the pad against far larger loads. PyBullet's motor has one force cap
+            for driving and holding, so the hand's is this holding force. At the URDF's 30 N
+            the cube knocked the thumb pad open at 13.5x its speed limit (contact forces of
+            90-100 N); caps of 100 N to 3 kN all hold it, 60 N does not (``anthro-stack bench
+            contact-audit``, 40 streams). The price: a pad stalled on the cube squeezes it with
+            up to this force instead of 30 N, a grasp margin the 0.1 kg cube does not need
+            (30 N already holds ~36 N of it by friction).
         merge_fixed_links: load the URDF with its fixed links merged into their parents
             (PyBullet's ``URDF_MERGE_FIXED_LINKS``). Same rigid bodies and shapes, 8 links
             instead of 13, so a physics step is cheaper. The merged frames (``ee``, the
@@ -54,6 +63,7 @@ class SceneConfig:
     cube_friction: float = 0.6
     table_friction: float = 0.5
     table_height: float = 0.0
+    hand_holding_force: float = 150.0
     merge_fixed_links: bool = True
 
     def __post_init__(self) -> None:
@@ -65,6 +75,11 @@ class SceneConfig:
             )
         if not self.cube_mass > 0:
             raise ValueError(f"SceneConfig.cube_mass must be > 0 kg, got {self.cube_mass}")
+        if not 1.0 <= self.hand_holding_force <= 1e4:
+            raise ValueError(
+                "SceneConfig.hand_holding_force must be in [1, 1e4] N, "
+                f"got {self.hand_holding_force}"
+            )
         if not -0.1 <= self.table_height <= 0.1:
             raise ValueError(
                 f"SceneConfig.table_height must be in [-0.1, 0.1] m, got {self.table_height}"
@@ -134,10 +149,15 @@ class Scene:
         self.arm_indices = [self.joint_index[n] for n in ARM_JOINTS]
         self.hand_index = self.joint_index[HAND_JOINT]
         self.effort = np.array([c.getJointInfo(self.robot, i)[10] for i in self.indices])
+        #: the position motors' force caps [N m; N for the hand]: the URDF efforts, the hand's
+        #: raised to its holding force (``SceneConfig.hand_holding_force``)
+        self.motor_force = self.effort.copy()
+        hand = self.indices.index(self.hand_index)
+        self.motor_force[hand] = max(self.effort[hand], config.hand_holding_force)
         #: the URDF's velocity limits [rad/s, m/s]: the position motors' speed cap (see
         #: :meth:`engage_position_motors`)
         self.max_velocity = np.array([c.getJointInfo(self.robot, i)[11] for i in self.indices])
-        self._effort_list = self.effort.tolist()
+        self._motor_force_list = self.motor_force.tolist()
         self._cid = c._client
         # per-joint gain lists by (position_gain, velocity_gain), built once
         self._gains: dict[tuple[float, float], tuple[list[float], list[float]]] = {}
@@ -182,7 +202,7 @@ class Scene:
         velocity_gain: float,
         qd: np.ndarray | None = None,
     ) -> None:
-        """Position-control targets for the 8 joints, forces limited to the URDF efforts."""
+        """Position-control targets for the 8 joints, forces limited to :attr:`motor_force`."""
         n = len(self.indices)
         gains = self._gains.get((position_gain, velocity_gain))
         if gains is None:
@@ -196,7 +216,7 @@ class Scene:
             p.POSITION_CONTROL,
             targetPositions=np.asarray(q, dtype=float).tolist(),
             targetVelocities=[0.0] * n if qd is None else np.asarray(qd, dtype=float).tolist(),
-            forces=self._effort_list,
+            forces=self._motor_force_list,
             positionGains=gains[0],
             velocityGains=gains[1],
             physicsClientId=self._cid,
@@ -204,7 +224,7 @@ class Scene:
 
     def engage_position_motors(self, q: np.ndarray) -> None:
         """Switch the 8 joints to position motors holding ``q``, each capped at its URDF
-        velocity limit and effort, as a real drive is.
+        velocity limit and :attr:`motor_force`, as a real drive is.
 
         PyBullet's position motor otherwise has no speed cap: after contact it catches up with
         its target at many times the joint's limit. The cap (PyBullet's ``maxVelocity``, only
@@ -217,7 +237,7 @@ class Scene:
                 idx,
                 p.POSITION_CONTROL,
                 targetPosition=float(q[j]),
-                force=float(self.effort[j]),
+                force=float(self.motor_force[j]),
                 maxVelocity=float(self.max_velocity[j]),
                 physicsClientId=self._cid,
             )

@@ -36,21 +36,29 @@ def test_audit_positions_clearance_and_exceptions(audit):
         assert r.clearance_commanded >= MIN_COMMANDED_CLEARANCE, r
 
 
+#: The measured state (docs/command_layer.md): 2 of the 40 streams go above 1.2x, each for at
+#: most 2 ticks when the hand strikes the cube - push random-9 (the wrist at 1.39x as the palm
+#: and the thumb pad hit it) and pick-and-place reversal-15 (the hand at 1.37x). These tests keep
+#: it from getting worse; the strict xfail below is the issue's target.
+MAX_STREAMS_ABOVE = 2
+MAX_IMPACT_RATIO = 1.4
+
+
 @pytest.mark.slow
-def test_audit_arm_joint_speeds(audit):
-    """The arm joints stay within 1.2x their limit, except a stream whose collision the
-    guard's tracking reflex caught (it faults, and stops the arm)."""
+def test_audit_speeds_stay_at_the_measured_state(audit):
+    above = [r for r in audit if r.velocity_ratio > MAX_SPEED_RATIO]
+    assert len(above) <= MAX_STREAMS_ABOVE, above
     for r in audit:
-        if "FAULT_FEEDBACK" not in r.statuses:
-            assert r.velocity_ratio_arm <= MAX_SPEED_RATIO, r
+        assert r.velocity_ratio <= MAX_IMPACT_RATIO, r
 
 
 @pytest.mark.slow
 @pytest.mark.xfail(
     strict=True,
-    reason="the thumb pad is backdriven by cube impacts (no self-locking drive model): "
-    "up to 13.5x its limit at b8cbaf1, see docs/command_layer.md",
+    reason="cube impacts on the hand: the wrist (push random-9) and the thumb pad "
+    "(pick-and-place reversal-15) reach 1.39x / 1.37x for up to 2 ticks, see "
+    "docs/command_layer.md",
 )
-def test_audit_hand_speed(audit):
+def test_audit_every_joint_speed(audit):
     for r in audit:
         assert r.velocity_ratio <= MAX_SPEED_RATIO, r

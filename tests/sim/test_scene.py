@@ -139,3 +139,38 @@ def test_render_gives_an_image():
         img = scene.render(width=64, height=48)
     assert img.shape == (48, 64, 3) and img.dtype == np.uint8
     assert img.std() > 1.0  # not a blank frame
+
+
+def _pad_displacement_under_load(config: SceneConfig, force: float) -> float:
+    """The hand held at 40 mm by its position motor, ``force`` [N] pushing the thumb pad
+    open along the joint axis for 0.1 s: how far it moved [m]."""
+    import pybullet as p
+
+    scene = Scene(config)
+    q0 = np.array([*HOME_ARM, 0.04])
+    scene.reset_joints(q0)
+    scene.engage_position_motors(q0)
+    thumb = scene.hand_index  # the hand joint's child link is the thumb pad
+    for _ in range(24):
+        scene.set_position_targets(q0, 0.1, 1.0)
+        p.applyExternalForce(
+            scene.robot, thumb, [force, 0.0, 0.0], [0.0, 0.0, 0.0], p.LINK_FRAME,
+            physicsClientId=scene._cid,
+        )  # fmt: skip
+        scene.step()
+    moved = abs(float(scene.joint_states()[0][-1]) - 0.04)
+    scene.close()
+    return moved
+
+
+def test_the_hand_holds_a_cube_impact_force_as_a_lead_screw_does():
+    """100 N on the pad (the cube's impacts measured 90-100 N) moves it less than 1 mm with the
+    holding force; at the 30 N drive force alone it is knocked open."""
+    assert Scene(SceneConfig()).motor_force[-1] == SceneConfig().hand_holding_force
+    assert _pad_displacement_under_load(SceneConfig(), 100.0) < 0.001
+    assert _pad_displacement_under_load(SceneConfig(hand_holding_force=30.0), 100.0) > 0.005
+
+
+def test_hand_holding_force_is_range_checked():
+    with pytest.raises(ValueError, match=r"hand_holding_force must be in \[1, 1e4\] N"):
+        SceneConfig(hand_holding_force=0.0)
