@@ -29,7 +29,13 @@ class DDPGConfig:
         gamma: discount; 0 means ``1 - 1/T`` (the reference implementations' choice).
         polyak: target-network averaging, target <- polyak * target + (1 - polyak) * main,
             applied after each update (HER reference: 0.95).
-        action_l2: weight of the squared-action penalty in the actor loss.
+        action_l2: weight of the squared-action penalty in the actor loss of the RL updates
+            (every method; not in cloning or the BC-only epochs).
+        action_rate: weight of the temporal smoothness term in every actor loss (cloning,
+            BC-only and RL updates): ``mean |pi(o_{t+1}, g) - pi(o_t, g)|^2`` over the batch's
+            transitions, the temporal term of CAPS (Mysore et al. 2021), so the action a
+            policy takes changes little from one step to the next where the state does. The
+            commanded jerk follows the step-to-step change of the hand target (0: off).
         batch_size: transitions per gradient step.
         clip_obs: observations are clipped to +-this before normalization.
         clip_norm: normalized inputs are clipped to +-this (reference: 5).
@@ -47,6 +53,7 @@ class DDPGConfig:
     gamma: float = ranged(0.0, 0.0, 0.9999)
     polyak: float = ranged(0.95, 0.0, 1.0)
     action_l2: float = ranged(1.0, 0.0, 100.0)
+    action_rate: float = ranged(0.0, 0.0, 1000.0)
     batch_size: int = ranged(256, 1, 65536)
     clip_obs: float = 200.0
     clip_norm: float = 5.0

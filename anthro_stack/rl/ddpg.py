@@ -9,6 +9,10 @@ normalized, clipped ``[o, g]``. One gradient step on a batch (o, g, a, r, o'):
     L_Q = \mathrm{mean}(Q(o, g, a) - y)^2, \qquad
     L_\pi = -\mathrm{mean}\, Q(o, g, \pi(o, g)) + \lambda\, \mathrm{mean}\, \pi(o, g)^2
             \ [+ \text{BC term on demonstrations}]
+            \ [+ \lambda_T\, \mathrm{mean} \lVert \pi(o_{t+1}, g) - \pi(o_t, g) \rVert^2]
+
+The last term (``ddpg.action_rate`` = :math:`\lambda_T`, CAPS's temporal smoothness) is in
+every actor loss when it is on, behaviour cloning included.
 
 With demonstrations and ``demo.bc.q_normalize``, the Q term is divided by the batch's mean
 :math:`|Q|` (TD3+BC), so the BC weight is a fixed balance against it.
@@ -159,6 +163,17 @@ class DDPG:
         """Deterministic action for one observation/goal (or a batch)."""
         return self.acting_policy().act(o, g)
 
+    def action_rate_loss(self, pi: torch.Tensor, batch: Batch) -> torch.Tensor:
+        """``ddpg.action_rate`` x mean |pi(o_next, g) - pi(o, g)|^2 (module docstring); ``pi``
+        is the actor's output on the batch's ``(o, g)``. Zero when the weight is 0."""
+        w = self.cfg.action_rate
+        if w == 0:
+            return torch.zeros(())
+        if batch.o_next is None:
+            raise ValueError("ddpg.action_rate > 0 needs batches sampled with next_obs=True")
+        pi_next = self.actor(self.inputs(batch.o_next, batch.g))
+        return w * (pi_next - pi).pow(2).sum(-1).mean()
+
     def update(
         self, batch: Batch, demo_batch: Batch | None = None, rl: bool = True
     ) -> dict[str, float]:
@@ -202,6 +217,7 @@ class DDPG:
                     mask = (self.critic(x_d, a_d) > self.critic(x_d, pi_d)).float()
             bc_loss = (mask * (pi_d - a_d).pow(2).sum(-1)).sum() / n
             actor_loss = actor_loss + self.demo.bc.bc_weight * bc_loss
+        actor_loss = actor_loss + self.action_rate_loss(pi, batch)
         self.actor_opt.zero_grad()
         actor_loss.backward()
         self.actor_opt.step()
@@ -222,12 +238,14 @@ class DDPG:
         return {"critic_loss": critic_loss, "q_mean": q_mean}
 
     def behaviour_cloning_step(self, batch: Batch) -> float:
-        """One actor step on the plain BC loss ``mean |pi(o, g) - a|^2`` (pre-training)."""
+        """One actor step on the plain BC loss ``mean |pi(o, g) - a|^2`` (pre-training), plus
+        the action-rate term when it is on; returns the BC loss."""
         with self.autocast():
             pi = self.actor(self.inputs(batch.o, batch.g))
             loss = (pi - torch.as_tensor(batch.a, dtype=torch.float32)).pow(2).sum(-1).mean()
+            total = loss + self.action_rate_loss(pi, batch)
         self.actor_opt.zero_grad()
-        loss.backward()
+        total.backward()
         self.actor_opt.step()
         return loss.item()
 

@@ -28,8 +28,9 @@ Yang et al. 2022, for HER-relabelled goals)
         w = \min\big(e^{A / (\tau\,\sigma_A)}, w_{max}\big) / \overline{w}, \qquad
         L_\pi = \overline{w\,\lVert \pi(x) - a \rVert^2}
 
-    (:math:`\sigma_A` the batch's standard deviation of A), so it can move towards better
-    actions it has seen but never towards an action the critic merely over-rates.
+    (:math:`\sigma_A` the batch's standard deviation of A, plus ``ddpg.action_l2`` times the
+    mean squared action), so it can move towards better actions it has seen but never towards
+    an action the critic merely over-rates.
 
 ``residual`` (Silver et al. 2018; Ankile et al. 2025)
     :math:`\pi(x) = \mathrm{clip}(\pi_{BC}(x) + \beta \tanh r_\theta(x), -1, 1)` with
@@ -274,6 +275,7 @@ class FinetuneAgent(DDPG):
                 w = torch.exp(z.clamp(max=math.log(self.ft.awr_max_weight)))
                 w = w / w.mean()
             actor_loss = (w * (pi - a).pow(2).sum(-1)).mean()
+            actor_loss = actor_loss + self.cfg.action_l2 * pi.pow(2).mean()
         elif self.finetuning:
             with frozen(self.critic):
                 q_pi = self.critic(x, pi).mean(dim=0)
@@ -287,6 +289,7 @@ class FinetuneAgent(DDPG):
             bc_loss = (pi[-n:] - a[-n:]).pow(2).sum(-1).mean()
             weight = self.demo.bc.bc_weight if self.demo.bc.bc_weight > 0 else 1.0
             actor_loss = actor_loss + weight * bc_loss
+        actor_loss = actor_loss + self.action_rate_loss(pi, batch)
         if actor_loss.requires_grad:
             self.actor_opt.zero_grad()
             actor_loss.backward()

@@ -25,7 +25,8 @@ RewardFn = Callable[[np.ndarray, np.ndarray, object], np.ndarray]
 @dataclass
 class Batch:
     """Transitions (o, g, a, r, o2). With n-step returns, ``r`` is the discounted reward sum
-    over the n steps and ``discount`` the per-row gamma^n that bootstraps from ``o2``."""
+    over the n steps and ``discount`` the per-row gamma^n that bootstraps from ``o2``;
+    ``o_next`` is always the observation one step after ``o`` (None unless asked for)."""
 
     o: np.ndarray
     g: np.ndarray
@@ -37,6 +38,7 @@ class Batch:
     #: where that episode ends at the goal (a lower bound on the value of reaching it), NaN
     #: elsewhere; None unless asked for
     mc_return: np.ndarray | None = None
+    o_next: np.ndarray | None = None
 
     def concat(self, other: Batch) -> Batch:
         """This batch's rows followed by ``other``'s, every field included (both batches must
@@ -86,7 +88,11 @@ class EpisodeBuffer:
         n_step: int = 1,
         gamma: float = 1.0,
         mc_return: bool = False,
+        next_obs: bool = False,
     ) -> Batch:
+        """``n`` transitions (module docstring); ``n_step`` > 1 gives n-step returns,
+        ``mc_return`` the rows' Monte-Carlo lower bounds, ``next_obs`` the one-step next
+        observation ``o_next`` (for a smoothness term; ``o2`` is n steps on)."""
         if self.size == 0:
             raise ValueError("cannot sample from an empty buffer")
         e = rng.integers(0, self.size, n)
@@ -101,7 +107,8 @@ class EpisodeBuffer:
             ag_next = self.ag[e, t + 1]
             r = np.asarray(compute_reward(ag_next, g, None), dtype=np.float32)
             disc1 = None if mc is None else np.full(n, gamma, np.float32)
-            return Batch(self.o[e, t], g, self.a[e, t], r, self.o[e, t + 1], disc1, mc)
+            o2 = self.o[e, t + 1]
+            return Batch(self.o[e, t], g, self.a[e, t], r, o2, disc1, mc, o2 if next_obs else None)
         # n-step: rewards of steps t .. t+k-1 under the (relabelled) goal, k = min(n, T - t);
         # the episode is truncated, not terminated, so the last row bootstraps too
         k = np.minimum(n_step, self.T - t)
@@ -115,7 +122,8 @@ class EpisodeBuffer:
         ).reshape(n, n_step)
         r = (rew * valid * gamma ** steps[None, :]).sum(1).astype(np.float32)
         disc = (gamma**k).astype(np.float32)
-        return Batch(self.o[e, t], g, self.a[e, t], r, self.o[e, t + k], disc, mc)
+        o_next = self.o[e, t + 1] if next_obs else None
+        return Batch(self.o[e, t], g, self.a[e, t], r, self.o[e, t + k], disc, mc, o_next)
 
     def _mc_return(
         self, e: np.ndarray, t: np.ndarray, g: np.ndarray, compute_reward: RewardFn, gamma: float

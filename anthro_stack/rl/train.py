@@ -161,11 +161,12 @@ class Trainer:
         if buf is None or not (demo.bc.pretrain_bc_steps or demo.bc.pretrain_critic_steps):
             return out
         n, p = self.cfg.ddpg.batch_size, self.cfg.her.relabel_probability
+        smooth = self.cfg.ddpg.action_rate > 0
         for _ in tqdm(
             range(demo.bc.pretrain_bc_steps), "pretrain actor (BC)", disable=not progress
         ):
             out["bc_loss"] = self.agent.behaviour_cloning_step(
-                buf.sample(n, self.rng, self.compute_reward, 0.0)
+                buf.sample(n, self.rng, self.compute_reward, 0.0, next_obs=smooth)
             )
             self.gradient_steps += 1
         self.agent.sync_targets()
@@ -243,8 +244,9 @@ class Trainer:
         n_step = ft.n_step if ft.method != "none" else 1
         mc = ft.mc_lower_bound and ft.method != "none"
         return buffer.sample(
-            n, self.rng, self.compute_reward, relabel, n_step, self.agent.gamma, mc_return=mc
-        )
+            n, self.rng, self.compute_reward, relabel, n_step, self.agent.gamma, mc_return=mc,
+            next_obs=self.cfg.ddpg.action_rate > 0,
+        )  # fmt: skip
 
     def _update(self, losses: list[dict[str, float]]) -> None:
         cfg = self.cfg

@@ -74,6 +74,18 @@ def test_n_step_returns_sum_the_relabelled_rewards_and_bootstrap_after_k_steps(r
     assert one.discount is None
 
 
+def test_next_obs_is_one_step_on_whatever_the_td_horizon(rng):
+    """``o_next`` (for the smoothness term) is o_{t+1} also when o2 is n steps on; it is only
+    there when asked for."""
+    buf = make_buffer(rng)
+    for n in (1, 3):
+        b = buf.sample(500, rng, reward, 0.8, n_step=n, gamma=0.9, next_obs=True)
+        assert b.o_next is not None
+        np.testing.assert_array_equal(b.o_next[:, 0], b.o[:, 0])  # same episode
+        np.testing.assert_array_equal(b.o_next[:, 1], b.o[:, 1] + 1)
+        assert buf.sample(5, rng, reward, 0.8, n_step=n, gamma=0.9).o_next is None
+
+
 def test_mc_return_is_the_discounted_rest_of_a_successful_episode(rng):
     """Episodes that end at the batch's goal get sum_{j>=t} gamma^(j-t) r_j; others NaN."""
     T, gamma = 10, 0.9
