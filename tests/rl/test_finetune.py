@@ -13,6 +13,7 @@ import torch
 from anthro_stack.config import ConfigError
 from anthro_stack.rl.config import BCConfig, DemoConfig, FinetuneConfig, TrainConfig
 from anthro_stack.rl.finetune import CriticEnsemble, FinetuneAgent
+from anthro_stack.rl.her import Batch
 from anthro_stack.rl.train import Trainer, train
 from tests.rl.test_learning import TINY, make_point_reach, point_reach_demos
 
@@ -148,7 +149,6 @@ def test_normalizers_freeze_at_the_switch(tmp_path: Path):
 def test_awr_actor_moves_towards_buffer_actions_only(tmp_path: Path):
     """AWR regresses onto stored actions: with every stored action equal to c, the actor's
     output moves towards c, whatever the critics prefer elsewhere."""
-    from anthro_stack.rl.her import Batch
 
     cfg = finetune_config("awr")
     cfg = dataclasses.replace(cfg, ddpg=dataclasses.replace(cfg.ddpg, action_l2=0.0))
@@ -170,56 +170,49 @@ def test_awr_actor_moves_towards_buffer_actions_only(tmp_path: Path):
         trainer.close()
 
 
+def _awr_trained(folder: Path, batch: Batch, steps: int, **ddpg: float) -> Trainer:
+    """A point-reach AWR agent switched to RL and updated ``steps`` times on ``batch``, with
+    the given ``ddpg`` settings (the caller closes the trainer)."""
+    cfg = finetune_config("awr")
+    cfg = dataclasses.replace(cfg, ddpg=dataclasses.replace(cfg.ddpg, **ddpg))
+    trainer = Trainer(cfg, make_point_reach, folder, 0, point_reach_demos(4))
+    trainer.agent.start_finetuning()  # type: ignore[attr-defined]
+    for _ in range(steps):
+        trainer.agent.update(batch, None, rl=True)
+    return trainer
+
+
 def test_awr_action_penalty_shrinks_the_regressed_action(tmp_path: Path):
     """ddpg.action_l2 acts on the AWR loss too: the regression onto c lands nearer 0 with it."""
-    from anthro_stack.rl.her import Batch
-
     rng = np.random.default_rng(0)
     o, g = rng.uniform(-1, 1, (128, 2)), rng.uniform(-1, 1, (128, 2))
-    c = np.array([0.6, -0.6])
+    batch = Batch(o, g, np.tile([0.6, -0.6], (128, 1)), np.full(128, -1.0), o)
     size = {}
     for l2 in (0.0, 2.0):
-        cfg = finetune_config("awr")
-        cfg = dataclasses.replace(cfg, ddpg=dataclasses.replace(cfg.ddpg, action_l2=l2))
-        trainer = Trainer(cfg, make_point_reach, tmp_path / str(l2), 0, point_reach_demos(4))
-        try:
-            trainer.agent.start_finetuning()  # type: ignore[attr-defined]
-            batch = Batch(o, g, np.tile(c, (128, 1)), np.full(128, -1.0), o)
-            for _ in range(300):
-                trainer.agent.update(batch, None, rl=True)
-            size[l2] = float(np.abs(trainer.agent.act(o, g)).mean())
-        finally:
-            trainer.close()
+        trainer = _awr_trained(tmp_path / str(l2), batch, 300, action_l2=l2)
+        size[l2] = float(np.abs(trainer.agent.act(o, g)).mean())
+        trainer.close()
     assert size[2.0] < 0.8 * size[0.0], size
 
 
 def test_action_rate_term_makes_the_action_change_less_between_steps(tmp_path: Path):
     """ddpg.action_rate: AWR updates with the temporal term bring pi(o_next) closer to pi(o)
     than the same updates without it; a batch without o_next is refused."""
-    from anthro_stack.rl.her import Batch
-
     rng = np.random.default_rng(0)
     o, g = rng.uniform(-1, 1, (128, 2)), rng.uniform(-1, 1, (128, 2))
     o_next = o + rng.uniform(-0.5, 0.5, (128, 2))
     a = rng.uniform(-1, 1, (128, 2))  # stored actions unrelated to the state: rough targets
+    batch = Batch(o, g, a, np.full(128, -1.0), o_next, o_next=o_next)
     gaps = {}
     for weight in (0.0, 5.0):
-        cfg = finetune_config("awr")
-        cfg = dataclasses.replace(cfg, ddpg=dataclasses.replace(cfg.ddpg, action_rate=weight))
-        trainer = Trainer(cfg, make_point_reach, tmp_path / str(weight), 0, point_reach_demos(4))
-        try:
-            agent = trainer.agent
-            agent.start_finetuning()  # type: ignore[union-attr]
-            batch = Batch(o, g, a, np.full(128, -1.0), o_next, o_next=o_next)
-            for _ in range(300):
-                agent.update(batch, None, rl=True)
-            gaps[weight] = float(np.abs(agent.act(o_next, g) - agent.act(o, g)).mean())
-            if weight > 0:
-                with pytest.raises(ValueError, match="next_obs=True"):
-                    for _ in range(2):  # TD3's delayed actor: every second update steps it
-                        agent.update(Batch(o, g, a, np.full(128, -1.0), o_next), None, rl=True)
-        finally:
-            trainer.close()
+        trainer = _awr_trained(tmp_path / str(weight), batch, 300, action_rate=weight)
+        agent = trainer.agent
+        gaps[weight] = float(np.abs(agent.act(o_next, g) - agent.act(o, g)).mean())
+        if weight > 0:
+            with pytest.raises(ValueError, match="next_obs=True"):
+                for _ in range(2):  # TD3's delayed actor: every second update steps it
+                    agent.update(Batch(o, g, a, np.full(128, -1.0), o_next), None, rl=True)
+        trainer.close()
     assert gaps[5.0] < 0.5 * gaps[0.0], gaps
 
 
@@ -227,7 +220,6 @@ def test_demo_rows_keep_their_n_step_discount_and_mc_bound(tmp_path: Path):
     """Merging the replay and demonstration batches keeps every field: an n-step row must
     bootstrap with gamma^k and carry its Monte-Carlo bound (a merge that dropped them made the
     critic bootstrap n-step returns with a single gamma)."""
-    from anthro_stack.rl.her import Batch
 
     rng = np.random.default_rng(0)
 
