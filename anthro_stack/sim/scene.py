@@ -23,6 +23,12 @@ from pybullet_utils.bullet_client import BulletClient
 from anthro_stack.paths import urdf_path
 from anthro_stack.robot import ARM_JOINTS, HAND_JOINT, HOME_ARM, JOINTS
 
+#: The hand's lead screw (:meth:`Scene.set_position_targets`): the pad is "at the nut" while it
+#: lags the nut by at most NUT_AT [m] in the way the nut drives it, "stalled" (on the cube) up to
+#: NUT_STALL [m], "backdriven" beyond.
+NUT_AT = 0.0005
+NUT_STALL = 0.002
+
 
 @dataclass(frozen=True)
 class SceneConfig:
@@ -38,15 +44,18 @@ class SceneConfig:
         table_friction: the table's lateral friction coefficient [1].
         table_height: z of the table top in the base frame [m]: 0 where the robot believes
             it is; a randomization profile moves it (``dynamics.table_height_offset``).
-        hand_holding_force: the force cap of the hand's position motor [N]. The hand is a
-            lead-screw slider: its 30 N drive (the URDF effort) cannot be backdriven, the
-            screw holds the pad against far larger loads. PyBullet's motor has one force cap
-            for driving and holding, so the hand's is this holding force. At the URDF's 30 N
-            the cube knocked the thumb pad open at 13.5x its speed limit (contact forces of
-            90-100 N); caps of 100 N to 3 kN all hold it, 60 N does not (``anthro-stack bench
-            contact-audit``, 40 streams). The price: a pad stalled on the cube squeezes it with
-            up to this force instead of 30 N, a grasp margin the 0.1 kg cube does not need
-            (30 N already holds ~36 N of it by friction).
+        hand_holding_force: the force a pad at rest holds against [N]. The hand is a lead-screw
+            slider: its drive pushes with 30 N (the URDF effort), but the screw cannot be
+            backdriven, so the pad holds far larger loads. PyBullet's motor has one symmetric
+            force cap, so the hand's cap follows the screw's state
+            (:meth:`Scene.set_position_targets`): this holding force while the pad is at the
+            nut or pushed back from it, the drive's 30 N while the nut presses it onto the cube
+            (the grasp squeezes with 30 N, as before). With 30 N throughout, the cube knocked
+            the closed pads open at 13.5x their speed limit (contact forces of 90-100 N;
+            ``anthro-stack bench contact-audit``). The holding force as the cap in every state
+            held them too (100 N and above), but the grasp then squeezed with it, and the
+            scripted pick-and-place expert lost the cube in 10 of 1010 episodes at 150 N (2 of
+            those 10 seeds at 100 N, 0 at 30 or 60 N).
         merge_fixed_links: load the URDF with its fixed links merged into their parents
             (PyBullet's ``URDF_MERGE_FIXED_LINKS``). Same rigid bodies and shapes, 8 links
             instead of 13, so a physics step is cheaper. The merged frames (``ee``, the
@@ -149,11 +158,18 @@ class Scene:
         self.arm_indices = [self.joint_index[n] for n in ARM_JOINTS]
         self.hand_index = self.joint_index[HAND_JOINT]
         self.effort = np.array([c.getJointInfo(self.robot, i)[10] for i in self.indices])
-        #: the position motors' force caps [N m; N for the hand]: the URDF efforts, the hand's
-        #: raised to its holding force (``SceneConfig.hand_holding_force``)
+        #: the position motors' force caps while the hand holds [N m; N for the hand]: the URDF
+        #: efforts, the hand's raised to its holding force (``SceneConfig.hand_holding_force``);
+        #: while it drives, the hand's cap is its URDF effort
         self.motor_force = self.effort.copy()
         hand = self.indices.index(self.hand_index)
         self.motor_force[hand] = max(self.effort[hand], config.hand_holding_force)
+        self._hold_force = float(self.motor_force[hand])
+        self._drive_force = float(self.effort[hand])
+        # the hand's position at the last joint_states() [m]; the lead screw's nut [m] and the
+        # way it last moved (+1 opening, -1 closing, 0 not yet)
+        self._hand_q = float("nan")
+        self._nut, self._nut_dir = float("nan"), 0.0
         #: the URDF's velocity limits [rad/s, m/s]: the position motors' speed cap (see
         #: :meth:`engage_position_motors`)
         self.max_velocity = np.array([c.getJointInfo(self.robot, i)[11] for i in self.indices])
@@ -193,6 +209,7 @@ class Scene:
         # functools.partial on every attribute access.
         states = p.getJointStates(self.robot, self.indices, physicsClientId=self._cid)
         q, qd, _, _ = zip(*states, strict=True)
+        self._hand_q = q[-1]
         return np.array(q), np.array(qd)
 
     def set_position_targets(
@@ -201,9 +218,22 @@ class Scene:
         position_gain: float,
         velocity_gain: float,
         qd: np.ndarray | None = None,
+        dt: float | None = None,
     ) -> None:
-        """Position-control targets for the 8 joints, forces limited to :attr:`motor_force`."""
+        """Position-control targets for the 8 joints, forces limited to the URDF efforts; the
+        hand through its lead screw (:meth:`_hand_screw`) over a tick of ``dt`` seconds
+        (default: one physics step)."""
         n = len(self.indices)
+        q = np.array(q, dtype=float)
+        v = np.zeros(n) if qd is None else np.array(qd, dtype=float)
+        tick = self.config.time_step if dt is None else dt
+        command = float(q[-1])
+        q[-1], hand_force = self._hand_screw(command, tick)
+        if q[-1] != command:
+            v[-1] = 0.0  # the nut is not where the command is: no feed-forward of its motion
+        forces = self._motor_force_list
+        if hand_force != forces[-1]:
+            forces = [*forces[:-1], hand_force]
         gains = self._gains.get((position_gain, velocity_gain))
         if gains is None:
             gains = self._gains[(position_gain, velocity_gain)] = (
@@ -214,13 +244,41 @@ class Scene:
             self.robot,
             self.indices,
             p.POSITION_CONTROL,
-            targetPositions=np.asarray(q, dtype=float).tolist(),
-            targetVelocities=[0.0] * n if qd is None else np.asarray(qd, dtype=float).tolist(),
-            forces=self._motor_force_list,
+            targetPositions=q.tolist(),
+            targetVelocities=v.tolist(),
+            forces=forces,
             positionGains=gains[0],
             velocityGains=gains[1],
             physicsClientId=self._cid,
         )
+
+    def _hand_screw(self, command: float, dt: float) -> tuple[float, float]:
+        """The hand's lead screw for one tick of ``dt`` seconds: (the motor's target [m], its
+        force cap [N]) for the hand command ``command`` [m].
+
+        The nut moves towards the command at up to the hand's URDF speed; the pad rides on it.
+        Where the pad was last measured (:meth:`joint_states`) says what the screw is doing, by
+        how far the pad lags the nut in the way the nut drives it: up to ``NUT_AT`` it is at the
+        nut (the nut moves on; the cap is the holding force, so a load cannot backdrive it); up
+        to ``NUT_STALL`` the nut presses it onto something (the nut stays; the cap is the
+        drive's force: the grasp's squeeze); beyond that a load has pushed it back (the nut
+        stays; the holding force pulls the pad back to it). A command that turns back moves the
+        nut whatever the lag (releasing). Before the first read the nut is where the pad was
+        engaged (:meth:`engage_position_motors`), or the first command."""
+        if self._nut != self._nut:  # NaN: no nut yet
+            self._nut, self._nut_dir = command, 0.0
+        reach = self.max_velocity[-1] * dt
+        step = min(max(command - self._nut, -reach), reach)
+        q = self._hand_q
+        lag = 0.0 if q != q else (self._nut - q) * self._nut_dir
+        if lag <= NUT_AT or step * self._nut_dir < 0.0:
+            if step != 0.0:
+                self._nut += step
+                self._nut_dir = 1.0 if step > 0.0 else -1.0
+            return self._nut, self._hold_force
+        if lag <= NUT_STALL:
+            return self._nut, self._drive_force
+        return self._nut, self._hold_force
 
     def engage_position_motors(self, q: np.ndarray) -> None:
         """Switch the 8 joints to position motors holding ``q``, each capped at its URDF
@@ -231,6 +289,7 @@ class Scene:
         settable per joint) persists across later ``setJointMotorControlArray`` calls in the
         same mode, so the per-tick :meth:`set_position_targets` keeps it; a mode change (e.g.
         :meth:`release_motors`) drops it, so call this again after one."""
+        self._nut, self._nut_dir = float(q[-1]), 0.0
         for j, idx in enumerate(self.indices):
             p.setJointMotorControl2(
                 self.robot,

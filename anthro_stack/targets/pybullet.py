@@ -247,7 +247,11 @@ class PyBulletTarget(Target):
         act = self.actuation
         if self._nominal:
             self.scene.set_position_targets(
-                command.position, self.position_gain, self.velocity_gain, qd=command.velocity
+                command.position,
+                self.position_gain,
+                self.velocity_gain,
+                qd=command.velocity,
+                dt=self.dt,
             )
             for _ in range(self.steps):
                 self.scene.step()
@@ -276,7 +280,11 @@ class PyBulletTarget(Target):
             self._mit.advance(command.position, command.velocity, self._kp, self._kd, tau_ff, dt)
         else:
             self.scene.set_position_targets(
-                command.position, self.position_gain, self.velocity_gain, qd=command.velocity
+                command.position,
+                self.position_gain,
+                self.velocity_gain,
+                qd=command.velocity,
+                dt=dt,
             )
             if dt != self.dt:
                 self.scene.set_time_step(dt / self.steps)

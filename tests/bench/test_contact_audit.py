@@ -36,9 +36,9 @@ def test_audit_positions_clearance_and_exceptions(audit):
         assert r.clearance_commanded >= MIN_COMMANDED_CLEARANCE, r
 
 
-#: The measured state (docs/command_layer.md): 2 of the 40 streams go above 1.2x, each for at
-#: most 2 ticks when the hand strikes the cube - push random-9 (the wrist at 1.39x as the palm
-#: and the thumb pad hit it) and pick-and-place reversal-15 (the hand at 1.37x). These tests keep
+#: The measured state (docs/command_layer.md): 2 of the 40 streams go above 1.2x as the hand
+#: strikes the cube - push random-9 (the wrist at 1.39x for 2 ticks as the palm and the thumb
+#: pad hit it) and pick-and-place reversal-15 (the thumb pad at 1.37x). These tests keep
 #: it from getting worse; the strict xfail below is the issue's target.
 MAX_STREAMS_ABOVE = 2
 MAX_IMPACT_RATIO = 1.4
@@ -56,8 +56,7 @@ def test_audit_speeds_stay_at_the_measured_state(audit):
 @pytest.mark.xfail(
     strict=True,
     reason="cube impacts on the hand: the wrist (push random-9) and the thumb pad "
-    "(pick-and-place reversal-15) reach 1.39x / 1.37x for up to 2 ticks, see "
-    "docs/command_layer.md",
+    "(pick-and-place reversal-15) reach 1.39x / 1.37x, see docs/command_layer.md",
 )
 def test_audit_every_joint_speed(audit):
     for r in audit:

@@ -141,34 +141,73 @@ def test_render_gives_an_image():
     assert img.std() > 1.0  # not a blank frame
 
 
-def _pad_displacement_under_load(config: SceneConfig, force: float) -> float:
-    """The hand held at 40 mm by its position motor, ``force`` [N] pushing the thumb pad
-    open along the joint axis for 0.1 s: how far it moved [m]."""
+def _pad_under_load(config: SceneConfig, force: float) -> float:
+    """The hand held at 40 mm, ``force`` [N] pushing the thumb pad open along the joint axis
+    for 0.2 s, read every tick as a target does: where the pad ended [m]."""
     import pybullet as p
 
     scene = Scene(config)
     q0 = np.array([*HOME_ARM, 0.04])
     scene.reset_joints(q0)
     scene.engage_position_motors(q0)
-    thumb = scene.hand_index  # the hand joint's child link is the thumb pad
-    for _ in range(24):
+    for _ in range(48):
+        scene.joint_states()
         scene.set_position_targets(q0, 0.1, 1.0)
         p.applyExternalForce(
-            scene.robot, thumb, [force, 0.0, 0.0], [0.0, 0.0, 0.0], p.LINK_FRAME,
+            scene.robot, scene.hand_index, [force, 0.0, 0.0], [0.0, 0.0, 0.0], p.LINK_FRAME,
             physicsClientId=scene._cid,
         )  # fmt: skip
         scene.step()
-    moved = abs(float(scene.joint_states()[0][-1]) - 0.04)
+    q = float(scene.joint_states()[0][-1])
     scene.close()
-    return moved
+    return q
 
 
 def test_the_hand_holds_a_cube_impact_force_as_a_lead_screw_does():
-    """100 N on the pad (the cube's impacts measured 90-100 N) moves it less than 1 mm with the
-    holding force; at the 30 N drive force alone it is knocked open."""
-    assert Scene(SceneConfig()).motor_force[-1] == SceneConfig().hand_holding_force
-    assert _pad_displacement_under_load(SceneConfig(), 100.0) < 0.001
-    assert _pad_displacement_under_load(SceneConfig(hand_holding_force=30.0), 100.0) > 0.005
+    """100 N on a pad at rest (the cube's impacts measured 90-100 N) moves it less than 1 mm;
+    with only the 30 N drive as the cap it is knocked open."""
+    assert abs(_pad_under_load(SceneConfig(), 100.0) - 0.04) < 0.001
+    assert abs(_pad_under_load(SceneConfig(hand_holding_force=30.0), 100.0) - 0.04) > 0.005
+
+
+def _grasp_squeeze(config: SceneConfig) -> tuple[bool, float]:
+    """The scripted pick-and-place expert on seed 0 in a scene of ``config``: (success, the
+    median normal force of the thumb pad on the cube over the steps it touches it [N])."""
+    import dataclasses
+
+    import gymnasium as gym
+    import pybullet as p
+
+    from anthro_stack.envs import ENV_IDS
+    from anthro_stack.envs.expert import ScriptedExpert
+
+    env = gym.make(ENV_IDS["pick_and_place"])
+    scene = env.unwrapped.scene  # type: ignore[attr-defined]
+    scene.config = dataclasses.replace(scene.config, **dataclasses.asdict(config))
+    agent = ScriptedExpert("pick_and_place")
+    options = {"clip_limit": agent.clip_limit, "action_mode": agent.action_mode}
+    obs, _ = env.reset(seed=0, options=options)  # rebuilds the scene with that config
+    forces = []
+    for _ in range(150):
+        obs, _, _, _, info = env.step(agent.act_obs(obs).astype(np.float32))
+        contacts = p.getContactPoints(
+            bodyA=scene.robot, bodyB=scene.cube, linkIndexA=scene.hand_index,
+            physicsClientId=scene._cid,
+        )  # fmt: skip
+        forces.append(sum(c[9] for c in contacts))
+    env.close()
+    f = np.array(forces)
+    return bool(info["is_success"]), float(np.median(f[f > 1.0]))
+
+
+def test_the_grasp_squeezes_with_the_drive_not_with_the_holding_force():
+    """A pad stalled on the cube presses with the 30 N drive: the grasp's squeeze with the
+    holding force on is within 50 % of the squeeze with 30 N as the only cap (measured:
+    13.2 against 10.5 N)."""
+    ok_screw, screw = _grasp_squeeze(SceneConfig())
+    ok_drive, drive = _grasp_squeeze(SceneConfig(hand_holding_force=30.0))
+    assert ok_screw and ok_drive
+    assert drive > 1.0 and screw <= 1.5 * drive, (screw, drive)
 
 
 def test_hand_holding_force_is_range_checked():
