@@ -173,6 +173,7 @@ class Scene:
         #: the URDF's velocity limits [rad/s, m/s]: the position motors' speed cap (see
         #: :meth:`engage_position_motors`)
         self.max_velocity = np.array([c.getJointInfo(self.robot, i)[11] for i in self.indices])
+        self._hand_speed = float(self.max_velocity[hand])  # the nut's speed limit [m/s]
         self._motor_force_list = self.motor_force.tolist()
         self._cid = c._client
         # per-joint gain lists by (position_gain, velocity_gain), built once
@@ -224,13 +225,14 @@ class Scene:
         hand through its lead screw (:meth:`_hand_screw`) over a tick of ``dt`` seconds
         (default: one physics step)."""
         n = len(self.indices)
-        q = np.array(q, dtype=float)
-        v = np.zeros(n) if qd is None else np.array(qd, dtype=float)
-        tick = self.config.time_step if dt is None else dt
-        command = float(q[-1])
-        q[-1], hand_force = self._hand_screw(command, tick)
-        if q[-1] != command:
-            v[-1] = 0.0  # the nut is not where the command is: no feed-forward of its motion
+        targets = np.asarray(q, dtype=float).tolist()
+        velocities = [0.0] * n if qd is None else np.asarray(qd, dtype=float).tolist()
+        command = targets[-1]
+        targets[-1], hand_force = self._hand_screw(
+            command, self.config.time_step if dt is None else dt
+        )
+        if targets[-1] != command:
+            velocities[-1] = 0.0  # the nut is not at the command: no feed-forward of its motion
         forces = self._motor_force_list
         if hand_force != forces[-1]:
             forces = [*forces[:-1], hand_force]
@@ -244,8 +246,8 @@ class Scene:
             self.robot,
             self.indices,
             p.POSITION_CONTROL,
-            targetPositions=q.tolist(),
-            targetVelocities=v.tolist(),
+            targetPositions=targets,
+            targetVelocities=velocities,
             forces=forces,
             positionGains=gains[0],
             velocityGains=gains[1],
@@ -267,13 +269,14 @@ class Scene:
         engaged (:meth:`engage_position_motors`), or the first command."""
         if self._nut != self._nut:  # NaN: no nut yet
             self._nut, self._nut_dir = command, 0.0
-        reach = self.max_velocity[-1] * dt
+        reach = self._hand_speed * dt
         step = min(max(command - self._nut, -reach), reach)
         q = self._hand_q
         lag = 0.0 if q != q else (self._nut - q) * self._nut_dir
         if lag <= NUT_AT or step * self._nut_dir < 0.0:
             if step != 0.0:
-                self._nut += step
+                # within reach the nut is the command itself (exactly: its feed-forward applies)
+                self._nut = command if abs(command - self._nut) <= reach else self._nut + step
                 self._nut_dir = 1.0 if step > 0.0 else -1.0
             return self._nut, self._hold_force
         if lag <= NUT_STALL:
