@@ -266,6 +266,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         max_concurrent=args.max_concurrent,
         address=args.address,
         num_cpus=args.num_cpus,
+        niceness=args.niceness,
     )
     print(f"sweep done: {len(results)} trials under {args.out}; plot them with")
     print(f"  anthro-stack plot curves {args.out} --out {Path(args.out) / 'curves.png'}")
@@ -421,6 +422,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--address", default=None, help="an existing Ray cluster (default: start a local one)"
     )
+    p.add_argument(
+        "--niceness", type=int, default=0,
+        help="each trial this much nicer than the sweep (0-19; Ray's own default is 15)",
+    )  # fmt: skip
     p.set_defaults(func=cmd_sweep)
 
     p = sub.add_parser("deploy", help="run a shipped/exported policy in simulation")

@@ -6,7 +6,13 @@ ordinary run folder ``<out>/<config stem>_s<seed>`` (the layout ``plot curves`` 
 a trial can be inspected, packaged or resumed like any run. Ray retries a task whose worker
 process dies (``max_retries``); the retried trial resumes from its last committed epoch (the
 trainer's epoch commit is atomic, so no epoch is lost or written twice). Every start of a trial
-is appended to ``<trial>/attempts.log``.
+is appended to ``<trial>/attempts.log``, with the process's niceness.
+
+A trial runs at the sweep's own scheduling priority plus ``niceness`` (default 0: like
+``anthro-stack train``). Ray would otherwise start its workers 15 nicer than the driver, so a
+trial yields its core to anything else on the machine. On this project's 2-core machine a
+``push_paper`` trial at Ray's default took ~80 s per epoch beside one other training run, and
+170-730 s while evaluations ran as well (``sweep_fig3`` at ``fb99fe6``).
 
 By default the sweep starts a private local Ray instance (``address="local"``) with one CPU
 per core of this machine and never contacts another address; ``address`` submits to an
@@ -115,7 +121,8 @@ def run_trial(
     out.mkdir(parents=True, exist_ok=True)
     resume = (out / "checkpoint.pt").is_file()
     with open(out / "attempts.log", "a") as f:
-        f.write(f"{time.time():.3f} pid {os.getpid()} {'resume' if resume else 'start'}\n")
+        what = "resume" if resume else "start"
+        f.write(f"{time.time():.3f} pid {os.getpid()} {what} nice {os.nice(0)}\n")
     cfg = with_epochs(load_train_config(Path(config)), epochs)
     train_run(cfg, seed, out, Path(datasets), resume=resume, progress=False)
     rows = read_rows(out)
@@ -142,9 +149,13 @@ def sweep(
     max_retries: int = 3,
     poll_s: float = 5.0,
     report: Callable[[str], None] = print,
+    niceness: int = 0,
 ) -> dict[str, dict[str, float]]:
     """Run every (config, seed) as a Ray task of one CPU (module docstring); returns each
-    trial's last epoch count and success rate by trial name."""
+    trial's last epoch count and success rate by trial name. ``niceness``: added to the
+    sweep's own priority for every trial (0-19; module docstring)."""
+    if not 0 <= niceness <= 19:
+        raise ValueError(f"niceness must be in [0, 19], got {niceness}")
     import ray
 
     for c in configs:
@@ -157,7 +168,9 @@ def sweep(
     else:
         ray.init(address=address, log_to_driver=False)
     try:
-        task = ray.remote(num_cpus=1, max_retries=max_retries)(run_trial)
+        # Ray's workers start RAY_worker_niceness (default 15) nicer than its raylet
+        env = {"env_vars": {"RAY_worker_niceness": str(niceness)}}
+        task = ray.remote(num_cpus=1, max_retries=max_retries, runtime_env=env)(run_trial)
         limit = max_concurrent or len(trials)
         pending = list(trials)
         running: dict[ray.ObjectRef, Trial] = {}

@@ -82,4 +82,6 @@ def test_sweep_completes_with_a_killed_trial_and_no_duplicate_epochs(tmp_path: P
         assert [int(r["epoch"]) for r in read_rows(out / name)] == [0, 1, 2, 3], name
     attempts = (victim / "attempts.log").read_text().splitlines()
     assert [a.split()[3] for a in attempts] == ["start", "resume"]
+    # trials at the sweep's own priority, not Ray's default of 15 nicer
+    assert {int(a.split()[5]) for a in attempts} == {os.nice(0)}
     assert any("epoch" in line and "success" in line for line in lines)  # progress while running
