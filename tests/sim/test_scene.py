@@ -203,7 +203,7 @@ def _grasp_squeeze(config: SceneConfig) -> tuple[bool, float]:
 def test_the_grasp_squeezes_with_the_drive_not_with_the_holding_force():
     """A pad stalled on the cube presses with the 30 N drive: the grasp's squeeze with the
     holding force on is within 50 % of the squeeze with 30 N as the only cap (measured:
-    13.2 against 10.5 N)."""
+    13.2 against 10.6 N)."""
     ok_screw, screw = _grasp_squeeze(SceneConfig())
     ok_drive, drive = _grasp_squeeze(SceneConfig(hand_holding_force=30.0))
     assert ok_screw and ok_drive
