@@ -21,6 +21,9 @@ from ruckig import (
     Trajectory,
 )
 
+#: the results of a good plan (module constants: the per-tick check skips two enum lookups)
+_WORKING, _FINISHED = Result.Working, Result.Finished
+
 
 class TrajectoryError(RuntimeError):
     """Ruckig refused an input (one that would have to break a limit)."""
@@ -117,7 +120,7 @@ class OnlineTrajectory:
             result = self._preview_otg.calculate(inp, self._preview)
         except RuckigError as exc:
             raise TrajectoryError(str(exc)) from exc
-        if result is not Result.Working and result is not Result.Finished:
+        if result is not _WORKING and result is not _FINISHED:
             raise TrajectoryError(f"ruckig returned {result}")
         end = self._preview.duration
         times = [*np.arange(step, end, step).tolist(), end]
@@ -130,10 +133,11 @@ class OnlineTrajectory:
             result = self.otg.update(self.inp, self.out)
         except RuckigError as exc:
             raise TrajectoryError(str(exc)) from exc
-        if result is not Result.Working and result is not Result.Finished:
+        if result is not _WORKING and result is not _FINISHED:
             raise TrajectoryError(f"ruckig returned {result}")
-        self.out.pass_to_input(self.inp)
-        return np.array(self.out.new_position)
+        out = self.out
+        out.pass_to_input(self.inp)
+        return np.array(out.new_position)
 
     def step(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Advance one control period; returns (position, velocity, acceleration)."""

@@ -5,18 +5,21 @@ writing it checks, in order of severity:
 
 1. **E-stop** (latched by :meth:`estop`): controlled stop within limits, then hold; cleared only
    by :meth:`reset`.
-2. **Feedback** (latched): a state older than ``feedback_timeout``, a non-finite state, a position
-   further than ``feedback_position_margin`` outside the position bounds (it cannot be true: the
-   stream never goes there), a position further than ``max_tracking_error`` from the last
-   written command (the collision/following-error reflex: a collision, a blocked joint, a motor
-   moved by something else) or a fault reported by the target -> stop and hold
-   (``FAULT_FEEDBACK``); cleared by :meth:`reset` once feedback is good (if the arm is then
-   further than ``max_tracking_error`` from the held command, the stream restarts where it is).
+2. **Feedback** (latched), judged in this order: a state older than ``feedback_timeout``, a
+   fault reported by the target, a state of the wrong shape or not finite, a position further
+   than ``feedback_position_margin`` outside the position bounds (it cannot be true: the stream
+   never goes there), a position further than ``max_tracking_error`` from the last written
+   command (the collision/following-error reflex: a collision, a blocked joint, a motor moved by
+   something else) -> stop and hold (``FAULT_FEEDBACK``); cleared by :meth:`reset` once feedback
+   is good (if the arm is then further than ``max_tracking_error`` from the held command, the
+   stream restarts where it is).
 3. **Watchdog**: no :meth:`feed` (a new policy action) for longer than ``command_timeout`` ->
    stop and hold until the next feed.
 4. **Refused input**: a non-finite or mis-shaped wish -> stop and hold for this tick (counted).
 
-Then the wish goes through :func:`~anthro_stack.safety.limits.limit_rate`, which keeps the
+Then the wish goes through the rate limiter (:func:`~anthro_stack.safety.limits.limit_rate`;
+per tick the checks and the limiter are one compiled call,
+:func:`~anthro_stack.safety.limits.guard_kernel`), which keeps the
 written stream inside the position bounds and the per-tick velocity, acceleration and jerk
 bounds. The stream starts at the measured position at rest (:meth:`start`), so there is no jump
 at start. "Stop" means a jerk-limited deceleration to rest followed by a hold: the guard keeps
@@ -29,29 +32,32 @@ bounds are still enforced, the rate bounds are not.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
 from anthro_stack.config import GuardConfig
 from anthro_stack.robot import JOINTS
 from anthro_stack.safety.limits import (
+    FEEDBACK_IMPLAUSIBLE,
+    FEEDBACK_NOT_FINITE,
+    FEEDBACK_OK,
     FRACTIONS,
     StreamLimits,
     all_finite,
-    check_feedback,
     check_tracking,
-    limit_rate,
-    limit_rate_kernel,
+    feedback_verdict,
+    guard_kernel,
 )
 from anthro_stack.targets.base import Target, TargetError
-from anthro_stack.types import JointCommand, JointState, Status
+from anthro_stack.types import JointCommand, Status
 
 _NONE = np.zeros(0)
 
 
-@dataclass(frozen=True, slots=True)
-class GuardTick:
-    """What one :meth:`SafetyGuard.tick` did.
+class GuardTick(NamedTuple):
+    """What one :meth:`SafetyGuard.tick` did (a NamedTuple, like the per-tick value types of
+    :mod:`anthro_stack.types`).
 
     Attributes:
         status: the tick's status.
@@ -96,17 +102,19 @@ class SafetyGuard:
         # the motors are enabled, where a stall of tens of ms trips their command timeout.
         mid = (limits.lower + limits.upper) / 2.0
         zero = np.zeros(self.n)
-        limit_rate(mid, zero, zero, mid, limits, self.dt, config.tolerance)
-        limit_rate(mid, zero, zero, None, limits, self.dt, config.tolerance)
-        all_finite(mid, zero)
         arm, hand = config.feedback_position_margin
         margin = np.array([arm] * (self.n - 1) + [hand])
         self.plausible_lower = limits.lower - margin
         self.plausible_upper = limits.upper + margin
-        check_feedback(mid, self.plausible_lower, self.plausible_upper)
         arm, hand = config.max_tracking_error
         self.max_tracking_error = np.array([arm] * (self.n - 1) + [hand])
-        check_tracking(mid, mid, self.max_tracking_error)
+        for stop in (False, True):
+            guard_kernel(
+                mid, zero, zero, mid, zero, True, self.plausible_lower, self.plausible_upper,
+                self.max_tracking_error, mid, stop, limits.packed, FRACTIONS, self.dt,
+                config.tolerance,
+            )  # fmt: skip
+        all_finite(mid, zero)
         self.q = np.zeros(self.n)
         self.v = np.zeros(self.n)
         self.a = np.zeros(self.n)
@@ -114,7 +122,6 @@ class SafetyGuard:
         self.estopped = False
         self.fault: str | None = None
         self.last_feed = -np.inf
-        self.last_modified = False
         self.counters = GuardCounters()
 
     # --- lifecycle ------------------------------------------------------------------------
@@ -146,10 +153,19 @@ class SafetyGuard:
 
     def reset(self) -> bool:
         """Clear a latched e-stop or feedback fault; refused while feedback is still bad."""
-        problem = self._feedback_problem()
-        measured = np.ascontiguousarray(self.target.read_state().position, dtype=np.float64)
+        problem, measured, velocity = self._read_feedback(self.target.now())
         if problem is None:
-            problem = self._check_plausible(measured)
+            # (the measured position as the tracking reference: tracking is judged below)
+            verdict, joint = feedback_verdict(
+                measured,
+                measured,
+                velocity,
+                self.plausible_lower,
+                self.plausible_upper,
+                self.max_tracking_error,
+            )
+            if verdict != FEEDBACK_OK:
+                problem = self._verdict_message(verdict, joint, measured)
         if problem is not None:
             self._event(f"reset refused: {problem}")
             return False
@@ -174,25 +190,24 @@ class SafetyGuard:
     # --- the tick ---------------------------------------------------------------------------
     def tick(self, q_desired: np.ndarray | None) -> GuardTick:
         """Write one command towards ``q_desired`` (None: hold); returns what it wrote."""
-        # Runs every control tick: plain branches and one compiled limiter call, no numpy
-        # temporaries (each costs ~1-3 us, and a tick has ~40 us to spend).
+        # Runs every control tick: plain branches and one compiled call (the checks and the
+        # limiter, :func:`guard_kernel`), no numpy temporaries (each costs ~1-3 us, and the
+        # whole tick outside the physics has ~12 us to spend).
         if not self.started:
             raise RuntimeError("SafetyGuard.tick before start()")
         target = self.target
         now = target.now()
         status = Status.OK
+        check = False
+        measured_q = measured_v = _NONE
         if self.fault is None:
-            state = target.read_state()
-            problem = self._feedback_problem(state, now)
+            problem, measured_q, measured_v = self._read_feedback(now)
             if problem is None:
-                position = np.ascontiguousarray(state.position, dtype=np.float64)
-                problem = self._check_plausible(position)
-                if problem is None:
-                    problem = self._check_tracking(position)
-            if problem is not None:
-                self.fault = problem
-                self._event(f"fault: {problem}")
-        wish: np.ndarray | None = None
+                check = True
+            else:
+                self._latch(problem)
+        wish = self.q
+        stop = True
         if self.estopped:
             status = Status.ESTOP
         elif self.fault is not None:
@@ -202,29 +217,41 @@ class SafetyGuard:
             self.counters.stale_command_ticks += 1
         elif q_desired is not None:
             wish = np.ascontiguousarray(q_desired, dtype=np.float64)
-            if wish.shape != (self.n,) or not all_finite(wish, _NONE):
+            if wish.shape == (self.n,):
+                stop = False
+            else:
                 self.counters.refused_inputs += 1
                 status = Status.HOLD_STALE_COMMAND
-                wish = None
+                wish = self.q
         if self.rate_limit:
-            q, v, a, modified = limit_rate_kernel(
+            q, v, a, modified, verdict, joint, refused = guard_kernel(
                 self.q,
                 self.v,
                 self.a,
-                self.q if wish is None else wish,
-                wish is None,
+                measured_q,
+                measured_v,
+                check,
+                self.plausible_lower,
+                self.plausible_upper,
+                self.max_tracking_error,
+                wish,
+                stop,
                 self.limits.packed,
                 FRACTIONS,
                 self.dt,
                 self.config.tolerance,
             )
-            self.last_modified = modified
         else:
-            q = self.q if wish is None else np.clip(wish, self.limits.lower, self.limits.upper)
-            v = (q - self.q) / self.dt
-            a = (v - self.v) / self.dt
-            self.last_modified = wish is None or bool(np.any(q != wish))
-        if self.last_modified and wish is not None:
+            q, v, a, modified, verdict, joint, refused = self._raw_tick(
+                measured_q, measured_v, check, wish, stop
+            )
+        if verdict != FEEDBACK_OK:
+            self._latch(self._verdict_message(verdict, joint, measured_q))
+            status = Status.FAULT_FEEDBACK if not self.estopped else status
+        elif refused:
+            self.counters.refused_inputs += 1
+            status = Status.HOLD_STALE_COMMAND
+        elif modified and not stop:
             self.counters.modified_ticks += 1
             if status < Status.CLAMPED:
                 status = Status.CLAMPED
@@ -239,58 +266,81 @@ class SafetyGuard:
             # A failed send is a fault like stale feedback: latch it, keep trying to write the
             # stopping stream on the next ticks (the bus may recover), report it.
             if self.fault is None:
-                self.fault = f"write failed: {exc}"
-                self._event(f"fault: {self.fault}")
+                self._latch(f"write failed: {exc}")
             status = Status.FAULT_FEEDBACK
-        return GuardTick(status, command, self.last_modified)
+        return GuardTick(status, command, modified)
+
+    def _raw_tick(
+        self,
+        measured_q: np.ndarray,
+        measured_v: np.ndarray,
+        check: bool,
+        wish: np.ndarray,
+        stop: bool,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool, int, int, bool]:
+        """:func:`guard_kernel` without the rate limiter (the paper's raw path): the same
+        checks, then the wish clipped to the position bounds, or a hold."""
+        verdict, joint = FEEDBACK_OK, -1
+        if check:
+            verdict, joint = feedback_verdict(
+                self.q,
+                measured_q,
+                measured_v,
+                self.plausible_lower,
+                self.plausible_upper,
+                self.max_tracking_error,
+            )
+        refused = False
+        if verdict != FEEDBACK_OK:
+            stop = True
+        elif not stop and not all_finite(wish, _NONE):
+            refused, stop = True, True
+        q = self.q if stop else np.clip(wish, self.limits.lower, self.limits.upper)
+        v = (q - self.q) / self.dt
+        a = (v - self.v) / self.dt
+        modified = stop or bool(np.any(q != wish))
+        return q, v, a, modified, verdict, joint, refused
 
     # --- helpers ----------------------------------------------------------------------------
-    def _feedback_problem(
-        self, state: JointState | None = None, now: float | None = None
-    ) -> str | None:
-        """What is wrong with the target's feedback (``state`` read at ``now``; default: read
-        it here), or None."""
-        if state is None:
-            state = self.target.read_state()
-        age = (self.target.now() if now is None else now) - state.timestamp
+    def _read_feedback(self, now: float) -> tuple[str | None, np.ndarray, np.ndarray]:
+        """The target's feedback at ``now`` as contiguous float64 (position, velocity), and
+        what is wrong with it before its values are judged (too old, a fault the target
+        reports, a wrong shape), or None."""
+        state = self.target.read_state()
+        age = now - state.timestamp
         if age > self.config.feedback_timeout:
-            return f"feedback stale ({age:.3f} s > {self.config.feedback_timeout} s)"
-        if not all_finite(
-            np.ascontiguousarray(state.position, dtype=np.float64),
-            np.ascontiguousarray(state.velocity, dtype=np.float64),
-        ):
-            return "feedback not finite"
+            return f"feedback stale ({age:.3f} s > {self.config.feedback_timeout} s)", _NONE, _NONE
         faults = self.target.faults()
         if faults:
-            return "target fault: " + "; ".join(faults)
-        return None
+            return "target fault: " + "; ".join(faults), _NONE, _NONE
+        measured_q = np.ascontiguousarray(state.position, dtype=np.float64)
+        measured_v = np.ascontiguousarray(state.velocity, dtype=np.float64)
+        if not measured_q.shape == measured_v.shape == (self.n,):
+            return f"feedback has shape {measured_q.shape}, expected ({self.n},)", _NONE, _NONE
+        return None, measured_q, measured_v
 
-    def _check_plausible(self, position: np.ndarray) -> str | None:
-        """None if a finite measured position (contiguous float64) can be true, else the
-        fault's message."""
-        j = check_feedback(position, self.plausible_lower, self.plausible_upper)
-        if j < 0:
-            return None
-        name = JOINTS[j] if self.n == len(JOINTS) else f"joint {j}"
+    def _verdict_message(self, verdict: int, joint: int, position: np.ndarray) -> str:
+        """The fault message of a :func:`feedback_verdict` other than OK."""
+        if verdict == FEEDBACK_NOT_FINITE:
+            return "feedback not finite"
+        name = JOINTS[joint] if self.n == len(JOINTS) else f"joint {joint}"
+        measured = float(position[joint])
+        if verdict == FEEDBACK_IMPLAUSIBLE:
+            lo, hi = self.plausible_lower[joint], self.plausible_upper[joint]
+            return (
+                f"implausible feedback: {name} measured at {measured:.4f}, outside "
+                f"[{lo:.4f}, {hi:.4f}] (the position bounds plus guard.feedback_position_margin)"
+            )
+        commanded = float(self.q[joint])
         return (
-            f"implausible feedback: {name} measured at {float(position[j]):.4f}, outside "
-            f"[{self.plausible_lower[j]:.4f}, {self.plausible_upper[j]:.4f}] (the position "
-            "bounds plus guard.feedback_position_margin)"
+            f"tracking error: {name} measured at {measured:.4f}, {measured - commanded:+.4f} "
+            f"from its command {commanded:.4f} (more than guard.max_tracking_error "
+            f"{self.max_tracking_error[joint]}: a collision or a blocked joint)"
         )
 
-    def _check_tracking(self, position: np.ndarray) -> str | None:
-        """None if the measured position (contiguous float64) follows the last written
-        command, else the fault's message."""
-        j = check_tracking(position, self.q, self.max_tracking_error)
-        if j < 0:
-            return None
-        name = JOINTS[j] if self.n == len(JOINTS) else f"joint {j}"
-        error = float(position[j] - self.q[j])
-        return (
-            f"tracking error: {name} measured at {float(position[j]):.4f}, {error:+.4f} from "
-            f"its command {float(self.q[j]):.4f} (more than guard.max_tracking_error "
-            f"{self.max_tracking_error[j]}: a collision or a blocked joint)"
-        )
+    def _latch(self, problem: str) -> None:
+        self.fault = problem
+        self._event(f"fault: {problem}")
 
     def _event(self, what: str) -> None:
         self.counters.events.append((self.target.now(), what))

@@ -257,6 +257,81 @@ def check_tracking(q_measured: np.ndarray, q_commanded: np.ndarray, max_error: n
     return -1
 
 
+#: :func:`guard_kernel`'s feedback verdicts (the second result; the third names the joint)
+FEEDBACK_OK, FEEDBACK_NOT_FINITE, FEEDBACK_IMPLAUSIBLE, FEEDBACK_TRACKING = 0, 1, 2, 3
+
+
+@njit(cache=True)
+def feedback_verdict(
+    q: np.ndarray,
+    measured_q: np.ndarray,
+    measured_v: np.ndarray,
+    plausible_lower: np.ndarray,
+    plausible_upper: np.ndarray,
+    max_tracking_error: np.ndarray,
+) -> tuple[int, int]:
+    """Can a measured state be true, and does it follow the stream? In order: finite
+    (``measured_q`` and ``measured_v``), inside ``plausible_lower..upper``
+    (:func:`check_feedback`), within ``max_tracking_error`` of the stream's last position ``q``
+    (:func:`check_tracking`). Returns (verdict, joint): one of the ``FEEDBACK_*`` codes and the
+    first joint it concerns (-1 if none)."""
+    if not all_finite(measured_q, measured_v):
+        return FEEDBACK_NOT_FINITE, -1
+    joint = check_feedback(measured_q, plausible_lower, plausible_upper)
+    if joint >= 0:
+        return FEEDBACK_IMPLAUSIBLE, joint
+    joint = check_tracking(measured_q, q, max_tracking_error)
+    if joint >= 0:
+        return FEEDBACK_TRACKING, joint
+    return FEEDBACK_OK, -1
+
+
+@njit(cache=True)
+def guard_kernel(
+    q: np.ndarray,
+    v: np.ndarray,
+    a: np.ndarray,
+    measured_q: np.ndarray,
+    measured_v: np.ndarray,
+    check: bool,
+    plausible_lower: np.ndarray,
+    plausible_upper: np.ndarray,
+    max_tracking_error: np.ndarray,
+    wish: np.ndarray,
+    stop: bool,
+    packed: np.ndarray,
+    fractions: np.ndarray,
+    dt: float,
+    tol: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool, int, int, bool]:
+    """One safety-guard tick of the rate-limited stream in one compiled call (per tick,
+    numpy's call overhead would cost more than the work): with ``check``, the
+    :func:`feedback_verdict` on the measured state (a verdict other than
+    :data:`FEEDBACK_OK` stops the stream); else, unless ``stop``, a non-finite ``wish`` is
+    refused (the stream stops for this tick); then :func:`limit_rate_kernel` towards the wish
+    or to a stop.
+
+    Returns:
+        (q, v, a, modified, verdict, joint, refused): the next stream state and whether any
+        joint missed its wish (always, for a stop); the feedback verdict and its joint;
+        whether the wish was refused.
+    """
+    verdict, joint = FEEDBACK_OK, -1
+    if check:
+        verdict, joint = feedback_verdict(
+            q, measured_q, measured_v, plausible_lower, plausible_upper, max_tracking_error
+        )
+    refused = False
+    if verdict != FEEDBACK_OK:
+        stop = True
+    elif not stop and not all_finite(wish, wish[:0]):
+        refused, stop = True, True
+    q1, v1, a1, modified = limit_rate_kernel(
+        q, v, a, q if stop else wish, stop, packed, fractions, dt, tol
+    )
+    return q1, v1, a1, modified, verdict, joint, refused
+
+
 def limit_rate(
     q: np.ndarray,
     v: np.ndarray,

@@ -237,3 +237,27 @@ def test_tick_returns_the_command_it_wrote():
     guard.feed()
     held = guard.tick(None)  # no wish: the guard holds (a stop), which is a modification
     assert held.command is target.commands[-1] and held.modified
+
+
+@pytest.mark.parametrize("field", ["position", "velocity"])
+def test_non_finite_feedback_faults_and_stops(field):
+    """A NaN anywhere in the measured state (a position or a velocity) faults at once; the
+    stream stops from where it was instead of following the broken reading."""
+    target, guard = moving_guard()
+    if field == "position":
+        target.q = target.q.copy()
+        target.q[2] = np.nan
+    else:
+        target.v = np.full(len(Q0), np.nan)
+    tick = guard.tick(Q0 + 0.5)
+    assert tick.status is Status.FAULT_FEEDBACK and guard.fault == "feedback not finite"
+    assert np.isfinite(tick.command.position).all() and tick.modified
+
+
+def test_feedback_of_the_wrong_shape_faults_naming_the_shape():
+    """A target that reports 7 joints instead of 8 faults (its readings cannot be checked)."""
+    target, guard = make()
+    guard.feed()
+    target.q = Q0[:7].copy()
+    assert guard.tick(Q0).status is Status.FAULT_FEEDBACK
+    assert guard.fault == "feedback has shape (7,), expected (8,)"
