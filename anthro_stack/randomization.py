@@ -117,12 +117,14 @@ class Perturbation:
     )  # fmt: skip
     motor_kp_scale: float = _factor(
         1.0, "1", (0.1, 10.0), (0.5, 0.75, 1.5, 2.0),
-        "mit_pd: factor on every motor's kp of controllers/can.toml",
+        "mit_pd: factor on every arm motor's kp of controllers/can.toml (the hand's motor "
+        "turns its lead screw: anthro_stack.sim.motors.MitMotors)",
         mit_only=True,
     )  # fmt: skip
     motor_kd_scale: float = _factor(
         1.0, "1", (0.1, 10.0), (0.5, 0.75, 1.5, 2.0),
-        "mit_pd: factor on every motor's kd of controllers/can.toml",
+        "mit_pd: factor on every arm motor's kd of controllers/can.toml (the hand's motor "
+        "turns its lead screw: anthro_stack.sim.motors.MitMotors)",
         mit_only=True,
     )  # fmt: skip
     dynamics_joint_friction: float = _factor(

@@ -87,8 +87,19 @@ def mit_torque(  # pragma: no cover - compiled
 
 class MitMotors:
     """The MIT law ``tau = kp (q* - q) + kd (v* - v) + tau_ff``, clipped to ``max_torque`` per
-    joint and to the torque-speed envelope (module docstring), plus ``friction``, on every joint
-    of ``scene`` (whose motors must be released)."""
+    joint and to the torque-speed envelope (module docstring), plus ``friction``, on the arm
+    joints of ``scene`` (whose motors must be released).
+
+    The hand is a lead-screw slider: its motor turns the screw, and the pad rides on the nut,
+    which a load cannot backdrive. So its MIT command moves the nut (the scene's screw,
+    :meth:`Scene.drive_hand`: at up to the hand's URDF speed, the pad held there by the
+    screw's forces), not a torque on the pad; a hand motor without gains (kp = kd = 0: limp
+    firmware) leaves the nut where it is. A PD force on the pad itself, capped in stiffness
+    for explicit integration (~14 kN/m), let contact push the pad millimetres off and spring it
+    back at several times its speed limit (``docs/results/diagnostics/mit_hand.py``). The
+    hand's entries of ``max_torque``, ``kp`` and ``kd`` (beyond on/off) and :attr:`capped`
+    therefore do not apply.
+    """
 
     def __init__(
         self,
@@ -115,6 +126,13 @@ class MitMotors:
         mit_torque(zero, zero, zero, zero, zero, zero, zero, self.max_torque,
                    self.no_load_speed, 0.0, self.inertia, 1.0)  # fmt: skip
 
+    def caps(self, kp: np.ndarray, kd: np.ndarray) -> np.ndarray:
+        """Per joint: whether gains ``kp``, ``kd`` are capped for stability (never the hand,
+        which runs through its screw: class docstring)."""
+        capped = (np.asarray(kp) > self.kp_cap) | (np.asarray(kd) > self.kd_cap)
+        capped[-1] = False
+        return capped
+
     def advance(
         self,
         q: np.ndarray,
@@ -127,8 +145,11 @@ class MitMotors:
         """Hold the command (q*, v*, kp, kd, tau_ff) for ``duration`` seconds of physics."""
         kp_ = np.minimum(kp, self.kp_cap)
         kd_ = np.minimum(kd, self.kd_cap)
-        self.capped = (kp > self.kp_cap) | (kd > self.kd_cap)
+        self.capped = self.caps(kp, kd)
         s = self.scene
+        hand = len(q) - 1
+        on = kp[hand] > 0.0 or kd[hand] > 0.0
+        s.drive_hand(float(q[hand]) if on else None, float(v[hand]), duration)
         nominal = s.config.time_step
         n = self.substeps * max(1, round(duration / nominal))
         h = duration / n
@@ -140,6 +161,6 @@ class MitMotors:
                 q, v, qm, vm, kp_, kd_, tau_ff, self.max_torque, self.no_load_speed,
                 float(self.friction), self.inertia, h,
             )  # fmt: skip
-            s.apply_torques(tau)
+            s.apply_torques(tau[:hand])
             s.step()
         s.set_time_step(nominal)

@@ -227,12 +227,9 @@ class Scene:
         n = len(self.indices)
         targets = np.asarray(q, dtype=float).tolist()
         velocities = [0.0] * n if qd is None else np.asarray(qd, dtype=float).tolist()
-        command = targets[-1]
-        targets[-1], hand_force = self._hand_screw(
-            command, self.config.time_step if dt is None else dt
+        targets[-1], velocities[-1], hand_force = self.hand_drive(
+            targets[-1], velocities[-1], self.config.time_step if dt is None else dt
         )
-        if targets[-1] != command:
-            velocities[-1] = 0.0  # the nut is not at the command: no feed-forward of its motion
         forces = self._motor_force_list
         if hand_force != forces[-1]:
             forces = [*forces[:-1], hand_force]
@@ -251,6 +248,47 @@ class Scene:
             forces=forces,
             positionGains=gains[0],
             velocityGains=gains[1],
+            physicsClientId=self._cid,
+        )
+
+    def hand_drive(
+        self, command: float | None, velocity: float, dt: float
+    ) -> tuple[float, float, float]:
+        """The hand's position motor for one tick of ``dt`` seconds through its lead screw
+        (:meth:`_hand_screw`): (target [m], feed-forward velocity [m/s], force cap [N]) for the
+        hand command ``command`` [m] at ``velocity`` [m/s]. The command's velocity is fed
+        forward only while the nut is at the command. ``command`` None: the screw's motor gets
+        no commands (limp firmware), and the nut, which cannot be backdriven, holds."""
+        if command is None:
+            if self._nut != self._nut:  # no nut yet: it holds where the pad is
+                state = p.getJointState(self.robot, self.hand_index, physicsClientId=self._cid)
+                self._nut, self._nut_dir = float(state[0]), 0.0
+            return self._nut, 0.0, self._hold_force
+        target, force = self._hand_screw(command, dt)
+        return target, (velocity if target == command else 0.0), force
+
+    def drive_hand(
+        self,
+        command: float | None,
+        velocity: float,
+        dt: float,
+        position_gain: float = 0.1,
+        velocity_gain: float = 1.0,
+    ) -> None:
+        """The hand alone through its lead screw (:meth:`hand_drive`), for plants whose arm
+        joints are torque-driven (the MIT law) or driven one by one; the other joints' motors
+        are left as they are. The motor's speed cap is the URDF's."""
+        target, qd, force = self.hand_drive(command, velocity, dt)
+        p.setJointMotorControl2(
+            self.robot,
+            self.hand_index,
+            p.POSITION_CONTROL,
+            targetPosition=target,
+            targetVelocity=qd,
+            force=force,
+            positionGain=position_gain,
+            velocityGain=velocity_gain,
+            maxVelocity=self._hand_speed,
             physicsClientId=self._cid,
         )
 
@@ -307,9 +345,14 @@ class Scene:
     def drive_motors(
         self, q: np.ndarray, qd: np.ndarray, max_force: np.ndarray, active: np.ndarray
     ) -> None:
-        """Motor-side tracking for the HIL plant: active joints follow (q, qd) with PyBullet's
-        position motor limited to ``max_force``; inactive joints go limp."""
-        for i, idx in enumerate(self.indices):
+        """Motor-side tracking for the HIL plant, one physics step: active arm joints follow
+        (q, qd) with PyBullet's position motor limited to ``max_force``, inactive ones go limp;
+        the hand through its lead screw (:meth:`drive_hand`: ``max_force`` does not apply,
+        the screw's forces do; an inactive hand's nut holds)."""
+        hand = len(self.indices) - 1
+        self.drive_hand(float(q[hand]) if active[hand] else None, float(qd[hand]),
+                        self.config.time_step)  # fmt: skip
+        for i, idx in enumerate(self.indices[:hand]):
             if active[i]:
                 self.client.setJointMotorControl2(
                     self.robot,
@@ -326,16 +369,19 @@ class Scene:
                 self.client.setJointMotorControl2(self.robot, idx, p.VELOCITY_CONTROL, force=0.0)
 
     def release_motors(self) -> None:
-        """Zero-force velocity motors on every joint: the arm goes limp."""
+        """Zero-force velocity motors on every joint: the arm goes limp (the hand too: a
+        torque-driven plant that keeps its screw calls :meth:`drive_hand` every tick)."""
+        self._nut, self._nut_dir = float("nan"), 0.0
         for i in self.indices:
             self.client.setJointMotorControl2(self.robot, i, p.VELOCITY_CONTROL, force=0.0)
 
     def apply_torques(self, tau: np.ndarray) -> None:
-        """Joint torques [N m; N for the hand] for the next physics step only (PyBullet clears
-        applied torques after each step); added to whatever motor is active."""
+        """Joint torques [N m; N for the hand] on the first ``len(tau)`` joints (7: the arm,
+        8: with the hand) for the next physics step only (PyBullet clears applied torques
+        after each step); added to whatever motor is active."""
         p.setJointMotorControlArray(
             self.robot,
-            self.indices,
+            self.indices[: len(tau)],
             p.TORQUE_CONTROL,
             forces=np.asarray(tau, dtype=float).tolist(),
             physicsClientId=self._cid,

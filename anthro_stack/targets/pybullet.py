@@ -208,9 +208,7 @@ class PyBulletTarget(Target):
             assert actuation.max_torque is not None
             self._mit = MitMotors(self.scene, np.asarray(actuation.max_torque), actuation.friction)
             self._kp, self._kd = np.asarray(actuation.kp), np.asarray(actuation.kd)
-            self.gains_capped = tuple(
-                bool(x) for x in (self._kp > self._mit.kp_cap) | (self._kd > self._mit.kd_cap)
-            )
+            self.gains_capped = tuple(bool(x) for x in self._mit.caps(self._kp, self._kd))
             if self._dynamics is None:
                 self._dynamics = InverseDynamics()
 
