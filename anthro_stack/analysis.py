@@ -54,7 +54,13 @@ def failure_mode(cube: np.ndarray, goal: np.ndarray, success: bool) -> str:
     return "short"
 
 
-def analyze_run(run: Path, episodes: int = 50, seed: int = 1_000_000) -> list[EpisodeAnalysis]:
+def analyze_run(
+    run: Path, episodes: int = 50, seed: int = 1_000_000, clip_limit: float | None = None
+) -> list[EpisodeAnalysis]:
+    """The analysis of ``run``'s checkpoint on ``episodes`` seeds from ``seed``, at the clip
+    limit its schedule had at the checkpoint's epoch, or at ``clip_limit`` [m per step, or the
+    scale in "scale" mode] if given: the same policy at another limit tells what the limit alone
+    does. Rows go to ``analysis.csv`` (``analysis_clip<limit>.csv`` for an override)."""
     import gymnasium as gym
 
     from anthro_stack.config import from_dict
@@ -76,7 +82,9 @@ def analyze_run(run: Path, episodes: int = 50, seed: int = 1_000_000) -> list[Ep
     agent = make_agent(cfg, observation_size(cfg.task, cfg.command_state), 3, 4, gamma)
     agent.load_state_dict(state["agent"])
     epoch = int(state["epoch"])
-    limit = cfg.schedule.limit(max(epoch - 1, 0))
+    limit = cfg.schedule.limit(max(epoch - 1, 0)) if clip_limit is None else float(clip_limit)
+    if not (np.isfinite(limit) and 0 < limit <= 1.0):
+        raise ValueError(f"clip_limit must be in (0, 1], got {clip_limit}")
     compute_reward = env.unwrapped.compute_reward  # type: ignore[attr-defined]
     out = []
     for i in range(episodes):
@@ -115,7 +123,8 @@ def analyze_run(run: Path, episodes: int = 50, seed: int = 1_000_000) -> list[Ep
         )
     env.close()
     rows = [asdict(x) for x in out]
-    with atomic_path(Path(run) / "analysis.csv") as tmp, open(tmp, "w", newline="") as f:
+    name = "analysis.csv" if clip_limit is None else f"analysis_clip{limit:g}.csv"
+    with atomic_path(Path(run) / name) as tmp, open(tmp, "w", newline="") as f:
         writer = csv.DictWriter(f, list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)

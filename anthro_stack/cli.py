@@ -278,9 +278,10 @@ def cmd_analyze(args: argparse.Namespace) -> int:
 
     if args.episodes < 1:
         raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
-    results = analyze_run(Path(args.run), args.episodes, args.seed)
+    results = analyze_run(Path(args.run), args.episodes, args.seed, args.clip_limit)
     print(summarize(results))
-    print(f"per episode: {Path(args.run) / 'analysis.csv'}")
+    name = "analysis.csv" if args.clip_limit is None else f"analysis_clip{args.clip_limit:g}.csv"
+    print(f"per episode: {Path(args.run) / name}")
     return 0
 
 
@@ -403,6 +404,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--run", required=True, help="training run folder (with checkpoint.pt)")
     p.add_argument("--episodes", type=int, default=50)
     p.add_argument("--seed", type=int, default=1_000_000, help="first evaluation seed")
+    p.add_argument(
+        "--clip-limit",
+        type=float,
+        default=None,
+        help="run the policy at this clip limit instead of its schedule's at the checkpoint "
+        "(what the limit alone does)",
+    )
     p.set_defaults(func=cmd_analyze)
 
     p = sub.add_parser(

@@ -37,3 +37,26 @@ def test_analyze_a_run(tmp_path):
         assert len(list(csv.DictReader(f))) == 2
     text = summarize(results)
     assert "success" in text and "critic at the first step" in text
+
+
+def test_analyze_at_another_clip_limit(tmp_path):
+    """The same checkpoint at a limit of the caller's: its own rows file; a limit outside
+    (0, 1] is refused naming it."""
+    import pytest
+
+    cfg = TrainConfig(
+        ddpg=DDPGConfig(hidden=16, layers=1, batch_size=8),
+        loop=LoopConfig(epochs=0, eval_episodes=0),
+    )
+    run = tmp_path / "run"
+    train(cfg, partial(make, "AnthroPush-v0"), run, seed=0, progress=False)
+    tight = analyze_run(run, episodes=1, clip_limit=0.01)
+    wide = analyze_run(run, episodes=1, clip_limit=1.0)
+    assert (run / "analysis_clip0.01.csv").is_file() and (run / "analysis_clip1.csv").is_file()
+    assert not (run / "analysis.csv").exists()
+    # the same policy and seed, only the limit differs: 1 m steps push the hand target to the
+    # workspace box, 1 cm steps do not
+    assert tight[0].clamped_fraction < wide[0].clamped_fraction
+    assert tight[0].q0 == wide[0].q0  # the critic of the same first action
+    with pytest.raises(ValueError, match="clip_limit"):
+        analyze_run(run, episodes=1, clip_limit=1.5)
