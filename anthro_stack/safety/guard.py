@@ -208,20 +208,21 @@ class SafetyGuard:
                 self._latch(problem)
         wish = self.q
         stop = True
+        stale = misshaped = False  # counted below unless this tick's feedback faults
         if self.estopped:
             status = Status.ESTOP
         elif self.fault is not None:
             status = Status.FAULT_FEEDBACK
         elif now - self.last_feed > self.config.command_timeout:
             status = Status.HOLD_STALE_COMMAND
-            self.counters.stale_command_ticks += 1
+            stale = True
         elif q_desired is not None:
             wish = np.ascontiguousarray(q_desired, dtype=np.float64)
             if wish.shape == (self.n,):
                 stop = False
             else:
-                self.counters.refused_inputs += 1
                 status = Status.HOLD_STALE_COMMAND
+                misshaped = True
                 wish = self.q
         if self.rate_limit:
             q, v, a, modified, verdict, joint, refused = guard_kernel(
@@ -248,7 +249,9 @@ class SafetyGuard:
         if verdict != FEEDBACK_OK:
             self._latch(self._verdict_message(verdict, joint, measured_q))
             status = Status.FAULT_FEEDBACK if not self.estopped else status
-        elif refused:
+        elif stale:
+            self.counters.stale_command_ticks += 1
+        elif refused or misshaped:
             self.counters.refused_inputs += 1
             status = Status.HOLD_STALE_COMMAND
         elif modified and not stop:

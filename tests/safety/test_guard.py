@@ -261,3 +261,16 @@ def test_feedback_of_the_wrong_shape_faults_naming_the_shape():
     target.q = Q0[:7].copy()
     assert guard.tick(Q0).status is Status.FAULT_FEEDBACK
     assert guard.fault == "feedback has shape (7,), expected (8,)"
+
+
+def test_a_tick_whose_feedback_faults_counts_nothing_else():
+    """The fault outranks the watchdog and a refused wish on the same tick: status
+    FAULT_FEEDBACK, and neither counter moves."""
+    target, guard = make()
+    guard.feed()
+    guard.tick(Q0)
+    target.q = target.q.copy()
+    target.q[5] = LIM.upper[5] + 0.5  # implausible
+    tick = guard.tick(Q0[:7])  # and a wish of the wrong shape
+    assert tick.status is Status.FAULT_FEEDBACK
+    assert guard.counters.refused_inputs == 0 and guard.counters.stale_command_ticks == 0
