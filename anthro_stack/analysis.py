@@ -54,6 +54,13 @@ def failure_mode(cube: np.ndarray, goal: np.ndarray, success: bool) -> str:
     return "short"
 
 
+def analysis_file(run: Path, clip_limit: float | None = None) -> Path:
+    """Where :func:`analyze_run` writes its rows: ``analysis.csv`` in the run folder, or
+    ``analysis_clip<limit>.csv`` for a clip limit of the caller's."""
+    name = "analysis.csv" if clip_limit is None else f"analysis_clip{clip_limit:g}.csv"
+    return Path(run) / name
+
+
 def analyze_run(
     run: Path, episodes: int = 50, seed: int = 1_000_000, clip_limit: float | None = None
 ) -> list[EpisodeAnalysis]:
@@ -123,8 +130,7 @@ def analyze_run(
         )
     env.close()
     rows = [asdict(x) for x in out]
-    name = "analysis.csv" if clip_limit is None else f"analysis_clip{limit:g}.csv"
-    with atomic_path(Path(run) / name) as tmp, open(tmp, "w", newline="") as f:
+    with atomic_path(analysis_file(run, clip_limit)) as tmp, open(tmp, "w", newline="") as f:
         writer = csv.DictWriter(f, list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)

@@ -274,14 +274,13 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def cmd_analyze(args: argparse.Namespace) -> int:
-    from anthro_stack.analysis import analyze_run, summarize
+    from anthro_stack.analysis import analysis_file, analyze_run, summarize
 
     if args.episodes < 1:
         raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
     results = analyze_run(Path(args.run), args.episodes, args.seed, args.clip_limit)
     print(summarize(results))
-    name = "analysis.csv" if args.clip_limit is None else f"analysis_clip{args.clip_limit:g}.csv"
-    print(f"per episode: {Path(args.run) / name}")
+    print(f"per episode: {analysis_file(Path(args.run), args.clip_limit)}")
     return 0
 
 

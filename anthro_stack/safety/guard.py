@@ -44,7 +44,6 @@ from anthro_stack.safety.limits import (
     FEEDBACK_OK,
     FRACTIONS,
     StreamLimits,
-    all_finite,
     check_tracking,
     feedback_verdict,
     guard_kernel,
@@ -112,9 +111,8 @@ class SafetyGuard:
             guard_kernel(
                 mid, zero, zero, mid, zero, True, self.plausible_lower, self.plausible_upper,
                 self.max_tracking_error, mid, stop, limits.packed, FRACTIONS, self.dt,
-                config.tolerance,
+                config.tolerance, rate_limit,
             )  # fmt: skip
-        all_finite(mid, zero)
         self.q = np.zeros(self.n)
         self.v = np.zeros(self.n)
         self.a = np.zeros(self.n)
@@ -224,28 +222,24 @@ class SafetyGuard:
                 status = Status.HOLD_STALE_COMMAND
                 misshaped = True
                 wish = self.q
-        if self.rate_limit:
-            q, v, a, modified, verdict, joint, refused = guard_kernel(
-                self.q,
-                self.v,
-                self.a,
-                measured_q,
-                measured_v,
-                check,
-                self.plausible_lower,
-                self.plausible_upper,
-                self.max_tracking_error,
-                wish,
-                stop,
-                self.limits.packed,
-                FRACTIONS,
-                self.dt,
-                self.config.tolerance,
-            )
-        else:
-            q, v, a, modified, verdict, joint, refused = self._raw_tick(
-                measured_q, measured_v, check, wish, stop
-            )
+        q, v, a, modified, verdict, joint, refused = guard_kernel(
+            self.q,
+            self.v,
+            self.a,
+            measured_q,
+            measured_v,
+            check,
+            self.plausible_lower,
+            self.plausible_upper,
+            self.max_tracking_error,
+            wish,
+            stop,
+            self.limits.packed,
+            FRACTIONS,
+            self.dt,
+            self.config.tolerance,
+            self.rate_limit,
+        )
         if verdict != FEEDBACK_OK:
             self._latch(self._verdict_message(verdict, joint, measured_q))
             status = Status.FAULT_FEEDBACK if not self.estopped else status
@@ -272,37 +266,6 @@ class SafetyGuard:
                 self._latch(f"write failed: {exc}")
             status = Status.FAULT_FEEDBACK
         return GuardTick(status, command, modified)
-
-    def _raw_tick(
-        self,
-        measured_q: np.ndarray,
-        measured_v: np.ndarray,
-        check: bool,
-        wish: np.ndarray,
-        stop: bool,
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool, int, int, bool]:
-        """:func:`guard_kernel` without the rate limiter (the paper's raw path): the same
-        checks, then the wish clipped to the position bounds, or a hold."""
-        verdict, joint = FEEDBACK_OK, -1
-        if check:
-            verdict, joint = feedback_verdict(
-                self.q,
-                measured_q,
-                measured_v,
-                self.plausible_lower,
-                self.plausible_upper,
-                self.max_tracking_error,
-            )
-        refused = False
-        if verdict != FEEDBACK_OK:
-            stop = True
-        elif not stop and not all_finite(wish, _NONE):
-            refused, stop = True, True
-        q = self.q if stop else np.clip(wish, self.limits.lower, self.limits.upper)
-        v = (q - self.q) / self.dt
-        a = (v - self.v) / self.dt
-        modified = stop or bool(np.any(q != wish))
-        return q, v, a, modified, verdict, joint, refused
 
     # --- helpers ----------------------------------------------------------------------------
     def _read_feedback(self, now: float) -> tuple[str | None, np.ndarray, np.ndarray]:

@@ -303,13 +303,15 @@ def guard_kernel(
     fractions: np.ndarray,
     dt: float,
     tol: float,
+    rate_limit: bool,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool, int, int, bool]:
-    """One safety-guard tick of the rate-limited stream in one compiled call (per tick,
-    numpy's call overhead would cost more than the work): with ``check``, the
-    :func:`feedback_verdict` on the measured state (a verdict other than
-    :data:`FEEDBACK_OK` stops the stream); else, unless ``stop``, a non-finite ``wish`` is
-    refused (the stream stops for this tick); then :func:`limit_rate_kernel` towards the wish
-    or to a stop.
+    """One safety-guard tick in one compiled call (per tick, numpy's call overhead would cost
+    more than the work): with ``check``, the :func:`feedback_verdict` on the measured state (a
+    verdict other than :data:`FEEDBACK_OK` stops the stream); else, unless ``stop``, a
+    non-finite ``wish`` is refused (the stream stops for this tick); then
+    :func:`limit_rate_kernel` towards the wish or to a stop. Without ``rate_limit`` (the
+    paper's raw path, for comparisons only) the wish is only clipped to the position bounds,
+    and a stop holds the last position.
 
     Returns:
         (q, v, a, modified, verdict, joint, refused): the next stream state and whether any
@@ -326,9 +328,19 @@ def guard_kernel(
         stop = True
     elif not stop and not all_finite(wish, wish[:0]):
         refused, stop = True, True
-    q1, v1, a1, modified = limit_rate_kernel(
-        q, v, a, q if stop else wish, stop, packed, fractions, dt, tol
-    )
+    if rate_limit:
+        q1, v1, a1, modified = limit_rate_kernel(
+            q, v, a, q if stop else wish, stop, packed, fractions, dt, tol
+        )
+    else:
+        q1 = q.copy()
+        modified = stop
+        if not stop:
+            for i in range(q.size):
+                q1[i] = min(max(wish[i], packed[0, i]), packed[1, i])
+                modified = modified or q1[i] != wish[i]
+        v1 = (q1 - q) / dt
+        a1 = (v1 - v) / dt
     return q1, v1, a1, modified, verdict, joint, refused
 
 

@@ -28,6 +28,8 @@ from anthro_stack.robot import ARM_JOINTS, HAND_JOINT, HOME_ARM, JOINTS
 #: NUT_STALL [m], "backdriven" beyond.
 NUT_AT = 0.0005
 NUT_STALL = 0.002
+#: PyBullet's position-motor gains (its defaults) for the drives this module sets itself [1]
+POSITION_GAIN, VELOCITY_GAIN = 0.1, 1.0
 
 
 @dataclass(frozen=True)
@@ -272,8 +274,8 @@ class Scene:
         command: float | None,
         velocity: float,
         dt: float,
-        position_gain: float = 0.1,
-        velocity_gain: float = 1.0,
+        position_gain: float = POSITION_GAIN,
+        velocity_gain: float = VELOCITY_GAIN,
     ) -> None:
         """The hand alone through its lead screw (:meth:`hand_drive`), for plants whose arm
         joints are torque-driven (the MIT law) or driven one by one; the other joints' motors
@@ -361,8 +363,8 @@ class Scene:
                     targetPosition=float(q[i]),
                     targetVelocity=float(qd[i]),
                     force=float(max_force[i]),
-                    positionGain=0.1,
-                    velocityGain=1.0,
+                    positionGain=POSITION_GAIN,
+                    velocityGain=VELOCITY_GAIN,
                     maxVelocity=float(self.max_velocity[i]),
                 )
             else:

@@ -22,6 +22,7 @@ from numba import njit
 from anthro_stack.control.dynamics import InverseDynamics
 from anthro_stack.sim import Scene
 from anthro_stack.sim.motors import MitMotors
+from anthro_stack.sim.scene import POSITION_GAIN, VELOCITY_GAIN
 from anthro_stack.targets.base import Target, TargetError
 from anthro_stack.types import JointCommand, JointState
 
@@ -142,8 +143,8 @@ class PyBulletTarget(Target):
         self,
         scene: Scene,
         physics_steps_per_tick: int = 1,
-        position_gain: float = 0.1,
-        velocity_gain: float = 1.0,
+        position_gain: float = POSITION_GAIN,
+        velocity_gain: float = VELOCITY_GAIN,
     ) -> None:
         if physics_steps_per_tick < 1:
             raise ValueError(f"physics_steps_per_tick must be >= 1, got {physics_steps_per_tick}")
