@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from anthro_stack.config import ACTION_MODES, DEFAULT_CLIP_LIMIT, ControllerConfig
-from anthro_stack.control.clearance import Clearance
+from anthro_stack.control.clearance import Clearance, Keepout, ObjectBox
 from anthro_stack.control.ik import ArmKinematics, IKOptions, solve_ik
 from anthro_stack.control.trajectory import OnlineTrajectory, TrajectoryError
 from anthro_stack.robot import ARM_JOINTS, HOME_ARM, JOINTS, hand_down_rotation, load_arm_model
@@ -162,6 +162,8 @@ class CommandLayer:
         #: what the guard last wrote (the stream's state; its start state before the first tick)
         self.written = JointCommand(np.zeros(n), np.zeros(n), np.zeros(n), 0.0)
         self.refused_actions = 0
+        #: the last command's clearance floors (what keeps off the object stays off it)
+        self._keepout: Keepout | None = None
         #: ticks on which the trajectory planner failed and the guard's stop took over
         self.planner_failures = 0
         self.last_planner_error = ""
@@ -175,6 +177,7 @@ class CommandLayer:
     def start(self) -> None:
         """Enable the target and start the stream at the measured state (no jump)."""
         self.written = self.guard.start()
+        self._keepout = None
         self.trajectory.reset(self.written.position)
         self.joint_target = self.written.position.copy()
 
@@ -186,8 +189,10 @@ class CommandLayer:
         """Position of ``ee`` [m] for joint positions ``q`` (8 or 7 entries)."""
         return self.kin.frame_position(np.asarray(q[:N_ARM], dtype=float))
 
-    def act(self, action: np.ndarray) -> StepReport:
-        """Take one policy action ``[dx, dy, dz, dgrip]`` (see module docstring, step 1)."""
+    def act(self, action: np.ndarray, obj: ObjectBox | None = None) -> StepReport:
+        """Take one policy action ``[dx, dy, dz, dgrip]`` (see module docstring, step 1);
+        ``obj``: the task's object where the robot perceives it, which the hand keeps off from
+        above (``[clearance] object_links``)."""
         report = StepReport()
         a = np.asarray(action, dtype=float)
         if a.shape != (4,) or not np.isfinite(a).all():
@@ -235,7 +240,7 @@ class CommandLayer:
             np.maximum(q_target, self.joint_lower, out=q_target), self.joint_upper, out=q_target
         )
         if self.clearance is not None:
-            report.clearance_clamped = self._keep_clear(q_target)
+            report.clearance_clamped = self._keep_clear(q_target, obj)
         report.hand_target, report.grip_target = hand_target, grip_target
         report.ik_position_error = result.position_error
         if not result.converged:
@@ -247,33 +252,34 @@ class CommandLayer:
         self.guard.feed()
         return report
 
-    def _keep_clear(self, q_target: np.ndarray) -> bool:
+    def _keep_clear(self, q_target: np.ndarray, obj: ObjectBox | None) -> bool:
         """The clearance step on ``q_target`` (8 joints, in place): the QP moves the arm joints
-        clear of the floor, then a target whose jerk-limited plan from the current state would
-        cross the floor is pulled back towards the previous target (whose plan was checked to
-        its end). Returns whether anything changed."""
+        clear of the table and of ``obj`` from above, then a target whose jerk-limited plan
+        from the current state would cross a floor is pulled back towards the previous target
+        (whose plan was checked to its end). Returns whether anything changed."""
         clearance = self.clearance
         assert clearance is not None
-        hand = float(q_target[N_ARM])
-        arm = q_target[:N_ARM]
-        changed = False
-        if clearance.min_height(arm, hand) < clearance.floor - clearance.config.tolerance:
-            J = self.kin.chain.jacobian(arm) * self._task_weights[:, None]
-            arm, _ = clearance.project(
-                arm, hand, J, self.joint_lower[:N_ARM], self.joint_upper[:N_ARM]
-            )
-            q_target[:N_ARM] = arm
-            changed = True
         cfg = clearance.config
         start = self.trajectory.position
         start_height = clearance.min_height(start[:N_ARM], start[N_ARM])
+        keepout = self._keepout = clearance.keepout(start[:N_ARM], start[N_ARM], obj, self._keepout)
+        hand = float(q_target[N_ARM])
+        arm = q_target[:N_ARM]
+        changed = False
+        if clearance.violation(arm, hand, keepout) > cfg.tolerance:
+            J = self.kin.chain.jacobian(arm) * self._task_weights[:, None]
+            arm, _ = clearance.project(
+                arm, hand, J, self.joint_lower[:N_ARM], self.joint_upper[:N_ARM], keepout
+            )
+            q_target[:N_ARM] = arm
+            changed = True
 
         def clear(q: np.ndarray) -> bool:
             try:
                 plan = self.trajectory.preview(q, cfg.path_step)
             except TrajectoryError:
                 return False
-            return clearance.path_clear(plan, start_height)
+            return clearance.path_clear(plan, start_height, keepout)
 
         if not clear(q_target):
             # Fall back towards the previous target: its plan was checked to the end, so the
@@ -320,9 +326,9 @@ class CommandLayer:
             status = Status.PLANNER_STOP
         return status
 
-    def step(self, action: np.ndarray) -> StepReport:
+    def step(self, action: np.ndarray, obj: ObjectBox | None = None) -> StepReport:
         """``act`` then one policy period of ticks; the report carries the worst status."""
-        report = self.act(action)
+        report = self.act(action, obj)
         worst = report.status
         for _ in range(self.config.rates.ticks_per_action):
             worst = max(worst, self.tick())

@@ -217,6 +217,14 @@ class ClearanceConfig:
         band: points less than this above the floor enter the QP as constraints [m].
         regularization: weight of |dq|^2 beside the hand task in the QP [m^2/rad^2].
         max_iterations: QP re-linearizations per target.
+        object_links: links (of ``links``) whose points and boxes keep off the task's object
+            from above (:meth:`anthro_stack.control.clearance.Clearance.keepout`): what starts
+            a command ``object_min_height`` above the object's top stays over it while it is
+            over its footprint (no landing on the cube; pads that grasp or push it from the
+            side start lower and are unaffected). Empty: off.
+        object_margin: how far the footprint reaches beyond the object's sides [m].
+        object_min_height: where the points that keep off the object are aimed, above its top
+            [m]; they are refused only below the top itself.
     """
 
     enabled: bool = True
@@ -229,11 +237,20 @@ class ClearanceConfig:
     band: float = ranged(0.03, 0.0, 0.5)
     regularization: float = ranged(1e-4, 0.0, 1.0, lo_open=True)
     max_iterations: int = ranged(4, 1, 50)
+    object_links: tuple[str, ...] = ()
+    object_margin: float = ranged(0.0, 0.0, 0.1)
+    object_min_height: float = ranged(0.003, 0.0, 0.1)
 
     def __post_init__(self) -> None:
         check_ranges(self, "clearance")
         if not self.links:
             raise ConfigError("clearance.links must name at least one link")
+        stray = [link for link in self.object_links if link not in self.links]
+        if stray:
+            raise ConfigError(
+                f"clearance.object_links: {', '.join(stray)} not in clearance.links "
+                f"({', '.join(self.links)})"
+            )
 
 
 @dataclass(frozen=True)

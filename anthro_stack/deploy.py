@@ -249,6 +249,7 @@ def run_can(
 
     from anthro_stack.command import CommandLayer, start_pose
     from anthro_stack.config import load_controller_config
+    from anthro_stack.control.clearance import ObjectBox
     from anthro_stack.control.ik import ArmKinematics
     from anthro_stack.envs import perturb
     from anthro_stack.envs.core import TASKS
@@ -280,6 +281,7 @@ def run_can(
         profile = load_profile(randomization)
     scene = Scene(with_cube=True)
     base = scene.config
+    cube_half = (base.cube_size / 2,) * 3  # the size the robot believes (not a randomized one)
     result = DeployResult([], [])
     dt = 1.0 / ctrl.rates.control
     bar = tqdm(range(episodes), desc=f"deploy {task} over CAN", unit="ep", disable=not progress)
@@ -331,7 +333,9 @@ def run_can(
                 a = agent.act_obs(
                     {"observation": o, "achieved_goal": cube_pos, "desired_goal": goal}
                 )
-                layer.act(a)  # the layer makes it metres (scale or clip), pads closed in Push
+                # the layer makes it metres (scale or clip), pads closed in Push, and keeps the
+                # hand off the cube where the camera sees it
+                layer.act(a, ObjectBox(cube_pos, float(rpy[2]), cube_half))
                 for _ in range(ctrl.rates.ticks_per_action):
                     period = dt
                     if actuation.tick_jitter_std > 0:  # the host loop's jitter

@@ -39,7 +39,9 @@ from __future__ import annotations
 import itertools
 import math
 import xml.etree.ElementTree as ET
+from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -54,6 +56,10 @@ from anthro_stack.robot import ARM_JOINTS, HAND_JOINT
 RIM_POINTS = 8
 #: a joint closer than this to a bound gets that bound as a row of the clearance QP [rad]
 BOUND_BAND = 0.2
+#: spacing of the points on the faces of the boxes that keep off an object [m]: at most the
+#: 5 cm cube's half-width, so an edge or a face that reaches over the cube's footprint (grown
+#: by ``object_margin``) by more than that has a point over it
+SURFACE_SPACING = 0.02
 
 
 @dataclass(frozen=True)
@@ -74,35 +80,22 @@ class ClearancePoints:
     hand_direction: np.ndarray
 
     @classmethod
-    def from_urdf(cls, links: tuple[str, ...]) -> ClearancePoints:
-        """The corners of each link's collision boxes and the end rims of its cylinders."""
+    def from_urdf(
+        cls, links: tuple[str, ...], surface_links: tuple[str, ...] = ()
+    ) -> ClearancePoints:
+        """The corners of each link's collision boxes and the end rims of its cylinders; for
+        ``surface_links``, the boxes' whole surfaces at :data:`SURFACE_SPACING` (a box wider
+        than an object can straddle it with every corner outside its footprint)."""
         path = urdf_path()
         model = pin.buildModelFromUrdf(str(path))
-        shapes = _collision_shapes(path)
-        hand_id = model.getJointId(HAND_JOINT)
+        shapes = _collision_shapes(path, frozenset(surface_links))
         names, joints, local, direction = [], [], [], []
         for link in links:
-            if not model.existFrame(link) or link not in shapes:
-                valid = ", ".join(sorted(shapes))
-                raise ValueError(
-                    f"clearance.links: {link!r} has no collision shape; valid: {valid}"
-                )
-            frame = model.frames[model.getFrameId(link)]
-            parent = frame.parentJoint
-            to_joint = frame.placement
-            d = np.zeros(3)
-            if parent == hand_id:
-                hand_placement = model.jointPlacements[hand_id]
-                d = hand_placement.rotation @ _hand_axis(path)
-                to_joint = hand_placement * frame.placement
-                parent = model.parents[hand_id]
-            name = model.names[parent]
-            if name not in ARM_JOINTS:
-                raise ValueError(f"clearance.links: {link!r} is not carried by an arm joint")
+            joint, to_joint, d = _mount(model, path, link, shapes)
             for origin, corners in shapes[link]:
                 for c in corners:
                     names.append(link)
-                    joints.append(ARM_JOINTS.index(name))
+                    joints.append(joint)
                     local.append(to_joint.act(origin.act(c)))
                     direction.append(d)
         return cls(
@@ -111,6 +104,70 @@ class ClearancePoints:
             np.ascontiguousarray(local, dtype=np.float64),
             np.ascontiguousarray(direction, dtype=np.float64),
         )
+
+
+@dataclass(frozen=True)
+class ClearanceBoxes:
+    """The collision boxes of some links, each in the frame of the arm joint that carries it
+    (for the exact test against an object, :func:`box_overlaps_prism`).
+
+    Attributes:
+        joint: (b,) index in the 7-joint chain of the joint whose frame holds the box.
+        rotation: (b, 3, 3) the box's axes in that frame.
+        center: (b, 3) its centre in that frame at hand opening 0 [m].
+        hand_direction: (b, 3) its displacement per metre of hand opening [m/m].
+        half: (b, 3) its half-extents [m].
+    """
+
+    joint: np.ndarray
+    rotation: np.ndarray
+    center: np.ndarray
+    hand_direction: np.ndarray
+    half: np.ndarray
+
+    @classmethod
+    def from_urdf(cls, links: tuple[str, ...]) -> ClearanceBoxes:
+        path = urdf_path()
+        model = pin.buildModelFromUrdf(str(path))
+        shapes = _collision_shapes(path)
+        boxes = _collision_boxes(path)
+        rows: list[tuple[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []
+        for link in links:
+            joint, to_joint, d = _mount(model, path, link, shapes)
+            for origin, half in boxes.get(link, []):
+                placement = to_joint * origin
+                rows.append((joint, placement.rotation, placement.translation, d, half))
+        arrays = [np.array([r[k] for r in rows]) for k in range(5)]
+        if not rows:
+            arrays = [np.zeros(0, dtype=np.int64), np.zeros((0, 3, 3)), *[np.zeros((0, 3))] * 3]
+        return cls(
+            arrays[0].astype(np.int64),
+            *(np.ascontiguousarray(a, dtype=np.float64) for a in arrays[1:]),
+        )
+
+
+def _mount(
+    model: pin.Model, path: object, link: str, shapes: Mapping[str, object]
+) -> tuple[int, pin.SE3, np.ndarray]:
+    """Where ``link`` sits: (index of the arm joint whose frame carries it, its placement in
+    that frame at hand opening 0, its displacement per metre of hand opening in that frame)."""
+    if not model.existFrame(link) or link not in shapes:
+        valid = ", ".join(sorted(shapes))
+        raise ValueError(f"clearance.links: {link!r} has no collision shape; valid: {valid}")
+    hand_id = model.getJointId(HAND_JOINT)
+    frame = model.frames[model.getFrameId(link)]
+    parent = frame.parentJoint
+    to_joint = frame.placement
+    d = np.zeros(3)
+    if parent == hand_id:
+        hand_placement = model.jointPlacements[hand_id]
+        d = hand_placement.rotation @ _hand_axis(path)
+        to_joint = hand_placement * frame.placement
+        parent = model.parents[hand_id]
+    name = model.names[parent]
+    if name not in ARM_JOINTS:
+        raise ValueError(f"clearance.links: {link!r} is not carried by an arm joint")
+    return ARM_JOINTS.index(name), to_joint, d
 
 
 def _hand_axis(path: object) -> np.ndarray:
@@ -126,9 +183,12 @@ def _floats(text: str | None, default: str) -> np.ndarray:
     return np.array([float(x) for x in (text or default).split()])
 
 
-def _collision_shapes(path: object) -> dict[str, list[tuple[pin.SE3, list[np.ndarray]]]]:
+def _collision_shapes(
+    path: object, surface_links: frozenset[str] = frozenset()
+) -> dict[str, list[tuple[pin.SE3, list[np.ndarray]]]]:
     """Per link: (placement of the shape in the link frame, its sample points in the shape's
-    frame) for every ``<collision>`` box and cylinder of the URDF."""
+    frame) for every ``<collision>`` box and cylinder of the URDF: a box's corners, or for a
+    link of ``surface_links`` a grid on its faces."""
     root = ET.parse(str(path)).getroot()
     shapes: dict[str, list[tuple[pin.SE3, list[np.ndarray]]]] = {}
     for link in root.iter("link"):
@@ -143,7 +203,10 @@ def _collision_shapes(path: object) -> dict[str, list[tuple[pin.SE3, list[np.nda
             box, cyl = geometry.find("box"), geometry.find("cylinder")
             if box is not None:
                 half = _floats(box.get("size"), "0 0 0") / 2
-                pts = [np.array(s) * half for s in itertools.product((-1.0, 1.0), repeat=3)]
+                if link.get("name", "") in surface_links:
+                    pts = _box_surface(half)
+                else:
+                    pts = [np.array(s) * half for s in itertools.product((-1.0, 1.0), repeat=3)]
             elif cyl is not None:
                 r, h = float(cyl.get("radius", 0)), float(cyl.get("length", 0)) / 2
                 pts = [
@@ -157,6 +220,35 @@ def _collision_shapes(path: object) -> dict[str, list[tuple[pin.SE3, list[np.nda
     return shapes
 
 
+def _collision_boxes(path: object) -> dict[str, list[tuple[pin.SE3, np.ndarray]]]:
+    """Per link: (placement in the link frame, half-extents) of every ``<collision>`` box."""
+    root = ET.parse(str(path)).getroot()
+    boxes: dict[str, list[tuple[pin.SE3, np.ndarray]]] = {}
+    for link in root.iter("link"):
+        for col in link.iter("collision"):
+            box = col.find("geometry/box")
+            if box is None:
+                continue
+            o = col.find("origin")
+            xyz = _floats(o.get("xyz") if o is not None else None, "0 0 0")
+            rpy = _floats(o.get("rpy") if o is not None else None, "0 0 0")
+            boxes.setdefault(link.get("name", ""), []).append(
+                (pin.SE3(pin.rpy.rpyToMatrix(*rpy), xyz), _floats(box.get("size"), "0 0 0") / 2)
+            )
+    return boxes
+
+
+def _box_surface(half: np.ndarray) -> list[np.ndarray]:
+    """Points on the faces of a box of half-extents ``half``, at most :data:`SURFACE_SPACING`
+    apart along each axis, corners included."""
+    axes = [np.linspace(-h, h, max(2, math.ceil(2 * h / SURFACE_SPACING - 1e-9) + 1)) for h in half]
+    return [
+        np.array(x)
+        for x in itertools.product(*axes)
+        if any(abs(abs(x[i]) - half[i]) < 1e-12 for i in range(3))
+    ]
+
+
 @njit(cache=True)
 def point_heights(
     R_joint: np.ndarray,
@@ -168,11 +260,13 @@ def point_heights(
     local: np.ndarray,
     hand_direction: np.ndarray,
     h_out: np.ndarray,
+    xy_out: np.ndarray,
     Jz_out: np.ndarray,
     with_jacobian: bool,
 ) -> None:
-    """Heights of the points (into ``h_out``) and, optionally, d height / d q (``Jz_out``, m x n)
-    for arm joints ``q`` [rad] and hand opening ``hand`` [m]."""
+    """Heights of the points (into ``h_out``), their (x, y) (``xy_out``, m x 2) and, optionally,
+    d height / d q (``Jz_out``, m x n) for arm joints ``q`` [rad] and hand opening ``hand``
+    [m]."""
     n = q.size
     origins, axes_w, frames_R, frames_p = joint_frames(R_joint, p_joint, axis, q)
     x = np.empty(3)
@@ -183,6 +277,8 @@ def point_heights(
             for c in range(3):
                 x[r] += frames_R[j, r, c] * (local[k, c] + hand * hand_direction[k, c])
         h_out[k] = x[2]
+        xy_out[k, 0] = x[0]
+        xy_out[k, 1] = x[1]
         if with_jacobian:
             for i in range(n):
                 if i <= j:
@@ -301,6 +397,34 @@ def solve_qp(
     return x, bool(miss <= 1e-7 * (1.0 + np.abs(b).max()))
 
 
+#: no object: the packed box of :func:`point_floors` (a negative half-extent)
+NO_BOX = np.array([0.0, 0.0, 1.0, 0.0, -1.0, -1.0, 0.0])
+
+
+@njit(cache=True)
+def point_floors(
+    xy: np.ndarray,
+    above: np.ndarray,
+    table_floor: float,
+    box: np.ndarray,
+    object_offset: float,
+    out: np.ndarray,
+) -> None:
+    """Each point's floor [m] into ``out``: ``table_floor``, or, for a point flagged
+    ``above`` whose (x, y) is over the object's footprint, the object's top plus
+    ``object_offset`` if that is higher. ``box``: (centre x, centre y, cos yaw, sin yaw,
+    half-extent u, half-extent v (footprint margin included), top z (min height included));
+    a negative half-extent is no object."""
+    cx, cy, c, s, hu, hv, top = box[0], box[1], box[2], box[3], box[4], box[5], box[6]
+    for k in range(out.size):
+        f = table_floor
+        if above[k] and hu >= 0.0:
+            dx, dy = xy[k, 0] - cx, xy[k, 1] - cy
+            if abs(c * dx + s * dy) <= hu and abs(c * dy - s * dx) <= hv:
+                f = max(f, top + object_offset)
+        out[k] = f
+
+
 @njit(cache=True)
 def _qp_rows(
     h: np.ndarray,
@@ -308,18 +432,18 @@ def _qp_rows(
     q: np.ndarray,
     lower: np.ndarray,
     upper: np.ndarray,
-    floor: float,
+    floors: np.ndarray,
     tolerance: float,
     band: float,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The constraint rows A dq >= b of one clearance QP at ``q`` (heights ``h``, their
-    Jacobian ``Jz``)."""
+    Jacobian ``Jz``, each point's floor ``floors``)."""
     n, m = q.size, h.size
-    # rows: the points near the floor, and the bounds of the joints near one (the step is
+    # rows: the points near their floor, and the bounds of the joints near one (the step is
     # small; every row costs the solver, and the answer is clipped into the bounds anyway)
     k = 0
     for i in range(m):
-        if h[i] < floor + band:
+        if h[i] < floors[i] + band:
             k += 1
     for j in range(n):
         k += (q[j] - lower[j] < BOUND_BAND) + (upper[j] - q[j] < BOUND_BAND)
@@ -327,10 +451,10 @@ def _qp_rows(
     b = np.empty(k)
     r = 0
     for i in range(m):
-        if h[i] < floor + band:
+        if h[i] < floors[i] + band:
             A[r] = Jz[i]
             # aim slightly above the floor: the linearization undershoots on a curved path
-            b[r] = floor + 0.5 * tolerance - h[i]
+            b[r] = floors[i] + 0.5 * tolerance - h[i]
             r += 1
     for j in range(n):
         if q[j] - lower[j] < BOUND_BAND:
@@ -342,6 +466,15 @@ def _qp_rows(
             b[r] = q[j] - upper[j]
             r += 1
     return A, b
+
+
+@njit(cache=True)
+def _deepest(h: np.ndarray, floors: np.ndarray) -> float:
+    """max over the points of (floor - height) [m]: > 0 when a point is below its floor."""
+    worst = -np.inf
+    for k in range(h.size):
+        worst = max(worst, floors[k] - h[k])
+    return worst
 
 
 @njit(cache=True)
@@ -359,6 +492,9 @@ def _project(
     lower: np.ndarray,
     upper: np.ndarray,
     floor: float,
+    above: np.ndarray,
+    box: np.ndarray,
+    object_offset: float,
     tolerance: float,
     band: float,
     iterations: int,
@@ -367,20 +503,26 @@ def _project(
     Returns (q, clear)."""
     n, m = q0.size, joint.size
     h = np.empty(m)
+    xy = np.empty((m, 2))
+    floors = np.empty(m)
     Jz = np.empty((m, n))
     q = q0.copy()
     g = np.zeros(n)
     H = J.T @ J + regularization
     for _ in range(iterations):
-        point_heights(R_joint, p_joint, axis, q, hand, joint, local, hand_direction, h, Jz, True)
-        if h.min() >= floor - tolerance:
+        point_heights(
+            R_joint, p_joint, axis, q, hand, joint, local, hand_direction, h, xy, Jz, True
+        )
+        point_floors(xy, above, floor, box, object_offset, floors)
+        if _deepest(h, floors) <= tolerance:
             return q, True
-        A, b = _qp_rows(h, Jz, q, lower, upper, floor, tolerance, band)
+        A, b = _qp_rows(h, Jz, q, lower, upper, floors, tolerance, band)
         dq, _ = solve_qp(H, g, A, b)
         for j in range(n):
             q[j] = min(max(q[j] + dq[j], lower[j]), upper[j])
-    point_heights(R_joint, p_joint, axis, q, hand, joint, local, hand_direction, h, Jz, False)
-    return q, h.min() >= floor - tolerance
+    point_heights(R_joint, p_joint, axis, q, hand, joint, local, hand_direction, h, xy, Jz, False)
+    point_floors(xy, above, floor, box, object_offset, floors)
+    return q, _deepest(h, floors) <= tolerance
 
 
 @njit(cache=True)
@@ -393,19 +535,169 @@ def _path_clear(
     hand_direction: np.ndarray,
     positions: np.ndarray,
     floor: float,
+    box: np.ndarray,
+    tolerance: float,
+    box_joint: np.ndarray,
+    box_rotation: np.ndarray,
+    box_center: np.ndarray,
+    box_hand_direction: np.ndarray,
+    box_half: np.ndarray,
+    boxes_above: np.ndarray,
 ) -> bool:
-    """Whether no point is below ``floor`` in any row of ``positions`` (k x 8, the hand last)."""
+    """Whether, in every row of ``positions`` (k x 8, the hand last), no point is below the
+    table's ``floor`` (the corners and rims: a box's lowest point is a corner) and no box
+    flagged in ``boxes_above`` reaches into the prism under the object's top less
+    ``tolerance`` (exact, where points could miss an edge that crosses the object)."""
     n = positions.shape[1] - 1
-    h = np.empty(joint.size)
-    Jz = np.empty((1, 1))
+    any_box = boxes_above.any()
     for r in range(positions.shape[0]):
         q = np.ascontiguousarray(positions[r, :n])
-        point_heights(
-            R_joint, p_joint, axis, q, positions[r, n], joint, local, hand_direction, h, Jz, False
-        )
-        if h.min() < floor:
-            return False
+        hand = positions[r, n]
+        _, _, frames_R, frames_p = joint_frames(R_joint, p_joint, axis, q)
+        for k in range(joint.size):
+            j = joint[k]
+            z = frames_p[j, 2]
+            for c in range(3):
+                z += frames_R[j, 2, c] * (local[k, c] + hand * hand_direction[k, c])
+            if z < floor:
+                return False
+        if any_box:
+            for k in range(box_joint.size):
+                if boxes_above[k]:
+                    Ra, ca = _box_world(
+                        frames_R, frames_p, box_joint[k], box_rotation[k], box_center[k],
+                        box_hand_direction[k], hand,
+                    )  # fmt: skip
+                    if box_overlaps_prism(Ra, ca, box_half[k], box, box[6] - tolerance, 1.0):
+                        return False
     return True
+
+
+@njit(cache=True)
+def box_overlaps_prism(
+    Ra: np.ndarray, ca: np.ndarray, a: np.ndarray, box: np.ndarray, top: float, depth: float
+) -> bool:
+    """Whether the oriented box (axes ``Ra`` as columns, centre ``ca``, half-extents ``a``)
+    overlaps the vertical prism over the object's footprint from ``top`` down by ``depth``
+    (``box`` packed as in :func:`point_floors`). The separating-axis test of two oriented
+    boxes (15 axes; Ericson, *Real-Time Collision Detection*, 4.4.1)."""
+    cx, cy, c, s, hu, hv = box[0], box[1], box[2], box[3], box[4], box[5]
+    b = np.array([hu, hv, 0.5 * depth])
+    Rb = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    tw = np.array([cx - ca[0], cy - ca[1], top - 0.5 * depth - ca[2]])
+    R = np.empty((3, 3))
+    AbsR = np.empty((3, 3))
+    t = np.empty(3)
+    for i in range(3):
+        t[i] = Ra[0, i] * tw[0] + Ra[1, i] * tw[1] + Ra[2, i] * tw[2]
+        for j in range(3):
+            R[i, j] = Ra[0, i] * Rb[0, j] + Ra[1, i] * Rb[1, j] + Ra[2, i] * Rb[2, j]
+            AbsR[i, j] = abs(R[i, j]) + 1e-9
+    for i in range(3):
+        if abs(t[i]) > a[i] + b[0] * AbsR[i, 0] + b[1] * AbsR[i, 1] + b[2] * AbsR[i, 2]:
+            return False
+    for j in range(3):
+        tj = t[0] * R[0, j] + t[1] * R[1, j] + t[2] * R[2, j]
+        if abs(tj) > a[0] * AbsR[0, j] + a[1] * AbsR[1, j] + a[2] * AbsR[2, j] + b[j]:
+            return False
+    for i in range(3):
+        i1, i2 = (i + 1) % 3, (i + 2) % 3
+        for j in range(3):
+            j1, j2 = (j + 1) % 3, (j + 2) % 3
+            ra = a[i1] * AbsR[i2, j] + a[i2] * AbsR[i1, j]
+            rb = b[j1] * AbsR[i, j2] + b[j2] * AbsR[i, j1]
+            if abs(t[i2] * R[i1, j] - t[i1] * R[i2, j]) > ra + rb:
+                return False
+    return True
+
+
+@njit(cache=True)
+def _box_world(
+    frames_R: np.ndarray,
+    frames_p: np.ndarray,
+    joint: int,
+    rotation: np.ndarray,
+    center: np.ndarray,
+    hand_direction: np.ndarray,
+    hand: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """A box's axes (as columns) and centre in the base frame."""
+    F = frames_R[joint]
+    Ra = np.empty((3, 3))
+    ca = np.empty(3)
+    for r in range(3):
+        ca[r] = frames_p[joint, r]
+        for k in range(3):
+            ca[r] += F[r, k] * (center[k] + hand * hand_direction[k])
+            Ra[r, k] = (
+                F[r, 0] * rotation[0, k] + F[r, 1] * rotation[1, k] + F[r, 2] * rotation[2, k]
+            )
+    return Ra, ca
+
+
+@njit(cache=True)
+def box_state(
+    R_joint: np.ndarray,
+    p_joint: np.ndarray,
+    axis: np.ndarray,
+    q: np.ndarray,
+    hand: float,
+    joint: np.ndarray,
+    rotation: np.ndarray,
+    center: np.ndarray,
+    hand_direction: np.ndarray,
+    half: np.ndarray,
+    box: np.ndarray,
+    lowest: np.ndarray,
+    over: np.ndarray,
+) -> None:
+    """Per box: the height of its lowest point [m] (into ``lowest``) and whether it reaches
+    over the object's footprint at any height (``over``)."""
+    _, _, frames_R, frames_p = joint_frames(R_joint, p_joint, axis, q)
+    for k in range(joint.size):
+        Ra, ca = _box_world(
+            frames_R, frames_p, joint[k], rotation[k], center[k], hand_direction[k], hand
+        )
+        lowest[k] = ca[2] - (
+            abs(Ra[2, 0]) * half[k, 0] + abs(Ra[2, 1]) * half[k, 1] + abs(Ra[2, 2]) * half[k, 2]
+        )
+        over[k] = box[4] >= 0.0 and box_overlaps_prism(Ra, ca, half[k], box, 1e3, 2e3)
+
+
+@njit(cache=True)
+def over_footprint(xy: np.ndarray, box: np.ndarray, out: np.ndarray) -> None:
+    """Whether each point's (x, y) is over the object's footprint (``box`` as in
+    :func:`point_floors`)."""
+    cx, cy, c, s, hu, hv = box[0], box[1], box[2], box[3], box[4], box[5]
+    for k in range(out.size):
+        dx, dy = xy[k, 0] - cx, xy[k, 1] - cy
+        out[k] = hu >= 0.0 and abs(c * dx + s * dy) <= hu and abs(c * dy - s * dx) <= hv
+
+
+@dataclass(frozen=True)
+class ObjectBox:
+    """A box on the table that the hand's points keep off from above (the task's cube, where
+    the robot perceives it).
+
+    Attributes:
+        center: its centre, base frame (3) [m].
+        yaw: its rotation about the vertical [rad] (a tilt is not modelled).
+        half_extents: half its edge lengths along its own x, y, z [m].
+    """
+
+    center: np.ndarray
+    yaw: float
+    half_extents: tuple[float, float, float]
+
+
+class Keepout(NamedTuple):
+    """One command's clearance floors (:meth:`Clearance.keepout`): the object packed for the
+    kernels (:data:`NO_BOX` for none) and, per point and per box of the object links, whether
+    it keeps off the object."""
+
+    box: np.ndarray
+    above: np.ndarray
+    boxes_above: np.ndarray
 
 
 class Clearance:
@@ -414,32 +706,112 @@ class Clearance:
 
     def __init__(self, chain: Chain, config: ClearanceConfig) -> None:
         self.config = config
-        self.points = ClearancePoints.from_urdf(config.links)
+        self.points = ClearancePoints.from_urdf(config.links, config.object_links)
+        #: the corners and rims alone: what the plan's check against the table needs (a box's
+        #: lowest point is a corner; the object's boxes are tested whole)
+        self.corners = ClearancePoints.from_urdf(config.links)
         self.chain = chain
         self.floor = float(config.table_height + config.min_height)
         m, n = self.points.joint.size, chain.axis.shape[0]
+        #: the points that keep off an object from above (those of ``object_links``)
+        self.object_points = np.isin(np.array(self.points.links), config.object_links)
+        self._keepout_on = bool(self.object_points.any())
+        #: the collision boxes of ``object_links``, tested exactly against the object
+        self.object_boxes = ClearanceBoxes.from_urdf(config.object_links)
+        self._box_lowest = np.empty(self.object_boxes.joint.size)
+        self._box_over = np.empty(self.object_boxes.joint.size, dtype=np.bool_)
+        self._over = np.empty(m, dtype=np.bool_)
         self._h = np.empty(m)
+        self._xy = np.empty((m, 2))
         self._Jz = np.empty((m, n))
+        self._floors = np.empty(m)
         self._regularization = config.regularization * np.eye(n)
+        #: the floors without an object: the table's alone
+        self.no_object = Keepout(
+            NO_BOX, np.zeros(m, dtype=np.bool_), np.zeros(self._box_lowest.size, dtype=np.bool_)
+        )
         # compile (or load) the kernels now, not inside a control loop
         self.heights(np.zeros(n), 0.0, jacobian=True)
         solve_qp(np.eye(n), np.zeros(n), np.eye(n), np.zeros(n))
-        self.project(np.zeros(n), 0.0, np.eye(6, n), -np.ones(n), np.ones(n))
+        box = ObjectBox(np.array([0.3, 0.0, 0.025]), 0.0, (0.025, 0.025, 0.025))
+        keepout = self.keepout(np.zeros(n), 0.0, box)
+        keepout = self.keepout(np.zeros(n), 0.0, box, keepout)
+        self.violation(np.zeros(n), 0.0, keepout)
+        self.project(np.zeros(n), 0.0, np.eye(6, n), -np.ones(n), np.ones(n), keepout)
         self.qp(np.zeros(n), 0.0, np.eye(n), -np.ones(n), np.ones(n))
-        self.path_clear(np.zeros((1, n + 1)), 0.0)
+        self.path_clear(np.zeros((1, n + 1)), 0.0, keepout)
 
     def heights(self, q: np.ndarray, hand: float, jacobian: bool = False) -> np.ndarray:
-        """Height of every point [m] at arm joints ``q`` and hand opening ``hand``."""
+        """Height of every point [m] at arm joints ``q`` and hand opening ``hand`` (their
+        (x, y) are in :attr:`_xy` after the call)."""
         c, pts = self.chain, self.points
         point_heights(
             c.R_joint, c.p_joint, c.axis, np.ascontiguousarray(q, dtype=np.float64), float(hand),
-            pts.joint, pts.local, pts.hand_direction, self._h, self._Jz, jacobian,
+            pts.joint, pts.local, pts.hand_direction, self._h, self._xy, self._Jz, jacobian,
         )  # fmt: skip
         return self._h
 
     def min_height(self, q: np.ndarray, hand: float) -> float:
         """The lowest point's height [m]."""
         return float(self.heights(q, hand).min())
+
+    def keepout(
+        self,
+        q: np.ndarray,
+        hand: float,
+        obj: ObjectBox | None,
+        previous: Keepout | None = None,
+    ) -> Keepout:
+        """The floors for one command that starts at arm joints ``q`` and hand opening
+        ``hand`` (the commanded state), with ``previous`` the last command's.
+
+        Every point has the table's floor. A point of :attr:`object_points` (and a box of
+        :attr:`object_boxes`) keeps off ``obj`` from above if it starts at least
+        ``object_min_height`` above the object's top (less the tolerance), or if it kept off
+        it in ``previous`` and is still over the object's footprint (grown by
+        ``object_margin``): what is above stays above while it is over the object, so a point
+        stopped just over the top cannot go down into it with the next command. Such a point
+        is aimed at ``object_min_height`` above the top (the QP), and refused below the top
+        itself (the plan's check, exact for the boxes): the height in between is slack, so a
+        palm that hovers over the cube while the pads push it is not stopped by each
+        millimetre it dips. A point that starts lower, and was not over the object, is beside
+        it (pads that grasp or push it) and keeps the table's floor alone."""
+        if obj is None or not self._keepout_on:
+            return self.no_object
+        cfg = self.config
+        hx, hy, hz = obj.half_extents
+        top = float(obj.center[2]) + hz
+        box = np.array(
+            [
+                float(obj.center[0]), float(obj.center[1]), math.cos(obj.yaw),
+                math.sin(obj.yaw), hx + cfg.object_margin, hy + cfg.object_margin, top,
+            ]
+        )  # fmt: skip
+        level = top + cfg.object_min_height - cfg.tolerance
+        q = np.ascontiguousarray(q, dtype=np.float64)
+        above = self.object_points & (self.heights(q, hand) >= level)
+        c, b = self.chain, self.object_boxes
+        over = self._box_over
+        box_state(
+            c.R_joint, c.p_joint, c.axis, q, float(hand), b.joint, b.rotation, b.center,
+            b.hand_direction, b.half, box, self._box_lowest, over,
+        )  # fmt: skip
+        boxes_above = self._box_lowest >= level
+        if previous is not None and previous is not self.no_object:
+            over_footprint(self._xy, box, self._over)
+            above |= previous.above & self._over
+            boxes_above |= previous.boxes_above & over
+        return Keepout(box, above, boxes_above)
+
+    def violation(self, q: np.ndarray, hand: float, keepout: Keepout) -> float:
+        """How far the deepest point is below the height it is aimed at, at ``q``, ``hand``
+        [m] (<= 0: clear; over the object that is ``object_min_height`` above its top)."""
+        h = self.heights(q, hand)
+        point_floors(
+            self._xy, keepout.above, self.floor, keepout.box, self.config.object_min_height,
+            self._floors,
+        )  # fmt: skip
+        return float(_deepest(h, self._floors))
 
     def project(
         self,
@@ -448,49 +820,60 @@ class Clearance:
         task_jacobian: np.ndarray,
         lower: np.ndarray,
         upper: np.ndarray,
+        keepout: Keepout | None = None,
     ) -> tuple[np.ndarray, bool]:
-        """``q`` moved the least (in the weighted hand-task metric) to clear the floor.
+        """``q`` moved the least (in the weighted hand-task metric) to clear its floors.
 
         Args:
             q: the IK's answer (7 arm joints) [rad]. hand: the hand opening it goes with [m].
             task_jacobian: the weighted 6 x 7 hand-task Jacobian at ``q``.
             lower, upper: the joint target bounds (7) [rad].
+            keepout: the floors (:meth:`keepout`; default: the table's alone).
 
         Returns:
             (q', clear): ``q'`` within the bounds; ``clear`` when every point is at or above
-            the floor (within ``clearance.tolerance``). ``q`` itself when it is clear already.
+            its floor (within ``clearance.tolerance``). ``q`` itself when it is clear already.
         """
         cfg = self.config
         c, pts = self.chain, self.points
+        k = self.no_object if keepout is None else keepout
         q_out, ok = _project(
             c.R_joint, c.p_joint, c.axis, pts.joint, pts.local, pts.hand_direction,
             np.ascontiguousarray(q, dtype=np.float64), float(hand),
             np.ascontiguousarray(task_jacobian, dtype=np.float64), self._regularization,
             np.ascontiguousarray(lower, dtype=np.float64),
-            np.ascontiguousarray(upper, dtype=np.float64), self.floor, cfg.tolerance, cfg.band,
-            cfg.max_iterations,
+            np.ascontiguousarray(upper, dtype=np.float64), self.floor, k.above, k.box,
+            cfg.object_min_height, cfg.tolerance, cfg.band, cfg.max_iterations,
         )  # fmt: skip
         return q_out, bool(ok)
 
     def qp(
         self, q: np.ndarray, hand: float, H: np.ndarray, lower: np.ndarray, upper: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray]:
-        """The first QP's constraint rows (A, b) that :meth:`project` solves at ``q`` (for
-        benchmarks and tests)."""
+        """The first QP's constraint rows (A, b) that :meth:`project` solves at ``q`` against
+        the table (for benchmarks and tests)."""
         h = self.heights(q, hand, jacobian=True)
+        self._floors[:] = self.floor
         return _qp_rows(
-            h, self._Jz, np.ascontiguousarray(q, dtype=np.float64), lower, upper, self.floor,
+            h, self._Jz, np.ascontiguousarray(q, dtype=np.float64), lower, upper, self._floors,
             self.config.tolerance, self.config.band,
         )  # fmt: skip
 
-    def path_clear(self, positions: np.ndarray, start_height: float) -> bool:
-        """Whether every configuration of ``positions`` (k x 8, the hand last) is clear. A path
-        that starts below the floor (after contact) counts as clear while it goes no lower than
+    def path_clear(
+        self, positions: np.ndarray, start_height: float, keepout: Keepout | None = None
+    ) -> bool:
+        """Whether every configuration of ``positions`` (k x 8, the hand last) is clear of its
+        floors (``keepout``; default: the table's alone). A path that starts below the table's
+        floor (after contact) counts as clear there while it goes no lower than
         ``start_height``, the start's lowest point [m]."""
         floor = min(self.floor - self.config.tolerance, start_height)
-        c, pts = self.chain, self.points
+        c, pts = self.chain, self.corners
+        k = self.no_object if keepout is None else keepout
+        b = self.object_boxes
         clear = _path_clear(
             c.R_joint, c.p_joint, c.axis, pts.joint, pts.local, pts.hand_direction,
-            np.ascontiguousarray(positions, dtype=np.float64), float(floor),
+            np.ascontiguousarray(positions, dtype=np.float64), float(floor), k.box,
+            self.config.tolerance, b.joint, b.rotation, b.center, b.hand_direction, b.half,
+            k.boxes_above,
         )  # fmt: skip
         return bool(clear)

@@ -32,6 +32,7 @@ import numpy as np
 
 from anthro_stack.command import CommandLayer, start_pose
 from anthro_stack.config import ACTION_MODES, DEFAULT_CLIP_LIMIT, load_controller_config
+from anthro_stack.control.clearance import ObjectBox
 from anthro_stack.control.ik import ArmKinematics
 from anthro_stack.envs import perturb
 from anthro_stack.envs.layout import observation_size
@@ -97,6 +98,10 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         self.object_sensor: ObjectSensor | None = None
         self.scene = Scene(with_cube=True)
         self._scene_base = self.scene.config
+        #: the cube as the command layer keeps the hand off it: where the observation last
+        #: put it, at the size the robot believes (the nominal scene's, not a randomized one)
+        self._cube_half = (self._scene_base.cube_size / 2,) * 3
+        self._object: ObjectBox | None = None
         steps = self.config.rates.physics / self.config.rates.control
         if abs(steps - round(steps)) > 1e-9:
             raise ValueError("rates.physics must be an integer multiple of rates.control")
@@ -204,7 +209,7 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             raise RuntimeError("step() before reset()")
         # The command layer turns the action into metres (scale or clip, pads closed in Push)
         # and refuses a non-finite one: +-inf is a broken policy, not "full speed".
-        report = self.layer.step(np.asarray(action, dtype=float))
+        report = self.layer.step(np.asarray(action, dtype=float), self._object)
         obs = self._observation()
         reward = float(self.task.compute_reward(obs["achieved_goal"], self.task.goal))
         info = {
@@ -251,6 +256,7 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             pos, rpy = true_pos, self.scene.euler(quat)
         else:
             pos, rpy, lin, ang = self.object_sensor.estimate(self.target.now())
+        self._object = ObjectBox(pos.copy(), float(rpy[2]), self._cube_half)
         return {
             "observation": self.observer.build(
                 state.position, state.velocity, pos, rpy, lin, ang, command=self._last_command()

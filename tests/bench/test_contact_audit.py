@@ -36,10 +36,11 @@ def test_audit_positions_clearance_and_exceptions(audit):
         assert r.clearance_commanded >= MIN_COMMANDED_CLEARANCE, r
 
 
-#: The measured state (docs/command_layer.md): 2 of the 40 streams go above 1.2x as the hand
-#: strikes the cube - push random-9 (the wrist at 1.39x for 2 ticks as the palm and the thumb
-#: pad hit it) and pick-and-place reversal-15 (the thumb pad at 1.37x). These tests keep
-#: it from getting worse; the strict xfail below is the issue's target.
+#: The measured state (docs/command_layer.md), with the shipped config: 2 of the 40 streams go
+#: above 1.2x - push random-9 (the wrist at 1.39x as the palm and the thumb land on the cube; the
+#: keep-out from the cube, off by default, ends it: 0.95x) and pick-and-place reversal-15 (the
+#: thumb pad at 1.37x as it meets the table, commanded 0.2 mm above it and measured 0.5 mm
+#: lower). These tests keep it from getting worse; the strict xfail below is the issue's target.
 MAX_STREAMS_ABOVE = 2
 MAX_IMPACT_RATIO = 1.4
 
@@ -55,8 +56,9 @@ def test_audit_speeds_stay_at_the_measured_state(audit):
 @pytest.mark.slow
 @pytest.mark.xfail(
     strict=True,
-    reason="cube impacts on the hand: the wrist (push random-9) and the thumb pad "
-    "(pick-and-place reversal-15) reach 1.39x / 1.37x, see docs/command_layer.md",
+    reason="the palm landing on the cube (push random-9, 1.39x; the keep-out is off by "
+    "default) and the thumb pad meeting the table (pick-and-place reversal-15, 1.37x), see "
+    "docs/command_layer.md",
 )
 def test_audit_every_joint_speed(audit):
     for r in audit:

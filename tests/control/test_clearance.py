@@ -14,7 +14,13 @@ from hypothesis import strategies as st
 
 from anthro_stack.command import CommandLayer
 from anthro_stack.config import ClearanceConfig, ConfigError, load_controller_config
-from anthro_stack.control.clearance import Clearance, ClearancePoints, solve_qp
+from anthro_stack.control.clearance import (
+    Clearance,
+    ClearancePoints,
+    ObjectBox,
+    box_overlaps_prism,
+    solve_qp,
+)
 from anthro_stack.paths import urdf_path
 from anthro_stack.robot import HOME_ARM
 from anthro_stack.targets.kinematic import KinematicTarget
@@ -42,25 +48,40 @@ def _box_corners_world(model, data, link, origin, size):
     return np.array([data.oMf[fid].act(np.array(origin) + s * half) for s in signs])
 
 
-def test_point_heights_match_pinocchio_on_the_full_model(kin, clearance):
-    """Every box corner of the palm and of the thumb pad (which rides on the hand joint), from
-    Pinocchio's full 8-joint model, is one of the model's points at the same height."""
+@pytest.mark.parametrize("keepout", [False, True])
+def test_point_positions_match_pinocchio_on_the_full_model(
+    kin, off_clearance, keepout_clearance, keepout
+):
+    """From Pinocchio's full 8-joint model: every box corner of the palm and of the thumb pad
+    (which rides on the hand joint) is one of the model's points, in x, y and height, and
+    every other point of those links lies on its box's faces (with the keep-out from the cube
+    on, the grid on their faces; off, the corners alone)."""
+    clearance = keepout_clearance if keepout else off_clearance
     model = pin.buildModelFromUrdf(str(urdf_path()))
     data = model.createData()
     rng = np.random.default_rng(0)
+    links = np.array(clearance.points.links)
     for _ in range(20):
         q = kin.lower + (kin.upper - kin.lower) * rng.random(7)
         hand = 0.08 * rng.random()
         h = clearance.heights(q, hand).copy()
+        xyz = np.c_[clearance._xy, h]
         pin.forwardKinematics(model, data, np.r_[q, hand])
         pin.updateFramePlacements(model, data)
         for link, origin, size in (
             ("palm", (0, 0, -0.065), (0.08, 0.03, 0.12)),
             ("thumb", (0.01, 0.0475, -0.10), (0.02, 0.065, 0.05)),
         ):
-            mine = np.sort(h[np.array(clearance.points.links) == link])
-            ref = np.sort(_box_corners_world(model, data, link, origin, size)[:, 2])
-            np.testing.assert_allclose(mine, ref, atol=1e-12)
+            mine = xyz[links == link]
+            corners = _box_corners_world(model, data, link, origin, size)
+            for c in corners:
+                assert np.min(np.abs(mine - c).max(axis=1)) < 1e-12
+            local = np.array([data.oMf[model.getFrameId(link)].actInv(x) for x in mine])
+            d = np.abs(local - origin) - np.array(size) / 2
+            assert d.max() < 1e-12  # inside the box ...
+            assert np.all(np.abs(d).min(axis=1) < 1e-12)  # ... on one of its faces
+        assert (links == "palm").sum() == (90 if keepout else 8)
+        assert (links == "forearm").sum() == 2 * 8
 
 
 def test_height_jacobian_matches_finite_differences(kin, clearance):
@@ -193,3 +214,105 @@ def test_disabled_clearance_lets_the_same_stream_into_the_table(kin, clearance):
         )
     assert lows[True] >= clearance.floor - 2e-3
     assert lows[False] < clearance.floor - 0.01, lows
+
+
+#: the controller config with the hand's keep-out from the cube switched on
+KEEPOUT = dataclasses.replace(
+    CFG,
+    clearance=dataclasses.replace(
+        CFG.clearance, object_links=("palm", "fingers", "finger_pad", "thumb")
+    ),
+)
+
+
+@pytest.fixture(scope="module")
+def keepout_clearance(kin):
+    return Clearance(kin.chain, KEEPOUT.clearance)
+
+
+@pytest.fixture(scope="module")
+def off_clearance(kin):
+    """The clearance with no keep-out from the cube (the table alone)."""
+    return Clearance(kin.chain, dataclasses.replace(CFG.clearance, object_links=()))
+
+
+def _cube_under_the_hand(layer, start):
+    """A 5 cm cube on the table right under the hand at ``start``."""
+    x, y, _ = layer.hand_position(start)
+    return ObjectBox(np.array([x, y, 0.025]), 0.3, (0.025, 0.025, 0.025))
+
+
+@pytest.mark.parametrize("with_object", [True, False])
+def test_the_hand_does_not_land_on_the_cube_from_above(kin, keepout_clearance, with_object):
+    """Full-speed actions straight down onto a cube under the hand: with the cube passed to the
+    layer no hand point over its footprint goes below its top (down to 2 mm: 25 ms path
+    samples); without it (the counter-test) the hand goes 3 cm and more into the cube."""
+    start = np.array([*HOME_ARM, 0.005])
+    target = KinematicTarget(start, DT)
+    layer = CommandLayer(target, KEEPOUT, kin=kin, clip_limit=0.05, action_mode="scale")
+    layer.start()
+    clearance = keepout_clearance
+    cube = _cube_under_the_hand(layer, start)
+    keepout = clearance.keepout(start[:7], start[7], cube)
+    assert keepout.above.sum() == clearance.object_points.sum()  # the whole hand is above
+    for _ in range(12):
+        layer.step(np.array([0.0, 0.0, -1.0, 0.0]), cube if with_object else None)
+    deepest = max(
+        clearance.violation(c.position[:7], c.position[7], keepout) for c in target.commands
+    )
+    if with_object:
+        assert deepest <= 2e-3
+        assert layer.hand_position(target.commands[-1].position)[2] > 0.05  # it stopped above
+    else:
+        assert deepest > 0.03
+
+
+def test_points_beside_the_cube_are_not_kept_off_it(off_clearance, keepout_clearance):
+    """A point below the cube's top when a command starts is beside the cube, not over it
+    (pads that push or grasp it): only the table is its floor. One above it is kept off. With
+    no ``object_links`` nothing is."""
+    off = off_clearance
+    clearance = keepout_clearance
+    q, hand = np.array(HOME_ARM), 0.005
+    h = clearance.heights(q, hand).copy()
+    lowest, highest = h[clearance.object_points].min(), h[clearance.object_points].max()
+    x, y = clearance._xy[clearance.object_points][0]
+    for top, flagged in ((highest + 0.01, 0), (lowest - 0.01, clearance.object_points.sum())):
+        cube = ObjectBox(np.array([x, y, top - 0.025]), 0.0, (0.025, 0.025, 0.025))
+        keepout = clearance.keepout(q, hand, cube)
+        assert keepout.above.sum() == flagged
+    assert not keepout.above[~clearance.object_points].any()  # the forearm is not kept off
+    assert clearance.keepout(q, hand, None) is clearance.no_object
+    assert off.keepout(q, hand, cube) is off.no_object
+
+
+def test_object_links_must_be_clearance_links():
+    with pytest.raises(ConfigError, match=r"clearance.object_links: wrist"):
+        ClearanceConfig(object_links=("palm", "wrist"))
+
+
+def test_box_prism_overlap_matches_coal():
+    """The exact box test of the keep-out against coal's collision check, on random boxes
+    around a cube-sized prism (about a quarter of them overlap)."""
+    import coal
+    from scipy.spatial.transform import Rotation
+
+    transform = getattr(coal, "Transform3s", None) or coal.Transform3f
+    rng = np.random.default_rng(0)
+    overlaps = 0
+    for _ in range(500):
+        Ra = Rotation.random(random_state=int(rng.integers(1 << 31))).as_matrix()
+        ca = rng.uniform([-0.1, -0.1, 0.0], [0.1, 0.1, 0.15])
+        a = rng.uniform(0.005, 0.06, 3)
+        yaw, (hu, hv), top = rng.uniform(-np.pi, np.pi), rng.uniform(0.01, 0.04, 2), 0.05
+        box = np.array([0.0, 0.0, np.cos(yaw), np.sin(yaw), hu, hv, top])
+        mine = box_overlaps_prism(Ra, ca, a, box, top, 1.0)
+        result = coal.CollisionResult()
+        coal.collide(
+            coal.Box(*(2 * a)), transform(Ra, ca), coal.Box(2 * hu, 2 * hv, 1.0),
+            transform(Rotation.from_euler("z", yaw).as_matrix(), np.array([0, 0, top - 0.5])),
+            coal.CollisionRequest(), result,
+        )  # fmt: skip
+        assert mine == result.isCollision()
+        overlaps += mine
+    assert 50 < overlaps < 450
