@@ -209,3 +209,20 @@ def test_command_state_observation_is_the_guard_stream_against_the_measurement()
     p, _ = plain.reset(seed=5)
     np.testing.assert_array_equal(obs["observation"][:27].shape, p["observation"].shape)
     env.close(), plain.close()
+
+
+def test_the_command_layer_keeps_off_the_cube_where_the_observation_puts_it():
+    """What the hand keeps off (``[clearance] object_links``) is the cube as the policy sees
+    it: under the realistic profile's camera (late and noisy) the observed position, not
+    PyBullet's, at the nominal size even where the profile changes the cube's."""
+    env = gym.make(ENV_IDS["push"], randomization="realistic")
+    obs, _ = env.reset(seed=3)
+    sl = slices(observation_fields("push"))
+    core = env.unwrapped
+    for _ in range(3):
+        obs, *_ = env.step(np.array([0.5, 0.0, -0.5, 0.0], dtype=np.float32))
+        seen = obs["observation"][sl["object_position"]]
+        np.testing.assert_array_equal(core._object.center, seen)
+        assert not np.array_equal(seen, core.scene.cube_state()[0])
+        assert core._object.half_extents == (core._scene_base.cube_size / 2,) * 3
+    env.close()
