@@ -413,7 +413,7 @@ def point_floors(
     """Each point's floor [m] into ``out``: ``table_floor``, or, for a point flagged
     ``above`` whose (x, y) is over the object's footprint, the object's top plus
     ``object_offset`` if that is higher. ``box``: (centre x, centre y, cos yaw, sin yaw,
-    half-extent u, half-extent v (footprint margin included), top z (min height included));
+    half-extent u, half-extent v (footprint margin included), the object's top z);
     a negative half-extent is no object."""
     cx, cy, c, s, hu, hv, top = box[0], box[1], box[2], box[3], box[4], box[5], box[6]
     for k in range(out.size):
@@ -709,7 +709,9 @@ class Clearance:
         self.points = ClearancePoints.from_urdf(config.links, config.object_links)
         #: the corners and rims alone: what the plan's check against the table needs (a box's
         #: lowest point is a corner; the object's boxes are tested whole)
-        self.corners = ClearancePoints.from_urdf(config.links)
+        self.corners = (
+            ClearancePoints.from_urdf(config.links) if config.object_links else self.points
+        )
         self.chain = chain
         self.floor = float(config.table_height + config.min_height)
         m, n = self.points.joint.size, chain.axis.shape[0]
