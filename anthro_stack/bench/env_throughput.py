@@ -48,6 +48,16 @@ def physics_split(env_id: str, steps: int) -> tuple[float, float]:
     return physics_us, total_us - physics_us
 
 
+def randomization_ratio(profile: Any, steps: int, repeats: int) -> list[float]:
+    """Step time under ``profile`` over nominal, ``repeats`` pairs of runs, each pair measured
+    back to back (so a machine that changes speed changes both sides of a ratio)."""
+    ratios = []
+    for _ in range(max(repeats, 1)):
+        nominal = measure_env("AnthroPush-v0", steps)
+        ratios.append(nominal / measure_env("AnthroPush-v0", steps, randomization=profile))
+    return ratios
+
+
 def measure_bare(steps: int, resend: bool = False) -> float:
     """Our scene (arm + cube) stepped bare, the way panda-gym drives its arm: one set of
     PyBullet position-motor targets per 20 sub-steps (random, within 0.3 rad of the home pose),
@@ -99,6 +109,12 @@ def main(argv: list[str] | None = None) -> int:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--steps", type=int, default=1500, help="env steps per measurement")
+    parser.add_argument(
+        "--repeats",
+        type=int,
+        default=3,
+        help="randomized and nominal runs, alternated, for the randomization's ratio (median)",
+    )
     parser.add_argument(
         "--randomize",
         default="realistic",
@@ -153,10 +169,16 @@ def main(argv: list[str] | None = None) -> int:
         machinery = profile.with_factor(
             "motor.model", "position", f"{profile.name}, position motors"
         )
-        print(f"randomization (step time against nominal AnthroPush-v0, {ours:.0f} steps/s):")
+        print(
+            f"randomization (step time against nominal AnthroPush-v0; {args.repeats} runs each, "
+            "alternated with nominal ones, median and range of the ratio):"
+        )
         for p in (machinery, profile):
-            rate = measure_env("AnthroPush-v0", args.steps, randomization=p)
-            print(f"  {p.name:<36} {rate:6.0f} steps/s, step time {ours / rate:.2f}x nominal")
+            ratio = randomization_ratio(p, args.steps, args.repeats)
+            print(
+                f"  {p.name:<36} step time {np.median(ratio):.2f}x nominal "
+                f"({min(ratio):.2f}-{max(ratio):.2f})"
+            )
     return 0
 
 

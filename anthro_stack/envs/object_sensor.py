@@ -84,14 +84,14 @@ class ObjectSensor:
 
     def record(self, t: float) -> None:
         """Called after every control tick at time ``t`` [s]: takes a frame when one is due."""
-        if self.exact:
-            return
-        if self.period == 0.0 or t + 1e-9 >= self.next_frame or not self.frames:
-            self.frames.append((t, self._frame()))
-            if self.period:
-                while self.next_frame <= t + 1e-9:
-                    self.next_frame += self.period
-        # frames older than the newest deliverable one are never needed again
+        if self.exact or (self.period and t + 1e-9 < self.next_frame and self.frames):
+            return  # no frame due (most ticks)
+        self.frames.append((t, self._frame()))
+        if self.period:
+            while self.next_frame <= t + 1e-9:
+                self.next_frame += self.period
+        # frames older than the newest deliverable one are never needed again (the frames
+        # only grow here, so pruning here alone keeps the deque short)
         while len(self.frames) > 2 and self.frames[1][0] <= t - self.model.delay + 1e-9:
             self.frames.popleft()
 

@@ -97,36 +97,26 @@ NOISE_BLOCK = 256
 
 
 @njit(cache=True)
-def _sense(  # pragma: no cover - compiled
-    x: np.ndarray, noise: np.ndarray, std: np.ndarray, step: np.ndarray, origin: np.ndarray
-) -> np.ndarray:
-    """``x + noise * std`` rounded onto ``origin + k * step`` (step 0: not rounded)."""
-    out = np.empty_like(x)
-    for i in range(x.shape[0]):
-        y = x[i] + noise[i] * std[i]
-        if step[i] > 0.0:
-            y = origin[i] + np.round((y - origin[i]) / step[i]) * step[i]
-        out[i] = y
-    return out
-
-
-@njit(cache=True)
 def _sense_state(  # pragma: no cover - compiled
-    q: np.ndarray,
-    v: np.ndarray,
-    noise: np.ndarray,
-    q_std: np.ndarray,
-    q_step: np.ndarray,
-    q_origin: np.ndarray,
-    v_std: np.ndarray,
-    v_step: np.ndarray,
-    v_origin: np.ndarray,
+    q: np.ndarray, v: np.ndarray, noise: np.ndarray, sense: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`_sense` on positions and velocities in one call (``noise``: (2, n))."""
-    return (
-        _sense(q, noise[0], q_std, q_step, q_origin),
-        _sense(v, noise[1], v_std, v_step, v_origin),
-    )
+    """Positions and velocities as the encoders report them: ``x + noise * std`` rounded onto
+    ``origin + k * step`` (step 0: not rounded). ``noise``: (2, n) standard normals;
+    ``sense``: (2, 3, n), per quantity (positions, velocities) the rows std, step, origin (one
+    array, not six: each argument of a compiled call costs its dispatch)."""
+    qo = np.empty_like(q)
+    vo = np.empty_like(v)
+    for k in range(2):
+        x = q if k == 0 else v
+        out = qo if k == 0 else vo
+        for i in range(x.shape[0]):
+            y = x[i] + noise[k, i] * sense[k, 0, i]
+            step = sense[k, 1, i]
+            if step > 0.0:
+                origin = sense[k, 2, i]
+                y = origin + np.round((y - origin) / step) * step
+            out[i] = y
+    return qo, vo
 
 
 class PyBulletTarget(Target):
@@ -161,11 +151,13 @@ class PyBulletTarget(Target):
         self.after_tick: list[collections.abc.Callable[[float], None]] = []
         self.actuation = Actuation()
         self._nominal = self._exact = True
-        self._q_sense: tuple[np.ndarray, ...] = ()
-        self._v_sense: tuple[np.ndarray, ...] = ()
+        #: (2, 3, n): per quantity (positions, velocities) the encoders' std, step, origin
+        self._sense = np.zeros((2, 3, 0))
         self._noise = np.zeros((0, 2, 8))
         self._noise_i = 0
         self._jitter: list[float] = []
+        #: the physics step the scene runs at now [s] (a jittered tick changes it)
+        self._time_step = scene.config.time_step
         self._rng = np.random.default_rng(0)
         self._queue: collections.deque[JointCommand] = collections.deque()
         self._kp = self._kd = np.zeros(0)
@@ -179,6 +171,7 @@ class PyBulletTarget(Target):
         self.enabled = False
         self.t = 0.0
         self._queue.clear()
+        self._nominal_time_step()
 
     def configure(self, actuation: Actuation, rng: np.random.Generator) -> None:
         """This episode's actuation and sensing (after :meth:`reset`, before enabling);
@@ -196,10 +189,12 @@ class PyBulletTarget(Target):
 
         # per read: (std, grid step, grid origin) of positions and of velocities
         a = actuation
-        self._q_sense = (arr(a.position_noise_std), arr(a.position_step), arr(a.position_origin))
-        self._v_sense = (arr(a.velocity_noise_std), arr(a.velocity_step), arr(a.velocity_origin))
+        self._sense = np.array([
+            [arr(a.position_noise_std), arr(a.position_step), arr(a.position_origin)],
+            [arr(a.velocity_noise_std), arr(a.velocity_step), arr(a.velocity_origin)],
+        ])  # fmt: skip
         if not self._exact:  # compile (or load) the sensing kernel now, not on the first read
-            _sense_state(np.zeros(n), np.zeros(n), np.zeros((2, n)), *self._q_sense, *self._v_sense)
+            _sense_state(np.zeros(n), np.zeros(n), np.zeros((2, n)), self._sense)
         self._noise = np.zeros((0, 2, n))
         self._noise_i = 0
         self._jitter = []
@@ -235,7 +230,7 @@ class PyBulletTarget(Target):
                 self._noise_i = 0
             noise = self._noise[self._noise_i]
             self._noise_i += 1
-            q, v = _sense_state(q, v, noise, *self._q_sense, *self._v_sense)
+            q, v = _sense_state(q, v, noise, self._sense)
         return JointState(q, v, self.t)
 
     def write(self, command: JointCommand) -> None:
@@ -245,6 +240,7 @@ class PyBulletTarget(Target):
             self.log.append(command)
         act = self.actuation
         if self._nominal:
+            self._nominal_time_step()
             self.scene.set_position_targets(
                 command.position,
                 self.position_gain,
@@ -285,13 +281,18 @@ class PyBulletTarget(Target):
                 qd=command.velocity,
                 dt=dt,
             )
-            if dt != self.dt:
-                self.scene.set_time_step(dt / self.steps)
+            step = dt / self.steps
+            if step != self._time_step:  # one call per jittered tick, none without jitter
+                self.scene.set_time_step(step)
+                self._time_step = step
             for _ in range(self.steps):
                 self.scene.step()
-            if dt != self.dt:
-                self.scene.set_time_step(self.scene.config.time_step)
         self.t += dt
+
+    def _nominal_time_step(self) -> None:
+        if self._time_step != self.scene.config.time_step:
+            self.scene.set_time_step(self.scene.config.time_step)
+            self._time_step = self.scene.config.time_step
 
     def now(self) -> float:
         return self.t
