@@ -78,12 +78,8 @@ def analyze_run(
 
     state = load_checkpoint(Path(run) / "checkpoint.pt")
     cfg = from_dict(TrainConfig, migrate_config(json.loads(state["config"])))
-    # the run's own env: its observation option and its randomization profile
-    env = gym.make(
-        ENV_IDS[cfg.task],
-        command_state=cfg.command_state,
-        randomization=cfg.randomization.profile,
-    )
+    # the run's own env: its observation option, randomization profile and action path
+    env = gym.make(ENV_IDS[cfg.task], **cfg.env_kwargs())
     assert env.spec is not None and env.spec.max_episode_steps, "registered with a time limit"
     gamma = discount(cfg.ddpg, env.spec.max_episode_steps)
     agent = make_agent(cfg, observation_size(cfg.task, cfg.command_state), 3, 4, gamma)

@@ -57,12 +57,7 @@ def train_run(
     out = Path(out)
     if out.exists() and (out / "checkpoint.pt").exists() and not resume:
         raise ValueError(f"{out} already holds a run; pass --resume to continue it")
-    make_env = partial(
-        make,
-        ENV_IDS[cfg.task],
-        command_state=cfg.command_state,
-        randomization=cfg.randomization.profile,
-    )
+    make_env = partial(make, ENV_IDS[cfg.task], **cfg.env_kwargs())
     return train(cfg, make_env, out, seed, demos, resume=resume, progress=progress)
 
 

@@ -85,3 +85,30 @@ def test_sweep_completes_with_a_killed_trial_and_no_duplicate_epochs(tmp_path: P
     # trials at the sweep's own priority, not Ray's default of 15 nicer
     assert {int(a.split()[5]) for a in attempts} == {os.nice(0)}
     assert any("epoch" in line and "success" in line for line in lines)  # progress while running
+
+
+def test_action_path_is_checked_and_reaches_the_env(tmp_path: Path):
+    """``action_path = "raw"`` trains on the paper's path (the IK solution straight to the
+    motors); such a run is analyzed on that path and refused by ``package``."""
+    from anthro_stack.analysis import analyze_run
+    from anthro_stack.config import ConfigError
+    from anthro_stack.export.package import package_run
+    from anthro_stack.rl.config import DDPGConfig, LoopConfig, TrainConfig
+
+    with pytest.raises(ConfigError, match="action_path='rwa'; valid: command_layer, raw"):
+        TrainConfig(action_path="rwa")
+    cfg = TrainConfig(
+        action_path="raw",
+        ddpg=DDPGConfig(hidden=16, layers=1, batch_size=8),
+        loop=LoopConfig(epochs=0, eval_episodes=0),
+    )
+    assert cfg.env_kwargs()["raw"] is True
+    assert TrainConfig().env_kwargs()["raw"] is False
+    from anthro_stack.runs import train_run
+
+    train_run(cfg, 0, tmp_path / "run", tmp_path, progress=False)
+    assert '"action_path": "raw"' in (tmp_path / "run" / "config.json").read_text()
+    assert len(analyze_run(tmp_path / "run", episodes=1)) == 1
+    with pytest.raises(ValueError, match="action_path='raw'"):
+        package_run(tmp_path / "run", tmp_path / "policy")
+    assert not (tmp_path / "policy").exists()

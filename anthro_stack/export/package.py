@@ -22,6 +22,11 @@ def package_run(
 
     state = load_checkpoint(Path(run) / "checkpoint.pt")
     cfg = from_dict(TrainConfig, migrate_config(json.loads(state["config"])))
+    if cfg.action_path != "command_layer":
+        raise ValueError(
+            f"{run}: trained with action_path={cfg.action_path!r}; only runs trained through the "
+            "command layer are packaged (deployment runs every action through it)"
+        )
     layout = layout_dict(cfg.task, cfg.command_state)
     n_obs = int(layout["policy_input_size"]) - 3  # type: ignore[call-overload]
     # the acting half only: no learner, no discount

@@ -17,6 +17,9 @@ from anthro_stack.config import (
     ranged,
 )
 
+#: how a run's actions reach the motors (:attr:`TrainConfig.action_path`)
+ACTION_PATHS = ("command_layer", "raw")
+
 
 @dataclass(frozen=True)
 class DDPGConfig:
@@ -299,10 +302,15 @@ class TrainConfig:
             fields; needs an expert dataset collected with ``--command-state``).
         schedule: Action Clip Scaling: clip limit [m per step] per epoch.
         randomization: the perturbation profile the run trains and evaluates under.
+        action_path: ``"command_layer"`` (every action through the motor-safe command layer,
+            as deployed) or ``"raw"``: the paper's path, the IK solution straight to the
+            position motors every tick (an experiment on the action path; a policy trained
+            raw is not packaged, since deployment runs the command layer).
     """
 
     task: str = "push"
     command_state: bool = False
+    action_path: str = "command_layer"
     ddpg: DDPGConfig = field(default_factory=DDPGConfig)
     exploration: ExplorationConfig = field(default_factory=ExplorationConfig)
     her: HERConfig = field(default_factory=HERConfig)
@@ -315,11 +323,23 @@ class TrainConfig:
     def __post_init__(self) -> None:
         if self.task not in ("push", "pick_and_place"):
             raise ConfigError(f"task={self.task!r}; valid: push, pick_and_place")
+        if self.action_path not in ACTION_PATHS:
+            raise ConfigError(f"action_path={self.action_path!r}; valid: {', '.join(ACTION_PATHS)}")
         if self.finetune.method != "none" and self.demo.mode != "bc":
             raise ConfigError(
                 f"finetune.method={self.finetune.method!r} fine-tunes a cloned actor and needs "
                 'demo.mode = "bc"'
             )
+
+    def env_kwargs(self) -> dict[str, Any]:
+        """The keyword arguments of the run's env (``gym.make(ENV_IDS[task], **these)``): its
+        observation option, perturbation profile and action path, for training, evaluation and
+        analysis alike."""
+        return {
+            "command_state": self.command_state,
+            "randomization": self.randomization.profile,
+            "raw": self.action_path == "raw",
+        }
 
     def to_dict(self) -> dict[str, object]:
         return asdict(self)
