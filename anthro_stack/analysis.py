@@ -12,6 +12,13 @@ the same env path as training (the run's clip limit and action mode) and reports
   each episode (mean bias and correlation).
 
 Writes ``analysis.csv`` (one row per episode) into the run folder and prints a summary.
+
+``--rank-actions K`` (:func:`rank_actions`) asks whether the critic can tell a good action from
+a bad one where it matters: at a few steps of a few episodes, the policy's own action and K - 1
+random executable ones are each taken once, then the policy acts to the episode's end (the env
+is deterministic per seed, so each branch's return is exact); the critic's Q of each candidate
+is compared with the return its branch got (rank correlation per state, how often the critic's
+favourite is the best branch, the spread of the returns). Rows go to ``ranking.csv``.
 """
 
 from __future__ import annotations
@@ -20,6 +27,7 @@ import csv
 import json
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -61,13 +69,10 @@ def analysis_file(run: Path, clip_limit: float | None = None) -> Path:
     return Path(run) / name
 
 
-def analyze_run(
-    run: Path, episodes: int = 50, seed: int = 1_000_000, clip_limit: float | None = None
-) -> list[EpisodeAnalysis]:
-    """The analysis of ``run``'s checkpoint on ``episodes`` seeds from ``seed``, at the clip
-    limit its schedule had at the checkpoint's epoch, or at ``clip_limit`` [m per step, or the
-    scale in "scale" mode] if given: the same policy at another limit tells what the limit alone
-    does. Rows go to ``analysis.csv`` (``analysis_clip<limit>.csv`` for an override)."""
+def _load(run: Path, clip_limit: float | None) -> tuple[Any, Any, float, float, str]:
+    """(env, agent, discount, clip limit, action mode) of ``run``'s checkpoint: the run's own
+    env (observation option, randomization profile, action path), the limit its schedule had at
+    the checkpoint's epoch unless ``clip_limit`` overrides it."""
     import gymnasium as gym
 
     from anthro_stack.config import from_dict
@@ -78,7 +83,6 @@ def analyze_run(
 
     state = load_checkpoint(Path(run) / "checkpoint.pt")
     cfg = from_dict(TrainConfig, migrate_config(json.loads(state["config"])))
-    # the run's own env: its observation option, randomization profile and action path
     env = gym.make(ENV_IDS[cfg.task], **cfg.env_kwargs())
     assert env.spec is not None and env.spec.max_episode_steps, "registered with a time limit"
     gamma = discount(cfg.ddpg, env.spec.max_episode_steps)
@@ -87,12 +91,24 @@ def analyze_run(
     epoch = int(state["epoch"])
     limit = cfg.schedule.limit(max(epoch - 1, 0)) if clip_limit is None else float(clip_limit)
     if not (np.isfinite(limit) and 0 < limit <= 1.0):
+        env.close()
         raise ValueError(f"clip_limit must be in (0, 1], got {clip_limit}")
-    compute_reward = env.unwrapped.compute_reward  # type: ignore[attr-defined]
+    return env, agent, gamma, limit, cfg.schedule.mode
+
+
+def analyze_run(
+    run: Path, episodes: int = 50, seed: int = 1_000_000, clip_limit: float | None = None
+) -> list[EpisodeAnalysis]:
+    """The analysis of ``run``'s checkpoint on ``episodes`` seeds from ``seed``, at the clip
+    limit its schedule had at the checkpoint's epoch, or at ``clip_limit`` [m per step, or the
+    scale in "scale" mode] if given: the same policy at another limit tells what the limit alone
+    does. Rows go to ``analysis.csv`` (``analysis_clip<limit>.csv`` for an override)."""
+    env, agent, gamma, limit, mode = _load(run, clip_limit)
+    compute_reward = env.unwrapped.compute_reward
     out = []
     for i in range(episodes):
         s = seed + i
-        obs, _ = env.reset(seed=s, options={"clip_limit": limit, "action_mode": cfg.schedule.mode})
+        obs, _ = env.reset(seed=s, options={"clip_limit": limit, "action_mode": mode})
         o0, g = obs["observation"], obs["desired_goal"]
         cubes, sat, clamp, ags = [obs["achieved_goal"]], 0, 0, []
         a0 = None
@@ -162,4 +178,128 @@ def summarize(results: list[EpisodeAnalysis]) -> str:
         f"critic at the first step: mean Q {q.mean():.2f} against mean discounted return "
         f"{g.mean():.2f} (bias {np.mean(q - g):+.2f}, correlation {corr:.2f})"
     )
+    return "\n".join(lines)
+
+
+@dataclass(frozen=True)
+class RankedAction:
+    seed: int
+    step: int  # the step of the episode where the branches start
+    candidate: int  # 0: the policy's own action
+    q: float  # the critics' Q of the candidate
+    branch_return: float  # discounted return from that step, the candidate then the policy
+    success: bool  # the branch ended with success
+
+
+def _spearman(x: np.ndarray, y: np.ndarray) -> float:
+    rx, ry = np.argsort(np.argsort(x)), np.argsort(np.argsort(y))
+    if rx.std() == 0 or ry.std() == 0:
+        return float("nan")
+    return float(np.corrcoef(rx, ry)[0, 1])
+
+
+def rank_actions(
+    run: Path,
+    candidates: int = 8,
+    episodes: int = 10,
+    steps: tuple[int, ...] = (0, 25, 50, 100),
+    seed: int = 1_000_000,
+    clip_limit: float | None = None,
+) -> list[RankedAction]:
+    """The critic against exact branch returns (module docstring): at each of ``steps`` of
+    ``episodes`` seeds from ``seed``, the policy's action and ``candidates - 1`` random ones
+    (hand motion uniform within the clip limit in "clip" mode, within [-1, 1] in "scale" mode;
+    the gripper uniform in [-1, 1]; drawn from a generator seeded by the episode's seed and the
+    step). Writes ``ranking.csv`` into the run folder (``ranking_clip<limit>.csv`` for an
+    override)."""
+    if candidates < 2:
+        raise ValueError(
+            f"candidates must be >= 2 (the policy's action and another), got {candidates}"
+        )
+    env, agent, gamma, limit, mode = _load(run, clip_limit)
+    assert env.spec is not None and env.spec.max_episode_steps
+    horizon = int(env.spec.max_episode_steps)
+    if any(not 0 <= t < horizon for t in steps):
+        env.close()
+        raise ValueError(f"steps must be in [0, {horizon}), got {list(steps)}")
+    compute_reward = env.unwrapped.compute_reward
+    reach = limit if mode == "clip" else 1.0
+    options = {"clip_limit": limit, "action_mode": mode}
+    out: list[RankedAction] = []
+    for i in range(episodes):
+        s = seed + i
+        for t in steps:
+            rng = np.random.default_rng([s, t])
+            actions: list[np.ndarray] = []
+            for k in range(candidates):
+                obs, _ = env.reset(seed=s, options=options)
+                for _ in range(t):  # the policy's own way to the branching state
+                    obs, *_ = env.step(
+                        agent.act(obs["observation"], obs["desired_goal"]).astype(np.float32)
+                    )
+                o, g = obs["observation"], obs["desired_goal"]
+                if k == 0:
+                    actions.append(agent.act(o, g))
+                    for _ in range(candidates - 1):
+                        hand = rng.uniform(-reach, reach, 3)
+                        actions.append(np.r_[hand, rng.uniform(-1.0, 1.0)])
+                    q = agent.q_values(
+                        np.tile(o, (candidates, 1)), np.tile(g, (candidates, 1)), np.array(actions)
+                    )
+                a, ags = actions[k], []
+                info: dict[str, object] = {}
+                for _ in range(t, horizon):
+                    obs, _, _, _, info = env.step(np.asarray(a, np.float32))
+                    ags.append(obs["achieved_goal"])
+                    a = agent.act(obs["observation"], obs["desired_goal"])
+                r = np.asarray(
+                    compute_reward(np.array(ags), np.tile(g, (len(ags), 1)), None), dtype=float
+                )
+                out.append(
+                    RankedAction(
+                        seed=s,
+                        step=t,
+                        candidate=k,
+                        q=float(q[k]),
+                        branch_return=float(np.sum(r * gamma ** np.arange(len(r)))),
+                        success=bool(info["is_success"]),
+                    )
+                )
+    env.close()
+    rows = [asdict(x) for x in out]
+    name = "ranking.csv" if clip_limit is None else f"ranking_clip{clip_limit:g}.csv"
+    with atomic_path(Path(run) / name) as tmp, open(tmp, "w", newline="") as f:
+        writer = csv.DictWriter(f, list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    return out
+
+
+def summarize_ranking(rows: list[RankedAction]) -> str:
+    """Per branching state: the rank correlation of Q and the branch returns, whether the
+    critic's favourite is the best branch (ties count), the spread of the returns; then means
+    per step and overall."""
+    groups: dict[tuple[int, int], list[RankedAction]] = {}
+    for r in rows:
+        groups.setdefault((r.seed, r.step), []).append(r)
+    per: list[tuple[int, float, bool, float, float]] = []
+    for (_, step), g in sorted(groups.items(), key=lambda kv: (kv[0][1], kv[0][0])):
+        q = np.array([x.q for x in g])
+        ret = np.array([x.branch_return for x in g])
+        top = bool(ret[int(np.argmax(q))] >= ret.max() - 1e-9)
+        per.append(
+            (step, _spearman(q, ret), top, float(ret.max() - ret.min()), float(ret[0] - ret.max()))
+        )
+    lines = [f"{len(groups)} branching states x {len(rows) // max(len(groups), 1)} candidates:"]
+    for step in [*sorted({p[0] for p in per}), -1]:
+        sel = [p for p in per if step == -1 or p[0] == step]
+        rho = np.array([p[1] for p in sel])
+        name = "all steps" if step == -1 else f"step {step:3d}"
+        lines.append(
+            f"  {name}: rank correlation of Q and return {np.nanmean(rho):+.2f} "
+            f"(over {np.isfinite(rho).sum()} states with distinct returns), critic's favourite "
+            f"is the best branch in {np.mean([p[2] for p in sel]):.2f}, return spread "
+            f"{np.mean([p[3] for p in sel]):.2f}, the policy's action "
+            f"{np.mean([p[4] for p in sel]):+.2f} from the best"
+        )
     return "\n".join(lines)

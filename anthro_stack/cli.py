@@ -274,10 +274,23 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def cmd_analyze(args: argparse.Namespace) -> int:
-    from anthro_stack.analysis import analysis_file, analyze_run, summarize
+    from anthro_stack.analysis import (
+        analysis_file,
+        analyze_run,
+        rank_actions,
+        summarize,
+        summarize_ranking,
+    )
 
     if args.episodes < 1:
         raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
+    if args.rank_actions:
+        steps = tuple(int(x) for x in args.rank_steps.split(","))
+        rows = rank_actions(
+            Path(args.run), args.rank_actions, args.episodes, steps, args.seed, args.clip_limit
+        )
+        print(summarize_ranking(rows))
+        return 0
     results = analyze_run(Path(args.run), args.episodes, args.seed, args.clip_limit)
     print(summarize(results))
     print(f"per episode: {analysis_file(Path(args.run), args.clip_limit)}")
@@ -409,6 +422,20 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="run the policy at this clip limit instead of its schedule's at the checkpoint "
         "(what the limit alone does)",
+    )
+    p.add_argument(
+        "--rank-actions",
+        type=int,
+        default=0,
+        metavar="K",
+        help="instead: does the critic rank actions as their returns do? At --rank-steps of "
+        "--episodes episodes, the policy's action and K-1 random ones, each followed by the "
+        "policy to the end (exact returns); writes ranking.csv",
+    )
+    p.add_argument(
+        "--rank-steps",
+        default="0,25,50,100",
+        help="steps of each episode where --rank-actions branches (comma-separated)",
     )
     p.set_defaults(func=cmd_analyze)
 

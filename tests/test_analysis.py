@@ -60,3 +60,28 @@ def test_analyze_at_another_clip_limit(tmp_path):
     assert tight[0].q0 == wide[0].q0  # the critic of the same first action
     with pytest.raises(ValueError, match="clip_limit"):
         analyze_run(run, episodes=1, clip_limit=1.5)
+
+
+def test_rank_actions_branches_exactly(tmp_path):
+    """Each branch is the candidate then the policy: the policy's own candidate (0) at step 0
+    replays the plain episode, so its return is the episode's; every branch has its row."""
+    import pytest
+
+    from anthro_stack.analysis import rank_actions, summarize_ranking
+
+    cfg = TrainConfig(
+        ddpg=DDPGConfig(hidden=16, layers=1, batch_size=8),
+        loop=LoopConfig(epochs=0, eval_episodes=0),
+    )
+    run = tmp_path / "run"
+    train(cfg, partial(make, "AnthroPush-v0"), run, seed=0, progress=False)
+    plain = analyze_run(run, episodes=1)
+    rows = rank_actions(run, candidates=3, episodes=1, steps=(0, 140))
+    assert len(rows) == 6 and (run / "ranking.csv").is_file()
+    own = next(r for r in rows if r.step == 0 and r.candidate == 0)
+    assert own.branch_return == pytest.approx(plain[0].return0)
+    assert own.q == pytest.approx(plain[0].q0, rel=1e-5)
+    assert len({r.q for r in rows if r.step == 0}) == 3  # three different actions
+    assert "rank correlation" in summarize_ranking(rows)
+    with pytest.raises(ValueError, match="steps must be in"):
+        rank_actions(run, candidates=2, episodes=1, steps=(150,))
