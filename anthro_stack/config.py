@@ -221,10 +221,13 @@ class ClearanceConfig:
             from above (:meth:`anthro_stack.control.clearance.Clearance.keepout`): what starts
             a command ``object_min_height`` above the object's top stays over it while it is
             over its footprint (no landing on the cube; pads that grasp or push it from the
-            side start lower and are unaffected). Empty: off.
+            side start lower and are unaffected). Empty: off (the object is ignored).
         object_margin: how far the footprint reaches beyond the object's sides [m].
         object_min_height: where the points that keep off the object are aimed, above its top
             [m]; they are refused only below the top itself.
+        object_resting_height: the keep-out holds for an object resting on the table: one whose
+            bottom is at most this above ``table_height`` [m]. A lifted object is in the hand,
+            and a keep-out that moved with it would push the hand up after it without end.
     """
 
     enabled: bool = True
@@ -237,9 +240,10 @@ class ClearanceConfig:
     band: float = ranged(0.03, 0.0, 0.5)
     regularization: float = ranged(1e-4, 0.0, 1.0, lo_open=True)
     max_iterations: int = ranged(4, 1, 50)
-    object_links: tuple[str, ...] = ()
+    object_links: tuple[str, ...] = ("palm", "fingers", "finger_pad", "thumb")
     object_margin: float = ranged(0.0, 0.0, 0.1)
     object_min_height: float = ranged(0.003, 0.0, 0.1)
+    object_resting_height: float = ranged(0.01, 0.0, 0.1)
 
     def __post_init__(self) -> None:
         check_ranges(self, "clearance")

@@ -777,11 +777,15 @@ class Clearance:
         itself (the plan's check, exact for the boxes): the height in between is slack, so a
         palm that hovers over the cube while the pads push it is not stopped by each
         millimetre it dips. A point that starts lower, and was not over the object, is beside
-        it (pads that grasp or push it) and keeps the table's floor alone."""
+        it (pads that grasp or push it) and keeps the table's floor alone. An object lifted
+        more than ``object_resting_height`` off the table is in the hand and kept off by
+        nothing (the table's floors alone)."""
         if obj is None or not self._keepout_on:
             return self.no_object
         cfg = self.config
         hx, hy, hz = obj.half_extents
+        if float(obj.center[2]) - hz > cfg.table_height + cfg.object_resting_height:
+            return self.no_object  # lifted: in the hand, not an obstacle on the table
         top = float(obj.center[2]) + hz
         box = np.array(
             [

@@ -267,7 +267,12 @@ def test_the_hand_does_not_land_on_the_cube_from_above(kin, keepout_clearance, w
         assert deepest > 0.03
 
 
-def test_points_beside_the_cube_are_not_kept_off_it(off_clearance, keepout_clearance):
+def _on_a_table_under(kin, top: float) -> Clearance:
+    """The keep-out clearance with the table where a 5 cm cube whose top is at ``top`` rests."""
+    return Clearance(kin.chain, dataclasses.replace(KEEPOUT.clearance, table_height=top - 0.05))
+
+
+def test_points_beside_the_cube_are_not_kept_off_it(kin, off_clearance, keepout_clearance):
     """A point below the cube's top when a command starts is beside the cube, not over it
     (pads that push or grasp it): only the table is its floor. One above it is kept off. With
     no ``object_links`` nothing is."""
@@ -279,11 +284,31 @@ def test_points_beside_the_cube_are_not_kept_off_it(off_clearance, keepout_clear
     x, y = clearance._xy[clearance.object_points][0]
     for top, flagged in ((highest + 0.01, 0), (lowest - 0.01, clearance.object_points.sum())):
         cube = ObjectBox(np.array([x, y, top - 0.025]), 0.0, (0.025, 0.025, 0.025))
-        keepout = clearance.keepout(q, hand, cube)
+        keepout = _on_a_table_under(kin, top).keepout(q, hand, cube)
         assert keepout.above.sum() == flagged
     assert not keepout.above[~clearance.object_points].any()  # the forearm is not kept off
     assert clearance.keepout(q, hand, None) is clearance.no_object
     assert off.keepout(q, hand, cube) is off.no_object
+
+
+def test_a_lifted_cube_is_in_the_hand_not_kept_off(kin):
+    """The keep-out holds for a cube resting on the table. The same cube lifted more than
+    ``object_resting_height`` off it is in the hand: a keep-out that rose with it would push
+    the hand up after it (the Pick-and-Place expert's hand rose from the goal at 0.09 m to
+    0.29 m on seed 1001), so nothing keeps off it."""
+    q, hand = np.array(HOME_ARM), 0.005
+    probe = _on_a_table_under(kin, 0.05)
+    h = probe.heights(q, hand).copy()
+    top = h[probe.object_points].min() - 0.01  # every hand point starts above it
+    x, y = probe._xy[probe.object_points][0]
+    cube = ObjectBox(np.array([x, y, top - 0.025]), 0.0, (0.025, 0.025, 0.025))
+    resting = _on_a_table_under(kin, top)
+    assert resting.keepout(q, hand, cube).above.sum() == resting.object_points.sum()
+    lift = resting.config.object_resting_height + 0.002
+    lifted = Clearance(
+        kin.chain, dataclasses.replace(resting.config, table_height=top - 0.05 - lift)
+    )
+    assert lifted.keepout(q, hand, cube) is lifted.no_object
 
 
 def test_object_links_must_be_clearance_links():
