@@ -191,8 +191,20 @@ class RankedAction:
     success: bool  # the branch ended with success
 
 
+def _ranks(x: np.ndarray) -> np.ndarray:
+    """Ranks of ``x`` from 0, ties sharing their mean rank."""
+    order = np.argsort(x, kind="stable")
+    ranks = np.empty(len(x))
+    ranks[order] = np.arange(len(x), dtype=float)
+    for v in np.unique(x):
+        tied = x == v
+        ranks[tied] = ranks[tied].mean()
+    return ranks
+
+
 def _spearman(x: np.ndarray, y: np.ndarray) -> float:
-    rx, ry = np.argsort(np.argsort(x)), np.argsort(np.argsort(y))
+    """Spearman's rank correlation (ties share ranks); NaN if either side is constant."""
+    rx, ry = _ranks(x), _ranks(y)
     if rx.std() == 0 or ry.std() == 0:
         return float("nan")
     return float(np.corrcoef(rx, ry)[0, 1])
@@ -276,30 +288,57 @@ def rank_actions(
 
 
 def summarize_ranking(rows: list[RankedAction]) -> str:
-    """Per branching state: the rank correlation of Q and the branch returns, whether the
-    critic's favourite is the best branch (ties count), the spread of the returns; then means
-    per step and overall."""
+    """Per step (then over all steps), means over the branching states of: the rank
+    correlation of Q and the branch returns; how often the critic's favourite is a best branch
+    (ties count), against what a uniformly random pick gets; how often the critic rates the
+    policy's own action above a random candidate, and how often that candidate's branch did at
+    least as well as the policy's (ties count half); the branches' success, the policy's action
+    against the random ones; the spread of the returns."""
     groups: dict[tuple[int, int], list[RankedAction]] = {}
     for r in rows:
         groups.setdefault((r.seed, r.step), []).append(r)
-    per: list[tuple[int, float, bool, float, float]] = []
-    for (_, step), g in sorted(groups.items(), key=lambda kv: (kv[0][1], kv[0][0])):
+    per: list[tuple[int, dict[str, float]]] = []
+    for (_, step), g in groups.items():
+        g = sorted(g, key=lambda x: x.candidate)
         q = np.array([x.q for x in g])
         ret = np.array([x.branch_return for x in g])
-        top = bool(ret[int(np.argmax(q))] >= ret.max() - 1e-9)
+        best = ret >= ret.max() - 1e-9
+        others = ret[1:]
         per.append(
-            (step, _spearman(q, ret), top, float(ret.max() - ret.min()), float(ret[0] - ret.max()))
+            (
+                step,
+                {
+                    "rho": _spearman(q, ret),
+                    "favourite": float(best[int(np.argmax(q))]),
+                    "chance": float(best.mean()),
+                    "q_prefers_policy": float(np.mean(q[1:] < q[0])),
+                    "random_as_good": float(
+                        np.mean((others > ret[0]) + 0.5 * (np.abs(others - ret[0]) < 1e-9))
+                    ),
+                    "success_policy": float(g[0].success),
+                    "success_random": float(np.mean([x.success for x in g[1:]])),
+                    "spread": float(ret.max() - ret.min()),
+                },
+            )
         )
-    lines = [f"{len(groups)} branching states x {len(rows) // max(len(groups), 1)} candidates:"]
+    k = len(rows) // max(len(groups), 1)
+    lines = [
+        f"{len(groups)} branching states x {k} candidates (the policy's action + {k - 1} random):"
+    ]
     for step in [*sorted({p[0] for p in per}), -1]:
-        sel = [p for p in per if step == -1 or p[0] == step]
-        rho = np.array([p[1] for p in sel])
-        name = "all steps" if step == -1 else f"step {step:3d}"
+        sel = [p[1] for p in per if step == -1 or p[0] == step]
+
+        def mean(key: str, sel: list[dict[str, float]] = sel) -> float:
+            return float(np.nanmean([d[key] for d in sel]))
+
+        name = "all steps" if step == -1 else f"step {step}"
         lines.append(
-            f"  {name}: rank correlation of Q and return {np.nanmean(rho):+.2f} "
-            f"(over {np.isfinite(rho).sum()} states with distinct returns), critic's favourite "
-            f"is the best branch in {np.mean([p[2] for p in sel]):.2f}, return spread "
-            f"{np.mean([p[3] for p in sel]):.2f}, the policy's action "
-            f"{np.mean([p[4] for p in sel]):+.2f} from the best"
+            f"  {name}: rank correlation of Q and return {mean('rho'):+.2f}; the critic's "
+            f"favourite is a best branch in {mean('favourite'):.2f} (a random pick: "
+            f"{mean('chance'):.2f}); it rates the policy's action above a random one in "
+            f"{mean('q_prefers_policy'):.2f}, yet the random one did as well or better in "
+            f"{mean('random_as_good'):.2f}; success after the policy's action "
+            f"{mean('success_policy'):.2f}, after a random one {mean('success_random'):.2f}; "
+            f"return spread {mean('spread'):.1f}"
         )
     return "\n".join(lines)

@@ -83,5 +83,10 @@ def test_rank_actions_branches_exactly(tmp_path):
     assert own.q == pytest.approx(plain[0].q0, rel=1e-5)
     assert len({r.q for r in rows if r.step == 0}) == 3  # three different actions
     assert "rank correlation" in summarize_ranking(rows)
+    from anthro_stack.analysis import _spearman
+
+    # ties share their rank: equal returns are not ranked by their order
+    assert _spearman(np.array([1.0, 2.0, 2.0, 3.0]), np.array([0.0, 5.0, 5.0, 9.0])) == 1.0
+    assert _spearman(np.array([1.0, 2.0, 3.0]), np.array([3.0, 2.0, 1.0])) == -1.0
     with pytest.raises(ValueError, match="steps must be in"):
         rank_actions(run, candidates=2, episodes=1, steps=(150,))
