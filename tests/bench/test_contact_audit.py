@@ -36,12 +36,12 @@ def test_audit_positions_clearance_and_exceptions(audit):
         assert r.clearance_commanded >= MIN_COMMANDED_CLEARANCE, r
 
 
-#: The measured state (docs/command_layer.md), with the shipped config: 2 of the 40 streams go
-#: above 1.2x - push random-9 (the wrist at 1.39x as the palm and the thumb land on the cube; the
-#: keep-out from the cube, off by default, ends it: 0.95x) and pick-and-place reversal-15 (the
-#: thumb pad at 1.37x as it meets the table, commanded 0.2 mm above it and measured 0.5 mm
-#: lower). These tests keep it from getting worse; the strict xfail below is the issue's target.
-MAX_STREAMS_ABOVE = 2
+#: The measured state (docs/command_layer.md), with the shipped config: 1 of the 40 streams goes
+#: above 1.2x - pick-and-place reversal-15 (the thumb pad at 1.37x as it meets the table,
+#: commanded 0.2 mm above it and measured 0.5 mm lower). Push random-9 (the palm and the thumb
+#: landing on the cube, 1.39x) ended with the keep-out from the cube: 0.95x. These tests keep it
+#: from getting worse; the strict xfail below is the issue's target.
+MAX_STREAMS_ABOVE = 1
 MAX_IMPACT_RATIO = 1.4
 
 
@@ -56,8 +56,7 @@ def test_audit_speeds_stay_at_the_measured_state(audit):
 @pytest.mark.slow
 @pytest.mark.xfail(
     strict=True,
-    reason="the palm landing on the cube (push random-9, 1.39x; the keep-out is off by "
-    "default) and the thumb pad meeting the table (pick-and-place reversal-15, 1.37x), see "
+    reason="the thumb pad meeting the table (pick-and-place reversal-15, 1.37x), see "
     "docs/command_layer.md",
 )
 def test_audit_every_joint_speed(audit):
