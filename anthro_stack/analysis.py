@@ -329,7 +329,10 @@ def summarize_ranking(rows: list[RankedAction]) -> str:
         sel = [p[1] for p in per if step == -1 or p[0] == step]
 
         def mean(key: str, sel: list[dict[str, float]] = sel) -> float:
-            return float(np.nanmean([d[key] for d in sel]))
+            values = np.array([d[key] for d in sel])  # NaN: a state with equal returns
+            return (
+                float(values[np.isfinite(values)].mean()) if np.isfinite(values).any() else np.nan
+            )
 
         name = "all steps" if step == -1 else f"step {step}"
         lines.append(
