@@ -225,6 +225,8 @@ class ClearanceConfig:
         object_margin: how far the footprint reaches beyond the object's sides [m].
         object_min_height: where the points that keep off the object are aimed, above its top
             [m]; they are refused only below the top itself.
+        link_margins: per link, how much its collision shapes are grown on every side for the
+            clearance (the table and the object) [m]; PyBullet's shapes are not changed.
         object_resting_height: the keep-out holds for an object resting on the table: one whose
             bottom is at most this above ``table_height`` [m]. A lifted object is in the hand,
             and a keep-out that moved with it would push the hand up after it without end.
@@ -244,11 +246,22 @@ class ClearanceConfig:
     object_margin: float = ranged(0.0, 0.0, 0.1)
     object_min_height: float = ranged(0.003, 0.0, 0.1)
     object_resting_height: float = ranged(0.01, 0.0, 0.1)
+    link_margins: dict[str, float] = field(default_factory=lambda: {"thumb": 0.002})
 
     def __post_init__(self) -> None:
         check_ranges(self, "clearance")
         if not self.links:
             raise ConfigError("clearance.links must name at least one link")
+        for link, margin in self.link_margins.items():
+            if link not in self.links:
+                raise ConfigError(
+                    f"clearance.link_margins: {link} not in clearance.links "
+                    f"({', '.join(self.links)})"
+                )
+            if not (math.isfinite(margin) and 0.0 <= margin <= 0.02):
+                raise ConfigError(
+                    f"clearance.link_margins.{link} must be in [0, 0.02] m, got {margin}"
+                )
         stray = [link for link in self.object_links if link not in self.links]
         if stray:
             raise ConfigError(

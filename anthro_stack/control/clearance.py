@@ -81,14 +81,18 @@ class ClearancePoints:
 
     @classmethod
     def from_urdf(
-        cls, links: tuple[str, ...], surface_links: tuple[str, ...] = ()
+        cls,
+        links: tuple[str, ...],
+        surface_links: tuple[str, ...] = (),
+        margins: Mapping[str, float] | None = None,
     ) -> ClearancePoints:
         """The corners of each link's collision boxes and the end rims of its cylinders; for
         ``surface_links``, the boxes' whole surfaces at :data:`SURFACE_SPACING` (a box wider
-        than an object can straddle it with every corner outside its footprint)."""
+        than an object can straddle it with every corner outside its footprint). A link in
+        ``margins`` has its shapes grown by that much on every side [m]."""
         path = urdf_path()
         model = pin.buildModelFromUrdf(str(path))
-        shapes = _collision_shapes(path, frozenset(surface_links))
+        shapes = _collision_shapes(path, frozenset(surface_links), margins or {})
         names, joints, local, direction = [], [], [], []
         for link in links:
             joint, to_joint, d = _mount(model, path, link, shapes)
@@ -126,11 +130,15 @@ class ClearanceBoxes:
     half: np.ndarray
 
     @classmethod
-    def from_urdf(cls, links: tuple[str, ...]) -> ClearanceBoxes:
+    def from_urdf(
+        cls, links: tuple[str, ...], margins: Mapping[str, float] | None = None
+    ) -> ClearanceBoxes:
+        """The collision boxes of ``links``; a link in ``margins`` has them grown by that much
+        on every side [m]."""
         path = urdf_path()
         model = pin.buildModelFromUrdf(str(path))
         shapes = _collision_shapes(path)
-        boxes = _collision_boxes(path)
+        boxes = _collision_boxes(path, margins or {})
         rows: list[tuple[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []
         for link in links:
             joint, to_joint, d = _mount(model, path, link, shapes)
@@ -184,14 +192,18 @@ def _floats(text: str | None, default: str) -> np.ndarray:
 
 
 def _collision_shapes(
-    path: object, surface_links: frozenset[str] = frozenset()
+    path: object,
+    surface_links: frozenset[str] = frozenset(),
+    margins: Mapping[str, float] | None = None,
 ) -> dict[str, list[tuple[pin.SE3, list[np.ndarray]]]]:
     """Per link: (placement of the shape in the link frame, its sample points in the shape's
     frame) for every ``<collision>`` box and cylinder of the URDF: a box's corners, or for a
-    link of ``surface_links`` a grid on its faces."""
+    link of ``surface_links`` a grid on its faces; the shapes of a link in ``margins`` grown
+    by that much on every side [m]."""
     root = ET.parse(str(path)).getroot()
     shapes: dict[str, list[tuple[pin.SE3, list[np.ndarray]]]] = {}
     for link in root.iter("link"):
+        grow = (margins or {}).get(link.get("name", ""), 0.0)
         for col in link.iter("collision"):
             o = col.find("origin")
             xyz = _floats(o.get("xyz") if o is not None else None, "0 0 0")
@@ -202,13 +214,14 @@ def _collision_shapes(
                 continue
             box, cyl = geometry.find("box"), geometry.find("cylinder")
             if box is not None:
-                half = _floats(box.get("size"), "0 0 0") / 2
+                half = _floats(box.get("size"), "0 0 0") / 2 + grow
                 if link.get("name", "") in surface_links:
                     pts = _box_surface(half)
                 else:
                     pts = [np.array(s) * half for s in itertools.product((-1.0, 1.0), repeat=3)]
             elif cyl is not None:
-                r, h = float(cyl.get("radius", 0)), float(cyl.get("length", 0)) / 2
+                r = float(cyl.get("radius", 0)) + grow
+                h = float(cyl.get("length", 0)) / 2 + grow
                 pts = [
                     np.array([r * math.cos(a), r * math.sin(a), z])
                     for z in (-h, h)
@@ -220,11 +233,15 @@ def _collision_shapes(
     return shapes
 
 
-def _collision_boxes(path: object) -> dict[str, list[tuple[pin.SE3, np.ndarray]]]:
-    """Per link: (placement in the link frame, half-extents) of every ``<collision>`` box."""
+def _collision_boxes(
+    path: object, margins: Mapping[str, float] | None = None
+) -> dict[str, list[tuple[pin.SE3, np.ndarray]]]:
+    """Per link: (placement in the link frame, half-extents) of every ``<collision>`` box,
+    those of a link in ``margins`` grown by that much on every side [m]."""
     root = ET.parse(str(path)).getroot()
     boxes: dict[str, list[tuple[pin.SE3, np.ndarray]]] = {}
     for link in root.iter("link"):
+        grow = (margins or {}).get(link.get("name", ""), 0.0)
         for col in link.iter("collision"):
             box = col.find("geometry/box")
             if box is None:
@@ -233,7 +250,10 @@ def _collision_boxes(path: object) -> dict[str, list[tuple[pin.SE3, np.ndarray]]
             xyz = _floats(o.get("xyz") if o is not None else None, "0 0 0")
             rpy = _floats(o.get("rpy") if o is not None else None, "0 0 0")
             boxes.setdefault(link.get("name", ""), []).append(
-                (pin.SE3(pin.rpy.rpyToMatrix(*rpy), xyz), _floats(box.get("size"), "0 0 0") / 2)
+                (
+                    pin.SE3(pin.rpy.rpyToMatrix(*rpy), xyz),
+                    _floats(box.get("size"), "0 0 0") / 2 + grow,
+                )
             )
     return boxes
 
@@ -706,11 +726,14 @@ class Clearance:
 
     def __init__(self, chain: Chain, config: ClearanceConfig) -> None:
         self.config = config
-        self.points = ClearancePoints.from_urdf(config.links, config.object_links)
+        margins = config.link_margins
+        self.points = ClearancePoints.from_urdf(config.links, config.object_links, margins)
         #: the corners and rims alone: what the plan's check against the table needs (a box's
         #: lowest point is a corner; the object's boxes are tested whole)
         self.corners = (
-            ClearancePoints.from_urdf(config.links) if config.object_links else self.points
+            ClearancePoints.from_urdf(config.links, (), margins)
+            if config.object_links
+            else self.points
         )
         self.chain = chain
         self.floor = float(config.table_height + config.min_height)
@@ -719,7 +742,7 @@ class Clearance:
         self.object_points = np.isin(np.array(self.points.links), config.object_links)
         self._keepout_on = bool(self.object_points.any())
         #: the collision boxes of ``object_links``, tested exactly against the object
-        self.object_boxes = ClearanceBoxes.from_urdf(config.object_links)
+        self.object_boxes = ClearanceBoxes.from_urdf(config.object_links, margins)
         self._box_lowest = np.empty(self.object_boxes.joint.size)
         self._box_over = np.empty(self.object_boxes.joint.size, dtype=np.bool_)
         self._over = np.empty(m, dtype=np.bool_)

@@ -68,10 +68,12 @@ def test_point_positions_match_pinocchio_on_the_full_model(
         xyz = np.c_[clearance._xy, h]
         pin.forwardKinematics(model, data, np.r_[q, hand])
         pin.updateFramePlacements(model, data)
-        for link, origin, size in (
+        for link, origin, urdf_size in (
             ("palm", (0, 0, -0.065), (0.08, 0.03, 0.12)),
             ("thumb", (0.01, 0.0475, -0.10), (0.02, 0.065, 0.05)),
         ):
+            # the URDF's box, grown by clearance.link_margins (the thumb's 2 mm)
+            size = tuple(x + 2 * clearance.config.link_margins.get(link, 0.0) for x in urdf_size)
             mine = xyz[links == link]
             corners = _box_corners_world(model, data, link, origin, size)
             for c in corners:
@@ -309,6 +311,13 @@ def test_a_lifted_cube_is_in_the_hand_not_kept_off(kin):
         kin.chain, dataclasses.replace(resting.config, table_height=top - 0.05 - lift)
     )
     assert lifted.keepout(q, hand, cube) is lifted.no_object
+
+
+def test_link_margins_name_clearance_links_and_stay_small():
+    with pytest.raises(ConfigError, match=r"clearance.link_margins: wrist not in clearance.links"):
+        ClearanceConfig(link_margins={"wrist": 0.002})
+    with pytest.raises(ConfigError, match=r"clearance.link_margins.thumb must be in \[0, 0.02\] m"):
+        ClearanceConfig(link_margins={"thumb": -0.001})
 
 
 def test_object_links_must_be_clearance_links():
