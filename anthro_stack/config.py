@@ -225,8 +225,10 @@ class ClearanceConfig:
         object_margin: how far the footprint reaches beyond the object's sides [m].
         object_min_height: where the points that keep off the object are aimed, above its top
             [m]; they are refused only below the top itself.
-        link_margins: per link, how much its collision shapes are grown on every side for the
-            clearance (the table and the object) [m]; PyBullet's shapes are not changed.
+        link_margins: per link, how much the sample points of its collision shapes are grown
+            on every side [m]: they keep that much more off the table (and off the object from
+            above); the exact test of the boxes against the object uses the URDF's boxes, and
+            PyBullet's shapes are not changed.
         object_resting_height: the keep-out holds for an object resting on the table: one whose
             bottom is at most this above ``table_height`` [m]. A lifted object is in the hand,
             and a keep-out that moved with it would push the hand up after it without end.

@@ -742,7 +742,9 @@ class Clearance:
         self.object_points = np.isin(np.array(self.points.links), config.object_links)
         self._keepout_on = bool(self.object_points.any())
         #: the collision boxes of ``object_links``, tested exactly against the object
-        self.object_boxes = ClearanceBoxes.from_urdf(config.object_links, margins)
+        #: (the URDF's boxes as they are: a grown thumb box tested exactly against the cube
+        #: faulted an audit stream, pick-and-place random-13 at 1.25x)
+        self.object_boxes = ClearanceBoxes.from_urdf(config.object_links)
         self._box_lowest = np.empty(self.object_boxes.joint.size)
         self._box_over = np.empty(self.object_boxes.joint.size, dtype=np.bool_)
         self._over = np.empty(m, dtype=np.bool_)
