@@ -248,7 +248,7 @@ class ClearanceConfig:
     object_margin: float = ranged(0.0, 0.0, 0.1)
     object_min_height: float = ranged(0.003, 0.0, 0.1)
     object_resting_height: float = ranged(0.01, 0.0, 0.1)
-    link_margins: dict[str, float] = field(default_factory=lambda: {"thumb": 0.002})
+    link_margins: dict[str, float] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         check_ranges(self, "clearance")

@@ -313,6 +313,25 @@ def test_a_lifted_cube_is_in_the_hand_not_kept_off(kin):
     assert lifted.keepout(q, hand, cube) is lifted.no_object
 
 
+def test_a_link_margin_grows_that_links_points_on_every_side():
+    """``link_margins`` moves each corner of the thumb's box 2 mm out along each of the box's
+    axes (its points keep 2 mm more off the table); the other links' points stay."""
+    from anthro_stack.control.clearance import ClearancePoints
+
+    plain = ClearancePoints.from_urdf(("palm", "thumb"))
+    grown = ClearancePoints.from_urdf(("palm", "thumb"), (), {"thumb": 0.002})
+    palm = np.array(plain.links) == "palm"
+    np.testing.assert_array_equal(grown.local[palm], plain.local[palm])
+    thumb = plain.local[~palm]
+    center = thumb.mean(axis=0)
+    # the joint frame and the box's axes differ, so compare distances from the box's centre:
+    # each corner moves by 2 mm along each of the 3 box axes, sqrt(3) * 2 mm in all
+    moved = np.linalg.norm(grown.local[~palm] - center, axis=1) - np.linalg.norm(
+        thumb - center, axis=1
+    )
+    assert np.all(moved > 0.001) and np.all(moved < 0.0035)
+
+
 def test_link_margins_name_clearance_links_and_stay_small():
     with pytest.raises(ConfigError, match=r"clearance.link_margins: wrist not in clearance.links"):
         ClearanceConfig(link_margins={"wrist": 0.002})
