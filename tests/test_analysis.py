@@ -3,14 +3,34 @@
 from __future__ import annotations
 
 import csv
+import shutil
 from functools import partial
+from pathlib import Path
 
 import numpy as np
+import pytest
 
 from anthro_stack.analysis import analyze_run, failure_mode, summarize
 from anthro_stack.envs import make
 from anthro_stack.rl.config import DDPGConfig, LoopConfig, TrainConfig
 from anthro_stack.rl.train import train
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    """A real run with an untrained 16-unit policy (no epochs): what analyze reads."""
+    cfg = TrainConfig(
+        ddpg=DDPGConfig(hidden=16, layers=1, batch_size=8),
+        loop=LoopConfig(epochs=0, eval_episodes=0),
+    )
+    run = tmp_path_factory.mktemp("tiny") / "run"
+    train(cfg, partial(make, "AnthroPush-v0"), run, seed=0, progress=False)
+    return run
+
+
+def _copy_of(run: Path, tmp_path: Path) -> Path:
+    """Each test its own copy (analyze writes its rows into the run folder)."""
+    return Path(shutil.copytree(run, tmp_path / "run"))
 
 
 def test_failure_modes():
@@ -24,13 +44,8 @@ def test_failure_modes():
     assert failure_mode(still, goal, True) == "success"
 
 
-def test_analyze_a_run(tmp_path):
-    cfg = TrainConfig(
-        ddpg=DDPGConfig(hidden=16, layers=1, batch_size=8),
-        loop=LoopConfig(epochs=0, eval_episodes=0),
-    )
-    run = tmp_path / "run"
-    train(cfg, partial(make, "AnthroPush-v0"), run, seed=0, progress=False)
+def test_analyze_a_run(tiny_run, tmp_path):
+    run = _copy_of(tiny_run, tmp_path)
     results = analyze_run(run, episodes=2)
     assert len(results) == 2 and all(np.isfinite(r.q0) and r.return0 <= 0 for r in results)
     with open(run / "analysis.csv") as f:
@@ -39,17 +54,10 @@ def test_analyze_a_run(tmp_path):
     assert "success" in text and "critic at the first step" in text
 
 
-def test_analyze_at_another_clip_limit(tmp_path):
+def test_analyze_at_another_clip_limit(tiny_run, tmp_path):
     """The same checkpoint at a limit of the caller's: its own rows file; a limit outside
     (0, 1] is refused naming it."""
-    import pytest
-
-    cfg = TrainConfig(
-        ddpg=DDPGConfig(hidden=16, layers=1, batch_size=8),
-        loop=LoopConfig(epochs=0, eval_episodes=0),
-    )
-    run = tmp_path / "run"
-    train(cfg, partial(make, "AnthroPush-v0"), run, seed=0, progress=False)
+    run = _copy_of(tiny_run, tmp_path)
     tight = analyze_run(run, episodes=1, clip_limit=0.01)
     wide = analyze_run(run, episodes=1, clip_limit=1.0)
     assert (run / "analysis_clip0.01.csv").is_file() and (run / "analysis_clip1.csv").is_file()
@@ -62,19 +70,12 @@ def test_analyze_at_another_clip_limit(tmp_path):
         analyze_run(run, episodes=1, clip_limit=1.5)
 
 
-def test_rank_actions_branches_exactly(tmp_path):
+def test_rank_actions_branches_exactly(tiny_run, tmp_path):
     """Each branch is the candidate then the policy: the policy's own candidate (0) at step 0
     replays the plain episode, so its return is the episode's; every branch has its row."""
-    import pytest
-
     from anthro_stack.analysis import rank_actions, summarize_ranking
 
-    cfg = TrainConfig(
-        ddpg=DDPGConfig(hidden=16, layers=1, batch_size=8),
-        loop=LoopConfig(epochs=0, eval_episodes=0),
-    )
-    run = tmp_path / "run"
-    train(cfg, partial(make, "AnthroPush-v0"), run, seed=0, progress=False)
+    run = _copy_of(tiny_run, tmp_path)
     plain = analyze_run(run, episodes=1)
     rows = rank_actions(run, candidates=3, episodes=1, steps=(0, 140))
     assert len(rows) == 6 and (run / "ranking.csv").is_file()
