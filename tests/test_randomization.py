@@ -205,6 +205,16 @@ def test_tick_jitter_changes_each_ticks_real_duration():
     durations = np.diff(times)
     assert np.std(durations) == pytest.approx(std, rel=0.2)
     assert np.mean(durations) == pytest.approx(1 / 240, rel=0.05)
+    # the physics runs at the jittered tick's step (set once per tick) and is back at the
+    # nominal step once the episode's actuation is nominal again
+    from anthro_stack.targets.pybullet import Actuation
+
+    u = env.unwrapped
+    physics_step = u.scene.client.getPhysicsEngineParameters()["fixedTimeStep"]
+    assert physics_step == pytest.approx(durations[-1] / u.target.steps)
+    assert physics_step != u.scene.config.time_step
+    u.target.configure(Actuation(), np.random.default_rng(0))
+    assert u.scene.client.getPhysicsEngineParameters()["fixedTimeStep"] == u.scene.config.time_step
 
 
 def test_dynamics_factors_build_the_scene_they_name():

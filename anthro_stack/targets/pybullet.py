@@ -180,6 +180,7 @@ class PyBulletTarget(Target):
         :attr:`gains_capped` says where)."""
         self.actuation = actuation
         self._rng = rng
+        self._nominal_time_step()  # a jittered episode's last tick may have changed it
         self._nominal = actuation.nominal
         self._exact = actuation.senses_exactly
         n = len(self.scene.indices)
@@ -240,7 +241,6 @@ class PyBulletTarget(Target):
             self.log.append(command)
         act = self.actuation
         if self._nominal:
-            self._nominal_time_step()
             self.scene.set_position_targets(
                 command.position,
                 self.position_gain,
