@@ -182,8 +182,16 @@ def _grasp_squeeze(config: SceneConfig) -> tuple[bool, float]:
     from anthro_stack.envs.expert import ScriptedExpert
 
     env = gym.make(ENV_IDS["pick_and_place"])
-    scene = env.unwrapped.scene  # type: ignore[attr-defined]
+    u = env.unwrapped
+    scene = u.scene  # type: ignore[attr-defined]
     scene.config = dataclasses.replace(scene.config, **dataclasses.asdict(config))
+    # the drive model alone: without the hand's keep-out from the cube (with it, the palm stays
+    # 3 mm over the cube's top while the pads close, and on this seed the squeeze was 17.3 N
+    # against 10.8 N; docs/command_layer.md)
+    u.config = dataclasses.replace(  # type: ignore[attr-defined]
+        u.config,  # type: ignore[attr-defined]
+        clearance=dataclasses.replace(u.config.clearance, object_links=()),  # type: ignore[attr-defined]
+    )
     agent = ScriptedExpert("pick_and_place")
     options = {"clip_limit": agent.clip_limit, "action_mode": agent.action_mode}
     obs, _ = env.reset(seed=0, options=options)  # rebuilds the scene with that config
