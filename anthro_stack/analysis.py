@@ -62,11 +62,26 @@ def failure_mode(cube: np.ndarray, goal: np.ndarray, success: bool) -> str:
     return "short"
 
 
-def analysis_file(run: Path, clip_limit: float | None = None) -> Path:
-    """Where :func:`analyze_run` writes its rows: ``analysis.csv`` in the run folder, or
-    ``analysis_clip<limit>.csv`` for a clip limit of the caller's."""
-    name = "analysis.csv" if clip_limit is None else f"analysis_clip{clip_limit:g}.csv"
+def analysis_file(run: Path, clip_limit: float | None = None, stem: str = "analysis") -> Path:
+    """Where :func:`analyze_run` (``stem`` "analysis") or :func:`rank_actions` ("ranking")
+    writes its rows: ``<stem>.csv`` in the run folder, or ``<stem>_clip<limit>.csv`` for a clip
+    limit of the caller's."""
+    name = f"{stem}.csv" if clip_limit is None else f"{stem}_clip{clip_limit:g}.csv"
     return Path(run) / name
+
+
+def _write_rows(path: Path, rows: list[Any]) -> None:
+    """Dataclass rows as a CSV, written atomically."""
+    table = [asdict(x) for x in rows]
+    with atomic_path(path) as tmp, open(tmp, "w", newline="") as f:
+        writer = csv.DictWriter(f, list(table[0]))
+        writer.writeheader()
+        writer.writerows(table)
+
+
+def _discounted(rewards: np.ndarray, gamma: float) -> float:
+    """The discounted return of a reward sequence from its first step."""
+    return float(np.sum(rewards * gamma ** np.arange(len(rewards))))
 
 
 def _load(run: Path, clip_limit: float | None) -> tuple[Any, Any, float, float, str]:
@@ -137,15 +152,11 @@ def analyze_run(
                 saturated_fraction=sat / 150,
                 clamped_fraction=clamp / 150,
                 q0=float(agent.q_values(o0[None], g[None], a0[None])[0]),
-                return0=float(np.sum(r * gamma ** np.arange(150))),
+                return0=_discounted(r, gamma),
             )
         )
     env.close()
-    rows = [asdict(x) for x in out]
-    with atomic_path(analysis_file(run, clip_limit)) as tmp, open(tmp, "w", newline="") as f:
-        writer = csv.DictWriter(f, list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
+    _write_rows(analysis_file(run, clip_limit), out)
     return out
 
 
@@ -273,17 +284,12 @@ def rank_actions(
                         step=t,
                         candidate=k,
                         q=float(q[k]),
-                        branch_return=float(np.sum(r * gamma ** np.arange(len(r)))),
+                        branch_return=_discounted(r, gamma),
                         success=bool(info["is_success"]),
                     )
                 )
     env.close()
-    rows = [asdict(x) for x in out]
-    name = "ranking.csv" if clip_limit is None else f"ranking_clip{clip_limit:g}.csv"
-    with atomic_path(Path(run) / name) as tmp, open(tmp, "w", newline="") as f:
-        writer = csv.DictWriter(f, list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
+    _write_rows(analysis_file(run, clip_limit, "ranking"), out)
     return out
 
 

@@ -92,7 +92,7 @@ class ClearancePoints:
         ``margins`` has its shapes grown by that much on every side [m]."""
         path = urdf_path()
         model = pin.buildModelFromUrdf(str(path))
-        shapes = _collision_shapes(path, frozenset(surface_links), margins or {})
+        shapes = _collision_shapes(path, frozenset(surface_links), margins)
         names, joints, local, direction = [], [], [], []
         for link in links:
             joint, to_joint, d = _mount(model, path, link, shapes)
@@ -130,15 +130,14 @@ class ClearanceBoxes:
     half: np.ndarray
 
     @classmethod
-    def from_urdf(
-        cls, links: tuple[str, ...], margins: Mapping[str, float] | None = None
-    ) -> ClearanceBoxes:
-        """The collision boxes of ``links``; a link in ``margins`` has them grown by that much
-        on every side [m]."""
+    def from_urdf(cls, links: tuple[str, ...]) -> ClearanceBoxes:
+        """The collision boxes of ``links``, as the URDF has them (no ``link_margins``: a
+        grown thumb box tested exactly against the cube faulted an audit stream,
+        pick-and-place random-13 at 1.25x)."""
         path = urdf_path()
         model = pin.buildModelFromUrdf(str(path))
         shapes = _collision_shapes(path)
-        boxes = _collision_boxes(path, margins or {})
+        boxes = _collision_boxes(path)
         rows: list[tuple[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []
         for link in links:
             joint, to_joint, d = _mount(model, path, link, shapes)
@@ -233,15 +232,11 @@ def _collision_shapes(
     return shapes
 
 
-def _collision_boxes(
-    path: object, margins: Mapping[str, float] | None = None
-) -> dict[str, list[tuple[pin.SE3, np.ndarray]]]:
-    """Per link: (placement in the link frame, half-extents) of every ``<collision>`` box,
-    those of a link in ``margins`` grown by that much on every side [m]."""
+def _collision_boxes(path: object) -> dict[str, list[tuple[pin.SE3, np.ndarray]]]:
+    """Per link: (placement in the link frame, half-extents) of every ``<collision>`` box."""
     root = ET.parse(str(path)).getroot()
     boxes: dict[str, list[tuple[pin.SE3, np.ndarray]]] = {}
     for link in root.iter("link"):
-        grow = (margins or {}).get(link.get("name", ""), 0.0)
         for col in link.iter("collision"):
             box = col.find("geometry/box")
             if box is None:
@@ -250,10 +245,7 @@ def _collision_boxes(
             xyz = _floats(o.get("xyz") if o is not None else None, "0 0 0")
             rpy = _floats(o.get("rpy") if o is not None else None, "0 0 0")
             boxes.setdefault(link.get("name", ""), []).append(
-                (
-                    pin.SE3(pin.rpy.rpyToMatrix(*rpy), xyz),
-                    _floats(box.get("size"), "0 0 0") / 2 + grow,
-                )
+                (pin.SE3(pin.rpy.rpyToMatrix(*rpy), xyz), _floats(box.get("size"), "0 0 0") / 2)
             )
     return boxes
 
@@ -742,8 +734,6 @@ class Clearance:
         self.object_points = np.isin(np.array(self.points.links), config.object_links)
         self._keepout_on = bool(self.object_points.any())
         #: the collision boxes of ``object_links``, tested exactly against the object
-        #: (the URDF's boxes as they are: a grown thumb box tested exactly against the cube
-        #: faulted an audit stream, pick-and-place random-13 at 1.25x)
         self.object_boxes = ClearanceBoxes.from_urdf(config.object_links)
         self._box_lowest = np.empty(self.object_boxes.joint.size)
         self._box_over = np.empty(self.object_boxes.joint.size, dtype=np.bool_)
