@@ -67,6 +67,13 @@ def cmd_deploy(args: argparse.Namespace) -> int:
             f"{k} {100 * v / total:.2f} %" for k, v in sorted(result.statuses.items())
         )
         print(f"  ticks by status: {share}")
+    if result.overruns:
+        worst = max(late for _, _, late in result.overruns)
+        print(
+            f"  host loop overran (a tick more than one period late) in {len(result.overruns)} "
+            f"episodes, worst {worst * 1e3:.0f} ms: seeds "
+            + ", ".join(f"{seed} ({n}x, {late * 1e3:.0f} ms)" for seed, n, late in result.overruns)
+        )
     for seed, fault in result.faults:
         print(f"  fault in episode of seed {seed}: {fault}")
     if args.record is not None:

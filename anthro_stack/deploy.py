@@ -51,6 +51,9 @@ class DeployResult:
     commands: list[JointCommand] = field(default_factory=list)
     statuses: dict[str, int] = field(default_factory=dict)  # ticks per status (CAN runs)
     faults: list[tuple[int, str]] = field(default_factory=list)  # (seed, fault) (CAN runs)
+    #: (seed, ticks more than a period late, the worst lateness [s]) of each CAN episode whose
+    #: host loop overran (:class:`~anthro_stack.runtime.TickClock`)
+    overruns: list[tuple[int, int, float]] = field(default_factory=list)
     metrics: list[EpisodeMetrics] = field(default_factory=list)
 
     @property
@@ -350,6 +353,8 @@ def run_can(
                 cube_pos = scene.cube_state()[0]  # success on the true cube
             if layer.guard.fault:
                 result.faults.append((s, layer.guard.fault))
+            if clock.late_ticks:
+                result.overruns.append((s, clock.late_ticks, clock.max_lateness))
         success = bool(task_obj.is_success(cube_pos, goal))
         result.seeds.append(s)
         result.successes.append(success)

@@ -50,11 +50,15 @@ class TickClock:
     """The pacing of a real-time host loop: :meth:`wait` returns at the next tick, every
     ``dt`` seconds (sleeping, then spinning the last ``spin`` seconds for precision). Ticks keep
     their phase while they are on time; a tick more than one period late restarts the schedule
-    from itself, so lost time is never made up by a burst of back-to-back ticks."""
+    from itself, so lost time is never made up by a burst of back-to-back ticks. Such overruns
+    are counted (``late_ticks``, the worst lateness ``max_lateness`` [s]): a host loop that
+    stalls shows it, whatever the target makes of the gap."""
 
     def __init__(self, dt: float, spin: float = 0.0002) -> None:
         self.dt, self.spin = dt, spin
         self.next_tick = time.perf_counter()
+        self.late_ticks = 0
+        self.max_lateness = 0.0
 
     def wait(self, period: float | None = None) -> float:
         """Block until the tick; the one after comes ``period`` (default ``dt``) later.
@@ -64,7 +68,12 @@ class TickClock:
             if now >= self.next_tick:
                 break
             time.sleep(max(0.0, self.next_tick - now - self.spin))
-        base = now if now - self.next_tick > self.dt else self.next_tick
+        late = now - self.next_tick
+        base = self.next_tick
+        if late > self.dt:
+            base = now
+            self.late_ticks += 1
+            self.max_lateness = max(self.max_lateness, late)
         self.next_tick = base + (self.dt if period is None else period)
         return now
 

@@ -101,3 +101,6 @@ def test_tick_clock_paces_and_does_not_burst_after_a_late_tick():
     # no burst of catch-up ticks: the next ones keep (about) one period apart
     gaps = np.diff([late, *after])
     assert gaps.min() >= 0.002 * 0.5
+    # the overrun is counted (a loaded machine may add late ticks of its own)
+    assert clock.late_ticks >= 1
+    assert clock.max_lateness >= 0.02 - 0.002

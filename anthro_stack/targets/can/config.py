@@ -21,7 +21,7 @@ class BusConfig:
         interface, channel: python-can backend and channel, given explicitly.
         bitrate: bus bit rate [bit/s]. max_load: refused above this fraction.
         control_rate: command rate per motor [Hz].
-        reply_timeout: reply age beyond which a motor is silent [s].
+        reply_timeout: how long a command may stay unanswered before its motor is silent [s].
         enable_timeout: time every motor has to answer the enable frame [s].
         max_temperature: MOS/rotor temperature fault threshold [degC].
         max_speed_factor: a reported position that moved faster than this times the joint's

@@ -5,7 +5,10 @@ drained without blocking and kept per motor with the host time they arrived. The
 assembled from the latest reply of each motor and stamped with the *oldest* of them, so one
 silent motor ages the whole state and the guard's feedback timeout trips.
 
-Faults (:meth:`faults`): a motor silent for longer than ``reply_timeout``, a reply error code,
+Faults (:meth:`faults`): a silent motor (a command of ours unanswered for longer than
+``reply_timeout``: a motor answers commands, so a host that sent nothing for a while - its own
+overrun - does not make the motors silent; its feedback still ages, and the guard's feedback
+timeout judges that), a reply error code,
 over-temperature, feedback at the end of the encoding range (saturated, hence unknown), a
 reported position that moved faster than ``max_speed_factor`` x the joint's URDF velocity limit
 since the motor's previous reply (it cannot be true), command frames on a motor's command id
@@ -22,6 +25,7 @@ the disable frame to every motor; it happens on :meth:`close` and on leaving the
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import can
@@ -70,10 +74,17 @@ def open_bus(interface: str, channel: str, bitrate: float) -> can.BusABC:
 
 
 class CanTarget(Target):
-    """8 MIT-mode motors (7 joints + hand) on one bus. ``bus``: inject one (tests)."""
+    """8 MIT-mode motors (7 joints + hand) on one bus. ``bus``: inject one (tests); ``clock``:
+    the host time [s] (monotonic; tests inject one)."""
 
-    def __init__(self, config: CanConfig, bus: can.BusABC | None = None) -> None:
+    def __init__(
+        self,
+        config: CanConfig,
+        bus: can.BusABC | None = None,
+        clock: Callable[[], float] = time.monotonic,
+    ) -> None:
         self.config = config
+        self.clock = clock
         self.dt = 1.0 / config.bus.control_rate
         self.owns_bus = bus is None
         self.bus = (
@@ -93,6 +104,8 @@ class CanTarget(Target):
         self.counters = CanCounters()
         self._send_failed: str | None = None
         self.sent_at = [-float("inf")] * len(self.motors)
+        #: host time of each motor's oldest command not answered yet (inf: all answered)
+        self.unanswered_since = [float("inf")] * len(self.motors)
         #: command -> reply latencies [s] (bounded ring of the last 100 000)
         self.latencies: list[float] = []
         self.dynamics = InverseDynamics() if config.bus.torque_feed_forward else None
@@ -126,7 +139,7 @@ class CanTarget(Target):
                     self._send_failed = None  # reading works again
                 return n
             n += 1
-            self._handle(msg, time.monotonic())
+            self._handle(msg, self.clock())
 
     def _handle(self, msg: can.Message, stamp: float) -> None:
         i = self.by_master.get(msg.arbitration_id)
@@ -162,6 +175,7 @@ class CanTarget(Target):
         st.error = rep.error
         st.last_reply = stamp
         st.replies += 1
+        self.unanswered_since[i] = float("inf")  # a reply carries the motor's current state
         if self.sent_at[i] > -float("inf"):
             if len(self.latencies) >= 100_000:
                 del self.latencies[:50_000]
@@ -174,8 +188,8 @@ class CanTarget(Target):
         before = [s.replies for s in self.status]
         for m in self.motors:
             self._send(m.can_id, mit.ENABLE)
-        deadline = time.monotonic() + self.config.bus.enable_timeout
-        while time.monotonic() < deadline:
+        deadline = self.clock() + self.config.bus.enable_timeout
+        while self.clock() < deadline:
             self.poll()
             if all(s.replies > b for s, b in zip(self.status, before, strict=True)):
                 self.enabled = True
@@ -225,19 +239,21 @@ class CanTarget(Target):
             data, clamped = mit.encode_command(cmd, m.ranges)
             if clamped:
                 self.status[j].clamped_commands += 1
-            self.sent_at[j] = time.monotonic()
+            self.sent_at[j] = sent = self.clock()
+            if self.unanswered_since[j] == float("inf"):
+                self.unanswered_since[j] = sent
             self._send(m.can_id, data)
 
     def now(self) -> float:
-        return time.monotonic()
+        return self.clock()
 
     def faults(self) -> tuple[str, ...]:
         out = []
         now = self.now()
         cfg = self.config.bus
-        for s in self.status:
-            if s.replies and now - s.last_reply > cfg.reply_timeout:
-                out.append(f"{s.name} silent for {now - s.last_reply:.3f} s")
+        for s, since in zip(self.status, self.unanswered_since, strict=True):
+            if now - since > cfg.reply_timeout:
+                out.append(f"{s.name} silent for {now - since:.3f} s (no reply to a command)")
             if s.error:
                 out.append(f"{s.name} reports error {s.error:#x}")
             if s.temperature > cfg.max_temperature:
