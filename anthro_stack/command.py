@@ -148,7 +148,7 @@ class CommandLayer:
             # first target the first backend cannot reach.
             _ = self.kin._placo
         self.clearance = (
-            Clearance(self.kin.chain, config.clearance)
+            Clearance(self.kin.chain, config.clearance, hand_free=not gripper_blocked)
             if config.clearance.enabled and not raw
             else None
         )

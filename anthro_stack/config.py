@@ -229,6 +229,9 @@ class ClearanceConfig:
             on every side [m]: they keep that much more off the table (and off the object from
             above); the exact test of the boxes against the object uses the URDF's boxes, and
             PyBullet's shapes are not changed.
+        free_hand_link_margins: more such margins, only where the task lets the hand open
+            (pick-and-place; Push holds its pads closed and keeps ``link_margins`` alone) [m];
+            :meth:`margins`.
         object_resting_height: the keep-out holds for an object resting on the table: one whose
             bottom is at most this above ``table_height`` [m]. A lifted object is in the hand,
             and a keep-out that moved with it would push the hand up after it without end.
@@ -249,27 +252,37 @@ class ClearanceConfig:
     object_min_height: float = ranged(0.003, 0.0, 0.1)
     object_resting_height: float = ranged(0.01, 0.0, 0.1)
     link_margins: dict[str, float] = field(default_factory=dict)
+    free_hand_link_margins: dict[str, float] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         check_ranges(self, "clearance")
         if not self.links:
             raise ConfigError("clearance.links must name at least one link")
-        for link, margin in self.link_margins.items():
-            if link not in self.links:
-                raise ConfigError(
-                    f"clearance.link_margins: {link} not in clearance.links "
-                    f"({', '.join(self.links)})"
-                )
-            if not (math.isfinite(margin) and 0.0 <= margin <= 0.02):
-                raise ConfigError(
-                    f"clearance.link_margins.{link} must be in [0, 0.02] m, got {margin}"
-                )
+        for name in ("link_margins", "free_hand_link_margins"):
+            for link, margin in getattr(self, name).items():
+                if link not in self.links:
+                    raise ConfigError(
+                        f"clearance.{name}: {link} not in clearance.links ({', '.join(self.links)})"
+                    )
+                if not (math.isfinite(margin) and 0.0 <= margin <= 0.02):
+                    raise ConfigError(
+                        f"clearance.{name}.{link} must be in [0, 0.02] m, got {margin}"
+                    )
         stray = [link for link in self.object_links if link not in self.links]
         if stray:
             raise ConfigError(
                 f"clearance.object_links: {', '.join(stray)} not in clearance.links "
                 f"({', '.join(self.links)})"
             )
+
+    def margins(self, hand_free: bool) -> dict[str, float]:
+        """Each grown link's margin [m]: ``link_margins``, and where the task lets the hand
+        open (``hand_free``) ``free_hand_link_margins`` added to them."""
+        out = dict(self.link_margins)
+        if hand_free:
+            for link, margin in self.free_hand_link_margins.items():
+                out[link] = out.get(link, 0.0) + margin
+        return out
 
 
 @dataclass(frozen=True)

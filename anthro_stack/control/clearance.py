@@ -714,11 +714,13 @@ class Keepout(NamedTuple):
 
 class Clearance:
     """The clearance model of ``controllers/anthro_arm.toml``'s ``[clearance]`` on the IK's
-    chain. One instance per command layer (it holds work buffers)."""
+    chain. One instance per command layer (it holds work buffers). ``hand_free``: the task lets
+    the hand open, so ``free_hand_link_margins`` apply too (:meth:`ClearanceConfig.margins`)."""
 
-    def __init__(self, chain: Chain, config: ClearanceConfig) -> None:
+    def __init__(self, chain: Chain, config: ClearanceConfig, hand_free: bool = False) -> None:
         self.config = config
-        margins = config.link_margins
+        #: each grown link's margin [m] (this model's: ``hand_free`` decides)
+        self.margins = margins = config.margins(hand_free)
         self.points = ClearancePoints.from_urdf(config.links, config.object_links, margins)
         #: the corners and rims alone: what the plan's check against the table needs (a box's
         #: lowest point is a corner; the object's boxes are tested whole)

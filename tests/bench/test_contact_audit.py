@@ -36,29 +36,11 @@ def test_audit_positions_clearance_and_exceptions(audit):
         assert r.clearance_commanded >= MIN_COMMANDED_CLEARANCE, r
 
 
-#: The measured state (docs/command_layer.md), with the shipped config: 1 of the 40 streams goes
-#: above 1.2x - pick-and-place reversal-15 (the thumb pad at 1.37x as it meets the table,
-#: commanded 0.2 mm above it and measured 0.5 mm lower). Push random-9 (the palm and the thumb
-#: landing on the cube, 1.39x) ended with the keep-out from the cube: 0.95x. These tests keep it
-#: from getting worse; the strict xfail below is the issue's target.
-MAX_STREAMS_ABOVE = 1
-MAX_IMPACT_RATIO = 1.4
-
-
 @pytest.mark.slow
-def test_audit_speeds_stay_at_the_measured_state(audit):
-    above = [r for r in audit if r.velocity_ratio > MAX_SPEED_RATIO]
-    assert len(above) <= MAX_STREAMS_ABOVE, above
-    for r in audit:
-        assert r.velocity_ratio <= MAX_IMPACT_RATIO, r
-
-
-@pytest.mark.slow
-@pytest.mark.xfail(
-    strict=True,
-    reason="the thumb pad meeting the table (pick-and-place reversal-15, 1.37x), see "
-    "docs/command_layer.md",
-)
 def test_audit_every_joint_speed(audit):
+    """Every measured joint speed of the 40 streams within 1.2x its configured limit. The last
+    stream above it, pick-and-place reversal-15 (the thumb pad meeting the table at 1.37x),
+    ended with the thumb's free-hand margin (``[clearance] free_hand_link_margins``); Push
+    random-9 (palm and thumb landing on the cube, 1.39x) with the keep-out from the cube."""
     for r in audit:
         assert r.velocity_ratio <= MAX_SPEED_RATIO, r

@@ -72,8 +72,8 @@ def test_point_positions_match_pinocchio_on_the_full_model(
             ("palm", (0, 0, -0.065), (0.08, 0.03, 0.12)),
             ("thumb", (0.01, 0.0475, -0.10), (0.02, 0.065, 0.05)),
         ):
-            # the URDF's box, grown by clearance.link_margins (the thumb's 2 mm)
-            size = tuple(x + 2 * clearance.config.link_margins.get(link, 0.0) for x in urdf_size)
+            # the URDF's box, grown by the model's margins (clearance.link_margins)
+            size = tuple(x + 2 * clearance.margins.get(link, 0.0) for x in urdf_size)
             mine = xyz[links == link]
             corners = _box_corners_world(model, data, link, origin, size)
             for c in corners:
@@ -332,11 +332,35 @@ def test_a_link_margin_grows_that_links_points_on_every_side():
     assert np.all(moved > 0.001) and np.all(moved < 0.0035)
 
 
+def test_free_hand_margins_grow_the_thumb_only_where_the_hand_may_open(kin):
+    """Pick-and-place's command layer (the hand free) keeps the thumb ``free_hand_link_margins``
+    more off the table; Push's (pads held closed) has the URDF's thumb; the config's margins
+    are the ones in force."""
+    cfg = load_controller_config()
+    extra = cfg.clearance.free_hand_link_margins.get("thumb", 0.0)
+    assert extra > 0.0  # shipped on
+    layers = {
+        blocked: CommandLayer(
+            KinematicTarget(np.r_[HOME_ARM, 0.04], 1 / 240), cfg, kin=kin, gripper_blocked=blocked
+        )
+        for blocked in (True, False)
+    }
+    push, pnp = layers[True].clearance, layers[False].clearance
+    assert push is not None and pnp is not None
+    assert push.margins.get("thumb", 0.0) == cfg.clearance.link_margins.get("thumb", 0.0)
+    assert pnp.margins["thumb"] == pytest.approx(push.margins.get("thumb", 0.0) + extra)
+    q, hand = np.array(HOME_ARM), 0.04
+    lowest = [c.heights(q, hand)[np.array(c.points.links) == "thumb"].min() for c in (push, pnp)]
+    assert lowest[0] - extra * 1.7 < lowest[1] < lowest[0] - extra * 0.99
+
+
 def test_link_margins_name_clearance_links_and_stay_small():
     with pytest.raises(ConfigError, match=r"clearance.link_margins: wrist not in clearance.links"):
         ClearanceConfig(link_margins={"wrist": 0.002})
     with pytest.raises(ConfigError, match=r"clearance.link_margins.thumb must be in \[0, 0.02\] m"):
         ClearanceConfig(link_margins={"thumb": -0.001})
+    with pytest.raises(ConfigError, match=r"clearance.free_hand_link_margins: wrist not in"):
+        ClearanceConfig(free_hand_link_margins={"wrist": 0.002})
 
 
 def test_object_links_must_be_clearance_links():
