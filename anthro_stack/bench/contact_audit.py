@@ -138,6 +138,8 @@ def _clearance_model() -> Clearance:
     from anthro_stack.config import load_controller_config
     from anthro_stack.control.ik import ArmKinematics
 
+    # the URDF's shapes (hand_free=False: no free-hand margin), so the reported clearance is
+    # the geometry that is there, not the grown model pick-and-place plans with
     return Clearance(ArmKinematics().chain, load_controller_config().clearance)
 
 
