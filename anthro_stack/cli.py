@@ -305,18 +305,23 @@ def cmd_analyze(args: argparse.Namespace) -> int:
 
 
 def cmd_plot(args: argparse.Namespace) -> int:
+    from anthro_stack.claims import find_runs
     from anthro_stack.plots import plot_curves
 
-    runs: list[Path] = []
-    for r in map(Path, args.runs):
-        if (r / "progress.csv").is_file():
-            runs.append(r)
-        elif r.is_dir() and any(r.glob("*/progress.csv")):  # a sweep folder: all its trials
-            runs.extend(sorted(p.parent for p in r.glob("*/progress.csv")))
-        else:
-            raise FileNotFoundError(f"{r} has no progress.csv (nor trial folders holding one)")
-    plot_curves(runs, Path(args.out), title=args.title)
+    plot_curves(find_runs(args.runs), Path(args.out), title=args.title)
     print(f"wrote {args.out}")
+    return 0
+
+
+def cmd_claims(args: argparse.Namespace) -> int:
+    from anthro_stack.claims import find_runs, measure, table
+    from anthro_stack.fileio import write_bytes_atomic
+
+    text = table(measure(find_runs(args.runs), per_seed=args.per_seed))
+    print(text, end="")
+    if args.out:
+        write_bytes_atomic(Path(args.out), text.encode())
+        print(f"wrote {args.out}")
     return 0
 
 
@@ -551,6 +556,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="docs/results/fig3_success.png")
     p.add_argument("--title", default="eval success rate", help="figure title")
     p.set_defaults(func=cmd_plot)
+
+    p = sub.add_parser(
+        "claims", help="the paper's Fig. 3 claims measured on runs (a markdown table)"
+    )
+    p.add_argument("runs", nargs="+", help="run or sweep folders; *_s<seed> are grouped")
+    p.add_argument("--per-seed", action="store_true", help="one row per run, not per config")
+    p.add_argument("--out", help="also write the table to this markdown file")
+    p.set_defaults(func=cmd_claims)
 
     p = sub.add_parser("info", help="model, limits, configs and shipped policies")
     p.set_defaults(func=cmd_info)

@@ -13,19 +13,38 @@ import numpy as np
 from anthro_stack.fileio import atomic_path
 
 
+def progress_file(run: Path) -> Path:
+    """A run folder's ``progress.csv``, or the run itself when it is a copy of one (the
+    ``docs/results/*.csv`` files, named ``<config>_s<seed>.csv``)."""
+    run = Path(run)
+    return run if run.suffix == ".csv" else run / "progress.csv"
+
+
+def run_name(run: Path) -> str:
+    """``<config>_s<seed>`` of a run folder or of a copied ``progress.csv``."""
+    run = Path(run)
+    return run.stem if run.suffix == ".csv" else run.name
+
+
 def read_progress(run: Path) -> dict[str, np.ndarray]:
-    with open(Path(run) / "progress.csv") as f:
+    with open(progress_file(run)) as f:
         rows = list(csv.DictReader(f))
     if not rows:
-        raise ValueError(f"{run}/progress.csv has no epochs yet")
+        raise ValueError(f"{progress_file(run)} has no epochs yet")
     return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
 
 
 def read_curve(run: Path) -> dict[str, np.ndarray]:
     """Epoch and eval success of a run; with a ``pretrain.json`` (pre-training on the
-    demonstrations), its evaluation comes first as epoch -1."""
+    demonstrations; beside a copied ``X.csv``: ``X_pretrain.json``), its evaluation comes first
+    as epoch -1."""
     c = read_progress(run)
-    pre = Path(run) / "pretrain.json"
+    run = Path(run)
+    pre = (
+        run.with_name(f"{run.stem}_pretrain.json")
+        if run.suffix == ".csv"
+        else run / "pretrain.json"
+    )
     if pre.is_file():
         rate = float(json.loads(pre.read_text()).get("success_rate", float("nan")))
         if np.isfinite(rate):
@@ -40,7 +59,7 @@ def group_runs(runs: list[Path]) -> dict[str, list[Path]]:
     """Group run folders by name without the trailing ``_s<seed>``."""
     groups: dict[str, list[Path]] = defaultdict(list)
     for r in runs:
-        groups[re.sub(r"_s\d+$", "", Path(r).name)].append(Path(r))
+        groups[re.sub(r"_s\d+$", "", run_name(r))].append(Path(r))
     return dict(groups)
 
 
