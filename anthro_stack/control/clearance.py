@@ -36,6 +36,7 @@ Units: m, rad; heights in the base frame.
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 import xml.etree.ElementTree as ET
@@ -89,25 +90,43 @@ class ClearancePoints:
         """The corners of each link's collision boxes and the end rims of its cylinders; for
         ``surface_links``, the boxes' whole surfaces at :data:`SURFACE_SPACING` (a box wider
         than an object can straddle it with every corner outside its footprint). A link in
-        ``margins`` has its shapes grown by that much on every side [m]."""
-        path = urdf_path()
-        model = pin.buildModelFromUrdf(str(path))
-        shapes = _collision_shapes(path, frozenset(surface_links), margins)
-        names, joints, local, direction = [], [], [], []
-        for link in links:
-            joint, to_joint, d = _mount(model, path, link, shapes)
-            for origin, corners in shapes[link]:
-                for c in corners:
-                    names.append(link)
-                    joints.append(joint)
-                    local.append(to_joint.act(origin.act(c)))
-                    direction.append(d)
-        return cls(
-            tuple(names),
-            np.array(joints, dtype=np.int64),
-            np.ascontiguousarray(local, dtype=np.float64),
-            np.ascontiguousarray(direction, dtype=np.float64),
+        ``margins`` has its shapes grown by that much on every side [m]. The URDF is read once
+        per process and arguments (an env builds a command layer every reset); the arrays are
+        read-only."""
+        return _points_from_urdf(
+            tuple(links), tuple(surface_links), tuple(sorted((margins or {}).items()))
         )
+
+
+def _read_only(*arrays: np.ndarray) -> None:
+    for a in arrays:
+        a.setflags(write=False)
+
+
+@functools.lru_cache(maxsize=16)
+def _points_from_urdf(
+    links: tuple[str, ...], surface_links: tuple[str, ...], margins: tuple[tuple[str, float], ...]
+) -> ClearancePoints:
+    path = urdf_path()
+    model = pin.buildModelFromUrdf(str(path))
+    shapes = _collision_shapes(path, frozenset(surface_links), dict(margins))
+    names, joints, local, direction = [], [], [], []
+    for link in links:
+        joint, to_joint, d = _mount(model, path, link, shapes)
+        for origin, corners in shapes[link]:
+            for c in corners:
+                names.append(link)
+                joints.append(joint)
+                local.append(to_joint.act(origin.act(c)))
+                direction.append(d)
+    points = ClearancePoints(
+        tuple(names),
+        np.array(joints, dtype=np.int64),
+        np.ascontiguousarray(local, dtype=np.float64),
+        np.ascontiguousarray(direction, dtype=np.float64),
+    )
+    _read_only(points.joint, points.local, points.hand_direction)
+    return points
 
 
 @dataclass(frozen=True)
@@ -133,24 +152,31 @@ class ClearanceBoxes:
     def from_urdf(cls, links: tuple[str, ...]) -> ClearanceBoxes:
         """The collision boxes of ``links``, as the URDF has them (no ``link_margins``: a
         grown thumb box tested exactly against the cube faulted an audit stream,
-        pick-and-place random-13 at 1.25x)."""
-        path = urdf_path()
-        model = pin.buildModelFromUrdf(str(path))
-        shapes = _collision_shapes(path)
-        boxes = _collision_boxes(path)
-        rows: list[tuple[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []
-        for link in links:
-            joint, to_joint, d = _mount(model, path, link, shapes)
-            for origin, half in boxes.get(link, []):
-                placement = to_joint * origin
-                rows.append((joint, placement.rotation, placement.translation, d, half))
-        arrays = [np.array([r[k] for r in rows]) for k in range(5)]
-        if not rows:
-            arrays = [np.zeros(0, dtype=np.int64), np.zeros((0, 3, 3)), *[np.zeros((0, 3))] * 3]
-        return cls(
-            arrays[0].astype(np.int64),
-            *(np.ascontiguousarray(a, dtype=np.float64) for a in arrays[1:]),
-        )
+        pick-and-place random-13 at 1.25x). Read once per process and ``links``; read-only."""
+        return _boxes_from_urdf(tuple(links))
+
+
+@functools.lru_cache(maxsize=16)
+def _boxes_from_urdf(links: tuple[str, ...]) -> ClearanceBoxes:
+    path = urdf_path()
+    model = pin.buildModelFromUrdf(str(path))
+    shapes = _collision_shapes(path)
+    boxes = _collision_boxes(path)
+    rows: list[tuple[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []
+    for link in links:
+        joint, to_joint, d = _mount(model, path, link, shapes)
+        for origin, half in boxes.get(link, []):
+            placement = to_joint * origin
+            rows.append((joint, placement.rotation, placement.translation, d, half))
+    arrays = [np.array([r[k] for r in rows]) for k in range(5)]
+    if not rows:
+        arrays = [np.zeros(0, dtype=np.int64), np.zeros((0, 3, 3)), *[np.zeros((0, 3))] * 3]
+    out = ClearanceBoxes(
+        arrays[0].astype(np.int64),
+        *(np.ascontiguousarray(a, dtype=np.float64) for a in arrays[1:]),
+    )
+    _read_only(out.joint, out.rotation, out.center, out.hand_direction, out.half)
+    return out
 
 
 def _mount(

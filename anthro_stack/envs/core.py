@@ -162,14 +162,14 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             self.scene.rebuild(self.perturbation.scene_config(self._scene_base))
         else:
             self.scene.rebuild()
-        self.goal_marker = self.scene.add_goal_marker(np.zeros(3), 0.025)
         obj, goal = self.task.reset(self.np_random)
         if randomized:
             obj, goal = perturb.on_table(obj, goal, self.scene.config)
             self.task.goal = goal
         self.scene.reset_joints(self.start_pose)
         self.scene.reset_cube(obj)
-        self.scene.move_marker(self.goal_marker, goal)
+        if self.render_mode == "rgb_array":  # a ghost sphere, drawn only where frames are
+            self.scene.add_goal_marker(goal, 0.025)
         self.target.reset()  # the rebuilt arm starts limp, its clock at 0
         self.target.after_tick.clear()
         self.object_sensor = None

@@ -476,9 +476,6 @@ class Scene:
         )
         return self.client.createMultiBody(0.0, -1, visual, list(map(float, position)))
 
-    def move_marker(self, body: int, position: np.ndarray) -> None:
-        self.client.resetBasePositionAndOrientation(body, list(map(float, position)), [0, 0, 0, 1])
-
     # --- IK of PyBullet itself (for comparison only) -------------------------------------
     def pybullet_ik(
         self,
