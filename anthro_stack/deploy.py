@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -18,7 +19,7 @@ from anthro_stack.envs import ENV_IDS
 from anthro_stack.envs.expert import ScriptedExpert
 from anthro_stack.fileio import atomic_path
 from anthro_stack.randomization import Profile
-from anthro_stack.runtime import OnnxPolicy, Policy, TickClock
+from anthro_stack.runtime import OnnxPolicy, Policy, RealTimeLoop
 from anthro_stack.types import JointCommand
 
 
@@ -228,6 +229,61 @@ def plot_commands(
     plt.close(fig)
 
 
+class _CanEpisode:
+    """One CAN episode's policy step and tick bookkeeping (the hooks of
+    :class:`~anthro_stack.runtime.RealTimeLoop`): the observation from the CAN joint states and
+    the cube camera, the policy, the command layer; per tick the status count and the camera's
+    clock; the host loop's tick jitter (``jitter_std`` [s], drawn from ``rng``)."""
+
+    def __init__(
+        self,
+        layer: Any,
+        target: Any,
+        camera: Any,
+        builder: Any,
+        agent: Policy,
+        goal: np.ndarray,
+        cube_half: tuple[float, float, float],
+        jitter_std: float,
+        rng: np.random.Generator,
+    ) -> None:
+        self.layer, self.target, self.camera, self.builder = layer, target, camera, builder
+        self.agent, self.goal, self.cube_half = agent, goal, cube_half
+        self.jitter_std, self.rng = jitter_std, rng
+        self.t = 0.0  # [s] since the episode's start, the sum of the tick periods
+        self.period = layer.dt  # this tick's period [s]
+        self.statuses: dict[str, int] = {}
+        from anthro_stack.control.clearance import ObjectBox
+
+        self._box = ObjectBox
+
+    def next_period(self) -> float:
+        """The time to the next tick [s]: a period with the host loop's jitter."""
+        dt = self.layer.dt
+        z = self.rng.normal(0.0, self.jitter_std / dt)
+        self.period = dt * (1.0 + float(np.clip(z, -0.5, 0.5)))
+        return self.period
+
+    def act(self) -> None:
+        st = self.target.read_state()
+        cube_pos, rpy, lin, ang = self.camera.estimate(self.t)
+        o = self.builder.build(
+            st.position, st.velocity, cube_pos, rpy, lin, ang,
+            command=self.layer.written,  # what the guard last wrote (command-state obs)
+        )  # fmt: skip
+        a = self.agent.act_obs(
+            {"observation": o, "achieved_goal": cube_pos, "desired_goal": self.goal}
+        )
+        # the layer makes it metres (scale or clip), pads closed in Push, and keeps the hand
+        # off the cube where the camera sees it
+        self.layer.act(a, self._box(cube_pos, float(rpy[2]), self.cube_half))
+
+    def after_tick(self, _t: float, status: Any) -> None:
+        self.statuses[status.name] = self.statuses.get(status.name, 0) + 1
+        self.t += self.period
+        self.camera.record(self.t)
+
+
 def run_can(
     task: str,
     policy: str | Path,
@@ -252,13 +308,11 @@ def run_can(
 
     from anthro_stack.command import CommandLayer, start_pose
     from anthro_stack.config import load_controller_config
-    from anthro_stack.control.clearance import ObjectBox
     from anthro_stack.control.ik import ArmKinematics
     from anthro_stack.envs import perturb
     from anthro_stack.envs.core import TASKS
     from anthro_stack.envs.object_sensor import ObjectSensor
     from anthro_stack.hil.rig import MockRig
-    from anthro_stack.hil.runner import realtime
     from anthro_stack.randomization import NOMINAL, Perturbation, episode_rng, load_profile
     from anthro_stack.runtime import ObservationBuilder
     from anthro_stack.sim import Scene
@@ -310,12 +364,10 @@ def run_can(
 
         agent.reset()
         with (
-            realtime(),
             MockRig(can_cfg, q0, scene=scene, seed=s, actuation=actuation) as rig,
             CanTarget(can_cfg) as target,
         ):
             camera = ObjectSensor(perturb.camera(p), true_cube, prng, dt)
-            t_episode = 0.0
             layer = CommandLayer(
                 target,
                 ctrl,
@@ -324,31 +376,18 @@ def run_can(
                 action_mode=agent.action_mode,
                 gripper_blocked=task_obj.gripper_blocked,
             )
-            layer.start()
-            clock = TickClock(dt)
-            for _ in range(max_steps):
-                st = target.read_state()
-                cube_pos, rpy, lin, ang = camera.estimate(t_episode)
-                o = builder.build(
-                    st.position, st.velocity, cube_pos, rpy, lin, ang,
-                    command=layer.written,  # what the guard last wrote (command-state obs)
-                )  # fmt: skip
-                a = agent.act_obs(
-                    {"observation": o, "achieved_goal": cube_pos, "desired_goal": goal}
-                )
-                # the layer makes it metres (scale or clip), pads closed in Push, and keeps the
-                # hand off the cube where the camera sees it
-                layer.act(a, ObjectBox(cube_pos, float(rpy[2]), cube_half))
-                for _ in range(ctrl.rates.ticks_per_action):
-                    period = dt
-                    if actuation.tick_jitter_std > 0:  # the host loop's jitter
-                        jitter = prng.normal(0.0, actuation.tick_jitter_std / dt)
-                        period = dt * (1.0 + float(np.clip(jitter, -0.5, 0.5)))
-                    clock.wait(period)
-                    status = layer.tick()
-                    result.statuses[status.name] = result.statuses.get(status.name, 0) + 1
-                    t_episode += period
-                    camera.record(t_episode)
+            episode = _CanEpisode(
+                layer, target, camera, builder, agent, goal, cube_half,
+                actuation.tick_jitter_std, prng,
+            )  # fmt: skip
+            clock = RealTimeLoop(layer, dt, ctrl.rates.ticks_per_action).run(
+                max_steps * ctrl.rates.ticks_per_action,
+                episode.act,
+                period=episode.next_period if actuation.tick_jitter_std > 0 else None,
+                after_tick=episode.after_tick,
+            )
+            for name, count in episode.statuses.items():
+                result.statuses[name] = result.statuses.get(name, 0) + count
             with rig.lock:
                 cube_pos = scene.cube_state()[0]  # success on the true cube
             if layer.guard.fault:

@@ -10,9 +10,12 @@ target, CAN included). This module never imports torch.
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import json
+import sys
 import time
-from collections.abc import Mapping
+from collections.abc import Callable, Iterator, Mapping
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -22,7 +25,15 @@ from anthro_stack.config import ACTION_MODES
 from anthro_stack.envs.layout import LAYOUT_VERSION, observation_fields, slices
 from anthro_stack.envs.observation import ObservationBuilder
 
-__all__ = ["ObservationBuilder", "OnnxPolicy", "Policy", "PolicyLoadError", "TickClock"]
+__all__ = [
+    "ObservationBuilder",
+    "OnnxPolicy",
+    "Policy",
+    "PolicyLoadError",
+    "RealTimeLoop",
+    "TickClock",
+    "realtime",
+]
 
 
 class Policy(Protocol):
@@ -79,6 +90,82 @@ class TickClock:
 
 
 REQUIRED_KEYS = ("format", "task", "layout_version", "layout", "network", "action", "rates")
+
+
+@contextlib.contextmanager
+def realtime() -> Iterator[None]:
+    """A real-time section for a host loop that shares its process with a mock rig thread:
+    the interpreter's thread switch interval drops from 5 ms to 0.1 ms (else a rig thread
+    holding the GIL delays a control tick by a whole slice; a real rig is another machine) and
+    the garbage collector is off (collected and frozen before; a full collection can take
+    milliseconds)."""
+    previous = sys.getswitchinterval()
+    sys.setswitchinterval(1e-4)
+    gc.collect()
+    gc.freeze()
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
+        gc.unfreeze()
+        sys.setswitchinterval(previous)
+
+
+class Ticking(Protocol):
+    """What the loop drives: a command layer (:class:`~anthro_stack.command.CommandLayer`)."""
+
+    def start(self) -> Any: ...
+
+    def tick(self) -> Any: ...
+
+
+class RealTimeLoop:
+    """The host's real-time loop, shared by deployment and the HIL scenarios: one episode
+    (:meth:`run`) starts the layer at the measured state, then every ``dt`` seconds of wall
+    clock ticks it (:class:`TickClock`: no burst after a late tick; overruns counted), with a
+    new policy action before every ``ticks_per_action``-th tick, all inside :func:`realtime`.
+
+    Hooks, each optional: ``act()`` on action ticks; ``period()`` the time to the next tick
+    [s] (a host loop's jitter; default ``dt``); ``before_tick(t)`` and ``after_tick(t,
+    status)`` around each tick, ``t`` the tick's time [s since the episode's start]."""
+
+    def __init__(self, layer: Ticking, dt: float, ticks_per_action: int) -> None:
+        if not dt > 0 or ticks_per_action < 1:
+            raise ValueError(
+                f"RealTimeLoop needs dt > 0 s and ticks_per_action >= 1, got {dt}, "
+                f"{ticks_per_action}"
+            )
+        self.layer, self.dt, self.ticks_per_action = layer, dt, ticks_per_action
+        self.clock = TickClock(dt)
+
+    def run(
+        self,
+        ticks: int,
+        act: Callable[[], object] | None = None,
+        *,
+        period: Callable[[], float] | None = None,
+        before_tick: Callable[[float], None] | None = None,
+        after_tick: Callable[[float, Any], None] | None = None,
+    ) -> TickClock:
+        """One episode of ``ticks`` ticks; returns its clock (``late_ticks``,
+        ``max_lateness``)."""
+        with realtime():
+            self.layer.start()
+            clock = self.clock = TickClock(self.dt)
+            start = clock.next_tick
+            for k in range(ticks):
+                if act is not None and k % self.ticks_per_action == 0:
+                    act()
+                now = clock.wait(None if period is None else period()) - start
+                if before_tick is not None:
+                    before_tick(now)
+                status = self.layer.tick()
+                if after_tick is not None:
+                    after_tick(now, status)
+        return clock
 
 
 class PolicyLoadError(ValueError):

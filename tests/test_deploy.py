@@ -104,3 +104,41 @@ def test_tick_clock_paces_and_does_not_burst_after_a_late_tick():
     # the overrun is counted (a loaded machine may add late ticks of its own)
     assert clock.late_ticks >= 1
     assert clock.max_lateness >= 0.02 - 0.002
+
+
+def test_real_time_loop_starts_acts_every_action_and_ticks_in_order():
+    import gc
+    import sys
+
+    from anthro_stack.runtime import RealTimeLoop
+
+    calls: list[str] = []
+
+    class Layer:
+        def start(self) -> None:
+            calls.append("start")
+
+        def tick(self) -> str:
+            calls.append("tick")
+            # inside the real-time section: the collector off, a short switch interval
+            assert not gc.isenabled() and sys.getswitchinterval() < 1e-3
+            return "OK"
+
+    switch, enabled = sys.getswitchinterval(), gc.isenabled()
+    times: list[float] = []
+    loop = RealTimeLoop(Layer(), 0.001, 3)
+    clock = loop.run(
+        7,
+        lambda: calls.append("act"),
+        period=lambda: 0.002,  # the hook's period paces the ticks, not dt
+        before_tick=lambda t: calls.append("before"),
+        after_tick=lambda t, status: times.append(t) or calls.append(f"after {status}"),
+    )
+    tick = ["before", "tick", "after OK"]
+    assert calls == ["start", "act", *tick * 3, "act", *tick * 3, "act", *tick]
+    # never early (a loaded machine makes ticks late, not early): the 7th tick is 6 periods on
+    assert times[-1] >= 6 * 0.002 - 1e-6 and np.all(np.diff(times) > 0)
+    assert clock is loop.clock
+    assert (sys.getswitchinterval(), gc.isenabled()) == (switch, enabled)
+    with pytest.raises(ValueError, match="ticks_per_action >= 1"):
+        RealTimeLoop(Layer(), 0.001, 0)

@@ -78,8 +78,8 @@ def _hold(can_cfg, seconds: float, scene=None, actuation=None):  # type: ignore[
     import time
 
     from anthro_stack.hil.rig import MockRig
-    from anthro_stack.hil.runner import realtime
     from anthro_stack.robot import HOME_ARM
+    from anthro_stack.runtime import realtime
     from anthro_stack.targets.can.target import CanTarget
     from anthro_stack.types import JointCommand
 

@@ -82,11 +82,13 @@ class CanTarget(Target):
         config: CanConfig,
         bus: can.BusABC | None = None,
         clock: Callable[[], float] = time.monotonic,
+        owns_bus: bool | None = None,
     ) -> None:
         self.config = config
         self.clock = clock
         self.dt = 1.0 / config.bus.control_rate
-        self.owns_bus = bus is None
+        #: close the bus on :meth:`close` (default: only a bus this target opened)
+        self.owns_bus = bus is None if owns_bus is None else owns_bus
         self.bus = (
             bus
             if bus is not None
