@@ -19,7 +19,7 @@ from anthro_stack.envs import ENV_IDS
 from anthro_stack.envs.expert import ScriptedExpert
 from anthro_stack.fileio import atomic_path
 from anthro_stack.randomization import Profile
-from anthro_stack.runtime import OnnxPolicy, Policy, RealTimeLoop
+from anthro_stack.runtime import OnnxPolicy, Policy, RealTimeLoop, realtime
 from anthro_stack.types import JointCommand
 
 
@@ -364,6 +364,7 @@ def run_can(
 
         agent.reset()
         with (
+            realtime(),  # from before the rig starts (RealTimeLoop.run nests in it)
             MockRig(can_cfg, q0, scene=scene, seed=s, actuation=actuation) as rig,
             CanTarget(can_cfg) as target,
         ):

@@ -92,15 +92,25 @@ class TickClock:
 REQUIRED_KEYS = ("format", "task", "layout_version", "layout", "network", "action", "rates")
 
 
+#: the interpreter's thread switch interval inside :func:`realtime` [s]
+SWITCH_INTERVAL = 1e-4
+
+
 @contextlib.contextmanager
 def realtime() -> Iterator[None]:
     """A real-time section for a host loop that shares its process with a mock rig thread:
     the interpreter's thread switch interval drops from 5 ms to 0.1 ms (else a rig thread
     holding the GIL delays a control tick by a whole slice; a real rig is another machine) and
     the garbage collector is off (collected and frozen before; a full collection can take
-    milliseconds)."""
+    milliseconds). Nested inside another such section it changes nothing: a caller that starts
+    a mock rig enters it first, so the collection happens before the rig's clock runs (a
+    collection of a large heap would otherwise delay the motors' enable past a scenario's
+    fault time)."""
+    if not gc.isenabled() and sys.getswitchinterval() <= SWITCH_INTERVAL:
+        yield
+        return
     previous = sys.getswitchinterval()
-    sys.setswitchinterval(1e-4)
+    sys.setswitchinterval(SWITCH_INTERVAL)
     gc.collect()
     gc.freeze()
     was_enabled = gc.isenabled()

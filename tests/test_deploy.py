@@ -142,3 +142,19 @@ def test_real_time_loop_starts_acts_every_action_and_ticks_in_order():
     assert (sys.getswitchinterval(), gc.isenabled()) == (switch, enabled)
     with pytest.raises(ValueError, match="ticks_per_action >= 1"):
         RealTimeLoop(Layer(), 0.001, 0)
+
+
+def test_a_nested_real_time_section_leaves_the_outer_one_in_force():
+    import gc
+    import sys
+
+    from anthro_stack.runtime import realtime
+
+    switch, enabled = sys.getswitchinterval(), gc.isenabled()
+    with realtime():
+        inside = (sys.getswitchinterval(), gc.isenabled())
+        with realtime():  # a RealTimeLoop.run inside a caller's section (a rig started first)
+            pass
+        assert (sys.getswitchinterval(), gc.isenabled()) == inside
+        assert inside[1] is False and inside[0] < switch
+    assert (sys.getswitchinterval(), gc.isenabled()) == (switch, enabled)

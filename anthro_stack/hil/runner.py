@@ -17,7 +17,7 @@ from anthro_stack.config import ControllerConfig
 from anthro_stack.control.ik import ArmKinematics
 from anthro_stack.hil.rig import BusOffWrapper, MockRig
 from anthro_stack.hil.scenario import FaultScenario
-from anthro_stack.runtime import RealTimeLoop
+from anthro_stack.runtime import RealTimeLoop, realtime
 from anthro_stack.targets.can.config import CanConfig
 from anthro_stack.targets.can.target import CanTarget, open_bus
 from anthro_stack.types import Status
@@ -57,7 +57,8 @@ def run_scenario(
     q0 = start_pose(ctrl, hand_closed=False)
     log = RunLog(dt=1.0 / can_cfg.bus.control_rate)
     action = np.array([0.01, 0.0, -0.005, 0.0]) if action is None else action
-    with MockRig(can_cfg, q0, scenario, seed=seed) as rig:
+    # the real-time section from before the rig starts (its scenario's clock runs from then)
+    with realtime(), MockRig(can_cfg, q0, scenario, seed=seed) as rig:
         host_bus = BusOffWrapper(
             open_bus(can_cfg.bus.interface, can_cfg.bus.channel, can_cfg.bus.bitrate)
         )
