@@ -90,7 +90,7 @@ def _load(run: Path, clip_limit: float | None) -> tuple[Any, Any, float, float, 
     the checkpoint's epoch unless ``clip_limit`` overrides it."""
     import gymnasium as gym
 
-    from anthro_stack.config import from_dict
+    from anthro_stack.config import check_clip_limit, from_dict
     from anthro_stack.envs import ENV_IDS
     from anthro_stack.envs.layout import observation_size
     from anthro_stack.rl.config import TrainConfig, discount, migrate_config
@@ -105,9 +105,11 @@ def _load(run: Path, clip_limit: float | None) -> tuple[Any, Any, float, float, 
     agent.load_state_dict(state["agent"])
     epoch = int(state["epoch"])
     limit = cfg.schedule.limit(max(epoch - 1, 0)) if clip_limit is None else float(clip_limit)
-    if not (np.isfinite(limit) and 0 < limit <= 1.0):
+    try:
+        check_clip_limit(limit)
+    except ValueError:
         env.close()
-        raise ValueError(f"clip_limit must be in (0, 1], got {clip_limit}")
+        raise
     return env, agent, gamma, limit, cfg.schedule.mode
 
 

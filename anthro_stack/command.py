@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from anthro_stack.config import ACTION_MODES, DEFAULT_CLIP_LIMIT, ControllerConfig
+from anthro_stack.config import ACTION_MODES, DEFAULT_CLIP_LIMIT, ControllerConfig, check_clip_limit
 from anthro_stack.control.clearance import Clearance, Keepout, ObjectBox
 from anthro_stack.control.ik import ArmKinematics, IKOptions, solve_ik
 from anthro_stack.control.trajectory import OnlineTrajectory, TrajectoryError
@@ -172,9 +172,7 @@ class CommandLayer:
 
     def set_clip_limit(self, limit: float) -> None:
         """Action Clip Scaling: the clip limit [m per step] (changed between episodes)."""
-        if not (np.isfinite(limit) and 0 < limit <= 1.0):
-            raise ValueError(f"clip limit must be in (0, 1] m per step, got {limit}")
-        self.clip_limit = float(limit)
+        self.clip_limit = check_clip_limit(limit)
 
     def start(self) -> None:
         """Enable the target and start the stream at the measured state (no jump)."""

@@ -318,6 +318,16 @@ ACTION_MODES = ("scale", "clip")
 #: [m per policy step]: the paper's initial +-0.5 m. Schedules that narrow it live in the
 #: training presets (``[schedule]``), which travel in a policy's metadata.
 DEFAULT_CLIP_LIMIT = 0.5
+#: The largest clip limit anything accepts [m per policy step]
+MAX_CLIP_LIMIT = 1.0
+
+
+def check_clip_limit(limit: float) -> float:
+    """``limit`` as a float if it is a valid clip limit, (0, MAX_CLIP_LIMIT] m per policy step;
+    else a ValueError naming the range."""
+    if not (math.isfinite(limit) and 0 < limit <= MAX_CLIP_LIMIT):
+        raise ValueError(f"clip limit must be in (0, {MAX_CLIP_LIMIT}] m per step, got {limit}")
+    return float(limit)
 
 
 @dataclass(frozen=True)
@@ -345,7 +355,7 @@ class ClipSchedule:
         if self.starts[0] != 0 or list(self.starts) != sorted(set(self.starts)):
             raise ConfigError("schedule.starts must begin at 0 and increase strictly")
         for i, lim in enumerate(self.limits):
-            _check_range(f"schedule.limits[{i}]", lim, 0.0, 1.0, lo_open=True)
+            _check_range(f"schedule.limits[{i}]", lim, 0.0, MAX_CLIP_LIMIT, lo_open=True)
 
     def limit(self, epoch: int) -> float:
         """The clip limit [m per policy step] in force at ``epoch``."""

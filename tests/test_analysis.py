@@ -66,7 +66,7 @@ def test_analyze_at_another_clip_limit(tiny_run, tmp_path):
     # workspace box, 1 cm steps do not
     assert tight[0].clamped_fraction < wide[0].clamped_fraction
     assert tight[0].q0 == wide[0].q0  # the critic of the same first action
-    with pytest.raises(ValueError, match="clip_limit"):
+    with pytest.raises(ValueError, match="clip limit"):
         analyze_run(run, episodes=1, clip_limit=1.5)
 
 

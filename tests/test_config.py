@@ -12,7 +12,11 @@ from anthro_stack.config import (
     load_controller_config,
     load_toml,
 )
+from anthro_stack.control.ik import IKOptions
+from anthro_stack.envs.tasks.base import TaskConfig
 from anthro_stack.paths import controller_config_path
+from anthro_stack.sim.scene import SceneConfig
+from anthro_stack.targets.can.protocol import MotorRanges
 
 
 def test_shipped_config_loads():
@@ -78,3 +82,22 @@ def test_a_toml_syntax_error_names_the_file_once(tmp_path):
     with pytest.raises(ConfigError) as info:
         load_train_config(bad)
     assert str(info.value).count(str(bad)) == 1
+
+
+@pytest.mark.parametrize(
+    ("make", "message"),
+    [
+        (lambda: SceneConfig(cube_mass=0.0),
+         r"SceneConfig.cube_mass=0.0 is out of range; valid: \(0.0, 10.0\]"),
+        (lambda: TaskConfig(distance_threshold=0.6),
+         r"TaskConfig.distance_threshold=0.6 is out of range"),
+        (lambda: MotorRanges(v_max=-1.0), r"MotorRanges.v_max=-1.0 is out of range"),
+        (lambda: IKOptions(max_iterations=0),
+         r"IKOptions.max_iterations=0 is out of range; valid: \[1, 100000\]"),
+    ],
+)  # fmt: skip
+def test_component_settings_declare_their_ranges_and_name_the_field(make, message):
+    """Settings outside the TOML loader (scene, task, motor encoding, IK solver) check their
+    ranges the same way as the loaded configs: one declared range per field, one message."""
+    with pytest.raises(ConfigError, match=message):
+        make()

@@ -42,7 +42,7 @@ import numpy as np
 import pinocchio as pin
 from numba import njit
 
-from anthro_stack.config import IKConfig
+from anthro_stack.config import IKConfig, check_ranges, ranged
 from anthro_stack.control.chain import Chain, dls_solve, is_rotation
 from anthro_stack.paths import urdf_path
 from anthro_stack.robot import ARM_JOINTS, EE_FRAME, HAND_JOINT, HOME_ARM
@@ -81,17 +81,17 @@ class IKOptions:
     """
 
     backend: str = "auto"
-    position_tolerance: float = 5e-4
-    orientation_tolerance: float = 5e-3
-    orientation_weight: float = 0.1
-    posture_gain: float = 0.05
-    damping: float = 1e-3
-    max_iterations: int = 40
-    max_restarts: int = 6
-    dt: float = 0.05
+    position_tolerance: float = ranged(5e-4, 0.0, 1.0, lo_open=True)
+    orientation_tolerance: float = ranged(5e-3, 0.0, math.pi, lo_open=True)
+    orientation_weight: float = ranged(0.1, 0.0, 100.0)
+    posture_gain: float = ranged(0.05, 0.0, 1.0)
+    damping: float = ranged(1e-3, 0.0, 10.0)
+    max_iterations: int = ranged(40, 1, 100_000)
+    max_restarts: int = ranged(6, 0, 1000)
+    dt: float = ranged(0.05, 0.0, 1.0, lo_open=True)
     seed: int = 0
     seed_library: bool = True
-    seed_distance: float = 0.05
+    seed_distance: float = ranged(0.05, 0.0, 10.0)
 
     @classmethod
     def from_config(cls, config: IKConfig) -> IKOptions:
@@ -107,14 +107,7 @@ class IKOptions:
     def __post_init__(self) -> None:
         if self.backend not in ("pinocchio", "placo", "auto"):
             raise ValueError(f"IKOptions.backend={self.backend!r}; valid: pinocchio, placo, auto")
-        for name in ("position_tolerance", "orientation_tolerance", "dt"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"IKOptions.{name} must be > 0, got {getattr(self, name)}")
-        for name in ("orientation_weight", "posture_gain", "damping"):
-            if not getattr(self, name) >= 0:
-                raise ValueError(f"IKOptions.{name} must be >= 0, got {getattr(self, name)}")
-        if self.max_iterations < 1 or self.max_restarts < 0:
-            raise ValueError("IKOptions.max_iterations must be >= 1 and max_restarts >= 0")
+        check_ranges(self, "IKOptions")
 
 
 @dataclass(frozen=True)

@@ -31,7 +31,12 @@ import gymnasium as gym
 import numpy as np
 
 from anthro_stack.command import CommandLayer, start_pose
-from anthro_stack.config import ACTION_MODES, DEFAULT_CLIP_LIMIT, load_controller_config
+from anthro_stack.config import (
+    ACTION_MODES,
+    DEFAULT_CLIP_LIMIT,
+    check_clip_limit,
+    load_controller_config,
+)
 from anthro_stack.control.clearance import ObjectBox
 from anthro_stack.control.ik import ArmKinematics
 from anthro_stack.envs import perturb
@@ -129,9 +134,7 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
     # --- the clip schedule, set by the trainer between episodes ---------------------------
     def set_clip_limit(self, limit: float) -> None:
         """Action Clip Scaling: the limit [m per step] used from the next step on."""
-        if not (np.isfinite(limit) and 0 < limit <= 1.0):
-            raise ValueError(f"clip limit must be in (0, 1] m per step, got {limit}")
-        self.clip_limit = float(limit)
+        self.clip_limit = check_clip_limit(limit)
         if self.layer is not None:
             self.layer.set_clip_limit(self.clip_limit)
 

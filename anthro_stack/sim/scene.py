@@ -20,6 +20,7 @@ import numpy as np
 import pybullet as p
 from pybullet_utils.bullet_client import BulletClient
 
+from anthro_stack.config import check_ranges, ranged
 from anthro_stack.paths import urdf_path
 from anthro_stack.robot import ARM_JOINTS, HAND_JOINT, HOME_ARM, JOINTS
 
@@ -66,35 +67,19 @@ class SceneConfig:
             PyBullet links, e.g. to compare PyBullet's kinematics with Pinocchio's.
     """
 
-    time_step: float = 1.0 / 240.0
-    table_size: tuple[float, float] = (0.80, 1.00)
-    table_x_min: float = -0.15
-    cube_size: float = 0.05
-    cube_mass: float = 0.1
-    cube_friction: float = 0.6
-    table_friction: float = 0.5
-    table_height: float = 0.0
-    hand_holding_force: float = 150.0
+    time_step: float = ranged(1.0 / 240.0, 0.0, 0.05, lo_open=True)
+    table_size: tuple[float, float] = ranged((0.80, 1.00), 0.1, 5.0, n=2)
+    table_x_min: float = ranged(-0.15, -2.0, 2.0)
+    cube_size: float = ranged(0.05, 0.01, 0.1)
+    cube_mass: float = ranged(0.1, 0.0, 10.0, lo_open=True)
+    cube_friction: float = ranged(0.6, 0.0, 10.0)
+    table_friction: float = ranged(0.5, 0.0, 10.0)
+    table_height: float = ranged(0.0, -0.1, 0.1)
+    hand_holding_force: float = ranged(150.0, 1.0, 1e4)
     merge_fixed_links: bool = True
 
     def __post_init__(self) -> None:
-        if not 0 < self.time_step <= 0.05:
-            raise ValueError(f"SceneConfig.time_step must be in (0, 0.05] s, got {self.time_step}")
-        if not 0.01 <= self.cube_size <= 0.1:
-            raise ValueError(
-                f"SceneConfig.cube_size must be in [0.01, 0.1] m, got {self.cube_size}"
-            )
-        if not self.cube_mass > 0:
-            raise ValueError(f"SceneConfig.cube_mass must be > 0 kg, got {self.cube_mass}")
-        if not 1.0 <= self.hand_holding_force <= 1e4:
-            raise ValueError(
-                "SceneConfig.hand_holding_force must be in [1, 1e4] N, "
-                f"got {self.hand_holding_force}"
-            )
-        if not -0.1 <= self.table_height <= 0.1:
-            raise ValueError(
-                f"SceneConfig.table_height must be in [-0.1, 0.1] m, got {self.table_height}"
-            )
+        check_ranges(self, "SceneConfig")
 
 
 class Scene:

@@ -219,5 +219,8 @@ def test_the_grasp_squeezes_with_the_drive_not_with_the_holding_force():
 
 
 def test_hand_holding_force_is_range_checked():
-    with pytest.raises(ValueError, match=r"hand_holding_force must be in \[1, 1e4\] N"):
+    with pytest.raises(
+        ValueError,
+        match=r"SceneConfig.hand_holding_force=0.0 is out of range; valid: \[1.0, 10000.0\]",
+    ):
         SceneConfig(hand_holding_force=0.0)

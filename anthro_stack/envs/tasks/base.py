@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from anthro_stack.config import TaskRegionConfig
+from anthro_stack.config import ConfigError, TaskRegionConfig, check_ranges, ranged
 
 
 @dataclass(frozen=True)
@@ -20,14 +20,16 @@ class TaskConfig:
             is never satisfied at the start.
     """
 
-    distance_threshold: float = 0.05
-    min_goal_distance: float = 0.08
+    distance_threshold: float = ranged(0.05, 0.0, 0.5, lo_open=True)
+    min_goal_distance: float = ranged(0.08, 0.0, 1.0, lo_open=True)
 
     def __post_init__(self) -> None:
-        if not 0 < self.distance_threshold < 0.5:
-            raise ValueError("TaskConfig.distance_threshold must be in (0, 0.5) m")
+        check_ranges(self, "TaskConfig")
         if not self.min_goal_distance > self.distance_threshold:
-            raise ValueError("TaskConfig.min_goal_distance must exceed distance_threshold")
+            raise ConfigError(
+                f"TaskConfig.min_goal_distance={self.min_goal_distance} must exceed "
+                f"distance_threshold={self.distance_threshold}"
+            )
 
 
 def goal_distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:

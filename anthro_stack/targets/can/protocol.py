@@ -27,6 +27,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from anthro_stack.config import check_ranges, ranged
+
 ENABLE = bytes([0xFF] * 7 + [0xFC])
 DISABLE = bytes([0xFF] * 7 + [0xFD])
 SET_ZERO = bytes([0xFF] * 7 + [0xFE])
@@ -40,16 +42,14 @@ VELOCITY_BITS = 12
 class MotorRanges:
     """Encoding ranges of one motor model (firmware constants), SI units."""
 
-    p_max: float = 12.5
-    v_max: float = 30.0
-    kp_max: float = 500.0
-    kd_max: float = 5.0
-    t_max: float = 10.0
+    p_max: float = ranged(12.5, 0.0, 1e4, lo_open=True)  # [rad]
+    v_max: float = ranged(30.0, 0.0, 1e4, lo_open=True)  # [rad/s]
+    kp_max: float = ranged(500.0, 0.0, 1e5, lo_open=True)  # [N m/rad]
+    kd_max: float = ranged(5.0, 0.0, 1e4, lo_open=True)  # [N m s/rad]
+    t_max: float = ranged(10.0, 0.0, 1e4, lo_open=True)  # [N m]
 
     def __post_init__(self) -> None:
-        for name in ("p_max", "v_max", "kp_max", "kd_max", "t_max"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"MotorRanges.{name} must be > 0, got {getattr(self, name)}")
+        check_ranges(self, "MotorRanges")
 
 
 def quantization_step(lo: float, hi: float, bits: int) -> float:
