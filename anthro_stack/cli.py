@@ -234,11 +234,12 @@ def cmd_collect_expert(args: argparse.Namespace) -> int:
         seed=args.seed,
         command_state=args.command_state,
         workers=args.workers,
+        profile=args.randomize,
     )
     print(
         f"{args.task}: kept {kept} successful episodes of {attempted} "
         f"({100 * kept / attempted:.1f} % expert success), seeds {args.seed}..."
-        f"{args.seed + attempted - 1}, dataset under {args.out}"
+        f"{args.seed + attempted - 1}, profile {args.randomize}, dataset under {args.out}"
     )
     return 0
 
@@ -402,6 +403,12 @@ def build_parser() -> argparse.ArgumentParser:
         "--command-state",
         action="store_true",
         help="observations with the command layer's state (for presets with command_state)",
+    )
+    p.add_argument(
+        "--randomize",
+        default="nominal",
+        help="record under this perturbation profile (a name in controllers/randomization; "
+        "a dataset of its own, for presets with demo.recorded_profile)",
     )
     p.set_defaults(func=cmd_collect_expert)
 

@@ -52,7 +52,9 @@ def train_run(
     load_profile(cfg.randomization.profile)  # a bad profile fails here, not in a worker
     demos = None
     if cfg.demo.mode != "none":
-        e = load_expert_episodes(cfg.task, Path(datasets), cfg.command_state)
+        e = load_expert_episodes(
+            cfg.task, Path(datasets), cfg.command_state, cfg.demo.recorded_profile
+        )
         demos = Demonstrations(e.observation, e.achieved_goal, e.desired_goal, e.action)
     out = Path(out)
     if out.exists() and (out / "checkpoint.pt").exists() and not resume:

@@ -32,9 +32,12 @@ class DatasetError(ValueError):
     """A dataset that is missing, corrupt, or of another task/layout."""
 
 
-def dataset_id(task: str, command_state: bool = False) -> str:
-    """Minari id; observations with the command layer's state are another dataset."""
+def dataset_id(task: str, command_state: bool = False, profile: str = "nominal") -> str:
+    """Minari id; observations with the command layer's state, and episodes recorded under a
+    perturbation profile other than ``nominal``, are other datasets."""
     name = f"{task}-command-state" if command_state else task
+    if profile != "nominal":
+        name = f"{name}-{profile}"
     return f"anthro/{name}/expert-v{LAYOUT_VERSION}"
 
 
@@ -96,15 +99,15 @@ def run_expert_episode(
 _WORKER: tuple[gym.Env, ScriptedExpert] | None = None
 
 
-def _make_expert(task: str, command_state: bool) -> tuple[gym.Env, ScriptedExpert]:
-    env = gym.make(ENV_IDS[task], command_state=command_state)
+def _make_expert(task: str, command_state: bool, profile: str) -> tuple[gym.Env, ScriptedExpert]:
+    env = gym.make(ENV_IDS[task], command_state=command_state, randomization=profile)
     expert = ScriptedExpert(task, clip_limit=env.unwrapped.clip_limit)  # type: ignore[attr-defined]
     return env, expert
 
 
-def _init_worker(task: str, command_state: bool) -> None:
+def _init_worker(task: str, command_state: bool, profile: str) -> None:
     global _WORKER
-    _WORKER = _make_expert(task, command_state)
+    _WORKER = _make_expert(task, command_state, profile)
 
 
 def _run_seed(ep_seed: int) -> tuple[int, tuple[Any, ...]]:
@@ -113,12 +116,13 @@ def _run_seed(ep_seed: int) -> tuple[int, tuple[Any, ...]]:
 
 
 def _episodes_in_seed_order(
-    task: str, command_state: bool, seeds: range, workers: int
+    task: str, command_state: bool, profile: str, seeds: range, workers: int
 ) -> Generator[tuple[int, tuple[Any, ...]], None, None]:
     """(seed, episode) for ``seeds`` in order; ``workers`` > 1 runs them in that many
-    processes (each episode is a function of its seed: every reset rebuilds the world)."""
+    processes (each episode is a function of its seed: every reset rebuilds the world and
+    draws the episode's perturbation from its seed)."""
     if workers <= 1:
-        env, expert = _make_expert(task, command_state)
+        env, expert = _make_expert(task, command_state, profile)
         try:
             for s in seeds:
                 yield s, run_expert_episode(env, expert, s)
@@ -126,7 +130,7 @@ def _episodes_in_seed_order(
             env.close()
         return
     ctx = mp.get_context("spawn")
-    with ctx.Pool(workers, _init_worker, (task, command_state)) as pool:
+    with ctx.Pool(workers, _init_worker, (task, command_state, profile)) as pool:
         yield from pool.imap(_run_seed, seeds, chunksize=2)
 
 
@@ -138,18 +142,29 @@ def collect_expert(
     max_attempts_factor: float = 2.0,
     command_state: bool = False,
     workers: int = 1,
+    profile: str = "nominal",
 ) -> tuple[int, int]:
     """Record ``episodes`` successful expert episodes; returns (kept, attempted).
 
     The kept episodes are the first successful ones in seed order from ``seed`` on, whatever
-    ``workers`` (processes running episodes side by side): the same dataset as a serial run."""
+    ``workers`` (processes running episodes side by side): the same dataset as a serial run.
+    ``profile``: a perturbation profile name (``controllers/randomization``); each episode
+    draws its perturbation from its seed, and the expert acts on what the robot perceives
+    (a dataset of its own, :func:`dataset_id`)."""
     from minari import create_dataset_from_buffers
     from minari.data_collector import EpisodeBuffer
+
+    from anthro_stack.randomization import load_profile
+
+    if Path(profile).suffix or load_profile(profile).name != profile:
+        raise ValueError(
+            f"profile {profile!r}: a dataset's profile is a name in controllers/randomization"
+        )
 
     buffers: list[EpisodeBuffer] = []
     attempted = 0
     limit = int(episodes * max_attempts_factor) + 10
-    run = _episodes_in_seed_order(task, command_state, range(seed, seed + limit), workers)
+    run = _episodes_in_seed_order(task, command_state, profile, range(seed, seed + limit), workers)
     with tqdm(total=episodes, desc=f"expert {task}", unit="ep") as bar:
         for ep_seed, (obs, actions, rewards, success) in run:
             attempted += 1
@@ -180,7 +195,7 @@ def collect_expert(
     with _minari_root(root):
         from minari import delete_dataset, list_local_datasets
 
-        ds_id = dataset_id(task, command_state)
+        ds_id = dataset_id(task, command_state, profile)
         if ds_id in list_local_datasets():
             delete_dataset(ds_id)
         create_dataset_from_buffers(
@@ -190,19 +205,21 @@ def collect_expert(
             eval_env=ENV_IDS[task],
             algorithm_name="anthro_stack.envs.expert.ScriptedExpert",
             description=f"Successful scripted-expert episodes of {ENV_IDS[task]} "
-            f"(observation layout v{LAYOUT_VERSION}), first seed {seed}.",
+            f"(observation layout v{LAYOUT_VERSION}), first seed {seed}, perturbation "
+            f"profile {profile}.",
             code_permalink="anthro_stack/envs/expert.py",
         )
     return len(buffers), attempted
 
 
 def load_expert_episodes(
-    task: str, root: Path = DEFAULT_ROOT, command_state: bool = False
+    task: str, root: Path = DEFAULT_ROOT, command_state: bool = False, profile: str = "nominal"
 ) -> ExpertEpisodes:
-    """Read a task's expert dataset; refuse a missing, corrupt or mismatched one."""
+    """Read a task's expert dataset (recorded under ``profile``); refuse a missing, corrupt or
+    mismatched one."""
     import minari
 
-    ds_id = dataset_id(task, command_state)
+    ds_id = dataset_id(task, command_state, profile)
     with _minari_root(root):
         try:
             ds = minari.load_dataset(ds_id)
@@ -210,7 +227,9 @@ def load_expert_episodes(
             raise DatasetError(
                 f"cannot load expert dataset {ds_id!r} from "
                 f"{Path(root).resolve()}: {exc}. Create it with "
-                f"`anthro-stack collect-expert --task {task}`"
+                f"`anthro-stack collect-expert --task {task}"
+                + ("" if profile == "nominal" else f" --randomize {profile}")
+                + "`"
             ) from exc
         env_id = ds.spec.env_spec.id if ds.spec.env_spec is not None else None
         if env_id != ENV_IDS[task]:

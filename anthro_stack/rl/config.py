@@ -159,12 +159,16 @@ class DemoConfig:
         recorded_clip_limit: clip limit the expert data were recorded with [m per step];
             demo actions are rescaled to the run's clip limit at epoch 0 (``a * recorded /
             limit``, clipped to [-1, 1]), so they keep their meaning in metres.
+        recorded_profile: the perturbation profile the expert data were recorded under (a
+            name in ``controllers/randomization``; ``anthro-stack collect-expert --randomize``):
+            which dataset the run loads.
         bc: the settings of mode "bc" (a preset's ``[demo.bc]`` table).
     """
 
     mode: str = "none"
     episodes: int = ranged(0, 0, 10_000_000)
     recorded_clip_limit: float = 0.5
+    recorded_profile: str = "nominal"
     bc: BCConfig = field(default_factory=BCConfig)
 
     def __post_init__(self) -> None:

@@ -57,3 +57,31 @@ def test_parallel_collection_writes_the_serial_dataset(tmp_path):
     np.testing.assert_array_equal(a.seeds, b.seeds)
     np.testing.assert_array_equal(a.observation, b.observation)
     np.testing.assert_array_equal(a.action, b.action)
+
+
+def test_a_profile_records_a_dataset_of_its_own(root, tmp_path):
+    """Episodes recorded under a perturbation profile: their own dataset id (the nominal one
+    stays), observations that differ from the nominal episodes of the same seeds (noise,
+    camera), a preset loads them by ``demo.recorded_profile``, and a profile path is refused
+    (a dataset is named by its profile)."""
+    import shutil
+
+    from anthro_stack.envs.dataset import dataset_id
+    from anthro_stack.envs.layout import LAYOUT_VERSION
+
+    assert dataset_id("push") == f"anthro/push/expert-v{LAYOUT_VERSION}"
+    assert (
+        dataset_id("push", profile="realistic") == f"anthro/push-realistic/expert-v{LAYOUT_VERSION}"
+    )
+    both = tmp_path / "both"
+    shutil.copytree(root, both)
+    kept, _ = collect_expert("push", 2, both, seed=1000, profile="realistic")
+    assert kept == 2
+    nominal = load_expert_episodes("push", both)
+    realistic = load_expert_episodes("push", both, profile="realistic")
+    assert realistic.observation.shape == nominal.observation.shape
+    assert not np.array_equal(realistic.observation[:, 0], nominal.observation[:, 0])
+    with pytest.raises(DatasetError, match="--randomize harsh"):
+        load_expert_episodes("push", both, profile="harsh")
+    with pytest.raises(ValueError, match="a name in controllers/randomization"):
+        collect_expert("push", 1, tmp_path / "x", profile="controllers/randomization/harsh.toml")
