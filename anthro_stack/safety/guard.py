@@ -85,7 +85,8 @@ class SafetyGuard:
 
     Args:
         target: the robot. limits: bounds of the written stream. config: timeouts.
-        rate_limit: False only for the paper's raw comparison path.
+        rate_limit: False only for the paper's raw comparison path (no rate limits and no
+            tracking reflex; feedback is still checked for finiteness and plausible bounds).
     """
 
     def __init__(
@@ -106,7 +107,13 @@ class SafetyGuard:
         self.plausible_lower = limits.lower - margin
         self.plausible_upper = limits.upper + margin
         arm, hand = config.max_tracking_error
-        self.max_tracking_error = np.array([arm] * (self.n - 1) + [hand])
+        # The tracking reflex judges a rate-limited stream, which the motors can follow. The raw
+        # path streams each IK solution as one jump, so the command leads the measured state by
+        # the whole step by design: there the reflex would stop the arm on its first action
+        # (it did, at bbd6c2e: 47 of 50 episodes of a trained policy froze at step 0).
+        self.max_tracking_error = (
+            np.array([arm] * (self.n - 1) + [hand]) if rate_limit else np.full(self.n, np.inf)
+        )
         for stop in (False, True):
             guard_kernel(
                 mid, zero, zero, mid, zero, True, self.plausible_lower, self.plausible_upper,

@@ -146,6 +146,26 @@ def test_raw_mode_passes_jumps_but_keeps_position_bounds():
     assert np.all(q <= LIM.upper) and q[0] == far[0]
 
 
+def test_raw_mode_has_no_tracking_reflex_a_lagging_arm_is_what_it_streams():
+    """The raw path streams each IK solution as one jump, so the measured state lags the
+    command by a whole step: that must not fault (at bbd6c2e it froze the raw trial's arm on
+    its first action). Feedback outside the plausible bounds still faults."""
+    target = KinematicTarget(Q0, DT)
+    guard = SafetyGuard(target, LIM, CFG.guard, rate_limit=False)
+    guard.start()
+    jump = Q0.copy()
+    jump[1] += 2.0 * CFG.guard.max_tracking_error[0]
+    for _ in range(3):
+        guard.feed()
+        assert guard.tick(jump).status is not Status.FAULT_FEEDBACK
+        target.q = Q0.copy()  # the motors have not caught up
+    assert guard.fault is None and target.commands[-1].position[1] == jump[1]
+    target.q = Q0.copy()
+    target.q[5] = LIM.upper[5] + 0.5
+    guard.feed()
+    assert guard.tick(jump).status is Status.FAULT_FEEDBACK and "implausible" in guard.fault
+
+
 def test_feedback_outside_the_limits_faults_naming_the_joint():
     """A well-formed state far outside a joint's limits cannot be true: fault at once, and the
     stream is not moved towards it."""
