@@ -98,18 +98,15 @@ def _load(run: Path, clip_limit: float | None) -> tuple[Any, Any, float, float, 
 
     state = load_checkpoint(Path(run) / "checkpoint.pt")
     cfg = from_dict(TrainConfig, migrate_config(json.loads(state["config"])))
+    epoch = int(state["epoch"])
+    limit = check_clip_limit(
+        cfg.schedule.limit(max(epoch - 1, 0)) if clip_limit is None else float(clip_limit)
+    )
     env = gym.make(ENV_IDS[cfg.task], **cfg.env_kwargs())
     assert env.spec is not None and env.spec.max_episode_steps, "registered with a time limit"
     gamma = discount(cfg.ddpg, env.spec.max_episode_steps)
     agent = make_agent(cfg, observation_size(cfg.task, cfg.command_state), 3, 4, gamma)
     agent.load_state_dict(state["agent"])
-    epoch = int(state["epoch"])
-    limit = cfg.schedule.limit(max(epoch - 1, 0)) if clip_limit is None else float(clip_limit)
-    try:
-        check_clip_limit(limit)
-    except ValueError:
-        env.close()
-        raise
     return env, agent, gamma, limit, cfg.schedule.mode
 
 

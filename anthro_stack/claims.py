@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from anthro_stack.plots import group_runs, read_progress, run_name
+from anthro_stack.plots import find_runs, group_runs, read_progress, run_name
 
 __all__ = ["ConfigClaims", "find_runs", "measure", "table"]
 
@@ -39,20 +39,6 @@ WINDOW = 5
 SPREAD_WINDOWS = ((90, 99), (100, 109), (110, 119))
 #: eval episodes per epoch (the paper's 50)
 EVAL_EPISODES = 50
-
-
-def find_runs(paths: Sequence[Path]) -> list[Path]:
-    """Runs among ``paths``: a folder with a ``progress.csv``, a copy of one (``*.csv``), or a
-    sweep folder (all its trials). Raises ``FileNotFoundError`` naming a path that is none."""
-    runs: list[Path] = []
-    for r in map(Path, paths):
-        if (r / "progress.csv").is_file() or (r.suffix == ".csv" and r.is_file()):
-            runs.append(r)
-        elif r.is_dir() and any(r.glob("*/progress.csv")):
-            runs.extend(sorted(p.parent for p in r.glob("*/progress.csv")))
-        else:
-            raise FileNotFoundError(f"{r} has no progress.csv (nor trial folders holding one)")
-    return runs
 
 
 @dataclass(frozen=True)

@@ -306,8 +306,7 @@ def cmd_analyze(args: argparse.Namespace) -> int:
 
 
 def cmd_plot(args: argparse.Namespace) -> int:
-    from anthro_stack.claims import find_runs
-    from anthro_stack.plots import plot_curves
+    from anthro_stack.plots import find_runs, plot_curves
 
     plot_curves(find_runs(args.runs), Path(args.out), title=args.title)
     print(f"wrote {args.out}")
@@ -315,8 +314,9 @@ def cmd_plot(args: argparse.Namespace) -> int:
 
 
 def cmd_claims(args: argparse.Namespace) -> int:
-    from anthro_stack.claims import find_runs, measure, table
+    from anthro_stack.claims import measure, table
     from anthro_stack.fileio import write_bytes_atomic
+    from anthro_stack.plots import find_runs
 
     text = table(measure(find_runs(args.runs), per_seed=args.per_seed))
     print(text, end="")

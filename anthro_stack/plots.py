@@ -6,6 +6,7 @@ import csv
 import json
 import re
 from collections import defaultdict
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -18,6 +19,30 @@ def progress_file(run: Path) -> Path:
     ``docs/results/*.csv`` files, named ``<config>_s<seed>.csv``)."""
     run = Path(run)
     return run if run.suffix == ".csv" else run / "progress.csv"
+
+
+def pretrain_file(run: Path) -> Path:
+    """A run's ``pretrain.json``; beside a copied ``X.csv``: ``X_pretrain.json``."""
+    run = Path(run)
+    return (
+        run.with_name(f"{run.stem}_pretrain.json")
+        if run.suffix == ".csv"
+        else run / "pretrain.json"
+    )
+
+
+def find_runs(paths: Sequence[Path | str]) -> list[Path]:
+    """Runs among ``paths``: a folder with a ``progress.csv``, a copy of one (``*.csv``), or a
+    sweep folder (all its trials). Raises ``FileNotFoundError`` naming a path that is none."""
+    runs: list[Path] = []
+    for r in map(Path, paths):
+        if progress_file(r).is_file():
+            runs.append(r)
+        elif r.is_dir() and any(r.glob("*/progress.csv")):
+            runs.extend(sorted(p.parent for p in r.glob("*/progress.csv")))
+        else:
+            raise FileNotFoundError(f"{r} has no progress.csv (nor trial folders holding one)")
+    return runs
 
 
 def run_name(run: Path) -> str:
@@ -39,12 +64,7 @@ def read_curve(run: Path) -> dict[str, np.ndarray]:
     demonstrations; beside a copied ``X.csv``: ``X_pretrain.json``), its evaluation comes first
     as epoch -1."""
     c = read_progress(run)
-    run = Path(run)
-    pre = (
-        run.with_name(f"{run.stem}_pretrain.json")
-        if run.suffix == ".csv"
-        else run / "pretrain.json"
-    )
+    pre = pretrain_file(run)
     if pre.is_file():
         rate = float(json.loads(pre.read_text()).get("success_rate", float("nan")))
         if np.isfinite(rate):

@@ -149,7 +149,8 @@ class RealTimeLoop:
                 f"{ticks_per_action}"
             )
         self.layer, self.dt, self.ticks_per_action = layer, dt, ticks_per_action
-        self.clock = TickClock(dt)
+        #: the last episode's clock (its overruns), set by :meth:`run`
+        self.clock: TickClock | None = None
 
     def run(
         self,
@@ -164,7 +165,7 @@ class RealTimeLoop:
         ``max_lateness``)."""
         with realtime():
             self.layer.start()
-            clock = self.clock = TickClock(self.dt)
+            self.clock = clock = TickClock(self.dt)
             start = clock.next_tick
             for k in range(ticks):
                 if act is not None and k % self.ticks_per_action == 0:

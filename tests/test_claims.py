@@ -8,8 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from anthro_stack.claims import find_runs, measure, seed_claims, table
+from anthro_stack.claims import measure, seed_claims, table
 from anthro_stack.cli import main
+from anthro_stack.plots import find_runs
 from tests.test_plots import fake_run
 
 
