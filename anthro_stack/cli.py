@@ -28,9 +28,13 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 
 def _default_policy(task: str) -> str:
+    """The policy `deploy`, `eval` and `robustness` use without --policy: the task's policy
+    trained under the `realistic` profile, which matches the nominally trained one on the
+    nominal scene and beats it under every profile and over the CAN mock rig
+    (docs/results/robustness.md)."""
     from anthro_stack.paths import data_dir
 
-    return str(data_dir("policies") / task)
+    return str(data_dir("policies") / f"{task}_realistic")
 
 
 def cmd_deploy(args: argparse.Namespace) -> int:
@@ -219,6 +223,8 @@ def cmd_info(args: argparse.Namespace) -> int:
     except FileNotFoundError:
         policies = []
     print(f"shipped policies: {', '.join(policies) if policies else 'none'}")
+    for task in ("push", "pick_and_place"):
+        print(f"  default for --task {task}: {_default_policy(task)}")
     return 0
 
 
@@ -490,7 +496,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="can-mock: over python-can's virtual bus to mock motors (real time)",
     )
     p.add_argument(
-        "--policy", default=None, help="policy folder (default: the shipped one) or 'expert'"
+        "--policy", default=None, help="policy folder (default: policies/<task>_realistic) or 'expert'"
     )
     p.add_argument("--episodes", type=int, default=10)
     p.add_argument("--seed", type=int, default=2_000_000, help="first reset seed")

@@ -61,6 +61,20 @@ def test_info_lists_presets_and_policies(capsys):
     assert "push_paper" in out and "shipped policies" in out
 
 
+def test_the_default_policy_of_each_task_is_shipped_and_trained_under_realistic():
+    import json
+    from pathlib import Path
+
+    from anthro_stack.cli import _default_policy
+
+    for task in ("push", "pick_and_place"):
+        folder = Path(_default_policy(task))
+        meta = json.loads((folder / "policy.json").read_text())
+        assert meta["task"] == task
+        profile = meta["training"]["config"]["randomization"]["profile"]
+        assert profile == "realistic", (folder, profile)
+
+
 def test_git_commit_is_a_short_hash_or_none():
     import re
 
