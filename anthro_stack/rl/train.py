@@ -30,7 +30,7 @@ import torch
 from tqdm import tqdm
 
 from anthro_stack.config import from_dict
-from anthro_stack.fileio import atomic_path
+from anthro_stack.fileio import atomic_path, write_bytes_atomic
 from anthro_stack.rl.collector import EpisodeJob, ProcessCollector, run_episode
 from anthro_stack.rl.config import TrainConfig, discount, migrate_config
 from anthro_stack.rl.ddpg import DDPG, cpu_bf16_flags
@@ -441,22 +441,18 @@ def train(
         if resume:
             trainer.load()
         else:
-            with open(out / "config.json", "w") as f:
-                json.dump(
-                    {
-                        "seed": seed,
-                        **cfg.to_dict(),
-                        "precision_resolved": trainer.agent.precision,
-                        "cpu_bf16_flags": cpu_bf16_flags(),
-                    },
-                    f,
-                    indent=2,
-                )
+            config = {
+                "seed": seed,
+                **cfg.to_dict(),
+                "precision_resolved": trainer.agent.precision,
+                "cpu_bf16_flags": cpu_bf16_flags(),
+            }
+            write_bytes_atomic(out / "config.json", json.dumps(config, indent=2).encode())
             t0 = time.perf_counter()
             pre = trainer.pretrain(progress)
             if cfg.demo.bc.pretrain_bc_steps or cfg.demo.bc.pretrain_critic_steps:
-                with open(out / "pretrain.json", "w") as f:
-                    json.dump({**pre, "wall_s": time.perf_counter() - t0}, f, indent=2)
+                pre = {**pre, "wall_s": time.perf_counter() - t0}
+                write_bytes_atomic(out / "pretrain.json", json.dumps(pre, indent=2).encode())
             # A checkpoint before epoch 0: a resume continues from here without pre-training
             # again, and ``loop.epochs = 0`` packages the pre-trained actor alone.
             trainer.save()
