@@ -496,7 +496,9 @@ def build_parser() -> argparse.ArgumentParser:
         help="can-mock: over python-can's virtual bus to mock motors (real time)",
     )
     p.add_argument(
-        "--policy", default=None, help="policy folder (default: policies/<task>_realistic) or 'expert'"
+        "--policy",
+        default=None,
+        help="policy folder (default: policies/<task>_realistic) or 'expert'",
     )
     p.add_argument("--episodes", type=int, default=10)
     p.add_argument("--seed", type=int, default=2_000_000, help="first reset seed")
