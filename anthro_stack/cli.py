@@ -342,6 +342,7 @@ BENCHES = {
     "hil-loop": "hil_loop",
     "train-throughput": "train_throughput",
     "runtime-latency": "runtime_latency",
+    "sweep": "sweep_overhead",
 }
 
 
