@@ -39,6 +39,8 @@ from anthro_stack.rl.her import Batch, EpisodeBuffer
 
 CHECKPOINT = "checkpoint.pt"
 PROGRESS = "progress.csv"
+#: the loop settings a resumed run may change (:meth:`Trainer.load`)
+RESUMABLE = ("epochs", "collector", "worker_timeout")
 CSV_FIELDS = (
     "epoch",
     "success_rate",
@@ -368,16 +370,19 @@ class Trainer:
     def load(self) -> None:
         path = self.out / CHECKPOINT
         state = load_checkpoint(path)
-        # The epoch budget is the one setting a resumed run may change (to train longer).
+        # A resumed run may change only RESUMABLE: the epoch budget (to train longer) and
+        # where its episodes run (the collector, at one update of policy lag for "process").
         # (a stored config in today's layout, fields added since at their defaults)
         stored = from_dict(TrainConfig, migrate_config(json.loads(state["config"])))
         saved = json.loads(json.dumps(stored.to_dict()))
         wanted = json.loads(json.dumps(self.cfg.to_dict()))
-        saved["loop"].pop("epochs", None)
-        wanted["loop"].pop("epochs", None)
+        for key in RESUMABLE:
+            saved["loop"].pop(key, None)
+            wanted["loop"].pop(key, None)
         if saved != wanted:
+            may = ", ".join(f"loop.{k}" for k in RESUMABLE)
             raise CheckpointError(
-                f"{path} was written with another config (only loop.epochs may differ on "
+                f"{path} was written with another config (only {may} may differ on "
                 "resume); refusing to resume"
             )
         self.agent.load_state_dict(state["agent"])

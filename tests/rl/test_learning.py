@@ -115,6 +115,17 @@ def test_resume_refuses_another_config(tmp_path: Path):
         train(other, make, tmp_path / "run", seed=0, resume=True, progress=False)
 
 
+def test_resume_may_move_the_episodes_to_the_process_collector(tmp_path: Path):
+    """Where episodes run may change on resume (to give a long run both cores); the run goes on
+    from its checkpoint with the next epoch."""
+    loop = dataclasses.replace(TINY.loop, epochs=1, episodes_per_epoch=2, eval_episodes=1)
+    cfg = dataclasses.replace(TINY, loop=loop)
+    train(cfg, make_point_reach, tmp_path / "run", seed=0, progress=False)
+    more = dataclasses.replace(cfg, loop=dataclasses.replace(loop, epochs=2, collector="process"))
+    rows = train(more, make_point_reach, tmp_path / "run", seed=0, resume=True, progress=False)
+    assert [r["epoch"] for r in rows] == [1]
+
+
 def point_reach_demos(episodes: int) -> Demonstrations:
     """A straight-to-the-goal expert on PointReach, recorded as demonstrations."""
     env = gym.make("TestPointReach-v0")
