@@ -53,12 +53,11 @@ def measure(
         train_run(cfg, 0, alone, datasets, progress=False)
         report(f"swept: {trials} trials of {config.stem} at once")
         swept = Path(tmp) / "sweep"
-        sweep([config], list(range(trials)), swept, epochs=epochs, datasets=datasets,
-              num_cpus=trials, report=report)  # fmt: skip
-        names = sorted(p.name for p in swept.iterdir() if (p / "progress.csv").is_file())
+        done = sweep([config], list(range(trials)), swept, epochs=epochs, datasets=datasets,
+                     num_cpus=trials, report=report)  # fmt: skip
         return {
             "alone": epoch_seconds(read_rows(alone)),
-            "swept": {n: epoch_seconds(read_rows(swept / n)) for n in names},
+            "swept": {n: epoch_seconds(read_rows(swept / n)) for n in sorted(done)},
         }
 
 

@@ -1,7 +1,7 @@
 """One-off diagnostic (#15): what a run's replay buffer holds to learn from, per block of its
 training episodes: the share of episodes that moved the cube at all (> 1 cm from where it
 started), that lifted it (> 2 cm above its start height, Pick-and-Place), and that ended with
-the cube at the episode's goal (within the tasks' 5 cm). Hindsight relabelling can only turn
+the cube at the episode's goal (within the tasks' success distance, ``TaskConfig``). Hindsight relabelling can only turn
 an episode into a lesson about the cube if the cube moved in it.
 
 Reads the run's ``buffer-*.npz`` (the ring buffer the checkpoint resumes from: at most
@@ -16,7 +16,10 @@ from pathlib import Path
 
 import numpy as np
 
-MOVED_M, LIFTED_M, SUCCESS_M = 0.01, 0.02, 0.05
+from anthro_stack.envs.tasks.base import TaskConfig
+
+MOVED_M, LIFTED_M = 0.01, 0.02
+SUCCESS_M = TaskConfig().distance_threshold
 
 
 def main() -> None:
