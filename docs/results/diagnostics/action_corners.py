@@ -23,10 +23,11 @@ def main() -> None:
     ws = load_controller_config().workspace
     lower, upper = np.array(ws.lower), np.array(ws.upper)
     bound = 1.0 if mode == "scale" else limit
+    steps = env.spec.max_episode_steps  # the registered time limit (analysis._load checks it)
     actions, hands = [], []
     for i in range(episodes):
         obs, _ = env.reset(seed=1_000_000 + i, options={"clip_limit": limit, "action_mode": mode})
-        for _ in range(150):
+        for _ in range(steps):
             a = agent.act(obs["observation"], obs["desired_goal"])
             actions.append(a)
             obs, *_ = env.step(a.astype(np.float32))
