@@ -1,29 +1,34 @@
 """One-off diagnostic (#13): what one DDPG gradient step of the paper's networks costs, and
 how much of it is matrix products (the train-throughput target's limit).
 
-On synthetic Push-shaped data (observation 25, goal 3, action 4; 200 episodes of 50 steps in
-the HER buffer), one torch thread, batch 256, 3 x 256 networks (DDPGConfig's defaults): per
-precision, the time of ``EpisodeBuffer.sample`` (with HER relabelling) and of ``DDPG.update``
-(critic and actor steps, best of 5 blocks of 100 after a warm-up); the share of the update in
-matrix products (torch.profiler's ``aten::addmm`` + ``aten::mm``, self time); and the same
-products' floor, each one of the update's shapes timed alone in that dtype.
-Usage: python update_split.py"""
+On synthetic data shaped like AnthroPush-v0's (its observation, goal and action sizes and
+episode length; 200 random episodes in the HER buffer, the env's own sparse reward), its
+discount (``rl.config.discount``), one torch thread, batch 256, 3 x 256 networks
+(DDPGConfig's defaults): per precision, the time of ``EpisodeBuffer.sample`` (with HER
+relabelling) and of ``DDPG.update`` (critic and actor steps, best of 5 blocks of 100 after a
+warm-up); the share of the update in matrix products (torch.profiler's ``aten::addmm`` +
+``aten::mm``, self time); and the same products' floor, each one of the update's shapes timed
+alone in that dtype. Usage: python update_split.py"""
 
 import time
 
+import gymnasium as gym
 import numpy as np
 import torch
 from torch.profiler import ProfilerActivity, profile
 
-from anthro_stack.rl.config import DDPGConfig, DemoConfig
+import anthro_stack.envs  # noqa: F401  (registers the env ids)
+from anthro_stack.rl.config import DDPGConfig, DemoConfig, discount
 from anthro_stack.rl.ddpg import DDPG, cpu_bf16_flags
 from anthro_stack.rl.her import EpisodeBuffer
 
-OBS, GOAL, ACT, BATCH = 25, 3, 4, 256
-
-
-def reward(ag: np.ndarray, g: np.ndarray, _info: object) -> np.ndarray:
-    return -(np.linalg.norm(ag - g, axis=-1) > 0.05).astype(np.float32)
+ENV = gym.make("AnthroPush-v0", disable_env_checker=True)
+OBS = ENV.observation_space["observation"].shape[0]
+GOAL = ENV.observation_space["desired_goal"].shape[0]
+ACT = ENV.action_space.shape[0]
+T = ENV.spec.max_episode_steps
+reward = ENV.unwrapped.compute_reward
+BATCH, EPISODES = 256, 200
 
 
 def best_ms(fn: object, number: int = 100, repeat: int = 5) -> float:
@@ -60,12 +65,12 @@ def matmul_floor_ms(dtype: torch.dtype) -> float:
 def main() -> None:
     torch.set_num_threads(1)
     rng = np.random.default_rng(0)
-    buf = EpisodeBuffer(200, 50, OBS)
+    buf = EpisodeBuffer(EPISODES, T, OBS, GOAL, ACT)
     buf.add(
-        rng.standard_normal((200, 51, OBS)).astype(np.float32),
-        rng.standard_normal((200, 51, GOAL)).astype(np.float32),
-        rng.standard_normal((200, 50, GOAL)).astype(np.float32),
-        rng.uniform(-1, 1, (200, 50, ACT)).astype(np.float32),
+        rng.standard_normal((EPISODES, T + 1, OBS)).astype(np.float32),
+        rng.standard_normal((EPISODES, T + 1, GOAL)).astype(np.float32),
+        rng.standard_normal((EPISODES, T, GOAL)).astype(np.float32),
+        rng.uniform(-1, 1, (EPISODES, T, ACT)).astype(np.float32),
     )
     print(f"torch {torch.__version__}, 1 thread, CPU bf16 flags: {cpu_bf16_flags() or 'none'}")
     for precision, dtype in (("fp32", torch.float32), ("bf16", torch.bfloat16)):
@@ -75,7 +80,8 @@ def main() -> None:
 def measure(
     precision: str, dtype: torch.dtype, buf: EpisodeBuffer, rng: np.random.Generator
 ) -> None:
-    agent = DDPG(OBS, GOAL, ACT, DDPGConfig(precision=precision), DemoConfig(), 0.98)
+    cfg = DDPGConfig(precision=precision)
+    agent = DDPG(OBS, GOAL, ACT, cfg, DemoConfig(), discount(cfg, T))
     agent.o_norm.update(buf.o.reshape(-1, OBS))
     agent.g_norm.update(buf.g.reshape(-1, GOAL))
     batch = buf.sample(BATCH, rng, reward, 0.8)
