@@ -142,6 +142,17 @@ class DDPG:
             return torch.autocast("cpu", dtype=torch.bfloat16)
         return contextlib.nullcontext()
 
+    def optimizer_step(self, opt: torch.optim.Optimizer, loss: torch.Tensor) -> None:
+        """``loss``'s gradient step with ``opt``. Under bf16 it also drops autocast's cached
+        casts: autocast keeps one bf16 copy of each trainable weight for the rest of its
+        context, so a later pass of the same update (the Q-filter's, AWR's advantages) would
+        otherwise read the weights from before this step, which fp32 never does."""
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+        if self.precision == "bf16":
+            torch.clear_autocast_cache()
+
     @property
     def normalizers_frozen(self) -> bool:
         """True once the input statistics must stay as they are (a frozen network reads them);
@@ -218,9 +229,7 @@ class DDPG:
             bc_loss = (mask * (pi_d - a_d).pow(2).sum(-1)).sum() / n
             actor_loss = actor_loss + self.demo.bc.bc_weight * bc_loss
         actor_loss = actor_loss + self.action_rate_loss(pi, batch)
-        self.actor_opt.zero_grad()
-        actor_loss.backward()
-        self.actor_opt.step()
+        self.optimizer_step(self.actor_opt, actor_loss)
         return {
             "critic_loss": critic_loss,
             "actor_loss": actor_loss.item(),
@@ -244,9 +253,7 @@ class DDPG:
             pi = self.actor(self.inputs(batch.o, batch.g))
             loss = (pi - torch.as_tensor(batch.a, dtype=torch.float32)).pow(2).sum(-1).mean()
             total = loss + self.action_rate_loss(pi, batch)
-        self.actor_opt.zero_grad()
-        total.backward()
-        self.actor_opt.step()
+        self.optimizer_step(self.actor_opt, total)
         return loss.item()
 
     def _critic_step(self, batch: Batch, x: torch.Tensor, a: torch.Tensor) -> tuple[float, float]:
@@ -259,9 +266,7 @@ class DDPG:
             y = y.clamp(-1.0 / (1.0 - self.gamma), 0.0)
         q = self.critic(x, a)
         critic_loss = (q - y).pow(2).mean()
-        self.critic_opt.zero_grad()
-        critic_loss.backward()
-        self.critic_opt.step()
+        self.optimizer_step(self.critic_opt, critic_loss)
         return critic_loss.item(), q.mean().item()
 
     @torch.no_grad()

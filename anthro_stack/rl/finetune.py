@@ -229,9 +229,7 @@ class FinetuneAgent(DDPG):
                 y = torch.where(torch.isnan(mc), y, torch.maximum(y, mc))
         q = self.critic(x, a)  # (K, B)
         critic_loss = (q - y.unsqueeze(0)).pow(2).mean(dim=1).sum()
-        self.critic_opt.zero_grad()
-        critic_loss.backward()
-        self.critic_opt.step()
+        self.optimizer_step(self.critic_opt, critic_loss)
         self.critic_steps += 1
         if self.ft.tau > 0:
             self._soft_update(self.critic, self.critic_target, self.ft.tau)
@@ -291,9 +289,7 @@ class FinetuneAgent(DDPG):
             actor_loss = actor_loss + weight * bc_loss
         actor_loss = actor_loss + self.action_rate_loss(pi, batch)
         if actor_loss.requires_grad:
-            self.actor_opt.zero_grad()
-            actor_loss.backward()
-            self.actor_opt.step()
+            self.optimizer_step(self.actor_opt, actor_loss)
             if self.ft.tau > 0:
                 self._soft_update(self.actor, self.actor_target, self.ft.tau)
         out.update(actor_loss=actor_loss.item(), bc_loss=bc_loss.item())

@@ -84,3 +84,41 @@ def test_the_collector_never_sees_a_learner():
         if isinstance(node, ast.ImportFrom) and node.module is not None
     }
     assert not imported & {"anthro_stack.rl.ddpg", "anthro_stack.rl.finetune"}
+
+
+@pytest.mark.parametrize("precision", ["fp32", "bf16"])
+def test_the_q_filter_reads_the_critic_after_its_step(precision):
+    """In one update the critic steps first, then the actor's Q-filter compares Q(demo action)
+    with Q(actor's action) on the stepped critic, in bf16 as in fp32 (autocast caches a
+    weight's cast for its whole context; the step must not leave a stale one behind)."""
+    from anthro_stack.rl.her import Batch
+
+    rng = np.random.default_rng(3)
+    bc = dataclasses.replace(DemoConfig().bc, q_filter=True, q_normalize=False, bc_weight=1.0)
+    demo_cfg = dataclasses.replace(DemoConfig(), bc=bc)
+    # a large critic step, so the masks of the critic before and after it differ
+    cfg = DDPGConfig(precision=precision, hidden=32, layers=2, lr_critic=0.3)
+    agent = _fed(DDPG(3, 3, 4, cfg, demo_cfg, 0.98), rng)
+
+    def batch(n: int) -> Batch:
+        return Batch(rng.normal(size=(n, 3)), rng.normal(size=(n, 3)),
+                     rng.uniform(-1, 1, (n, 4)), -rng.integers(0, 2, n).astype(float),
+                     rng.normal(size=(n, 3)))  # fmt: skip
+
+    b, demo = batch(64), batch(64)
+    before = agent.critic.state_dict()
+    before = {k: v.clone() for k, v in before.items()}
+    x_d = agent.inputs(demo.o, demo.g)
+    a_d = torch.as_tensor(demo.a, dtype=torch.float32)
+    with torch.no_grad(), agent.autocast():
+        pi_d = agent.actor(x_d)  # the actor steps last: this is its output during the update
+    stats = agent.update(b, demo)
+
+    def bc_loss() -> float:
+        with torch.no_grad(), agent.autocast():
+            mask = (agent.critic(x_d, a_d) > agent.critic(x_d, pi_d)).float()
+        return float((mask * (pi_d - a_d).pow(2).sum(-1)).sum() / len(a_d))
+
+    assert stats["bc_loss"] == pytest.approx(bc_loss(), rel=1e-5)
+    agent.critic.load_state_dict(before)  # the mask of the critic before its step differs
+    assert stats["bc_loss"] != pytest.approx(bc_loss(), rel=1e-5)
