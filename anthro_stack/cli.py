@@ -260,6 +260,8 @@ def cmd_train(args: argparse.Namespace) -> int:
     if args.collector is not None:
         loop = dataclasses.replace(cfg.loop, collector=args.collector)
         cfg = dataclasses.replace(cfg, loop=loop)
+    if args.precision is not None:
+        cfg = dataclasses.replace(cfg, ddpg=dataclasses.replace(cfg.ddpg, precision=args.precision))
     rows = train_run(cfg, args.seed, Path(args.out), Path(args.datasets), resume=args.resume)
     if rows:
         print(f"last epoch {int(rows[-1]['epoch'])}: eval success {rows[-1]['success_rate']:.2f}")
@@ -431,6 +433,13 @@ def build_parser() -> argparse.ArgumentParser:
         choices=("serial", "process"),
         default=None,
         help="override loop.collector (process: episodes in a second process during updates)",
+    )
+    p.add_argument(
+        "--precision",
+        choices=("fp32", "bf16", "auto"),
+        default=None,
+        help="override ddpg.precision (bf16: gradient steps under bf16 autocast; auto: bf16 "
+        "where the CPU has bf16 matrix units)",
     )
     p.add_argument("--resume", action="store_true", help="continue the run in --out")
     p.add_argument("--datasets", default="datasets", help="expert dataset root")

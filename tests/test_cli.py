@@ -55,6 +55,19 @@ def test_train_refuses_an_existing_run(capsys, tmp_path):
     assert "--resume" in capsys.readouterr().err
 
 
+def test_train_overrides_reach_the_run_config(monkeypatch, tmp_path):
+    seen = []
+    monkeypatch.setattr("anthro_stack.runs.train_run", lambda cfg, *a, **k: seen.append(cfg))
+    cfg = "controllers/training/push_paper_no_expert.toml"
+    args = ["--config", cfg, "--out", str(tmp_path), "--epochs", "3"]
+    assert main(["train", *args, "--collector", "process", "--precision", "bf16"]) == 0
+    assert (seen[0].loop.epochs, seen[0].loop.collector, seen[0].ddpg.precision) == (
+        3, "process", "bf16",
+    )  # fmt: skip
+    assert main(["train", *args]) == 0
+    assert (seen[1].loop.collector, seen[1].ddpg.precision) == ("serial", "fp32")
+
+
 def test_info_lists_presets_and_policies(capsys):
     assert main(["info"]) == 0
     out = capsys.readouterr().out
