@@ -316,7 +316,7 @@ def cmd_analyze(args: argparse.Namespace) -> int:
 def cmd_plot(args: argparse.Namespace) -> int:
     from anthro_stack.plots import find_runs, plot_curves
 
-    plot_curves(find_runs(args.runs), Path(args.out), title=args.title)
+    plot_curves(find_runs(args.runs), Path(args.out), title=args.title, metric=args.metric)
     print(f"wrote {args.out}")
     return 0
 
@@ -580,6 +580,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("runs", nargs="+", help="run folders; *_s<seed> are grouped")
     p.add_argument("--out", default="docs/results/fig3_success.png")
     p.add_argument("--title", default="eval success rate", help="figure title")
+    p.add_argument(
+        "--metric",
+        default="success_rate",
+        help="the progress CSV's column to draw (success_rate, critic_loss, q_mean, q_bias, "
+        "wall_s, ...)",
+    )
     p.set_defaults(func=cmd_plot)
 
     p = sub.add_parser(

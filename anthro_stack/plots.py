@@ -59,20 +59,24 @@ def read_progress(run: Path) -> dict[str, np.ndarray]:
     return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
 
 
-def read_curve(run: Path) -> dict[str, np.ndarray]:
-    """Epoch and eval success of a run; with a ``pretrain.json`` (pre-training on the
-    demonstrations; beside a copied ``X.csv``: ``X_pretrain.json``), its evaluation comes first
-    as epoch -1."""
+def read_curve(run: Path, metric: str = "success_rate") -> dict[str, np.ndarray]:
+    """Epoch and ``metric`` (a column of the run's progress CSV; default the eval success) of a
+    run. For the success rate, with a ``pretrain.json`` (pre-training on the demonstrations;
+    beside a copied ``X.csv``: ``X_pretrain.json``), its evaluation comes first as epoch -1."""
     c = read_progress(run)
+    if metric not in c:
+        raise ValueError(
+            f"{progress_file(run)} has no column {metric!r}; valid: {', '.join(sorted(c))}"
+        )
     pre = pretrain_file(run)
-    if pre.is_file():
+    if metric == "success_rate" and pre.is_file():
         rate = float(json.loads(pre.read_text()).get("success_rate", float("nan")))
         if np.isfinite(rate):
             return {
                 "epoch": np.r_[-1.0, c["epoch"]],
                 "success_rate": np.r_[rate, c["success_rate"]],
             }
-    return {"epoch": c["epoch"], "success_rate": c["success_rate"]}
+    return {"epoch": c["epoch"], metric: c[metric]}
 
 
 def group_runs(runs: list[Path]) -> dict[str, list[Path]]:
@@ -83,10 +87,12 @@ def group_runs(runs: list[Path]) -> dict[str, list[Path]]:
     return dict(groups)
 
 
-def plot_curves(runs: list[Path], out: Path, title: str = "eval success rate") -> None:
+def plot_curves(
+    runs: list[Path], out: Path, title: str = "eval success rate", metric: str = "success_rate"
+) -> None:
     """Per configuration: each seed as a thin dashed line, the median over the epochs that all
     its seeds reached as a thick line with the min-max band (one legend entry per
-    configuration)."""
+    configuration). ``metric``: the progress CSV's column to draw (default the eval success)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -94,12 +100,12 @@ def plot_curves(runs: list[Path], out: Path, title: str = "eval success rate") -
 
     fig, ax = plt.subplots(figsize=(10, 4.5))
     for i, (name, members) in enumerate(sorted(group_runs(runs).items())):
-        curves = [read_curve(m) for m in members]
+        curves = [read_curve(m, metric) for m in members]
         if len(members) > 1:
             for c in curves:
                 ax.plot(
                     c["epoch"],
-                    c["success_rate"],
+                    c[metric],
                     color=f"C{i}",
                     lw=0.8,
                     alpha=0.7,
@@ -108,7 +114,7 @@ def plot_curves(runs: list[Path], out: Path, title: str = "eval success rate") -
         # the epochs every seed reached (by value: a seed may lack the pre-training point)
         ep = np.array(sorted(set.intersection(*(set(c["epoch"].tolist()) for c in curves))))
         S = np.array(
-            [[dict(zip(c["epoch"], c["success_rate"], strict=True))[e] for e in ep] for c in curves]
+            [[dict(zip(c["epoch"], c[metric], strict=True))[e] for e in ep] for c in curves]
         )
         ax.plot(
             ep,
@@ -119,10 +125,14 @@ def plot_curves(runs: list[Path], out: Path, title: str = "eval success rate") -
         )
         if len(members) > 1:
             ax.fill_between(ep, S.min(axis=0), S.max(axis=0), color=f"C{i}", alpha=0.2)
-    ax.axhline(0.9, color="0.4", lw=0.8, ls=":")
-    ax.set_xlabel("epoch (100 episodes; -1: after pre-training on the demonstrations)")
-    ax.set_ylabel("success rate (50 eval episodes)")
-    ax.set_ylim(-0.02, 1.02)
+    if metric == "success_rate":
+        ax.axhline(0.9, color="0.4", lw=0.8, ls=":")
+        ax.set_xlabel("epoch (100 episodes; -1: after pre-training on the demonstrations)")
+        ax.set_ylabel("success rate (50 eval episodes)")
+        ax.set_ylim(-0.02, 1.02)
+    else:
+        ax.set_xlabel("epoch (100 episodes)")
+        ax.set_ylabel(metric)
     ax.grid(alpha=0.3)
     # outside the axes: the curves run to the right edge; thin dashed lines are single seeds
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), title="median, range")
