@@ -579,7 +579,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("kind", choices=["curves"])
     p.add_argument("runs", nargs="+", help="run folders; *_s<seed> are grouped")
     p.add_argument("--out", default="docs/results/fig3_success.png")
-    p.add_argument("--title", default="eval success rate", help="figure title")
+    p.add_argument("--title", default=None, help="figure title (default: what is drawn)")
     p.add_argument(
         "--metric",
         default="success_rate",

@@ -88,11 +88,12 @@ def group_runs(runs: list[Path]) -> dict[str, list[Path]]:
 
 
 def plot_curves(
-    runs: list[Path], out: Path, title: str = "eval success rate", metric: str = "success_rate"
+    runs: list[Path], out: Path, title: str | None = None, metric: str = "success_rate"
 ) -> None:
     """Per configuration: each seed as a thin dashed line, the median over the epochs that all
     its seeds reached as a thick line with the min-max band (one legend entry per
-    configuration). ``metric``: the progress CSV's column to draw (default the eval success)."""
+    configuration). ``metric``: the progress CSV's column to draw (default the eval success);
+    ``title`` defaults to what is drawn."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -136,6 +137,8 @@ def plot_curves(
     ax.grid(alpha=0.3)
     # outside the axes: the curves run to the right edge; thin dashed lines are single seeds
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), title="median, range")
+    if title is None:
+        title = "eval success rate" if metric == "success_rate" else f"{metric} per epoch"
     ax.set_title(title)
     fig.tight_layout()
     with atomic_path(out) as tmp:
