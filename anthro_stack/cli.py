@@ -251,17 +251,12 @@ def cmd_collect_expert(args: argparse.Namespace) -> int:
 
 
 def cmd_train(args: argparse.Namespace) -> int:
-    import dataclasses
-
     from anthro_stack.rl.config import load_train_config
-    from anthro_stack.runs import train_run, with_epochs
+    from anthro_stack.runs import train_run, with_overrides
 
-    cfg = with_epochs(load_train_config(Path(args.config)), args.epochs)
-    if args.collector is not None:
-        loop = dataclasses.replace(cfg.loop, collector=args.collector)
-        cfg = dataclasses.replace(cfg, loop=loop)
-    if args.precision is not None:
-        cfg = dataclasses.replace(cfg, ddpg=dataclasses.replace(cfg.ddpg, precision=args.precision))
+    cfg = with_overrides(
+        load_train_config(Path(args.config)), args.epochs, args.collector, args.precision
+    )
     rows = train_run(cfg, args.seed, Path(args.out), Path(args.datasets), resume=args.resume)
     if rows:
         print(f"last epoch {int(rows[-1]['epoch'])}: eval success {rows[-1]['success_rate']:.2f}")

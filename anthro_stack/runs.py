@@ -63,10 +63,21 @@ def train_run(
     return train(cfg, make_env, out, seed, demos, resume=resume, progress=progress)
 
 
-def with_epochs(cfg: TrainConfig, epochs: int | None) -> TrainConfig:
-    if epochs is None:
-        return cfg
-    return dataclasses.replace(cfg, loop=dataclasses.replace(cfg.loop, epochs=epochs))
+def with_overrides(
+    cfg: TrainConfig,
+    epochs: int | None = None,
+    collector: str | None = None,
+    precision: str | None = None,
+) -> TrainConfig:
+    """``cfg`` with the command line's overrides (None: the preset's value): ``loop.epochs``,
+    ``loop.collector`` and ``ddpg.precision``."""
+    if epochs is not None:
+        cfg = dataclasses.replace(cfg, loop=dataclasses.replace(cfg.loop, epochs=epochs))
+    if collector is not None:
+        cfg = dataclasses.replace(cfg, loop=dataclasses.replace(cfg.loop, collector=collector))
+    if precision is not None:
+        cfg = dataclasses.replace(cfg, ddpg=dataclasses.replace(cfg.ddpg, precision=precision))
+    return cfg
 
 
 @dataclass(frozen=True)
@@ -120,7 +131,7 @@ def run_trial(
     with open(out / "attempts.log", "a") as f:
         what = "resume" if resume else "start"
         f.write(f"{time.time():.3f} pid {os.getpid()} {what} nice {os.nice(0)}\n")
-    cfg = with_epochs(load_train_config(Path(config)), epochs)
+    cfg = with_overrides(load_train_config(Path(config)), epochs=epochs)
     train_run(cfg, seed, out, Path(datasets), resume=resume, progress=False)
     rows = read_rows(out)
     return {"epochs": len(rows), "success_rate": rows[-1]["success_rate"] if rows else -1.0}

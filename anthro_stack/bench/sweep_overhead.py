@@ -44,9 +44,9 @@ def measure(
     """Seconds per epoch alone (``"alone"``) and per swept trial (``"swept"``: by trial name),
     as the module docstring describes."""
     from anthro_stack.rl.config import load_train_config
-    from anthro_stack.runs import read_rows, sweep, train_run, with_epochs
+    from anthro_stack.runs import read_rows, sweep, train_run, with_overrides
 
-    cfg = with_epochs(load_train_config(config), epochs)
+    cfg = with_overrides(load_train_config(config), epochs=epochs)
     with tempfile.TemporaryDirectory(prefix="bench-sweep-") as tmp:
         alone = Path(tmp) / "alone"
         report(f"alone: {config.stem}, seed 0, {epochs} epochs")

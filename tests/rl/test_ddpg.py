@@ -106,8 +106,7 @@ def test_the_q_filter_reads_the_critic_after_its_step(precision):
                      rng.normal(size=(n, 3)))  # fmt: skip
 
     b, demo = batch(64), batch(64)
-    before = agent.critic.state_dict()
-    before = {k: v.clone() for k, v in before.items()}
+    before = {k: v.clone() for k, v in agent.critic.state_dict().items()}
     x_d = agent.inputs(demo.o, demo.g)
     a_d = torch.as_tensor(demo.a, dtype=torch.float32)
     with torch.no_grad(), agent.autocast():
