@@ -327,13 +327,38 @@ class CommandLayer:
         return status
 
     def step(self, action: np.ndarray, obj: ObjectBox | None = None) -> StepReport:
-        """``act`` then one policy period of ticks; the report carries the worst status."""
+        """``act`` then one policy period of ticks; the report carries the worst status.
+
+        Where the guard can stream (:meth:`SafetyGuard.stream`: a target with compiled I/O),
+        the ticks that sample a plan Ruckig already computed go to it in one compiled call;
+        the first tick of each plan, and any tick the guard would change, run as
+        :meth:`tick`. The written stream is the same bit for bit."""
         report = self.act(action, obj)
         worst = report.status
-        for _ in range(self.config.rates.ticks_per_action):
+        ticks = self.config.rates.ticks_per_action
+        done = 0
+        stream = not self.raw and self.guard.can_stream()
+        while done < ticks:
             worst = max(worst, self.tick())
+            done += 1
+            if stream and done < ticks:
+                streamed, status = self._stream_ticks(ticks - done)
+                done += streamed
+                worst = max(worst, status)
         report.status = Status(worst)
         return report
+
+    def _stream_ticks(self, count: int) -> tuple[int, Status]:
+        """Up to ``count`` ticks through the guard's compiled stream while the trajectory
+        samples its current plan; returns (ticks done, their worst status)."""
+        wishes = self.trajectory.samples(count)
+        if wishes is None:
+            return 0, Status.OK
+        streamed = self.guard.stream(wishes)
+        if streamed.command is not None:
+            self.trajectory.advance(streamed.ticks)
+            self.written = streamed.command
+        return streamed.ticks, streamed.status
 
     def estop(self) -> None:
         self.guard.estop()

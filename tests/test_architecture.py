@@ -114,3 +114,33 @@ def test_only_the_guard_writes_to_targets():
                     # no command layer): it measures what the command layer costs.
                     offenders.append(f"{rel}:{node.lineno}")
     assert not offenders, offenders
+
+
+#: The compiled twin of a target write, and who may call each piece: the guard's tick loop
+#: (safety/limits.py's stream_kernel, called by the guard alone) calls the target's compiled
+#: write; only the PyBullet target's write drives the scene's compiled motor targets.
+COMPILED_WRITERS = {
+    "stream_write": {"safety/limits.py"},
+    "stream_kernel": {"safety/guard.py"},
+    "stream_drive": {"targets/pybullet.py"},
+    "stream_step": {"targets/pybullet.py"},
+}
+
+
+def test_only_the_guard_writes_through_the_compiled_stream():
+    offenders = []
+    for path in ROOT.rglob("*.py"):
+        rel = path.relative_to(ROOT).as_posix()
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Call):
+                f = node.func
+                name = (
+                    f.id
+                    if isinstance(f, ast.Name)
+                    else f.attr
+                    if isinstance(f, ast.Attribute)
+                    else ""
+                )
+                if name in COMPILED_WRITERS and rel not in COMPILED_WRITERS[name]:
+                    offenders.append(f"{rel}:{node.lineno} {name}")
+    assert not offenders, offenders

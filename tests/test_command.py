@@ -11,6 +11,7 @@ from anthro_stack.command import CommandLayer
 from anthro_stack.config import load_controller_config
 from anthro_stack.robot import HOME_ARM
 from anthro_stack.targets.kinematic import KinematicTarget
+from anthro_stack.targets.pybullet import PyBulletTarget
 from anthro_stack.types import Status
 
 CFG = load_controller_config()
@@ -203,3 +204,70 @@ def test_planner_failure_becomes_a_guard_stop_not_an_exception(shared_kin, case)
     assert np.all(np.abs(V) <= lim.max_velocity * (1 + 1e-5))
     A = np.diff(V, axis=0)[1:] / DT
     assert np.all(np.abs(A) <= lim.max_acceleration * (1 + 1e-5))
+
+
+class _PythonTicksTarget(PyBulletTarget):
+    """The PyBullet target without its compiled stream: every tick through the guard's tick."""
+
+    def stream(self):
+        return None
+
+
+@settings(
+    max_examples=15, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(
+    seq=st.lists(
+        st.one_of(
+            st.lists(action_values, min_size=4, max_size=4),
+            st.sampled_from(["estop", "reset", "stall"]),
+        ),
+        min_size=1,
+        max_size=8,
+    ),
+    clip=st.sampled_from([0.05, 0.5]),
+)
+def test_the_compiled_stream_writes_what_the_python_ticks_write(shared_kin, seq, clip):
+    """The same actions, e-stops, resets and watchdog stalls on two PyBullet arms: one with
+    the guard's compiled stream, one with every tick in Python. Bit for bit the same stream,
+    reports, counters and measured states after every step."""
+    from anthro_stack.sim import Scene
+
+    runs = []
+    with Scene(with_cube=True) as s1, Scene(with_cube=True) as s2:
+        for scene, cls in ((s1, PyBulletTarget), (s2, _PythonTicksTarget)):
+            scene.reset_joints(Q0)
+            target = cls(scene)
+            layer = CommandLayer(target, CFG, kin=shared_kin, clip_limit=clip, action_mode="scale")
+            layer.start()
+            trace = []
+            for item in seq:
+                if item == "estop":
+                    layer.estop()
+                    report = layer.step(np.zeros(4))
+                elif item == "reset":
+                    layer.reset_estop()
+                    report = layer.step(np.zeros(4))
+                elif item == "stall":  # no action for longer than the watchdog's timeout
+                    for _ in range(int(CFG.guard.command_timeout / DT) + 3):
+                        layer.tick()
+                    report = None
+                else:
+                    report = layer.step(np.array(item))
+                state = target.read_state()
+                trace.append((
+                    None if report is None else (report.status, report.refused,
+                                                 report.action_clipped, report.clearance_clamped),
+                    layer.guard.q.tolist(), layer.guard.v.tolist(), layer.guard.a.tolist(),
+                    layer.written.position.tolist(), layer.written.timestamp,
+                    state.position.tolist(), state.velocity.tolist(), target.now(),
+                    layer.guard.fault, layer.guard.estopped,
+                ))  # fmt: skip
+            c = layer.guard.counters
+            runs.append((trace, c.ticks, c.modified_ticks, c.refused_inputs,
+                         c.stale_command_ticks, c.streamed_ticks))  # fmt: skip
+    streamed, python = runs
+    assert streamed[:-1] == python[:-1]
+    assert python[-1] == 0
+    if any(isinstance(item, list) and np.isfinite(item).all() for item in seq):
+        assert streamed[-1] > 0  # the stream did run, beside the Python ticks

@@ -81,6 +81,7 @@ class OnlineTrajectory:
         self.inp.target_velocity = zeros
         self.inp.target_acceleration = zeros
         self._stopping = False
+        self._sampling = False
 
     def set_target(self, position: np.ndarray) -> None:
         """Move to ``position`` and stop there (position interface)."""
@@ -90,6 +91,7 @@ class OnlineTrajectory:
             self.inp.target_velocity = [0.0] * self.n
             self._stopping = False
         self.inp.target_position = np.asarray(position, dtype=float).tolist()
+        self._sampling = False
 
     def stop(self) -> None:
         """Jerk-limited stop: the velocity interface with target velocity 0."""
@@ -97,6 +99,7 @@ class OnlineTrajectory:
         self.inp.control_interface = ControlInterface.Velocity
         self.inp.target_velocity = [0.0] * self.n
         self.inp.target_acceleration = [0.0] * self.n
+        self._sampling = False
 
     @property
     def position(self) -> np.ndarray:
@@ -137,7 +140,33 @@ class OnlineTrajectory:
             raise TrajectoryError(f"ruckig returned {result}")
         out = self.out
         out.pass_to_input(self.inp)
+        self._sampling = True
         return np.array(out.new_position)
+
+    def samples(self, count: int) -> np.ndarray | None:
+        """The positions the next ``count`` :meth:`step_position` calls return, shape
+        (count, n), without advancing: the plan Ruckig last computed, sampled at the times its
+        online update reaches them (bit for bit). None while the next step would plan anew
+        (after :meth:`reset`, :meth:`set_target` or :meth:`stop`, before a step)."""
+        if not self._sampling:
+            return None
+        at = self.out.trajectory.at_time
+        t, dt = self.out.time, self.dt
+        rows = []
+        for _ in range(count):
+            t += dt  # (the accumulation of Ruckig's update: its time, not k * dt)
+            rows.append(at(t)[0])
+        return np.array(rows)
+
+    def advance(self, count: int) -> None:
+        """:meth:`step_position` ``count`` times, discarding the positions (after they were
+        taken from :meth:`samples`)."""
+        update, inp, out = self.otg.update, self.inp, self.out
+        for _ in range(count):
+            result = update(inp, out)
+            if result is not _WORKING and result is not _FINISHED:
+                raise TrajectoryError(f"ruckig returned {result}")
+            out.pass_to_input(inp)
 
     def step(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Advance one control period; returns (position, velocity, acceleration)."""

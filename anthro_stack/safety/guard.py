@@ -47,6 +47,7 @@ from anthro_stack.safety.limits import (
     check_tracking,
     feedback_verdict,
     guard_kernel,
+    stream_kernel,
 )
 from anthro_stack.targets.base import Target, TargetError
 from anthro_stack.types import JointCommand, Status
@@ -69,11 +70,27 @@ class GuardTick(NamedTuple):
     modified: bool
 
 
+class StreamedTicks(NamedTuple):
+    """What one :meth:`SafetyGuard.stream` did.
+
+    Attributes:
+        ticks: the ticks written (each plain: status OK, the wish taken as it was).
+        status: OK, or FAULT_FEEDBACK if the last write failed (the fault is latched).
+        command: the last command written (the stream's state), None if no tick was.
+    """
+
+    ticks: int
+    status: Status
+    command: JointCommand | None
+
+
 @dataclass
 class GuardCounters:
     """What the guard did since start (for logs and tests)."""
 
     ticks: int = 0
+    #: of ``ticks``, those written by the compiled stream (:meth:`SafetyGuard.stream`)
+    streamed_ticks: int = 0
     modified_ticks: int = 0
     refused_inputs: int = 0
     stale_command_ticks: int = 0
@@ -273,6 +290,45 @@ class SafetyGuard:
                 self._latch(f"write failed: {exc}")
             status = Status.FAULT_FEEDBACK
         return GuardTick(status, command, modified)
+
+    def can_stream(self) -> bool:
+        """Whether :meth:`stream` can write now (the target offers compiled I/O, the stream
+        is rate-limited and running, nothing latched)."""
+        return (
+            self.started
+            and self.rate_limit
+            and not self.estopped
+            and self.fault is None
+            and self.target.stream() is not None
+        )
+
+    def stream(self, wishes: np.ndarray) -> StreamedTicks:
+        """Ticks towards the rows of ``wishes`` (k x n) in one compiled call, on the target's
+        compiled I/O (:meth:`Target.stream <anthro_stack.targets.base.Target.stream>`), for as
+        long as each is plain (:func:`~anthro_stack.safety.limits.stream_kernel`): the same
+        checks, limiter and writes as :meth:`tick` without its Python per tick. It stops at the
+        first tick that is not plain and leaves it to :meth:`tick`; 0 ticks where the target
+        offers no stream (:meth:`can_stream`)."""
+        data = self.target.stream() if self.can_stream() else None
+        if data is None:
+            return StreamedTicks(0, Status.OK, None)
+        ticks, q, v, a, written_at, failed = stream_kernel(
+            data, self.q, self.v, self.a,
+            np.ascontiguousarray(wishes, dtype=np.float64), self.last_feed,
+            self.config.command_timeout, self.plausible_lower, self.plausible_upper,
+            self.max_tracking_error, self.limits.packed, FRACTIONS, self.dt,
+            self.config.tolerance,
+        )  # fmt: skip
+        if not ticks:
+            return StreamedTicks(0, Status.OK, None)
+        self.q, self.v, self.a = q, v, a
+        self.counters.ticks += ticks
+        self.counters.streamed_ticks += ticks
+        command = JointCommand(q, v, a, written_at)
+        if failed:
+            self._latch("write failed: the physics server did not complete the tick")
+            return StreamedTicks(ticks, Status.FAULT_FEEDBACK, command)
+        return StreamedTicks(ticks, Status.OK, command)
 
     # --- helpers ----------------------------------------------------------------------------
     def _read_feedback(self, now: float) -> tuple[str | None, np.ndarray, np.ndarray]:

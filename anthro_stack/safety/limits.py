@@ -15,9 +15,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numba import njit
+
+from anthro_stack.targets.base import stream_now, stream_read, stream_write
 
 #: Candidate jerks per joint, as fractions of J (symmetric, includes 0 and +-1).
 FRACTIONS = np.linspace(-1.0, 1.0, 41)
@@ -379,3 +382,56 @@ def limit_rate(
         float(dt),
         float(tol),
     )
+
+
+@njit(cache=True)
+def stream_kernel(  # pragma: no cover - compiled
+    data: Any,
+    q: np.ndarray,
+    v: np.ndarray,
+    a: np.ndarray,
+    wishes: np.ndarray,
+    last_feed: float,
+    command_timeout: float,
+    plausible_lower: np.ndarray,
+    plausible_upper: np.ndarray,
+    max_tracking_error: np.ndarray,
+    packed: np.ndarray,
+    fractions: np.ndarray,
+    dt: float,
+    tol: float,
+) -> tuple[int, np.ndarray, np.ndarray, np.ndarray, float, bool]:
+    """The guard's rate-limited ticks towards the rows of ``wishes`` in one compiled call, on
+    a target's compiled I/O (:func:`~anthro_stack.targets.base.stream_read`, ``stream_write``
+    and ``stream_now`` on ``data``, what ``Target.stream`` returned), for as long as every
+    tick is *plain*: the watchdog fed, the feedback read and judged :data:`FEEDBACK_OK`, the
+    wish taken exactly by :func:`guard_kernel`. The first tick that is not is left unwritten,
+    for the guard's own tick to take, which judges it the same way (nothing physical happened
+    in between).
+
+    Returns:
+        (ticks, q, v, a, time, failed): the ticks written, the stream state after them, the
+        target's time at the last one, and whether its write failed (it is counted).
+    """
+    n = q.size
+    measured_q = np.empty(n)
+    measured_v = np.empty(n)
+    done, failed = 0, False
+    written_at = stream_now(data)
+    for k in range(wishes.shape[0]):
+        t = stream_now(data)
+        if t - last_feed > command_timeout or not stream_read(data, measured_q, measured_v):
+            break
+        q1, v1, a1, modified, verdict, _, refused = guard_kernel(
+            q, v, a, measured_q, measured_v, True, plausible_lower, plausible_upper,
+            max_tracking_error, wishes[k], False, packed, fractions, dt, tol, True,
+        )  # fmt: skip
+        if modified or refused or verdict != FEEDBACK_OK:
+            break
+        q, v, a = q1, v1, a1
+        done += 1
+        written_at = t
+        if not stream_write(data, q1, v1):
+            failed = True
+            break
+    return done, q, v, a, written_at, failed

@@ -15,14 +15,17 @@ import sys
 import time
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import pybullet as p
+from numba import njit
 from pybullet_utils.bullet_client import BulletClient
 
 from anthro_stack.config import check_ranges, ranged
 from anthro_stack.paths import urdf_path
 from anthro_stack.robot import ARM_JOINTS, HAND_JOINT, HOME_ARM, JOINTS
+from anthro_stack.sim import capi
 
 #: The hand's lead screw (:meth:`Scene.set_position_targets`): the pad is "at the nut" while it
 #: lags the nut by at most NUT_AT [m] in the way the nut drives it, "stalled" (on the cube) up to
@@ -31,6 +34,94 @@ NUT_AT = 0.0005
 NUT_STALL = 0.002
 #: PyBullet's position-motor gains (its defaults) for the drives this module sets itself [1]
 POSITION_GAIN, VELOCITY_GAIN = 0.1, 1.0
+
+# The lead screw's state (one array, shared by the Python path and compiled per-tick code):
+# the nut [m] (NaN: none yet), the way it last moved (+1 opening, -1 closing, 0 not yet) and the
+# pad's position at the last joint read [m] (NaN: none yet).
+_NUT, _NUT_DIR, _PAD = 0, 1, 2
+# Its constants: the nut's speed limit [m/s], the holding force and the drive's force [N].
+_SPEED, _HOLD, _DRIVE = 0, 1, 2
+
+
+@njit(cache=True)
+def hand_screw(  # pragma: no cover - compiled
+    screw: np.ndarray, constants: np.ndarray, command: float, dt: float
+) -> tuple[float, float]:
+    """One tick of the hand's lead screw (:meth:`Scene._hand_screw`): (the motor's target
+    [m], its force cap [N]) for the hand command ``command`` [m]; updates ``screw``."""
+    nut, way = screw[_NUT], screw[_NUT_DIR]
+    if nut != nut:  # NaN: no nut yet
+        nut, way = command, 0.0
+    reach = constants[_SPEED] * dt
+    step = min(max(command - nut, -reach), reach)
+    q = screw[_PAD]
+    lag = 0.0 if q != q else (nut - q) * way
+    if lag <= NUT_AT or step * way < 0.0:
+        if step != 0.0:
+            # within reach the nut is the command itself (exactly: its feed-forward applies)
+            nut = command if abs(command - nut) <= reach else nut + step
+            way = 1.0 if step > 0.0 else -1.0
+        force = constants[_HOLD]
+    elif lag <= NUT_STALL:
+        force = constants[_DRIVE]
+    else:
+        force = constants[_HOLD]
+    screw[_NUT], screw[_NUT_DIR] = nut, way
+    return nut, force
+
+
+class PositionStream(NamedTuple):
+    """What compiled per-tick code needs to read the joints and drive their position motors
+    through PyBullet's C API (:mod:`anthro_stack.sim.capi`), as :meth:`Scene.joint_states`,
+    :meth:`Scene.set_position_targets` and :meth:`Scene.step` do (:func:`stream_read`,
+    :func:`stream_drive`, :func:`stream_step`). The screw state is the scene's own array."""
+
+    handle: np.uint64
+    body: int
+    joints: np.ndarray  # int32, the 8 joints' PyBullet indices
+    q_index: np.ndarray  # int32, their position indices
+    u_index: np.ndarray  # int32, their velocity indices
+    force: np.ndarray  # the force caps (the hand's entry follows the screw)
+    kp: np.ndarray
+    kd: np.ndarray
+    screw: np.ndarray
+    screw_constants: np.ndarray
+    buffer: np.ndarray  # 9 float64: one b3JointSensorState
+    position: np.ndarray  # scratch: the targets written
+    velocity: np.ndarray  # scratch: the feed-forward velocities written
+
+
+@njit(cache=True)
+def stream_read(s: PositionStream, q: np.ndarray, qd: np.ndarray) -> bool:  # pragma: no cover
+    """:meth:`Scene.joint_states` into ``q``, ``qd``; False if the server did not answer."""
+    if not capi.read_joint_states(s.handle, s.body, s.joints, s.buffer, q, qd):
+        return False
+    s.screw[_PAD] = q[q.size - 1]
+    return True
+
+
+@njit(cache=True)
+def stream_drive(  # pragma: no cover - compiled
+    s: PositionStream, q: np.ndarray, qd: np.ndarray, dt: float
+) -> None:
+    """:meth:`Scene.set_position_targets` (the hand through its lead screw over ``dt``)."""
+    n = q.size
+    for k in range(n - 1):
+        s.position[k] = q[k]
+        s.velocity[k] = qd[k]
+    target, force = hand_screw(s.screw, s.screw_constants, q[n - 1], dt)
+    s.position[n - 1] = target
+    s.velocity[n - 1] = qd[n - 1] if target == q[n - 1] else 0.0
+    s.force[n - 1] = force
+    capi.set_position_targets(
+        s.handle, s.body, s.q_index, s.u_index, s.position, s.velocity, s.force, s.kp, s.kd
+    )
+
+
+@njit(cache=True)
+def stream_step(s: PositionStream) -> bool:  # pragma: no cover - compiled
+    """:meth:`Scene.step`; False if the server did not complete it."""
+    return capi.step_simulation(s.handle)
 
 
 @dataclass(frozen=True)
@@ -90,6 +181,11 @@ class Scene:
         self.with_cube = with_cube
         with _c_stdout_silenced():  # PyBullet prints argv[0] and its build time on connect
             self.client = BulletClient(connection_mode=p.DIRECT)
+            #: this server's C-API client for compiled per-tick code, None where
+            #: :mod:`anthro_stack.sim.capi` is unavailable (:meth:`position_stream`)
+            self.capi: int | None = capi.attach(self.client._client)
+        #: how many times the world was built (a :meth:`position_stream` is valid for one)
+        self.builds = 0
         self._build()
 
     def rebuild(self, config: SceneConfig | None = None) -> None:
@@ -153,14 +249,14 @@ class Scene:
         self.motor_force[hand] = max(self.effort[hand], config.hand_holding_force)
         self._hold_force = float(self.motor_force[hand])
         self._drive_force = float(self.effort[hand])
-        # the hand's position at the last joint_states() [m]; the lead screw's nut [m] and the
-        # way it last moved (+1 opening, -1 closing, 0 not yet)
-        self._hand_q = float("nan")
-        self._nut, self._nut_dir = float("nan"), 0.0
+        # the lead screw's state (see hand_screw), shared with compiled per-tick code
+        self._screw = np.array([np.nan, 0.0, np.nan])
+        self.builds += 1
         #: the URDF's velocity limits [rad/s, m/s]: the position motors' speed cap (see
         #: :meth:`engage_position_motors`)
         self.max_velocity = np.array([c.getJointInfo(self.robot, i)[11] for i in self.indices])
         self._hand_speed = float(self.max_velocity[hand])  # the nut's speed limit [m/s]
+        self._screw_constants = np.array([self._hand_speed, self._hold_force, self._drive_force])
         self._motor_force_list = self.motor_force.tolist()
         self._cid = c._client
         # per-joint gain lists by (position_gain, velocity_gain), built once
@@ -183,6 +279,46 @@ class Scene:
                 rollingFriction=0.0001,
             )
         self.reset_joints(np.array([*HOME_ARM, 0.0]))
+        if self.capi is not None and not self._sync_capi():
+            self.capi = None
+
+    def _sync_capi(self) -> bool:
+        """Tell the C-API client about the bodies just built; False if it cannot read them
+        as the Python module does (then the Python path is used)."""
+        assert self.capi is not None
+        if not capi.sync(self.capi):
+            return False
+        n = len(self.indices)
+        q, qd = np.zeros(n), np.zeros(n)
+        joints = np.array(self.indices, dtype=np.int32)
+        if not capi.read_joint_states(np.uint64(self.capi), self.robot, joints, np.zeros(9), q, qd):
+            return False
+        states = p.getJointStates(self.robot, self.indices, physicsClientId=self._cid)
+        return q.tolist() == [x[0] for x in states] and qd.tolist() == [x[1] for x in states]
+
+    def position_stream(self, position_gain: float, velocity_gain: float) -> PositionStream | None:
+        """The compiled twin of :meth:`joint_states`, :meth:`set_position_targets` and
+        :meth:`step` for this build of the scene (see :class:`PositionStream`), or None where
+        the C API is unavailable (:attr:`capi`). Valid until the next :meth:`rebuild`."""
+        if self.capi is None:
+            return None
+        n = len(self.indices)
+        info = [p.getJointInfo(self.robot, i, physicsClientId=self._cid) for i in self.indices]
+        return PositionStream(
+            handle=np.uint64(self.capi),
+            body=int(self.robot),
+            joints=np.array(self.indices, dtype=np.int32),
+            q_index=np.array([x[3] for x in info], dtype=np.int32),
+            u_index=np.array([x[4] for x in info], dtype=np.int32),
+            force=self.motor_force.copy(),
+            kp=np.full(n, float(position_gain)),
+            kd=np.full(n, float(velocity_gain)),
+            screw=self._screw,
+            screw_constants=self._screw_constants,
+            buffer=np.zeros(9),
+            position=np.zeros(n),
+            velocity=np.zeros(n),
+        )
 
     # --- joints -------------------------------------------------------------------------
     def reset_joints(self, q: np.ndarray, qd: np.ndarray | None = None) -> None:
@@ -197,7 +333,7 @@ class Scene:
         # functools.partial on every attribute access.
         states = p.getJointStates(self.robot, self.indices, physicsClientId=self._cid)
         q, qd, _, _ = zip(*states, strict=True)
-        self._hand_q = q[-1]
+        self._screw[_PAD] = q[-1]
         return np.array(q), np.array(qd)
 
     def set_position_targets(
@@ -247,10 +383,11 @@ class Scene:
         forward only while the nut is at the command. ``command`` None: the screw's motor gets
         no commands (limp firmware), and the nut, which cannot be backdriven, holds."""
         if command is None:
-            if self._nut != self._nut:  # no nut yet: it holds where the pad is
+            screw = self._screw
+            if screw[_NUT] != screw[_NUT]:  # no nut yet: it holds where the pad is
                 state = p.getJointState(self.robot, self.hand_index, physicsClientId=self._cid)
-                self._nut, self._nut_dir = float(state[0]), 0.0
-            return self._nut, 0.0, self._hold_force
+                screw[_NUT], screw[_NUT_DIR] = float(state[0]), 0.0
+            return float(screw[_NUT]), 0.0, self._hold_force
         target, force = self._hand_screw(command, dt)
         return target, (velocity if target == command else 0.0), force
 
@@ -291,22 +428,9 @@ class Scene:
         drive's force: the grasp's squeeze); beyond that a load has pushed it back (the nut
         stays; the holding force pulls the pad back to it). A command that turns back moves the
         nut whatever the lag (releasing). Before the first read the nut is where the pad was
-        engaged (:meth:`engage_position_motors`), or the first command."""
-        if self._nut != self._nut:  # NaN: no nut yet
-            self._nut, self._nut_dir = command, 0.0
-        reach = self._hand_speed * dt
-        step = min(max(command - self._nut, -reach), reach)
-        q = self._hand_q
-        lag = 0.0 if q != q else (self._nut - q) * self._nut_dir
-        if lag <= NUT_AT or step * self._nut_dir < 0.0:
-            if step != 0.0:
-                # within reach the nut is the command itself (exactly: its feed-forward applies)
-                self._nut = command if abs(command - self._nut) <= reach else self._nut + step
-                self._nut_dir = 1.0 if step > 0.0 else -1.0
-            return self._nut, self._hold_force
-        if lag <= NUT_STALL:
-            return self._nut, self._drive_force
-        return self._nut, self._hold_force
+        engaged (:meth:`engage_position_motors`), or the first command. (One compiled kernel,
+        :func:`hand_screw`, for this path and the compiled one.)"""
+        return hand_screw(self._screw, self._screw_constants, command, dt)
 
     def engage_position_motors(self, q: np.ndarray) -> None:
         """Switch the 8 joints to position motors holding ``q``, each capped at its URDF
@@ -317,7 +441,7 @@ class Scene:
         settable per joint) persists across later ``setJointMotorControlArray`` calls in the
         same mode, so the per-tick :meth:`set_position_targets` keeps it; a mode change (e.g.
         :meth:`release_motors`) drops it, so call this again after one."""
-        self._nut, self._nut_dir = float(q[-1]), 0.0
+        self._screw[_NUT], self._screw[_NUT_DIR] = float(q[-1]), 0.0
         for j, idx in enumerate(self.indices):
             p.setJointMotorControl2(
                 self.robot,
@@ -358,7 +482,7 @@ class Scene:
     def release_motors(self) -> None:
         """Zero-force velocity motors on every joint: the arm goes limp (the hand too: a
         torque-driven plant that keeps its screw calls :meth:`drive_hand` every tick)."""
-        self._nut, self._nut_dir = float("nan"), 0.0
+        self._screw[_NUT], self._screw[_NUT_DIR] = np.nan, 0.0
         for i in self.indices:
             self.client.setJointMotorControl2(self.robot, i, p.VELOCITY_CONTROL, force=0.0)
 

@@ -23,12 +23,38 @@ Only :class:`anthro_stack.safety.guard.SafetyGuard` calls :meth:`write`.
 from __future__ import annotations
 
 import abc
+from typing import Any
 
 from anthro_stack.types import JointCommand, JointState
 
 
 class TargetError(RuntimeError):
     """A target could not do what was asked (enable, disable, send)."""
+
+
+# The compiled per-tick I/O of a target, for the guard's compiled stream of plain ticks
+# (:meth:`anthro_stack.safety.guard.SafetyGuard.stream`). A target that offers one returns its
+# data from :meth:`Target.stream`, and implements these three functions for that data's type
+# with numba's ``overload`` (so the guard's loop compiles, and caches, against the target's
+# code without importing it). Each does what the target's method of the same role does, bit
+# for bit. The stream stands for a state the Python path would read fresh, with no faults and
+# no age: a target offers one only while that holds.
+
+
+def stream_read(data: Any, q: Any, qd: Any) -> bool:
+    """:meth:`Target.read_state` into ``q``, ``qd`` (False: no state, nothing written)."""
+    raise NotImplementedError("compiled only: a target implements it with numba's overload")
+
+
+def stream_write(data: Any, q: Any, qd: Any) -> bool:
+    """:meth:`Target.write` of position ``q`` with feed-forward velocity ``qd`` (False: the
+    write failed)."""
+    raise NotImplementedError("compiled only: a target implements it with numba's overload")
+
+
+def stream_now(data: Any) -> float:
+    """:meth:`Target.now`."""
+    raise NotImplementedError("compiled only: a target implements it with numba's overload")
 
 
 class Target(abc.ABC):
@@ -60,6 +86,12 @@ class Target(abc.ABC):
     def faults(self) -> tuple[str, ...]:
         """Current fault conditions; empty when healthy."""
         return ()
+
+    def stream(self) -> Any:
+        """The data of the compiled per-tick I/O (:func:`stream_read`, :func:`stream_write`,
+        :func:`stream_now`) while the target offers it, else None (the default: every tick
+        goes through the methods above)."""
+        return None
 
     def reset(self) -> None:  # noqa: B027  (a no-op is the right default for real hardware)
         """Prepare for a new episode (a simulated target whose world was rebuilt restarts

@@ -15,14 +15,24 @@ from __future__ import annotations
 
 import collections
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.extending import overload
 
 from anthro_stack.control.dynamics import InverseDynamics
 from anthro_stack.sim import Scene
 from anthro_stack.sim.motors import MitMotors
-from anthro_stack.sim.scene import POSITION_GAIN, VELOCITY_GAIN
+from anthro_stack.sim.scene import (
+    POSITION_GAIN,
+    VELOCITY_GAIN,
+    PositionStream,
+    stream_drive,
+    stream_read,
+    stream_step,
+)
+from anthro_stack.targets import base
 from anthro_stack.targets.base import Target, TargetError
 from anthro_stack.types import JointCommand, JointState
 
@@ -119,6 +129,47 @@ def _sense_state(  # pragma: no cover - compiled
     return qo, vo
 
 
+class _StreamData(NamedTuple):
+    scene: PositionStream
+    clock: np.ndarray  # the target's clock [s] and its control period [s] (the target's own)
+    steps: int  # physics steps per control tick
+
+
+def _is_stream_data(data: types.Type) -> bool:
+    return getattr(data, "instance_class", None) is _StreamData
+
+
+@overload(base.stream_read)
+def _stream_read(data, q, qd):
+    if _is_stream_data(data):
+        return lambda data, q, qd: stream_read(data.scene, q, qd)
+    return None
+
+
+@overload(base.stream_write)
+def _stream_write(data, q, qd):
+    if not _is_stream_data(data):
+        return None
+
+    def write(data, q, qd):
+        # PyBulletTarget.write on the nominal path: the targets, the physics steps, the clock
+        stream_drive(data.scene, q, qd, data.clock[1])
+        for _ in range(data.steps):
+            if not stream_step(data.scene):
+                return False
+        data.clock[0] += data.clock[1]
+        return True
+
+    return write
+
+
+@overload(base.stream_now)
+def _stream_now(data):
+    if _is_stream_data(data):
+        return lambda data: data.clock[0]
+    return None
+
+
 class PyBulletTarget(Target):
     """Drive ``scene``'s arm.
 
@@ -143,7 +194,10 @@ class PyBulletTarget(Target):
         self.dt = scene.config.time_step * physics_steps_per_tick
         self.position_gain = position_gain
         self.velocity_gain = velocity_gain
-        self.t = 0.0
+        # the clock [s] and the control period [s]: one array, shared with the compiled stream
+        self._clock = np.array([0.0, self.dt])
+        self._stream: _StreamData | None = None
+        self._stream_build = 0
         self.enabled = False
         #: if a list, every written command is appended (for plots of the written stream)
         self.log: list[JointCommand] | None = None
@@ -166,9 +220,19 @@ class PyBulletTarget(Target):
         #: per joint: the MIT gains were capped for stability (see anthro_stack.sim.motors)
         self.gains_capped: tuple[bool, ...] = ()
 
+    @property
+    def t(self) -> float:
+        """The target's clock [s] (:meth:`now`)."""
+        return float(self._clock[0])
+
+    @t.setter
+    def t(self, value: float) -> None:
+        self._clock[0] = value
+
     def reset(self) -> None:
         """After the scene was rebuilt (a new episode): the arm starts limp, the clock at 0."""
         self.enabled = False
+        self._stream = None
         self.t = 0.0
         self._queue.clear()
         self._nominal_time_step()
@@ -179,6 +243,7 @@ class PyBulletTarget(Target):
         :class:`anthro_stack.sim.motors.MitMotors` (substepped, gains capped for stability:
         :attr:`gains_capped` says where)."""
         self.actuation = actuation
+        self._stream = None
         self._rng = rng
         self._nominal_time_step()  # a jittered episode's last tick may have changed it
         self._nominal = actuation.nominal
@@ -216,6 +281,21 @@ class PyBulletTarget(Target):
             # Position motors with the URDF's velocity caps, holding the measured pose.
             self.scene.engage_position_motors(self.scene.joint_states()[0])
         self.enabled = True
+
+    def stream(self) -> _StreamData | None:
+        """The compiled per-tick I/O (:func:`anthro_stack.targets.base.stream_read` & co.)
+        on the nominal path (exact sensing, the position motors,
+        no latency or jitter), while enabled with no :attr:`log` and no :attr:`after_tick`
+        hooks; None otherwise or where the scene has no C-API client (``Scene.capi``)."""
+        if not (self.enabled and self._nominal and self.log is None and not self.after_tick):
+            return None
+        if self._stream is None or self._stream_build != self.scene.builds:
+            scene = self.scene.position_stream(self.position_gain, self.velocity_gain)
+            if scene is None:
+                return None
+            self._stream = _StreamData(scene, self._clock, self.steps)
+            self._stream_build = self.scene.builds
+        return self._stream
 
     def disable(self) -> None:
         if self.enabled:

@@ -9,8 +9,10 @@ from anthro_stack.command import stream_limits
 from anthro_stack.config import GuardConfig, load_controller_config
 from anthro_stack.robot import HOME_ARM
 from anthro_stack.safety.guard import SafetyGuard
+from anthro_stack.sim import Scene, capi
 from anthro_stack.targets.base import TargetError
 from anthro_stack.targets.kinematic import KinematicTarget
+from anthro_stack.targets.pybullet import PyBulletTarget
 from anthro_stack.types import Status
 
 DT = 1.0 / 240.0
@@ -294,3 +296,56 @@ def test_a_tick_whose_feedback_faults_counts_nothing_else():
     tick = guard.tick(Q0[:7])  # and a wish of the wrong shape
     assert tick.status is Status.FAULT_FEEDBACK
     assert guard.counters.refused_inputs == 0 and guard.counters.stale_command_ticks == 0
+
+
+class _PythonTicksTarget(PyBulletTarget):
+    def stream(self):
+        return None
+
+
+@pytest.mark.skipif(bool(capi.unavailable()), reason=capi.unavailable())
+@pytest.mark.parametrize("bad", ["jump", "nan", "watchdog", "bound"])
+def test_the_stream_leaves_its_first_unplain_tick_to_the_python_tick(bad, kin):
+    """Twelve ticks of a Ruckig plan, the eighth made unplain (a jump the rate limiter must
+    shape, a non-finite wish, the watchdog running out, a wish past the position bound):
+    the stream writes the seven before it, the guard's tick takes the rest, and the stream and
+    the arm are bit for bit those of twelve Python ticks."""
+    from anthro_stack.command import CommandLayer
+
+    def setup(scene, cls):
+        scene.reset_joints(Q0)
+        target = cls(scene)
+        layer = CommandLayer(target, CFG, kin=kin, clip_limit=0.05, action_mode="scale")
+        layer.start()
+        layer.act(np.array([1.0, -0.5, 0.3, 0.0]))
+        layer.tick()  # the plan's first tick computes it
+        return target, layer.guard, layer.trajectory.samples(12)
+
+    with Scene() as s1, Scene() as s2:
+        t1, g1, wishes = setup(s1, PyBulletTarget)
+        t2, g2, wishes2 = setup(s2, _PythonTicksTarget)
+        assert wishes.tolist() == wishes2.tolist()
+        if bad == "jump":
+            wishes[7:, 0] += 0.3
+        elif bad == "nan":
+            wishes[7, 3] = np.nan
+        elif bad == "bound":
+            wishes[7:, 1] = LIM.upper[1] + 0.1
+        if bad == "watchdog":  # the last feed as long ago as the timeout allows at tick 8
+            for g, t in ((g1, t1), (g2, t2)):
+                g.last_feed = t.now() + 7 * DT - CFG.guard.command_timeout - 1e-9
+        streamed = g1.stream(wishes)
+        assert streamed.ticks == 7 and streamed.status is Status.OK
+        statuses1 = [g1.tick(w).status for w in wishes[7:]]
+        statuses2 = [g2.tick(w).status for w in wishes]
+        assert statuses2[:7] == [Status.OK] * 7
+        assert statuses1 == statuses2[7:] and statuses1[0] is not Status.OK
+        for a, b in ((g1.q, g2.q), (g1.v, g2.v), (g1.a, g2.a)):
+            assert a.tolist() == b.tolist()
+        r1, r2 = t1.read_state(), t2.read_state()
+        assert r1.position.tolist() == r2.position.tolist() and r1.timestamp == r2.timestamp
+        c1, c2 = g1.counters, g2.counters
+        assert (c1.ticks, c1.modified_ticks, c1.refused_inputs, c1.stale_command_ticks) == (
+            c2.ticks, c2.modified_ticks, c2.refused_inputs, c2.stale_command_ticks,
+        )  # fmt: skip
+        assert c1.streamed_ticks == 7 and c2.streamed_ticks == 0

@@ -1,0 +1,196 @@
+"""PyBullet's C API on a scene's own physics server, for compiled per-tick loops.
+
+The Python module keeps its client handles to itself, and each call through it costs a few
+microseconds of argument parsing and list building: a control tick that reads the joints, writes
+their targets and steps the physics spends more time there than in the physics. PyBullet's wheel
+exports its C API, and its plugin interface hands every plugin an in-process client of the
+server that loaded it. :func:`attach` loads a plugin of a few lines (``capi_plugin.c``, built
+once per machine with the system's C compiler into the user's cache) that passes that client on;
+the functions below call the C API with it from numba-compiled code, bit for bit what the Python
+calls do (``tests/sim/test_capi.py``).
+
+Where there is no C compiler, or the plugin does not load (a PyBullet with another plugin ABI),
+:func:`attach` returns None and callers keep the Python path; :func:`unavailable` says why.
+Handles are passed as ``uint64`` (a C pointer).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import functools
+import hashlib
+import os
+import shutil
+import subprocess
+import sysconfig
+import tempfile
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+import llvmlite.binding as llvm
+import numpy as np
+import pybullet as p
+from numba import njit, types
+
+#: the plugin's entry points are ``initPlugin`` + this suffix (PyBullet's plugin naming)
+PLUGIN_SUFFIX = "_anthroCapi"
+
+# Status types of the server's replies and the control mode, from PyBullet 3.2.x's
+# SharedMemoryPublic.h (enum EnumSharedMemoryServerStatus, EnumControlMode); :func:`attach`
+# checks the first three against real replies before the client is used.
+CMD_ACTUAL_STATE_UPDATE_COMPLETED = 21
+CMD_STEP_FORWARD_SIMULATION_COMPLETED = 26
+CMD_SYNC_BODY_INFO_COMPLETED = 66
+CONTROL_MODE_POSITION_VELOCITY_PD = p.POSITION_CONTROL
+
+# The C API's functions that the compiled code below calls, by their C signatures (handles and
+# pointers as uint64/voidptr). numba links them by name: registering their addresses before
+# anything compiles or loads from numba's cache is what lets that cache hold the code.
+_pybullet = ctypes.CDLL(p.__file__)
+
+
+def _external(name: str, signature: Any) -> Any:
+    llvm.add_symbol(name, ctypes.cast(getattr(_pybullet, name), ctypes.c_void_p).value)
+    return types.ExternalFunction(name, signature)
+
+
+u64, i32, f64 = types.uint64, types.intc, types.double
+_sync_command = _external("b3InitSyncBodyInfoCommand", u64(u64))
+_submit = _external("b3SubmitClientCommandAndWaitStatus", u64(u64, u64))
+_status_type = _external("b3GetStatusType", i32(u64))
+_state_command = _external("b3RequestActualStateCommandInit", u64(u64, i32))
+_joint_state = _external("b3GetJointState", i32(u64, u64, i32, types.voidptr))
+_step_command = _external("b3InitStepSimulationCommand", u64(u64))
+_control_command = _external("b3JointControlCommandInit2", u64(u64, i32, i32))
+_set_position = _external("b3JointControlSetDesiredPosition", i32(u64, i32, f64))
+_set_kp = _external("b3JointControlSetKp", i32(u64, i32, f64))
+_set_velocity = _external("b3JointControlSetDesiredVelocity", i32(u64, i32, f64))
+_set_kd = _external("b3JointControlSetKd", i32(u64, i32, f64))
+_set_force = _external("b3JointControlSetMaximumForce", i32(u64, i32, f64))
+del u64, i32, f64
+
+
+def _cache_dir() -> Path:
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "anthro_stack"
+
+
+@functools.cache
+def _plugin() -> tuple[Path | None, str]:
+    """The built plugin (built now if this machine has none yet) and, if None, why."""
+    source = Path(__file__).with_name("capi_plugin.c")
+    text = source.read_bytes()
+    key = hashlib.sha256(text + metadata.version("pybullet").encode()).hexdigest()[:16]
+    out = _cache_dir() / f"capi-plugin-{key}.so"
+    if out.is_file():
+        return out, ""
+    cc = os.environ.get("CC") or (sysconfig.get_config_var("CC") or "cc").split()[0]
+    if shutil.which(cc) is None:
+        return None, f"no C compiler ({cc!r} not found; set CC)"
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryDirectory(dir=out.parent) as tmp:
+            built = Path(tmp) / out.name
+            run = subprocess.run(
+                [cc, "-O2", "-shared", "-fPIC", "-o", str(built), str(source)],
+                capture_output=True,
+                text=True,
+                timeout=120,
+            )
+            if run.returncode != 0:
+                return None, f"{cc} failed on {source.name}: {run.stderr.strip()[:200]}"
+            os.replace(built, out)  # atomic: another process sees the whole file or none
+    except OSError as exc:
+        return None, f"cannot build the plugin into {out.parent}: {exc}"
+    return out, ""
+
+
+def unavailable() -> str:
+    """Why :func:`attach` returns None on this machine ("" when it does not)."""
+    return _plugin()[1]
+
+
+def attach(client_id: int) -> int | None:
+    """A C-API client of the physics server behind PyBullet client ``client_id``, or None.
+
+    Loads the plugin into that server (once per server) and checks the client on a real
+    reply. Call :func:`sync` after the server's bodies change (a reset of the simulation)."""
+    path, _ = _plugin()
+    if path is None:
+        return None
+    uid = p.loadPlugin(str(path), PLUGIN_SUFFIX, physicsClientId=client_id)
+    if uid < 0:
+        return None
+    # (executing the plugin makes it note this server's client, also if it was loaded before)
+    p.executePluginCommand(uid, physicsClientId=client_id)
+    lib = ctypes.CDLL(str(path))
+    lib.anthro_capi_client.restype = ctypes.c_uint64
+    handle = int(lib.anthro_capi_client())
+    if handle == 0 or not sync(handle):
+        return None
+    return handle
+
+
+@njit(cache=True)
+def _sync(handle: np.uint64) -> int:  # pragma: no cover - compiled
+    return int(_status_type(_submit(handle, _sync_command(handle))))
+
+
+def sync(handle: int) -> bool:
+    """Let the client learn the server's bodies (after they were loaded or reset)."""
+    return bool(_sync(np.uint64(handle)) == CMD_SYNC_BODY_INFO_COMPLETED)
+
+
+@njit(cache=True)
+def read_joint_states(  # pragma: no cover - compiled
+    handle: np.uint64,
+    body: int,
+    joints: np.ndarray,
+    buffer: np.ndarray,
+    q: np.ndarray,
+    qd: np.ndarray,
+) -> bool:
+    """Positions and velocities of ``joints`` (int32) of ``body`` into ``q``, ``qd``, as
+    ``getJointStates`` reads them; ``buffer``: 9 float64 (one b3JointSensorState). False if the
+    server did not answer with a state (then nothing is written)."""
+    status = _submit(handle, _state_command(handle, body))
+    if _status_type(status) != CMD_ACTUAL_STATE_UPDATE_COMPLETED:
+        return False
+    for k in range(joints.size):
+        if _joint_state(handle, status, joints[k], buffer.ctypes.data) == 0:
+            return False
+        q[k] = buffer[0]
+        qd[k] = buffer[1]
+    return True
+
+
+@njit(cache=True)
+def set_position_targets(  # pragma: no cover - compiled
+    handle: np.uint64,
+    body: int,
+    q_index: np.ndarray,
+    u_index: np.ndarray,
+    position: np.ndarray,
+    velocity: np.ndarray,
+    force: np.ndarray,
+    kp: np.ndarray,
+    kd: np.ndarray,
+) -> None:
+    """``setJointMotorControlArray(POSITION_CONTROL, ...)`` on the joints whose position and
+    velocity indices are ``q_index`` and ``u_index`` (int32), in PyBullet's order of calls."""
+    command = _control_command(handle, body, CONTROL_MODE_POSITION_VELOCITY_PD)
+    for k in range(q_index.size):
+        _set_position(command, q_index[k], position[k])
+        _set_kp(command, u_index[k], kp[k])
+        _set_velocity(command, u_index[k], velocity[k])
+        _set_kd(command, u_index[k], kd[k])
+        _set_force(command, u_index[k], force[k])
+    _submit(handle, command)
+
+
+@njit(cache=True)
+def step_simulation(handle: np.uint64) -> bool:  # pragma: no cover - compiled
+    """One physics step (``stepSimulation``); False if the server did not complete it."""
+    status = _submit(handle, _step_command(handle))
+    return bool(_status_type(status) == CMD_STEP_FORWARD_SIMULATION_COMPLETED)

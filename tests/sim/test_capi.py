@@ -1,0 +1,115 @@
+"""The compiled C-API path reads and drives the scene exactly as the Python calls do, and a
+machine without it keeps the Python path."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from anthro_stack.robot import HOME_ARM
+from anthro_stack.sim import Scene, capi
+from anthro_stack.sim.scene import (
+    POSITION_GAIN,
+    VELOCITY_GAIN,
+    stream_drive,
+    stream_read,
+    stream_step,
+)
+from anthro_stack.targets.pybullet import PyBulletTarget
+
+needs_capi = pytest.mark.skipif(bool(capi.unavailable()), reason=capi.unavailable())
+
+
+@needs_capi
+def test_compiled_reads_and_writes_are_pybullets_bit_for_bit():
+    """Two scenes, the same commands (arm and hand, through every state of the lead screw):
+    one through the Python calls, one through the C API; the states match exactly."""
+    rng = np.random.default_rng(7)
+    with Scene(with_cube=True) as python, Scene(with_cube=True) as compiled:
+        assert compiled.capi is not None
+        q0 = np.array([*HOME_ARM, 0.04])
+        for scene in (python, compiled):
+            scene.reset_joints(q0)
+            scene.engage_position_motors(q0)
+        stream = compiled.position_stream(POSITION_GAIN, VELOCITY_GAIN)
+        assert stream is not None
+        q, qd = np.empty(8), np.empty(8)
+        dt = python.config.time_step
+        for k in range(400):
+            command = q0 + rng.normal(0.0, 0.05, 8) * np.r_[np.ones(7), 0.2]
+            command[7] = 0.0 if (k // 100) % 2 else 0.04  # close onto nothing, open again
+            velocity = rng.normal(0.0, 0.2, 8)
+            python.joint_states()
+            python.set_position_targets(command, POSITION_GAIN, VELOCITY_GAIN, qd=velocity, dt=dt)
+            python.step()
+            assert stream_read(stream, q, qd)
+            stream_drive(stream, command, velocity, dt)
+            assert stream_step(stream)
+            expected_q, expected_qd = python.joint_states()
+            got_q, got_qd = compiled.joint_states()
+            assert got_q.tolist() == expected_q.tolist(), k
+            assert got_qd.tolist() == expected_qd.tolist(), k
+        assert stream_read(stream, q, qd)
+        assert q.tolist() == got_q.tolist() and qd.tolist() == got_qd.tolist()
+
+
+@needs_capi
+def test_the_stream_follows_a_rebuilt_world():
+    with Scene(with_cube=True) as scene:
+        target = PyBulletTarget(scene)
+        target.enable()
+        first = target.stream()
+        assert first is not None
+        scene.rebuild()
+        assert scene.capi is not None
+        target.reset()
+        target.enable()
+        second = target.stream()
+        assert second is not None and second is not first
+        assert second.scene.screw is scene._screw
+
+
+@needs_capi
+def test_the_target_offers_the_stream_only_on_its_exact_path():
+    with Scene() as scene:
+        target = PyBulletTarget(scene)
+        assert target.stream() is None  # disabled
+        target.enable()
+        assert target.stream() is not None
+        target.log = []
+        assert target.stream() is None  # every write is to be logged
+        target.log = None
+        target.after_tick.append(lambda t: None)
+        assert target.stream() is None  # a hook runs after every tick
+        target.after_tick.clear()
+        target.disable()
+
+
+@pytest.fixture
+def fresh_plugin_cache(monkeypatch, tmp_path):
+    """A machine whose plugin is not built yet (its own cache folder)."""
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    capi._plugin.cache_clear()
+    yield tmp_path
+    capi._plugin.cache_clear()
+
+
+def test_without_a_compiler_the_scene_keeps_the_python_path(monkeypatch, fresh_plugin_cache):
+    monkeypatch.setenv("CC", "no-such-compiler-here")
+    assert "no-such-compiler-here" in capi.unavailable()
+    with Scene() as scene:
+        assert scene.capi is None
+        assert scene.position_stream(POSITION_GAIN, VELOCITY_GAIN) is None
+        target = PyBulletTarget(scene)
+        target.enable()
+        assert target.stream() is None
+        target.disable()
+
+
+def test_a_corrupt_plugin_file_is_refused_not_loaded(fresh_plugin_cache):
+    path, _ = capi._plugin()
+    if path is None:
+        pytest.skip(capi.unavailable())
+    path.write_bytes(b"not a shared library")
+    with Scene() as scene:
+        assert scene.capi is None
