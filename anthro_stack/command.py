@@ -107,6 +107,9 @@ class CommandLayer:
         action_mode: ``"clip"`` (the action is metres; the default, for callers that command
             the hand directly) or ``"scale"`` (module docstring, step 1).
         gripper_blocked: the hand stays closed whatever the action's ``dgrip`` (Push).
+        compiled_ticks: let the guard stream plain ticks in one compiled call where the target
+            offers it (:meth:`step`); False sends every tick through :meth:`tick` (the same
+            stream, for comparisons).
     """
 
     def __init__(
@@ -118,11 +121,13 @@ class CommandLayer:
         raw: bool = False,
         action_mode: str = "clip",
         gripper_blocked: bool = False,
+        compiled_ticks: bool = True,
     ) -> None:
         if action_mode not in ACTION_MODES:
             raise ValueError(f"action_mode={action_mode!r}; valid: {', '.join(ACTION_MODES)}")
         self.action_mode = action_mode
         self.gripper_blocked = gripper_blocked
+        self.compiled_ticks = compiled_ticks
         self.target = target
         self.config = config
         self.kin = kin if kin is not None else ArmKinematics()
@@ -337,7 +342,7 @@ class CommandLayer:
         worst = report.status
         ticks = self.config.rates.ticks_per_action
         done = 0
-        stream = not self.raw and self.guard.can_stream()
+        stream = self.compiled_ticks and not self.raw and self.guard.can_stream()
         while done < ticks:
             worst = max(worst, self.tick())
             done += 1

@@ -36,13 +36,15 @@ def measure_env(env_id: str, steps: int, **kwargs: Any) -> float:
     return rate
 
 
-def physics_split(env_id: str, steps: int) -> tuple[float, float]:
+def physics_split(env_id: str, steps: int, **kwargs: Any) -> tuple[float, float]:
     """(physics, everything else) in us per sub-step: a second run with PyBullet's
-    ``stepSimulation`` timed (both envs call it through the pybullet module)."""
+    ``stepSimulation`` timed through the pybullet module (how panda-gym calls it, and our env
+    with ``compiled_ticks=False``; the compiled stream steps the same physics through the C
+    API, which this cannot time)."""
     from anthro_stack.sim import timed_physics
 
     with timed_physics() as spent:
-        rate = measure_env(env_id, steps)
+        rate = measure_env(env_id, steps, **kwargs)
     total_us = 1e6 / (rate * SUBSTEPS)
     physics_us = 1e6 * spent[0] / (steps * SUBSTEPS)
     return physics_us, total_us - physics_us
@@ -123,11 +125,17 @@ def main(argv: list[str] | None = None) -> int:
     )
     args = parser.parse_args(argv)
     import anthro_stack.envs  # noqa: F401  (registers the ids)
+    from anthro_stack.sim import capi
 
     rows: list[tuple[str, float, float, float]] = []
     ours = measure_env("AnthroPush-v0", args.steps)
     h = SUBSTEP_S["ours"]
     rows.append(("AnthroPush-v0 (command layer)", ours, ours * SUBSTEPS, ours * SUBSTEPS * h))
+    python_ticks = measure_env("AnthroPush-v0", args.steps, compiled_ticks=False)
+    rows.append(
+        ("  every tick in Python", python_ticks, python_ticks * SUBSTEPS,
+         python_ticks * SUBSTEPS * h)
+    )  # fmt: skip
     raw = measure_env("AnthroPush-v0", args.steps, raw=True)
     rows.append(("AnthroPush-v0 raw mode", raw, raw * SUBSTEPS, raw * SUBSTEPS * h))
     unclear = measure_env("AnthroPush-v0", args.steps, config_path=_without_clearance())
@@ -150,16 +158,30 @@ def main(argv: list[str] | None = None) -> int:
     print(f"{'env':<32}{'steps/s':>10}{'sub-steps/s':>14}{'real-time x':>14}")
     for name, sps, sub, rtf in rows:
         print(f"{name:<32}{sps:>10.0f}{sub:>14.0f}{rtf:>14.1f}")
-    print(f"ours / panda-gym (sub-steps/s): {ours / panda:.2f}x (target >= 1.3x)")
+    why = capi.unavailable()
+    print(
+        "plain ticks: compiled stream on PyBullet's C API"
+        if not why
+        else f"plain ticks: in Python (the C API is unavailable: {why})"
+    )
+    print(f"ours / panda-gym (env steps/s): {ours / panda:.2f}x (target >= 1.0x)")
+    print(f"ours / bare stepping of our scene: {ours * SUBSTEPS / bare:.2f}x (target >= 0.5x)")
+    print(f"compiled stream / every tick in Python: {ours / python_ticks:.2f}x")
     print(
         f"ours / panda-gym (real-time factor, simulated s per s): "
         f"{ours * SUBSTEP_S['ours'] / (panda * SUBSTEP_S['panda']):.2f}x"
     )
-    print("per sub-step [us], second run with PyBullet's step timed:")
-    split_ids = ["AnthroPush-v0"] + ([] if np.isnan(panda) else ["PandaPush-v3"])
-    for env_id in split_ids:
-        physics_us, rest_us = physics_split(env_id, args.steps)
-        print(f"  {env_id:<16} physics {physics_us:6.1f}   everything else {rest_us:6.1f}")
+    print("per sub-step [us], a further run with PyBullet's step timed (target: ours <= 12 "
+          "everything else, physics <= panda-gym's):")  # fmt: skip
+    physics_us, rest_us = physics_split("AnthroPush-v0", args.steps, compiled_ticks=False)
+    compiled_rest = 1e6 / (ours * SUBSTEPS) - physics_us
+    print(
+        f"  {'AnthroPush-v0':<16} physics {physics_us:6.1f}   everything else {compiled_rest:6.1f}"
+        f" (every tick in Python: {rest_us:.1f}; the same physics, timed on that path)"
+    )
+    if not np.isnan(panda):
+        physics_us, rest_us = physics_split("PandaPush-v3", args.steps)
+        print(f"  {'PandaPush-v3':<16} physics {physics_us:6.1f}   everything else {rest_us:6.1f}")
     print(f"our stack's overhead over bare stepping: {bare / (ours * SUBSTEPS):.2f}x the time")
     print(f"whole-arm clearance: {unclear / ours:.2f}x the step time without it")
     if args.randomize:

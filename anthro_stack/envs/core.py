@@ -69,6 +69,9 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             ``COMMAND_STATE`` fields: what the guard last wrote against what is measured).
         randomization: a perturbation profile (name in ``controllers/randomization``, a TOML
             path or a :class:`Profile`); default: nominal.
+        compiled_ticks: the command layer's compiled stream of plain ticks
+            (:meth:`anthro_stack.command.CommandLayer.step`); False: every tick in Python (the
+            same episodes bit for bit, slower; for comparisons).
     """
 
     metadata = {"render_modes": ("rgb_array",), "render_fps": 12}  # noqa: RUF012
@@ -82,6 +85,7 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         config_path: str | Path | None = None,
         command_state: bool = False,
         randomization: str | Path | Profile | None = None,
+        compiled_ticks: bool = True,
     ) -> None:
         if task not in TASKS:
             raise ValueError(f"unknown task {task!r}; valid: {', '.join(TASKS)}")
@@ -92,6 +96,7 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         self.task = TASKS[task](self.config.task_region)
         self.render_mode = render_mode
         self.raw = raw
+        self.compiled_ticks = compiled_ticks
         if randomization is None:
             self.profile = NOMINAL
         elif isinstance(randomization, Profile):
@@ -195,6 +200,7 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             raw=self.raw,
             action_mode=self.action_mode,
             gripper_blocked=self.task.gripper_blocked,
+            compiled_ticks=self.compiled_ticks,
         )
         self.layer.start()
         obs = self._observation()

@@ -54,6 +54,33 @@ def test_seeded_reset_and_actions_are_bit_identical(env):
     assert np.array_equal(first, second)
 
 
+@pytest.mark.parametrize("env_id", sorted(ENV_IDS.values()))
+def test_the_compiled_stream_changes_nothing_but_the_speed(env_id):
+    """The same seeds and actions with the compiled stream of plain ticks and with every tick
+    in Python: the same episodes, bit for bit (observations, rewards, infos)."""
+    from anthro_stack.sim import capi
+
+    if capi.unavailable():
+        pytest.skip(capi.unavailable())
+    actions = np.random.default_rng(1).uniform(-1, 1, (60, 4)).astype(np.float32)
+    runs = []
+    for compiled in (True, False):
+        e = gym.make(env_id, compiled_ticks=compiled)
+        obs, _ = e.reset(seed=5)
+        trace = [obs["observation"].tolist()]
+        for k, a in enumerate(actions):
+            obs, reward, term, trunc, info = e.step(a)
+            trace.append((obs["observation"].tolist(), reward, term, trunc, sorted(info.items())))
+            if k == 29:
+                obs, _ = e.reset(seed=6)
+                trace.append(obs["observation"].tolist())
+        streamed = e.unwrapped.layer.guard.counters.streamed_ticks
+        runs.append(trace)
+        e.close()
+        assert (streamed > 0) == compiled
+    assert runs[0] == runs[1]
+
+
 def test_vectorized_reward_equals_per_sample(env, rng):
     _, e = env
     ag = rng.uniform(-0.1, 0.1, (64, 3))
