@@ -133,10 +133,31 @@ def joint_frames(
     axes_w = np.empty((n, 3))
     frames_R = np.empty((n, 3, 3))
     frames_p = np.empty((n, 3))
-    R = np.eye(3)
-    p = np.zeros(3)
-    tmp = np.empty((3, 3))
-    rot = np.empty((3, 3))
+    joint_frames_into(R_joint, p_joint, axis, q, origins, axes_w, frames_R, frames_p,
+                      np.empty((4, 3, 3)))  # fmt: skip
+    return origins, axes_w, frames_R, frames_p
+
+
+@njit(cache=True)
+def joint_frames_into(
+    R_joint: np.ndarray,
+    p_joint: np.ndarray,
+    axis: np.ndarray,
+    q: np.ndarray,
+    origins: np.ndarray,
+    axes_w: np.ndarray,
+    frames_R: np.ndarray,
+    frames_p: np.ndarray,
+    work: np.ndarray,
+) -> None:
+    """:func:`joint_frames` into the given arrays, with ``work`` (4, 3, 3) as scratch: no
+    allocation, for loops over many configurations (a plan's samples)."""
+    n = q.size
+    R, tmp, rot, p = work[0], work[1], work[2], work[3, 0]
+    for r in range(3):
+        p[r] = 0.0
+        for c in range(3):
+            R[r, c] = 1.0 if r == c else 0.0
     for i in range(n):
         # p += R p_joint[i]; R = R R_joint[i]
         for r in range(3):
@@ -157,7 +178,6 @@ def joint_frames(
                 R[r, c] = tmp[r, 0] * rot[0, c] + tmp[r, 1] * rot[1, c] + tmp[r, 2] * rot[2, c]
             frames_p[i, r] = p[r]
         frames_R[i] = R
-    return origins, axes_w, frames_R, frames_p
 
 
 @njit(cache=True)

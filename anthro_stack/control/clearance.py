@@ -49,7 +49,7 @@ import pinocchio as pin
 from numba import njit
 
 from anthro_stack.config import ClearanceConfig
-from anthro_stack.control.chain import Chain, joint_frames
+from anthro_stack.control.chain import Chain, joint_frames, joint_frames_into
 from anthro_stack.paths import urdf_path
 from anthro_stack.robot import ARM_JOINTS, HAND_JOINT
 
@@ -588,10 +588,18 @@ def _path_clear(
     ``tolerance`` (exact, where points could miss an edge that crosses the object)."""
     n = positions.shape[1] - 1
     any_box = boxes_above.any()
+    # every buffer once per call, none per sample
+    q = np.empty(n)
+    origins, axes_w = np.empty((n, 3)), np.empty((n, 3))
+    frames_R, frames_p = np.empty((n, 3, 3)), np.empty((n, 3))
+    work = np.empty((4, 3, 3))
+    Ra, ca = np.empty((3, 3)), np.empty(3)
+    sat = np.empty((4, 3, 3))
     for r in range(positions.shape[0]):
-        q = np.ascontiguousarray(positions[r, :n])
+        for j in range(n):
+            q[j] = positions[r, j]
         hand = positions[r, n]
-        _, _, frames_R, frames_p = joint_frames(R_joint, p_joint, axis, q)
+        joint_frames_into(R_joint, p_joint, axis, q, origins, axes_w, frames_R, frames_p, work)
         for k in range(joint.size):
             j = joint[k]
             z = frames_p[j, 2]
@@ -602,11 +610,13 @@ def _path_clear(
         if any_box:
             for k in range(box_joint.size):
                 if boxes_above[k]:
-                    Ra, ca = _box_world(
+                    _box_world_into(
                         frames_R, frames_p, box_joint[k], box_rotation[k], box_center[k],
-                        box_hand_direction[k], hand,
+                        box_hand_direction[k], hand, Ra, ca,
                     )  # fmt: skip
-                    if box_overlaps_prism(Ra, ca, box_half[k], box, box[6] - tolerance, 1.0):
+                    if _box_overlaps_prism_into(
+                        Ra, ca, box_half[k], box, box[6] - tolerance, 1.0, sat
+                    ):
                         return False
     return True
 
@@ -619,13 +629,28 @@ def box_overlaps_prism(
     overlaps the vertical prism over the object's footprint from ``top`` down by ``depth``
     (``box`` packed as in :func:`point_floors`). The separating-axis test of two oriented
     boxes (15 axes; Ericson, *Real-Time Collision Detection*, 4.4.1)."""
+    return _box_overlaps_prism_into(Ra, ca, a, box, top, depth, np.empty((4, 3, 3)))
+
+
+@njit(cache=True)
+def _box_overlaps_prism_into(
+    Ra: np.ndarray,
+    ca: np.ndarray,
+    a: np.ndarray,
+    box: np.ndarray,
+    top: float,
+    depth: float,
+    work: np.ndarray,
+) -> bool:
+    """:func:`box_overlaps_prism` with ``work`` (4, 3, 3) as scratch (no allocation)."""
     cx, cy, c, s, hu, hv = box[0], box[1], box[2], box[3], box[4], box[5]
-    b = np.array([hu, hv, 0.5 * depth])
-    Rb = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-    tw = np.array([cx - ca[0], cy - ca[1], top - 0.5 * depth - ca[2]])
-    R = np.empty((3, 3))
-    AbsR = np.empty((3, 3))
-    t = np.empty(3)
+    Rb, R, AbsR = work[0], work[1], work[2]
+    b, tw, t = work[3, 0], work[3, 1], work[3, 2]
+    b[0], b[1], b[2] = hu, hv, 0.5 * depth
+    Rb[0, 0], Rb[0, 1], Rb[0, 2] = c, -s, 0.0
+    Rb[1, 0], Rb[1, 1], Rb[1, 2] = s, c, 0.0
+    Rb[2, 0], Rb[2, 1], Rb[2, 2] = 0.0, 0.0, 1.0
+    tw[0], tw[1], tw[2] = cx - ca[0], cy - ca[1], top - 0.5 * depth - ca[2]
     for i in range(3):
         t[i] = Ra[0, i] * tw[0] + Ra[1, i] * tw[1] + Ra[2, i] * tw[2]
         for j in range(3):
@@ -660,9 +685,26 @@ def _box_world(
     hand: float,
 ) -> tuple[np.ndarray, np.ndarray]:
     """A box's axes (as columns) and centre in the base frame."""
-    F = frames_R[joint]
     Ra = np.empty((3, 3))
     ca = np.empty(3)
+    _box_world_into(frames_R, frames_p, joint, rotation, center, hand_direction, hand, Ra, ca)
+    return Ra, ca
+
+
+@njit(cache=True)
+def _box_world_into(
+    frames_R: np.ndarray,
+    frames_p: np.ndarray,
+    joint: int,
+    rotation: np.ndarray,
+    center: np.ndarray,
+    hand_direction: np.ndarray,
+    hand: float,
+    Ra: np.ndarray,
+    ca: np.ndarray,
+) -> None:
+    """:func:`_box_world` into ``Ra``, ``ca`` (no allocation)."""
+    F = frames_R[joint]
     for r in range(3):
         ca[r] = frames_p[joint, r]
         for k in range(3):
@@ -670,7 +712,6 @@ def _box_world(
             Ra[r, k] = (
                 F[r, 0] * rotation[0, k] + F[r, 1] * rotation[1, k] + F[r, 2] * rotation[2, k]
             )
-    return Ra, ca
 
 
 @njit(cache=True)

@@ -135,6 +135,10 @@ class ArmKinematics:
 
     frame: str = EE_FRAME
     posture: np.ndarray = field(default_factory=lambda: np.array(HOME_ARM))
+    #: restart seeds by (seed, count), drawn on first use (:func:`_restart_seeds`)
+    restart_seeds: dict[tuple[int, int], np.ndarray] = field(
+        default_factory=dict, init=False, repr=False, compare=False
+    )
 
     def __post_init__(self) -> None:
         full = pin.buildModelFromUrdf(str(urdf_path()))
@@ -187,16 +191,40 @@ class ArmKinematics:
         return SeedLibrary.build(self, 4096, np.random.default_rng(0))
 
 
+#: edge of the seed library's grid cells over the stored hand positions [m]
+SEED_CELL = 0.1
+
+
 @dataclass(frozen=True)
 class SeedLibrary:
     """Known (pose, q) pairs; the nearest one seeds a solve whose start is far from the target.
 
     Poses are compared by a 12-D feature: position [m] and the rotation matrix scaled by
-    0.1 m (so 1 rad of orientation difference counts roughly like 0.1 m of position).
+    0.1 m (so 1 rad of orientation difference counts roughly like 0.1 m of position). The
+    search visits the rows by a grid over their positions (:func:`_nearest_in_grid`), nearest
+    cells first, and stops where no further cell can hold a nearer pose: the row a scan of all
+    of them returns (:func:`_nearest_row`), at a few percent of its cost.
     """
 
     features: np.ndarray
     configurations: np.ndarray
+    #: the grid: its origin [m], cells per axis, the rows in cell order and each cell's start
+    origin: np.ndarray = field(init=False, repr=False, compare=False)
+    cells: np.ndarray = field(init=False, repr=False, compare=False)
+    order: np.ndarray = field(init=False, repr=False, compare=False)
+    starts: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        positions = self.features[:, :3]
+        origin = positions.min(axis=0)
+        index = np.floor((positions - origin) / SEED_CELL).astype(np.int64)
+        cells = index.max(axis=0) + 1
+        flat = (index[:, 0] * cells[1] + index[:, 1]) * cells[2] + index[:, 2]
+        order = np.argsort(flat, kind="stable")  # (rows of one cell in index order)
+        starts = np.searchsorted(flat[order], np.arange(int(np.prod(cells)) + 1))
+        for name, value in (("origin", origin), ("cells", cells), ("order", order),
+                            ("starts", starts)):  # fmt: skip
+            object.__setattr__(self, name, np.ascontiguousarray(value))
 
     @staticmethod
     def feature(R: np.ndarray, p: np.ndarray) -> np.ndarray:
@@ -212,20 +240,29 @@ class SeedLibrary:
 
     def nearest(self, R: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, float]:
         """The stored configuration nearest to pose (R, p) and its feature distance."""
-        i, d = _nearest_row(self.features, np.ascontiguousarray(R), np.ascontiguousarray(p))
+        i, d = _nearest_in_grid(
+            self.features, self.order, self.starts, self.origin, self.cells, SEED_CELL,
+            np.ascontiguousarray(R), np.ascontiguousarray(p),
+        )  # fmt: skip
         return self.configurations[i], d
 
 
 @njit(cache=True)
-def _nearest_row(F: np.ndarray, R: np.ndarray, p: np.ndarray) -> tuple[int, float]:
-    """Index of the row of F nearest to the feature of (R, p), and the distance. A compiled
-    linear scan with early exit: for 4096 x 12 numbers it is several times faster than a
-    scipy k-d tree query, whose per-call overhead dominates at this size."""
+def _feature(R: np.ndarray, p: np.ndarray) -> np.ndarray:  # pragma: no cover - compiled
     f = np.empty(12)
     f[:3] = p
     for r in range(3):
         for c in range(3):
             f[3 + 3 * r + c] = 0.1 * R[r, c]
+    return f
+
+
+@njit(cache=True)
+def _nearest_row(F: np.ndarray, R: np.ndarray, p: np.ndarray) -> tuple[int, float]:
+    """Index of the row of F nearest to the feature of (R, p), and the distance: a compiled
+    linear scan with early exit (the reference :func:`_nearest_in_grid` is tested against;
+    for 4096 x 12 numbers several times faster than a scipy k-d tree query)."""
+    f = _feature(R, p)
     best, best_d2 = 0, np.inf
     for i in range(F.shape[0]):
         d2 = 0.0
@@ -236,6 +273,52 @@ def _nearest_row(F: np.ndarray, R: np.ndarray, p: np.ndarray) -> tuple[int, floa
                 break
         if d2 < best_d2:
             best, best_d2 = i, d2
+    return best, math.sqrt(best_d2)
+
+
+@njit(cache=True)
+def _nearest_in_grid(  # pragma: no cover - compiled
+    F: np.ndarray,
+    order: np.ndarray,
+    starts: np.ndarray,
+    origin: np.ndarray,
+    cells: np.ndarray,
+    cell: float,
+    R: np.ndarray,
+    p: np.ndarray,
+) -> tuple[int, float]:
+    """:func:`_nearest_row`'s answer (the nearest row, the lowest index among equals) by
+    rings of grid cells around the query's: a cell r rings out holds positions at least
+    (r - 1) cells away, and the feature distance is at least the position distance, so the
+    search ends at the first ring that cannot beat the best row found."""
+    f = _feature(R, p)
+    c0 = np.empty(3, dtype=np.int64)
+    reach = 0
+    for k in range(3):
+        c0[k] = math.floor((p[k] - origin[k]) / cell)
+        reach = max(reach, abs(c0[k]), abs(cells[k] - 1 - c0[k]))
+    best, best_d2 = -1, np.inf
+    for ring in range(reach + 1):
+        gap = (ring - 1) * cell - 1e-9  # (a margin for the cells' rounding)
+        if best >= 0 and gap > 0.0 and gap * gap > best_d2:
+            break
+        for x in range(max(c0[0] - ring, 0), min(c0[0] + ring, cells[0] - 1) + 1):
+            for y in range(max(c0[1] - ring, 0), min(c0[1] + ring, cells[1] - 1) + 1):
+                on_shell = abs(x - c0[0]) == ring or abs(y - c0[1]) == ring
+                for z in range(max(c0[2] - ring, 0), min(c0[2] + ring, cells[2] - 1) + 1):
+                    if not on_shell and abs(z - c0[2]) != ring:
+                        continue
+                    c = (x * cells[1] + y) * cells[2] + z
+                    for j in range(starts[c], starts[c + 1]):
+                        i = order[j]
+                        d2 = 0.0
+                        for k in range(12):
+                            diff = F[i, k] - f[k]
+                            d2 += diff * diff
+                            if d2 > best_d2:
+                                break
+                        if d2 < best_d2 or (d2 == best_d2 and i < best):
+                            best, best_d2 = i, d2
     return best, math.sqrt(best_d2)
 
 
@@ -315,10 +398,19 @@ def _solve_pinocchio_from(
 
 
 def _restart_seeds(kin: ArmKinematics, opt: IKOptions) -> np.ndarray:
-    rng = np.random.default_rng(opt.seed)
-    span = kin.upper - kin.lower
-    # Seeds drawn from the middle 60 % of each range, around which the arm works.
-    return kin.lower + span * (0.2 + 0.6 * rng.random((opt.max_restarts, kin.lower.size)))
+    """The restart seeds of ``opt`` (drawn once per model and seed: the same every solve, and
+    a generator costs more to build than a warm solve takes)."""
+    key = (opt.seed, opt.max_restarts)
+    seeds = kin.restart_seeds.get(key)
+    if seeds is None:
+        rng = np.random.default_rng(opt.seed)
+        span = kin.upper - kin.lower
+        # Seeds drawn from the middle 60 % of each range, around which the arm works.
+        seeds = kin.lower + span * (0.2 + 0.6 * rng.random((opt.max_restarts, kin.lower.size)))
+        # (left writable: a read-only array is another type to the compiled solver; nothing
+        # writes to a seed, dls_solve starts from a clipped copy)
+        kin.restart_seeds[key] = seeds
+    return seeds
 
 
 def _status(q: np.ndarray, kin: ArmKinematics, ep: float, eo: float, opt: IKOptions) -> IKStatus:

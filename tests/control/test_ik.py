@@ -122,12 +122,23 @@ def test_task_workspace_reachable_with_hand_down(kin):
 
 
 def test_seed_library_finds_the_nearest_stored_pose(kin, rng):
-    """The compiled scan returns the same seed as an exhaustive numpy search."""
+    """The grid search returns the same seed as an exhaustive numpy search and, bit for bit,
+    what the compiled linear scan returns: for poses the arm reaches, poses between them and
+    positions outside the grid's box."""
+    from anthro_stack.control.ik import _nearest_row
+
     lib = kin.seed_library
-    for _ in range(200):
+    for k in range(600):
         q = kin.lower + (kin.upper - kin.lower) * rng.random(7)
         R, p = kin.chain.forward(q)
+        if k % 3 == 1:
+            p = p + rng.normal(0.0, 0.05, 3)  # off the stored poses
+        elif k % 3 == 2:
+            p = rng.uniform(-2.0, 2.0, 3)  # anywhere, also outside the grid
         d = np.linalg.norm(lib.features - lib.feature(R, p), axis=1)
         seed, distance = lib.nearest(R, p)
         np.testing.assert_array_equal(seed, lib.configurations[int(np.argmin(d))])
         assert abs(distance - d.min()) < 1e-12
+        i, scanned = _nearest_row(lib.features, np.ascontiguousarray(R), p)
+        np.testing.assert_array_equal(seed, lib.configurations[i])
+        assert distance == scanned

@@ -1,8 +1,11 @@
 """One-off diagnostic (#13): where an AnthroPush-v0 step's time goes, per physics sub-step.
 1000 uniform random actions (seed 0), a reset every 50 steps; each part timed with
 perf_counter around its call (nested: ``tick`` holds the target's ``read_state`` and ``write``,
-``write`` holds the ``physics`` and ``set_targets``). Usage: python env_step_split.py [REPO]
-(REPO: a worktree whose code to time, default this one)."""
+``write`` holds the ``physics`` and ``set_targets``; where the code has the guard's compiled
+stream, ``stream`` holds the ``samples``, the compiled ``guard.stream`` and the ``advance``).
+Usage: python env_step_split.py [REPO] (REPO: a worktree whose code to time, default this
+one)."""
+
 import sys
 import time
 
@@ -43,6 +46,17 @@ for owner, name, key in (
     (AnthroEnv, "_observation", "observation"),
 ):
     timed(owner, name, key)
+if hasattr(CommandLayer, "_stream_ticks"):  # the compiled stream of plain ticks (7342b51)
+    from anthro_stack.control.trajectory import OnlineTrajectory
+    from anthro_stack.safety.guard import SafetyGuard
+
+    for owner, name, key in (
+        (CommandLayer, "_stream_ticks", "stream (plain ticks, compiled)"),
+        (OnlineTrajectory, "samples", "  samples (Ruckig at_time)"),
+        (SafetyGuard, "stream", "  guard.stream (C API I/O, physics, guard)"),
+        (OnlineTrajectory, "advance", "  advance (Ruckig update)"),
+    ):
+        timed(owner, name, key)
 env = gym.make("AnthroPush-v0", disable_env_checker=True)
 env.reset(seed=0)
 actions = np.random.default_rng(0).uniform(-1, 1, (1100, 4))
@@ -61,7 +75,10 @@ sub = 1000 * 20
 print(f"total {1e6 * total / sub:.1f} us per sub-step ({1000 / total:.0f} env steps/s)")
 order = [
     "act (clip, envelope, IK, clearance)", "tick (Ruckig, guard, target)", "  read_state",
-    "  write", "    set_position_targets", "    physics (stepSimulation)", "observation", "reset",
+    "  write", "    set_position_targets", "    physics (stepSimulation)",
+    "stream (plain ticks, compiled)", "  samples (Ruckig at_time)",
+    "  guard.stream (C API I/O, physics, guard)", "  advance (Ruckig update)", "observation",
+    "reset",
 ]  # fmt: skip
 for k in order:
     print(f"  {k:40s} {1e6 * spent.get(k, 0.0) / sub:6.1f} us")
