@@ -22,10 +22,17 @@ SUBSTEPS = 20
 SUBSTEP_S = {"ours": 1.0 / 240.0, "panda": 1.0 / 500.0}
 
 
+#: env steps before the timed ones (numba loads its cached kernels on their first call)
+WARMUP_STEPS = 50
+
+
 def measure_env(env_id: str, steps: int, **kwargs: Any) -> float:
     env = gym.make(env_id, **kwargs)
     env.reset(seed=0)
     env.action_space.seed(0)
+    for _ in range(WARMUP_STEPS):
+        env.step(env.action_space.sample())
+    env.reset(seed=0)
     t0 = time.perf_counter()
     for _ in range(steps):
         _, _, term, trunc, _ = env.step(env.action_space.sample())

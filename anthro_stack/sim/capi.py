@@ -32,6 +32,7 @@ import llvmlite.binding as llvm
 import numpy as np
 import pybullet as p
 from numba import njit, types
+from numba.extending import intrinsic
 
 #: the plugin's entry points are ``initPlugin`` + this suffix (PyBullet's plugin naming)
 PLUGIN_SUFFIX = "_anthroCapi"
@@ -60,7 +61,9 @@ _sync_command = _external("b3InitSyncBodyInfoCommand", u64(u64))
 _submit = _external("b3SubmitClientCommandAndWaitStatus", u64(u64, u64))
 _status_type = _external("b3GetStatusType", i32(u64))
 _state_command = _external("b3RequestActualStateCommandInit", u64(u64, i32))
-_joint_state = _external("b3GetJointState", i32(u64, u64, i32, types.voidptr))
+# (status, then out-pointers for: body id, sizes of q and u, root frame, q, qdot, reactions;
+# 0 for the ones not asked for)
+_actual_state = _external("b3GetStatusActualState", i32(u64, u64, u64, u64, u64, u64, u64, u64))
 _step_command = _external("b3InitStepSimulationCommand", u64(u64))
 _control_command = _external("b3JointControlCommandInit2", u64(u64, i32, i32))
 _set_position = _external("b3JointControlSetDesiredPosition", i32(u64, i32, f64))
@@ -115,7 +118,7 @@ def attach(client_id: int) -> int | None:
     """A C-API client of the physics server behind PyBullet client ``client_id``, or None.
 
     Loads the plugin into that server (once per server) and checks the client on a real
-    reply. Call :func:`sync` after the server's bodies change (a reset of the simulation)."""
+    reply."""
     path, _ = _plugin()
     if path is None:
         return None
@@ -138,30 +141,48 @@ def _sync(handle: np.uint64) -> int:  # pragma: no cover - compiled
 
 
 def sync(handle: int) -> bool:
-    """Let the client learn the server's bodies (after they were loaded or reset)."""
+    """Let the client learn the server's bodies (for C-API calls that look them up; the
+    functions below do not)."""
     return bool(_sync(np.uint64(handle)) == CMD_SYNC_BODY_INFO_COMPLETED)
+
+
+@intrinsic
+def _doubles_at(typingctx, address):
+    """The C array of doubles at ``address`` (a uint64), as numba's pointer type."""
+    pointer = types.CPointer(types.float64)
+
+    def codegen(context, builder, signature, args):
+        return builder.inttoptr(args[0], context.get_value_type(pointer))
+
+    return pointer(types.uint64), codegen
 
 
 @njit(cache=True)
 def read_joint_states(  # pragma: no cover - compiled
     handle: np.uint64,
     body: int,
-    joints: np.ndarray,
-    buffer: np.ndarray,
+    q_index: np.ndarray,
+    u_index: np.ndarray,
+    slots: np.ndarray,
     q: np.ndarray,
     qd: np.ndarray,
 ) -> bool:
-    """Positions and velocities of ``joints`` (int32) of ``body`` into ``q``, ``qd``, as
-    ``getJointStates`` reads them; ``buffer``: 9 float64 (one b3JointSensorState). False if the
-    server did not answer with a state (then nothing is written)."""
+    """Positions and velocities of ``body``'s joints whose position and velocity indices are
+    ``q_index`` and ``u_index`` (int32, PyBullet's ``getJointInfo`` fields 3 and 4) into ``q``,
+    ``qd``: the numbers ``getJointStates`` returns, read from the server's state reply;
+    ``slots``: 2 uint64 (where the reply's array pointers land). False if the server did not
+    answer with a state (then nothing is written)."""
     status = _submit(handle, _state_command(handle, body))
     if _status_type(status) != CMD_ACTUAL_STATE_UPDATE_COMPLETED:
         return False
-    for k in range(joints.size):
-        if _joint_state(handle, status, joints[k], buffer.ctypes.data) == 0:
-            return False
-        q[k] = buffer[0]
-        qd[k] = buffer[1]
+    out = slots.ctypes.data
+    if _actual_state(status, 0, 0, 0, 0, out, out + 8, 0) == 0:
+        return False
+    positions: Any = _doubles_at(slots[0])  # type: ignore[call-arg]
+    velocities: Any = _doubles_at(slots[1])
+    for k in range(q_index.size):
+        q[k] = positions[q_index[k]]
+        qd[k] = velocities[u_index[k]]
     return True
 
 

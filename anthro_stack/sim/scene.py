@@ -78,15 +78,14 @@ class PositionStream(NamedTuple):
 
     handle: np.uint64
     body: int
-    joints: np.ndarray  # int32, the 8 joints' PyBullet indices
-    q_index: np.ndarray  # int32, their position indices
+    q_index: np.ndarray  # int32, the 8 joints' position indices
     u_index: np.ndarray  # int32, their velocity indices
     force: np.ndarray  # the force caps (the hand's entry follows the screw)
     kp: np.ndarray
     kd: np.ndarray
     screw: np.ndarray
     screw_constants: np.ndarray
-    buffer: np.ndarray  # 9 float64: one b3JointSensorState
+    slots: np.ndarray  # 2 uint64: where a state reply's array pointers land
     position: np.ndarray  # scratch: the targets written
     velocity: np.ndarray  # scratch: the feed-forward velocities written
 
@@ -94,7 +93,7 @@ class PositionStream(NamedTuple):
 @njit(cache=True)
 def stream_read(s: PositionStream, q: np.ndarray, qd: np.ndarray) -> bool:  # pragma: no cover
     """:meth:`Scene.joint_states` into ``q``, ``qd``; False if the server did not answer."""
-    if not capi.read_joint_states(s.handle, s.body, s.joints, s.buffer, q, qd):
+    if not capi.read_joint_states(s.handle, s.body, s.q_index, s.u_index, s.slots, q, qd):
         return False
     s.screw[_PAD] = q[q.size - 1]
     return True
@@ -279,19 +278,20 @@ class Scene:
                 rollingFriction=0.0001,
             )
         self.reset_joints(np.array([*HOME_ARM, 0.0]))
-        if self.capi is not None and not self._sync_capi():
+        if self.capi is not None and self.builds == 1 and not self._check_capi():
             self.capi = None
 
-    def _sync_capi(self) -> bool:
-        """Tell the C-API client about the bodies just built; False if it cannot read them
-        as the Python module does (then the Python path is used)."""
-        assert self.capi is not None
-        if not capi.sync(self.capi):
-            return False
+    def _check_capi(self) -> bool:
+        """Whether the C-API client reads the joints as the Python module does (else the
+        Python path is used)."""
+        stream = self.position_stream(POSITION_GAIN, VELOCITY_GAIN)
+        assert stream is not None
         n = len(self.indices)
         q, qd = np.zeros(n), np.zeros(n)
-        joints = np.array(self.indices, dtype=np.int32)
-        if not capi.read_joint_states(np.uint64(self.capi), self.robot, joints, np.zeros(9), q, qd):
+        pad = self._screw[_PAD]
+        read = stream_read(stream, q, qd)
+        self._screw[_PAD] = pad  # (a check, not a read the lead screw should know of)
+        if not read:
             return False
         states = p.getJointStates(self.robot, self.indices, physicsClientId=self._cid)
         return q.tolist() == [x[0] for x in states] and qd.tolist() == [x[1] for x in states]
@@ -307,7 +307,6 @@ class Scene:
         return PositionStream(
             handle=np.uint64(self.capi),
             body=int(self.robot),
-            joints=np.array(self.indices, dtype=np.int32),
             q_index=np.array([x[3] for x in info], dtype=np.int32),
             u_index=np.array([x[4] for x in info], dtype=np.int32),
             force=self.motor_force.copy(),
@@ -315,7 +314,7 @@ class Scene:
             kd=np.full(n, float(velocity_gain)),
             screw=self._screw,
             screw_constants=self._screw_constants,
-            buffer=np.zeros(9),
+            slots=np.zeros(2, dtype=np.uint64),
             position=np.zeros(n),
             velocity=np.zeros(n),
         )
