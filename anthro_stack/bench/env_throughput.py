@@ -67,6 +67,16 @@ def randomization_ratio(profile: Any, steps: int, repeats: int) -> list[float]:
     return ratios
 
 
+def stream_ratio(steps: int, repeats: int) -> list[float]:
+    """Env steps/s with the compiled stream of plain ticks over every tick in Python,
+    ``repeats`` pairs of runs, each pair back to back."""
+    return [
+        measure_env("AnthroPush-v0", steps)
+        / measure_env("AnthroPush-v0", steps, compiled_ticks=False)
+        for _ in range(max(repeats, 1))
+    ]
+
+
 def measure_bare(steps: int, resend: bool = False) -> float:
     """Our scene (arm + cube) stepped bare, the way panda-gym drives its arm: one set of
     PyBullet position-motor targets per 20 sub-steps (random, within 0.3 rad of the home pose),
@@ -122,7 +132,8 @@ def main(argv: list[str] | None = None) -> int:
         "--repeats",
         type=int,
         default=3,
-        help="randomized and nominal runs, alternated, for the randomization's ratio (median)",
+        help="pairs of runs, alternated, for the ratios of the compiled stream and of the "
+        "randomization (median)",
     )
     parser.add_argument(
         "--randomize",
@@ -173,7 +184,11 @@ def main(argv: list[str] | None = None) -> int:
     )
     print(f"ours / panda-gym (env steps/s): {ours / panda:.2f}x (target >= 1.0x)")
     print(f"ours / bare stepping of our scene: {ours * SUBSTEPS / bare:.2f}x (target >= 0.5x)")
-    print(f"compiled stream / every tick in Python: {ours / python_ticks:.2f}x")
+    ratios = stream_ratio(args.steps, args.repeats)
+    print(
+        f"compiled stream / every tick in Python: {np.median(ratios):.2f}x (median of "
+        f"{len(ratios)} pairs of runs, {min(ratios):.2f}-{max(ratios):.2f})"
+    )
     print(
         f"ours / panda-gym (real-time factor, simulated s per s): "
         f"{ours * SUBSTEP_S['ours'] / (panda * SUBSTEP_S['panda']):.2f}x"

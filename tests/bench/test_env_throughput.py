@@ -13,3 +13,12 @@ def test_randomization_ratio_is_one_finite_ratio_per_repeat() -> None:
     ratios = randomization_ratio(profile, steps=5, repeats=2)
     assert len(ratios) == 2
     assert all(np.isfinite(r) and r > 0 for r in ratios)
+
+
+def test_stream_ratio_is_one_finite_ratio_per_repeat() -> None:
+    import anthro_stack.envs  # noqa: F401  (registers the ids)
+    from anthro_stack.bench.env_throughput import stream_ratio
+
+    ratios = stream_ratio(steps=5, repeats=2)
+    assert len(ratios) == 2
+    assert all(np.isfinite(r) and r > 0 for r in ratios)
