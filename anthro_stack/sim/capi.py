@@ -38,16 +38,20 @@ from numba.extending import intrinsic
 PLUGIN_SUFFIX = "_anthroCapi"
 
 # Status types of the server's replies and the control mode, from PyBullet 3.2.x's
-# SharedMemoryPublic.h (enum EnumSharedMemoryServerStatus, EnumControlMode); :func:`attach`
-# checks the first three against real replies before the client is used.
+# SharedMemoryPublic.h (enum EnumSharedMemoryServerStatus, EnumControlMode). Every call below
+# checks its reply's type and reports a failure on another one; :func:`attach` refuses a
+# client whose sync reply is not of its type, and the scene one whose joint read differs from
+# the Python module's (``Scene._check_capi``).
 CMD_ACTUAL_STATE_UPDATE_COMPLETED = 21
+CMD_DESIRED_STATE_RECEIVED_COMPLETED = 25
 CMD_STEP_FORWARD_SIMULATION_COMPLETED = 26
 CMD_SYNC_BODY_INFO_COMPLETED = 66
 CONTROL_MODE_POSITION_VELOCITY_PD = p.POSITION_CONTROL
 
 # The C API's functions that the compiled code below calls, by their C signatures (handles and
-# pointers as uint64/voidptr). numba links them by name: registering their addresses before
-# anything compiles or loads from numba's cache is what lets that cache hold the code.
+# pointers as uint64: one integer register either way). numba links them by name: registering
+# their addresses before anything compiles or loads from numba's cache is what lets that cache
+# hold the code.
 _pybullet = ctypes.CDLL(p.__file__)
 
 
@@ -197,9 +201,10 @@ def set_position_targets(  # pragma: no cover - compiled
     force: np.ndarray,
     kp: np.ndarray,
     kd: np.ndarray,
-) -> None:
+) -> bool:
     """``setJointMotorControlArray(POSITION_CONTROL, ...)`` on the joints whose position and
-    velocity indices are ``q_index`` and ``u_index`` (int32), in PyBullet's order of calls."""
+    velocity indices are ``q_index`` and ``u_index`` (int32), in PyBullet's order of calls;
+    False if the server did not take the targets."""
     command = _control_command(handle, body, CONTROL_MODE_POSITION_VELOCITY_PD)
     for k in range(q_index.size):
         _set_position(command, q_index[k], position[k])
@@ -207,7 +212,7 @@ def set_position_targets(  # pragma: no cover - compiled
         _set_velocity(command, u_index[k], velocity[k])
         _set_kd(command, u_index[k], kd[k])
         _set_force(command, u_index[k], force[k])
-    _submit(handle, command)
+    return bool(_status_type(_submit(handle, command)) == CMD_DESIRED_STATE_RECEIVED_COMPLETED)
 
 
 @njit(cache=True)

@@ -102,8 +102,9 @@ def stream_read(s: PositionStream, q: np.ndarray, qd: np.ndarray) -> bool:  # pr
 @njit(cache=True)
 def stream_drive(  # pragma: no cover - compiled
     s: PositionStream, q: np.ndarray, qd: np.ndarray, dt: float
-) -> None:
-    """:meth:`Scene.set_position_targets` (the hand through its lead screw over ``dt``)."""
+) -> bool:
+    """:meth:`Scene.set_position_targets` (the hand through its lead screw over ``dt``); False
+    if the server did not take the targets."""
     n = q.size
     for k in range(n - 1):
         s.position[k] = q[k]
@@ -112,7 +113,7 @@ def stream_drive(  # pragma: no cover - compiled
     s.position[n - 1] = target
     s.velocity[n - 1] = qd[n - 1] if target == q[n - 1] else 0.0
     s.force[n - 1] = force
-    capi.set_position_targets(
+    return capi.set_position_targets(
         s.handle, s.body, s.q_index, s.u_index, s.position, s.velocity, s.force, s.kp, s.kd
     )
 

@@ -153,7 +153,8 @@ def _stream_write(data, q, qd):
 
     def write(data, q, qd):
         # PyBulletTarget.write on the nominal path: the targets, the physics steps, the clock
-        stream_drive(data.scene, q, qd, data.clock[1])
+        if not stream_drive(data.scene, q, qd, data.clock[1]):
+            return False
         for _ in range(data.steps):
             if not stream_step(data.scene):
                 return False

@@ -43,7 +43,7 @@ def test_compiled_reads_and_writes_are_pybullets_bit_for_bit():
             python.set_position_targets(command, POSITION_GAIN, VELOCITY_GAIN, qd=velocity, dt=dt)
             python.step()
             assert stream_read(stream, q, qd)
-            stream_drive(stream, command, velocity, dt)
+            assert stream_drive(stream, command, velocity, dt)
             assert stream_step(stream)
             expected_q, expected_qd = python.joint_states()
             got_q, got_qd = compiled.joint_states()
