@@ -630,6 +630,7 @@ class Scene:
         return np.reshape(np.asarray(img[2], dtype=np.uint8), (height, width, 4))[:, :, :3]
 
     def close(self) -> None:
+        self.capi = None  # (its server goes now: no compiled call may reach it after this)
         try:
             self.client.disconnect()
         except p.error:

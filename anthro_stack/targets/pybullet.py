@@ -290,6 +290,8 @@ class PyBulletTarget(Target):
         hooks; None otherwise or where the scene has no C-API client (``Scene.capi``)."""
         if not (self.enabled and self._nominal and self.log is None and not self.after_tick):
             return None
+        if self.scene.capi is None:  # none here, or the scene was closed
+            return None
         if self._stream is None or self._stream_build != self.scene.builds:
             scene = self.scene.position_stream(self.position_gain, self.velocity_gain)
             if scene is None:

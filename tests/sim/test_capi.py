@@ -85,6 +85,17 @@ def test_the_target_offers_the_stream_only_on_its_exact_path():
         target.disable()
 
 
+@needs_capi
+def test_a_closed_scene_offers_no_stream():
+    """No compiled call may reach a server that is gone: the Python path raises instead."""
+    scene = Scene()
+    target = PyBulletTarget(scene)
+    target.enable()
+    assert target.stream() is not None
+    scene.close()
+    assert scene.capi is None and target.stream() is None
+
+
 @pytest.fixture
 def fresh_plugin_cache(monkeypatch, tmp_path):
     """A machine whose plugin is not built yet (its own cache folder)."""
