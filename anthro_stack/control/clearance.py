@@ -610,7 +610,7 @@ def _path_clear(
         if any_box:
             for k in range(box_joint.size):
                 if boxes_above[k]:
-                    _box_world_into(
+                    _box_world(
                         frames_R, frames_p, box_joint[k], box_rotation[k], box_center[k],
                         box_hand_direction[k], hand, Ra, ca,
                     )  # fmt: skip
@@ -683,27 +683,10 @@ def _box_world(
     center: np.ndarray,
     hand_direction: np.ndarray,
     hand: float,
-) -> tuple[np.ndarray, np.ndarray]:
-    """A box's axes (as columns) and centre in the base frame."""
-    Ra = np.empty((3, 3))
-    ca = np.empty(3)
-    _box_world_into(frames_R, frames_p, joint, rotation, center, hand_direction, hand, Ra, ca)
-    return Ra, ca
-
-
-@njit(cache=True)
-def _box_world_into(
-    frames_R: np.ndarray,
-    frames_p: np.ndarray,
-    joint: int,
-    rotation: np.ndarray,
-    center: np.ndarray,
-    hand_direction: np.ndarray,
-    hand: float,
     Ra: np.ndarray,
     ca: np.ndarray,
 ) -> None:
-    """:func:`_box_world` into ``Ra``, ``ca`` (no allocation)."""
+    """A box's axes (as columns, into ``Ra``) and centre (into ``ca``) in the base frame."""
     F = frames_R[joint]
     for r in range(3):
         ca[r] = frames_p[joint, r]
@@ -733,9 +716,10 @@ def box_state(
     """Per box: the height of its lowest point [m] (into ``lowest``) and whether it reaches
     over the object's footprint at any height (``over``)."""
     _, _, frames_R, frames_p = joint_frames(R_joint, p_joint, axis, q)
+    Ra, ca = np.empty((3, 3)), np.empty(3)
     for k in range(joint.size):
-        Ra, ca = _box_world(
-            frames_R, frames_p, joint[k], rotation[k], center[k], hand_direction[k], hand
+        _box_world(
+            frames_R, frames_p, joint[k], rotation[k], center[k], hand_direction[k], hand, Ra, ca
         )
         lowest[k] = ca[2] - (
             abs(Ra[2, 0]) * half[k, 0] + abs(Ra[2, 1]) * half[k, 1] + abs(Ra[2, 2]) * half[k, 2]
