@@ -106,7 +106,8 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         self.perturbation = Perturbation()
         self._prng = episode_rng(0)
         self.object_sensor: ObjectSensor | None = None
-        self.scene = Scene(with_cube=True)
+        # (the arm's visual shapes only where frames are rendered: a rebuild is ~3 ms cheaper)
+        self.scene = Scene(with_cube=True, visuals=render_mode == "rgb_array")
         self._scene_base = self.scene.config
         #: the cube as the command layer keeps the hand off it: where the observation last
         #: put it, at the size the robot believes (the nominal scene's, not a randomized one)

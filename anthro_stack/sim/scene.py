@@ -174,11 +174,19 @@ class SceneConfig:
 
 
 class Scene:
-    """A PyBullet DIRECT client holding the table, the arm and (optionally) the cube."""
+    """A PyBullet DIRECT client holding the table, the arm and (optionally) the cube.
 
-    def __init__(self, config: SceneConfig = SceneConfig(), with_cube: bool = False) -> None:
+    ``visuals=False`` loads the arm without its visual shapes: the same bodies, shapes and
+    physics bit for bit, a rebuild ~3 ms cheaper (resetSimulation + loadURDF 2.1-2.2 against
+    5.1-5.2 ms here), and :meth:`render` refused (an env without ``render_mode`` takes it).
+    """
+
+    def __init__(
+        self, config: SceneConfig = SceneConfig(), with_cube: bool = False, visuals: bool = True
+    ) -> None:
         self.config = config
         self.with_cube = with_cube
+        self.visuals = visuals
         with _c_stdout_silenced():  # PyBullet prints argv[0] and its build time on connect
             self.client = BulletClient(connection_mode=p.DIRECT)
             #: this server's C-API client for compiled per-tick code, None where
@@ -193,7 +201,8 @@ class Scene:
         ``config`` from now on if given (a randomized episode's cube and table).
 
         PyBullet's saveState/restoreState does not bring back the contact and solver caches,
-        so an episode after a different history would diverge; rebuilding costs ~10 ms.
+        so an episode after a different history would diverge; rebuilding costs 5-10 ms (the
+        lower end without visual shapes).
         """
         if config is not None:
             self.config = config
@@ -221,6 +230,8 @@ class Scene:
         flags = p.URDF_USE_INERTIA_FROM_FILE
         if config.merge_fixed_links:
             flags |= p.URDF_MERGE_FIXED_LINKS
+        if not self.visuals:
+            flags |= p.URDF_IGNORE_VISUAL_SHAPES
         # PyBullet prints a line per merged link on every load (every env reset).
         with _c_stdout_silenced(config.merge_fixed_links):
             self.robot = c.loadURDF(
@@ -622,6 +633,11 @@ class Scene:
         pitch: float = -30.0,
     ) -> np.ndarray:
         """An RGB image (H, W, 3, uint8) from PyBullet's TinyRenderer (no display needed)."""
+        if not self.visuals:
+            raise RuntimeError(
+                "Scene(visuals=False) has no visual shapes of the arm to render; create it with "
+                "visuals=True (an env: render_mode='rgb_array')"
+            )
         view = self.client.computeViewMatrixFromYawPitchRoll(
             list(target), distance, yaw, pitch, 0, 2
         )

@@ -224,3 +224,25 @@ def test_hand_holding_force_is_range_checked():
         match=r"SceneConfig.hand_holding_force=0.0 is out of range; valid: \[1.0, 10000.0\]",
     ):
         SceneConfig(hand_holding_force=0.0)
+
+
+def test_a_scene_without_visual_shapes_has_the_same_physics_and_refuses_to_render():
+    rng = np.random.default_rng(11)
+    q0 = np.array([*HOME_ARM, 0.04])
+    with Scene(with_cube=True) as seen, Scene(with_cube=True, visuals=False) as unseen:
+        for scene in (seen, unseen):
+            scene.rebuild()
+            scene.reset_joints(q0)
+            scene.engage_position_motors(q0)
+        for k in range(300):
+            command = q0 + rng.normal(0.0, 0.05, 8) * np.r_[np.ones(7), 0.2]
+            for scene in (seen, unseen):
+                scene.set_position_targets(command, 0.1, 1.0)
+                scene.step()
+            assert seen.joint_states()[0].tolist() == unseen.joint_states()[0].tolist(), k
+            assert [x.tolist() for x in seen.cube_state()] == [
+                x.tolist() for x in unseen.cube_state()
+            ], k
+        assert seen.render(width=8, height=6).shape == (6, 8, 3)
+        with pytest.raises(RuntimeError, match="visuals=True"):
+            unseen.render()
