@@ -177,8 +177,8 @@ class Scene:
     """A PyBullet DIRECT client holding the table, the arm and (optionally) the cube.
 
     ``visuals=False`` loads the arm without its visual shapes: the same bodies, shapes and
-    physics bit for bit, a rebuild ~3 ms cheaper (resetSimulation + loadURDF 2.1-2.2 against
-    5.1-5.2 ms here), and :meth:`render` refused (an env without ``render_mode`` takes it).
+    physics bit for bit, a rebuild ~3 ms cheaper (docs/benchmarks.md, session 14), and
+    :meth:`render` refused (an env without ``render_mode`` takes it).
     """
 
     def __init__(
