@@ -269,5 +269,5 @@ def test_the_compiled_stream_writes_what_the_python_ticks_write(shared_kin, seq,
     streamed, python = runs
     assert streamed[:-1] == python[:-1]
     assert python[-1] == 0
-    if any(isinstance(item, list) and np.isfinite(item).all() for item in seq):
-        assert streamed[-1] > 0  # the stream did run, beside the Python ticks
+    # (that the stream runs at all is asserted where it must: tests/envs/test_envs.py and the
+    # hand-over test in tests/safety/test_guard.py; here an e-stop first may leave it unused)
