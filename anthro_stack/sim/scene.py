@@ -239,9 +239,12 @@ class Scene:
             )
         self.joint_index: dict[str, int] = {}
         self.link_index: dict[str, int] = {}
+        # each joint's (position, velocity) index in PyBullet's state vectors (the C API's)
+        state_index: dict[int, tuple[int, int]] = {}
         for i in range(c.getNumJoints(self.robot)):
             info = c.getJointInfo(self.robot, i)
             self.link_index[info[12].decode()] = i
+            state_index[i] = (info[3], info[4])
             if info[2] != p.JOINT_FIXED:
                 self.joint_index[info[1].decode()] = i
             # Joint damping comes from the URDF; turn off PyBullet's default velocity motors.
@@ -249,6 +252,8 @@ class Scene:
         if tuple(self.joint_index) != JOINTS:
             raise RuntimeError(f"URDF joints {tuple(self.joint_index)} differ from {JOINTS}")
         self.indices = [self.joint_index[n] for n in JOINTS]
+        self._q_index = np.array([state_index[i][0] for i in self.indices], dtype=np.int32)
+        self._u_index = np.array([state_index[i][1] for i in self.indices], dtype=np.int32)
         self.arm_indices = [self.joint_index[n] for n in ARM_JOINTS]
         self.hand_index = self.joint_index[HAND_JOINT]
         self.effort = np.array([c.getJointInfo(self.robot, i)[10] for i in self.indices])
@@ -315,12 +320,11 @@ class Scene:
         if self.capi is None:
             return None
         n = len(self.indices)
-        info = [p.getJointInfo(self.robot, i, physicsClientId=self._cid) for i in self.indices]
         return PositionStream(
             handle=np.uint64(self.capi),
             body=int(self.robot),
-            q_index=np.array([x[3] for x in info], dtype=np.int32),
-            u_index=np.array([x[4] for x in info], dtype=np.int32),
+            q_index=self._q_index,
+            u_index=self._u_index,
             force=self.motor_force.copy(),
             kp=np.full(n, float(position_gain)),
             kd=np.full(n, float(velocity_gain)),

@@ -233,7 +233,6 @@ class PyBulletTarget(Target):
     def reset(self) -> None:
         """After the scene was rebuilt (a new episode): the arm starts limp, the clock at 0."""
         self.enabled = False
-        self._stream = None
         self.t = 0.0
         self._queue.clear()
         self._nominal_time_step()
@@ -244,7 +243,6 @@ class PyBulletTarget(Target):
         :class:`anthro_stack.sim.motors.MitMotors` (substepped, gains capped for stability:
         :attr:`gains_capped` says where)."""
         self.actuation = actuation
-        self._stream = None
         self._rng = rng
         self._nominal_time_step()  # a jittered episode's last tick may have changed it
         self._nominal = actuation.nominal
