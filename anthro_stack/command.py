@@ -335,8 +335,9 @@ class CommandLayer:
         """``act`` then one policy period of ticks; the report carries the worst status.
 
         Where the guard can stream (:meth:`SafetyGuard.stream`: a target with compiled I/O),
-        the ticks that sample a plan Ruckig already computed go to it in one compiled call;
-        the first tick of each plan, and any tick the guard would change, run as
+        the ticks go to it in one compiled call, the plan's first included (it is the plan
+        the clearance step previewed, or Ruckig's calculation in :meth:`OnlineTrajectory.samples`);
+        a tick the guard would change, and every tick after a planner failure, run as
         :meth:`tick`. The written stream is the same bit for bit."""
         report = self.act(action, obj)
         worst = report.status
@@ -344,18 +345,21 @@ class CommandLayer:
         done = 0
         stream = self.compiled_ticks and not self.raw and self.guard.can_stream()
         while done < ticks:
-            worst = max(worst, self.tick())
-            done += 1
-            if stream and done < ticks:
+            if stream:
                 streamed, status = self._stream_ticks(ticks - done)
                 done += streamed
                 worst = max(worst, status)
+                if done == ticks:
+                    break
+            worst = max(worst, self.tick())
+            done += 1
         report.status = Status(worst)
         return report
 
     def _stream_ticks(self, count: int) -> tuple[int, Status]:
-        """Up to ``count`` ticks through the guard's compiled stream while the trajectory
-        samples its current plan; returns (ticks done, their worst status)."""
+        """Up to ``count`` ticks through the guard's compiled stream, sampled from the
+        trajectory's plan (planned first if the target changed); returns (ticks done, their
+        worst status)."""
         wishes = self.trajectory.samples(count)
         if wishes is None:
             return 0, Status.OK

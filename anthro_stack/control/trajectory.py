@@ -6,23 +6,24 @@ acceleration. Ruckig only recomputes when its input changed (new target, or a re
 state after the safety guard altered the command); otherwise a step is a sample of the existing
 trajectory. Ruckig Community has no position limits: callers keep targets inside the joint
 limits (minus a margin) and the guard checks the stream.
+
+The online update is Ruckig's own (``Ruckig.update``, ruckig.hpp), written out in Python over
+its offline ``calculate`` and ``Trajectory.at_time``: plan anew when the input differs from the
+one the plan was computed from (its current state passed on by each update), add the control
+period to the plan's time, sample. Written out, a plan the clearance step already computed for
+the same state and target (:meth:`OnlineTrajectory.preview`) becomes the online plan without a
+second calculation (Ruckig's calculation is deterministic), and :meth:`OnlineTrajectory.samples`
+can hand out the first tick of a new plan too. The positions, velocities and accelerations are
+those of ``Ruckig.update`` bit for bit (tested against it).
 """
 
 from __future__ import annotations
 
 import numpy as np
-from ruckig import (
-    ControlInterface,
-    InputParameter,
-    OutputParameter,
-    Result,
-    Ruckig,
-    RuckigError,
-    Trajectory,
-)
+from ruckig import ControlInterface, InputParameter, Result, Ruckig, RuckigError, Trajectory
 
-#: the results of a good plan (module constants: the per-tick check skips two enum lookups)
-_WORKING, _FINISHED = Result.Working, Result.Finished
+#: the result of a good calculation (a module constant: the check skips an enum lookup)
+_WORKING = Result.Working
 
 
 class TrajectoryError(RuntimeError):
@@ -45,22 +46,33 @@ class OnlineTrajectory:
         max_acceleration: np.ndarray,
         max_jerk: np.ndarray,
     ) -> None:
-        n = len(max_velocity)
-        self.n = n
+        n = self.n = len(max_velocity)
         self.dt = dt
-        self.otg = Ruckig(n, dt)
-        self.inp = InputParameter(n)
-        self.out = OutputParameter(n)
-        self.inp.max_velocity = list(map(float, max_velocity))
-        self.inp.max_acceleration = list(map(float, max_acceleration))
-        self.inp.max_jerk = list(map(float, max_jerk))
-        # previews plan offline on their own instance: the online one keeps its trajectory
-        self._preview_otg = Ruckig(n)
-        self._preview_inp = InputParameter(n)
-        self._preview_inp.max_velocity = self.inp.max_velocity
-        self._preview_inp.max_acceleration = self.inp.max_acceleration
-        self._preview_inp.max_jerk = self.inp.max_jerk
-        self._preview = Trajectory(n)
+        limits = [list(map(float, x)) for x in (max_velocity, max_acceleration, max_jerk)]
+        # the online plan's calculator and input; target velocity and acceleration stay 0
+        # (the position interface stops at the target, a stop comes to rest)
+        self._otg, self._inp = Ruckig(n), InputParameter(n)
+        # previews plan on their own instance and input
+        self._preview_otg, self._preview_inp = Ruckig(n), InputParameter(n)
+        for inp in (self._inp, self._preview_inp):
+            inp.max_velocity, inp.max_acceleration, inp.max_jerk = limits
+        self._plan = Trajectory(n)
+        #: the plan's time [s] (Ruckig's ``OutputParameter.time``)
+        self._time = 0.0
+        #: the input: its current state (position, velocity, acceleration lists), its interface
+        #: and target position
+        self._state: tuple[list[float], list[float], list[float]] = ([], [], [])
+        self._interface = ControlInterface.Position
+        self._target: list[float] = []
+        #: the input the plan was calculated from (Ruckig's ``current_input``), its current
+        #: state passed on by each update; None before the first plan
+        self._planned: tuple[object, list[float], tuple[list[float], ...]] | None = None
+        #: whether the input may differ from ``_planned`` (set by reset, set_target, stop)
+        self._changed = True
+        #: previews from the current state by target (their plans, for reuse)
+        self._previews: dict[tuple[float, ...], Trajectory] = {}
+        self._previews_state = self._state
+        self._spare: list[Trajectory] = []
         self.reset(np.zeros(n))
 
     def reset(
@@ -71,87 +83,128 @@ class OnlineTrajectory:
     ) -> None:
         """Set the current state (e.g. after the guard changed the command); target = hold here."""
         zeros = [0.0] * self.n
-        self.inp.current_position = list(map(float, position))
-        self.inp.current_velocity = zeros if velocity is None else list(map(float, velocity))
-        self.inp.current_acceleration = (
-            zeros if acceleration is None else list(map(float, acceleration))
+        p = list(map(float, position))
+        self._state = (
+            p,
+            zeros if velocity is None else list(map(float, velocity)),
+            zeros if acceleration is None else list(map(float, acceleration)),
         )
-        self.inp.control_interface = ControlInterface.Position
-        self.inp.target_position = list(map(float, position))
-        self.inp.target_velocity = zeros
-        self.inp.target_acceleration = zeros
-        self._stopping = False
-        self._sampling = False
+        self._interface = ControlInterface.Position
+        self._target = p
+        self._changed = True
 
     def set_target(self, position: np.ndarray) -> None:
         """Move to ``position`` and stop there (position interface)."""
-        if self._stopping:
-            # back from a stop: the position interface with zero target velocity again
-            self.inp.control_interface = ControlInterface.Position
-            self.inp.target_velocity = [0.0] * self.n
-            self._stopping = False
-        self.inp.target_position = np.asarray(position, dtype=float).tolist()
-        self._sampling = False
+        self._interface = ControlInterface.Position
+        self._target = np.asarray(position, dtype=float).tolist()
+        self._changed = True
 
     def stop(self) -> None:
         """Jerk-limited stop: the velocity interface with target velocity 0."""
-        self._stopping = True
-        self.inp.control_interface = ControlInterface.Velocity
-        self.inp.target_velocity = [0.0] * self.n
-        self.inp.target_acceleration = [0.0] * self.n
-        self._sampling = False
+        self._interface = ControlInterface.Velocity
+        self._changed = True
 
     @property
     def position(self) -> np.ndarray:
         """Where the next period starts [rad, m]."""
-        return np.array(self.inp.current_position)
+        return np.array(self._state[0])
 
     def preview(self, position: np.ndarray, step: float) -> np.ndarray:
         """Positions of the plan from the current state to ``position`` (at rest), sampled every
         ``step`` seconds and at its end, shape (k, n). Plans offline: the online trajectory is
-        not touched.
+        not touched. The plan is kept while the state stays: if the target is set to the same
+        ``position``, it becomes the online plan.
 
         Raises:
             TrajectoryError: Ruckig refused the input.
         """
+        if self._previews_state is not self._state:
+            self._spare.extend(self._previews.values())
+            self._previews.clear()
+            self._previews_state = self._state
         inp = self._preview_inp
-        inp.current_position = self.inp.current_position
-        inp.current_velocity = self.inp.current_velocity
-        inp.current_acceleration = self.inp.current_acceleration
-        inp.target_position = np.asarray(position, dtype=float).tolist()
+        inp.current_position, inp.current_velocity, inp.current_acceleration = self._state
+        target = np.asarray(position, dtype=float).tolist()
+        inp.target_position = target
+        plan = self._spare.pop() if self._spare else Trajectory(self.n)
         try:
-            result = self._preview_otg.calculate(inp, self._preview)
+            result = self._preview_otg.calculate(inp, plan)
         except RuckigError as exc:
+            self._spare.append(plan)
             raise TrajectoryError(str(exc)) from exc
-        if result is not _WORKING and result is not _FINISHED:
+        if result is not _WORKING:
+            self._spare.append(plan)
             raise TrajectoryError(f"ruckig returned {result}")
-        end = self._preview.duration
+        key = tuple(target)
+        if key in self._previews:
+            self._spare.append(self._previews[key])
+        self._previews[key] = plan
+        end = plan.duration
         times = [*np.arange(step, end, step).tolist(), end]
-        at = self._preview.at_time
+        at = plan.at_time
         return np.array([at(t)[0] for t in times])
+
+    def _ensure_plan(self) -> None:
+        """The first half of Ruckig's online update: plan anew if the input differs from the
+        one the plan was computed from (a preview of this very input is taken as it is)."""
+        if not self._changed:
+            return
+        planned = self._planned
+        if (
+            planned is not None
+            and planned[0] == self._interface
+            and planned[1] == self._target
+            and planned[2] == self._state
+        ):
+            self._changed = False
+            return
+        reuse = None
+        if self._interface == ControlInterface.Position and self._previews_state is self._state:
+            reuse = self._previews.pop(tuple(self._target), None)
+        if reuse is not None:
+            self._spare.append(self._plan)
+            self._plan = reuse
+        else:
+            inp = self._inp
+            inp.control_interface = self._interface
+            inp.current_position, inp.current_velocity, inp.current_acceleration = self._state
+            inp.target_position = self._target
+            try:
+                result = self._otg.calculate(inp, self._plan)
+            except RuckigError as exc:
+                raise TrajectoryError(str(exc)) from exc
+            if result is not _WORKING:
+                raise TrajectoryError(f"ruckig returned {result}")
+        self._planned = (self._interface, self._target, self._state)
+        self._time = 0.0
+        self._changed = False
+
+    def _advance_to(self, time: float) -> None:
+        # the second half: the state at the plan's new time becomes the input's and the
+        # planned input's current state (Ruckig's pass_to_input on both)
+        self._time = time
+        p, v, a = self._plan.at_time(time)
+        state = self._state = (p, v, a)
+        planned = self._planned
+        assert planned is not None
+        self._planned = (planned[0], planned[1], state)
 
     def step_position(self) -> np.ndarray:
         """Advance one control period; returns the new position (the per-tick call)."""
-        try:
-            result = self.otg.update(self.inp, self.out)
-        except RuckigError as exc:
-            raise TrajectoryError(str(exc)) from exc
-        if result is not _WORKING and result is not _FINISHED:
-            raise TrajectoryError(f"ruckig returned {result}")
-        out = self.out
-        out.pass_to_input(self.inp)
-        self._sampling = True
-        return np.array(out.new_position)
+        self._ensure_plan()
+        self._advance_to(self._time + self.dt)
+        return np.array(self._state[0])
 
     def samples(self, count: int) -> np.ndarray | None:
         """The positions the next ``count`` :meth:`step_position` calls return, shape
-        (count, n), without advancing: the plan Ruckig last computed, sampled at the times its
-        online update reaches them (bit for bit). None while the next step would plan anew
-        (after :meth:`reset`, :meth:`set_target` or :meth:`stop`, before a step)."""
-        if not self._sampling:
+        (count, n), without advancing (planning first if the input changed). None if Ruckig
+        refuses the input (the next :meth:`step_position` raises)."""
+        try:
+            self._ensure_plan()
+        except TrajectoryError:
             return None
-        at = self.out.trajectory.at_time
-        t, dt = self.out.time, self.dt
+        at = self._plan.at_time
+        t, dt = self._time, self.dt
         rows = []
         for _ in range(count):
             t += dt  # (the accumulation of Ruckig's update: its time, not k * dt)
@@ -161,14 +214,13 @@ class OnlineTrajectory:
     def advance(self, count: int) -> None:
         """:meth:`step_position` ``count`` times, discarding the positions (after they were
         taken from :meth:`samples`)."""
-        update, inp, out = self.otg.update, self.inp, self.out
+        self._ensure_plan()
+        t, dt = self._time, self.dt
         for _ in range(count):
-            result = update(inp, out)
-            if result is not _WORKING and result is not _FINISHED:
-                raise TrajectoryError(f"ruckig returned {result}")
-            out.pass_to_input(inp)
+            t += dt
+        self._advance_to(t)
 
     def step(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Advance one control period; returns (position, velocity, acceleration)."""
         q = self.step_position()
-        return q, np.array(self.out.new_velocity), np.array(self.out.new_acceleration)
+        return q, np.array(self._state[1]), np.array(self._state[2])

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from anthro_stack.control.trajectory import OnlineTrajectory, TrajectoryError
 
@@ -41,3 +43,99 @@ def test_invalid_input_raises_trajectory_error():
     traj.set_target(np.array([1.0, 0.0]))
     with pytest.raises(TrajectoryError):
         traj.step()
+
+
+class _RuckigOnline:
+    """The reference: Ruckig's own online update (``Ruckig(n, dt).update``)."""
+
+    def __init__(self, n: int) -> None:
+        from ruckig import ControlInterface, InputParameter, OutputParameter, Ruckig
+
+        self.iface = ControlInterface
+        self.otg, self.inp, self.out = Ruckig(n, DT), InputParameter(n), OutputParameter(n)
+        self.inp.max_velocity, self.inp.max_acceleration, self.inp.max_jerk = (
+            V.tolist(), A.tolist(), J.tolist()
+        )  # fmt: skip
+
+    def reset(self, p: list[float], v: list[float], a: list[float]) -> None:
+        self.inp.current_position, self.inp.current_velocity = p, v
+        self.inp.current_acceleration = a
+        self.inp.control_interface = self.iface.Position
+        self.inp.target_position = p
+
+    def set_target(self, q: list[float]) -> None:
+        self.inp.control_interface = self.iface.Position
+        self.inp.target_position = q
+
+    def stop(self) -> None:
+        self.inp.control_interface = self.iface.Velocity
+
+    def step(self) -> tuple[list[float], list[float], list[float]]:
+        self.otg.update(self.inp, self.out)
+        self.out.pass_to_input(self.inp)
+        return self.out.new_position, self.out.new_velocity, self.out.new_acceleration
+
+
+_joint = st.floats(-1.5, 1.5)
+_q = st.tuples(_joint, st.floats(0.0, 0.08)).map(list)
+_operations = st.lists(
+    st.one_of(
+        st.tuples(st.just("target"), _q),
+        st.tuples(st.just("target again"), st.none()),
+        st.tuples(st.just("preview"), _q),
+        st.tuples(st.just("preview and target"), _q),
+        st.tuples(st.just("stop"), st.none()),
+        st.tuples(st.just("reset"), st.tuples(_q, st.floats(-1.5, 1.5), st.floats(-6, 6))),
+        st.tuples(st.just("steps"), st.integers(1, 30)),
+        st.tuples(st.just("stream"), st.integers(1, 30)),
+    ),
+    min_size=1,
+    max_size=25,
+)
+
+
+@settings(max_examples=150, deadline=None)
+@given(operations=_operations)
+def test_the_online_update_is_ruckigs_bit_for_bit(operations):
+    """Whatever the order of targets, previews (whose plans become the online plan when the
+    target is set to them), stops, resets, steps and sampled-then-advanced ticks: every state
+    is the one ``Ruckig.update`` gives for the same input, exactly."""
+    traj, ref = OnlineTrajectory(DT, V, A, J), _RuckigOnline(2)
+    ref.reset([0.0, 0.0], [0.0, 0.0], [0.0, 0.0])
+    last = [0.0, 0.0]
+    for op, arg in operations:
+        if op in ("target", "preview and target", "target again"):
+            q = last if op == "target again" else arg
+            if op == "preview and target":
+                try:
+                    traj.preview(np.array(q), 0.025)
+                except TrajectoryError:
+                    pass
+            traj.set_target(np.array(q))
+            ref.set_target(q)
+            last = q
+        elif op == "preview":
+            try:
+                plan = traj.preview(np.array(arg), 0.025)
+            except TrajectoryError:
+                continue
+            np.testing.assert_allclose(plan[-1], arg, atol=1e-7)  # (Ruckig: 1e-8)
+        elif op == "stop":
+            traj.stop()
+            ref.stop()
+        elif op == "reset":
+            q, v0, a0 = arg
+            v, a = [v0, 0.0], [a0, 0.0]
+            traj.reset(np.array(q), np.array(v), np.array(a))
+            ref.reset(q, v, a)
+        else:
+            expected = [ref.step() for _ in range(arg)]
+            if op == "steps":
+                got = [tuple(x.tolist() for x in traj.step()) for _ in range(arg)]
+                assert got == [tuple(e) for e in expected]
+            else:
+                positions = traj.samples(arg)
+                assert positions is not None
+                traj.advance(arg)
+                assert positions.tolist() == [e[0] for e in expected]
+                assert traj.position.tolist() == expected[-1][0]

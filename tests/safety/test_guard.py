@@ -318,7 +318,7 @@ def test_the_stream_leaves_its_first_unplain_tick_to_the_python_tick(bad, kin):
         layer = CommandLayer(target, CFG, kin=kin, clip_limit=0.05, action_mode="scale")
         layer.start()
         layer.act(np.array([1.0, -0.5, 0.3, 0.0]))
-        layer.tick()  # the plan's first tick computes it
+        layer.tick()
         return target, layer.guard, layer.trajectory.samples(12)
 
     with Scene() as s1, Scene() as s2:
