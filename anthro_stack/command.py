@@ -47,6 +47,11 @@ N_ARM = len(ARM_JOINTS)
 #: on a normal plan (its finite-difference state lags the plan slightly) and, for jerk, leaves
 #: room for the motor's tracking: PyBullet's measured joint jerk runs up to ~1.3x the commanded.
 PLANNING_FRACTION = np.array([0.95, 0.95, 0.6])
+#: the plan check's first pass takes every 8th sample and the end: over 1000 random Push
+#: actions 61 % of the checked plans cross a floor and 39 % of such a plan's samples are below
+#: it; with this first pass a check samples 17.8 of a plan's 30.5 points on average
+#: (docs/results/diagnostics/path_passes.py)
+PATH_CHECK_STRIDE = 8
 
 
 def _margins(config: ControllerConfig) -> np.ndarray:
@@ -280,11 +285,13 @@ class CommandLayer:
             changed = True
 
         def clear(q: np.ndarray) -> bool:
+            # every sample of the plan clear, checked in two passes (a plan that crosses a
+            # floor mostly shows it in the first, and the second is never sampled)
             try:
-                plan = self.trajectory.preview(q, cfg.path_step)
+                passes = self.trajectory.preview_passes(q, cfg.path_step, PATH_CHECK_STRIDE)
             except TrajectoryError:
                 return False
-            return clearance.path_clear(plan, start_height, keepout)
+            return all(clearance.path_clear(plan, start_height, keepout) for plan in passes)
 
         if not clear(q_target):
             # Fall back towards the previous target: its plan was checked to the end, so the

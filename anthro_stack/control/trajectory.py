@@ -19,11 +19,26 @@ those of ``Ruckig.update`` bit for bit (tested against it).
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterator
+
 import numpy as np
 from ruckig import ControlInterface, InputParameter, Result, Ruckig, RuckigError, Trajectory
 
 #: the result of a good calculation (a module constant: the check skips an enum lookup)
 _WORKING = Result.Working
+
+
+def _passes(
+    at: Callable[[float], tuple[list[float], list[float], list[float]]],
+    times: list[float],
+    stride: int,
+) -> Iterator[np.ndarray]:
+    first = [*range(stride - 1, len(times) - 1, stride), len(times) - 1]
+    yield np.array([at(times[i])[0] for i in first])
+    taken = set(first)
+    rest = [t for i, t in enumerate(times) if i not in taken]
+    if rest:
+        yield np.array([at(t)[0] for t in rest])
 
 
 class TrajectoryError(RuntimeError):
@@ -118,6 +133,24 @@ class OnlineTrajectory:
         Raises:
             TrajectoryError: Ruckig refused the input.
         """
+        plan, times = self._plan_preview(position, step)
+        at = plan.at_time
+        return np.array([at(t)[0] for t in times])
+
+    def preview_passes(
+        self, position: np.ndarray, step: float, stride: int
+    ) -> Iterator[np.ndarray]:
+        """:meth:`preview`'s positions in two passes, sampled as they are asked for: every
+        ``stride``-th time and the end first, then the others. A check of every sample can stop
+        after the first pass that fails and sample no further.
+
+        Raises:
+            TrajectoryError: Ruckig refused the input (at the call, not in the iteration).
+        """
+        plan, times = self._plan_preview(position, step)
+        return _passes(plan.at_time, times, stride)
+
+    def _plan_preview(self, position: np.ndarray, step: float) -> tuple[Trajectory, list[float]]:
         if self._previews_state is not self._state:
             self._spare.extend(self._previews.values())
             self._previews.clear()
@@ -140,9 +173,7 @@ class OnlineTrajectory:
             self._spare.append(self._previews[key])
         self._previews[key] = plan
         end = plan.duration
-        times = [*np.arange(step, end, step).tolist(), end]
-        at = plan.at_time
-        return np.array([at(t)[0] for t in times])
+        return plan, [*np.arange(step, end, step).tolist(), end]
 
     def _ensure_plan(self) -> None:
         """The first half of Ruckig's online update: plan anew if the input differs from the

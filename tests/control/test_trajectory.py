@@ -139,3 +139,18 @@ def test_the_online_update_is_ruckigs_bit_for_bit(operations):
                 traj.advance(arg)
                 assert positions.tolist() == [e[0] for e in expected]
                 assert traj.position.tolist() == expected[-1][0]
+
+
+@settings(max_examples=40, deadline=None)
+@given(q=_q, start=_q, stride=st.integers(1, 12))
+def test_the_plan_check_passes_hold_every_preview_sample_once(q, start, stride):
+    """The two passes of a plan check sample exactly the preview's positions, each once: every
+    ``stride``-th and the end first."""
+    traj = OnlineTrajectory(DT, V, A, J)
+    traj.reset(np.array(start), np.array([0.5, 0.0]))
+    whole = traj.preview(np.array(q), 0.025)
+    passes = list(traj.preview_passes(np.array(q), 0.025, stride))
+    first = [*range(stride - 1, len(whole) - 1, stride), len(whole) - 1]
+    assert passes[0].tolist() == whole[first].tolist()
+    rest = [i for i in range(len(whole)) if i not in first]
+    assert (passes[1].tolist() if len(passes) > 1 else []) == whole[rest].tolist()
