@@ -271,8 +271,8 @@ class CommandLayer:
         assert clearance is not None
         cfg = clearance.config
         start = self.trajectory.position
-        start_height = clearance.min_height(start[:N_ARM], start[N_ARM])
-        keepout = self._keepout = clearance.keepout(start[:N_ARM], start[N_ARM], obj, self._keepout)
+        start_height, keepout = clearance.start(start[:N_ARM], start[N_ARM], obj, self._keepout)
+        self._keepout = keepout
         hand = float(q_target[N_ARM])
         arm = q_target[:N_ARM]
         changed = False

@@ -848,6 +848,28 @@ class Clearance:
         it (pads that grasp or push it) and keeps the table's floor alone. An object lifted
         more than ``object_resting_height`` off the table is in the hand and kept off by
         nothing (the table's floors alone)."""
+        q = np.ascontiguousarray(q, dtype=np.float64)
+        return self._keepout(q, float(hand), obj, previous, None)
+
+    def start(
+        self, q: np.ndarray, hand: float, obj: ObjectBox | None, previous: Keepout | None = None
+    ) -> tuple[float, Keepout]:
+        """:meth:`min_height` and :meth:`keepout` of one command's start state (arm joints
+        ``q``, hand opening ``hand``) from one pass of the kinematics."""
+        q = np.ascontiguousarray(q, dtype=np.float64)
+        hand = float(hand)
+        h = self.heights(q, hand)
+        return float(h.min()), self._keepout(q, hand, obj, previous, h)
+
+    def _keepout(
+        self,
+        q: np.ndarray,
+        hand: float,
+        obj: ObjectBox | None,
+        previous: Keepout | None,
+        h: np.ndarray | None,
+    ) -> Keepout:
+        # h: the points' heights at (q, hand) if known (and their (x, y) in _xy)
         if obj is None or not self._keepout_on:
             return self.no_object
         cfg = self.config
@@ -862,12 +884,11 @@ class Clearance:
             ]
         )  # fmt: skip
         level = top + cfg.object_min_height - cfg.tolerance
-        q = np.ascontiguousarray(q, dtype=np.float64)
-        above = self.object_points & (self.heights(q, hand) >= level)
+        above = self.object_points & ((self.heights(q, hand) if h is None else h) >= level)
         c, b = self.chain, self.object_boxes
         over = self._box_over
         box_state(
-            c.R_joint, c.p_joint, c.axis, q, float(hand), b.joint, b.rotation, b.center,
+            c.R_joint, c.p_joint, c.axis, q, hand, b.joint, b.rotation, b.center,
             b.hand_direction, b.half, box, self._box_lowest, over,
         )  # fmt: skip
         boxes_above = self._box_lowest >= level

@@ -343,6 +343,31 @@ def check_finite(name: str, value: np.ndarray, shape: tuple[int, ...]) -> np.nda
     return arr
 
 
+def _float_array(name: str, value: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
+    arr = np.ascontiguousarray(value, dtype=np.float64)
+    if arr.shape != shape:
+        raise ValueError(f"{name} must have shape {shape}, got {arr.shape}")
+    return arr
+
+
+@njit(cache=True)
+def _invalid_input(  # pragma: no cover - compiled
+    q: np.ndarray, p: np.ndarray, R: np.ndarray, tol: float
+) -> bool:
+    """Whether an entry of ``q``, ``p`` or ``R`` is not finite or ``R`` is not a rotation."""
+    for x in q:
+        if not math.isfinite(x):
+            return True
+    for x in p:
+        if not math.isfinite(x):
+            return True
+    for i in range(3):
+        for j in range(3):
+            if not math.isfinite(R[i, j]):
+                return True
+    return not is_rotation(R, tol)
+
+
 def pose_error(
     kin: ArmKinematics, q: np.ndarray, target: pin.SE3, w_o: float
 ) -> tuple[np.ndarray, float, float]:
@@ -517,10 +542,13 @@ def solve_ik(
     Raises:
         ValueError: a non-finite or mis-shaped input (before any solver sees it).
     """
-    q0 = check_finite("q_start", q_start, (kin.lower.size,))
-    p = check_finite("target_position", target_position, (3,))
-    R = check_finite("target_rotation", target_rotation, (3, 3))
-    if not is_rotation(R, 1e-6):
+    q0 = _float_array("q_start", q_start, (kin.lower.size,))
+    p = _float_array("target_position", target_position, (3,))
+    R = _float_array("target_rotation", target_rotation, (3, 3))
+    invalid = _invalid_input(q0, p, R, 1e-6)  # (one compiled pass over all three)
+    if invalid:
+        for name, value in (("q_start", q0), ("target_position", p), ("target_rotation", R)):
+            check_finite(name, value, value.shape)
         raise ValueError("target_rotation must be a rotation matrix (orthonormal, det +1)")
     if options.backend == "placo":
         return kin._placo.solve(kin, q0, pin.SE3(R, p), options)

@@ -192,6 +192,8 @@ class Scene:
             #: this server's C-API client for compiled per-tick code, None where
             #: :mod:`anthro_stack.sim.capi` is unavailable (:meth:`position_stream`)
             self.capi: int | None = capi.attach(self.client._client)
+        self._capi_handle = np.uint64(0 if self.capi is None else self.capi)
+        self._slots = np.zeros(2, dtype=np.uint64)  # the C API's reply pointers
         #: how many times the world was built (a :meth:`position_stream` is valid for one)
         self.builds = 0
         self._build()
@@ -344,6 +346,15 @@ class Scene:
 
     def joint_states(self) -> tuple[np.ndarray, np.ndarray]:
         """Positions and velocities of the 8 joints (arm then hand)."""
+        if self.capi is not None:
+            # the same numbers from the C API's state reply (3 against 7-10 us a read)
+            read_q, read_qd = np.empty(self._q_index.size), np.empty(self._q_index.size)
+            if capi.read_joint_states(
+                self._capi_handle, self.robot, self._q_index, self._u_index, self._slots,
+                read_q, read_qd,
+            ):  # fmt: skip
+                self._screw[_PAD] = read_q[-1]
+                return read_q, read_qd
         # The per-tick calls go to the pybullet module directly: BulletClient builds a
         # functools.partial on every attribute access.
         states = p.getJointStates(self.robot, self.indices, physicsClientId=self._cid)

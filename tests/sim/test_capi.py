@@ -23,10 +23,12 @@ needs_capi = pytest.mark.skipif(bool(capi.unavailable()), reason=capi.unavailabl
 @needs_capi
 def test_compiled_reads_and_writes_are_pybullets_bit_for_bit():
     """Two scenes, the same commands (arm and hand, through every state of the lead screw):
-    one through the Python calls, one through the C API; the states match exactly."""
+    one through the Python calls, one through the C API; the states match exactly (and so
+    do the C-API scene's ``joint_states``, which read through it)."""
     rng = np.random.default_rng(7)
     with Scene(with_cube=True) as python, Scene(with_cube=True) as compiled:
         assert compiled.capi is not None
+        python.capi = None  # every call through the pybullet module
         q0 = np.array([*HOME_ARM, 0.04])
         for scene in (python, compiled):
             scene.reset_joints(q0)
