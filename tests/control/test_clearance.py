@@ -393,3 +393,30 @@ def test_box_prism_overlap_matches_coal():
         assert mine == result.isCollision()
         overlaps += mine
     assert 50 < overlaps < 450
+
+
+@settings(
+    max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(
+    dq=st.lists(st.floats(-0.4, 0.4), min_size=7, max_size=7),
+    hand=st.floats(0.0, 0.08),
+    cube_xy=st.tuples(st.floats(-0.05, 0.05), st.floats(-0.05, 0.05)),
+    with_previous=st.booleans(),
+)
+def test_the_start_state_is_min_height_and_keepout_in_one(
+    kin, keepout_clearance, dq, hand, cube_xy, with_previous
+):
+    """``Clearance.start`` (one pass of the kinematics) gives what ``min_height`` and
+    ``keepout`` give on their own, previous floors included."""
+    clearance = keepout_clearance
+    q = np.array(HOME_ARM) + np.array(dq)
+    x, y, _ = kin.frame_position(q)
+    cube = ObjectBox(np.array([x + cube_xy[0], y + cube_xy[1], 0.025]), 0.2, (0.025,) * 3)
+    previous = clearance.keepout(np.array(HOME_ARM), 0.005, cube) if with_previous else None
+    lowest, keepout = clearance.start(q, hand, cube, previous)
+    expected = clearance.keepout(q, hand, cube, previous)
+    assert lowest == clearance.min_height(q, hand)
+    assert keepout.box.tolist() == expected.box.tolist()
+    assert keepout.above.tolist() == expected.above.tolist()
+    assert keepout.boxes_above.tolist() == expected.boxes_above.tolist()
