@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from collections.abc import Callable
 from typing import Any
 
 import gymnasium as gym
@@ -70,11 +71,27 @@ def randomization_ratio(profile: Any, steps: int, repeats: int) -> list[float]:
 def stream_ratio(steps: int, repeats: int) -> list[float]:
     """Env steps/s with the compiled stream of plain ticks over every tick in Python,
     ``repeats`` pairs of runs, each pair back to back."""
-    return [
-        measure_env("AnthroPush-v0", steps)
-        / measure_env("AnthroPush-v0", steps, compiled_ticks=False)
-        for _ in range(max(repeats, 1))
-    ]
+    return paired_ratios(
+        lambda: measure_env("AnthroPush-v0", steps),
+        lambda: measure_env("AnthroPush-v0", steps, compiled_ticks=False),
+        repeats,
+    )
+
+
+def paired_ratios(
+    ours: Callable[[], float], peer: Callable[[], float], repeats: int
+) -> list[float]:
+    """``ours() / peer()`` for ``repeats`` pairs of runs, each pair back to back: a machine
+    whose speed drifts between runs (seen here: 20 % within minutes) moves both sides of a
+    ratio, not one."""
+    return [ours() / peer() for _ in range(max(repeats, 1))]
+
+
+def _summary(ratios: list[float]) -> str:
+    return (
+        f"{np.median(ratios):.2f}x (median of {len(ratios)} alternated pairs, "
+        f"{min(ratios):.2f}-{max(ratios):.2f})"
+    )
 
 
 def measure_bare(steps: int, resend: bool = False) -> float:
@@ -182,30 +199,52 @@ def main(argv: list[str] | None = None) -> int:
         if not why
         else f"plain ticks: in Python (the C API is unavailable: {why})"
     )
-    print(f"ours / panda-gym (env steps/s): {ours / panda:.2f}x (target >= 1.0x)")
-    print(f"ours / bare stepping of our scene: {ours * SUBSTEPS / bare:.2f}x (target >= 0.5x)")
-    ratios = stream_ratio(args.steps, args.repeats)
-    print(
-        f"compiled stream / every tick in Python: {np.median(ratios):.2f}x (median of "
-        f"{len(ratios)} pairs of runs, {min(ratios):.2f}-{max(ratios):.2f})"
+    print(f"(the rows: one run each; the ratios below: alternated pairs of runs, {args.repeats})")
+    if not np.isnan(panda):
+        to_panda = paired_ratios(
+            lambda: measure_env("AnthroPush-v0", args.steps),
+            lambda: measure_env("PandaPush-v3", args.steps),
+            args.repeats,
+        )
+        print(f"ours / panda-gym (env steps/s): {_summary(to_panda)} (target >= 1.0x)")
+    to_bare = paired_ratios(
+        lambda: measure_env("AnthroPush-v0", args.steps) * SUBSTEPS,
+        lambda: measure_bare(args.steps),
+        args.repeats,
     )
+    print(f"ours / bare stepping of our scene: {_summary(to_bare)} (target >= 0.5x)")
+    ratios = stream_ratio(args.steps, args.repeats)
+    print(f"compiled stream / every tick in Python: {_summary(ratios)}")
     print(
-        f"ours / panda-gym (real-time factor, simulated s per s): "
+        f"ours / panda-gym (real-time factor, simulated s per s, the rows' runs): "
         f"{ours * SUBSTEP_S['ours'] / (panda * SUBSTEP_S['panda']):.2f}x"
     )
-    print("per sub-step [us], a further run with PyBullet's step timed (target: ours <= 12 "
-          "everything else, physics <= panda-gym's):")  # fmt: skip
-    physics_us, rest_us = physics_split("AnthroPush-v0", args.steps, compiled_ticks=False)
-    compiled_rest = 1e6 / (ours * SUBSTEPS) - physics_us
+    print("per sub-step [us], medians over pairs of runs: PyBullet's step timed on the Python-tick "
+          "path, the compiled path's total right before it (target: ours <= 12 everything else, "
+          "physics <= panda-gym's):")  # fmt: skip
+    split = []
+    for _ in range(max(args.repeats, 1)):
+        total_us = 1e6 / (measure_env("AnthroPush-v0", args.steps) * SUBSTEPS)
+        physics_us, rest_us = physics_split("AnthroPush-v0", args.steps, compiled_ticks=False)
+        split.append((physics_us, total_us - physics_us, rest_us))
+    physics_us, compiled_rest, rest_us = np.median(np.array(split), axis=0)
     print(
         f"  {'AnthroPush-v0':<16} physics {physics_us:6.1f}   everything else {compiled_rest:6.1f}"
-        f" (every tick in Python: {rest_us:.1f}; the same physics, timed on that path)"
+        f" (every tick in Python: {rest_us:.1f})"
     )
     if not np.isnan(panda):
-        physics_us, rest_us = physics_split("PandaPush-v3", args.steps)
-        print(f"  {'PandaPush-v3':<16} physics {physics_us:6.1f}   everything else {rest_us:6.1f}")
-    print(f"our stack's overhead over bare stepping: {bare / (ours * SUBSTEPS):.2f}x the time")
-    print(f"whole-arm clearance: {unclear / ours:.2f}x the step time without it")
+        panda_split = np.median(
+            np.array([physics_split("PandaPush-v3", args.steps) for _ in range(args.repeats)]),
+            axis=0,
+        )
+        print(
+            f"  {'PandaPush-v3':<16} physics {panda_split[0]:6.1f}   everything else "
+            f"{panda_split[1]:6.1f}"
+        )
+    print(
+        f"our stack's overhead over bare stepping: {bare / (ours * SUBSTEPS):.2f}x the time; "
+        f"whole-arm clearance: {unclear / ours:.2f}x the step time without it (the rows' runs)"
+    )
     if args.randomize:
         from anthro_stack.randomization import load_profile
 

@@ -43,7 +43,7 @@ import pinocchio as pin
 from numba import njit
 
 from anthro_stack.config import IKConfig, check_ranges, ranged
-from anthro_stack.control.chain import Chain, dls_solve, is_rotation
+from anthro_stack.control.chain import Chain, _pose_distance, dls_solve, is_rotation
 from anthro_stack.paths import urdf_path
 from anthro_stack.robot import ARM_JOINTS, EE_FRAME, HAND_JOINT, HOME_ARM
 
@@ -162,9 +162,7 @@ class ArmKinematics:
         # kernels are loaded here with one solve.
         _ = self.seed_library
         R, p = self.chain.forward(self.posture)
-        is_rotation(R, 1e-6)
-        self.chain.pose_distance(self.posture, R, p)
-        _solve_pinocchio_from(self, self.posture, R, p, IKOptions(max_iterations=1))
+        solve_ik(self, self.posture, p, R, IKOptions(backend="pinocchio", max_iterations=1))
 
     def frame_position(self, q: np.ndarray) -> np.ndarray:
         """World (base) position of :attr:`frame` at ``q`` [m] (compiled chain, ~1 us)."""
@@ -388,38 +386,8 @@ def _converged(ep: float, eo: float, w_o: float, opt: IKOptions) -> bool:
     return ep < opt.position_tolerance and (w_o == 0 or eo < opt.orientation_tolerance)
 
 
-def _score(ep: float, eo: float) -> float:
-    """Ranks non-converged answers: position error first, 1 rad counted as 0.1 m."""
-    return ep + 0.1 * eo
-
-
+#: Levenberg-Marquardt's share of the squared error in the damping (:func:`dls_solve`)
 _LM_COEF = 0.1
-
-
-def _solve_pinocchio_from(
-    kin: ArmKinematics, q0: np.ndarray, R: np.ndarray, p: np.ndarray, opt: IKOptions
-) -> tuple[np.ndarray, float, float, int]:
-    """One damped least-squares run from ``q0``; returns (q, pos err, ori err, iterations).
-
-    The loop runs compiled (:func:`anthro_stack.control.chain.dls_solve`) on the chain read
-    from the Pinocchio model.
-    """
-    return dls_solve(
-        *kin.chain.arrays,
-        np.ascontiguousarray(q0, dtype=np.float64),
-        R,
-        p,
-        kin.lower,
-        kin.upper,
-        kin.posture,
-        float(opt.orientation_weight),
-        float(opt.posture_gain),
-        float(opt.damping),
-        _LM_COEF,
-        float(opt.position_tolerance),
-        float(opt.orientation_tolerance),
-        int(opt.max_iterations),
-    )
 
 
 def _restart_seeds(kin: ArmKinematics, opt: IKOptions) -> np.ndarray:
@@ -445,31 +413,103 @@ def _status(q: np.ndarray, kin: ArmKinematics, ep: float, eo: float, opt: IKOpti
     return IKStatus.JOINT_LIMIT if at_limit else IKStatus.UNREACHABLE
 
 
+#: the seed library's arrays in :func:`_solve_seeded`'s order
+_Grid = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+
+
 def _solve_pinocchio(
     kin: ArmKinematics, q0: np.ndarray, R: np.ndarray, p: np.ndarray, opt: IKOptions
 ) -> IKResult:
+    chain = kin.chain
     if opt.seed_library:
-        # A start far from the target (a cold solve) begins at the nearest known solution
-        # instead; a warm start (the command layer's case) is closer than any seed and kept.
+        library = kin.seed_library
+        grid: _Grid = (
+            library.features, library.order, library.starts, library.origin, library.cells,
+            library.configurations,
+        )  # fmt: skip
+    else:
+        grid = _NO_LIBRARY
+    q, ep, eo, total = _solve_seeded(
+        *chain.arrays, q0, R, p, kin.lower, kin.upper, kin.posture,
+        float(opt.orientation_weight), float(opt.posture_gain), float(opt.damping), _LM_COEF,
+        float(opt.position_tolerance), float(opt.orientation_tolerance),
+        int(opt.max_iterations), opt.seed_library, float(opt.seed_distance), *grid, SEED_CELL,
+        _restart_seeds(kin, opt),
+    )  # fmt: skip
+    return IKResult(q, _status(q, kin, ep, eo, opt), ep, eo, total, "pinocchio")
+
+
+#: the seed library's arrays when a solve does not use it (the kernel's argument types)
+_NO_LIBRARY: _Grid = (
+    np.zeros((1, 12)), np.zeros(1, dtype=np.int64), np.zeros(2, dtype=np.int64), np.zeros(3),
+    np.ones(3, dtype=np.int64), np.zeros((1, 7)),
+)  # fmt: skip
+
+
+@njit(cache=True)
+def _solve_seeded(  # pragma: no cover - compiled
+    R_joint: np.ndarray,
+    p_joint: np.ndarray,
+    axis: np.ndarray,
+    R_tool: np.ndarray,
+    p_tool: np.ndarray,
+    q0: np.ndarray,
+    R: np.ndarray,
+    p: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    posture: np.ndarray,
+    w_o: float,
+    posture_gain: float,
+    damping: float,
+    lm_coef: float,
+    position_tolerance: float,
+    orientation_tolerance: float,
+    max_iterations: int,
+    use_library: bool,
+    seed_distance: float,
+    features: np.ndarray,
+    order: np.ndarray,
+    starts: np.ndarray,
+    origin: np.ndarray,
+    cells: np.ndarray,
+    configurations: np.ndarray,
+    cell: float,
+    restart_seeds: np.ndarray,
+) -> tuple[np.ndarray, float, float, int]:
+    """The pinocchio backend's solve in one compiled call: a start far from the target (a
+    cold solve) begins at the seed library's nearest solution instead (a warm start, the
+    command layer's case, is closer than any seed and kept); damped least squares
+    (:func:`dls_solve`) from there and, while it has not converged, from each restart seed;
+    the best answer (position error first, 1 rad counted as 0.1 m). Returns (q, position
+    error, orientation error, iterations in all)."""
+    start = q0
+    if use_library:
         # about the feature distance (position + 0.1 m per rad), without building features
-        start_distance = kin.chain.pose_distance(q0, R, p)
-        if start_distance > opt.seed_distance:
-            seed, seed_distance = kin.seed_library.nearest(R, p)
-            if seed_distance < start_distance:
-                q0 = seed
-    q, ep, eo, iters = _solve_pinocchio_from(kin, q0, R, p, opt)
-    total = iters
-    best = (q, ep, eo)
-    if not _converged(ep, eo, opt.orientation_weight, opt):
-        for seed in _restart_seeds(kin, opt):
-            q, ep, eo, iters = _solve_pinocchio_from(kin, seed, R, p, opt)
+        start_distance = _pose_distance(R_joint, p_joint, axis, R_tool, p_tool, q0, R, p)
+        if start_distance > seed_distance:
+            i, d = _nearest_in_grid(features, order, starts, origin, cells, cell, R, p)
+            if d < start_distance:
+                start = configurations[i]
+    best_q, best_ep, best_eo, total = dls_solve(
+        R_joint, p_joint, axis, R_tool, p_tool, start, R, p, lower, upper, posture, w_o,
+        posture_gain, damping, lm_coef, position_tolerance, orientation_tolerance,
+        max_iterations,
+    )  # fmt: skip
+    converged = best_ep < position_tolerance and (w_o == 0 or best_eo < orientation_tolerance)
+    if not converged:
+        for k in range(restart_seeds.shape[0]):
+            q, ep, eo, iters = dls_solve(
+                R_joint, p_joint, axis, R_tool, p_tool, restart_seeds[k], R, p, lower, upper,
+                posture, w_o, posture_gain, damping, lm_coef, position_tolerance,
+                orientation_tolerance, max_iterations,
+            )  # fmt: skip
             total += iters
-            if _score(ep, eo) < _score(best[1], best[2]):
-                best = (q, ep, eo)
-            if _converged(ep, eo, opt.orientation_weight, opt):
+            if ep + 0.1 * eo < best_ep + 0.1 * best_eo:
+                best_q, best_ep, best_eo = q, ep, eo
+            if ep < position_tolerance and (w_o == 0 or eo < orientation_tolerance):
                 break
-    q, ep, eo = best
-    return IKResult(q.copy(), _status(q, kin, ep, eo, opt), ep, eo, total, "pinocchio")
+    return best_q, best_ep, best_eo, total
 
 
 class _PlacoBackend:
