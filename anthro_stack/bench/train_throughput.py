@@ -60,20 +60,24 @@ def ours(
 
 
 def timed_epoch(cfg: Any) -> tuple[float, int]:
-    """(wall clock [s], env steps) of one epoch of ``cfg`` on AnthroPush-v0; a worker process is
-    started and warmed up before the clock runs."""
+    """(wall clock [s], env steps) of one epoch of ``cfg`` on AnthroPush-v0; this process and
+    the worker process (if any) run one episode each before the clock runs (numba compiles or
+    loads its kernels on their first call, tens of seconds in a fresh checkout)."""
     import tempfile
     from functools import partial
 
     from anthro_stack.envs import make
-    from anthro_stack.rl.collector import EpisodeJob
+    from anthro_stack.rl.collector import EpisodeJob, run_episode
     from anthro_stack.rl.train import Trainer
 
     with tempfile.TemporaryDirectory() as d:
         tr = Trainer(cfg, partial(make, "AnthroPush-v0"), Path(d), seed=0)
         try:
+            warmup = EpisodeJob(0, 0.5, False)
             if tr.collector is not None:
-                tr.collector.submit(tr.agent.acting_policy(), [EpisodeJob(0, 0.5, False)])
+                tr.collector.submit(tr.agent.acting_policy(), [warmup])
+            run_episode(tr.env, tr.agent.acting_policy(), warmup, cfg, 0)
+            if tr.collector is not None:
                 tr.collector.collect()
             t0 = time.perf_counter()
             tr.run_epoch()

@@ -2,14 +2,20 @@
 orientations; with and without the seed library; 0, 1 and 6 restarts) of the code in REPO,
 saved to OUT.npy, to compare two commits' answers exactly (np.array_equal).
 Usage: python ik_equal.py REPO OUT.npy"""
+
 import sys
+
 sys.path.insert(0, sys.argv[1])
 import numpy as np
 import anthro_stack
+
 assert anthro_stack.__file__.startswith(sys.argv[1])
 from anthro_stack.control.ik import ArmKinematics, IKOptions, solve_ik
 from anthro_stack.robot import hand_down_rotation
-kin = ArmKinematics(); rng = np.random.default_rng(5); out = []
+
+kin = ArmKinematics()
+rng = np.random.default_rng(5)
+out = []
 for lib in (True, False):
     for mr in (0, 1, 6):
         opt = IKOptions(backend="pinocchio", max_iterations=15, max_restarts=mr, seed_library=lib)
@@ -18,5 +24,14 @@ for lib in (True, False):
             p = rng.uniform([0.1, -0.5, -0.1], [0.7, 0.4, 0.6])
             R = hand_down_rotation(rng.uniform(-0.5, 0.8), rng.uniform(-1, 1))
             r = solve_ik(kin, q0, p, R, opt)
-            out.append(np.r_[r.q, r.position_error, r.orientation_error, r.iterations, list(type(r.status)).index(r.status)])
-np.save(sys.argv[2], np.array(out)); print(len(out))
+            out.append(
+                np.r_[
+                    r.q,
+                    r.position_error,
+                    r.orientation_error,
+                    r.iterations,
+                    list(type(r.status)).index(r.status),
+                ]
+            )
+np.save(sys.argv[2], np.array(out))
+print(len(out))
