@@ -27,6 +27,7 @@ position bounds).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -205,7 +206,8 @@ class CommandLayer:
         above (``[clearance] object_links``)."""
         report = StepReport()
         a = np.asarray(action, dtype=float)
-        if a.shape != (4,) or not np.isfinite(a).all():
+        wish = a.tolist() if a.shape == (4,) else None
+        if wish is None or not all(map(math.isfinite, wish)):
             # Refused: no feed for the watchdog, the arm stops and holds.
             self.refused_actions += 1
             report.refused = True
@@ -217,7 +219,6 @@ class CommandLayer:
         # (plain-float arithmetic on the 4 + 3 numbers: numpy's per-call overhead here would
         # be most of this method's cost)
         lim = self.clip_limit
-        wish = a.tolist()
         if self.action_mode == "scale":
             bounded = [min(max(x, -1.0), 1.0) for x in wish]
             delta = [x * lim for x in bounded]
