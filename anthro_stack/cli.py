@@ -255,8 +255,9 @@ def cmd_train(args: argparse.Namespace) -> int:
     from anthro_stack.runs import train_run, with_overrides
 
     cfg = with_overrides(
-        load_train_config(Path(args.config)), args.epochs, args.collector, args.precision
-    )
+        load_train_config(Path(args.config)), args.epochs, args.collector, args.precision,
+        args.workers,
+    )  # fmt: skip
     rows = train_run(cfg, args.seed, Path(args.out), Path(args.datasets), resume=args.resume)
     if rows:
         print(f"last epoch {int(rows[-1]['epoch'])}: eval success {rows[-1]['success_rate']:.2f}")
@@ -428,6 +429,13 @@ def build_parser() -> argparse.ArgumentParser:
         choices=("serial", "process"),
         default=None,
         help="override loop.collector (process: episodes in a second process during updates)",
+    )
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        help="override loop.workers (the process collector's worker processes; 2 keeps both "
+        "cores stepping during updates; the same run for any count)",
     )
     p.add_argument(
         "--precision",

@@ -68,15 +68,18 @@ def with_overrides(
     epochs: int | None = None,
     collector: str | None = None,
     precision: str | None = None,
+    workers: int | None = None,
 ) -> TrainConfig:
     """``cfg`` with the command line's overrides (None: the preset's value): ``loop.epochs``,
-    ``loop.collector`` and ``ddpg.precision``."""
+    ``loop.collector``, ``ddpg.precision`` and ``loop.workers``."""
     if epochs is not None:
         cfg = dataclasses.replace(cfg, loop=dataclasses.replace(cfg.loop, epochs=epochs))
     if collector is not None:
         cfg = dataclasses.replace(cfg, loop=dataclasses.replace(cfg.loop, collector=collector))
     if precision is not None:
         cfg = dataclasses.replace(cfg, ddpg=dataclasses.replace(cfg.ddpg, precision=precision))
+    if workers is not None:
+        cfg = dataclasses.replace(cfg, loop=dataclasses.replace(cfg.loop, workers=workers))
     return cfg
 
 

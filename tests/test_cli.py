@@ -60,12 +60,16 @@ def test_train_overrides_reach_the_run_config(monkeypatch, tmp_path):
     monkeypatch.setattr("anthro_stack.runs.train_run", lambda cfg, *a, **k: seen.append(cfg))
     cfg = "controllers/training/push_paper_no_expert.toml"
     args = ["--config", cfg, "--out", str(tmp_path), "--epochs", "3"]
-    assert main(["train", *args, "--collector", "process", "--precision", "bf16"]) == 0
-    assert (seen[0].loop.epochs, seen[0].loop.collector, seen[0].ddpg.precision) == (
-        3, "process", "bf16",
+    overrides = ["--collector", "process", "--precision", "bf16", "--workers", "2"]
+    assert main(["train", *args, *overrides]) == 0
+    loop = seen[0].loop
+    assert (loop.epochs, loop.collector, seen[0].ddpg.precision, loop.workers) == (
+        3, "process", "bf16", 2,
     )  # fmt: skip
     assert main(["train", *args]) == 0
-    assert (seen[1].loop.collector, seen[1].ddpg.precision) == ("serial", "fp32")
+    assert (seen[1].loop.collector, seen[1].ddpg.precision, seen[1].loop.workers) == (
+        "serial", "fp32", 1,
+    )  # fmt: skip
 
 
 def test_info_lists_presets_and_policies(capsys):

@@ -5,11 +5,12 @@ acting policy's weights and normalizer statistics: exploration noise comes from 
 seeded with the episode's own seed, so where an episode runs does not change what it records.
 
 Episodes are run by a :class:`~anthro_stack.rl.policy.GoalPolicy` - the acting half of an
-agent; this module never sees a learner. :class:`ProcessCollector` keeps one worker process
-with its own env. The trainer hands it a snapshot of the acting policy and a list of episodes,
-does its gradient steps meanwhile, and then takes the episodes back - the second core steps the
-simulator while the first runs torch. The worker holds no state beyond the last snapshot, so a
-checkpoint taken between epochs is complete and a resumed run continues exactly.
+agent; this module never sees a learner. :class:`ProcessCollector` keeps worker processes (one
+by default), each with its own env. The trainer hands them a snapshot of the acting policy and
+a list of episodes, does its gradient steps meanwhile, and then takes the episodes back - the
+other core steps the simulator while this one runs torch. A worker holds no state beyond the
+last snapshot, so a checkpoint taken between epochs is complete and a resumed run continues
+exactly.
 """
 
 from __future__ import annotations
@@ -99,55 +100,84 @@ def _worker(conn: Any, make_env: Callable[[], gym.Env], cfg: TrainConfig, run_se
 
 
 class ProcessCollector:
-    """A worker process running episodes (see the module docstring).
+    """Worker processes running episodes (see the module docstring): a batch is split into
+    ``workers`` contiguous shares, one per worker, and collected back in job order.
 
     ``make_env`` must be picklable (e.g. ``functools.partial(anthro_stack.envs.make, id)``):
-    the worker is started with the ``spawn`` method, which is safe with torch and PyBullet.
+    the workers are started with the ``spawn`` method, which is safe with torch and PyBullet.
     """
 
     def __init__(
-        self, make_env: Callable[[], gym.Env], cfg: TrainConfig, run_seed: int, timeout: float
+        self,
+        make_env: Callable[[], gym.Env],
+        cfg: TrainConfig,
+        run_seed: int,
+        timeout: float,
+        workers: int = 1,
     ) -> None:
+        if workers < 1:
+            raise ValueError(f"ProcessCollector workers={workers}; valid: >= 1")
         ctx = mp.get_context("spawn")
-        self.conn, child = ctx.Pipe()
         self.timeout = timeout
-        self.process = ctx.Process(
-            target=_worker, args=(child, make_env, cfg, run_seed), daemon=True
-        )
-        self.process.start()
-        child.close()
-        self.busy = False
+        self.conns: list[Any] = []
+        self.processes: list[Any] = []
+        for _ in range(workers):
+            conn, child = ctx.Pipe()
+            process = ctx.Process(
+                target=_worker, args=(child, make_env, cfg, run_seed), daemon=True
+            )
+            process.start()
+            child.close()
+            self.conns.append(conn)
+            self.processes.append(process)
+        #: the workers that hold a submitted share (in job order)
+        self._busy: list[int] = []
+
+    @property
+    def busy(self) -> bool:
+        return bool(self._busy)
 
     def submit(self, policy: GoalPolicy, jobs: list[EpisodeJob]) -> None:
-        """Start ``jobs`` in the worker with a snapshot of ``policy`` (returns at once)."""
+        """Start ``jobs`` in the workers with a snapshot of ``policy`` (returns at once)."""
         if self.busy:
             raise RuntimeError("ProcessCollector.submit while a batch is still running")
-        self.conn.send((policy.snapshot(), jobs))
-        self.busy = True
+        snapshot = policy.snapshot()
+        n = len(self.conns)
+        for w in range(n):
+            share = jobs[w * len(jobs) // n : (w + 1) * len(jobs) // n]
+            if share or w == 0:  # (an empty batch still makes a round trip to one worker)
+                self.conns[w].send((snapshot, share))
+                self._busy.append(w)
 
     def collect(self) -> list[tuple[Episode, bool]]:
-        """Wait for the submitted jobs; raises if the worker died or exceeds the timeout."""
+        """Wait for the submitted jobs; raises if a worker died or exceeds the timeout."""
         if not self.busy:
             raise RuntimeError("ProcessCollector.collect without a submitted batch")
-        if not self.conn.poll(self.timeout):
-            alive = self.process.is_alive()
-            self.close()
-            raise RuntimeError(
-                f"episode worker {'timed out' if alive else 'died'} "
-                f"(exit code {self.process.exitcode}) after {self.timeout:.0f} s"
-            )
-        self.busy = False
-        result: list[tuple[Episode, bool]] = self.conn.recv()
+        result: list[tuple[Episode, bool]] = []
+        for w in self._busy:
+            conn, process = self.conns[w], self.processes[w]
+            if not conn.poll(self.timeout):
+                alive = process.is_alive()
+                self.close()
+                raise RuntimeError(
+                    f"episode worker {w} {'timed out' if alive else 'died'} "
+                    f"(exit code {process.exitcode}) after {self.timeout:.0f} s"
+                )
+            result += conn.recv()
+        self._busy = []
         return result
 
     def close(self) -> None:
-        if self.process.is_alive():
-            try:
-                self.conn.send(None)
-            except (BrokenPipeError, OSError):
-                pass
-            self.process.join(timeout=10)
-            if self.process.is_alive():
-                self.process.terminate()
-                self.process.join(timeout=5)
-        self.conn.close()
+        for conn, process in zip(self.conns, self.processes, strict=True):
+            if process.is_alive():
+                try:
+                    conn.send(None)
+                except (BrokenPipeError, OSError):
+                    pass
+        for conn, process in zip(self.conns, self.processes, strict=True):
+            process.join(timeout=10)
+            if process.is_alive():
+                process.terminate()
+                process.join(timeout=5)
+            conn.close()
+        self._busy = []

@@ -276,6 +276,10 @@ class LoopConfig:
             - a second process runs the next update's episodes (and half of the evaluation)
             while this one updates: the second core works, at one update of policy lag.
         worker_timeout: the longest wait for the worker's episodes before the run fails [s].
+        workers: the ``"process"`` collector's worker processes: each runs its contiguous
+            share of a batch, so the episodes, their order and the run are the same for any
+            count (an episode is a function of its job and the actor); 2 keeps both cores
+            stepping while this one updates.
     """
 
     epochs: int = ranged(20, 0, 100_000)
@@ -287,6 +291,7 @@ class LoopConfig:
     threads: int = ranged(1, 1, 64)
     collector: str = "serial"
     worker_timeout: float = ranged(600.0, 1.0, 86_400.0)
+    workers: int = ranged(1, 1, 64)
 
     def __post_init__(self) -> None:
         if self.collector not in ("serial", "process"):

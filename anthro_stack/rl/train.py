@@ -40,7 +40,7 @@ from anthro_stack.rl.her import Batch, EpisodeBuffer
 CHECKPOINT = "checkpoint.pt"
 PROGRESS = "progress.csv"
 #: the loop settings a resumed run may change (:meth:`Trainer.load`)
-RESUMABLE = ("epochs", "collector", "worker_timeout")
+RESUMABLE = ("epochs", "collector", "worker_timeout", "workers")
 CSV_FIELDS = (
     "epoch",
     "success_rate",
@@ -98,7 +98,9 @@ class Trainer:
         self.eval_env = self.env
         self.collector: ProcessCollector | None = None
         if cfg.loop.collector == "process":
-            self.collector = ProcessCollector(make_env, cfg, seed, timeout=cfg.loop.worker_timeout)
+            self.collector = ProcessCollector(
+                make_env, cfg, seed, timeout=cfg.loop.worker_timeout, workers=cfg.loop.workers
+            )
         self.compute_reward = self.env.unwrapped.compute_reward  # type: ignore[attr-defined]
         spec = self.env.spec
         self.T = int(spec.max_episode_steps) if spec and spec.max_episode_steps else 150

@@ -205,15 +205,19 @@ def test_corrupt_or_foreign_checkpoint_is_refused(tmp_path: Path):
         load_checkpoint(tmp_path / "missing.pt")
 
 
-def test_process_collector_matches_serial_collection(tmp_path: Path):
-    """An episode is a function of its job and the actor: the worker records the same data."""
+@pytest.mark.parametrize("workers", [1, 2, 3])
+def test_process_collector_matches_serial_collection(tmp_path: Path, workers: int):
+    """An episode is a function of its job and the actor: the workers record the same data,
+    handed back in job order whatever their count."""
     from anthro_stack.rl.collector import EpisodeJob, run_episode
 
-    cfg = dataclasses.replace(TINY, loop=dataclasses.replace(TINY.loop, collector="process"))
+    loop = dataclasses.replace(TINY.loop, collector="process", workers=workers)
+    cfg = dataclasses.replace(TINY, loop=loop)
     trainer = Trainer(cfg, make_point_reach, tmp_path, 0)
     try:
         assert trainer.collector is not None
-        jobs = [EpisodeJob(5, 0.5, True), EpisodeJob(6, 0.5, False)]
+        assert len(trainer.collector.processes) == workers
+        jobs = [EpisodeJob(5 + k, 0.5, k % 2 == 0) for k in range(5)]
         trainer.collector.submit(trainer.agent.acting_policy(), jobs)
         remote = trainer.collector.collect()
         local = [run_episode(trainer.env, trainer.agent.acting_policy(), j, cfg, 0) for j in jobs]
