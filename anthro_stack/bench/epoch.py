@@ -78,9 +78,10 @@ def main(argv: list[str] | None = None) -> int:
     print("one paper-faithful epoch (100 training + 50 evaluation episodes, 40 gradient steps")
     print("per 2 episodes) on AnthroPush-v0, 1 torch thread per process:")
     print(f"  ours, serial                     {serial:6.1f} s   {theirs / serial:.2f}x SB3")
-    print(f"  ours, episodes in a 2nd process  {process:6.1f} s   {theirs / process:.2f}x SB3")
-    print(f"  ours, episodes in 2 workers      {two:6.1f} s   {theirs / two:.2f}x SB3 "
+    print(f"  ours, episodes in a 2nd process  {process:6.1f} s   {theirs / process:.2f}x SB3 "
           "(targets with both cores: >= 1.5x SB3, <= 40 s)")  # fmt: skip
+    print(f"  ours, episodes in 2 workers      {two:6.1f} s   {theirs / two:.2f}x SB3 "
+          "(3 processes on this machine's cores)")  # fmt: skip
     print(f"  SB3 DDPG + HerReplayBuffer       {theirs:6.1f} s")
     return 0
 
