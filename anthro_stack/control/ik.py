@@ -491,24 +491,18 @@ def _solve_seeded(  # pragma: no cover - compiled
             i, d = _nearest_in_grid(features, order, starts, origin, cells, cell, R, p)
             if d < start_distance:
                 start = configurations[i]
-    best_q, best_ep, best_eo, total = dls_solve(
-        R_joint, p_joint, axis, R_tool, p_tool, start, R, p, lower, upper, posture, w_o,
-        posture_gain, damping, lm_coef, position_tolerance, orientation_tolerance,
-        max_iterations,
-    )  # fmt: skip
-    converged = best_ep < position_tolerance and (w_o == 0 or best_eo < orientation_tolerance)
-    if not converged:
-        for k in range(restart_seeds.shape[0]):
-            q, ep, eo, iters = dls_solve(
-                R_joint, p_joint, axis, R_tool, p_tool, restart_seeds[k], R, p, lower, upper,
-                posture, w_o, posture_gain, damping, lm_coef, position_tolerance,
-                orientation_tolerance, max_iterations,
-            )  # fmt: skip
-            total += iters
-            if ep + 0.1 * eo < best_ep + 0.1 * best_eo:
-                best_q, best_ep, best_eo = q, ep, eo
-            if ep < position_tolerance and (w_o == 0 or eo < orientation_tolerance):
-                break
+    best_q, best_ep, best_eo, total = start, np.inf, np.inf, 0
+    for k in range(-1, restart_seeds.shape[0]):  # the start, then each restart seed
+        q, ep, eo, iters = dls_solve(
+            R_joint, p_joint, axis, R_tool, p_tool, start if k < 0 else restart_seeds[k], R, p,
+            lower, upper, posture, w_o, posture_gain, damping, lm_coef, position_tolerance,
+            orientation_tolerance, max_iterations,
+        )  # fmt: skip
+        total += iters
+        if k < 0 or ep + 0.1 * eo < best_ep + 0.1 * best_eo:
+            best_q, best_ep, best_eo = q, ep, eo
+        if ep < position_tolerance and (w_o == 0 or eo < orientation_tolerance):
+            break
     return best_q, best_ep, best_eo, total
 
 
