@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import contextlib
 import copy
+import warnings
 from collections.abc import Iterator
 
 import numpy as np
@@ -49,9 +50,19 @@ def cpu_bf16_flags() -> list[str]:
 
 
 def resolve_precision(precision: str) -> str:
-    """``"auto"`` -> ``"bf16"`` where the CPU has bf16 matrix units, else ``"fp32"``."""
+    """``"auto"`` -> ``"bf16"`` where the CPU has bf16 matrix units, else ``"fp32"``. An
+    explicit ``"bf16"`` on a CPU without them is kept, with a warning: torch then emulates the
+    bf16 products (on the AVX2-only CPU of docs/benchmarks.md, session 15: 16x an fp32
+    update)."""
     if precision == "auto":
         return "bf16" if cpu_bf16_flags() else "fp32"
+    if precision == "bf16" and not cpu_bf16_flags():
+        warnings.warn(
+            "ddpg.precision='bf16' on a CPU without bf16 matrix units (amx_bf16, avx512_bf16): "
+            "torch emulates them, many times slower than fp32; 'auto' picks fp32 here",
+            RuntimeWarning,
+            stacklevel=2,
+        )
     return precision
 
 

@@ -374,3 +374,16 @@ def test_a_stored_config_of_the_flat_demo_layout_migrates():
     cfg = from_dict(TrainConfig, migrate_config(old))
     assert cfg.demo.bc.bc_weight == 2.0 and cfg.demo.episodes == 10
     assert old["demo"]["bc_weight"] == 2.0  # the stored table itself is left as it was
+
+
+def test_bf16_without_bf16_units_warns_and_auto_picks_fp32(monkeypatch):
+    """On a CPU without bf16 matrix units an explicit bf16 is kept with a warning naming the
+    fix; "auto" resolves to fp32 there and to bf16 where the units are."""
+    from anthro_stack.rl import ddpg
+
+    monkeypatch.setattr(ddpg, "cpu_bf16_flags", lambda: [])
+    with pytest.warns(RuntimeWarning, match="without bf16 matrix units.*'auto' picks fp32"):
+        assert ddpg.resolve_precision("bf16") == "bf16"
+    assert ddpg.resolve_precision("auto") == "fp32"
+    monkeypatch.setattr(ddpg, "cpu_bf16_flags", lambda: ["amx_bf16"])
+    assert ddpg.resolve_precision("auto") == "bf16"
