@@ -221,9 +221,10 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         # and refuses a non-finite one: +-inf is a broken policy, not "full speed".
         report = self.layer.step(np.asarray(action, dtype=float), self._object)
         obs = self._observation()
-        reward = float(self.task.compute_reward(obs["achieved_goal"], self.task.goal))
+        success = self.task.is_success(obs["achieved_goal"], self.task.goal)
+        reward = float(self.task.reward_of(success))
         info = {
-            "is_success": bool(self.task.is_success(obs["achieved_goal"], self.task.goal)),
+            "is_success": bool(success),
             "status": report.status.name,
             "action_refused": report.refused,
             "action_saturated": report.action_clipped,

@@ -191,6 +191,38 @@ def read_joint_states(  # pragma: no cover - compiled
 
 
 @njit(cache=True)
+def read_base_state(  # pragma: no cover - compiled
+    handle: np.uint64,
+    body: int,
+    slots: np.ndarray,
+    position: np.ndarray,
+    orientation: np.ndarray,
+    linear: np.ndarray,
+    angular: np.ndarray,
+) -> bool:
+    """The base position (3), orientation (quaternion x, y, z, w), linear and angular velocity
+    (3 each) of free-floating ``body``: the numbers ``getBasePositionAndOrientation`` and
+    ``getBaseVelocity`` return (the state reply's first 7 positions and 6 velocities), from one
+    reply; ``slots`` as in :func:`read_joint_states`. False if the server did not answer with
+    a state (then nothing is written)."""
+    status = _submit(handle, _state_command(handle, body))
+    if _status_type(status) != CMD_ACTUAL_STATE_UPDATE_COMPLETED:
+        return False
+    out = slots.ctypes.data
+    if _actual_state(status, 0, 0, 0, 0, out, out + 8, 0) == 0:
+        return False
+    q: Any = _doubles_at(slots[0])  # type: ignore[call-arg]
+    u: Any = _doubles_at(slots[1])
+    for k in range(3):
+        position[k] = q[k]
+        linear[k] = u[k]
+        angular[k] = u[3 + k]
+    for k in range(4):
+        orientation[k] = q[3 + k]
+    return True
+
+
+@njit(cache=True)
 def set_position_targets(  # pragma: no cover - compiled
     handle: np.uint64,
     body: int,

@@ -587,6 +587,11 @@ class Scene:
     def cube_state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Cube position, quaternion (x, y, z, w), linear and angular velocity."""
         assert self.cube is not None, "scene created without a cube"
+        if self.capi is not None:
+            # the same numbers from one C-API state reply
+            pos, quat, lin, ang = np.empty(3), np.empty(4), np.empty(3), np.empty(3)
+            if capi.read_base_state(self._capi_handle, self.cube, self._slots, pos, quat, lin, ang):
+                return pos, quat, lin, ang
         pos, quat = self.client.getBasePositionAndOrientation(self.cube)
         lin, ang = self.client.getBaseVelocity(self.cube)
         return np.array(pos), np.array(quat), np.array(lin), np.array(ang)

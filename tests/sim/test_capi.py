@@ -126,3 +126,25 @@ def test_a_corrupt_plugin_file_is_refused_not_loaded(fresh_plugin_cache):
     path.write_bytes(b"not a shared library")
     with Scene() as scene:
         assert scene.capi is None
+
+
+@needs_capi
+def test_the_cube_state_through_the_c_api_is_pybullets():
+    """A cube dropped tumbling onto the table: at every step ``Scene.cube_state`` (one C-API
+    state reply) gives exactly what getBasePositionAndOrientation and getBaseVelocity give."""
+    import pybullet as p
+
+    with Scene(with_cube=True) as scene:
+        assert scene.capi is not None and scene.cube is not None
+        scene.reset_cube(np.array([0.3, 0.05, 0.2]), (0.1, 0.2, 0.3, 0.927))
+        p.resetBaseVelocity(scene.cube, [0.2, -0.1, 0.0], [3.0, -2.0, 1.0],
+                            physicsClientId=scene._cid)  # fmt: skip
+        for _ in range(240):
+            scene.step()
+            pos, quat, lin, ang = scene.cube_state()
+            want_pos, want_quat = p.getBasePositionAndOrientation(
+                scene.cube, physicsClientId=scene._cid
+            )
+            want_lin, want_ang = p.getBaseVelocity(scene.cube, physicsClientId=scene._cid)
+            assert pos.tolist() == list(want_pos) and quat.tolist() == list(want_quat)
+            assert lin.tolist() == list(want_lin) and ang.tolist() == list(want_ang)

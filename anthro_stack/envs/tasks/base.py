@@ -78,4 +78,10 @@ class Task:
 
         Works on single goals (shape (3,)) and batches (shape (..., 3)) alike; pure.
         """
-        return -(~self.is_success(achieved_goal, desired_goal)).astype(np.float32)
+        return self.reward_of(self.is_success(achieved_goal, desired_goal))
+
+    @staticmethod
+    def reward_of(success: np.ndarray) -> np.ndarray:
+        """The sparse reward of :meth:`is_success`'s answer (what :meth:`compute_reward`
+        returns; a step that has the answer already needs no second distance)."""
+        return -(~np.asarray(success)).astype(np.float32)
