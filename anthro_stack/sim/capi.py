@@ -162,6 +162,20 @@ def _doubles_at(typingctx, address):
 
 
 @njit(cache=True)
+def _request_state(  # pragma: no cover - compiled
+    handle: np.uint64, body: int, slots: np.ndarray
+) -> bool:
+    """Ask the server for ``body``'s state: the reply's position and velocity arrays' addresses
+    land in ``slots`` (valid until the client's next command). False if the server did not
+    answer with a state."""
+    status = _submit(handle, _state_command(handle, body))
+    if _status_type(status) != CMD_ACTUAL_STATE_UPDATE_COMPLETED:
+        return False
+    out = slots.ctypes.data
+    return _actual_state(status, 0, 0, 0, 0, out, out + 8, 0) != 0
+
+
+@njit(cache=True)
 def read_joint_states(  # pragma: no cover - compiled
     handle: np.uint64,
     body: int,
@@ -176,11 +190,7 @@ def read_joint_states(  # pragma: no cover - compiled
     ``qd``: the numbers ``getJointStates`` returns, read from the server's state reply;
     ``slots``: 2 uint64 (where the reply's array pointers land). False if the server did not
     answer with a state (then nothing is written)."""
-    status = _submit(handle, _state_command(handle, body))
-    if _status_type(status) != CMD_ACTUAL_STATE_UPDATE_COMPLETED:
-        return False
-    out = slots.ctypes.data
-    if _actual_state(status, 0, 0, 0, 0, out, out + 8, 0) == 0:
+    if not _request_state(handle, body, slots):
         return False
     positions: Any = _doubles_at(slots[0])  # type: ignore[call-arg]
     velocities: Any = _doubles_at(slots[1])
@@ -205,11 +215,7 @@ def read_base_state(  # pragma: no cover - compiled
     ``getBaseVelocity`` return (the state reply's first 7 positions and 6 velocities), from one
     reply; ``slots`` as in :func:`read_joint_states`. False if the server did not answer with
     a state (then nothing is written)."""
-    status = _submit(handle, _state_command(handle, body))
-    if _status_type(status) != CMD_ACTUAL_STATE_UPDATE_COMPLETED:
-        return False
-    out = slots.ctypes.data
-    if _actual_state(status, 0, 0, 0, 0, out, out + 8, 0) == 0:
+    if not _request_state(handle, body, slots):
         return False
     q: Any = _doubles_at(slots[0])  # type: ignore[call-arg]
     u: Any = _doubles_at(slots[1])
