@@ -347,7 +347,7 @@ class Scene:
     def joint_states(self) -> tuple[np.ndarray, np.ndarray]:
         """Positions and velocities of the 8 joints (arm then hand)."""
         if self.capi is not None:
-            # the same numbers from the C API's state reply (3 against 7-10 us a read)
+            # the same numbers from the C API's state reply (3-4 against 7-10 us a read)
             read_q, read_qd = np.empty(self._q_index.size), np.empty(self._q_index.size)
             if capi.read_joint_states(
                 self._capi_handle, self.robot, self._q_index, self._u_index, self._slots,
