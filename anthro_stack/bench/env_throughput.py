@@ -61,11 +61,11 @@ def physics_split(env_id: str, steps: int, **kwargs: Any) -> tuple[float, float]
 def randomization_ratio(profile: Any, steps: int, repeats: int) -> list[float]:
     """Step time under ``profile`` over nominal, ``repeats`` pairs of runs, each pair measured
     back to back (so a machine that changes speed changes both sides of a ratio)."""
-    ratios = []
-    for _ in range(max(repeats, 1)):
-        nominal = measure_env("AnthroPush-v0", steps)
-        ratios.append(nominal / measure_env("AnthroPush-v0", steps, randomization=profile))
-    return ratios
+    return paired_ratios(
+        lambda: measure_env("AnthroPush-v0", steps),
+        lambda: measure_env("AnthroPush-v0", steps, randomization=profile),
+        repeats,
+    )
 
 
 def stream_ratio(steps: int, repeats: int) -> list[float]:

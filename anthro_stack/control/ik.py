@@ -413,37 +413,19 @@ def _status(q: np.ndarray, kin: ArmKinematics, ep: float, eo: float, opt: IKOpti
     return IKStatus.JOINT_LIMIT if at_limit else IKStatus.UNREACHABLE
 
 
-#: the seed library's arrays in :func:`_solve_seeded`'s order
-_Grid = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]
-
-
 def _solve_pinocchio(
     kin: ArmKinematics, q0: np.ndarray, R: np.ndarray, p: np.ndarray, opt: IKOptions
 ) -> IKResult:
-    chain = kin.chain
-    if opt.seed_library:
-        library = kin.seed_library
-        grid: _Grid = (
-            library.features, library.order, library.starts, library.origin, library.cells,
-            library.configurations,
-        )  # fmt: skip
-    else:
-        grid = _NO_LIBRARY
+    lib = kin.seed_library  # (built with the model; searched only with opt.seed_library)
     q, ep, eo, total = _solve_seeded(
-        *chain.arrays, q0, R, p, kin.lower, kin.upper, kin.posture,
+        *kin.chain.arrays, q0, R, p, kin.lower, kin.upper, kin.posture,
         float(opt.orientation_weight), float(opt.posture_gain), float(opt.damping), _LM_COEF,
         float(opt.position_tolerance), float(opt.orientation_tolerance),
-        int(opt.max_iterations), opt.seed_library, float(opt.seed_distance), *grid, SEED_CELL,
+        int(opt.max_iterations), opt.seed_library, float(opt.seed_distance), lib.features,
+        lib.order, lib.starts, lib.origin, lib.cells, lib.configurations, SEED_CELL,
         _restart_seeds(kin, opt),
     )  # fmt: skip
     return IKResult(q, _status(q, kin, ep, eo, opt), ep, eo, total, "pinocchio")
-
-
-#: the seed library's arrays when a solve does not use it (the kernel's argument types)
-_NO_LIBRARY: _Grid = (
-    np.zeros((1, 12)), np.zeros(1, dtype=np.int64), np.zeros(2, dtype=np.int64), np.zeros(3),
-    np.ones(3, dtype=np.int64), np.zeros((1, 7)),
-)  # fmt: skip
 
 
 @njit(cache=True)
