@@ -1,4 +1,5 @@
-"""Online jerk-limited joint trajectories with Ruckig (the only ruckig importer).
+"""Online jerk-limited joint trajectories with Ruckig (with :mod:`ruckig_c`, the only ruckig
+importers).
 
 :class:`OnlineTrajectory` is sampled once per control tick: ``set_target`` moves the goal (a
 new IK solution per policy step), ``step`` advances one tick and returns position, velocity and
@@ -15,34 +16,125 @@ the same state and target (:meth:`OnlineTrajectory.preview`) becomes the online 
 second calculation (Ruckig's calculation is deterministic), and :meth:`OnlineTrajectory.samples`
 can hand out the first tick of a new plan too. The positions, velocities and accelerations are
 those of ``Ruckig.update`` bit for bit (tested against it).
+
+Plans are made and sampled by the compiled Ruckig (:mod:`anthro_stack.control.ruckig_c`, the
+same plans bit for bit) where this machine can build it, else by Ruckig's Python binding
+(``compiled=False`` asks for the binding). With the compiled one, the stream's samples come
+from one compiled call, and compiled checks of previews plan into the trajectory's own plans
+(:meth:`OnlineTrajectory.scratch_plans`).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator, Sequence
+from typing import Any
 
 import numpy as np
 from ruckig import ControlInterface, InputParameter, Result, Ruckig, RuckigError, Trajectory
+
+from anthro_stack.control import ruckig_c
+from anthro_stack.control.ruckig_c import POSITION, VELOCITY
 
 #: the result of a good calculation (a module constant: the check skips an enum lookup)
 _WORKING = Result.Working
 
 
-def _passes(
-    at: Callable[[float], tuple[list[float], list[float], list[float]]],
-    times: list[float],
-    stride: int,
-) -> Iterator[np.ndarray]:
-    first = [*range(stride - 1, len(times) - 1, stride), len(times) - 1]
-    yield np.array([at(times[i])[0] for i in first])
-    taken = set(first)
-    rest = [t for i, t in enumerate(times) if i not in taken]
-    if rest:
-        yield np.array([at(t)[0] for t in rest])
-
-
 class TrajectoryError(RuntimeError):
     """Ruckig refused an input (one that would have to break a limit)."""
+
+
+class _Binding:
+    """Plans by Ruckig's Python binding (``ruckig.Trajectory`` objects)."""
+
+    compiled = False
+
+    def __init__(self, limits: list[np.ndarray]) -> None:
+        self.n = n = limits[0].size
+        self._otg, self._inp = Ruckig(n), InputParameter(n)
+        inp = self._inp
+        inp.max_velocity, inp.max_acceleration, inp.max_jerk = (x.tolist() for x in limits)
+
+    def new_plan(self) -> Any:
+        return Trajectory(self.n)
+
+    def calculate(self, plan: Any, interface: int, state: np.ndarray, target: np.ndarray) -> str:
+        """Plan into ``plan``; "" or why Ruckig refused."""
+        inp = self._inp
+        inp.control_interface = (
+            ControlInterface.Velocity if interface == VELOCITY else ControlInterface.Position
+        )
+        inp.current_position, inp.current_velocity, inp.current_acceleration = state.tolist()
+        inp.target_position = target.tolist()
+        try:
+            result = self._otg.calculate(inp, plan)
+        except RuckigError as exc:
+            return str(exc)
+        return "" if result is _WORKING else f"ruckig returned {result}"
+
+    def duration(self, plan: Any) -> float:
+        return float(plan.duration)
+
+    def state_at(self, plan: Any, time: float) -> np.ndarray:
+        return np.array(plan.at_time(time))
+
+    def positions(self, plan: Any, times: Sequence[float]) -> np.ndarray:
+        at = plan.at_time
+        return np.array([at(t)[0] for t in times])
+
+    def positions_every(self, plan: Any, time: float, period: float, count: int) -> np.ndarray:
+        at, rows = plan.at_time, []
+        for _ in range(count):
+            time += period  # (the accumulation of Ruckig's update: its time, not k * period)
+            rows.append(at(time)[0])
+        return np.array(rows)
+
+
+class _Compiled:
+    """Plans by the compiled Ruckig (plan handles of a :class:`ruckig_c.Planner`)."""
+
+    compiled = True
+
+    def __init__(self, limits: list[np.ndarray]) -> None:
+        self.n = limits[0].size
+        self.planner = ruckig_c.Planner(*limits)
+        self.handle = self.planner.handle
+
+    def new_plan(self) -> Any:
+        return self.planner.new_plan()
+
+    def calculate(self, plan: Any, interface: int, state: np.ndarray, target: np.ndarray) -> str:
+        code = ruckig_c.calculate(self.handle, plan, interface, state, target)
+        return "" if code == 0 else _why(code)
+
+    def duration(self, plan: Any) -> float:
+        return float(ruckig_c.duration(plan))
+
+    def state_at(self, plan: Any, time: float) -> np.ndarray:
+        out = np.empty((3, self.n))
+        ruckig_c.state_at(self.handle, plan, time, out)
+        return out
+
+    def positions(self, plan: Any, times: Sequence[float]) -> np.ndarray:
+        out = np.empty((len(times), self.n))
+        ruckig_c.positions_at(self.handle, plan, np.asarray(times, dtype=np.float64), out)
+        return out
+
+    def positions_every(self, plan: Any, time: float, period: float, count: int) -> np.ndarray:
+        out = np.empty((count, self.n))
+        ruckig_c.positions_every(self.handle, plan, time, period, out)
+        return out
+
+
+def _why(code: int) -> str:
+    """The message of the compiled Ruckig's result ``code`` (a refusal), as the binding's."""
+    if code in (ruckig_c.RUCKIG_ERROR, ruckig_c.OTHER_ERROR):
+        return ruckig_c.last_error()
+    return f"ruckig returned {Result(code)}"
+
+
+def _same(a: np.ndarray, b: np.ndarray) -> bool:
+    # Ruckig's comparison of inputs: element by element (so -0.0 equals 0.0)
+    return a is b or a.tolist() == b.tolist()
 
 
 class OnlineTrajectory:
@@ -52,6 +144,8 @@ class OnlineTrajectory:
         dt: control period [s].
         max_velocity, max_acceleration, max_jerk: per joint limits (rad/s, rad/s^2, rad/s^3;
             m/... for the hand), shape (n,).
+        compiled: plan with the compiled Ruckig (True: required; None: where it builds,
+            :func:`ruckig_c.unavailable` says why not) or the binding (False).
     """
 
     def __init__(
@@ -60,34 +154,35 @@ class OnlineTrajectory:
         max_velocity: np.ndarray,
         max_acceleration: np.ndarray,
         max_jerk: np.ndarray,
+        compiled: bool | None = None,
     ) -> None:
         n = self.n = len(max_velocity)
         self.dt = dt
-        limits = [list(map(float, x)) for x in (max_velocity, max_acceleration, max_jerk)]
-        # the online plan's calculator and input; target velocity and acceleration stay 0
-        # (the position interface stops at the target, a stop comes to rest)
-        self._otg, self._inp = Ruckig(n), InputParameter(n)
-        # previews plan on their own instance and input
-        self._preview_otg, self._preview_inp = Ruckig(n), InputParameter(n)
-        for inp in (self._inp, self._preview_inp):
-            inp.max_velocity, inp.max_acceleration, inp.max_jerk = limits
-        self._plan = Trajectory(n)
+        limits = [np.array(x, dtype=np.float64) for x in (max_velocity, max_acceleration, max_jerk)]
+        if compiled is None:
+            compiled = ruckig_c.load() is not None
+        # (target velocity and acceleration stay 0: the position interface stops at the
+        # target, a stop comes to rest)
+        self._backend: _Binding | _Compiled = _Compiled(limits) if compiled else _Binding(limits)
+        #: whether plans are the compiled Ruckig's
+        self.compiled = compiled
+        self._plan = self._backend.new_plan()
         #: the plan's time [s] (Ruckig's ``OutputParameter.time``)
         self._time = 0.0
-        #: the input: its current state (position, velocity, acceleration lists), its interface
-        #: and target position
-        self._state: tuple[list[float], list[float], list[float]] = ([], [], [])
-        self._interface = ControlInterface.Position
-        self._target: list[float] = []
+        #: the input: its current state (3 x n: position, velocity, acceleration), its
+        #: interface and target position
+        self._state = np.zeros((3, n))
+        self._interface = POSITION
+        self._target = np.zeros(n)
         #: the input the plan was calculated from (Ruckig's ``current_input``), its current
         #: state passed on by each update; None before the first plan
-        self._planned: tuple[object, list[float], tuple[list[float], ...]] | None = None
+        self._planned: tuple[int, np.ndarray, np.ndarray] | None = None
         #: whether the input may differ from ``_planned`` (set by reset, set_target, stop)
         self._changed = True
         #: previews from the current state by target (their plans, for reuse)
-        self._previews: dict[tuple[float, ...], Trajectory] = {}
+        self._previews: dict[tuple[float, ...], Any] = {}
         self._previews_state = self._state
-        self._spare: list[Trajectory] = []
+        self._spare: list[Any] = []
         self.reset(np.zeros(n))
 
     def reset(
@@ -97,32 +192,32 @@ class OnlineTrajectory:
         acceleration: np.ndarray | None = None,
     ) -> None:
         """Set the current state (e.g. after the guard changed the command); target = hold here."""
-        zeros = [0.0] * self.n
-        p = list(map(float, position))
-        self._state = (
-            p,
-            zeros if velocity is None else list(map(float, velocity)),
-            zeros if acceleration is None else list(map(float, acceleration)),
-        )
-        self._interface = ControlInterface.Position
-        self._target = p
+        state = np.zeros((3, self.n))
+        state[0] = position
+        if velocity is not None:
+            state[1] = velocity
+        if acceleration is not None:
+            state[2] = acceleration
+        self._state = state
+        self._interface = POSITION
+        self._target = state[0].copy()
         self._changed = True
 
     def set_target(self, position: np.ndarray) -> None:
         """Move to ``position`` and stop there (position interface)."""
-        self._interface = ControlInterface.Position
-        self._target = np.asarray(position, dtype=float).tolist()
+        self._interface = POSITION
+        self._target = np.array(position, dtype=np.float64)
         self._changed = True
 
     def stop(self) -> None:
         """Jerk-limited stop: the velocity interface with target velocity 0."""
-        self._interface = ControlInterface.Velocity
+        self._interface = VELOCITY
         self._changed = True
 
     @property
     def position(self) -> np.ndarray:
         """Where the next period starts [rad, m]."""
-        return np.array(self._state[0])
+        return self._state[0].copy()
 
     def preview(self, position: np.ndarray, step: float) -> np.ndarray:
         """Positions of the plan from the current state to ``position`` (at rest), sampled every
@@ -134,8 +229,7 @@ class OnlineTrajectory:
             TrajectoryError: Ruckig refused the input.
         """
         plan, times = self._plan_preview(position, step)
-        at = plan.at_time
-        return np.array([at(t)[0] for t in times])
+        return self._backend.positions(plan, times)
 
     def preview_passes(
         self, position: np.ndarray, step: float, stride: int
@@ -148,32 +242,65 @@ class OnlineTrajectory:
             TrajectoryError: Ruckig refused the input (at the call, not in the iteration).
         """
         plan, times = self._plan_preview(position, step)
-        return _passes(plan.at_time, times, stride)
+        return self._passes(plan, times, stride)
 
-    def _plan_preview(self, position: np.ndarray, step: float) -> tuple[Trajectory, list[float]]:
+    def _passes(self, plan: Any, times: list[float], stride: int) -> Iterator[np.ndarray]:
+        first = [*range(stride - 1, len(times) - 1, stride), len(times) - 1]
+        yield self._backend.positions(plan, [times[i] for i in first])
+        taken = set(first)
+        rest = [t for i, t in enumerate(times) if i not in taken]
+        if rest:
+            yield self._backend.positions(plan, rest)
+
+    def _current_previews(self) -> dict[tuple[float, ...], Any]:
+        # previews are plans from the current state: a new state retires them
         if self._previews_state is not self._state:
             self._spare.extend(self._previews.values())
             self._previews.clear()
             self._previews_state = self._state
-        inp = self._preview_inp
-        inp.current_position, inp.current_velocity, inp.current_acceleration = self._state
-        target = np.asarray(position, dtype=float).tolist()
-        inp.target_position = target
-        plan = self._spare.pop() if self._spare else Trajectory(self.n)
-        try:
-            result = self._preview_otg.calculate(inp, plan)
-        except RuckigError as exc:
+        return self._previews
+
+    def _plan_preview(self, position: np.ndarray, step: float) -> tuple[Any, list[float]]:
+        previews = self._current_previews()
+        target = np.array(position, dtype=np.float64)
+        plan = self._spare.pop() if self._spare else self._backend.new_plan()
+        why = self._backend.calculate(plan, POSITION, self._state, target)
+        if why:
             self._spare.append(plan)
-            raise TrajectoryError(str(exc)) from exc
-        if result is not _WORKING:
-            self._spare.append(plan)
-            raise TrajectoryError(f"ruckig returned {result}")
-        key = tuple(target)
-        if key in self._previews:
-            self._spare.append(self._previews[key])
-        self._previews[key] = plan
-        end = plan.duration
+            raise TrajectoryError(why)
+        self._keep_preview(previews, target, plan)
+        end = self._backend.duration(plan)
         return plan, [*np.arange(step, end, step).tolist(), end]
+
+    def _keep_preview(
+        self, previews: dict[tuple[float, ...], Any], target: np.ndarray, plan: Any
+    ) -> None:
+        key = tuple(target.tolist())
+        if key in previews:
+            self._spare.append(previews[key])
+        previews[key] = plan
+
+    def scratch_plans(self, count: int) -> tuple[np.uint64, np.ndarray, np.ndarray]:
+        """For a compiled check of previews (compiled Ruckig only): the planner's handle, the
+        current state (3 x n, read-only use) and ``count`` plans (uint64 handles) from the pool
+        to plan into from that state. Hand them back with :meth:`return_plans`."""
+        if not isinstance(self._backend, _Compiled):
+            raise RuntimeError("scratch_plans needs the compiled Ruckig (compiled=True)")
+        self._current_previews()
+        spare = self._spare
+        plans = [spare.pop() if spare else self._backend.new_plan() for _ in range(count)]
+        return self._backend.handle, self._state, np.array(plans, dtype=np.uint64)
+
+    def return_plans(self, plans: np.ndarray, kept: int, target: np.ndarray) -> None:
+        """Take back :meth:`scratch_plans`' ``plans``; ``plans[kept]`` (unless ``kept`` < 0)
+        holds the plan to ``target`` from the state they were handed out with, kept as its
+        preview."""
+        previews = self._current_previews()
+        for i, plan in enumerate(plans.tolist()):
+            if i == kept:
+                self._keep_preview(previews, target, np.uint64(plan))
+            else:
+                self._spare.append(np.uint64(plan))
 
     def _ensure_plan(self) -> None:
         """The first half of Ruckig's online update: plan anew if the input differs from the
@@ -184,28 +311,21 @@ class OnlineTrajectory:
         if (
             planned is not None
             and planned[0] == self._interface
-            and planned[1] == self._target
-            and planned[2] == self._state
+            and _same(planned[1], self._target)
+            and _same(planned[2], self._state)
         ):
             self._changed = False
             return
         reuse = None
-        if self._interface == ControlInterface.Position and self._previews_state is self._state:
-            reuse = self._previews.pop(tuple(self._target), None)
+        if self._interface == POSITION and self._previews_state is self._state:
+            reuse = self._previews.pop(tuple(self._target.tolist()), None)
         if reuse is not None:
             self._spare.append(self._plan)
             self._plan = reuse
         else:
-            inp = self._inp
-            inp.control_interface = self._interface
-            inp.current_position, inp.current_velocity, inp.current_acceleration = self._state
-            inp.target_position = self._target
-            try:
-                result = self._otg.calculate(inp, self._plan)
-            except RuckigError as exc:
-                raise TrajectoryError(str(exc)) from exc
-            if result is not _WORKING:
-                raise TrajectoryError(f"ruckig returned {result}")
+            why = self._backend.calculate(self._plan, self._interface, self._state, self._target)
+            if why:
+                raise TrajectoryError(why)
         self._planned = (self._interface, self._target, self._state)
         self._time = 0.0
         self._changed = False
@@ -214,8 +334,7 @@ class OnlineTrajectory:
         # the second half: the state at the plan's new time becomes the input's and the
         # planned input's current state (Ruckig's pass_to_input on both)
         self._time = time
-        p, v, a = self._plan.at_time(time)
-        state = self._state = (p, v, a)
+        state = self._state = self._backend.state_at(self._plan, time)
         planned = self._planned
         assert planned is not None
         self._planned = (planned[0], planned[1], state)
@@ -224,7 +343,7 @@ class OnlineTrajectory:
         """Advance one control period; returns the new position (the per-tick call)."""
         self._ensure_plan()
         self._advance_to(self._time + self.dt)
-        return np.array(self._state[0])
+        return self._state[0].copy()
 
     def samples(self, count: int) -> np.ndarray | None:
         """The positions the next ``count`` :meth:`step_position` calls return, shape
@@ -234,13 +353,7 @@ class OnlineTrajectory:
             self._ensure_plan()
         except TrajectoryError:
             return None
-        at = self._plan.at_time
-        t, dt = self._time, self.dt
-        rows = []
-        for _ in range(count):
-            t += dt  # (the accumulation of Ruckig's update: its time, not k * dt)
-            rows.append(at(t)[0])
-        return np.array(rows)
+        return self._backend.positions_every(self._plan, self._time, self.dt, count)
 
     def advance(self, count: int) -> None:
         """:meth:`step_position` ``count`` times, discarding the positions (after they were
@@ -254,4 +367,4 @@ class OnlineTrajectory:
     def step(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Advance one control period; returns (position, velocity, acceleration)."""
         q = self.step_position()
-        return q, np.array(self._state[1]), np.array(self._state[2])
+        return q, self._state[1].copy(), self._state[2].copy()

@@ -18,12 +18,6 @@ from __future__ import annotations
 
 import ctypes
 import functools
-import hashlib
-import os
-import shutil
-import subprocess
-import sysconfig
-import tempfile
 from importlib import metadata
 from pathlib import Path
 from typing import Any
@@ -33,6 +27,8 @@ import numpy as np
 import pybullet as p
 from numba import njit, types
 from numba.extending import intrinsic
+
+import anthro_stack.native as native
 
 #: the plugin's entry points are ``initPlugin`` + this suffix (PyBullet's plugin naming)
 PLUGIN_SUFFIX = "_anthroCapi"
@@ -78,39 +74,13 @@ _set_force = _external("b3JointControlSetMaximumForce", i32(u64, i32, f64))
 del u64, i32, f64
 
 
-def _cache_dir() -> Path:
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "anthro_stack"
-
-
 @functools.cache
 def _plugin() -> tuple[Path | None, str]:
     """The built plugin (built now if this machine has none yet) and, if None, why."""
     source = Path(__file__).with_name("capi_plugin.c")
-    text = source.read_bytes()
-    key = hashlib.sha256(text + metadata.version("pybullet").encode()).hexdigest()[:16]
-    out = _cache_dir() / f"capi-plugin-{key}.so"
-    if out.is_file():
-        return out, ""
-    cc = os.environ.get("CC") or (sysconfig.get_config_var("CC") or "cc").split()[0]
-    if shutil.which(cc) is None:
-        return None, f"no C compiler ({cc!r} not found; set CC)"
-    try:
-        out.parent.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryDirectory(dir=out.parent) as tmp:
-            built = Path(tmp) / out.name
-            run = subprocess.run(
-                [cc, "-O2", "-shared", "-fPIC", "-o", str(built), str(source)],
-                capture_output=True,
-                text=True,
-                timeout=120,
-            )
-            if run.returncode != 0:
-                return None, f"{cc} failed on {source.name}: {run.stderr.strip()[:200]}"
-            os.replace(built, out)  # atomic: another process sees the whole file or none
-    except OSError as exc:
-        return None, f"cannot build the plugin into {out.parent}: {exc}"
-    return out, ""
+    return native.build(
+        "capi-plugin", [source], "c", ["-O2"], key=metadata.version("pybullet").encode()
+    )
 
 
 def unavailable() -> str:

@@ -7,14 +7,31 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from anthro_stack.control import ruckig_c
 from anthro_stack.control.trajectory import OnlineTrajectory, TrajectoryError
 
 DT = 1.0 / 240.0
 V, A, J = np.array([2.0, 0.1]), np.array([8.0, 0.4]), np.array([80.0, 4.0])
 
+#: both planners: Ruckig's binding, and the compiled Ruckig where this machine builds it
+BACKENDS = pytest.mark.parametrize(
+    "compiled",
+    [
+        False,
+        pytest.param(
+            True,
+            marks=pytest.mark.skipif(
+                ruckig_c.load() is None, reason=f"no compiled Ruckig: {ruckig_c.unavailable()}"
+            ),
+        ),
+    ],
+    ids=["binding", "compiled"],
+)
 
-def test_reaches_target_within_limits():
-    traj = OnlineTrajectory(DT, V, A, J)
+
+@BACKENDS
+def test_reaches_target_within_limits(compiled):
+    traj = OnlineTrajectory(DT, V, A, J, compiled=compiled)
     traj.reset(np.array([0.0, 0.02]))
     traj.set_target(np.array([1.0, 0.07]))
     samples = [traj.step() for _ in range(480)]
@@ -25,8 +42,9 @@ def test_reaches_target_within_limits():
     assert np.all(np.abs(v) <= V + 1e-9) and np.all(np.abs(a) <= A + 1e-9)
 
 
-def test_stop_decelerates_to_rest():
-    traj = OnlineTrajectory(DT, V, A, J)
+@BACKENDS
+def test_stop_decelerates_to_rest(compiled):
+    traj = OnlineTrajectory(DT, V, A, J, compiled=compiled)
     traj.reset(np.zeros(2))
     traj.set_target(np.array([2.0, 0.08]))
     for _ in range(60):
@@ -37,8 +55,9 @@ def test_stop_decelerates_to_rest():
     assert np.abs(v).max() < 1e-9 and np.abs(a).max() < 1e-9
 
 
-def test_invalid_input_raises_trajectory_error():
-    traj = OnlineTrajectory(DT, V, A, J)
+@BACKENDS
+def test_invalid_input_raises_trajectory_error(compiled):
+    traj = OnlineTrajectory(DT, V, A, J, compiled=compiled)
     traj.reset(np.array([0.0, np.nan]))
     traj.set_target(np.array([1.0, 0.0]))
     with pytest.raises(TrajectoryError):
@@ -96,11 +115,12 @@ _operations = st.lists(
 
 @settings(max_examples=150, deadline=None)
 @given(operations=_operations)
-def test_the_online_update_is_ruckigs_bit_for_bit(operations):
+@BACKENDS
+def test_the_online_update_is_ruckigs_bit_for_bit(operations, compiled):
     """Whatever the order of targets, previews (whose plans become the online plan when the
     target is set to them), stops, resets, steps and sampled-then-advanced ticks: every state
     is the one ``Ruckig.update`` gives for the same input, exactly."""
-    traj, ref = OnlineTrajectory(DT, V, A, J), _RuckigOnline(2)
+    traj, ref = OnlineTrajectory(DT, V, A, J, compiled=compiled), _RuckigOnline(2)
     ref.reset([0.0, 0.0], [0.0, 0.0], [0.0, 0.0])
     last = [0.0, 0.0]
     for op, arg in operations:
@@ -143,10 +163,11 @@ def test_the_online_update_is_ruckigs_bit_for_bit(operations):
 
 @settings(max_examples=40, deadline=None)
 @given(q=_q, start=_q, stride=st.integers(1, 12))
-def test_the_plan_check_passes_hold_every_preview_sample_once(q, start, stride):
+@BACKENDS
+def test_the_plan_check_passes_hold_every_preview_sample_once(q, start, stride, compiled):
     """The two passes of a plan check sample exactly the preview's positions, each once: every
     ``stride``-th and the end first."""
-    traj = OnlineTrajectory(DT, V, A, J)
+    traj = OnlineTrajectory(DT, V, A, J, compiled=compiled)
     traj.reset(np.array(start), np.array([0.5, 0.0]))
     whole = traj.preview(np.array(q), 0.025)
     passes = list(traj.preview_passes(np.array(q), 0.025, stride))
