@@ -35,6 +35,7 @@ import numpy as np
 from anthro_stack.config import ACTION_MODES, DEFAULT_CLIP_LIMIT, ControllerConfig, check_clip_limit
 from anthro_stack.control.clearance import Clearance, Keepout, ObjectBox
 from anthro_stack.control.ik import ArmKinematics, IKOptions, solve_ik
+from anthro_stack.control.path_check import pull_back
 from anthro_stack.control.trajectory import OnlineTrajectory, TrajectoryError
 from anthro_stack.robot import ARM_JOINTS, HOME_ARM, JOINTS, hand_down_rotation, load_arm_model
 from anthro_stack.safety.guard import SafetyGuard
@@ -116,6 +117,10 @@ class CommandLayer:
         compiled_ticks: let the guard stream plain ticks in one compiled call where the target
             offers it (:meth:`step`); False sends every tick through :meth:`tick` (the same
             stream, for comparisons).
+        compiled_plans: plan with the compiled Ruckig and check the clearance step's plans
+            in one compiled call (:mod:`anthro_stack.control.path_check`); None: where this
+            machine builds it; False: Ruckig's binding and the check in Python (the same
+            targets and stream, for comparisons).
     """
 
     def __init__(
@@ -128,6 +133,7 @@ class CommandLayer:
         action_mode: str = "clip",
         gripper_blocked: bool = False,
         compiled_ticks: bool = True,
+        compiled_plans: bool | None = None,
     ) -> None:
         if action_mode not in ACTION_MODES:
             raise ValueError(f"action_mode={action_mode!r}; valid: {', '.join(ACTION_MODES)}")
@@ -151,6 +157,7 @@ class CommandLayer:
             fv * np.array(config.limits.max_velocity),
             fa * np.array(config.limits.max_acceleration),
             fj * np.array(config.limits.max_jerk),
+            compiled=compiled_plans,
         )
         self.R_hand = hand_down_rotation(config.ik.hand_pitch, config.ik.hand_yaw)
         self.ik_options = IKOptions.from_config(config.ik)
@@ -284,6 +291,17 @@ class CommandLayer:
             )
             q_target[:N_ARM] = arm
             changed = True
+
+        if self.trajectory.compiled:
+            planner, state, plans = self.trajectory.scratch_plans()
+            moved, kept = pull_back(
+                planner, state, plans, q_target, self.joint_target, cfg.path_step,
+                PATH_CHECK_STRIDE, cfg.path_bisections,
+                clearance.path_args(start_height, keepout),
+            )  # fmt: skip
+            if kept >= 0:
+                self.trajectory.keep_scratch(kept, q_target)
+            return changed or moved
 
         def clear(q: np.ndarray) -> bool:
             # every sample of the plan clear, checked in two passes (a plan that crosses a

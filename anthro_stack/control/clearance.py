@@ -42,7 +42,7 @@ import math
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -564,14 +564,73 @@ def _project(
 
 
 @njit(cache=True)
-def _path_clear(
+def path_buffers(n: int) -> tuple[np.ndarray, ...]:
+    """The work buffers of :func:`configuration_clear` for ``n`` arm joints (allocated once
+    per check, none per sample)."""
+    return (
+        np.empty(n), np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3, 3)), np.empty((n, 3)),
+        np.empty((4, 3, 3)), np.empty((3, 3)), np.empty(3), np.empty((4, 3, 3)),
+    )  # fmt: skip
+
+
+@njit(cache=True)
+def configuration_clear(
+    position: np.ndarray,
     R_joint: np.ndarray,
     p_joint: np.ndarray,
     axis: np.ndarray,
     joint: np.ndarray,
     local: np.ndarray,
     hand_direction: np.ndarray,
+    floor: float,
+    box: np.ndarray,
+    tolerance: float,
+    box_joint: np.ndarray,
+    box_rotation: np.ndarray,
+    box_center: np.ndarray,
+    box_hand_direction: np.ndarray,
+    box_half: np.ndarray,
+    boxes_above: np.ndarray,
+    buffers: tuple[np.ndarray, ...],
+) -> bool:
+    """Whether at ``position`` (8: the arm joints, the hand last) no point is below the
+    table's ``floor`` (the corners and rims: a box's lowest point is a corner) and no box
+    flagged in ``boxes_above`` reaches into the prism under the object's top less
+    ``tolerance`` (exact, where points could miss an edge that crosses the object).
+    ``buffers``: :func:`path_buffers`."""
+    q, origins, axes_w, frames_R, frames_p, work, Ra, ca, sat = buffers
+    n = q.size
+    for j in range(n):
+        q[j] = position[j]
+    hand = position[n]
+    joint_frames_into(R_joint, p_joint, axis, q, origins, axes_w, frames_R, frames_p, work)
+    for k in range(joint.size):
+        j = joint[k]
+        z = frames_p[j, 2]
+        for c in range(3):
+            z += frames_R[j, 2, c] * (local[k, c] + hand * hand_direction[k, c])
+        if z < floor:
+            return False
+    for k in range(box_joint.size):
+        if boxes_above[k]:
+            _box_world(
+                frames_R, frames_p, box_joint[k], box_rotation[k], box_center[k],
+                box_hand_direction[k], hand, Ra, ca,
+            )  # fmt: skip
+            if _box_overlaps_prism_into(Ra, ca, box_half[k], box, box[6] - tolerance, 1.0, sat):
+                return False
+    return True
+
+
+@njit(cache=True)
+def _path_clear(
     positions: np.ndarray,
+    R_joint: np.ndarray,
+    p_joint: np.ndarray,
+    axis: np.ndarray,
+    joint: np.ndarray,
+    local: np.ndarray,
+    hand_direction: np.ndarray,
     floor: float,
     box: np.ndarray,
     tolerance: float,
@@ -582,42 +641,15 @@ def _path_clear(
     box_half: np.ndarray,
     boxes_above: np.ndarray,
 ) -> bool:
-    """Whether, in every row of ``positions`` (k x 8, the hand last), no point is below the
-    table's ``floor`` (the corners and rims: a box's lowest point is a corner) and no box
-    flagged in ``boxes_above`` reaches into the prism under the object's top less
-    ``tolerance`` (exact, where points could miss an edge that crosses the object)."""
-    n = positions.shape[1] - 1
-    any_box = boxes_above.any()
-    # every buffer once per call, none per sample
-    q = np.empty(n)
-    origins, axes_w = np.empty((n, 3)), np.empty((n, 3))
-    frames_R, frames_p = np.empty((n, 3, 3)), np.empty((n, 3))
-    work = np.empty((4, 3, 3))
-    Ra, ca = np.empty((3, 3)), np.empty(3)
-    sat = np.empty((4, 3, 3))
+    """:func:`configuration_clear` of every row of ``positions`` (k x 8, the hand last)."""
+    buffers = path_buffers(positions.shape[1] - 1)
     for r in range(positions.shape[0]):
-        for j in range(n):
-            q[j] = positions[r, j]
-        hand = positions[r, n]
-        joint_frames_into(R_joint, p_joint, axis, q, origins, axes_w, frames_R, frames_p, work)
-        for k in range(joint.size):
-            j = joint[k]
-            z = frames_p[j, 2]
-            for c in range(3):
-                z += frames_R[j, 2, c] * (local[k, c] + hand * hand_direction[k, c])
-            if z < floor:
-                return False
-        if any_box:
-            for k in range(box_joint.size):
-                if boxes_above[k]:
-                    _box_world(
-                        frames_R, frames_p, box_joint[k], box_rotation[k], box_center[k],
-                        box_hand_direction[k], hand, Ra, ca,
-                    )  # fmt: skip
-                    if _box_overlaps_prism_into(
-                        Ra, ca, box_half[k], box, box[6] - tolerance, 1.0, sat
-                    ):
-                        return False
+        if not configuration_clear(
+            positions[r], R_joint, p_joint, axis, joint, local, hand_direction, floor, box,
+            tolerance, box_joint, box_rotation, box_center, box_hand_direction, box_half,
+            boxes_above, buffers,
+        ):  # fmt: skip
+            return False
     return True
 
 
@@ -737,6 +769,76 @@ def over_footprint(xy: np.ndarray, box: np.ndarray, out: np.ndarray) -> None:
         out[k] = hu >= 0.0 and abs(c * dx + s * dy) <= hu and abs(c * dy - s * dx) <= hv
 
 
+@njit(cache=True)
+def _keepout_floors(
+    R_joint: np.ndarray,
+    p_joint: np.ndarray,
+    axis: np.ndarray,
+    q: np.ndarray,
+    hand: float,
+    joint: np.ndarray,
+    local: np.ndarray,
+    hand_direction: np.ndarray,
+    h: np.ndarray,
+    xy: np.ndarray,
+    Jz: np.ndarray,
+    object_points: np.ndarray,
+    level: float,
+    box: np.ndarray,
+    box_joint: np.ndarray,
+    box_rotation: np.ndarray,
+    box_center: np.ndarray,
+    box_hand_direction: np.ndarray,
+    box_half: np.ndarray,
+    box_lowest: np.ndarray,
+    box_over: np.ndarray,
+    previous: bool,
+    previous_above: np.ndarray,
+    previous_boxes_above: np.ndarray,
+    over: np.ndarray,
+) -> tuple[float, np.ndarray, np.ndarray]:
+    """:meth:`Clearance.keepout`'s floors for an object on the table, in one pass: the lowest
+    point's height [m] and which points and boxes keep off the object (``previous``: whether
+    ``previous_above``/``previous_boxes_above`` are the last command's)."""
+    point_heights(R_joint, p_joint, axis, q, hand, joint, local, hand_direction, h, xy, Jz, False)
+    above = object_points & (h >= level)
+    box_state(
+        R_joint, p_joint, axis, q, hand, box_joint, box_rotation, box_center,
+        box_hand_direction, box_half, box, box_lowest, box_over,
+    )  # fmt: skip
+    boxes_above = box_lowest >= level
+    if previous:
+        over_footprint(xy, box, over)
+        above |= previous_above & over
+        boxes_above |= previous_boxes_above & box_over
+    return h.min(), above, boxes_above
+
+
+@njit(cache=True)
+def _violation(
+    R_joint: np.ndarray,
+    p_joint: np.ndarray,
+    axis: np.ndarray,
+    q: np.ndarray,
+    hand: float,
+    joint: np.ndarray,
+    local: np.ndarray,
+    hand_direction: np.ndarray,
+    h: np.ndarray,
+    xy: np.ndarray,
+    Jz: np.ndarray,
+    above: np.ndarray,
+    floor: float,
+    box: np.ndarray,
+    object_min_height: float,
+    floors: np.ndarray,
+) -> float:
+    """:meth:`Clearance.violation` in one pass."""
+    point_heights(R_joint, p_joint, axis, q, hand, joint, local, hand_direction, h, xy, Jz, False)
+    point_floors(xy, above, floor, box, object_min_height, floors)
+    return _deepest(h, floors)
+
+
 @dataclass(frozen=True)
 class ObjectBox:
     """A box on the table that the hand's points keep off from above (the task's cube, where
@@ -848,8 +950,7 @@ class Clearance:
         it (pads that grasp or push it) and keeps the table's floor alone. An object lifted
         more than ``object_resting_height`` off the table is in the hand and kept off by
         nothing (the table's floors alone)."""
-        q = np.ascontiguousarray(q, dtype=np.float64)
-        return self._keepout(q, float(hand), obj, previous, None)
+        return self.start(q, hand, obj, previous)[1]
 
     def start(
         self, q: np.ndarray, hand: float, obj: ObjectBox | None, previous: Keepout | None = None
@@ -858,55 +959,42 @@ class Clearance:
         ``q``, hand opening ``hand``) from one pass of the kinematics."""
         q = np.ascontiguousarray(q, dtype=np.float64)
         hand = float(hand)
-        h = self.heights(q, hand)
-        return float(h.min()), self._keepout(q, hand, obj, previous, h)
-
-    def _keepout(
-        self,
-        q: np.ndarray,
-        hand: float,
-        obj: ObjectBox | None,
-        previous: Keepout | None,
-        h: np.ndarray | None,
-    ) -> Keepout:
-        # h: the points' heights at (q, hand) if known (and their (x, y) in _xy)
-        if obj is None or not self._keepout_on:
-            return self.no_object
         cfg = self.config
-        hx, hy, hz = obj.half_extents
-        if float(obj.center[2]) - hz > cfg.table_height + cfg.object_resting_height:
-            return self.no_object  # lifted: in the hand, not an obstacle on the table
-        top = float(obj.center[2]) + hz
-        box = np.array(
-            [
-                float(obj.center[0]), float(obj.center[1]), math.cos(obj.yaw),
-                math.sin(obj.yaw), hx + cfg.object_margin, hy + cfg.object_margin, top,
-            ]
-        )  # fmt: skip
-        level = top + cfg.object_min_height - cfg.tolerance
-        above = self.object_points & ((self.heights(q, hand) if h is None else h) >= level)
-        c, b = self.chain, self.object_boxes
-        over = self._box_over
-        box_state(
-            c.R_joint, c.p_joint, c.axis, q, hand, b.joint, b.rotation, b.center,
-            b.hand_direction, b.half, box, self._box_lowest, over,
-        )  # fmt: skip
-        boxes_above = self._box_lowest >= level
-        if previous is not None and previous is not self.no_object:
-            over_footprint(self._xy, box, self._over)
-            above |= previous.above & self._over
-            boxes_above |= previous.boxes_above & over
-        return Keepout(box, above, boxes_above)
+        if obj is not None and self._keepout_on:
+            hx, hy, hz = obj.half_extents
+            center = obj.center.tolist()
+            # (lifted more than object_resting_height: in the hand, not an obstacle)
+            if center[2] - hz <= cfg.table_height + cfg.object_resting_height:
+                top = center[2] + hz
+                box = np.array(
+                    [
+                        center[0], center[1], math.cos(obj.yaw), math.sin(obj.yaw),
+                        hx + cfg.object_margin, hy + cfg.object_margin, top,
+                    ]
+                )  # fmt: skip
+                known = previous is not None and previous is not self.no_object
+                last = previous if known and previous is not None else self.no_object
+                c, pts, b = self.chain, self.points, self.object_boxes
+                lowest, above, boxes_above = _keepout_floors(
+                    c.R_joint, c.p_joint, c.axis, q, hand, pts.joint, pts.local,
+                    pts.hand_direction, self._h, self._xy, self._Jz, self.object_points,
+                    top + cfg.object_min_height - cfg.tolerance, box, b.joint, b.rotation,
+                    b.center, b.hand_direction, b.half, self._box_lowest, self._box_over, known,
+                    last.above, last.boxes_above, self._over,
+                )  # fmt: skip
+                return float(lowest), Keepout(box, above, boxes_above)
+        return float(self.heights(q, hand).min()), self.no_object
 
     def violation(self, q: np.ndarray, hand: float, keepout: Keepout) -> float:
         """How far the deepest point is below the height it is aimed at, at ``q``, ``hand``
         [m] (<= 0: clear; over the object that is ``object_min_height`` above its top)."""
-        h = self.heights(q, hand)
-        point_floors(
-            self._xy, keepout.above, self.floor, keepout.box, self.config.object_min_height,
-            self._floors,
+        c, pts = self.chain, self.points
+        deepest = _violation(
+            c.R_joint, c.p_joint, c.axis, np.ascontiguousarray(q, dtype=np.float64), float(hand),
+            pts.joint, pts.local, pts.hand_direction, self._h, self._xy, self._Jz, keepout.above,
+            self.floor, keepout.box, self.config.object_min_height, self._floors,
         )  # fmt: skip
-        return float(_deepest(h, self._floors))
+        return float(deepest)
 
     def project(
         self,
@@ -961,14 +1049,19 @@ class Clearance:
         floors (``keepout``; default: the table's alone). A path that starts below the table's
         floor (after contact) counts as clear there while it goes no lower than
         ``start_height``, the start's lowest point [m]."""
+        positions = np.ascontiguousarray(positions, dtype=np.float64)
+        return bool(_path_clear(positions, *self.path_args(start_height, keepout)))
+
+    def path_args(self, start_height: float, keepout: Keepout | None = None) -> tuple[Any, ...]:
+        """The arguments of :func:`configuration_clear` after its ``position`` and before its
+        buffers, for :meth:`path_clear`'s check: for compiled callers that check plans
+        (:mod:`anthro_stack.control.path_check`)."""
         floor = min(self.floor - self.config.tolerance, start_height)
         c, pts = self.chain, self.corners
         k = self.no_object if keepout is None else keepout
         b = self.object_boxes
-        clear = _path_clear(
-            c.R_joint, c.p_joint, c.axis, pts.joint, pts.local, pts.hand_direction,
-            np.ascontiguousarray(positions, dtype=np.float64), float(floor), k.box,
-            self.config.tolerance, b.joint, b.rotation, b.center, b.hand_direction, b.half,
-            k.boxes_above,
+        return (
+            c.R_joint, c.p_joint, c.axis, pts.joint, pts.local, pts.hand_direction, float(floor),
+            k.box, self.config.tolerance, b.joint, b.rotation, b.center, b.hand_direction,
+            b.half, k.boxes_above,
         )  # fmt: skip
-        return bool(clear)

@@ -183,6 +183,12 @@ class OnlineTrajectory:
         self._previews: dict[tuple[float, ...], Any] = {}
         self._previews_state = self._state
         self._spare: list[Any] = []
+        #: the plans of compiled checks (:meth:`scratch_plans`) and the planner's handle
+        self._check_plans: np.ndarray | None = None
+        self._handle = np.uint64(0)
+        if isinstance(self._backend, _Compiled):
+            self._handle = self._backend.handle
+            self._check_plans = np.array([self._backend.new_plan() for _ in range(2)])
         self.reset(np.zeros(n))
 
     def reset(
@@ -280,27 +286,23 @@ class OnlineTrajectory:
             self._spare.append(previews[key])
         previews[key] = plan
 
-    def scratch_plans(self, count: int) -> tuple[np.uint64, np.ndarray, np.ndarray]:
+    def scratch_plans(self) -> tuple[np.uint64, np.ndarray, np.ndarray]:
         """For a compiled check of previews (compiled Ruckig only): the planner's handle, the
-        current state (3 x n, read-only use) and ``count`` plans (uint64 handles) from the pool
-        to plan into from that state. Hand them back with :meth:`return_plans`."""
-        if not isinstance(self._backend, _Compiled):
+        current state (3 x n, read-only use) and two plans (uint64 handles, this trajectory's
+        own) to plan into from that state. A plan to keep goes back with :meth:`keep_scratch`."""
+        if self._check_plans is None:
             raise RuntimeError("scratch_plans needs the compiled Ruckig (compiled=True)")
-        self._current_previews()
-        spare = self._spare
-        plans = [spare.pop() if spare else self._backend.new_plan() for _ in range(count)]
-        return self._backend.handle, self._state, np.array(plans, dtype=np.uint64)
+        return self._handle, self._state, self._check_plans
 
-    def return_plans(self, plans: np.ndarray, kept: int, target: np.ndarray) -> None:
-        """Take back :meth:`scratch_plans`' ``plans``; ``plans[kept]`` (unless ``kept`` < 0)
-        holds the plan to ``target`` from the state they were handed out with, kept as its
-        preview."""
+    def keep_scratch(self, index: int, target: np.ndarray) -> None:
+        """Keep :meth:`scratch_plans`' plan ``index``, the plan to ``target`` from the state
+        they were handed out with, as that target's preview (a spare plan takes its place)."""
+        plans = self._check_plans
+        assert plans is not None
         previews = self._current_previews()
-        for i, plan in enumerate(plans.tolist()):
-            if i == kept:
-                self._keep_preview(previews, target, np.uint64(plan))
-            else:
-                self._spare.append(np.uint64(plan))
+        plan = plans[index]
+        plans[index] = self._spare.pop() if self._spare else self._backend.new_plan()
+        self._keep_preview(previews, target, plan)
 
     def _ensure_plan(self) -> None:
         """The first half of Ruckig's online update: plan anew if the input differs from the

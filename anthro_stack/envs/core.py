@@ -72,6 +72,9 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         compiled_ticks: the command layer's compiled stream of plain ticks
             (:meth:`anthro_stack.command.CommandLayer.step`); False: every tick in Python (the
             same episodes bit for bit, slower; for comparisons).
+        compiled_plans: the command layer's compiled Ruckig and plan check
+            (:class:`anthro_stack.command.CommandLayer`); None: where this machine builds it;
+            False: Ruckig's Python binding (the same episodes bit for bit, slower).
     """
 
     metadata = {"render_modes": ("rgb_array",), "render_fps": 12}  # noqa: RUF012
@@ -86,6 +89,7 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         command_state: bool = False,
         randomization: str | Path | Profile | None = None,
         compiled_ticks: bool = True,
+        compiled_plans: bool | None = None,
     ) -> None:
         if task not in TASKS:
             raise ValueError(f"unknown task {task!r}; valid: {', '.join(TASKS)}")
@@ -97,6 +101,7 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         self.render_mode = render_mode
         self.raw = raw
         self.compiled_ticks = compiled_ticks
+        self.compiled_plans = compiled_plans
         if randomization is None:
             self.profile = NOMINAL
         elif isinstance(randomization, Profile):
@@ -202,6 +207,7 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             action_mode=self.action_mode,
             gripper_blocked=self.task.gripper_blocked,
             compiled_ticks=self.compiled_ticks,
+            compiled_plans=self.compiled_plans,
         )
         self.layer.start()
         obs = self._observation()
