@@ -181,6 +181,36 @@ def joint_frames_into(
 
 
 @njit(cache=True)
+def joint_heights_into(
+    R_joint: np.ndarray,
+    p_joint: np.ndarray,
+    axis: np.ndarray,
+    q: np.ndarray,
+    rows: np.ndarray,
+    heights: np.ndarray,
+    rot: np.ndarray,
+) -> None:
+    """The third rows of :func:`joint_frames_into`'s ``frames_R`` (into ``rows``, n x 3) and
+    the heights of its ``frames_p`` (``heights``, n), with ``rot`` (3, 3) as scratch: the
+    heights of points fixed in the frames, for a third of the work. Each product's third row
+    needs only the third row of its left factor, so these are the same operations in the same
+    order as there: the same numbers bit for bit."""
+    z0, z1, z2 = 0.0, 0.0, 1.0  # (the identity's third row)
+    pz = 0.0
+    for i in range(q.size):
+        pz += z0 * p_joint[i, 0] + z1 * p_joint[i, 1] + z2 * p_joint[i, 2]
+        t0 = z0 * R_joint[i, 0, 0] + z1 * R_joint[i, 1, 0] + z2 * R_joint[i, 2, 0]
+        t1 = z0 * R_joint[i, 0, 1] + z1 * R_joint[i, 1, 1] + z2 * R_joint[i, 2, 1]
+        t2 = z0 * R_joint[i, 0, 2] + z1 * R_joint[i, 1, 2] + z2 * R_joint[i, 2, 2]
+        _axis_rotation(axis[i], q[i], rot)
+        z0 = t0 * rot[0, 0] + t1 * rot[1, 0] + t2 * rot[2, 0]
+        z1 = t0 * rot[0, 1] + t1 * rot[1, 1] + t2 * rot[2, 1]
+        z2 = t0 * rot[0, 2] + t1 * rot[1, 2] + t2 * rot[2, 2]
+        rows[i, 0], rows[i, 1], rows[i, 2] = z0, z1, z2
+        heights[i] = pz
+
+
+@njit(cache=True)
 def forward_kinematics(
     R_joint: np.ndarray,
     p_joint: np.ndarray,

@@ -49,7 +49,7 @@ import pinocchio as pin
 from numba import njit
 
 from anthro_stack.config import ClearanceConfig
-from anthro_stack.control.chain import Chain, joint_frames, joint_frames_into
+from anthro_stack.control.chain import Chain, joint_frames, joint_frames_into, joint_heights_into
 from anthro_stack.paths import urdf_path
 from anthro_stack.robot import ARM_JOINTS, HAND_JOINT
 
@@ -570,6 +570,7 @@ def path_buffers(n: int) -> tuple[np.ndarray, ...]:
     return (
         np.empty(n), np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3, 3)), np.empty((n, 3)),
         np.empty((4, 3, 3)), np.empty((3, 3)), np.empty(3), np.empty((4, 3, 3)),
+        np.empty((n, 3)), np.empty(n),
     )  # fmt: skip
 
 
@@ -598,19 +599,24 @@ def configuration_clear(
     flagged in ``boxes_above`` reaches into the prism under the object's top less
     ``tolerance`` (exact, where points could miss an edge that crosses the object).
     ``buffers``: :func:`path_buffers`."""
-    q, origins, axes_w, frames_R, frames_p, work, Ra, ca, sat = buffers
+    q, origins, axes_w, frames_R, frames_p, work, Ra, ca, sat, rows, heights = buffers
     n = q.size
     for j in range(n):
         q[j] = position[j]
     hand = position[n]
-    joint_frames_into(R_joint, p_joint, axis, q, origins, axes_w, frames_R, frames_p, work)
+    # the table needs the heights alone (the frames' third rows: the same numbers as the
+    # whole frames' there); the whole frames only where a box keeps off the object
+    joint_heights_into(R_joint, p_joint, axis, q, rows, heights, Ra)
     for k in range(joint.size):
         j = joint[k]
-        z = frames_p[j, 2]
+        z = heights[j]
         for c in range(3):
-            z += frames_R[j, 2, c] * (local[k, c] + hand * hand_direction[k, c])
+            z += rows[j, c] * (local[k, c] + hand * hand_direction[k, c])
         if z < floor:
             return False
+    if not boxes_above.any():
+        return True
+    joint_frames_into(R_joint, p_joint, axis, q, origins, axes_w, frames_R, frames_p, work)
     for k in range(box_joint.size):
         if boxes_above[k]:
             _box_world(
