@@ -271,3 +271,65 @@ def test_the_compiled_stream_writes_what_the_python_ticks_write(shared_kin, seq,
     assert python[-1] == 0
     # (that the stream runs at all is asserted where it must: tests/envs/test_envs.py and the
     # hand-over test in tests/safety/test_guard.py; here an e-stop first may leave it unused)
+
+
+@settings(
+    max_examples=20, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(
+    seq=st.lists(
+        st.tuples(
+            st.floats(-1.0, 1.0), st.floats(-1.0, 1.0), st.floats(-1.0, 0.3), st.floats(-1.0, 1.0)
+        ),
+        min_size=1,
+        max_size=10,
+    ),
+    clip=st.sampled_from([0.05, 0.15]),
+    cube_offset=st.tuples(st.floats(-0.04, 0.04), st.floats(-0.04, 0.04)),
+    gripper_blocked=st.booleans(),
+)
+def test_the_compiled_plan_check_keeps_what_the_python_check_keeps(
+    shared_kin, seq, clip, cube_offset, gripper_blocked
+):
+    """Actions into the table and onto a cube under the hand, on two layers: one plans with
+    the compiled Ruckig and checks each plan (and pulls its target back) in one compiled call,
+    the other plans with Ruckig's binding and checks in Python. Bit for bit the same targets,
+    reports and streams."""
+    _compare_plan_checks(shared_kin, seq, clip, cube_offset, gripper_blocked)
+
+
+def _compare_plan_checks(kin, seq, clip, cube_offset, gripper_blocked):
+    from anthro_stack.control import ruckig_c
+    from anthro_stack.control.clearance import ObjectBox
+
+    if ruckig_c.load() is None:
+        pytest.skip(f"no compiled Ruckig: {ruckig_c.unavailable()}")
+    start = np.array([*HOME_ARM, 0.005])
+    runs = []
+    for compiled in (True, False):
+        target = KinematicTarget(start, DT)
+        layer = CommandLayer(
+            target, CFG, kin=kin, clip_limit=clip, action_mode="scale",
+            gripper_blocked=gripper_blocked, compiled_plans=compiled,
+        )  # fmt: skip
+        assert layer.trajectory.compiled is compiled
+        x, y, _ = layer.hand_position(start)
+        cube = ObjectBox(
+            np.array([x + cube_offset[0], y + cube_offset[1], 0.025]), 0.3, (0.025,) * 3
+        )
+        layer.start()
+        trace = []
+        for a in seq:
+            r = layer.step(np.array(a), cube)
+            trace.append((r.status, r.clearance_clamped, layer.joint_target.tolist()))
+        runs.append((trace, [c.position.tolist() for c in target.commands]))
+    assert runs[0] == runs[1]
+    return runs[0][0]
+
+
+def test_the_plan_check_comparison_pulls_targets_back(shared_kin):
+    """The comparison above on full-speed actions down onto the cube and into the table: the
+    checks pull targets back there (a check that always passed would fail this)."""
+    down = [(0.0, 0.0, -1.0, 0.0), (1.0, -1.0, -1.0, 0.0), (-1.0, 1.0, -1.0, -1.0)] * 3
+    trace = _compare_plan_checks(shared_kin, down, 0.15, (0.0, 0.0), True)
+    assert sum(clamped for _, clamped, _ in trace) >= 3

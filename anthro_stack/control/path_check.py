@@ -26,6 +26,26 @@ from anthro_stack.control.ruckig_c import POSITION, _at_time, calculate, duratio
 
 
 @njit(cache=True)
+def check_times(end: float, step: float, stride: int) -> np.ndarray:
+    """The times [s] a plan of duration ``end`` is sampled at, in the check's order: those of
+    ``numpy.arange(step, end, step)`` and ``end`` (ceil((end - step) / step) times
+    ``step + i * step``: arange's second element is ``step + step``, the rest
+    ``step + i * ((step + step) - step)``, the same numbers), every ``stride``-th and the end
+    first, then the others in order."""
+    count = max(math.ceil((end - step) / step), 0) + 1
+    times = np.empty(count)
+    k = 0
+    for second in range(2):
+        for i in range(count):
+            first = i == count - 1 or (i + 1) % stride == 0
+            if first != (second == 0):
+                continue
+            times[k] = end if i == count - 1 else step + i * step
+            k += 1
+    return times
+
+
+@njit(cache=True)
 def _plan_clear(  # pragma: no cover - compiled
     planner: np.uint64,
     plan: np.uint64,
@@ -38,24 +58,14 @@ def _plan_clear(  # pragma: no cover - compiled
     clearance: tuple[Any, ...],
 ) -> bool:
     """Whether Ruckig plans from ``state`` to ``target`` (into ``plan``) and every sample of
-    the plan is clear."""
+    the plan is clear (sampled as they are checked: a failure samples no further)."""
     if calculate(planner, plan, POSITION, state, target) != 0:
         return False
-    end = duration(plan)
-    # numpy.arange(step, end, step): ceil((end - step) / step) times step + i * step (its
-    # second element is step + step, the rest step + i * ((step + step) - step): the same
-    # numbers), then the end
-    count = max(math.ceil((end - step) / step), 0) + 1
     address = sample.ctypes.data
-    for second in range(2):
-        for i in range(count):
-            first = i == count - 1 or (i + 1) % stride == 0
-            if first != (second == 0):
-                continue
-            t = end if i == count - 1 else step + i * step
-            _at_time(planner, plan, t, address, 0, 0)
-            if not configuration_clear(sample, *clearance, buffers):
-                return False
+    for t in check_times(duration(plan), step, stride):
+        _at_time(planner, plan, t, address, 0, 0)
+        if not configuration_clear(sample, *clearance, buffers):
+            return False
     return True
 
 

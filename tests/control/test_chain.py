@@ -47,3 +47,16 @@ def test_is_rotation_refuses_reflections_and_scaled_matrices():
     assert is_rotation(R, 1e-9)
     assert not is_rotation(R * 1.01, 1e-6)
     assert not is_rotation(R @ np.diag([1.0, 1.0, -1.0]), 1e-6)
+
+
+@settings(max_examples=200, deadline=None)
+@given(q=st.lists(st.floats(-3.2, 3.2), min_size=7, max_size=7))
+def test_the_heights_are_the_whole_frames_third_rows_bit_for_bit(kin, q):
+    from anthro_stack.control.chain import joint_frames, joint_heights_into
+
+    c, q = kin.chain, np.array(q)
+    _, _, frames_R, frames_p = joint_frames(c.R_joint, c.p_joint, c.axis, q)
+    rows, heights = np.empty((7, 3)), np.empty(7)
+    joint_heights_into(c.R_joint, c.p_joint, c.axis, q, rows, heights, np.empty((3, 3)))
+    assert rows.tolist() == frames_R[:, 2].tolist()
+    assert heights.tolist() == frames_p[:, 2].tolist()

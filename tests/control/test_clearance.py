@@ -407,16 +407,36 @@ def test_box_prism_overlap_matches_coal():
 def test_the_start_state_is_min_height_and_keepout_in_one(
     kin, keepout_clearance, dq, hand, cube_xy, with_previous
 ):
-    """``Clearance.start`` (one pass of the kinematics) gives what ``min_height`` and
-    ``keepout`` give on their own, previous floors included."""
-    clearance = keepout_clearance
+    """``Clearance.start`` (one compiled pass) gives what the kernels give one by one: the
+    lowest point's height, and the floors of ``keepout``'s rule (above the object's top by
+    ``object_min_height`` less the tolerance, or above it before and still over its
+    footprint), previous floors included."""
+    from anthro_stack.control.clearance import box_state, over_footprint
+
+    clearance, cfg = keepout_clearance, keepout_clearance.config
     q = np.array(HOME_ARM) + np.array(dq)
     x, y, _ = kin.frame_position(q)
     cube = ObjectBox(np.array([x + cube_xy[0], y + cube_xy[1], 0.025]), 0.2, (0.025,) * 3)
     previous = clearance.keepout(np.array(HOME_ARM), 0.005, cube) if with_previous else None
     lowest, keepout = clearance.start(q, hand, cube, previous)
-    expected = clearance.keepout(q, hand, cube, previous)
-    assert lowest == clearance.min_height(q, hand)
-    assert keepout.box.tolist() == expected.box.tolist()
-    assert keepout.above.tolist() == expected.above.tolist()
-    assert keepout.boxes_above.tolist() == expected.boxes_above.tolist()
+    h = clearance.heights(q, hand).copy()
+    assert lowest == h.min()
+    top = 0.025 + 0.025
+    box = [cube.center[0], cube.center[1], np.cos(0.2), np.sin(0.2)]
+    box += [0.025 + cfg.object_margin] * 2 + [top]
+    assert keepout.box.tolist() == box
+    level = top + cfg.object_min_height - cfg.tolerance
+    b, c = clearance.object_boxes, clearance.chain
+    box_lowest, over = np.empty(b.joint.size), np.empty(b.joint.size, dtype=bool)
+    box_state(
+        c.R_joint, c.p_joint, c.axis, q, hand, b.joint, b.rotation, b.center, b.hand_direction,
+        b.half, np.array(box), box_lowest, over,
+    )  # fmt: skip
+    above, boxes_above = clearance.object_points & (h >= level), box_lowest >= level
+    if previous is not None:
+        over_points = np.empty(h.size, dtype=bool)
+        over_footprint(clearance._xy, np.array(box), over_points)
+        above |= previous.above & over_points
+        boxes_above |= previous.boxes_above & over
+    assert keepout.above.tolist() == above.tolist()
+    assert keepout.boxes_above.tolist() == boxes_above.tolist()
