@@ -22,7 +22,7 @@ import numpy as np
 from numba import njit
 
 from anthro_stack.control.clearance import configuration_clear, path_buffers
-from anthro_stack.control.ruckig_c import POSITION, _at_time, calculate, duration
+from anthro_stack.control.ruckig_c import POSITION, calculate, duration, position_at
 
 
 @njit(cache=True)
@@ -61,10 +61,9 @@ def _plan_clear(  # pragma: no cover - compiled
     the plan is clear (sampled as they are checked: a failure samples no further)."""
     if calculate(planner, plan, POSITION, state, target) != 0:
         return False
-    address = sample.ctypes.data
     for t in check_times(duration(plan), step, stride):
-        _at_time(planner, plan, t, address, 0, 0)
-        if not configuration_clear(sample, *clearance, buffers):
+        position_at(planner, plan, t, sample)
+        if not configuration_clear(sample, *clearance, buffers):  # type: ignore[call-arg]
             return False
     return True
 

@@ -231,6 +231,14 @@ def state_at(  # pragma: no cover - compiled
 
 
 @njit(cache=True)
+def position_at(  # pragma: no cover - compiled
+    planner: np.uint64, plan: np.uint64, time: float, out: np.ndarray
+) -> None:
+    """The plan's position at ``time`` [s] into ``out`` (n, contiguous)."""
+    _at_time(planner, plan, time, out.ctypes.data, 0, 0)
+
+
+@njit(cache=True)
 def positions_every(  # pragma: no cover - compiled
     planner: np.uint64, plan: np.uint64, time: float, period: float, out: np.ndarray
 ) -> float:
