@@ -170,6 +170,11 @@ class CommandLayer:
             if config.clearance.enabled and not raw
             else None
         )
+        if self.clearance is not None and self.trajectory.compiled and not pull_back.signatures:
+            # compile (or load) the plan check now, not inside the control loop
+            planner, state, plans = self.trajectory.scratch_plans()
+            q = state[0].copy()
+            pull_back(planner, state, plans, q, q.copy(), 1.0, 1, 1, self.clearance.path_args(0.0))
         self._task_weights = np.array([1.0] * 3 + [config.ik.orientation_weight] * 3)
         self.ws_lower = np.array(config.workspace.lower)
         self.ws_upper = np.array(config.workspace.upper)

@@ -861,6 +861,18 @@ class ObjectBox:
     half_extents: tuple[float, float, float]
 
 
+#: every kernel :class:`Clearance` calls, compiled by its first instance
+_KERNELS = (
+    point_heights,
+    solve_qp,
+    _keepout_floors,
+    _violation,
+    _project,
+    _qp_rows,
+    _path_clear,
+)
+
+
 class Keepout(NamedTuple):
     """One command's clearance floors (:meth:`Clearance.keepout`): the object packed for the
     kernels (:data:`NO_BOX` for none) and, per point and per box of the object links, whether
@@ -892,7 +904,9 @@ class Clearance:
         self.floor = float(config.table_height + config.min_height)
         m, n = self.points.joint.size, chain.axis.shape[0]
         #: the points that keep off an object from above (those of ``object_links``)
-        self.object_points = np.isin(np.array(self.points.links), config.object_links)
+        self.object_points = np.array(
+            [link in config.object_links for link in self.points.links], dtype=np.bool_
+        )
         self._keepout_on = bool(self.object_points.any())
         #: the collision boxes of ``object_links``, tested exactly against the object
         self.object_boxes = ClearanceBoxes.from_urdf(config.object_links)
@@ -908,7 +922,12 @@ class Clearance:
         self.no_object = Keepout(
             NO_BOX, np.zeros(m, dtype=np.bool_), np.zeros(self._box_lowest.size, dtype=np.bool_)
         )
-        # compile (or load) the kernels now, not inside a control loop
+        # compile (or load) the kernels now, not inside a control loop (once a process: a
+        # layer is built every episode)
+        if not all(kernel.signatures for kernel in _KERNELS):
+            self._compile_kernels(n)
+
+    def _compile_kernels(self, n: int) -> None:
         self.heights(np.zeros(n), 0.0, jacobian=True)
         solve_qp(np.eye(n), np.zeros(n), np.eye(n), np.zeros(n))
         box = ObjectBox(np.array([0.3, 0.0, 0.025]), 0.0, (0.025, 0.025, 0.025))

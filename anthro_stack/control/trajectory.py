@@ -98,6 +98,14 @@ class _Compiled:
         self.n = limits[0].size
         self.planner = ruckig_c.Planner(*limits)
         self.handle = self.planner.handle
+        if not all(f.signatures for f in _COMPILED):
+            # compile (or load) them now, not on a control loop's first tick
+            plan, state = self.new_plan(), np.zeros((3, self.n))
+            self.calculate(plan, POSITION, state, state[0])
+            self.duration(plan)
+            self.state_at(plan, 0.0)
+            self.positions(plan, [0.0])
+            self.positions_every(plan, 0.0, 1e-3, 1)
 
     def new_plan(self) -> Any:
         return self.planner.new_plan()
@@ -123,6 +131,16 @@ class _Compiled:
         out = np.empty((count, self.n))
         ruckig_c.positions_every(self.handle, plan, time, period, out)
         return out
+
+
+#: the compiled Ruckig's functions :class:`_Compiled` calls
+_COMPILED = (
+    ruckig_c.calculate,
+    ruckig_c.duration,
+    ruckig_c.state_at,
+    ruckig_c.positions_at,
+    ruckig_c.positions_every,
+)
 
 
 def _why(code: int) -> str:
