@@ -175,3 +175,16 @@ def test_the_plan_check_passes_hold_every_preview_sample_once(q, start, stride, 
     assert passes[0].tolist() == whole[first].tolist()
     rest = [i for i in range(len(whole)) if i not in first]
     assert (passes[1].tolist() if len(passes) > 1 else []) == whole[rest].tolist()
+
+
+def test_without_the_compiled_ruckig_the_binding_plans(monkeypatch):
+    """Where the compiled Ruckig cannot be built (no compiler, a failed build or a plan that
+    differs from the binding's), trajectories plan with the binding; asking for the compiled
+    one then names the reason."""
+    monkeypatch.setattr(ruckig_c, "_library", lambda: (None, "no c++ compiler (test)"))
+    traj = OnlineTrajectory(DT, V, A, J)
+    assert not traj.compiled
+    traj.set_target(np.array([0.5, 0.05]))
+    assert traj.step()[0].shape == (2,)
+    with pytest.raises(RuntimeError, match=r"unavailable: no c\+\+ compiler \(test\)"):
+        OnlineTrajectory(DT, V, A, J, compiled=True)
