@@ -15,8 +15,8 @@ Per policy step (:meth:`CommandLayer.act`):
    then **whole-arm clearance** (:mod:`anthro_stack.control.clearance`): the target is moved
    so that no point of the arm's collision shapes is below the table (and, with
    ``[clearance] object_links``, the hand does not land on the task's object where the robot
-   perceives it), and shortened where the path to it would cross (reported as
-   ``StepReport.clearance_clamped``).
+   perceives it), and shortened where the path to it would cross
+   (:mod:`anthro_stack.control.path_check`; reported as ``StepReport.clearance_clamped``).
 4. Per control tick (:meth:`CommandLayer.tick`): **Ruckig** samples a jerk-limited trajectory
    to those targets and the **safety guard** writes it to the target.
 

@@ -203,6 +203,7 @@ class OnlineTrajectory:
         self._spare: list[Any] = []
         #: the plans of compiled checks (:meth:`scratch_plans`) and the planner's handle
         self._check_plans: np.ndarray | None = None
+        self._scratch_state = self._state
         self._handle = np.uint64(0)
         if isinstance(self._backend, _Compiled):
             self._handle = self._backend.handle
@@ -310,6 +311,7 @@ class OnlineTrajectory:
         own) to plan into from that state. A plan to keep goes back with :meth:`keep_scratch`."""
         if self._check_plans is None:
             raise RuntimeError("scratch_plans needs the compiled Ruckig (compiled=True)")
+        self._scratch_state = self._state
         return self._handle, self._state, self._check_plans
 
     def keep_scratch(self, index: int, target: np.ndarray) -> None:
@@ -317,6 +319,8 @@ class OnlineTrajectory:
         they were handed out with, as that target's preview (a spare plan takes its place)."""
         plans = self._check_plans
         assert plans is not None
+        if self._scratch_state is not self._state:
+            return  # (planned from a state that has passed: no preview of the current one)
         previews = self._current_previews()
         plan = plans[index]
         plans[index] = self._spare.pop() if self._spare else self._backend.new_plan()
