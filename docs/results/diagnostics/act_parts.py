@@ -1,0 +1,54 @@
+"""One-off diagnostic (#13): where CommandLayer.act's time goes, in us per action: act, its
+clearance step (_keep_clear) and, inside, the IK, Clearance.start, Clearance.violation,
+Clearance.path_args and the compiled plan check (path_check.pull_back), each timed with
+perf_counter around its call over 2000 uniform random AnthroPush-v0 actions (seed 0) after 50
+warm-up steps. Usage: python act_parts.py [REPO]."""
+
+import sys
+import time
+
+if len(sys.argv) > 1:
+    sys.path.insert(0, sys.argv[1])
+
+import gymnasium as gym
+
+import anthro_stack.command as command
+import anthro_stack.envs  # noqa: F401
+from anthro_stack.control.clearance import Clearance
+
+spent: dict[str, float] = {}
+
+
+def timed(owner, name, key):
+    f = getattr(owner, name)
+
+    def wrapper(*a, **k):
+        t = time.perf_counter()
+        out = f(*a, **k)
+        spent[key] = spent.get(key, 0.0) + time.perf_counter() - t
+        return out
+
+    setattr(owner, name, wrapper)
+
+
+timed(command.CommandLayer, "act", "act")
+timed(command.CommandLayer, "_keep_clear", "  clearance step")
+timed(command, "solve_ik", "  IK")
+timed(command, "pull_back", "    plan check (pull_back)")
+timed(Clearance, "start", "    Clearance.start")
+timed(Clearance, "violation", "    Clearance.violation")
+timed(Clearance, "path_args", "    Clearance.path_args")
+env = gym.make("AnthroPush-v0")
+env.reset(seed=0)
+env.action_space.seed(0)
+for _ in range(50):
+    env.step(env.action_space.sample())
+spent.clear()
+N = 2000
+for _ in range(N):
+    _, _, term, trunc, _ = env.step(env.action_space.sample())
+    if term or trunc:
+        env.reset()
+for key in ("act", "  IK", "  clearance step", "    Clearance.start", "    Clearance.violation",
+            "    Clearance.path_args", "    plan check (pull_back)"):  # fmt: skip
+    print(f"{key:28s} {spent[key] / N * 1e6:7.1f} us/action")
