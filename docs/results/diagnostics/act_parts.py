@@ -19,16 +19,28 @@ from anthro_stack.control.clearance import Clearance
 spent: dict[str, float] = {}
 
 
-def timed(owner, name, key):
-    f = getattr(owner, name)
+class Timed:
+    """``f`` with its time added to ``spent[key]``; other attributes are ``f``'s (numba's
+    ``signatures``, which the command layer reads)."""
 
-    def wrapper(*a, **k):
+    def __init__(self, f, key):
+        self.f, self.key = f, key
+
+    def __call__(self, *a, **k):
         t = time.perf_counter()
-        out = f(*a, **k)
-        spent[key] = spent.get(key, 0.0) + time.perf_counter() - t
+        out = self.f(*a, **k)
+        spent[self.key] = spent.get(self.key, 0.0) + time.perf_counter() - t
         return out
 
-    setattr(owner, name, wrapper)
+    def __getattr__(self, name):
+        return getattr(self.f, name)
+
+    def __get__(self, obj, cls=None):  # (as a method: bound to the instance)
+        return self if obj is None else (lambda *a, **k: self(obj, *a, **k))
+
+
+def timed(owner, name, key):
+    setattr(owner, name, Timed(getattr(owner, name), key))
 
 
 timed(command.CommandLayer, "act", "act")
