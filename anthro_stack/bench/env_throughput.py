@@ -160,6 +160,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     args = parser.parse_args(argv)
     import anthro_stack.envs  # noqa: F401  (registers the ids)
+    from anthro_stack.control import ruckig_c
     from anthro_stack.sim import capi
 
     rows: list[tuple[str, float, float, float]] = []
@@ -198,6 +199,12 @@ def main(argv: list[str] | None = None) -> int:
         "plain ticks: compiled stream on PyBullet's C API"
         if not why
         else f"plain ticks: in Python (the C API is unavailable: {why})"
+    )
+    why = ruckig_c.unavailable()
+    print(
+        "plans and the clearance step's plan check: the compiled Ruckig"
+        if not why
+        else f"plans and the plan check: Ruckig's binding and Python (compiled Ruckig: {why})"
     )
     print(f"(the rows: one run each; the ratios below: alternated pairs of runs, {args.repeats})")
     if not np.isnan(panda):
