@@ -198,18 +198,41 @@ class Scene:
         self.builds = 0
         self._build()
 
-    def rebuild(self, config: SceneConfig | None = None) -> None:
-        """Reset the physics world and load every body again (bit-exact fresh start), with
-        ``config`` from now on if given (a randomized episode's cube and table).
+    def rebuild(self, config: SceneConfig | None = None, full: bool = False) -> None:
+        """A bit-exact fresh start of the physics world, with ``config`` from now on if given
+        (a randomized episode's cube and table).
 
         PyBullet's saveState/restoreState does not bring back the contact and solver caches,
-        so an episode after a different history would diverge; rebuilding costs 5-10 ms (the
-        lower end without visual shapes).
+        so an episode after a different history would diverge. Where the episode changed
+        nothing but the motion (the same config, the arm's dynamics as built), the world is
+        reset in place: the cube removed and made anew (its contacts and their solver caches
+        go with it; it gets its id back), goal markers removed, the arm's motors and joints
+        and the time step back to the build's - the episodes of a full rebuild bit for bit
+        (``tests/sim/test_scene.py``) for a fraction of its cost. Otherwise (or ``full``)
+        the world is reset and every body loaded again (3-6 ms, mostly ``loadURDF``).
         """
+        same = config is None or config == self.config
+        if same and not full and self._pristine and self.cube is not None:
+            self._reset_in_place()
+            return
         if config is not None:
             self.config = config
         self.client.resetSimulation()
         self._build()
+
+    def _reset_in_place(self) -> None:
+        c, config = self.client, self.config
+        c.removeBody(self.cube)
+        for marker in self._markers:
+            c.removeBody(marker)
+        self._markers.clear()
+        c.setTimeStep(config.time_step)
+        self._add_cube()
+        for i in range(c.getNumJoints(self.robot)):
+            c.setJointMotorControl2(self.robot, i, p.VELOCITY_CONTROL, force=0.0)
+        self._screw = np.array([np.nan, 0.0, np.nan])
+        self.builds += 1
+        self.reset_joints(np.array([*HOME_ARM, 0.0]))
 
     def _build(self) -> None:
         config, with_cube = self.config, self.with_cube
@@ -280,25 +303,36 @@ class Scene:
         # per-joint gain lists by (position_gain, velocity_gain), built once
         self._gains: dict[tuple[float, float], tuple[list[float], list[float]]] = {}
         self.cube: int | None = None
+        #: goal markers of this build (removed by a reset in place)
+        self._markers: list[int] = []
+        #: whether the world differs from its build by the motion alone (see :meth:`rebuild`)
+        self._pristine = True
         if with_cube:
             half = config.cube_size / 2
-            shape = c.createCollisionShape(p.GEOM_BOX, halfExtents=[half] * 3)
-            visual = c.createVisualShape(
-                p.GEOM_BOX, halfExtents=[half] * 3, rgbaColor=[0.1, 0.5, 0.9, 1]
+            self._cube_shapes = (
+                c.createCollisionShape(p.GEOM_BOX, halfExtents=[half] * 3),
+                c.createVisualShape(
+                    p.GEOM_BOX, halfExtents=[half] * 3, rgbaColor=[0.1, 0.5, 0.9, 1]
+                ),
             )
-            self.cube = c.createMultiBody(
-                config.cube_mass, shape, visual, [0.3, 0.0, config.table_height + half]
-            )
-            c.changeDynamics(
-                self.cube,
-                -1,
-                lateralFriction=config.cube_friction,
-                spinningFriction=0.001,
-                rollingFriction=0.0001,
-            )
+            self._add_cube()
         self.reset_joints(np.array([*HOME_ARM, 0.0]))
         if self.capi is not None and self.builds == 1 and not self._check_capi():
             self.capi = None
+
+    def _add_cube(self) -> None:
+        c, config = self.client, self.config
+        shape, visual = self._cube_shapes
+        self.cube = c.createMultiBody(
+            config.cube_mass, shape, visual, [0.3, 0.0, config.table_height + config.cube_size / 2]
+        )
+        c.changeDynamics(
+            self.cube,
+            -1,
+            lateralFriction=config.cube_friction,
+            spinningFriction=0.001,
+            rollingFriction=0.0001,
+        )
 
     def _check_capi(self) -> bool:
         """Whether the C-API client reads the joints as the Python module does (else the
@@ -531,6 +565,7 @@ class Scene:
         URDF's values (call after a (re)build; the next build starts from the URDF again)."""
         if mass_scale == inertia_scale == damping_scale == 1.0:
             return
+        self._pristine = False  # (the next rebuild loads the URDF again)
         c = self.client
         for i in range(c.getNumJoints(self.robot)):
             mass, _, inertia = c.getDynamicsInfo(self.robot, i)[:3]
@@ -614,7 +649,9 @@ class Scene:
         visual = self.client.createVisualShape(
             p.GEOM_SPHERE, radius=radius, rgbaColor=[0.1, 0.9, 0.1, 0.4]
         )
-        return self.client.createMultiBody(0.0, -1, visual, list(map(float, position)))
+        marker = self.client.createMultiBody(0.0, -1, visual, list(map(float, position)))
+        self._markers.append(marker)
+        return marker
 
     # --- IK of PyBullet itself (for comparison only) -------------------------------------
     def pybullet_ik(
