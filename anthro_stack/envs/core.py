@@ -10,9 +10,10 @@ Episodes: the env never terminates; it is truncated after 150 steps (``max_episo
 registration), as in the paper, so every stored episode has the same length and HER needs no
 special case. ``info["is_success"]`` is reported at every step.
 
-Determinism: each reset rebuilds the PyBullet world (PyBullet's state snapshots do not restore
-contact caches), so ``reset(seed=s)`` plus the same actions reproduce the observations bit for
-bit, whatever ran before.
+Determinism: each reset starts the PyBullet world afresh (:meth:`Scene.rebuild`: in place where
+the episode changed only the motion, else from the URDF; PyBullet's state snapshots do not
+restore contact caches), so ``reset(seed=s)`` plus the same actions reproduce the observations
+bit for bit, whatever ran before.
 
 Randomization (``randomization=`` a profile name, file or :class:`Profile`): every reset draws
 the episode's :class:`~anthro_stack.randomization.Perturbation` from its own generator, seeded by

@@ -222,10 +222,10 @@ class Scene:
 
     def _reset_in_place(self) -> None:
         c, config = self.client, self.config
-        c.removeBody(self.cube)
-        for marker in self._markers:
+        for marker in reversed(self._markers):
             c.removeBody(marker)
         self._markers.clear()
+        c.removeBody(self.cube)  # (last: PyBullet hands the last freed id out first)
         c.setTimeStep(config.time_step)
         self._add_cube()
         for i in range(c.getNumJoints(self.robot)):

@@ -246,3 +246,52 @@ def test_a_scene_without_visual_shapes_has_the_same_physics_and_refuses_to_rende
         assert seen.render(width=8, height=6).shape == (6, 8, 3)
         with pytest.raises(RuntimeError, match="visuals=True"):
             unseen.render()
+
+
+def _episodes(env, episodes: int, seed: int) -> list[list[float]]:
+    """Observations and rewards of ``episodes`` episodes of actions that push down and sweep
+    (the hand on the table and against the cube)."""
+    rng = np.random.default_rng(seed)
+    rows = []
+    for k in range(episodes):
+        obs, _ = env.reset(seed=seed + k)
+        for t in range(40):
+            a = rng.uniform(-1.0, 1.0, 4)
+            a[2] = -1.0 if t < 15 else a[2]
+            obs, r, *_ = env.step(a)
+            rows.append([*obs["observation"].tolist(), *obs["achieved_goal"].tolist(), r])
+    return rows
+
+
+@pytest.mark.parametrize("env_id", ["AnthroPush-v0", "AnthroPickAndPlace-v0"])
+def test_a_reset_in_place_gives_a_full_rebuilds_episodes(env_id):
+    """Episodes after episodes that pressed the hand on the table and pushed the cube: with the
+    world reset in place, bit for bit those of a world rebuilt from the URDF every reset."""
+    import functools
+
+    import gymnasium as gym
+
+    import anthro_stack.envs  # noqa: F401
+
+    in_place = gym.make(env_id, disable_env_checker=True)
+    full = gym.make(env_id, disable_env_checker=True)
+    scene = full.unwrapped.scene
+    scene.rebuild = functools.partial(Scene.rebuild, scene, full=True)
+    builds = in_place.unwrapped.scene.builds
+    a, b = _episodes(in_place, 4, 11), _episodes(full, 4, 11)
+    assert in_place.unwrapped.scene.builds == builds + 4  # (a reset in place counts as a build)
+    assert np.array(a).tolist() == np.array(b).tolist()
+    assert np.signbit(np.array(a)).tolist() == np.signbit(np.array(b)).tolist()
+
+
+def test_a_reset_in_place_leaves_no_bodies_behind_and_changed_dynamics_rebuild():
+    with Scene(with_cube=True) as scene:
+        bodies = scene.client.getNumBodies()
+        scene.add_goal_marker(np.array([0.4, 0.0, 0.1]), 0.025)
+        scene.rebuild()
+        assert scene.client.getNumBodies() == bodies and scene.cube == 2
+        mass = scene.client.getDynamicsInfo(scene.robot, 3)[0]
+        scene.scale_arm_dynamics(mass_scale=1.5)
+        assert scene.client.getDynamicsInfo(scene.robot, 3)[0] == pytest.approx(1.5 * mass)
+        scene.rebuild()  # (changed dynamics: loaded from the URDF again)
+        assert scene.client.getDynamicsInfo(scene.robot, 3)[0] == mass
