@@ -33,7 +33,16 @@ def act(self, *a, **k):
 
 
 CommandLayer.act = act
-env = gym.make("AnthroPush-v0")
+# (the Python check, whose previews are patched here: since the compiled plan check,
+# compiled_plans=False asks for it; older worktrees have no such switch)
+import inspect
+
+from anthro_stack.envs.core import AnthroEnv
+
+_python_check = (
+    {"compiled_plans": False} if "compiled_plans" in inspect.signature(AnthroEnv).parameters else {}
+)
+env = gym.make("AnthroPush-v0", **_python_check)
 env.reset(seed=0)
 env.action_space.seed(0)
 for i in range(3000):
