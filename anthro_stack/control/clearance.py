@@ -629,32 +629,13 @@ def configuration_clear(
 
 
 @njit(cache=True)
-def _path_clear(
-    positions: np.ndarray,
-    R_joint: np.ndarray,
-    p_joint: np.ndarray,
-    axis: np.ndarray,
-    joint: np.ndarray,
-    local: np.ndarray,
-    hand_direction: np.ndarray,
-    floor: float,
-    box: np.ndarray,
-    tolerance: float,
-    box_joint: np.ndarray,
-    box_rotation: np.ndarray,
-    box_center: np.ndarray,
-    box_hand_direction: np.ndarray,
-    box_half: np.ndarray,
-    boxes_above: np.ndarray,
-) -> bool:
-    """:func:`configuration_clear` of every row of ``positions`` (k x 8, the hand last)."""
+def _path_clear(positions: np.ndarray, *clearance: Any) -> bool:
+    """:func:`configuration_clear` of every row of ``positions`` (k x 8, the hand last);
+    ``clearance``: its arguments after ``position`` and before the buffers
+    (:meth:`Clearance.path_args`)."""
     buffers = path_buffers(positions.shape[1] - 1)
     for r in range(positions.shape[0]):
-        if not configuration_clear(
-            positions[r], R_joint, p_joint, axis, joint, local, hand_direction, floor, box,
-            tolerance, box_joint, box_rotation, box_center, box_hand_direction, box_half,
-            boxes_above, buffers,
-        ):  # fmt: skip
+        if not configuration_clear(positions[r], *clearance, buffers):  # type: ignore[call-arg]
             return False
     return True
 
