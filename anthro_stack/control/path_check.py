@@ -15,7 +15,6 @@ the decisions and the kept targets are the same bit for bit (``tests/test_comman
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
@@ -23,26 +22,7 @@ from numba import njit
 
 from anthro_stack.control.clearance import configuration_clear, path_buffers
 from anthro_stack.control.ruckig_c import POSITION, calculate, duration, position_at
-
-
-@njit(cache=True)
-def check_times(end: float, step: float, stride: int) -> np.ndarray:
-    """The times [s] a plan of duration ``end`` is sampled at, in the check's order: those of
-    ``numpy.arange(step, end, step)`` and ``end`` (ceil((end - step) / step) times
-    ``step + i * step``: arange's second element is ``step + step``, the rest
-    ``step + i * ((step + step) - step)``, the same numbers), every ``stride``-th and the end
-    first, then the others in order."""
-    count = max(math.ceil((end - step) / step), 0) + 1
-    times = np.empty(count)
-    k = 0
-    for second in range(2):
-        for i in range(count):
-            first = i == count - 1 or (i + 1) % stride == 0
-            if first != (second == 0):
-                continue
-            times[k] = end if i == count - 1 else step + i * step
-            k += 1
-    return times
+from anthro_stack.control.trajectory import check_times
 
 
 @njit(cache=True)
@@ -61,7 +41,7 @@ def _plan_clear(  # pragma: no cover - compiled
     the plan is clear (sampled as they are checked: a failure samples no further)."""
     if calculate(planner, plan, POSITION, state, target) != 0:
         return False
-    for t in check_times(duration(plan), step, stride):
+    for t in check_times(duration(plan), step, stride)[0]:
         position_at(planner, plan, t, sample)
         if not configuration_clear(sample, *clearance, buffers):  # type: ignore[call-arg]
             return False

@@ -26,10 +26,12 @@ from one compiled call, and compiled checks of previews plan into the trajectory
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Sequence
+import math
+from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
+from numba import njit
 from ruckig import ControlInterface, InputParameter, Result, Ruckig, RuckigError, Trajectory
 
 from anthro_stack.control import ruckig_c
@@ -37,6 +39,28 @@ from anthro_stack.control.ruckig_c import POSITION, VELOCITY
 
 #: the result of a good calculation (a module constant: the check skips an enum lookup)
 _WORKING = Result.Working
+
+
+@njit(cache=True)
+def check_times(end: float, step: float, stride: int) -> tuple[np.ndarray, int]:
+    """The times [s] a plan of duration ``end`` is checked at, and how many of them the first
+    pass holds: those of ``numpy.arange(step, end, step)`` and ``end`` (ceil((end - step) /
+    step) times ``step + i * step``: arange's second element is ``step + step``, the rest
+    ``step + i * ((step + step) - step)``, the same numbers), every ``stride``-th and the end
+    first, then the others in order (``stride`` 1: all in order, one pass)."""
+    count = max(math.ceil((end - step) / step), 0) + 1
+    times = np.empty(count)
+    k, first_pass = 0, 0
+    for second in range(2):
+        for i in range(count):
+            first = i == count - 1 or (i + 1) % stride == 0
+            if first != (second == 0):
+                continue
+            times[k] = end if i == count - 1 else step + i * step
+            k += 1
+        if second == 0:
+            first_pass = k
+    return times, first_pass
 
 
 class TrajectoryError(RuntimeError):
@@ -77,9 +101,9 @@ class _Binding:
     def state_at(self, plan: Any, time: float) -> np.ndarray:
         return np.array(plan.at_time(time))
 
-    def positions(self, plan: Any, times: Sequence[float]) -> np.ndarray:
+    def positions(self, plan: Any, times: np.ndarray) -> np.ndarray:
         at = plan.at_time
-        return np.array([at(t)[0] for t in times])
+        return np.array([at(t)[0] for t in times.tolist()])
 
     def positions_every(self, plan: Any, time: float, period: float, count: int) -> np.ndarray:
         at, rows = plan.at_time, []
@@ -104,7 +128,7 @@ class _Compiled:
             self.calculate(plan, POSITION, state, state[0])
             self.duration(plan)
             self.state_at(plan, 0.0)
-            self.positions(plan, [0.0])
+            self.positions(plan, np.zeros(1))
             self.positions_every(plan, 0.0, 1e-3, 1)
 
     def new_plan(self) -> Any:
@@ -122,9 +146,9 @@ class _Compiled:
         ruckig_c.state_at(self.handle, plan, time, out)
         return out
 
-    def positions(self, plan: Any, times: Sequence[float]) -> np.ndarray:
-        out = np.empty((len(times), self.n))
-        ruckig_c.positions_at(self.handle, plan, np.asarray(times, dtype=np.float64), out)
+    def positions(self, plan: Any, times: np.ndarray) -> np.ndarray:
+        out = np.empty((times.size, self.n))
+        ruckig_c.positions_at(self.handle, plan, times, out)
         return out
 
     def positions_every(self, plan: Any, time: float, period: float, count: int) -> np.ndarray:
@@ -253,8 +277,8 @@ class OnlineTrajectory:
         Raises:
             TrajectoryError: Ruckig refused the input.
         """
-        plan, times = self._plan_preview(position, step)
-        return self._backend.positions(plan, times)
+        plan, end = self._plan_preview(position, step)
+        return self._backend.positions(plan, check_times(end, step, 1)[0])
 
     def preview_passes(
         self, position: np.ndarray, step: float, stride: int
@@ -266,16 +290,13 @@ class OnlineTrajectory:
         Raises:
             TrajectoryError: Ruckig refused the input (at the call, not in the iteration).
         """
-        plan, times = self._plan_preview(position, step)
-        return self._passes(plan, times, stride)
+        plan, end = self._plan_preview(position, step)
+        return self._passes(plan, *check_times(end, step, stride))
 
-    def _passes(self, plan: Any, times: list[float], stride: int) -> Iterator[np.ndarray]:
-        first = [*range(stride - 1, len(times) - 1, stride), len(times) - 1]
-        yield self._backend.positions(plan, [times[i] for i in first])
-        taken = set(first)
-        rest = [t for i, t in enumerate(times) if i not in taken]
-        if rest:
-            yield self._backend.positions(plan, rest)
+    def _passes(self, plan: Any, times: np.ndarray, first: int) -> Iterator[np.ndarray]:
+        yield self._backend.positions(plan, times[:first])
+        if first < times.size:
+            yield self._backend.positions(plan, times[first:])
 
     def _current_previews(self) -> dict[tuple[float, ...], Any]:
         # previews are plans from the current state: a new state retires them
@@ -285,7 +306,7 @@ class OnlineTrajectory:
             self._previews_state = self._state
         return self._previews
 
-    def _plan_preview(self, position: np.ndarray, step: float) -> tuple[Any, list[float]]:
+    def _plan_preview(self, position: np.ndarray, step: float) -> tuple[Any, float]:
         previews = self._current_previews()
         target = np.array(position, dtype=np.float64)
         plan = self._spare.pop() if self._spare else self._backend.new_plan()
@@ -294,8 +315,7 @@ class OnlineTrajectory:
             self._spare.append(plan)
             raise TrajectoryError(why)
         self._keep_preview(previews, target, plan)
-        end = self._backend.duration(plan)
-        return plan, [*np.arange(step, end, step).tolist(), end]
+        return plan, self._backend.duration(plan)
 
     def _keep_preview(
         self, previews: dict[tuple[float, ...], Any], target: np.ndarray, plan: Any

@@ -12,8 +12,8 @@ from hypothesis import strategies as st
 from anthro_stack.config import load_controller_config
 from anthro_stack.control import ruckig_c
 from anthro_stack.control.clearance import Clearance
-from anthro_stack.control.path_check import check_times, pull_back
-from anthro_stack.control.trajectory import OnlineTrajectory
+from anthro_stack.control.path_check import pull_back
+from anthro_stack.control.trajectory import OnlineTrajectory, check_times
 from anthro_stack.robot import HOME_ARM
 
 CFG = load_controller_config()
@@ -28,13 +28,14 @@ needs_compiled = pytest.mark.skipif(
     step=st.sampled_from([0.025, 0.01, 0.1, 1.0 / 30.0]),
     stride=st.integers(1, 12),
 )
-def test_the_check_times_are_the_python_checks(end, step, stride):
-    """numpy.arange(step, end, step) and the end, every stride-th and the end first: the
-    Python check's times (OnlineTrajectory.preview_passes), exactly."""
+def test_the_check_times_are_arange_and_the_end_in_two_passes(end, step, stride):
+    """numpy.arange(step, end, step) and the end (the times the check has always sampled),
+    every stride-th and the end first, exactly; the first pass's length with them."""
     times = [*np.arange(step, end, step).tolist(), end]
     first = [*range(stride - 1, len(times) - 1, stride), len(times) - 1]
     rest = [t for i, t in enumerate(times) if i not in set(first)]
-    assert check_times(end, step, stride).tolist() == [times[i] for i in first] + rest
+    got, first_pass = check_times(end, step, stride)
+    assert got.tolist() == [times[i] for i in first] + rest and first_pass == len(first)
 
 
 @pytest.fixture(scope="module")
