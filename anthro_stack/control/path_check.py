@@ -8,9 +8,10 @@ bisects between the previous target (whose plan was checked to its end) and this
 plans (the compiled Ruckig, :mod:`anthro_stack.control.ruckig_c`), their samples in the check's
 two passes (every ``stride``-th time and the end first, then the rest: a plan that crosses a
 floor mostly shows it in the first), and each sample's clearance test
-(:func:`~anthro_stack.control.clearance.configuration_clear`). The times are those of the
-Python path's ``numpy.arange(step, end, step)`` and its end, the fractions its bisection's, so
-the decisions and the kept targets are the same bit for bit (``tests/test_command.py``).
+(:func:`~anthro_stack.control.clearance.configuration_clear`). The times are the Python
+path's (:func:`~anthro_stack.control.trajectory.check_times`), the fractions its bisection's,
+so the decisions and the kept targets are the same bit for bit
+(``tests/control/test_path_check.py``, ``tests/test_command.py``).
 """
 
 from __future__ import annotations
