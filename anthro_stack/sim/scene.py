@@ -135,6 +135,12 @@ class SceneConfig:
         cube_size: edge of the manipulated cube [m].
         cube_mass: its mass [kg] (0.1 kg: a 5 cm cube of light wood).
         cube_friction: its lateral friction coefficient [1].
+        cube_spinning_friction, cube_rolling_friction: its torsional and rolling friction
+            coefficients [m] (Bullet's: the torque a contact point resists, about the normal
+            and about the two tangents, per newton of normal force; combined with the other
+            body's lateral friction). Above zero they add solver rows to each of the cube's
+            contact points (one for spinning, two for rolling; PyBullet's profile: 12 rows a
+            sub-step for the four points on the table).
         table_friction: the table's lateral friction coefficient [1].
         table_height: z of the table top in the base frame [m]: 0 where the robot believes
             it is; a randomization profile moves it (``dynamics.table_height_offset``).
@@ -164,6 +170,8 @@ class SceneConfig:
     cube_size: float = ranged(0.05, 0.01, 0.1)
     cube_mass: float = ranged(0.1, 0.0, 10.0, lo_open=True)
     cube_friction: float = ranged(0.6, 0.0, 10.0)
+    cube_spinning_friction: float = ranged(0.001, 0.0, 0.1)
+    cube_rolling_friction: float = ranged(0.0001, 0.0, 0.1)
     table_friction: float = ranged(0.5, 0.0, 10.0)
     table_height: float = ranged(0.0, -0.1, 0.1)
     hand_holding_force: float = ranged(150.0, 1.0, 1e4)
@@ -330,8 +338,8 @@ class Scene:
             self.cube,
             -1,
             lateralFriction=config.cube_friction,
-            spinningFriction=0.001,
-            rollingFriction=0.0001,
+            spinningFriction=config.cube_spinning_friction,
+            rollingFriction=config.cube_rolling_friction,
         )
 
     def _check_capi(self) -> bool:

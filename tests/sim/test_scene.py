@@ -226,6 +226,18 @@ def test_hand_holding_force_is_range_checked():
         SceneConfig(hand_holding_force=0.0)
 
 
+def test_the_cube_gets_the_configured_friction_and_keeps_it_through_a_reset_in_place():
+    config = SceneConfig(cube_spinning_friction=0.002, cube_rolling_friction=0.0)
+    with Scene(config, with_cube=True) as scene:
+        for _ in range(2):
+            info = scene.client.getDynamicsInfo(scene.cube, -1)
+            # (mass, lateral, inertia, inertial frame x2, restitution, rolling, spinning, ...)
+            assert (info[1], info[6], info[7]) == (0.6, 0.0, 0.002)
+            scene.rebuild()
+    with pytest.raises(ValueError, match=r"SceneConfig.cube_rolling_friction=-0.1 is out"):
+        SceneConfig(cube_rolling_friction=-0.1)
+
+
 def test_a_scene_without_visual_shapes_has_the_same_physics_and_refuses_to_render():
     rng = np.random.default_rng(11)
     q0 = np.array([*HOME_ARM, 0.04])
