@@ -73,12 +73,20 @@ class ClearancePoints:
         local: (m, 3) the point in that joint's frame at hand opening 0 [m].
         hand_direction: (m, 3) its displacement per metre of hand opening, in the same frame
             (zero for points not on the hand joint's child link).
+        group_start: (g + 1,) the points of one collision shape are ``group_start[i]`` up to
+            ``group_start[i + 1]`` (one joint and one hand direction each).
+        group_center: (g, 3) each shape's points' mean in the joint's frame at hand opening 0
+            [m]; group_radius: (g,) their largest distance from it [m] (a sphere that holds
+            them: a cheap lower bound of their heights, :func:`configuration_clear`).
     """
 
     links: tuple[str, ...]
     joint: np.ndarray
     local: np.ndarray
     hand_direction: np.ndarray
+    group_start: np.ndarray
+    group_center: np.ndarray
+    group_radius: np.ndarray
 
     @classmethod
     def from_urdf(
@@ -110,7 +118,7 @@ def _points_from_urdf(
     path = urdf_path()
     model = pin.buildModelFromUrdf(str(path))
     shapes = _collision_shapes(path, frozenset(surface_links), dict(margins))
-    names, joints, local, direction = [], [], [], []
+    names, joints, local, direction, starts = [], [], [], [], [0]
     for link in links:
         joint, to_joint, d = _mount(model, path, link, shapes)
         for origin, corners in shapes[link]:
@@ -119,13 +127,21 @@ def _points_from_urdf(
                 joints.append(joint)
                 local.append(to_joint.act(origin.act(c)))
                 direction.append(d)
+            starts.append(len(names))
+    local_a = np.ascontiguousarray(local, dtype=np.float64).reshape(-1, 3)
+    groups = [local_a[a:b] for a, b in itertools.pairwise(starts)]
+    centers = np.array([g.mean(axis=0) for g in groups]).reshape(-1, 3)
     points = ClearancePoints(
         tuple(names),
         np.array(joints, dtype=np.int64),
-        np.ascontiguousarray(local, dtype=np.float64),
-        np.ascontiguousarray(direction, dtype=np.float64),
+        local_a,
+        np.ascontiguousarray(direction, dtype=np.float64).reshape(-1, 3),
+        np.array(starts, dtype=np.int64),
+        np.ascontiguousarray(centers),
+        np.array([np.linalg.norm(g - c, axis=1).max() for g, c in zip(groups, centers)]),
     )
-    _read_only(points.joint, points.local, points.hand_direction)
+    _read_only(*(getattr(points, f) for f in ("joint", "local", "hand_direction",
+                                               "group_start", "group_center", "group_radius")))
     return points
 
 
@@ -574,6 +590,12 @@ def path_buffers(n: int) -> tuple[np.ndarray, ...]:
     )  # fmt: skip
 
 
+#: how far a bound of :func:`configuration_clear` must clear its floor to stand for the exact
+#: test [m]: far above the rounding of either (1e-15 m at a metre), so the decisions are the
+#: exact test's bit for bit
+BOUND_MARGIN = 1e-9
+
+
 @njit(cache=True)
 def configuration_clear(
     position: np.ndarray,
@@ -583,6 +605,9 @@ def configuration_clear(
     joint: np.ndarray,
     local: np.ndarray,
     hand_direction: np.ndarray,
+    group_start: np.ndarray,
+    group_center: np.ndarray,
+    group_radius: np.ndarray,
     floor: float,
     box: np.ndarray,
     tolerance: float,
@@ -598,23 +623,52 @@ def configuration_clear(
     table's ``floor`` (the corners and rims: a box's lowest point is a corner) and no box
     flagged in ``boxes_above`` reaches into the prism under the object's top less
     ``tolerance`` (exact, where points could miss an edge that crosses the object).
-    ``buffers``: :func:`path_buffers`."""
+    ``buffers``: :func:`path_buffers`.
+
+    Bounds first, the same answers: a shape whose points' sphere (``group_center``,
+    ``group_radius``) clears the floor by :data:`BOUND_MARGIN` has every point above it, and a
+    flagged box whose lowest corner (from the frames' heights alone) is that far above the
+    object's top is separated from the prism along the vertical, one of the exact test's
+    axes; only the rest is tested point by point and box by box."""
     q, origins, axes_w, frames_R, frames_p, work, Ra, ca, sat, rows, heights = buffers
     n = q.size
     for j in range(n):
         q[j] = position[j]
     hand = position[n]
     # the table needs the heights alone (the frames' third rows: the same numbers as the
-    # whole frames' there); the whole frames only where a box keeps off the object
+    # whole frames' there); the whole frames only where a box may reach into the object's
     joint_heights_into(R_joint, p_joint, axis, q, rows, heights, Ra)
-    for k in range(joint.size):
-        j = joint[k]
+    bound = floor + BOUND_MARGIN
+    for g in range(group_radius.size):
+        first = group_start[g]
+        j = joint[first]
         z = heights[j]
         for c in range(3):
-            z += rows[j, c] * (local[k, c] + hand * hand_direction[k, c])
-        if z < floor:
-            return False
-    if not boxes_above.any():
+            z += rows[j, c] * (group_center[g, c] + hand * hand_direction[first, c])
+        if z - group_radius[g] > bound:
+            continue
+        for k in range(first, group_start[g + 1]):
+            z = heights[j]
+            for c in range(3):
+                z += rows[j, c] * (local[k, c] + hand * hand_direction[k, c])
+            if z < floor:
+                return False
+    top = box[6] - tolerance
+    near = False
+    for k in range(box_joint.size):
+        if boxes_above[k]:
+            j = box_joint[k]
+            z = heights[j]
+            for c in range(3):
+                z += rows[j, c] * (box_center[k, c] + hand * box_hand_direction[k, c])
+            for i in range(3):
+                up = (rows[j, 0] * box_rotation[k, 0, i] + rows[j, 1] * box_rotation[k, 1, i]
+                      + rows[j, 2] * box_rotation[k, 2, i])  # fmt: skip
+                z -= abs(up) * box_half[k, i]
+            if z <= top + BOUND_MARGIN:
+                near = True
+                break
+    if not near:
         return True
     joint_frames_into(R_joint, p_joint, axis, q, origins, axes_w, frames_R, frames_p, work)
     for k in range(box_joint.size):
@@ -623,7 +677,7 @@ def configuration_clear(
                 frames_R, frames_p, box_joint[k], box_rotation[k], box_center[k],
                 box_hand_direction[k], hand, Ra, ca,
             )  # fmt: skip
-            if _box_overlaps_prism_into(Ra, ca, box_half[k], box, box[6] - tolerance, 1.0, sat):
+            if _box_overlaps_prism_into(Ra, ca, box_half[k], box, top, 1.0, sat):
                 return False
     return True
 
@@ -1067,7 +1121,8 @@ class Clearance:
         k = self.no_object if keepout is None else keepout
         b = self.object_boxes
         return (
-            c.R_joint, c.p_joint, c.axis, pts.joint, pts.local, pts.hand_direction, float(floor),
+            c.R_joint, c.p_joint, c.axis, pts.joint, pts.local, pts.hand_direction,
+            pts.group_start, pts.group_center, pts.group_radius, float(floor),
             k.box, self.config.tolerance, b.joint, b.rotation, b.center, b.hand_direction,
             b.half, k.boxes_above,
         )  # fmt: skip

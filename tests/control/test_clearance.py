@@ -440,3 +440,61 @@ def test_the_start_state_is_min_height_and_keepout_in_one(
         boxes_above |= previous.boxes_above & over
     assert keepout.above.tolist() == above.tolist()
     assert keepout.boxes_above.tolist() == boxes_above.tolist()
+
+
+@settings(
+    max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(
+    dq=st.lists(st.floats(-0.6, 0.6), min_size=7, max_size=7),
+    hand=st.floats(0.0, 0.08),
+    floor_offset=st.sampled_from([-0.05, -1e-12, 0.0, 1e-12, 0.05]),
+    top_offset=st.sampled_from([-0.05, -1e-12, 0.0, 1e-12, 0.05]),
+    flagged=st.lists(st.booleans(), min_size=4, max_size=4),
+)
+def test_the_bounded_configuration_test_decides_as_every_point_and_box_would(
+    kin, keepout_clearance, dq, hand, floor_offset, top_offset, flagged
+):
+    """``configuration_clear`` skips shapes and boxes by bounds: its answer is the answer of
+    every corner's height against the floor and every flagged box's exact test against the
+    object, also with the floor at the lowest corner itself or one rounding step off it, and
+    the object's top at the lowest flagged box's."""
+    from anthro_stack.control.chain import joint_frames
+    from anthro_stack.control.clearance import (
+        _box_world,
+        configuration_clear,
+        path_buffers,
+        point_heights,
+    )
+
+    clearance, cfg = keepout_clearance, keepout_clearance.config
+    c, pts, b = clearance.chain, clearance.corners, clearance.object_boxes
+    q = np.array(HOME_ARM) + np.array(dq)
+    m = pts.joint.size
+    h, xy, Jz = np.empty(m), np.empty((m, 2)), np.empty((m, 7))
+    point_heights(
+        c.R_joint, c.p_joint, c.axis, q, hand, pts.joint, pts.local, pts.hand_direction,
+        h, xy, Jz, False,
+    )  # fmt: skip
+    floor = float(h.min() + floor_offset)
+    if floor_offset == 1e-12:  # just above the lowest corner: that corner is below the floor
+        floor = float(np.nextafter(h.min(), np.inf))
+    _, _, frames_R, frames_p = joint_frames(c.R_joint, c.p_joint, c.axis, q)
+    Ra, ca, lowest, worlds = np.empty((3, 3)), np.empty(3), [], []
+    for k in range(b.joint.size):
+        _box_world(frames_R, frames_p, b.joint[k], b.rotation[k], b.center[k],
+                   b.hand_direction[k], hand, Ra, ca)  # fmt: skip
+        worlds.append((Ra.copy(), ca.copy()))
+        lowest.append(ca[2] - np.abs(Ra[2]) @ b.half[k])
+    x, y, _ = kin.frame_position(q)
+    above = np.array(flagged)
+    top = min((lo for lo, f in zip(lowest, flagged) if f), default=0.05) + top_offset
+    box = np.array([x, y, np.cos(0.3), np.sin(0.3), 0.04, 0.04, top + cfg.tolerance])
+    expected = bool((h >= floor).all()) and not any(
+        f and box_overlaps_prism(Ra, ca, b.half[k], box, box[6] - cfg.tolerance, 1.0)
+        for k, (f, (Ra, ca)) in enumerate(zip(flagged, worlds))
+    )
+    args = list(clearance.path_args(floor, clearance.no_object))
+    args[9], args[10], args[-1] = floor, box, above  # (floor, object box, boxes_above)
+    got = configuration_clear(np.r_[q, hand], *args, path_buffers(7))
+    assert got == expected
