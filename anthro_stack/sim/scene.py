@@ -138,9 +138,13 @@ class SceneConfig:
         cube_spinning_friction, cube_rolling_friction: its torsional and rolling friction
             coefficients [m] (Bullet's: the torque a contact point resists, about the normal
             and about the two tangents, per newton of normal force; combined with the other
-            body's lateral friction). Above zero they add solver rows to each of the cube's
-            contact points (one for spinning, two for rolling; PyBullet's profile: 12 rows a
-            sub-step for the four points on the table).
+            body's lateral friction). 0: a cube resting on a face touches the table at its
+            four corners, whose lateral friction already resists its turning (at 3.5 cm from
+            its centre) and whose spread resists its tipping. Above zero each of the cube's
+            contact points gets three more solver rows (one for spinning, two for rolling;
+            PyBullet's profile: 12 a sub-step for the four points on the table), which cost
+            an eighth of an env step; at 0.001 / 0.0001 the shipped policies and the
+            scripted experts succeed as they do at 0 (docs/environments.md).
         table_friction: the table's lateral friction coefficient [1].
         table_height: z of the table top in the base frame [m]: 0 where the robot believes
             it is; a randomization profile moves it (``dynamics.table_height_offset``).
@@ -170,8 +174,8 @@ class SceneConfig:
     cube_size: float = ranged(0.05, 0.01, 0.1)
     cube_mass: float = ranged(0.1, 0.0, 10.0, lo_open=True)
     cube_friction: float = ranged(0.6, 0.0, 10.0)
-    cube_spinning_friction: float = ranged(0.001, 0.0, 0.1)
-    cube_rolling_friction: float = ranged(0.0001, 0.0, 0.1)
+    cube_spinning_friction: float = ranged(0.0, 0.0, 0.1)
+    cube_rolling_friction: float = ranged(0.0, 0.0, 0.1)
     table_friction: float = ranged(0.5, 0.0, 10.0)
     table_height: float = ranged(0.0, -0.1, 0.1)
     hand_holding_force: float = ranged(150.0, 1.0, 1e4)
