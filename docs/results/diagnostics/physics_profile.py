@@ -3,8 +3,10 @@ AnthroPush-v0 (every tick in Python, so each sub-step is a pybullet stepSimulati
 PandaPush-v3: 300 uniform random steps (seed 0) after 50 warm-up steps under PyBullet's own
 profiler (STATE_LOGGING_PROFILE_TIMINGS, a Chrome trace per env), its timers summed by name
 (the profiler's overhead included: compare the rows, not the totals with the bench). Also
-prints the contact points per sub-step by pair of bodies in our env.
-Usage: python physics_profile.py [OUT_FOLDER] (default: a temporary folder)."""
+prints the contact points per sub-step by pair of bodies in our env. SPIN ROLL: the cube's
+spinning and rolling friction instead of the SceneConfig defaults (changeDynamics right after
+every cube is made).
+Usage: python physics_profile.py [OUT_FOLDER [SPIN ROLL]] (default: a temporary folder)."""
 
 import collections
 import json
@@ -39,7 +41,9 @@ def profile(env_id: str, out: Path) -> dict[str, tuple[float, float]]:
             env.reset()
     client.stopStateLogging(log)
     env.close()
-    events = json.loads(Path(f"{out}_0.json").read_text())["traceEvents"]
+    # (PyBullet numbers the file by the logging session of the process: one file per name)
+    (trace,) = out.parent.glob(f"{out.name}_*.json")
+    events = json.loads(trace.read_text())["traceEvents"]
     total, count, open_ = collections.Counter(), collections.Counter(), []
     for e in events:  # (each timer's name carries a running number)
         name = re.sub(r"\d+$", "", e["name"])
@@ -92,6 +96,18 @@ def contacts() -> None:
 
 def main() -> None:
     folder = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(tempfile.mkdtemp())
+    folder.mkdir(parents=True, exist_ok=True)
+    if len(sys.argv) > 3:
+        from anthro_stack.sim import scene as scene_module
+
+        spin, roll, add_cube = float(sys.argv[2]), float(sys.argv[3]), scene_module.Scene._add_cube
+
+        def with_friction(self):
+            add_cube(self)
+            self.client.changeDynamics(self.cube, -1, spinningFriction=spin, rollingFriction=roll)
+
+        scene_module.Scene._add_cube = with_friction
+        print(f"the cube's spinning friction {spin}, rolling {roll}")
     ours = profile("AnthroPush-v0", folder / "ours")
     panda = profile("PandaPush-v3", folder / "panda")
     names = sorted(ours, key=lambda n: -ours[n][0])[:ROWS]
