@@ -636,7 +636,7 @@ def configuration_clear(
         q[j] = position[j]
     hand = position[n]
     # the table needs the heights alone (the frames' third rows: the same numbers as the
-    # whole frames' there); the whole frames only where a box may reach into the object's
+    # whole frames' there); the whole frames only where a kept-off box may reach the object
     joint_heights_into(R_joint, p_joint, axis, q, rows, heights, Ra)
     bound = floor + BOUND_MARGIN
     for g in range(group_radius.size):

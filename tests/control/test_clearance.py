@@ -469,6 +469,7 @@ def test_the_bounded_configuration_test_decides_as_every_point_and_box_would(
 
     clearance, cfg = keepout_clearance, keepout_clearance.config
     c, pts, b = clearance.chain, clearance.corners, clearance.object_boxes
+    assert b.joint.size == len(flagged)  # (the hand's four boxes keep off the object)
     q = np.array(HOME_ARM) + np.array(dq)
     m = pts.joint.size
     h, xy, Jz = np.empty(m), np.empty((m, 2)), np.empty((m, 7))

@@ -4,12 +4,11 @@ cube is made), alternated pairs of 1500 uniform random steps (seed 0, 50 warm-up
 Usage: python cube_friction_ab.py [SPIN ROLL [PAIRS]] (default 0.001 0.0001 4)."""
 
 import sys
-import time
 
-import gymnasium as gym
 import numpy as np
 
 import anthro_stack.envs  # noqa: F401
+from anthro_stack.bench.env_throughput import measure_env
 from anthro_stack.sim import SceneConfig
 from anthro_stack.sim import scene as scene_module
 
@@ -23,22 +22,9 @@ def with_friction(self):
     self.client.changeDynamics(self.cube, -1, spinningFriction=spin, rollingFriction=roll)
 
 
-def rate(patched: bool, steps: int = 1500) -> float:
+def rate(patched: bool) -> float:
     scene_module.Scene._add_cube = with_friction if patched else add_cube
-    env = gym.make("AnthroPush-v0")
-    env.reset(seed=0)
-    env.action_space.seed(0)
-    for _ in range(50):
-        env.step(env.action_space.sample())
-    env.reset(seed=0)
-    t0 = time.perf_counter()
-    for _ in range(steps):
-        _, _, term, trunc, _ = env.step(env.action_space.sample())
-        if term or trunc:
-            env.reset()
-    r = steps / (time.perf_counter() - t0)
-    env.close()
-    return r
+    return measure_env("AnthroPush-v0", 1500)
 
 
 d = SceneConfig()
