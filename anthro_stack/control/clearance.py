@@ -131,6 +131,7 @@ def _points_from_urdf(
     local_a = np.ascontiguousarray(local, dtype=np.float64).reshape(-1, 3)
     groups = [local_a[a:b] for a, b in itertools.pairwise(starts)]
     centers = np.array([g.mean(axis=0) for g in groups]).reshape(-1, 3)
+    radii = [np.linalg.norm(g - c, axis=1).max() for g, c in zip(groups, centers, strict=True)]
     points = ClearancePoints(
         tuple(names),
         np.array(joints, dtype=np.int64),
@@ -138,10 +139,10 @@ def _points_from_urdf(
         np.ascontiguousarray(direction, dtype=np.float64).reshape(-1, 3),
         np.array(starts, dtype=np.int64),
         np.ascontiguousarray(centers),
-        np.array([np.linalg.norm(g - c, axis=1).max() for g, c in zip(groups, centers)]),
+        np.array(radii),
     )
-    _read_only(*(getattr(points, f) for f in ("joint", "local", "hand_direction",
-                                               "group_start", "group_center", "group_radius")))
+    fields = ("joint", "local", "hand_direction", "group_start", "group_center", "group_radius")
+    _read_only(*(getattr(points, f) for f in fields))
     return points
 
 

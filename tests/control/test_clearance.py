@@ -489,11 +489,11 @@ def test_the_bounded_configuration_test_decides_as_every_point_and_box_would(
         lowest.append(ca[2] - np.abs(Ra[2]) @ b.half[k])
     x, y, _ = kin.frame_position(q)
     above = np.array(flagged)
-    top = min((lo for lo, f in zip(lowest, flagged) if f), default=0.05) + top_offset
+    top = min((lo for lo, f in zip(lowest, flagged, strict=True) if f), default=0.05) + top_offset
     box = np.array([x, y, np.cos(0.3), np.sin(0.3), 0.04, 0.04, top + cfg.tolerance])
     expected = bool((h >= floor).all()) and not any(
         f and box_overlaps_prism(Ra, ca, b.half[k], box, box[6] - cfg.tolerance, 1.0)
-        for k, (f, (Ra, ca)) in enumerate(zip(flagged, worlds))
+        for k, (f, (Ra, ca)) in enumerate(zip(flagged, worlds, strict=True))
     )
     args = list(clearance.path_args(floor, clearance.no_object))
     args[9], args[10], args[-1] = floor, box, above  # (floor, object box, boxes_above)
