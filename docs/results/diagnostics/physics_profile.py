@@ -111,7 +111,8 @@ def main() -> None:
     ours = profile("AnthroPush-v0", folder / "ours")
     panda = profile("PandaPush-v3", folder / "panda")
     names = sorted(ours, key=lambda n: -ours[n][0])[:ROWS]
-    print(f"{'PyBullet timer (us per sub-step; calls per sub-step)':<58}{'ours':>14}{'panda-gym':>16}")
+    head = "PyBullet timer (us per sub-step; calls per sub-step)"
+    print(f"{head:<58}{'ours':>14}{'panda-gym':>16}")
     for n in names:
         o, q = ours[n], panda.get(n, (0.0, 0.0))
         print(f"{n[:56]:<58}{o[0]:7.1f} ({o[1]:4.1f}){q[0]:9.1f} ({q[1]:4.1f})")
