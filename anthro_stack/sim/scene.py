@@ -240,8 +240,16 @@ class Scene:
         c.removeBody(self.cube)  # (last: PyBullet hands the last freed id out first)
         c.setTimeStep(config.time_step)
         self._add_cube()
+        self._start_motion()
+
+    def _start_motion(self) -> None:
+        """The motion as a build leaves it: PyBullet's default velocity motors off on every
+        joint (joint damping comes from the URDF), the lead screw unset, the arm at home at
+        rest; one more build."""
+        c = self.client
         for i in range(c.getNumJoints(self.robot)):
             c.setJointMotorControl2(self.robot, i, p.VELOCITY_CONTROL, force=0.0)
+        # the lead screw's state (see hand_screw), shared with compiled per-tick code
         self._screw = np.array([np.nan, 0.0, np.nan])
         self.builds += 1
         self.reset_joints(np.array([*HOME_ARM, 0.0]))
@@ -284,8 +292,6 @@ class Scene:
             state_index[i] = (info[3], info[4])
             if info[2] != p.JOINT_FIXED:
                 self.joint_index[info[1].decode()] = i
-            # Joint damping comes from the URDF; turn off PyBullet's default velocity motors.
-            c.setJointMotorControl2(self.robot, i, p.VELOCITY_CONTROL, force=0.0)
         if tuple(self.joint_index) != JOINTS:
             raise RuntimeError(f"URDF joints {tuple(self.joint_index)} differ from {JOINTS}")
         self.indices = [self.joint_index[n] for n in JOINTS]
@@ -302,9 +308,6 @@ class Scene:
         self.motor_force[hand] = max(self.effort[hand], config.hand_holding_force)
         self._hold_force = float(self.motor_force[hand])
         self._drive_force = float(self.effort[hand])
-        # the lead screw's state (see hand_screw), shared with compiled per-tick code
-        self._screw = np.array([np.nan, 0.0, np.nan])
-        self.builds += 1
         #: the URDF's velocity limits [rad/s, m/s]: the position motors' speed cap (see
         #: :meth:`engage_position_motors`)
         self.max_velocity = np.array([c.getJointInfo(self.robot, i)[11] for i in self.indices])
@@ -328,7 +331,7 @@ class Scene:
                 ),
             )
             self._add_cube()
-        self.reset_joints(np.array([*HOME_ARM, 0.0]))
+        self._start_motion()
         if self.capi is not None and self.builds == 1 and not self._check_capi():
             self.capi = None
 
