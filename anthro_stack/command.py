@@ -17,6 +17,10 @@ Per policy step (:meth:`CommandLayer.act`):
    ``[clearance] object_links``, the hand does not land on the task's object where the robot
    perceives it), and shortened where the path to it would cross
    (:mod:`anthro_stack.control.path_check`; reported as ``StepReport.clearance_clamped``).
+Steps 1-3 run in one compiled call where the setting allows (the pinocchio IK, the clearance
+step, the compiled Ruckig: the default; :mod:`anthro_stack.control.action_target`), otherwise
+one call at a time; the two make the same targets bit for bit.
+
 4. Per control tick (:meth:`CommandLayer.tick`): **Ruckig** samples a jerk-limited trajectory
    to those targets and the **safety guard** writes it to the target.
 
@@ -29,12 +33,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from anthro_stack.config import ACTION_MODES, DEFAULT_CLIP_LIMIT, ControllerConfig, check_clip_limit
+from anthro_stack.control.action_target import MADE, action_target, bound_action
 from anthro_stack.control.clearance import Clearance, Keepout, ObjectBox
-from anthro_stack.control.ik import ArmKinematics, IKOptions, solve_ik
+from anthro_stack.control.ik import ArmKinematics, IKOptions, seeded_args, solve_ik
 from anthro_stack.control.path_check import pull_back
 from anthro_stack.control.trajectory import OnlineTrajectory, TrajectoryError
 from anthro_stack.robot import ARM_JOINTS, HOME_ARM, JOINTS, hand_down_rotation, load_arm_model
@@ -121,6 +127,9 @@ class CommandLayer:
             in one compiled call (:mod:`anthro_stack.control.path_check`); None: where this
             machine builds it; False: Ruckig's binding and the check in Python (the same
             targets and stream, for comparisons).
+        compiled_act: with the pinocchio IK, the clearance step and the compiled plans, run
+            an action's steps in one compiled call (:mod:`anthro_stack.control.action_target`);
+            False: one call at a time (the same targets, for comparisons).
     """
 
     def __init__(
@@ -134,6 +143,7 @@ class CommandLayer:
         gripper_blocked: bool = False,
         compiled_ticks: bool = True,
         compiled_plans: bool | None = None,
+        compiled_act: bool = True,
     ) -> None:
         if action_mode not in ACTION_MODES:
             raise ValueError(f"action_mode={action_mode!r}; valid: {', '.join(ACTION_MODES)}")
@@ -176,10 +186,8 @@ class CommandLayer:
             q = state[0].copy()
             pull_back(planner, state, plans, q, q.copy(), 1.0, 1, 1, self.clearance.path_args(0.0))
         self._task_weights = np.array([1.0] * 3 + [config.ik.orientation_weight] * 3)
-        self.ws_lower = np.array(config.workspace.lower)
-        self.ws_upper = np.array(config.workspace.upper)
-        self.ws_lower_list = self.ws_lower.tolist()
-        self.ws_upper_list = self.ws_upper.tolist()
+        self.ws_lower = np.array(config.workspace.lower, dtype=np.float64)
+        self.ws_upper = np.array(config.workspace.upper, dtype=np.float64)
         self.clip_limit = DEFAULT_CLIP_LIMIT
         self.set_clip_limit(clip_limit)
         self.joint_target = np.zeros(len(JOINTS))
@@ -189,9 +197,39 @@ class CommandLayer:
         self.refused_actions = 0
         #: the last command's clearance floors (what keeps off the object stays off it)
         self._keepout: Keepout | None = None
+        #: :func:`action_target`'s constants, where this setting has the one compiled call
+        self._action_model: tuple[Any, ...] | None = None
+        if (
+            compiled_act
+            and self.clearance is not None
+            and self.trajectory.compiled
+            and self.ik_options.backend == "pinocchio"
+        ):
+            self._action_model = self._compiled_model(self.clearance)
         #: ticks on which the trajectory planner failed and the guard's stop took over
         self.planner_failures = 0
         self.last_planner_error = ""
+
+    def _compiled_model(self, clearance: Clearance) -> tuple[Any, ...]:
+        """:func:`action_target`'s constants, its kernels compiled (or loaded) now, not inside
+        the control loop."""
+        cfg = self.config.clearance
+        model = (
+            *self.kin.chain.arrays, self.ws_lower, self.ws_upper, self.grip_range[0],
+            self.grip_range[1], self.joint_lower, self.joint_upper, self.R_hand,
+            seeded_args(self.kin, self.ik_options), self._task_weights, clearance.start_args,
+            clearance.step_args,
+            (clearance.path_model, float(cfg.path_step), PATH_CHECK_STRIDE, cfg.path_bisections),
+        )  # fmt: skip
+        if not action_target.signatures:
+            planner, state, plans = self.trajectory.scratch_plans()
+            q = state[0].copy()
+            action_target(
+                np.zeros(4), True, 0.0, False, q, q.copy(), clearance.object_args(None), False,
+                clearance.no_object, planner, state, plans, model, np.empty(q.size),
+                np.empty(3),
+            )  # fmt: skip
+        return model
 
     def set_clip_limit(self, limit: float) -> None:
         """Action Clip Scaling: the clip limit [m per step] (changed between episodes)."""
@@ -216,42 +254,29 @@ class CommandLayer:
         """Take one policy action ``[dx, dy, dz, dgrip]`` (see module docstring, step 1);
         ``obj``: the task's object where the robot perceives it, which the hand keeps off from
         above (``[clearance] object_links``)."""
-        report = StepReport()
-        a = np.asarray(action, dtype=float)
-        wish = a.tolist() if a.shape == (4,) else None
-        if wish is None or not all(map(math.isfinite, wish)):
+        a = np.ascontiguousarray(action, dtype=np.float64)
+        if a.shape != (4,) or not all(map(math.isfinite, a.tolist())):
             # Refused: no feed for the watchdog, the arm stops and holds.
             self.refused_actions += 1
-            report.refused = True
-            report.status = Status.HOLD_STALE_COMMAND
             self._continue_from_written()
             self.trajectory.stop()
             self.joint_target = self.written.position.copy()
-            return report
-        # (plain-float arithmetic on the 4 + 3 numbers: numpy's per-call overhead here would
-        # be most of this method's cost)
-        lim = self.clip_limit
-        if self.action_mode == "scale":
-            bounded = [min(max(x, -1.0), 1.0) for x in wish]
-            delta = [x * lim for x in bounded]
-        else:
-            bounded = [min(max(x, -lim), lim) for x in wish]
-            delta = bounded
-        report.action_clipped = bounded[:3] != wish[:3] or (
-            not self.gripper_blocked and bounded[3] != wish[3]
-        )
-        if self.gripper_blocked:
-            delta[3] = -lim  # pads stay closed
-        measured = self.target.read_state().position
-        hand = self.hand_position(measured).tolist()
-        lo, hi = self.ws_lower_list, self.ws_upper_list
-        wish = [h + d for h, d in zip(hand, delta[:3], strict=True)]
-        box = [min(max(w, lo[i]), hi[i]) for i, w in enumerate(wish)]
-        report.envelope_clamped = box != wish
-        hand_target = np.array(box)
-        grip_target = min(
-            max(float(measured[N_ARM]) + delta[3], self.grip_range[0]), self.grip_range[1]
-        )
+            return StepReport(status=Status.HOLD_STALE_COMMAND, refused=True)
+        measured = np.ascontiguousarray(self.target.read_state().position, dtype=np.float64)
+        if self._action_model is not None:
+            report = self._act_compiled(a, measured, obj)
+            if report is not None:
+                return report
+        return self._act_steps(a, measured, obj)
+
+    def _act_steps(self, a: np.ndarray, measured: np.ndarray, obj: ObjectBox | None) -> StepReport:
+        """:meth:`act`'s steps one call at a time (any setting)."""
+        hand_target = np.empty(3)
+        clipped, clamped, grip_target = bound_action(
+            a, self.action_mode == "scale", self.clip_limit, self.gripper_blocked,
+            self.hand_position(measured), float(measured[N_ARM]), self.ws_lower, self.ws_upper,
+            self.grip_range[0], self.grip_range[1], hand_target,
+        )  # fmt: skip
         # Warm start from the last joint target: the IK's previous answer for a nearby target.
         result = solve_ik(
             self.kin, self.joint_target[:N_ARM], hand_target, self.R_hand, self.ik_options
@@ -262,18 +287,66 @@ class CommandLayer:
         np.minimum(
             np.maximum(q_target, self.joint_lower, out=q_target), self.joint_upper, out=q_target
         )
+        clearance_clamped = False
         if self.clearance is not None:
-            report.clearance_clamped = self._keep_clear(q_target, obj)
-        report.hand_target, report.grip_target = hand_target, grip_target
-        report.ik_position_error = result.position_error
-        if not result.converged:
-            report.status = Status.UNREACHABLE
-        elif report.action_clipped or report.envelope_clamped or report.clearance_clamped:
-            report.status = Status.CLAMPED
+            clearance_clamped = self._keep_clear(q_target, obj)
+        return self._commit(
+            q_target, hand_target, grip_target, result.position_error, result.converged,
+            clipped, clamped, clearance_clamped,
+        )  # fmt: skip
+
+    def _act_compiled(
+        self, a: np.ndarray, measured: np.ndarray, obj: ObjectBox | None
+    ) -> StepReport | None:
+        """:meth:`act`'s steps in one compiled call (:mod:`anthro_stack.control.action_target`);
+        None where the IK's input is invalid (the step-by-step path raises its error)."""
+        clearance = self.clearance
+        assert clearance is not None and self._action_model is not None
+        last = self._keepout
+        known = last is not None and last is not clearance.no_object
+        planner, state, plans = self.trajectory.scratch_plans()
+        q_target, hand_target = np.empty(N_ARM + 1), np.empty(3)
+        (made, clipped, clamped, converged, error, clearance_clamped, kept, kept_off, box, above,
+         boxes_above, grip_target) = action_target(
+            a, self.action_mode == "scale", self.clip_limit, self.gripper_blocked, measured,
+            self.joint_target, clearance.object_args(obj), known,
+            last if known and last is not None else clearance.no_object, planner, state, plans,
+            self._action_model, q_target, hand_target,
+        )  # fmt: skip
+        if made != MADE:
+            return None
+        self._keepout = Keepout(box, above, boxes_above) if kept_off else clearance.no_object
+        if kept >= 0:
+            self.trajectory.keep_scratch(kept, q_target)
+        return self._commit(
+            q_target, hand_target, grip_target, error, converged, clipped, clamped,
+            clearance_clamped,
+        )  # fmt: skip
+
+    def _commit(
+        self,
+        q_target: np.ndarray,
+        hand_target: np.ndarray,
+        grip_target: float,
+        ik_error: float,
+        converged: bool,
+        clipped: bool,
+        clamped: bool,
+        clearance_clamped: bool,
+    ) -> StepReport:
+        """The joint target to the trajectory, the watchdog fed, the action's report."""
+        if not converged:
+            status = Status.UNREACHABLE
+        elif clipped or clamped or clearance_clamped:
+            status = Status.CLAMPED
+        else:
+            status = Status.OK
         self.trajectory.set_target(q_target)
         self.joint_target = q_target
         self.guard.feed()
-        return report
+        return StepReport(
+            status, hand_target, grip_target, ik_error, clipped, clamped, clearance_clamped
+        )
 
     def _keep_clear(self, q_target: np.ndarray, obj: ObjectBox | None) -> bool:
         """The clearance step on ``q_target`` (8 joints, in place): the QP moves the arm joints

@@ -74,6 +74,22 @@ def test_refused_action_is_counted_and_holds(shared_kin):
     assert np.abs(layer.guard.v).max() < 1e-3  # stopped and holding
 
 
+@pytest.mark.parametrize("one_call", [True, False])
+def test_a_non_finite_measured_state_raises_the_iks_error_on_either_path(shared_kin, one_call):
+    """Joint feedback that is not finite makes a hand target that is not: the one compiled
+    call makes no target of it and the layer raises what the IK raises, as one call at a time
+    does, before anything reaches the trajectory."""
+    target = KinematicTarget(Q0, DT)
+    layer = CommandLayer(target, CFG, kin=shared_kin, compiled_act=one_call)
+    assert (layer._action_model is not None) is one_call
+    layer.start()
+    before = layer.joint_target.copy()
+    target.q[2] = np.nan
+    with pytest.raises(ValueError, match="target_position must be finite"):
+        layer.act(np.array([0.01, 0.0, 0.0, 0.0]))
+    assert np.array_equal(layer.joint_target, before)
+
+
 def test_actions_move_the_hand_by_the_clipped_delta(shared_kin):
     target = KinematicTarget(Q0, DT)
     layer = CommandLayer(target, CFG, kin=shared_kin, clip_limit=0.02)
@@ -291,10 +307,10 @@ def test_the_compiled_stream_writes_what_the_python_ticks_write(shared_kin, seq,
 def test_the_compiled_plan_check_keeps_what_the_python_check_keeps(
     shared_kin, seq, clip, cube_offset, gripper_blocked
 ):
-    """Actions into the table and onto a cube under the hand, on two layers: one plans with
-    the compiled Ruckig and checks each plan (and pulls its target back) in one compiled call,
-    the other plans with Ruckig's binding and checks in Python. Bit for bit the same targets,
-    reports and streams."""
+    """Actions into the table and onto a cube under the hand, on three layers: one makes each
+    action's target in one compiled call (the default), one calls the IK, the clearance step
+    and the compiled plan check one by one, the third plans with Ruckig's binding and checks
+    in Python. Bit for bit the same targets, reports and streams."""
     _compare_plan_checks(shared_kin, seq, clip, cube_offset, gripper_blocked)
 
 
@@ -306,13 +322,14 @@ def _compare_plan_checks(kin, seq, clip, cube_offset, gripper_blocked):
         pytest.skip(f"no compiled Ruckig: {ruckig_c.unavailable()}")
     start = np.array([*HOME_ARM, 0.005])
     runs = []
-    for compiled in (True, False):
+    for compiled, one_call in ((True, True), (True, False), (False, False)):
         target = KinematicTarget(start, DT)
         layer = CommandLayer(
             target, CFG, kin=kin, clip_limit=clip, action_mode="scale",
-            gripper_blocked=gripper_blocked, compiled_plans=compiled,
+            gripper_blocked=gripper_blocked, compiled_plans=compiled, compiled_act=one_call,
         )  # fmt: skip
         assert layer.trajectory.compiled is compiled
+        assert (layer._action_model is not None) is one_call
         x, y, _ = layer.hand_position(start)
         cube = ObjectBox(
             np.array([x + cube_offset[0], y + cube_offset[1], 0.025]), 0.3, (0.025,) * 3
@@ -321,10 +338,14 @@ def _compare_plan_checks(kin, seq, clip, cube_offset, gripper_blocked):
         trace = []
         for a in seq:
             r = layer.step(np.array(a), cube)
-            trace.append((r.status, r.clearance_clamped, layer.joint_target.tolist()))
+            trace.append((
+                r.status, r.clearance_clamped, layer.joint_target.tolist(), r.action_clipped,
+                r.envelope_clamped, r.hand_target.tolist(), r.grip_target, r.ik_position_error,
+                None if layer._keepout is None else [k.tolist() for k in layer._keepout],
+            ))  # fmt: skip
         runs.append((trace, [c.position.tolist() for c in target.commands]))
-    assert runs[0] == runs[1]
-    return runs[0][0]
+    assert runs[0] == runs[1] == runs[2]
+    return [(status, clamped, q) for status, clamped, q, *_ in runs[0][0]]
 
 
 def test_the_plan_check_comparison_pulls_targets_back(shared_kin):

@@ -454,6 +454,8 @@ def solve_qp(
 
 #: no object: the packed box of :func:`point_floors` (a negative half-extent)
 NO_BOX = np.array([0.0, 0.0, 1.0, 0.0, -1.0, -1.0, 0.0])
+#: no object: the centre and half-extents :meth:`Clearance.object_args` passes for it
+_NO_CENTER = np.zeros(3)
 
 
 @njit(cache=True)
@@ -533,7 +535,7 @@ def _deepest(h: np.ndarray, floors: np.ndarray) -> float:
 
 
 @njit(cache=True)
-def _project(
+def project_clear(
     R_joint: np.ndarray,
     p_joint: np.ndarray,
     axis: np.ndarray,
@@ -857,7 +859,7 @@ def _keepout_floors(
 
 
 @njit(cache=True)
-def _violation(
+def violation_depth(
     R_joint: np.ndarray,
     p_joint: np.ndarray,
     axis: np.ndarray,
@@ -881,6 +883,64 @@ def _violation(
     return _deepest(h, floors)
 
 
+@njit(cache=True)
+def check_args(  # pragma: no cover - compiled
+    model: tuple[Any, ...], start_height: float, box: np.ndarray, boxes_above: np.ndarray
+) -> tuple[Any, ...]:
+    """:func:`configuration_clear`'s arguments after its ``position`` and before its buffers,
+    for the check of a plan whose start's lowest point is at ``start_height`` [m]: a plan that
+    starts below the table's floor (after contact) is held to no lower than its start.
+    ``model``: :attr:`Clearance.path_model`; ``box``, ``boxes_above``: the keep-out's."""
+    corners, floor, tolerance, object_boxes = model
+    floors = (min(floor - tolerance, start_height), box, tolerance)
+    return corners + floors + object_boxes + (boxes_above,)
+
+
+@njit(cache=True)
+def start_floors(  # pragma: no cover - compiled
+    q: np.ndarray,
+    hand: float,
+    obj: tuple[bool, np.ndarray, float, np.ndarray],
+    known: bool,
+    last: tuple[np.ndarray, np.ndarray, np.ndarray],
+    model: tuple[Any, ...],
+) -> tuple[float, bool, np.ndarray, np.ndarray, np.ndarray]:
+    """:meth:`Clearance.start` compiled: the lowest point's height at the command's start
+    state (arm joints ``q``, hand opening ``hand``) and its floors.
+
+    Args:
+        obj: :meth:`Clearance.object_args`. known: ``last`` is the last command's keep-out
+            (box, above, boxes_above), not the table's alone. model:
+            :attr:`Clearance.start_args`.
+
+    Returns:
+        (the lowest height [m], whether the object is kept off, the packed box and which points
+        and boxes keep off it: the table's alone, :attr:`Clearance.no_object`'s arrays, where
+        it is not).
+    """
+    (R_joint, p_joint, axis, joint, local, hand_direction, h, xy, Jz, object_points,
+     table_height, resting_height, margin, min_height, tolerance, box_joint, box_rotation,
+     box_center, box_hand_direction, box_half, box_lowest, box_over, over,
+     none) = model  # fmt: skip
+    has_object, center, yaw, half = obj
+    hx, hy, hz = half[0], half[1], half[2]
+    # (lifted more than object_resting_height: in the hand, not an obstacle)
+    if has_object and center[2] - hz <= table_height + resting_height:
+        top = center[2] + hz
+        box = np.array(
+            [center[0], center[1], math.cos(yaw), math.sin(yaw), hx + margin, hy + margin, top]
+        )
+        lowest, above, boxes_above = _keepout_floors(
+            R_joint, p_joint, axis, q, hand, joint, local, hand_direction, h, xy, Jz,
+            object_points, top + min_height - tolerance, box, box_joint, box_rotation,
+            box_center, box_hand_direction, box_half, box_lowest, box_over, known, last[1],
+            last[2], over,
+        )  # fmt: skip
+        return lowest, True, box, above, boxes_above
+    point_heights(R_joint, p_joint, axis, q, hand, joint, local, hand_direction, h, xy, Jz, False)
+    return h.min(), False, none[0], none[1], none[2]
+
+
 @dataclass(frozen=True)
 class ObjectBox:
     """A box on the table that the hand's points keep off from above (the task's cube, where
@@ -902,8 +962,10 @@ _KERNELS = (
     point_heights,
     solve_qp,
     _keepout_floors,
-    _violation,
-    _project,
+    start_floors,
+    check_args,
+    violation_depth,
+    project_clear,
     _qp_rows,
     _path_clear,
 )
@@ -958,6 +1020,34 @@ class Clearance:
         self.no_object = Keepout(
             NO_BOX, np.zeros(m, dtype=np.bool_), np.zeros(self._box_lowest.size, dtype=np.bool_)
         )
+        c, pts, b = chain, self.points, self.object_boxes
+        #: :func:`start_floors`' model: the chain, the points, the configured heights, the
+        #: object links' boxes, this instance's work buffers and the table's floors alone
+        self.start_args = (
+            c.R_joint, c.p_joint, c.axis, pts.joint, pts.local, pts.hand_direction, self._h,
+            self._xy, self._Jz, self.object_points, float(config.table_height),
+            float(config.object_resting_height), float(config.object_margin),
+            float(config.object_min_height), float(config.tolerance), b.joint, b.rotation,
+            b.center, b.hand_direction, b.half, self._box_lowest, self._box_over, self._over,
+            self.no_object,
+        )  # fmt: skip
+        corners = self.corners
+        #: :func:`check_args`' model: the chain, the corners and their spheres, the table's
+        #: floor, the tolerance and the object links' boxes
+        self.path_model = (
+            (c.R_joint, c.p_joint, c.axis, corners.joint, corners.local,
+             corners.hand_direction, corners.group_start, corners.group_center,
+             corners.group_radius),
+            self.floor, float(config.tolerance),
+            (b.joint, b.rotation, b.center, b.hand_direction, b.half),
+        )  # fmt: skip
+        #: the compiled clearance step's model (:mod:`anthro_stack.control.action_target`):
+        #: the points, this instance's work buffers, the table's floor and the QP's settings
+        self.step_args = (
+            pts.joint, pts.local, pts.hand_direction, self._h, self._xy, self._Jz, self._floors,
+            self.floor, float(config.object_min_height), float(config.tolerance),
+            self._regularization, float(config.band), int(config.max_iterations),
+        )  # fmt: skip
         # compile (or load) the kernels now, not inside a control loop (once a process: a
         # layer is built every episode)
         if not all(kernel.signatures for kernel in _KERNELS):
@@ -1018,39 +1108,31 @@ class Clearance:
     ) -> tuple[float, Keepout]:
         """:meth:`min_height` and :meth:`keepout` of one command's start state (arm joints
         ``q``, hand opening ``hand``) from one pass of the kinematics."""
-        q = np.ascontiguousarray(q, dtype=np.float64)
-        hand = float(hand)
-        cfg = self.config
-        if obj is not None and self._keepout_on:
-            hx, hy, hz = obj.half_extents
-            center = obj.center.tolist()
-            # (lifted more than object_resting_height: in the hand, not an obstacle)
-            if center[2] - hz <= cfg.table_height + cfg.object_resting_height:
-                top = center[2] + hz
-                box = np.array(
-                    [
-                        center[0], center[1], math.cos(obj.yaw), math.sin(obj.yaw),
-                        hx + cfg.object_margin, hy + cfg.object_margin, top,
-                    ]
-                )  # fmt: skip
-                known = previous is not None and previous is not self.no_object
-                last = previous if known and previous is not None else self.no_object
-                c, pts, b = self.chain, self.points, self.object_boxes
-                lowest, above, boxes_above = _keepout_floors(
-                    c.R_joint, c.p_joint, c.axis, q, hand, pts.joint, pts.local,
-                    pts.hand_direction, self._h, self._xy, self._Jz, self.object_points,
-                    top + cfg.object_min_height - cfg.tolerance, box, b.joint, b.rotation,
-                    b.center, b.hand_direction, b.half, self._box_lowest, self._box_over, known,
-                    last.above, last.boxes_above, self._over,
-                )  # fmt: skip
-                return float(lowest), Keepout(box, above, boxes_above)
-        return float(self.heights(q, hand).min()), self.no_object
+        known = previous is not None and previous is not self.no_object
+        last = previous if known and previous is not None else self.no_object
+        lowest, kept_off, box, above, boxes_above = start_floors(
+            q=np.ascontiguousarray(q, dtype=np.float64),
+            hand=float(hand),
+            obj=self.object_args(obj),
+            known=known,
+            last=last,
+            model=self.start_args,
+        )
+        return lowest, (Keepout(box, above, boxes_above) if kept_off else self.no_object)
+
+    def object_args(self, obj: ObjectBox | None) -> tuple[bool, np.ndarray, float, np.ndarray]:
+        """``obj`` as :func:`start_floors` takes it: (whether there is one to keep off, its
+        centre, yaw, half-extents)."""
+        if obj is None or not self._keepout_on:
+            return False, _NO_CENTER, 0.0, _NO_CENTER
+        center = np.ascontiguousarray(obj.center, dtype=np.float64)
+        return True, center, float(obj.yaw), np.asarray(obj.half_extents, dtype=np.float64)
 
     def violation(self, q: np.ndarray, hand: float, keepout: Keepout) -> float:
         """How far the deepest point is below the height it is aimed at, at ``q``, ``hand``
         [m] (<= 0: clear; over the object that is ``object_min_height`` above its top)."""
         c, pts = self.chain, self.points
-        deepest = _violation(
+        deepest = violation_depth(
             c.R_joint, c.p_joint, c.axis, np.ascontiguousarray(q, dtype=np.float64), float(hand),
             pts.joint, pts.local, pts.hand_direction, self._h, self._xy, self._Jz, keepout.above,
             self.floor, keepout.box, self.config.object_min_height, self._floors,
@@ -1081,7 +1163,7 @@ class Clearance:
         cfg = self.config
         c, pts = self.chain, self.points
         k = self.no_object if keepout is None else keepout
-        q_out, ok = _project(
+        q_out, ok = project_clear(
             c.R_joint, c.p_joint, c.axis, pts.joint, pts.local, pts.hand_direction,
             np.ascontiguousarray(q, dtype=np.float64), float(hand),
             np.ascontiguousarray(task_jacobian, dtype=np.float64), self._regularization,
@@ -1117,13 +1199,5 @@ class Clearance:
         """The arguments of :func:`configuration_clear` after its ``position`` and before its
         buffers, for :meth:`path_clear`'s check: for compiled callers that check plans
         (:mod:`anthro_stack.control.path_check`)."""
-        floor = min(self.floor - self.config.tolerance, start_height)
-        c, pts = self.chain, self.corners
         k = self.no_object if keepout is None else keepout
-        b = self.object_boxes
-        return (
-            c.R_joint, c.p_joint, c.axis, pts.joint, pts.local, pts.hand_direction,
-            pts.group_start, pts.group_center, pts.group_radius, float(floor),
-            k.box, self.config.tolerance, b.joint, b.rotation, b.center, b.hand_direction,
-            b.half, k.boxes_above,
-        )  # fmt: skip
+        return check_args(self.path_model, float(start_height), k.box, k.boxes_above)

@@ -37,6 +37,7 @@ import enum
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -349,7 +350,7 @@ def _float_array(name: str, value: np.ndarray, shape: tuple[int, ...]) -> np.nda
 
 
 @njit(cache=True)
-def _invalid_input(  # pragma: no cover - compiled
+def invalid_input(  # pragma: no cover - compiled
     q: np.ndarray, p: np.ndarray, R: np.ndarray, tol: float
 ) -> bool:
     """Whether an entry of ``q``, ``p`` or ``R`` is not finite or ``R`` is not a rotation."""
@@ -413,23 +414,28 @@ def _status(q: np.ndarray, kin: ArmKinematics, ep: float, eo: float, opt: IKOpti
     return IKStatus.JOINT_LIMIT if at_limit else IKStatus.UNREACHABLE
 
 
+def seeded_args(kin: ArmKinematics, opt: IKOptions) -> tuple[Any, ...]:
+    """:func:`solve_seeded`'s arguments after the start and the target: the limits, the
+    posture, ``opt``'s settings, the seed library and the restart seeds."""
+    lib = kin.seed_library  # (built with the model; searched only with opt.seed_library)
+    return (
+        kin.lower, kin.upper, kin.posture, float(opt.orientation_weight),
+        float(opt.posture_gain), float(opt.damping), _LM_COEF, float(opt.position_tolerance),
+        float(opt.orientation_tolerance), int(opt.max_iterations), opt.seed_library,
+        float(opt.seed_distance), lib.features, lib.order, lib.starts, lib.origin, lib.cells,
+        lib.configurations, SEED_CELL, _restart_seeds(kin, opt),
+    )  # fmt: skip
+
+
 def _solve_pinocchio(
     kin: ArmKinematics, q0: np.ndarray, R: np.ndarray, p: np.ndarray, opt: IKOptions
 ) -> IKResult:
-    lib = kin.seed_library  # (built with the model; searched only with opt.seed_library)
-    q, ep, eo, total = _solve_seeded(
-        *kin.chain.arrays, q0, R, p, kin.lower, kin.upper, kin.posture,
-        float(opt.orientation_weight), float(opt.posture_gain), float(opt.damping), _LM_COEF,
-        float(opt.position_tolerance), float(opt.orientation_tolerance),
-        int(opt.max_iterations), opt.seed_library, float(opt.seed_distance), lib.features,
-        lib.order, lib.starts, lib.origin, lib.cells, lib.configurations, SEED_CELL,
-        _restart_seeds(kin, opt),
-    )  # fmt: skip
+    q, ep, eo, total, _ = solve_seeded(*kin.chain.arrays, q0, R, p, *seeded_args(kin, opt))
     return IKResult(q, _status(q, kin, ep, eo, opt), ep, eo, total, "pinocchio")
 
 
 @njit(cache=True)
-def _solve_seeded(  # pragma: no cover - compiled
+def solve_seeded(  # pragma: no cover - compiled
     R_joint: np.ndarray,
     p_joint: np.ndarray,
     axis: np.ndarray,
@@ -458,13 +464,13 @@ def _solve_seeded(  # pragma: no cover - compiled
     configurations: np.ndarray,
     cell: float,
     restart_seeds: np.ndarray,
-) -> tuple[np.ndarray, float, float, int]:
+) -> tuple[np.ndarray, float, float, int, bool]:
     """The pinocchio backend's solve in one compiled call: a start far from the target (a
     cold solve) begins at the seed library's nearest solution instead (a warm start, the
     command layer's case, is closer than any seed and kept); damped least squares
     (:func:`dls_solve`) from there and, while it has not converged, from each restart seed;
     the best answer (position error first, 1 rad counted as 0.1 m). Returns (q, position
-    error, orientation error, iterations in all)."""
+    error, orientation error, iterations in all, whether q is within both tolerances)."""
     start = q0
     if use_library:
         # about the feature distance (position + 0.1 m per rad), without building features
@@ -485,7 +491,8 @@ def _solve_seeded(  # pragma: no cover - compiled
             best_q, best_ep, best_eo = q, ep, eo
         if ep < position_tolerance and (w_o == 0 or eo < orientation_tolerance):
             break
-    return best_q, best_ep, best_eo, total
+    converged = best_ep < position_tolerance and (w_o == 0 or best_eo < orientation_tolerance)
+    return best_q, best_ep, best_eo, total, converged
 
 
 class _PlacoBackend:
@@ -561,7 +568,7 @@ def solve_ik(
     q0 = _float_array("q_start", q_start, (kin.lower.size,))
     p = _float_array("target_position", target_position, (3,))
     R = _float_array("target_rotation", target_rotation, (3, 3))
-    invalid = _invalid_input(q0, p, R, 1e-6)  # (one compiled pass over all three)
+    invalid = invalid_input(q0, p, R, 1e-6)  # (one compiled pass over all three)
     if invalid:
         for name, value in (("q_start", q0), ("target_position", p), ("target_rotation", R)):
             check_finite(name, value, value.shape)

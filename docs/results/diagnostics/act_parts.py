@@ -1,8 +1,10 @@
 """One-off diagnostic (#13): where CommandLayer.act's time goes, in us per action: act, its
 clearance step (_keep_clear) and, inside, the IK, Clearance.start, Clearance.violation,
-Clearance.path_args and the compiled plan check (path_check.pull_back), each timed with
-perf_counter around its call over 2000 uniform random AnthroPush-v0 actions (seed 0) after 50
-warm-up steps. Usage: python act_parts.py [REPO]."""
+Clearance.path_args and the compiled plan check (path_check.pull_back); where the code has the
+one compiled call (control/action_target.py), that call and the Python around it instead
+(act's other parts then print 0). Each timed with perf_counter around its call over 2000
+uniform random AnthroPush-v0 actions (seed 0) after 50 warm-up steps, and the joint reads
+(act's and the observation's). Usage: python act_parts.py [REPO]."""
 
 import sys
 import time
@@ -50,6 +52,11 @@ timed(command, "pull_back", "    plan check (pull_back)")
 timed(Clearance, "start", "    Clearance.start")
 timed(Clearance, "violation", "    Clearance.violation")
 timed(Clearance, "path_args", "    Clearance.path_args")
+if hasattr(command, "action_target"):
+    timed(command, "action_target", "  action_target (one compiled call)")
+from anthro_stack.targets.pybullet import PyBulletTarget
+
+timed(PyBulletTarget, "read_state", "read_state (act's and the observation's)")
 env = gym.make("AnthroPush-v0")
 env.reset(seed=0)
 env.action_space.seed(0)
@@ -61,6 +68,7 @@ for _ in range(N):
     _, _, term, trunc, _ = env.step(env.action_space.sample())
     if term or trunc:
         env.reset()
-for key in ("act", "  IK", "  clearance step", "    Clearance.start", "    Clearance.violation",
-            "    Clearance.path_args", "    plan check (pull_back)"):  # fmt: skip
-    print(f"{key:28s} {spent[key] / N * 1e6:7.1f} us/action")
+for key in ("act", "  action_target (one compiled call)", "  IK", "  clearance step",
+            "    Clearance.start", "    Clearance.violation", "    Clearance.path_args",
+            "    plan check (pull_back)", "read_state (act's and the observation's)"):  # fmt: skip
+    print(f"{key:40s} {spent.get(key, 0.0) / N * 1e6:7.1f} us/action")
