@@ -180,11 +180,6 @@ class CommandLayer:
             if config.clearance.enabled and not raw
             else None
         )
-        if self.clearance is not None and self.trajectory.compiled and not pull_back.signatures:
-            # compile (or load) the plan check now, not inside the control loop
-            planner, state, plans = self.trajectory.scratch_plans()
-            q = state[0].copy()
-            pull_back(planner, state, plans, q, q.copy(), 1.0, 1, 1, self.clearance.path_args(0.0))
         self._task_weights = np.array([1.0] * 3 + [config.ik.orientation_weight] * 3)
         self.ws_lower = np.array(config.workspace.lower, dtype=np.float64)
         self.ws_upper = np.array(config.workspace.upper, dtype=np.float64)
@@ -206,6 +201,11 @@ class CommandLayer:
             and self.ik_options.backend == "pinocchio"
         ):
             self._action_model = self._compiled_model(self.clearance)
+        elif self.clearance is not None and self.trajectory.compiled and not pull_back.overloads:
+            # compile (or load) the plan check now, not inside the control loop
+            planner, state, plans = self.trajectory.scratch_plans()
+            q = state[0].copy()
+            pull_back(planner, state, plans, q, q.copy(), 1.0, 1, 1, self.clearance.path_args(0.0))
         #: ticks on which the trajectory planner failed and the guard's stop took over
         self.planner_failures = 0
         self.last_planner_error = ""
@@ -221,7 +221,7 @@ class CommandLayer:
             clearance.step_args,
             (clearance.path_model, float(cfg.path_step), PATH_CHECK_STRIDE, cfg.path_bisections),
         )  # fmt: skip
-        if not action_target.signatures:
+        if not action_target.overloads:  # (.signatures: ~5 us a call)
             planner, state, plans = self.trajectory.scratch_plans()
             q = state[0].copy()
             action_target(

@@ -961,7 +961,6 @@ class ObjectBox:
 _KERNELS = (
     point_heights,
     solve_qp,
-    _keepout_floors,
     start_floors,
     check_args,
     violation_depth,
@@ -1050,7 +1049,7 @@ class Clearance:
         )  # fmt: skip
         # compile (or load) the kernels now, not inside a control loop (once a process: a
         # layer is built every episode)
-        if not all(kernel.signatures for kernel in _KERNELS):
+        if not all(kernel.overloads for kernel in _KERNELS):  # (.signatures: ~5 us each)
             self._compile_kernels(n)
 
     def _compile_kernels(self, n: int) -> None:

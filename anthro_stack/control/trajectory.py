@@ -122,7 +122,7 @@ class _Compiled:
         self.n = limits[0].size
         self.planner = ruckig_c.Planner(*limits)
         self.handle = self.planner.handle
-        if not all(f.signatures for f in _COMPILED):
+        if not all(f.overloads for f in _COMPILED):  # (.signatures: ~5 us each)
             # compile (or load) them now, not on a control loop's first tick
             plan, state = self.new_plan(), np.zeros((3, self.n))
             self.calculate(plan, POSITION, state, state[0])

@@ -97,6 +97,35 @@ def test_height_jacobian_matches_finite_differences(kin, clearance):
         np.testing.assert_allclose(J, fd, atol=2e-6)
 
 
+_COUNT_WARMUPS = """
+from anthro_stack.config import load_controller_config
+from anthro_stack.control.clearance import Clearance
+from anthro_stack.control.ik import ArmKinematics
+
+calls = []
+warm = Clearance._compile_kernels
+Clearance._compile_kernels = lambda self, n: (calls.append(n), warm(self, n))
+chain, config = ArmKinematics().chain, load_controller_config().clearance
+for _ in range(3):
+    Clearance(chain, config)
+print(len(calls))
+"""
+
+
+def test_the_first_instance_compiles_every_kernel_the_next_ones_call(clearance):
+    """The kernels of ``_KERNELS`` are compiled (or loaded) by the first instance, so the
+    next ones, built every episode, warm nothing up again. In a new process, which loads the
+    kernels from numba's cache (this one compiled them): a kernel that only compiled code
+    calls has no signature of its own there, and a check on it would warm up every time."""
+    import subprocess
+    import sys
+
+    out = subprocess.run(
+        [sys.executable, "-c", _COUNT_WARMUPS], capture_output=True, text=True, check=True
+    )
+    assert out.stdout.split()[-1] == "1"
+
+
 def test_points_come_from_the_urdf_collision_shapes():
     pts = ClearancePoints.from_urdf(("forearm", "palm"))
     # a cylinder: two rims of 8 points; a box: 8 corners
