@@ -296,6 +296,30 @@ def test_a_reset_in_place_gives_a_full_rebuilds_episodes(env_id):
     assert np.signbit(np.array(a)).tolist() == np.signbit(np.array(b)).tolist()
 
 
+@pytest.mark.slow
+@pytest.mark.xfail(
+    strict=True,
+    reason="known (session 18): some state of the arm's body survives a reset in place; "
+    "docs/results/diagnostics/reset_history.py",
+)
+def test_an_expert_episode_is_the_same_after_a_history_of_expert_episodes():
+    """Seed 642 of the Pick-and-Place expert after the 20 episodes a second collection worker
+    runs before it, and first in a new env: the same actions. Fails today (from the second
+    action on); reloading the arm alone before it, or a full rebuild, makes them equal."""
+    from anthro_stack.envs.dataset import _make_expert, run_expert_episode
+
+    env, expert = _make_expert("pick_and_place", False, "nominal")
+    alone = np.array(run_expert_episode(env, expert, 642)[1])
+    env.close()
+    env, expert = _make_expert("pick_and_place", False, "nominal")
+    for seed in range(600, 642):
+        if seed % 4 in (2, 3):
+            run_expert_episode(env, expert, seed)
+    after = np.array(run_expert_episode(env, expert, 642)[1])
+    env.close()
+    assert after.tolist() == alone.tolist()
+
+
 def test_a_reset_in_place_leaves_no_bodies_behind_and_changed_dynamics_rebuild():
     with Scene(with_cube=True) as scene:
         bodies = scene.client.getNumBodies()
