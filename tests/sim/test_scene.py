@@ -305,7 +305,8 @@ def test_a_reset_in_place_gives_a_full_rebuilds_episodes(env_id):
 def test_an_expert_episode_is_the_same_after_a_history_of_expert_episodes():
     """Seed 642 of the Pick-and-Place expert after the 20 episodes a second collection worker
     runs before it, and first in a new env: the same actions. Fails today (from the second
-    action on); reloading the arm alone before it, or a full rebuild, makes them equal."""
+    action on); reloading the arm alone before it, a full rebuild, or no early exit of the
+    solver (``solverResidualThreshold`` 0 in both) makes them equal."""
     from anthro_stack.envs.dataset import _make_expert, run_expert_episode
 
     env, expert = _make_expert("pick_and_place", False, "nominal")

@@ -2,8 +2,9 @@
 Runs the Pick-and-Place scripted expert on the seeds a second collection worker of two runs
 before seed 642 (seeds >= 600 that are 2 or 3 mod 4), then seed 642, and prints the first
 action row where its actions differ from seed 642 run first in a new env. MODE: ``as-is`` (the
-reset in place), ``full`` (a full rebuild before 642: ``Scene.rebuild(full=True)``), or
-``robot`` (before 642, only the arm removed and loaded again, the table kept).
+reset in place), ``full`` (a full rebuild before 642: ``Scene.rebuild(full=True)``), ``robot``
+(before 642, only the arm removed and loaded again, the table kept), or ``no-early-exit`` (both
+envs with PyBullet's ``solverResidualThreshold`` 0: every step runs all solver iterations).
 Usage: python reset_history.py REPO [MODE]"""
 
 import inspect
@@ -25,11 +26,18 @@ def actions_of(env, expert) -> np.ndarray:
     return np.array(run_expert_episode(env, expert, SEED)[1])
 
 
-env, expert = _make_expert("pick_and_place", False, "nominal")
+def make():
+    env, expert = _make_expert("pick_and_place", False, "nominal")
+    if mode == "no-early-exit":
+        env.unwrapped.scene.client.setPhysicsEngineParameter(solverResidualThreshold=0.0)
+    return env, expert
+
+
+env, expert = make()
 alone = actions_of(env, expert)
 env.close()
 
-env, expert = _make_expert("pick_and_place", False, "nominal")
+env, expert = make()
 for seed in range(600, SEED):
     if seed % 4 in (2, 3):
         run_expert_episode(env, expert, seed)
