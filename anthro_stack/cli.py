@@ -402,10 +402,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--workers",
         type=int,
         default=os.cpu_count() or 1,
-        help=(
-            "episode processes side by side (default: one per core; the dataset of 1 but for "
-            "rare episodes that depend on their env's history, docs/benchmarks.md)"
-        ),
+        help="episode processes side by side (default: one per core; same dataset as 1)",
     )
     p.add_argument(
         "--command-state",

@@ -254,7 +254,7 @@ class CommandLayer:
         """Take one policy action ``[dx, dy, dz, dgrip]`` (see module docstring, step 1);
         ``obj``: the task's object where the robot perceives it, which the hand keeps off from
         above (``[clearance] object_links``)."""
-        a = np.ascontiguousarray(action, dtype=np.float64)
+        a = np.array(action, dtype=np.float64)  # (a writable copy: see measured below)
         if a.shape != (4,) or not all(map(math.isfinite, a.tolist())):
             # Refused: no feed for the watchdog, the arm stops and holds.
             self.refused_actions += 1
@@ -262,7 +262,9 @@ class CommandLayer:
             self.trajectory.stop()
             self.joint_target = self.written.position.copy()
             return StepReport(status=Status.HOLD_STALE_COMMAND, refused=True)
-        measured = np.ascontiguousarray(self.target.read_state().position, dtype=np.float64)
+        # (writable float64 copies whatever the caller and the target pass: the compiled call's
+        # one type, loaded when the layer is built)
+        measured = np.array(self.target.read_state().position, dtype=np.float64)
         if self._action_model is not None:
             report = self._act_compiled(a, measured, obj)
             if report is not None:

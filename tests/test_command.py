@@ -90,6 +90,34 @@ def test_a_non_finite_measured_state_raises_the_iks_error_on_either_path(shared_
     assert np.array_equal(layer.joint_target, before)
 
 
+class _ReadOnlyStateTarget(KinematicTarget):
+    """A target whose joint readings are read-only arrays (as a frozen buffer's would be)."""
+
+    def read_state(self):
+        state = super().read_state()
+        for array in (state.position, state.velocity):
+            array.setflags(write=False)
+        return state
+
+
+def test_read_only_inputs_compile_nothing_in_the_loop(shared_kin, compiled_specializations):
+    """The compiled call is loaded when the layer is built, for the types the loop passes:
+    read-only actions, joint readings and object centres are copied to them, not compiled for
+    on the first action."""
+    from anthro_stack.control.clearance import ObjectBox
+
+    layer = CommandLayer(_ReadOnlyStateTarget(Q0, DT), CFG, kin=shared_kin, action_mode="scale")
+    layer.start()
+    before = compiled_specializations()
+    action = np.array([0.3, -0.2, -0.5, 0.4])
+    action.setflags(write=False)
+    center = np.array([0.35, 0.0, 0.025])
+    center.setflags(write=False)
+    for obj in (None, ObjectBox(center, 0.2, (0.025,) * 3)):
+        layer.step(action, obj)
+    assert compiled_specializations() == before
+
+
 def test_actions_move_the_hand_by_the_clipped_delta(shared_kin):
     target = KinematicTarget(Q0, DT)
     layer = CommandLayer(target, CFG, kin=shared_kin, clip_limit=0.02)

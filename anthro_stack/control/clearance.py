@@ -1124,7 +1124,7 @@ class Clearance:
         centre, yaw, half-extents)."""
         if obj is None or not self._keepout_on:
             return False, _NO_CENTER, 0.0, _NO_CENTER
-        center = np.ascontiguousarray(obj.center, dtype=np.float64)
+        center = np.array(obj.center, dtype=np.float64)  # (writable: one compiled type)
         return True, center, float(obj.yaw), np.asarray(obj.half_extents, dtype=np.float64)
 
     def violation(self, q: np.ndarray, hand: float, keepout: Keepout) -> float:

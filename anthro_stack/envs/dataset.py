@@ -148,9 +148,8 @@ def collect_expert(
 
     The kept episodes are the first successful ones in seed order from ``seed`` on, whatever
     ``workers`` (processes running episodes side by side): the same dataset as a serial run
-    except where an episode depends on what its worker's env ran before, which the reset in
-    place can carry (1 of 1000 Pick-and-Place episodes measured, ``docs/benchmarks.md``,
-    session 18).
+    (an episode is a function of its seed whatever its worker's env ran before,
+    ``tests/sim/test_scene.py``).
     ``profile``: a perturbation profile name (``controllers/randomization``); each episode
     draws its perturbation from its seed, and the expert acts on what the robot perceives
     (a dataset of its own, :func:`dataset_id`)."""

@@ -242,7 +242,7 @@ class SafetyGuard:
             status = Status.HOLD_STALE_COMMAND
             stale = True
         elif q_desired is not None:
-            wish = np.ascontiguousarray(q_desired, dtype=np.float64)
+            wish = np.array(q_desired, dtype=np.float64)  # (writable: as measured_q)
             if wish.shape == (self.n,):
                 stop = False
             else:
@@ -335,7 +335,7 @@ class SafetyGuard:
 
     # --- helpers ----------------------------------------------------------------------------
     def _read_feedback(self, now: float) -> tuple[str | None, np.ndarray, np.ndarray]:
-        """The target's feedback at ``now`` as contiguous float64 (position, velocity), and
+        """The target's feedback at ``now`` as float64 copies (position, velocity), and
         what is wrong with it before its values are judged (too old, a fault the target
         reports, a wrong shape), or None."""
         state = self.target.read_state()
@@ -345,8 +345,9 @@ class SafetyGuard:
         faults = self.target.faults()
         if faults:
             return "target fault: " + "; ".join(faults), _NONE, _NONE
-        measured_q = np.ascontiguousarray(state.position, dtype=np.float64)
-        measured_v = np.ascontiguousarray(state.velocity, dtype=np.float64)
+        # (writable copies whatever the target returns: the compiled limiter's one type)
+        measured_q = np.array(state.position, dtype=np.float64)
+        measured_v = np.array(state.velocity, dtype=np.float64)
         if not measured_q.shape == measured_v.shape == (self.n,):
             return f"feedback has shape {measured_q.shape}, expected ({self.n},)", _NONE, _NONE
         return None, measured_q, measured_v

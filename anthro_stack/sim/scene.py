@@ -218,10 +218,12 @@ class Scene:
         so an episode after a different history would diverge. Where the episode changed
         nothing but the motion (the same config, the arm's dynamics as built), the world is
         reset in place: the cube removed and made anew (its contacts and their solver caches
-        go with it; it gets its id back), goal markers removed, the arm's motors and joints
-        and the time step back to the build's - the episodes of a full rebuild bit for bit
-        (``tests/sim/test_scene.py``) for a fraction of its cost. Otherwise (or ``full``)
-        the world is reset and every body loaded again (3-6 ms, mostly ``loadURDF``).
+        go with it; it gets its id back), goal markers removed, one physics step of the arm
+        alone with its motors off (for its solver state, see :meth:`_reset_in_place`), the
+        arm's motors and joints and the time step back to the build's - the episodes of a
+        full rebuild bit for bit (``tests/sim/test_scene.py``) for a fraction of its cost.
+        Otherwise (or ``full``) the world is reset and every body loaded again (3-6 ms, mostly
+        ``loadURDF``).
         """
         same = config is None or config == self.config
         if same and not full and self._pristine and self.cube is not None:
@@ -239,16 +241,27 @@ class Scene:
         self._markers.clear()
         c.removeBody(self.cube)  # (last: PyBullet hands the last freed id out first)
         c.setTimeStep(config.time_step)
+        # One physics step of the arm alone with its motors off, before it goes home: some
+        # solver state of the arm survives a reset of its joints (its motors' last impulses,
+        # which a fresh build has at zero), and where the solver stops early depends on it,
+        # so a cube's first contacts after some histories came out differently from a fresh
+        # build's (docs/results/diagnostics/reset_history.py; tests/sim/test_scene.py).
+        self._motors_off()
+        c.stepSimulation()
         self._add_cube()
         self._start_motion()
 
-    def _start_motion(self) -> None:
-        """The motion as a build leaves it: PyBullet's default velocity motors off on every
-        joint (joint damping comes from the URDF), the lead screw unset, the arm at home at
-        rest; one more build."""
+    def _motors_off(self) -> None:
+        """PyBullet's default velocity motors off on every joint (joint damping comes from the
+        URDF)."""
         c = self.client
         for i in range(c.getNumJoints(self.robot)):
             c.setJointMotorControl2(self.robot, i, p.VELOCITY_CONTROL, force=0.0)
+
+    def _start_motion(self) -> None:
+        """The motion as a build leaves it: the motors off (:meth:`_motors_off`), the lead
+        screw unset, the arm at home at rest; one more build."""
+        self._motors_off()
         # the lead screw's state (see hand_screw), shared with compiled per-tick code
         self._screw = np.array([np.nan, 0.0, np.nan])
         self.builds += 1

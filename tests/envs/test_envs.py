@@ -255,24 +255,8 @@ def test_the_command_layer_keeps_off_the_cube_where_the_observation_puts_it():
     env.close()
 
 
-def _compiled_specializations() -> dict[str, int]:
-    """Each of the package's numba kernels by name, with how many type signatures it has
-    compiled (or loaded) in this process."""
-    import sys
-
-    from numba.core.registry import CPUDispatcher
-
-    return {
-        f"{module.__name__}.{name}": len(kernel.overloads)
-        for module in list(sys.modules.values())
-        if getattr(module, "__name__", "").startswith("anthro_stack")
-        for name, kernel in vars(module).items()
-        if isinstance(kernel, CPUDispatcher)
-    }
-
-
 @pytest.mark.parametrize("env_id", sorted(ENV_IDS.values()))
-def test_a_built_env_compiles_nothing_in_its_control_loop(env_id):
+def test_a_built_env_compiles_nothing_in_its_control_loop(env_id, compiled_specializations):
     """Every kernel an episode calls is compiled (or loaded from numba's cache) when the env
     and its command layer are built, with the types the loop passes: stepping, resetting and
     stepping again compile nothing (a compilation inside the loop stalls it for seconds the
@@ -280,10 +264,10 @@ def test_a_built_env_compiles_nothing_in_its_control_loop(env_id):
     env = gym.make(env_id)
     env.reset(seed=0)
     env.action_space.seed(0)
-    before = _compiled_specializations()
+    before = compiled_specializations()
     for i in range(60):
         _, _, term, trunc, _ = env.step(env.action_space.sample())
         if term or trunc or i == 30:
             env.reset()
-    assert _compiled_specializations() == before
+    assert compiled_specializations() == before
     env.close()

@@ -296,17 +296,12 @@ def test_a_reset_in_place_gives_a_full_rebuilds_episodes(env_id):
     assert np.signbit(np.array(a)).tolist() == np.signbit(np.array(b)).tolist()
 
 
-@pytest.mark.slow
-@pytest.mark.xfail(
-    strict=True,
-    reason="known (session 18): some state of the arm's body survives a reset in place; "
-    "docs/results/diagnostics/reset_history.py",
-)
 def test_an_expert_episode_is_the_same_after_a_history_of_expert_episodes():
     """Seed 642 of the Pick-and-Place expert after the 20 episodes a second collection worker
-    runs before it, and first in a new env: the same actions. Fails today (from the second
-    action on); reloading the arm alone before it, a full rebuild, or no early exit of the
-    solver (``solverResidualThreshold`` 0 in both) makes them equal."""
+    runs before it, and first in a new env: the same actions. Without the reset's physics step
+    of the arm alone (``Scene._reset_in_place``) they differed from the second action on (the
+    arm's solver state from the history changed where the solver stopped on the cube's first
+    contacts); a full rebuild or reloading the arm made them equal too."""
     from anthro_stack.envs.dataset import _make_expert, run_expert_episode
 
     env, expert = _make_expert("pick_and_place", False, "nominal")
