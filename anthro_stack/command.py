@@ -304,15 +304,13 @@ class CommandLayer:
         None where the IK's input is invalid (the step-by-step path raises its error)."""
         clearance = self.clearance
         assert clearance is not None and self._action_model is not None
-        last = self._keepout
-        known = last is not None and last is not clearance.no_object
+        known, last = clearance.previous_args(self._keepout)
         planner, state, plans = self.trajectory.scratch_plans()
         q_target, hand_target = np.empty(N_ARM + 1), np.empty(3)
         (made, clipped, clamped, converged, error, clearance_clamped, kept, kept_off, box, above,
          boxes_above, grip_target) = action_target(
             a, self.action_mode == "scale", self.clip_limit, self.gripper_blocked, measured,
-            self.joint_target, clearance.object_args(obj), known,
-            last if known and last is not None else clearance.no_object, planner, state, plans,
+            self.joint_target, clearance.object_args(obj), known, last, planner, state, plans,
             self._action_model, q_target, hand_target,
         )  # fmt: skip
         if made != MADE:

@@ -1107,8 +1107,7 @@ class Clearance:
     ) -> tuple[float, Keepout]:
         """:meth:`min_height` and :meth:`keepout` of one command's start state (arm joints
         ``q``, hand opening ``hand``) from one pass of the kinematics."""
-        known = previous is not None and previous is not self.no_object
-        last = previous if known and previous is not None else self.no_object
+        known, last = self.previous_args(previous)
         lowest, kept_off, box, above, boxes_above = start_floors(
             q=np.ascontiguousarray(q, dtype=np.float64),
             hand=float(hand),
@@ -1118,6 +1117,13 @@ class Clearance:
             model=self.start_args,
         )
         return lowest, (Keepout(box, above, boxes_above) if kept_off else self.no_object)
+
+    def previous_args(self, previous: Keepout | None) -> tuple[bool, Keepout]:
+        """The last command's keep-out as :func:`start_floors` takes it: (whether there is
+        one beyond the table's, it or :attr:`no_object`)."""
+        if previous is None or previous is self.no_object:
+            return False, self.no_object
+        return True, previous
 
     def object_args(self, obj: ObjectBox | None) -> tuple[bool, np.ndarray, float, np.ndarray]:
         """``obj`` as :func:`start_floors` takes it: (whether there is one to keep off, its
