@@ -13,8 +13,8 @@ target is below a floor, and the plan check with its pull-back
 (:func:`~anthro_stack.control.path_check.pull_back`). These are the kernels the step-by-step
 path calls from Python, with the same arguments in the same order, so the joint targets, the
 flags and the keep-out are that path's bit for bit (``tests/test_command.py``); what the one
-call saves is the ~40 Python calls between them, about a third of an action's time in an env
-step (``docs/benchmarks.md``).
+call saves is the Python between them: an action 259 against 205 µs in a live env
+(``docs/results/diagnostics/act_parts.py``, ``docs/benchmarks.md``).
 
 Units: m, rad, as the layer's.
 """

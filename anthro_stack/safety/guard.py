@@ -161,7 +161,7 @@ class SafetyGuard:
         self.started = True
         self.last_feed = self.target.now()
         # Load the compiled stream for this target's I/O now too, not on the first action
-        # (12 ms measured there): no wishes, so nothing is read or written.
+        # (a 12.6 ms stall there, first_step.py): no wishes, so nothing is read or written.
         self.stream(np.empty((0, self.n)))
         self._event("start")
         return JointCommand(self.q, self.v, self.a, self.last_feed)

@@ -242,10 +242,10 @@ class Scene:
         c.removeBody(self.cube)  # (last: PyBullet hands the last freed id out first)
         c.setTimeStep(config.time_step)
         # One physics step of the arm alone with its motors off, before it goes home: some
-        # solver state of the arm survives a reset of its joints (its motors' last impulses,
-        # which a fresh build has at zero), and where the solver stops early depends on it,
-        # so a cube's first contacts after some histories came out differently from a fresh
-        # build's (docs/results/diagnostics/reset_history.py; tests/sim/test_scene.py).
+        # solver state of the arm (which one is not shown) survives a reset of its joints and
+        # changes where the solver stops early, so a cube's first contacts after some
+        # histories came out differently from a fresh build's; this step removes it
+        # (docs/results/diagnostics/reset_history.py; tests/sim/test_scene.py).
         self._motors_off()
         c.stepSimulation()
         self._add_cube()
