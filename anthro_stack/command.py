@@ -33,10 +33,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 
+from anthro_stack.bundle import Bundle
 from anthro_stack.config import ACTION_MODES, DEFAULT_CLIP_LIMIT, ControllerConfig, check_clip_limit
 from anthro_stack.control.action_target import MADE, action_target, bound_action
 from anthro_stack.control.clearance import Clearance, Keepout, ObjectBox
@@ -193,7 +193,7 @@ class CommandLayer:
         #: the last command's clearance floors (what keeps off the object stays off it)
         self._keepout: Keepout | None = None
         #: :func:`action_target`'s constants, where this setting has the one compiled call
-        self._action_model: tuple[Any, ...] | None = None
+        self._action_model: Bundle | None = None
         if (
             compiled_act
             and self.clearance is not None
@@ -210,17 +210,17 @@ class CommandLayer:
         self.planner_failures = 0
         self.last_planner_error = ""
 
-    def _compiled_model(self, clearance: Clearance) -> tuple[Any, ...]:
-        """:func:`action_target`'s constants, its kernels compiled (or loaded) now, not inside
-        the control loop."""
+    def _compiled_model(self, clearance: Clearance) -> Bundle:
+        """:func:`action_target`'s constants (one bundle: one argument to dispatch), its
+        kernels compiled (or loaded) now, not inside the control loop."""
         cfg = self.config.clearance
-        model = (
+        model = Bundle((
             *self.kin.chain.arrays, self.ws_lower, self.ws_upper, self.grip_range[0],
             self.grip_range[1], self.joint_lower, self.joint_upper, self.R_hand,
             seeded_args(self.kin, self.ik_options), self._task_weights, clearance.start_args,
             clearance.step_args,
             (clearance.path_model, float(cfg.path_step), PATH_CHECK_STRIDE, cfg.path_bisections),
-        )  # fmt: skip
+        ))  # fmt: skip
         if not action_target.overloads:  # (.signatures: ~5 us a call)
             planner, state, plans = self.trajectory.scratch_plans()
             q = state[0].copy()

@@ -69,6 +69,7 @@ def test_sim_control_targets_import_only_small_shared_modules():
     shared = (
         "anthro_stack.types",
         "anthro_stack.native",
+        "anthro_stack.bundle",
         "anthro_stack.config",
         "anthro_stack.paths",
         "anthro_stack.robot",

@@ -246,6 +246,30 @@ def forward_kinematics(
 
 
 @njit(cache=True)
+def rotation_rpy(R: np.ndarray, out: np.ndarray) -> None:  # pragma: no cover - compiled
+    """Roll, pitch, yaw [rad] of rotation ``R`` (3, 3) into ``out`` (3): R = Rz(yaw) Ry(pitch)
+    Rx(roll), pitch in [-pi/2, pi/2]. Pinocchio's ``rpy.matrixToRpy`` bit for bit (Eigen's
+    ``eulerAngles(2, 1, 0)``, reversed, folded into that range), the same operations in the
+    same order (``tests/control/test_chain.py``)."""
+    yaw = math.atan2(R[1, 0], R[0, 0])
+    c2 = math.sqrt(R[2, 2] * R[2, 2] + R[2, 1] * R[2, 1])
+    if yaw < 0.0:
+        yaw += math.pi
+        pitch = math.atan2(-R[2, 0], -c2)
+    else:
+        pitch = math.atan2(-R[2, 0], c2)
+    s1, c1 = math.sin(yaw), math.cos(yaw)
+    roll = math.atan2(s1 * R[0, 2] - c1 * R[1, 2], c1 * R[1, 1] - s1 * R[0, 1])
+    if pitch < -math.pi / 2:
+        pitch += 2 * math.pi
+    if pitch > math.pi / 2:
+        pitch = math.pi - pitch
+        roll = roll + math.pi if roll < 0.0 else roll - math.pi
+        yaw -= math.pi
+    out[0], out[1], out[2] = roll, pitch, yaw
+
+
+@njit(cache=True)
 def log3(R: np.ndarray) -> np.ndarray:
     """Rotation vector (axis * angle, angle in [0, pi]) of a rotation matrix."""
     cos_t = min(max((R[0, 0] + R[1, 1] + R[2, 2] - 1.0) / 2.0, -1.0), 1.0)

@@ -44,7 +44,13 @@ import pinocchio as pin
 from numba import njit
 
 from anthro_stack.config import IKConfig, check_ranges, ranged
-from anthro_stack.control.chain import Chain, _pose_distance, dls_solve, is_rotation
+from anthro_stack.control.chain import (
+    Chain,
+    _pose_distance,
+    dls_solve,
+    is_rotation,
+    rotation_rpy,
+)
 from anthro_stack.paths import urdf_path
 from anthro_stack.robot import ARM_JOINTS, EE_FRAME, HAND_JOINT, HOME_ARM
 
@@ -328,8 +334,11 @@ def quaternion_xyzw(R: np.ndarray) -> np.ndarray:
 
 def rpy_from_rotation(R: np.ndarray) -> np.ndarray:
     """Roll, pitch, yaw [rad] of a rotation matrix, R = Rz(yaw) Ry(pitch) Rx(roll) - the
-    convention of PyBullet's ``getEulerFromQuaternion``."""
-    return np.asarray(pin.rpy.matrixToRpy(np.asarray(R, dtype=float))).copy()
+    convention of PyBullet's ``getEulerFromQuaternion``; Pinocchio's ``rpy.matrixToRpy``'s
+    numbers (:func:`~anthro_stack.control.chain.rotation_rpy`)."""
+    out = np.empty(3)
+    rotation_rpy(_float_array("R", R, (3, 3)), out)
+    return out
 
 
 def check_finite(name: str, value: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:

@@ -30,7 +30,9 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+from numba import njit
 
+from anthro_stack.bundle import Bundle
 from anthro_stack.command import CommandLayer, start_pose
 from anthro_stack.config import (
     ACTION_MODES,
@@ -43,16 +45,44 @@ from anthro_stack.control.ik import ArmKinematics
 from anthro_stack.envs import perturb
 from anthro_stack.envs.layout import observation_size
 from anthro_stack.envs.object_sensor import ObjectSensor
-from anthro_stack.envs.observation import ObservationBuilder
+from anthro_stack.envs.observation import ObservationBuilder, observation_into
 from anthro_stack.envs.tasks.base import Task
 from anthro_stack.envs.tasks.pick_and_place import PickAndPlace
 from anthro_stack.envs.tasks.push import Push
 from anthro_stack.randomization import NOMINAL, Perturbation, Profile, episode_rng, load_profile
-from anthro_stack.sim import Scene
+from anthro_stack.sim import Scene, capi
+from anthro_stack.sim.scene import quaternion_rpy
+from anthro_stack.targets.base import stream_read
 from anthro_stack.targets.pybullet import Actuation, PyBulletTarget
 from anthro_stack.types import JointCommand
 
 TASKS: dict[str, type[Task]] = {"push": Push, "pick_and_place": PickAndPlace}
+
+
+@njit(cache=True)
+def _observe(  # pragma: no cover - compiled
+    reader: Bundle, with_hand: bool, size: int
+) -> tuple[bool, np.ndarray, np.ndarray, float]:
+    """:meth:`AnthroEnv._observation`'s nominal path in one compiled call: the joints by the
+    target's compiled read (``stream_read``, what ``read_state`` returns there), the cube by
+    the C API (what ``Scene.cube_state`` returns), its Euler angles (``quaternion_rpy``, what
+    ``Scene.euler`` returns) and the observation (``observation_into``, what
+    ``ObservationBuilder.build`` returns). ``reader``: :meth:`AnthroEnv._reader`'s bundle.
+    Returns (whether both reads answered, the observation, the cube's position, its yaw)."""
+    data, handle, cube, slots, R_joint, p_joint, axis, R_tool, p_tool = reader.values
+    n = R_joint.shape[0] + 1
+    q, qd = np.empty(n), np.empty(n)
+    pos, quat, lin, ang, rpy = np.empty(3), np.empty(4), np.empty(3), np.empty(3), np.empty(3)
+    obs = np.empty(size)
+    if not stream_read(data, q, qd):
+        return False, obs, pos, 0.0
+    if not capi.read_base_state(handle, cube, slots, pos, quat, lin, ang):
+        return False, obs, pos, 0.0
+    quaternion_rpy(quat, rpy)
+    observation_into(
+        R_joint, p_joint, axis, R_tool, p_tool, q, qd, pos, rpy, lin, ang, with_hand, obs
+    )
+    return True, obs, pos, rpy[2]
 
 
 class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
@@ -119,6 +149,9 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         #: put it, at the size the robot believes (the nominal scene's, not a randomized one)
         self._cube_half = (self._scene_base.cube_size / 2,) * 3
         self._object: ObjectBox | None = None
+        #: :meth:`_reader`'s bundle and what it was built for (the stream data, the cube)
+        self._reader_bundle: Bundle | None = None
+        self._reader_key: tuple[Any, int] | None = None
         steps = self.config.rates.physics / self.config.rates.control
         if abs(steps - round(steps)) > 1e-9:
             raise ValueError("rates.physics must be an integer multiple of rates.control")
@@ -265,9 +298,40 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         pos, quat, lin, ang = self.scene.cube_state()
         return pos, self.scene.euler(quat), lin, ang
 
+    def _reader(self) -> Bundle | None:
+        """The bundle :func:`_observe` reads with: where the target streams (the nominal
+        path: exact sensing), the scene has the C API, the cube is seen as it is (no camera
+        model) and the observation has no command state; None otherwise. Built anew when the
+        target's stream data or the cube's body changes (a rebuild, a reset in place)."""
+        if self.object_sensor is not None or self.observer.command_state:
+            return None
+        data = self.target.stream()
+        cube = self.scene.cube_reader()
+        if data is None or cube is None:
+            return None
+        key = (data, cube[1])
+        if (
+            self._reader_key is None
+            or key[0] is not self._reader_key[0]
+            or key[1] != self._reader_key[1]
+        ):
+            self._reader_bundle = Bundle((data, *cube, *self.kin.chain.arrays))
+            self._reader_key = key
+        return self._reader_bundle
+
     def _observation(self) -> dict[str, np.ndarray]:
         # The robot's path: the hand's state by kinematics from the joint state the target
         # reports (as the runtime does on a real arm), the cube's from PyBullet or its camera.
+        reader = self._reader()
+        if reader is not None:
+            read, obs, true_pos, yaw = _observe(reader, self.observer.with_hand, self.observer.size)
+            if read:
+                self._object = ObjectBox(true_pos.copy(), yaw, self._cube_half)
+                return {
+                    "observation": obs,
+                    "achieved_goal": true_pos,
+                    "desired_goal": self.task.goal.copy(),
+                }
         state = self.target.read_state()
         true_pos, quat, lin, ang = self.scene.cube_state()
         if self.object_sensor is None:

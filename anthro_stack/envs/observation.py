@@ -1,18 +1,66 @@
 """The observation, built from joint state and an object estimate - in training and on robots.
 
-The hand's pose is forward kinematics of the joint positions and its velocity ``J(q) qdot``
-(one compiled pass, :meth:`anthro_stack.control.chain.Chain.forward_jacobian`), so the same
-code serves the simulator (joint state from PyBullet), the CAN target (joint state from the
-motors) and the exported-policy runtime. Layout: :mod:`anthro_stack.envs.layout`. Euler angles
+The hand's pose is forward kinematics of the joint positions and its velocity ``J(q) qdot``,
+the whole vector in one compiled call (:func:`observation_into`), so the same code serves the
+simulator (joint state from PyBullet), the CAN target (joint state from the motors) and the
+exported-policy runtime. Layout: :mod:`anthro_stack.envs.layout`. Euler angles
 follow PyBullet's roll-pitch-yaw convention (R = Rz(yaw) Ry(pitch) Rx(roll)).
 """
 
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
-from anthro_stack.control.ik import ArmKinematics, rpy_from_rotation
+from anthro_stack.control.chain import forward_kinematics, rotation_rpy
+from anthro_stack.control.ik import ArmKinematics
+from anthro_stack.envs.layout import observation_size
 from anthro_stack.types import JointCommand
+
+
+@njit(cache=True)
+def observation_into(  # pragma: no cover - compiled
+    R_joint: np.ndarray,
+    p_joint: np.ndarray,
+    axis: np.ndarray,
+    R_tool: np.ndarray,
+    p_tool: np.ndarray,
+    q: np.ndarray,
+    qd: np.ndarray,
+    obj_pos: np.ndarray,
+    obj_rpy: np.ndarray,
+    obj_lin: np.ndarray,
+    obj_ang: np.ndarray,
+    with_hand: bool,
+    out: np.ndarray,
+) -> None:
+    """The observation's fields before the command state (:mod:`anthro_stack.envs.layout`)
+    into ``out``: the hand's pose by forward kinematics of the arm joints of ``q`` (the
+    chain's arrays first, :attr:`~anthro_stack.control.chain.Chain.arrays`), its twist
+    ``J(q) qd`` (``numpy.dot``: numpy's ``J @ qd``, the same BLAS call), the object's state
+    and, ``with_hand``, the hand opening ``q[-1]``, in the order of the layout's fields
+    (``tests/envs/test_observation.py`` checks them by its slices). Units as
+    :meth:`ObservationBuilder.build`'s."""
+    n = R_joint.shape[0]
+    R = np.empty((3, 3))
+    p = np.empty(3)
+    J = np.empty((6, n))
+    forward_kinematics(R_joint, p_joint, axis, R_tool, p_tool, q[:n], R, p, J, True)
+    twist = np.dot(J, np.ascontiguousarray(qd[:n]))
+    rpy = np.empty(3)
+    rotation_rpy(R, rpy)
+    for k in range(3):
+        out[k] = p[k]
+        out[3 + k] = rpy[k]
+        out[6 + k] = twist[k]
+        out[9 + k] = twist[3 + k]
+        out[12 + k] = obj_pos[k]
+        out[15 + k] = obj_rpy[k]
+        out[18 + k] = obj_pos[k] - p[k]
+        out[21 + k] = obj_lin[k]
+        out[24 + k] = obj_ang[k]
+    if with_hand:
+        out[27] = q[n]
 
 
 class ObservationBuilder:
@@ -30,6 +78,9 @@ class ObservationBuilder:
         self.task = task
         self.with_hand = task == "pick_and_place"
         self.command_state = command_state
+        #: the observation's size, and where the command state starts in it
+        self.size = observation_size(task, command_state)
+        self._command_start = observation_size(task)
 
     def build(
         self,
@@ -48,23 +99,18 @@ class ObservationBuilder:
             obj_pos [m], obj_rpy [rad], obj_lin [m/s], obj_ang [rad/s]: the cube's state.
             command: the last command the guard wrote (needed with ``command_state``).
         """
-        R, p, J = self.kin.chain.forward_jacobian(q[:7])
-        twist = J @ qd[:7]
-        parts = [
-            p,
-            rpy_from_rotation(R),
-            twist[:3],
-            twist[3:],
-            obj_pos,
-            obj_rpy,
-            obj_pos - p,
-            obj_lin,
-            obj_ang,
-        ]
-        if self.with_hand:
-            parts.append(np.array([q[7]]))
+        out = np.empty(self.size)
+        f = np.float64
+        observation_into(
+            *self.kin.chain.arrays, np.ascontiguousarray(q, f), np.ascontiguousarray(qd, f),
+            np.ascontiguousarray(obj_pos, f), np.ascontiguousarray(obj_rpy, f),
+            np.ascontiguousarray(obj_lin, f), np.ascontiguousarray(obj_ang, f), self.with_hand,
+            out,
+        )  # fmt: skip
         if self.command_state:
             if command is None:
                 raise ValueError("command_state observations need the last written command")
-            parts += [command.position - q, command.velocity - qd, command.acceleration]
-        return np.concatenate(parts)
+            out[self._command_start :] = np.concatenate(
+                [command.position - q, command.velocity - qd, command.acceleration]
+            )
+        return out

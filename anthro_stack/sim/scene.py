@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import contextlib
 import ctypes
+import math
 import os
 import sys
 import time
@@ -88,6 +89,25 @@ class PositionStream(NamedTuple):
     slots: np.ndarray  # 2 uint64: where a state reply's array pointers land
     position: np.ndarray  # scratch: the targets written
     velocity: np.ndarray  # scratch: the feed-forward velocities written
+
+
+@njit(cache=True)
+def quaternion_rpy(quaternion: np.ndarray, out: np.ndarray) -> None:  # pragma: no cover
+    """Roll, pitch, yaw [rad] of a quaternion (x, y, z, w) into ``out`` (3): PyBullet's
+    ``getEulerFromQuaternion`` bit for bit (its C code's operations in its order, its gimbal
+    branches at |sin(pitch)| >= 0.99999 included; ``tests/sim/test_scene.py``), without the
+    Python call and the tuple."""
+    x, y, z, w = quaternion[0], quaternion[1], quaternion[2], quaternion[3]
+    sqx, sqy, sqz, squ = x * x, y * y, z * z, w * w
+    sarg = -2.0 * (x * z - w * y)
+    if sarg <= -0.99999:
+        out[0], out[1], out[2] = 0.0, -0.5 * math.pi, 2.0 * math.atan2(x, -y)
+    elif sarg >= 0.99999:
+        out[0], out[1], out[2] = 0.0, 0.5 * math.pi, 2.0 * math.atan2(-x, y)
+    else:
+        out[0] = math.atan2(2.0 * (y * z + w * x), squ - sqx - sqy + sqz)
+        out[1] = math.asin(sarg)
+        out[2] = math.atan2(2.0 * (x * y + w * z), squ + sqx - sqy - sqz)
 
 
 @njit(cache=True)
@@ -659,6 +679,14 @@ class Scene:
         lin, ang = self.client.getBaseVelocity(self.cube)
         return np.array(pos), np.array(quat), np.array(lin), np.array(ang)
 
+    def cube_reader(self) -> tuple[np.uint64, int, np.ndarray] | None:
+        """What compiled code passes to :func:`anthro_stack.sim.capi.read_base_state` to read
+        the cube as :meth:`cube_state` does: (the C-API handle, the cube's body, the reply
+        slots); None without the C API or a cube. Valid until the next :meth:`rebuild`."""
+        if self.capi is None or self.cube is None:
+            return None
+        return self._capi_handle, int(self.cube), self._slots
+
     def reset_cube(
         self, position: np.ndarray, quaternion: tuple[float, ...] = (0, 0, 0, 1)
     ) -> None:
@@ -669,8 +697,13 @@ class Scene:
         self.client.resetBaseVelocity(self.cube, [0, 0, 0], [0, 0, 0])
 
     def euler(self, quaternion: np.ndarray) -> np.ndarray:
-        """Roll, pitch, yaw [rad] of a quaternion (x, y, z, w)."""
-        return np.array(self.client.getEulerFromQuaternion(quaternion))
+        """Roll, pitch, yaw [rad] of a quaternion (x, y, z, w) (:func:`quaternion_rpy`)."""
+        q = np.ascontiguousarray(quaternion, dtype=np.float64)
+        if q.shape != (4,):
+            raise ValueError(f"quaternion must have shape (4,), got {q.shape}")
+        out = np.empty(3)
+        quaternion_rpy(q, out)
+        return out
 
     def add_goal_marker(self, position: np.ndarray, radius: float) -> int:
         """A ghost sphere (no collision) marking a goal."""

@@ -60,3 +60,26 @@ def test_the_heights_are_the_whole_frames_third_rows_bit_for_bit(kin, q):
     joint_heights_into(c.R_joint, c.p_joint, c.axis, q, rows, heights, np.empty((3, 3)))
     assert rows.tolist() == frames_R[:, 2].tolist()
     assert heights.tolist() == frames_p[:, 2].tolist()
+
+
+def _rotations(rng: np.random.Generator) -> list[np.ndarray]:
+    """Random rotations, and ones at pitch +-pi/2 (and next to it) and at the half turns."""
+    qs = rng.standard_normal((2000, 4))
+    out = [pin.Quaternion(*(q / np.linalg.norm(q))).toRotationMatrix() for q in qs]
+    for r in np.linspace(-np.pi, np.pi, 9):
+        for p in (-np.pi / 2, -np.pi / 2 + 1e-9, 0.0, np.pi / 2 - 1e-9, np.pi / 2):
+            for y in np.linspace(-np.pi, np.pi, 9):
+                out.append(pin.rpy.rpyToMatrix(r, p, y))
+    out += [np.diag(d) for d in ([1.0, 1, 1], [1.0, -1, -1], [-1.0, 1, -1], [-1.0, -1, 1])]
+    return [np.ascontiguousarray(R) for R in out]
+
+
+def test_rotation_rpy_is_pinocchios_matrix_to_rpy_bit_for_bit(rng):
+    from anthro_stack.control.chain import rotation_rpy
+
+    out = np.empty(3)
+    for R in _rotations(rng):
+        reference = np.asarray(pin.rpy.matrixToRpy(R))
+        rotation_rpy(R, out)
+        assert np.array_equal(out, reference), (R, out, reference)
+        assert np.array_equal(np.signbit(out), np.signbit(reference))

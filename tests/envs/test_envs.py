@@ -91,6 +91,18 @@ def test_vectorized_reward_equals_per_sample(env, rng):
     assert set(np.unique(batch)) <= {-1.0, 0.0}
 
 
+def test_one_goal_distance_is_numpys_number(rng):
+    from anthro_stack.envs.tasks.base import goal_distance
+
+    scale = 10.0 ** rng.integers(-4, 2, (5000, 1))
+    a, b = rng.standard_normal((5000, 3)) * scale, rng.standard_normal((5000, 3)) * 0.1
+    batch = goal_distance(a, b)  # numpy's norm over the last axis
+    for i in range(len(a)):
+        one = goal_distance(a[i], b[i])  # a pair of 3-vectors: Python's floats
+        assert one == batch[i] == np.linalg.norm(a[i] - b[i], axis=-1)
+        assert type(one) is np.float64
+
+
 def test_success_flag_consistent_with_reward_and_layout(env):
     task, e = env
     obs, info = e.reset(seed=5)
@@ -271,3 +283,28 @@ def test_a_built_env_compiles_nothing_in_its_control_loop(env_id, compiled_speci
             env.reset()
     assert compiled_specializations() == before
     env.close()
+
+
+@pytest.mark.parametrize("env_id", ["AnthroPush-v0", "AnthroPickAndPlace-v0"])
+def test_the_one_call_observation_is_the_step_by_step_one(env_id):
+    """On the nominal path the observation is one compiled call (``core._observe``): the
+    same arrays, the same object box, as the target's read, the scene's cube state, its Euler
+    angles and the builder's call one by one (read again at the same state)."""
+    e = gym.make(env_id, disable_env_checker=True)
+    u = e.unwrapped
+    e.reset(seed=4)
+    e.action_space.seed(4)
+    try:
+        for _ in range(40):
+            e.step(e.action_space.sample())
+            assert u._reader() is not None  # nominal: the one call
+            fast, box = u._observation(), u._object
+            u._reader = lambda: None  # the step-by-step path
+            slow = u._observation()
+            del u._reader
+            for key in ("observation", "achieved_goal", "desired_goal"):
+                assert np.array_equal(fast[key], slow[key]), key
+            assert np.array_equal(box.center, u._object.center)
+            assert (box.yaw, box.half_extents) == (u._object.yaw, u._object.half_extents)
+    finally:
+        e.close()

@@ -327,3 +327,23 @@ def test_a_reset_in_place_leaves_no_bodies_behind_and_changed_dynamics_rebuild()
         assert scene.client.getDynamicsInfo(scene.robot, 3)[0] == pytest.approx(1.5 * mass)
         scene.rebuild()  # (changed dynamics: loaded from the URDF again)
         assert scene.client.getDynamicsInfo(scene.robot, 3)[0] == mass
+
+
+def test_the_compiled_euler_angles_are_pybullets_bit_for_bit(rng):
+    import pybullet as p
+
+    from anthro_stack.sim.scene import quaternion_rpy
+
+    s = 0.7071067811865476  # pitch +-pi/2: PyBullet's two gimbal branches
+    special = [[0, s, 0, s], [0, -s, 0, s], [0, 0, 0, 1], [1, 0, 0, 0], [0.5, 0.5, 0.5, 0.5]]
+    unit = rng.standard_normal((3000, 4))
+    unit /= np.linalg.norm(unit, axis=1, keepdims=True)
+    out = np.empty(3)
+    for q in np.concatenate([special, unit, rng.standard_normal((300, 4))]):
+        q = np.ascontiguousarray(q)
+        reference = np.array(p.getEulerFromQuaternion(q))
+        quaternion_rpy(q, out)
+        assert np.array_equal(out, reference), (q, out, reference)
+        assert np.array_equal(np.signbit(out), np.signbit(reference))
+    with Scene() as scene, pytest.raises(ValueError, match="quaternion must have shape"):
+        scene.euler(np.zeros(3))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -33,6 +34,17 @@ class TaskConfig:
 
 
 def goal_distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Euclidean distance over the last axis [m]. One pair of float64 3-vectors (an env step's)
+    takes Python's floats, a quarter of numpy's time for the same number: numpy sums three
+    squares left to right (``tests/envs/test_envs.py``)."""
+    if (
+        type(a) is np.ndarray
+        and type(b) is np.ndarray
+        and a.shape == b.shape == (3,)
+        and a.dtype == b.dtype == np.float64
+    ):
+        d0, d1, d2 = (a - b).tolist()
+        return np.float64(math.sqrt(d0 * d0 + d1 * d1 + d2 * d2))  # type: ignore[return-value]
     return np.linalg.norm(np.asarray(a) - np.asarray(b), axis=-1)
 
 
