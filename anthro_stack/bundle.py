@@ -36,7 +36,7 @@ class Bundle(structref.StructRefProxy):
         if not isinstance(values, tuple):
             raise TypeError(f"a Bundle holds a tuple, got {type(values).__name__}")
         # (built by a cached compiled call: StructRefProxy's own constructor compiles anew
-        # in every process, ~1.4 s a type)
+        # in every process: with it a new process's first env reset took 3.5 s, not 1.1)
         return _new(values)
 
     @property

@@ -42,8 +42,9 @@ _BUILD = (
 
 
 def test_a_new_process_builds_a_known_bundle_type_from_numbas_cache():
-    """StructRef's own constructor compiles in every process (~1.4 s a type); the bundle's
-    is a cached compiled call: the second process compiles nothing (the first may have)."""
+    """StructRef's own constructor compiles in every process (with it a new process's first env
+    reset took 3.5 s, not 1.1); the bundle's is a cached compiled call: the second process
+    compiles nothing (the first may have)."""
     for _ in range(2):
         out = subprocess.run(
             [sys.executable, "-c", _BUILD], capture_output=True, text=True, check=True
