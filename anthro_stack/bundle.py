@@ -3,9 +3,10 @@
 numba's dispatcher types and unboxes every argument of every call from Python: about 0.05 µs
 for an array, several µs for a tuple of tuples of arrays. The command layer's constants for an
 action's target (its kinematics, bounds, IK and clearance models: 17 items, most of them
-arrays or tuples of arrays) cost 6.8 µs a call that way, more than the call's own Python.
-A :class:`Bundle` holds such a tuple in one numba ``StructRef``: the call passes one object
-(~0.9 µs whatever it holds), and compiled code reads the tuple as ``bundle.values``.
+arrays or tuples of arrays) cost 7.6 µs a call that way
+(``docs/results/diagnostics/dispatch_cost.py``). A :class:`Bundle` holds such a tuple in one
+numba ``StructRef``: the call passes one object (~0.9 µs whatever it holds), and compiled code
+reads the tuple as ``bundle.values``.
 
 Build a bundle once for values that stay (they are held by reference: arrays in it are the
 caller's arrays, so writes into them are seen by both sides). Compiled functions that take one
