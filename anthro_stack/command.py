@@ -33,8 +33,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
+from numba import njit, typeof
 
 from anthro_stack.bundle import Bundle
 from anthro_stack.config import ACTION_MODES, DEFAULT_CLIP_LIMIT, ControllerConfig, check_clip_limit
@@ -46,7 +48,7 @@ from anthro_stack.control.trajectory import OnlineTrajectory, TrajectoryError
 from anthro_stack.robot import ARM_JOINTS, HOME_ARM, JOINTS, hand_down_rotation, load_arm_model
 from anthro_stack.safety.guard import SafetyGuard
 from anthro_stack.safety.limits import StreamLimits
-from anthro_stack.targets.base import Target
+from anthro_stack.targets.base import Target, stream_read
 from anthro_stack.types import JointCommand, Status
 
 N_ARM = len(ARM_JOINTS)
@@ -60,6 +62,44 @@ PLANNING_FRACTION = np.array([0.95, 0.95, 0.6])
 #: it; with this first pass a check samples 17.8 of a plan's 30.5 points on average
 #: (docs/results/diagnostics/path_passes.py)
 PATH_CHECK_STRIDE = 8
+#: :func:`_read_action_target`'s first result where the target's compiled read did not answer
+READ_FAILED = -1
+
+
+@njit(cache=True)
+def _read_action_target(  # pragma: no cover - compiled
+    data: Any,
+    measured: np.ndarray,
+    action: np.ndarray,
+    scale: bool,
+    limit: float,
+    gripper_blocked: bool,
+    previous: np.ndarray,
+    obj: tuple[Any, ...],
+    known: bool,
+    last: tuple[np.ndarray, np.ndarray, np.ndarray],
+    planner: np.uint64,
+    state: np.ndarray,
+    plans: np.ndarray,
+    model: Bundle,
+    q_target: np.ndarray,
+    hand_target: np.ndarray,
+) -> tuple[
+    int, bool, bool, bool, float, bool, int, bool, np.ndarray, np.ndarray, np.ndarray, float
+]:
+    """:func:`~anthro_stack.control.action_target.action_target` on the joints read into
+    ``measured`` by the target's compiled read (``data``: what :meth:`Target.stream` returns;
+    the numbers :meth:`Target.read_state` gives there), in the same call; :data:`READ_FAILED`
+    (nothing else done) where the read did not answer."""
+    velocity = np.empty(measured.size)
+    if not stream_read(data, measured, velocity):
+        none = model.values[14][-1]
+        return (READ_FAILED, False, False, False, 0.0, False, -1, False, none[0], none[1],
+                none[2], 0.0)  # fmt: skip
+    return action_target(
+        action, scale, limit, gripper_blocked, measured, previous, obj, known, last, planner,
+        state, plans, model, q_target, hand_target,
+    )  # fmt: skip
 
 
 def _margins(config: ControllerConfig) -> np.ndarray:
@@ -241,6 +281,12 @@ class CommandLayer:
         self._keepout = None
         self.trajectory.reset(self.written.position)
         self.joint_target = self.written.position.copy()
+        data = self.target.stream() if self._action_model is not None else None
+        if data is not None and not _read_action_target.overloads:
+            # compile (or load) the read and the action's call for this target's stream now,
+            # not on the first action (typed from the arguments; nothing is run)
+            args = (data, np.empty(len(JOINTS)), *self._action_args(np.zeros(4), None))
+            _read_action_target.compile(tuple(typeof(x) for x in args))
 
     def _continue_from_written(self) -> None:
         w = self.written
@@ -262,13 +308,18 @@ class CommandLayer:
             self.trajectory.stop()
             self.joint_target = self.written.position.copy()
             return StepReport(status=Status.HOLD_STALE_COMMAND, refused=True)
-        # (writable float64 copies whatever the caller and the target pass: the compiled call's
-        # one type, loaded when the layer is built)
-        measured = np.array(self.target.read_state().position, dtype=np.float64)
         if self._action_model is not None:
-            report = self._act_compiled(a, measured, obj)
+            # where the target streams, the joints are read in the same compiled call
+            data = self.target.stream()
+            report, measured = self._act_compiled(a, obj, data)
             if report is not None:
                 return report
+        else:
+            measured = None
+        if measured is None:
+            # (writable float64 copies whatever the caller and the target pass: the compiled
+            # call's one type, loaded when the layer is built)
+            measured = np.array(self.target.read_state().position, dtype=np.float64)
         return self._act_steps(a, measured, obj)
 
     def _act_steps(self, a: np.ndarray, measured: np.ndarray, obj: ObjectBox | None) -> StepReport:
@@ -297,31 +348,50 @@ class CommandLayer:
             clipped, clamped, clearance_clamped,
         )  # fmt: skip
 
-    def _act_compiled(
-        self, a: np.ndarray, measured: np.ndarray, obj: ObjectBox | None
-    ) -> StepReport | None:
-        """:meth:`act`'s steps in one compiled call (:mod:`anthro_stack.control.action_target`);
-        None where the IK's input is invalid (the step-by-step path raises its error)."""
+    def _action_args(self, a: np.ndarray, obj: ObjectBox | None) -> tuple[Any, ...]:
+        """:func:`action_target`'s arguments but the measured joints, for action ``a``."""
         clearance = self.clearance
         assert clearance is not None and self._action_model is not None
         known, last = clearance.previous_args(self._keepout)
         planner, state, plans = self.trajectory.scratch_plans()
-        q_target, hand_target = np.empty(N_ARM + 1), np.empty(3)
-        (made, clipped, clamped, converged, error, clearance_clamped, kept, kept_off, box, above,
-         boxes_above, grip_target) = action_target(
-            a, self.action_mode == "scale", self.clip_limit, self.gripper_blocked, measured,
+        return (
+            a, self.action_mode == "scale", self.clip_limit, self.gripper_blocked,
             self.joint_target, clearance.object_args(obj), known, last, planner, state, plans,
-            self._action_model, q_target, hand_target,
+            self._action_model, np.empty(N_ARM + 1), np.empty(3),
         )  # fmt: skip
+
+    def _act_compiled(
+        self, a: np.ndarray, obj: ObjectBox | None, data: Any
+    ) -> tuple[StepReport | None, np.ndarray | None]:
+        """:meth:`act`'s steps in one compiled call (:mod:`anthro_stack.control.action_target`),
+        the joints read in it where the target streams (``data``: :meth:`Target.stream`), else
+        by :meth:`Target.read_state` first. Returns (the report, the joints it read): no report
+        where the IK's input is invalid (the step-by-step path raises its error), and no
+        joints either where the compiled read did not answer."""
+        clearance = self.clearance
+        assert clearance is not None
+        rest = self._action_args(a, obj)
+        q_target, hand_target = rest[-2:]
+        if data is not None:
+            measured = np.empty(len(JOINTS))
+            result = _read_action_target(data, measured, *rest)
+            if result[0] == READ_FAILED:
+                return None, None
+        else:
+            measured = np.array(self.target.read_state().position, dtype=np.float64)
+            result = action_target(*rest[:4], measured, *rest[4:])  # type: ignore[call-arg]
+        (made, clipped, clamped, converged, error, clearance_clamped, kept, kept_off, box, above,
+         boxes_above, grip_target) = result  # fmt: skip
         if made != MADE:
-            return None
+            return None, measured
         self._keepout = Keepout(box, above, boxes_above) if kept_off else clearance.no_object
         if kept >= 0:
             self.trajectory.keep_scratch(kept, q_target)
-        return self._commit(
+        report = self._commit(
             q_target, hand_target, grip_target, error, converged, clipped, clamped,
             clearance_clamped,
         )  # fmt: skip
+        return report, measured
 
     def _commit(
         self,

@@ -21,6 +21,7 @@ import numpy as np
 from numba import njit, types
 from numba.extending import overload
 
+from anthro_stack.bundle import Bundle, BundleType
 from anthro_stack.control.dynamics import InverseDynamics
 from anthro_stack.sim import Scene
 from anthro_stack.sim.motors import MitMotors
@@ -136,13 +137,19 @@ class _StreamData(NamedTuple):
 
 
 def _is_stream_data(data: types.Type) -> bool:
-    return getattr(data, "instance_class", None) is _StreamData
+    """Whether ``data`` is the type of what :meth:`PyBulletTarget.stream` returns: a
+    :class:`~anthro_stack.bundle.Bundle` of a :class:`_StreamData` (one argument to dispatch:
+    the ``NamedTuple`` itself costs 3.3 µs a call,
+    ``docs/results/diagnostics/dispatch_cost.py``)."""
+    if not isinstance(data, BundleType):
+        return False
+    return getattr(data.field_dict["values"], "instance_class", None) is _StreamData
 
 
 @overload(base.stream_read)
 def _stream_read(data, q, qd):
     if _is_stream_data(data):
-        return lambda data, q, qd: stream_read(data.scene, q, qd)
+        return lambda data, q, qd: stream_read(data.values.scene, q, qd)
     return None
 
 
@@ -153,12 +160,13 @@ def _stream_write(data, q, qd):
 
     def write(data, q, qd):
         # PyBulletTarget.write on the nominal path: the targets, the physics steps, the clock
-        if not stream_drive(data.scene, q, qd, data.clock[1]):
+        d = data.values
+        if not stream_drive(d.scene, q, qd, d.clock[1]):
             return False
-        for _ in range(data.steps):
-            if not stream_step(data.scene):
+        for _ in range(d.steps):
+            if not stream_step(d.scene):
                 return False
-        data.clock[0] += data.clock[1]
+        d.clock[0] += d.clock[1]
         return True
 
     return write
@@ -167,7 +175,7 @@ def _stream_write(data, q, qd):
 @overload(base.stream_now)
 def _stream_now(data):
     if _is_stream_data(data):
-        return lambda data: data.clock[0]
+        return lambda data: data.values.clock[0]
     return None
 
 
@@ -197,7 +205,7 @@ class PyBulletTarget(Target):
         self.velocity_gain = velocity_gain
         # the clock [s] and the control period [s]: one array, shared with the compiled stream
         self._clock = np.array([0.0, self.dt])
-        self._stream: _StreamData | None = None
+        self._stream: Bundle | None = None
         self._stream_build = 0
         self.enabled = False
         #: if a list, every written command is appended (for plots of the written stream)
@@ -281,7 +289,7 @@ class PyBulletTarget(Target):
             self.scene.engage_position_motors(self.scene.joint_states()[0])
         self.enabled = True
 
-    def stream(self) -> _StreamData | None:
+    def stream(self) -> Bundle | None:
         """The compiled per-tick I/O (:func:`anthro_stack.targets.base.stream_read` & co.)
         on the nominal path (exact sensing, the position motors,
         no latency or jitter), while enabled with no :attr:`log` and no :attr:`after_tick`
@@ -294,7 +302,7 @@ class PyBulletTarget(Target):
             scene = self.scene.position_stream(self.position_gain, self.velocity_gain)
             if scene is None:
                 return None
-            self._stream = _StreamData(scene, self._clock, self.steps)
+            self._stream = Bundle(_StreamData(scene, self._clock, self.steps))
             self._stream_build = self.scene.builds
         return self._stream
 

@@ -103,6 +103,16 @@ def test_one_goal_distance_is_numpys_number(rng):
         assert type(one) is np.float64
 
 
+def test_one_steps_reward_is_the_batch_reward():
+    from anthro_stack.envs.tasks.base import Task
+
+    batch = Task.reward_of(np.array([True, False]))
+    for flag, expected in zip((np.bool_(True), np.bool_(False)), batch, strict=True):
+        one = Task.reward_of(flag)  # a step's answer: no arrays
+        assert type(one) is np.float32 and one == expected
+        assert np.signbit(one) == np.signbit(expected)  # -0.0 on success, as the batch's
+
+
 def test_success_flag_consistent_with_reward_and_layout(env):
     task, e = env
     obs, info = e.reset(seed=5)
@@ -308,3 +318,28 @@ def test_the_one_call_observation_is_the_step_by_step_one(env_id):
             assert (box.yaw, box.half_extents) == (u._object.yaw, u._object.half_extents)
     finally:
         e.close()
+
+
+@pytest.mark.parametrize("env_id", ["AnthroPush-v0", "AnthroPickAndPlace-v0"])
+def test_the_compiled_io_gives_the_python_ios_episodes(env_id):
+    """The target's compiled I/O (its stream: the action's joint read inside the action's
+    compiled call, the observation's one call, the guard's stream of ticks) against none of it
+    (``Target.stream`` None: read_state, the scene's reads, tick by tick): the same episode
+    bit for bit."""
+    runs = []
+    for compiled_io in (True, False):
+        e = gym.make(env_id, disable_env_checker=True)
+        u = e.unwrapped
+        if not compiled_io:
+            u.target.stream = lambda: None
+        obs, _ = e.reset(seed=7)
+        e.action_space.seed(7)
+        trace = [obs["observation"].tolist()]
+        for _ in range(40):
+            obs, reward, _, _, info = e.step(e.action_space.sample())
+            trace.append([*obs["observation"].tolist(), *obs["achieved_goal"].tolist(), reward])
+            trace.append(sorted(info.items()))
+        assert (u.layer.guard.counters.streamed_ticks > 0) is compiled_io
+        runs.append(trace)
+        e.close()
+    assert runs[0] == runs[1]

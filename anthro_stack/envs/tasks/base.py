@@ -95,5 +95,8 @@ class Task:
     @staticmethod
     def reward_of(success: np.ndarray) -> np.ndarray:
         """The sparse reward of :meth:`is_success`'s answer (what :meth:`compute_reward`
-        returns; a step that has the answer already needs no second distance)."""
+        returns; a step that has the answer already needs no second distance): -1 where not,
+        -0.0 where it is (float32)."""
+        if type(success) is np.bool_:  # one step's answer: the same number without arrays
+            return -np.float32(not success)
         return -(~np.asarray(success)).astype(np.float32)

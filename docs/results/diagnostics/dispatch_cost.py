@@ -1,7 +1,8 @@
 """One-off diagnostic (#13): what numba's dispatch of one argument costs from Python, in µs a
 call of a compiled function that returns 0 (best of 3 runs of 20 000 calls): an array, a float,
 the command layer's 17 constants for action_target as a tuple and as one Bundle, the target's
-stream data (a NamedTuple of NamedTuples) and the env's observation reader (a Bundle).
+stream data as a NamedTuple of NamedTuples and as the Bundle of it that PyBulletTarget.stream
+returns (from 2026-12-22's session on), and the env's observation reader (a Bundle).
 Usage: python dispatch_cost.py"""
 
 import time
@@ -40,7 +41,8 @@ for name, x in (
     ("a float", 0.5),
     ("action_target's constants, a tuple", model.values),
     ("action_target's constants, a Bundle", model),
-    ("the target's stream data (NamedTuple)", u.target.stream()),
+    ("the target's stream data, a NamedTuple", u.target.stream().values),
+    ("the target's stream data, a Bundle", u.target.stream()),
     ("the env's observation reader (Bundle)", u._reader()),
 ):
     print(f"{name:42s} {best(x):6.2f} us")
