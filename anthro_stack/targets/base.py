@@ -33,12 +33,13 @@ class TargetError(RuntimeError):
 
 
 # The compiled per-tick I/O of a target, for the guard's compiled stream of plain ticks
-# (:meth:`anthro_stack.safety.guard.SafetyGuard.stream`). A target that offers one returns its
-# data from :meth:`Target.stream`, and implements these three functions for that data's type
-# with numba's ``overload`` (so the guard's loop compiles, and caches, against the target's
-# code without importing it). Each does what the target's method of the same role does, bit
-# for bit. The stream stands for a state the Python path would read fresh, with no faults and
-# no age: a target offers one only while that holds.
+# (:meth:`anthro_stack.safety.guard.SafetyGuard.stream`; the command layer's joint read for an
+# action and the env's observation read through ``stream_read`` too). A target that offers
+# one returns its data from :meth:`Target.stream`, and implements these three functions for
+# that data's type with numba's ``overload`` (so the guard's loop compiles, and caches,
+# against the target's code without importing it). Each does what the target's method of the
+# same role does, bit for bit. The stream stands for a state the Python path would read fresh,
+# with no faults and no age: a target offers one only while that holds.
 
 
 def stream_read(data: Any, q: Any, qd: Any) -> bool:
@@ -90,7 +91,9 @@ class Target(abc.ABC):
     def stream(self) -> Any:
         """The data of the compiled per-tick I/O (:func:`stream_read`, :func:`stream_write`,
         :func:`stream_now`) while the target offers it, else None (the default: every tick
-        goes through the methods above)."""
+        goes through the methods above). Callers pass it to compiled code at every action and
+        every policy period: a :class:`~anthro_stack.bundle.Bundle` dispatches in ~1 µs
+        whatever it holds."""
         return None
 
     def reset(self) -> None:  # noqa: B027  (a no-op is the right default for real hardware)
