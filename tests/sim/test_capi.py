@@ -68,7 +68,7 @@ def test_the_stream_follows_a_rebuilt_world():
         target.enable()
         second = target.stream()
         assert second is not None and second is not first
-        assert second.scene.screw is scene._screw
+        assert second.values.scene.screw is scene._screw  # (a Bundle of the stream data)
 
 
 @needs_capi
