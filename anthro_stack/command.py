@@ -40,7 +40,7 @@ from numba import njit, typeof
 
 from anthro_stack.bundle import Bundle
 from anthro_stack.config import ACTION_MODES, DEFAULT_CLIP_LIMIT, ControllerConfig, check_clip_limit
-from anthro_stack.control.action_target import MADE, action_target, bound_action
+from anthro_stack.control.action_target import MADE, action_target, bound_action, not_made
 from anthro_stack.control.clearance import Clearance, Keepout, ObjectBox
 from anthro_stack.control.ik import ArmKinematics, IKOptions, seeded_args, solve_ik
 from anthro_stack.control.path_check import pull_back
@@ -93,9 +93,7 @@ def _read_action_target(  # pragma: no cover - compiled
     (nothing else done) where the read did not answer."""
     velocity = np.empty(measured.size)
     if not stream_read(data, measured, velocity):
-        none = model.values[14][-1]
-        return (READ_FAILED, False, False, False, 0.0, False, -1, False, none[0], none[1],
-                none[2], 0.0)  # fmt: skip
+        return not_made(READ_FAILED, model, False, False, 0.0)
     return action_target(
         action, scale, limit, gripper_blocked, measured, previous, obj, known, last, planner,
         state, plans, model, q_target, hand_target,

@@ -94,6 +94,24 @@ def bound_action(  # pragma: no cover - compiled
     return clipped, clamped, min(max(grip + delta[3], grip_lower), grip_upper)
 
 
+#: where :func:`action_target`'s model holds the clearance start's model (whose last item is
+#: the keep-out of no object)
+_START_MODEL = 14
+
+
+@njit(cache=True)
+def not_made(  # pragma: no cover - compiled
+    code: int, model: Bundle, clipped: bool, clamped: bool, grip: float
+) -> tuple[
+    int, bool, bool, bool, float, bool, int, bool, np.ndarray, np.ndarray, np.ndarray, float
+]:
+    """:func:`action_target`'s result where it made no targets: ``code`` (why), the action's
+    flags and grip target as far as they were made, no plan, the keep-out of no object."""
+    none = model.values[_START_MODEL][-1]
+    return (code, clipped, clamped, False, 0.0, False, -1, False, none[0], none[1], none[2],
+            grip)  # fmt: skip
+
+
 @njit(cache=True)
 def action_target(  # pragma: no cover - compiled
     action: np.ndarray,
@@ -148,11 +166,9 @@ def action_target(  # pragma: no cover - compiled
         action, scale, limit, gripper_blocked, p, measured[n], ws_lower, ws_upper, grip_lower,
         grip_upper, hand_target,
     )  # fmt: skip
-    none = start_model[-1]
     q0 = previous[:n]
     if invalid_input(q0, hand_target, R_hand, 1e-6):
-        return (INVALID_INPUT, clipped, clamped, False, 0.0, False, -1, False, none[0], none[1],
-                none[2], grip)  # fmt: skip
+        return not_made(INVALID_INPUT, model, clipped, clamped, grip)
 
     # the IK (warm start from the last target), then the joint target bounds
     q, ep, _, _, converged = solve_seeded(
