@@ -3,7 +3,7 @@
 numba's dispatcher types and unboxes every argument of every call from Python: about 0.05 µs
 for an array, several µs for a tuple of tuples of arrays. The command layer's constants for an
 action's target (its kinematics, bounds, IK and clearance models: 17 items, most of them
-arrays or tuples of arrays) cost 7.6 µs a call that way
+arrays or tuples of arrays) cost 6.7-7.6 µs a call that way
 (``docs/results/diagnostics/dispatch_cost.py``). A :class:`Bundle` holds such a tuple in one
 numba ``StructRef``: the call passes one object (~0.9 µs whatever it holds), and compiled code
 reads the tuple as ``bundle.values``.

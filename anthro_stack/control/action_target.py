@@ -143,7 +143,7 @@ def action_target(  # pragma: no cover - compiled
         planner, state, plans: the trajectory's scratch plans
             (:meth:`~anthro_stack.control.trajectory.OnlineTrajectory.scratch_plans`).
         model: the layer's constants, one :class:`~anthro_stack.bundle.Bundle`
-            (``CommandLayer`` builds it once: as 17 arguments their dispatch cost 7.6 µs a
+            (``CommandLayer`` builds it once: as 17 arguments their dispatch cost 6.7-7.6 µs a
             call, ``docs/results/diagnostics/dispatch_cost.py``).
         q_target: out (8): the joint target; hand_target: out (3): the hand's target [m].
 
