@@ -69,11 +69,11 @@ READ_FAILED = -1
 @njit(cache=True)
 def _read_action_target(  # pragma: no cover - compiled
     data: Any,
-    measured: np.ndarray,
     action: np.ndarray,
     scale: bool,
     limit: float,
     gripper_blocked: bool,
+    measured: np.ndarray,
     previous: np.ndarray,
     obj: tuple[Any, ...],
     known: bool,
@@ -87,10 +87,10 @@ def _read_action_target(  # pragma: no cover - compiled
 ) -> tuple[
     int, bool, bool, bool, float, bool, int, bool, np.ndarray, np.ndarray, np.ndarray, float
 ]:
-    """:func:`~anthro_stack.control.action_target.action_target` on the joints read into
-    ``measured`` by the target's compiled read (``data``: what :meth:`Target.stream` returns;
-    the numbers :meth:`Target.read_state` gives there), in the same call; :data:`READ_FAILED`
-    (nothing else done) where the read did not answer."""
+    """:func:`~anthro_stack.control.action_target.action_target` (its arguments after
+    ``data``) on the joints read into ``measured`` by the target's compiled read (``data``:
+    what :meth:`Target.stream` returns; the numbers :meth:`Target.read_state` gives there), in
+    the same call; :data:`READ_FAILED` (nothing else done) where the read did not answer."""
     velocity = np.empty(measured.size)
     if not stream_read(data, measured, velocity):
         return not_made(READ_FAILED, model, False, False, 0.0)
@@ -283,7 +283,7 @@ class CommandLayer:
         if data is not None and not _read_action_target.overloads:
             # compile (or load) the read and the action's call for this target's stream now,
             # not on the first action (typed from the arguments; nothing is run)
-            args = (data, np.empty(len(JOINTS)), *self._action_args(np.zeros(4), None))
+            args = (data, *self._action_args(np.zeros(4), np.empty(len(JOINTS)), None))
             _read_action_target.compile(tuple(typeof(x) for x in args))
 
     def _continue_from_written(self) -> None:
@@ -306,14 +306,11 @@ class CommandLayer:
             self.trajectory.stop()
             self.joint_target = self.written.position.copy()
             return StepReport(status=Status.HOLD_STALE_COMMAND, refused=True)
+        measured = None
         if self._action_model is not None:
-            # where the target streams, the joints are read in the same compiled call
-            data = self.target.stream()
-            report, measured = self._act_compiled(a, obj, data)
+            report, measured = self._act_compiled(a, obj)
             if report is not None:
                 return report
-        else:
-            measured = None
         if measured is None:
             # (writable float64 copies whatever the caller and the target pass: the compiled
             # call's one type, loaded when the layer is built)
@@ -346,38 +343,43 @@ class CommandLayer:
             clipped, clamped, clearance_clamped,
         )  # fmt: skip
 
-    def _action_args(self, a: np.ndarray, obj: ObjectBox | None) -> tuple[Any, ...]:
-        """:func:`action_target`'s arguments but the measured joints, for action ``a``."""
+    def _action_args(
+        self, a: np.ndarray, measured: np.ndarray, obj: ObjectBox | None
+    ) -> tuple[Any, ...]:
+        """:func:`action_target`'s arguments for action ``a`` at joints ``measured`` (the out
+        arrays for the joint and hand targets last)."""
         clearance = self.clearance
         assert clearance is not None and self._action_model is not None
         known, last = clearance.previous_args(self._keepout)
         planner, state, plans = self.trajectory.scratch_plans()
         return (
-            a, self.action_mode == "scale", self.clip_limit, self.gripper_blocked,
+            a, self.action_mode == "scale", self.clip_limit, self.gripper_blocked, measured,
             self.joint_target, clearance.object_args(obj), known, last, planner, state, plans,
             self._action_model, np.empty(N_ARM + 1), np.empty(3),
         )  # fmt: skip
 
     def _act_compiled(
-        self, a: np.ndarray, obj: ObjectBox | None, data: Any
+        self, a: np.ndarray, obj: ObjectBox | None
     ) -> tuple[StepReport | None, np.ndarray | None]:
         """:meth:`act`'s steps in one compiled call (:mod:`anthro_stack.control.action_target`),
-        the joints read in it where the target streams (``data``: :meth:`Target.stream`), else
-        by :meth:`Target.read_state` first. Returns (the report, the joints it read): no report
+        the joints read in it where the target streams (:meth:`Target.stream`), else by
+        :meth:`Target.read_state` first. Returns (the report, the joints it read): no report
         where the IK's input is invalid (the step-by-step path raises its error), and no
         joints either where the compiled read did not answer."""
         clearance = self.clearance
         assert clearance is not None
-        rest = self._action_args(a, obj)
-        q_target, hand_target = rest[-2:]
+        data = self.target.stream()
         if data is not None:
-            measured = np.empty(len(JOINTS))
-            result = _read_action_target(data, measured, *rest)
+            measured = np.empty(len(JOINTS))  # (read into by the call)
+            args = self._action_args(a, measured, obj)
+            result = _read_action_target(data, *args)
             if result[0] == READ_FAILED:
                 return None, None
         else:
             measured = np.array(self.target.read_state().position, dtype=np.float64)
-            result = action_target(*rest[:4], measured, *rest[4:])  # type: ignore[call-arg]
+            args = self._action_args(a, measured, obj)
+            result = action_target(*args)
+        q_target, hand_target = args[-2:]
         (made, clipped, clamped, converged, error, clearance_clamped, kept, kept_off, box, above,
          boxes_above, grip_target) = result  # fmt: skip
         if made != MADE:

@@ -151,7 +151,7 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         self._object: ObjectBox | None = None
         #: :meth:`_reader`'s bundle and what it was built for (the stream data, the cube)
         self._reader_bundle: Bundle | None = None
-        self._reader_key: tuple[Any, int] | None = None
+        self._reader_for: tuple[Any, int] | None = None
         steps = self.config.rates.physics / self.config.rates.control
         if abs(steps - round(steps)) > 1e-9:
             raise ValueError("rates.physics must be an integer multiple of rates.control")
@@ -309,14 +309,10 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         cube = self.scene.cube_reader()
         if data is None or cube is None:
             return None
-        key = (data, cube[1])
-        if (
-            self._reader_key is None
-            or key[0] is not self._reader_key[0]
-            or key[1] != self._reader_key[1]
-        ):
+        built = self._reader_for
+        if built is None or built[0] is not data or built[1] != cube[1]:
             self._reader_bundle = Bundle((data, *cube, *self.kin.chain.arrays))
-            self._reader_key = key
+            self._reader_for = (data, cube[1])
         return self._reader_bundle
 
     def _observation(self) -> dict[str, np.ndarray]:
