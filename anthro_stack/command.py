@@ -280,11 +280,13 @@ class CommandLayer:
         self.trajectory.reset(self.written.position)
         self.joint_target = self.written.position.copy()
         data = self.target.stream() if self._action_model is not None else None
-        if data is not None and not _read_action_target.overloads:
-            # compile (or load) the read and the action's call for this target's stream now,
-            # not on the first action (typed from the arguments; nothing is run)
-            args = (data, *self._action_args(np.zeros(4), np.empty(len(JOINTS)), None))
-            _read_action_target.compile(tuple(typeof(x) for x in args))
+        if data is not None:
+            stream_type = typeof(data)  # (a Bundle's: its own attribute, no typing)
+            if not any(sig[0] == stream_type for sig in _read_action_target.overloads):
+                # compile (or load) the read and the action's call for this target's stream
+                # now, not on the first action (typed from the arguments; nothing is run)
+                args = (data, *self._action_args(np.zeros(4), np.empty(len(JOINTS)), None))
+                _read_action_target.compile(tuple(typeof(x) for x in args))
 
     def _continue_from_written(self) -> None:
         w = self.written

@@ -229,7 +229,7 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
                 self.object_sensor = ObjectSensor(
                     camera, self._true_cube, self._prng, self.target.dt
                 )
-                self.target.after_tick.append(self.object_sensor.record)
+                self.target.after_tick.append(self.object_sensor)
         elif not self.target.actuation.nominal:
             self.target.configure(Actuation(), self._prng)
         self.layer = CommandLayer(

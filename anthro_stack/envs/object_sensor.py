@@ -13,10 +13,13 @@ Units: m, rad, m/s, rad/s, s.
 from __future__ import annotations
 
 import collections
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+
+from anthro_stack.targets.base import TICK_TOLERANCE
 
 #: (position, roll-pitch-yaw, linear velocity, angular velocity)
 CubeState = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
@@ -83,24 +86,36 @@ class ObjectSensor:
         return pos, rpy, lin, ang
 
     def record(self, t: float) -> None:
-        """Called after every control tick at time ``t`` [s]: takes a frame when one is due."""
-        if self.exact or (self.period and t + 1e-9 < self.next_frame and self.frames):
+        """Called after every control tick at time ``t`` [s]: takes a frame when one is due
+        (:meth:`next_due`)."""
+        if self.exact or (self.period and t + TICK_TOLERANCE < self.next_frame and self.frames):
             return  # no frame due (most ticks)
         self.frames.append((t, self._frame()))
         if self.period:
-            while self.next_frame <= t + 1e-9:
+            while self.next_frame <= t + TICK_TOLERANCE:
                 self.next_frame += self.period
         # frames older than the newest deliverable one are never needed again (the frames
         # only grow here, so pruning here alone keeps the deque short)
-        while len(self.frames) > 2 and self.frames[1][0] <= t - self.model.delay + 1e-9:
+        while len(self.frames) > 2 and self.frames[1][0] <= t - self.model.delay + TICK_TOLERANCE:
             self.frames.popleft()
+
+    __call__ = record  # (a target's after-tick hook, anthro_stack.targets.pybullet.TickHook)
+
+    def next_due(self) -> float:
+        """The earliest time [s] at which :meth:`record` takes a frame: a call at ``t`` with
+        ``t + TICK_TOLERANCE < next_due()`` does nothing (-inf: every tick's may; inf: none)."""
+        if self.exact:
+            return math.inf
+        if self.period and self.frames:
+            return self.next_frame
+        return -math.inf
 
     def estimate(self, t: float) -> CubeState:
         """The cube state the policy has at time ``t``: the newest frame at least ``delay``
         old (the first frame before any is that old)."""
         if self.exact:
             return self.read()
-        ready = [f for f in self.frames if f[0] <= t - self.model.delay + 1e-9]
+        ready = [f for f in self.frames if f[0] <= t - self.model.delay + TICK_TOLERANCE]
         taken, (pos, rpy, lin, ang) = ready[-1] if ready else self.frames[0]
         if self.period:
             # no velocity from a camera: the difference of the last two delivered frames

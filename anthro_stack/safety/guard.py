@@ -306,32 +306,40 @@ class SafetyGuard:
         )
 
     def stream(self, wishes: np.ndarray) -> StreamedTicks:
-        """Ticks towards the rows of ``wishes`` (k x n) in one compiled call, on the target's
+        """Ticks towards the rows of ``wishes`` (k x n) in compiled calls, on the target's
         compiled I/O (:meth:`Target.stream <anthro_stack.targets.base.Target.stream>`), for as
         long as each is plain (:func:`~anthro_stack.safety.limits.stream_kernel`): the same
-        checks, limiter and writes as :meth:`tick` without its Python per tick. It stops at the
-        first tick that is not plain and leaves it to :meth:`tick`; 0 ticks where the target
-        offers no stream (:meth:`can_stream`)."""
+        checks, limiter and writes as :meth:`tick` without its Python per tick. Where a call
+        stops for the target's own work after a tick (:meth:`Target.after_stream`, done between
+        the calls) the next goes on; it stops at the first tick that is not plain and leaves it
+        to :meth:`tick`. 0 ticks where the target offers no stream (:meth:`can_stream`)."""
         data = self.target.stream() if self.can_stream() else None
         if data is None:
             return StreamedTicks(0, Status.OK, None)
-        ticks, q, v, a, written_at, failed = stream_kernel(
-            data, self.q, self.v, self.a,
-            np.ascontiguousarray(wishes, dtype=np.float64), self.last_feed,
-            self.config.command_timeout, self.plausible_lower, self.plausible_upper,
-            self.max_tracking_error, self.limits.packed, FRACTIONS, self.dt,
-            self.config.tolerance,
-        )  # fmt: skip
-        if not ticks:
-            return StreamedTicks(0, Status.OK, None)
-        self.q, self.v, self.a = q, v, a
-        self.counters.ticks += ticks
-        self.counters.streamed_ticks += ticks
-        command = JointCommand(q, v, a, written_at)
-        if failed:
-            self._latch("write failed: the physics server did not complete the tick")
-            return StreamedTicks(ticks, Status.FAULT_FEEDBACK, command)
-        return StreamedTicks(ticks, Status.OK, command)
+        wishes = np.ascontiguousarray(wishes, dtype=np.float64)
+        done = 0
+        command: JointCommand | None = None
+        while True:  # (once at least: no wishes load the kernel for this target, start())
+            ticks, q, v, a, written_at, failed = stream_kernel(
+                data, self.q, self.v, self.a, wishes[done:], self.last_feed,
+                self.config.command_timeout, self.plausible_lower, self.plausible_upper,
+                self.max_tracking_error, self.limits.packed, FRACTIONS, self.dt,
+                self.config.tolerance,
+            )  # fmt: skip
+            if not ticks:
+                break
+            self.target.after_stream()
+            done += ticks
+            self.q, self.v, self.a = q, v, a
+            self.counters.ticks += ticks
+            self.counters.streamed_ticks += ticks
+            command = JointCommand(q, v, a, written_at)
+            if failed:
+                self._latch("write failed: the physics server did not complete the tick")
+                return StreamedTicks(done, Status.FAULT_FEEDBACK, command)
+            if done == len(wishes):
+                break
+        return StreamedTicks(done, Status.OK, command)
 
     # --- helpers ----------------------------------------------------------------------------
     def _read_feedback(self, now: float) -> tuple[str | None, np.ndarray, np.ndarray]:

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 from numba import njit
 
-from anthro_stack.targets.base import stream_now, stream_read, stream_write
+from anthro_stack.targets.base import stream_now, stream_read, stream_ready, stream_write
 
 #: Candidate jerks per joint, as fractions of J (symmetric, includes 0 and +-1).
 FRACTIONS = np.linspace(-1.0, 1.0, 41)
@@ -402,12 +402,12 @@ def stream_kernel(  # pragma: no cover - compiled
     tol: float,
 ) -> tuple[int, np.ndarray, np.ndarray, np.ndarray, float, bool]:
     """The guard's rate-limited ticks towards the rows of ``wishes`` in one compiled call, on
-    a target's compiled I/O (:func:`~anthro_stack.targets.base.stream_read`, ``stream_write``
-    and ``stream_now`` on ``data``, what ``Target.stream`` returned), for as long as every
-    tick is *plain*: the watchdog fed, the feedback read and judged :data:`FEEDBACK_OK`, the
-    wish taken exactly by :func:`guard_kernel`. The first tick that is not is left unwritten,
-    for the guard's own tick to take, which judges it the same way (nothing physical happened
-    in between).
+    a target's compiled I/O (:func:`~anthro_stack.targets.base.stream_read`, ``stream_write``,
+    ``stream_now`` and ``stream_ready`` on ``data``, what ``Target.stream`` returned), for as
+    long as every tick is *plain*: the watchdog fed, the target ready for it, the feedback read
+    and judged :data:`FEEDBACK_OK`, the wish taken exactly by :func:`guard_kernel`. The first
+    tick that is not is left unwritten, for the guard's own tick to take, which judges it the
+    same way (nothing physical happened in between).
 
     Returns:
         (ticks, q, v, a, time, failed): the ticks written, the stream state after them, the
@@ -420,7 +420,11 @@ def stream_kernel(  # pragma: no cover - compiled
     written_at = stream_now(data)
     for k in range(wishes.shape[0]):
         t = stream_now(data)
-        if t - last_feed > command_timeout or not stream_read(data, measured_q, measured_v):
+        if (
+            t - last_feed > command_timeout
+            or not stream_ready(data)
+            or not stream_read(data, measured_q, measured_v)
+        ):
             break
         q1, v1, a1, modified, verdict, _, refused = guard_kernel(
             q, v, a, measured_q, measured_v, True, plausible_lower, plausible_upper,

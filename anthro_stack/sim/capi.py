@@ -38,6 +38,7 @@ PLUGIN_SUFFIX = "_anthroCapi"
 # checks its reply's type and reports a failure on another one; :func:`attach` refuses a
 # client whose sync reply is not of its type, and the scene one whose joint read differs from
 # the Python module's (``Scene._check_capi``).
+CMD_CLIENT_COMMAND_COMPLETED = 2
 CMD_ACTUAL_STATE_UPDATE_COMPLETED = 21
 CMD_DESIRED_STATE_RECEIVED_COMPLETED = 25
 CMD_STEP_FORWARD_SIMULATION_COMPLETED = 26
@@ -71,6 +72,8 @@ _set_kp = _external("b3JointControlSetKp", i32(u64, i32, f64))
 _set_velocity = _external("b3JointControlSetDesiredVelocity", i32(u64, i32, f64))
 _set_kd = _external("b3JointControlSetKd", i32(u64, i32, f64))
 _set_force = _external("b3JointControlSetMaximumForce", i32(u64, i32, f64))
+_physics_command = _external("b3InitPhysicsParamCommand", u64(u64))
+_set_time_step = _external("b3PhysicsParamSetTimeStep", i32(u64, f64))
 del u64, i32, f64
 
 
@@ -228,3 +231,12 @@ def step_simulation(handle: np.uint64) -> bool:  # pragma: no cover - compiled
     """One physics step (``stepSimulation``); False if the server did not complete it."""
     status = _submit(handle, _step_command(handle))
     return bool(_status_type(status) == CMD_STEP_FORWARD_SIMULATION_COMPLETED)
+
+
+@njit(cache=True)
+def set_time_step(handle: np.uint64, time_step: float) -> bool:  # pragma: no cover - compiled
+    """``setTimeStep(time_step)`` [s]: the length of the following physics steps; False if the
+    server did not take it."""
+    command = _physics_command(handle)
+    _set_time_step(command, time_step)
+    return bool(_status_type(_submit(handle, command)) == CMD_CLIENT_COMMAND_COMPLETED)

@@ -540,6 +540,11 @@ class Scene:
         :func:`hand_screw`, for this path and the compiled one.)"""
         return hand_screw(self._screw, self._screw_constants, command, dt)
 
+    def load_tick_kernels(self) -> None:
+        """Compile (or load) the kernel that :meth:`set_position_targets` calls
+        (:func:`hand_screw`) now, not on the first tick (run on a copy of the screw's state)."""
+        hand_screw(self._screw.copy(), self._screw_constants, 0.0, self.config.time_step)
+
     def engage_position_motors(self, q: np.ndarray) -> None:
         """Switch the 8 joints to position motors holding ``q``, each capped at its URDF
         velocity limit and :attr:`motor_force`, as a real drive is.

@@ -27,6 +27,10 @@ from typing import Any
 
 from anthro_stack.types import JointCommand, JointState
 
+#: times on the control tick's grid compare within this [s]: an after-tick hook due at ``t``
+#: acts at a tick that ends within it (a camera's frames, ``envs/object_sensor.py``)
+TICK_TOLERANCE = 1e-9
+
 
 class TargetError(RuntimeError):
     """A target could not do what was asked (enable, disable, send)."""
@@ -35,7 +39,7 @@ class TargetError(RuntimeError):
 # The compiled per-tick I/O of a target, for the guard's compiled stream of plain ticks
 # (:meth:`anthro_stack.safety.guard.SafetyGuard.stream`; the command layer's joint read for an
 # action and the env's observation read through ``stream_read`` too). A target that offers
-# one returns its data from :meth:`Target.stream`, and implements these three functions for
+# one returns its data from :meth:`Target.stream`, and implements these four functions for
 # that data's type with numba's ``overload`` (so the guard's loop compiles, and caches,
 # against the target's code without importing it). Each does what the target's method of the
 # same role does, bit for bit. The stream stands for a state the Python path would read fresh,
@@ -55,6 +59,13 @@ def stream_write(data: Any, q: Any, qd: Any) -> bool:
 
 def stream_now(data: Any) -> float:
     """:meth:`Target.now`."""
+    raise NotImplementedError("compiled only: a target implements it with numba's overload")
+
+
+def stream_ready(data: Any) -> bool:
+    """Whether the next tick can go through the compiled I/O: False where the target's Python
+    path has work first (:meth:`Target.after_stream` for the last tick, or state the compiled
+    code cannot make, such as a new block of random draws); the guard's own tick takes it."""
     raise NotImplementedError("compiled only: a target implements it with numba's overload")
 
 
@@ -95,6 +106,11 @@ class Target(abc.ABC):
         every policy period: a :class:`~anthro_stack.bundle.Bundle` dispatches in ~1 µs
         whatever it holds."""
         return None
+
+    def after_stream(self) -> None:  # noqa: B027  (nothing to do for most targets)
+        """Called by the guard after a compiled stream of one or more ticks: what the target's
+        :meth:`write` does after a tick beyond the compiled I/O, for the stream's last tick
+        (:func:`stream_ready` stops a stream at the first tick that needs it)."""
 
     def reset(self) -> None:  # noqa: B027  (a no-op is the right default for real hardware)
         """Prepare for a new episode (a simulated target whose world was rebuilt restarts

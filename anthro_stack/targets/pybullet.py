@@ -14,8 +14,9 @@ quantized. The nominal :class:`Actuation` is the exact path above, bit for bit.
 from __future__ import annotations
 
 import collections
+import math
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import NamedTuple, Protocol
 
 import numpy as np
 from numba import njit, types
@@ -23,7 +24,7 @@ from numba.extending import overload
 
 from anthro_stack.bundle import Bundle, BundleType
 from anthro_stack.control.dynamics import InverseDynamics
-from anthro_stack.sim import Scene
+from anthro_stack.sim import Scene, capi
 from anthro_stack.sim.motors import MitMotors
 from anthro_stack.sim.scene import (
     POSITION_GAIN,
@@ -34,7 +35,7 @@ from anthro_stack.sim.scene import (
     stream_step,
 )
 from anthro_stack.targets import base
-from anthro_stack.targets.base import Target, TargetError
+from anthro_stack.targets.base import TICK_TOLERANCE, Target, TargetError
 from anthro_stack.types import JointCommand, JointState
 
 
@@ -103,23 +104,28 @@ class Actuation:
         )
 
 
-#: standard-normal draws made at once for the encoder noise (one draw per read is the cost)
+#: standard-normal draws made at once for the encoder noise and for the tick jitter (one
+#: draw per read or tick is the cost)
 NOISE_BLOCK = 256
 
 
 @njit(cache=True)
-def _sense_state(  # pragma: no cover - compiled
-    q: np.ndarray, v: np.ndarray, noise: np.ndarray, sense: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
-    """Positions and velocities as the encoders report them: ``x + noise * std`` rounded onto
-    ``origin + k * step`` (step 0: not rounded). ``noise``: (2, n) standard normals;
-    ``sense``: (2, 3, n), per quantity (positions, velocities) the rows std, step, origin (one
-    array, not six: each argument of a compiled call costs its dispatch)."""
-    qo = np.empty_like(q)
-    vo = np.empty_like(v)
+def _sense_into(  # pragma: no cover - compiled
+    q: np.ndarray,
+    v: np.ndarray,
+    noise: np.ndarray,
+    sense: np.ndarray,
+    q_out: np.ndarray,
+    v_out: np.ndarray,
+) -> None:
+    """Positions and velocities as the encoders report them, into ``q_out``, ``v_out`` (which
+    may be ``q``, ``v``): ``x + noise * std`` rounded onto ``origin + k * step`` (step 0: not
+    rounded). ``noise``: (2, n) standard normals; ``sense``: (2, 3, n), per quantity
+    (positions, velocities) the rows std, step, origin (one array, not six: each argument of a
+    compiled call costs its dispatch)."""
     for k in range(2):
         x = q if k == 0 else v
-        out = qo if k == 0 else vo
+        out = q_out if k == 0 else v_out
         for i in range(x.shape[0]):
             y = x[i] + noise[k, i] * sense[k, 0, i]
             step = sense[k, 1, i]
@@ -127,6 +133,16 @@ def _sense_state(  # pragma: no cover - compiled
                 origin = sense[k, 2, i]
                 y = origin + np.round((y - origin) / step) * step
             out[i] = y
+
+
+@njit(cache=True)
+def _sense_state(  # pragma: no cover - compiled
+    q: np.ndarray, v: np.ndarray, noise: np.ndarray, sense: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_sense_into` new arrays."""
+    qo = np.empty_like(q)
+    vo = np.empty_like(v)
+    _sense_into(q, v, noise, sense, qo, vo)
     return qo, vo
 
 
@@ -136,47 +152,171 @@ class _StreamData(NamedTuple):
     steps: int  # physics steps per control tick
 
 
-def _is_stream_data(data: types.Type) -> bool:
-    """Whether ``data`` is the type of what :meth:`PyBulletTarget.stream` returns: a
-    :class:`~anthro_stack.bundle.Bundle` of a :class:`_StreamData` (one argument to dispatch:
-    the ``NamedTuple`` itself costs 3.3 µs a call,
-    ``docs/results/diagnostics/dispatch_cost.py``)."""
+class _PerturbedStreamData(NamedTuple):
+    """The stream of a perturbed episode on the position motors: the target's own arrays, which
+    its Python path reads and writes too (so a tick may go either way)."""
+
+    scene: PositionStream
+    clock: np.ndarray
+    steps: int
+    exact: bool  # the encoders read the state as it is
+    sense: np.ndarray  # (2, 3, n): _sense_into's
+    noise: np.ndarray  # (NOISE_BLOCK, 2, n): the block of encoder noise
+    jitter: np.ndarray  # (NOISE_BLOCK,): the block of tick-jitter draws
+    draws: np.ndarray  # int64 (2): noise rows used, jitter draws left
+    jitter_std: float  # [s]
+    latency: int  # [ticks]
+    queue: np.ndarray  # (latency + 1, 3, n): the commands in flight (position, velocity, acc.)
+    queue_at: np.ndarray  # int64 (2): the oldest's row, how many
+    time_step: np.ndarray  # (1,): the physics step the scene runs at now [s]
+    due: np.ndarray  # (1,): the earliest time an after-tick hook acts [s]
+
+
+def _data_class(data: types.Type) -> type | None:
+    """The tuple class a :class:`~anthro_stack.bundle.Bundle` type holds (one argument to
+    dispatch: a ``NamedTuple`` itself costs 3.3 µs a call,
+    ``docs/results/diagnostics/dispatch_cost.py``), or None."""
     if not isinstance(data, BundleType):
-        return False
-    return getattr(data.field_dict["values"], "instance_class", None) is _StreamData
+        return None
+    return getattr(data.field_dict["values"], "instance_class", None)
+
+
+def _is_stream_data(data: types.Type) -> bool:
+    """Whether ``data`` is the type of what :meth:`PyBulletTarget.stream` returns on the
+    nominal path: a :class:`~anthro_stack.bundle.Bundle` of a :class:`_StreamData`."""
+    return _data_class(data) is _StreamData
+
+
+def _is_perturbed_data(data: types.Type) -> bool:
+    """... on a perturbed episode's: a Bundle of a :class:`_PerturbedStreamData`."""
+    return _data_class(data) is _PerturbedStreamData
+
+
+@njit(cache=True)
+def _jittered(d: _PerturbedStreamData) -> float:  # pragma: no cover - compiled
+    """The next tick's duration [s] (its draw taken): :meth:`PyBulletTarget._write_perturbed`'s."""
+    dt = d.clock[1]
+    if d.jitter_std > 0:
+        d.draws[1] -= 1
+        jitter = d.jitter[d.draws[1]] * d.jitter_std / dt
+        dt = d.clock[1] * (1.0 + min(max(jitter, -0.5), 0.5))
+    return dt
 
 
 @overload(base.stream_read)
 def _stream_read(data, q, qd):
     if _is_stream_data(data):
         return lambda data, q, qd: stream_read(data.values.scene, q, qd)
-    return None
+    if not _is_perturbed_data(data):
+        return None
+
+    def read(data, q, qd):
+        # PyBulletTarget.read_state: the joints, then the encoders' noise and grid
+        d = data.values
+        if not d.exact and d.draws[0] == d.noise.shape[0]:
+            return False  # (a new block of noise: the Python read draws it)
+        if not stream_read(d.scene, q, qd):
+            return False
+        if not d.exact:
+            _sense_into(q, qd, d.noise[d.draws[0]], d.sense, q, qd)
+            d.draws[0] += 1
+        return True
+
+    return read
 
 
 @overload(base.stream_write)
 def _stream_write(data, q, qd):
-    if not _is_stream_data(data):
+    if _is_stream_data(data):
+
+        def write(data, q, qd):
+            # PyBulletTarget.write on the nominal path: the targets, the physics steps, the clock
+            d = data.values
+            if not stream_drive(d.scene, q, qd, d.clock[1]):
+                return False
+            for _ in range(d.steps):
+                if not stream_step(d.scene):
+                    return False
+            d.clock[0] += d.clock[1]
+            return True
+
+        return write
+    if not _is_perturbed_data(data):
         return None
 
-    def write(data, q, qd):
-        # PyBulletTarget.write on the nominal path: the targets, the physics steps, the clock
+    def write_perturbed(data, q, qd):
+        # PyBulletTarget._write_perturbed on the position motors: the command of latency ticks
+        # ago, the tick's jittered duration, its physics steps, the clock
         d = data.values
-        if not stream_drive(d.scene, q, qd, d.clock[1]):
+        position, velocity = q, qd
+        if d.latency > 0:
+            rows = d.latency + 1
+            first, count = d.queue_at[0], d.queue_at[1]
+            slot = (first + count) % rows
+            for i in range(q.size):
+                d.queue[slot, 0, i] = q[i]
+                d.queue[slot, 1, i] = qd[i]
+                d.queue[slot, 2, i] = 0.0  # (the stream has none: position motors read none)
+            count += 1
+            position, velocity = d.queue[first, 0], d.queue[first, 1]
+            if count > d.latency:
+                first, count = (first + 1) % rows, count - 1
+            d.queue_at[0], d.queue_at[1] = first, count
+        dt = _jittered(d)
+        if not stream_drive(d.scene, position, velocity, dt):
             return False
+        step = dt / d.steps
+        if step != d.time_step[0]:
+            if not capi.set_time_step(d.scene.handle, step):
+                return False
+            d.time_step[0] = step
         for _ in range(d.steps):
             if not stream_step(d.scene):
                 return False
-        d.clock[0] += d.clock[1]
+        d.clock[0] += dt
         return True
 
-    return write
+    return write_perturbed
 
 
 @overload(base.stream_now)
 def _stream_now(data):
-    if _is_stream_data(data):
+    if _is_stream_data(data) or _is_perturbed_data(data):
         return lambda data: data.values.clock[0]
     return None
+
+
+@overload(base.stream_ready)
+def _stream_ready(data):
+    if _is_stream_data(data):
+        return lambda data: True
+    if not _is_perturbed_data(data):
+        return None
+
+    def ready(data):
+        # not where the next read or tick needs a new block of draws, nor after a tick at
+        # which an after-tick hook acts (PyBulletTarget.after_stream runs it)
+        d = data.values
+        if not d.exact and d.draws[0] == d.noise.shape[0]:
+            return False
+        if d.jitter_std > 0 and d.draws[1] == 0:
+            return False
+        return d.clock[0] + TICK_TOLERANCE < d.due[0]
+
+    return ready
+
+
+class TickHook(Protocol):
+    """An after-tick hook (:attr:`PyBulletTarget.after_tick`) that says when it acts, so the
+    compiled stream can run the ticks in between (a plain callable makes every tick a Python
+    one)."""
+
+    def __call__(self, t: float) -> None:
+        """After the tick that ends at ``t`` [s]."""
+
+    def next_due(self) -> float:
+        """The earliest ``t`` [s] at which a call does anything: a call at ``t`` with
+        ``t + TICK_TOLERANCE < next_due()`` does nothing (-inf: every call may act)."""
 
 
 class PyBulletTarget(Target):
@@ -210,19 +350,30 @@ class PyBulletTarget(Target):
         self.enabled = False
         #: if a list, every written command is appended (for plots of the written stream)
         self.log: list[JointCommand] | None = None
-        #: called with the target's time after every control tick (e.g. a camera model)
+        #: called with the target's time after every control tick (e.g. a camera model); a
+        #: :class:`TickHook` leaves the ticks it does not act at to the compiled stream
         self.after_tick: list[collections.abc.Callable[[float], None]] = []
         self.actuation = Actuation()
         self._nominal = self._exact = True
-        #: (2, 3, n): per quantity (positions, velocities) the encoders' std, step, origin
-        self._sense = np.zeros((2, 3, 0))
-        self._noise = np.zeros((0, 2, 8))
-        self._noise_i = 0
-        self._jitter: list[float] = []
-        #: the physics step the scene runs at now [s] (a jittered tick changes it)
-        self._time_step = scene.config.time_step
+        n = len(scene.indices)
+        # The perturbation's state, one set of arrays for the Python ticks and the compiled
+        # stream (_PerturbedStreamData): the encoders' std, step, origin per quantity (2, 3, n),
+        # the blocks of noise and jitter draws and how far each is used, the commands in
+        # flight (a ring of latency + 1 rows: position, velocity, acceleration) and where its
+        # oldest is, the physics step the scene runs at now [s] (a jittered tick changes it)
+        # and the earliest time an after-tick hook acts [s].
+        self._sense = np.zeros((2, 3, n))
+        self._noise = np.zeros((NOISE_BLOCK, 2, n))
+        self._jitter = np.zeros(NOISE_BLOCK)
+        self._draws = np.array([NOISE_BLOCK, 0], dtype=np.int64)
+        self._queue = np.zeros((1, 3, n))
+        self._queue_at = np.zeros(2, dtype=np.int64)
+        self._time_step = np.array([scene.config.time_step])
+        self._due = np.array([math.inf])
+        self._perturbed: Bundle | None = None
+        self._perturbed_for: tuple[int, int] | None = None
+        self._configured = 0
         self._rng = np.random.default_rng(0)
-        self._queue: collections.deque[JointCommand] = collections.deque()
         self._kp = self._kd = np.zeros(0)
         self._dynamics: InverseDynamics | None = None
         self._mit: MitMotors | None = None
@@ -242,7 +393,7 @@ class PyBulletTarget(Target):
         """After the scene was rebuilt (a new episode): the arm starts limp, the clock at 0."""
         self.enabled = False
         self.t = 0.0
-        self._queue.clear()
+        self._queue_at[:] = 0
         self._nominal_time_step()
 
     def configure(self, actuation: Actuation, rng: np.random.Generator) -> None:
@@ -268,9 +419,12 @@ class PyBulletTarget(Target):
         ])  # fmt: skip
         if not self._exact:  # compile (or load) the sensing kernel now, not on the first read
             _sense_state(np.zeros(n), np.zeros(n), np.zeros((2, n)), self._sense)
-        self._noise = np.zeros((0, 2, n))
-        self._noise_i = 0
-        self._jitter = []
+        if not self._nominal:  # (and what a Python tick calls: a perturbed episode has some)
+            self.scene.load_tick_kernels()
+        self._draws[:] = (NOISE_BLOCK, 0)  # (both blocks drawn anew when first needed)
+        self._queue = np.zeros((actuation.latency_ticks + 1, 3, n))
+        self._queue_at[:] = 0
+        self._configured += 1
         self._mit = None
         self.gains_capped = ()
         if actuation.motor == "mit_pd":
@@ -291,20 +445,59 @@ class PyBulletTarget(Target):
 
     def stream(self) -> Bundle | None:
         """The compiled per-tick I/O (:func:`anthro_stack.targets.base.stream_read` & co.)
-        on the nominal path (exact sensing, the position motors,
-        no latency or jitter), while enabled with no :attr:`log` and no :attr:`after_tick`
-        hooks; None otherwise or where the scene has no C-API client (``Scene.capi``)."""
-        if not (self.enabled and self._nominal and self.log is None and not self.after_tick):
+        while enabled with no :attr:`log`, where the scene has a C-API client (``Scene.capi``):
+        on the nominal path with no :attr:`after_tick` hooks, and on a perturbed episode's
+        with the position motors (latency, jitter, the encoders' noise and grid), its hooks all
+        :class:`TickHook` s (the stream stops after a tick at which one acts:
+        :meth:`after_stream`); None otherwise (the MIT law's torque loop runs in Python)."""
+        if not (self.enabled and self.log is None) or self.scene.capi is None:
             return None
-        if self.scene.capi is None:  # none here, or the scene was closed
+        if self._nominal and not self.after_tick:
+            if self._stream is None or self._stream_build != self.scene.builds:
+                scene = self.scene.position_stream(self.position_gain, self.velocity_gain)
+                if scene is None:
+                    return None
+                self._stream = Bundle(_StreamData(scene, self._clock, self.steps))
+                self._stream_build = self.scene.builds
+            return self._stream
+        if self.actuation.motor != "position":
             return None
-        if self._stream is None or self._stream_build != self.scene.builds:
+        if not self._hooks_due():
+            return None
+        built = (self.scene.builds, self._configured)
+        if self._perturbed is None or self._perturbed_for != built:
             scene = self.scene.position_stream(self.position_gain, self.velocity_gain)
             if scene is None:
                 return None
-            self._stream = Bundle(_StreamData(scene, self._clock, self.steps))
-            self._stream_build = self.scene.builds
-        return self._stream
+            a = self.actuation
+            self._perturbed = Bundle(_PerturbedStreamData(
+                scene, self._clock, self.steps, self._exact, self._sense, self._noise,
+                self._jitter, self._draws, float(a.tick_jitter_std), int(a.latency_ticks),
+                self._queue, self._queue_at, self._time_step, self._due,
+            ))  # fmt: skip
+            self._perturbed_for = built
+        return self._perturbed
+
+    def after_stream(self) -> None:
+        """The after-tick hooks, where one acts at the last streamed tick (the stream stops
+        there: :func:`~anthro_stack.targets.base.stream_ready`)."""
+        t = self.t
+        if self.after_tick and t + TICK_TOLERANCE >= self._due[0]:
+            for hook in self.after_tick:
+                hook(t)
+            self._hooks_due()
+
+    def _hooks_due(self) -> bool:
+        """The earliest time an after-tick hook acts, for the stream (:attr:`_due`); False
+        where a hook does not say (not a :class:`TickHook`)."""
+        due = math.inf
+        for hook in self.after_tick:
+            next_due = getattr(hook, "next_due", None)
+            if next_due is None:
+                return False
+            due = min(due, next_due())
+        self._due[0] = due
+        return True
 
     def disable(self) -> None:
         if self.enabled:
@@ -315,11 +508,12 @@ class PyBulletTarget(Target):
     def read_state(self) -> JointState:
         q, v = self.scene.joint_states()
         if not self._exact:
-            if self._noise_i == len(self._noise):
-                self._noise = self._rng.standard_normal((NOISE_BLOCK, 2, len(q)))
-                self._noise_i = 0
-            noise = self._noise[self._noise_i]
-            self._noise_i += 1
+            draws = self._draws
+            if draws[0] == NOISE_BLOCK:
+                self._noise[...] = self._rng.standard_normal(self._noise.shape)
+                draws[0] = 0
+            noise = self._noise[draws[0]]
+            draws[0] += 1
             q, v = _sense_state(q, v, noise, self._sense)
         return JointState(q, v, self.t)
 
@@ -346,42 +540,58 @@ class PyBulletTarget(Target):
             hook(self.t)
 
     def _write_perturbed(self, command: JointCommand, act: Actuation) -> None:
+        position, velocity, acceleration = command.position, command.velocity, command.acceleration
         if act.latency_ticks:
-            self._queue.append(command)
-            # the command written latency_ticks ticks ago (the first one until then)
-            late = len(self._queue) > act.latency_ticks
-            command = self._queue.popleft() if late else self._queue[0]
+            position, velocity, acceleration = self._in_flight(command, act.latency_ticks)
         dt = self.dt
         if act.tick_jitter_std > 0:
-            if not self._jitter:  # standard normals drawn a block at a time (per-call cost)
-                self._jitter = self._rng.standard_normal(NOISE_BLOCK).tolist()
-            jitter = self._jitter.pop() * act.tick_jitter_std / dt
+            draws = self._draws
+            if draws[1] == 0:  # standard normals drawn a block at a time (per-call cost)
+                self._jitter[:] = self._rng.standard_normal(NOISE_BLOCK)
+                draws[1] = NOISE_BLOCK
+            draws[1] -= 1
+            jitter = float(self._jitter[draws[1]]) * act.tick_jitter_std / dt
             dt = self.dt * (1.0 + min(max(jitter, -0.5), 0.5))
         if self._mit is not None:
             assert self._dynamics is not None
             # the host's feed-forward: the URDF model's inverse dynamics of the command
-            tau_ff = self._dynamics.torque(command.position, command.velocity, command.acceleration)
-            self._mit.advance(command.position, command.velocity, self._kp, self._kd, tau_ff, dt)
+            tau_ff = self._dynamics.torque(position, velocity, acceleration)
+            self._mit.advance(position, velocity, self._kp, self._kd, tau_ff, dt)
         else:
             self.scene.set_position_targets(
-                command.position,
-                self.position_gain,
-                self.velocity_gain,
-                qd=command.velocity,
-                dt=dt,
+                position, self.position_gain, self.velocity_gain, qd=velocity, dt=dt
             )
             step = dt / self.steps
-            if step != self._time_step:  # one call per jittered tick, none without jitter
+            if step != self._time_step[0]:  # one call per jittered tick, none without jitter
                 self.scene.set_time_step(step)
-                self._time_step = step
+                self._time_step[0] = step
             for _ in range(self.steps):
                 self.scene.step()
         self.t += dt
 
+    def _in_flight(
+        self, command: JointCommand, latency: int
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``command`` joins the commands in flight; returns the position, velocity and
+        acceleration of the one written ``latency`` ticks ago (the first one until then): rows
+        of the ring, valid for this tick."""
+        ring, at = self._queue, self._queue_at
+        first, count = int(at[0]), int(at[1])
+        slot = (first + count) % len(ring)
+        ring[slot, 0] = command.position
+        ring[slot, 1] = command.velocity
+        ring[slot, 2] = command.acceleration
+        late = ring[first]
+        count += 1
+        if count > latency:
+            first, count = (first + 1) % len(ring), count - 1
+        at[:] = (first, count)
+        return late[0], late[1], late[2]
+
     def _nominal_time_step(self) -> None:
-        if self._time_step != self.scene.config.time_step:
+        if self._time_step[0] != self.scene.config.time_step:
             self.scene.set_time_step(self.scene.config.time_step)
-            self._time_step = self.scene.config.time_step
+            self._time_step[0] = self.scene.config.time_step
 
     def now(self) -> float:
         return self.t

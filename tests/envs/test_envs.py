@@ -277,13 +277,30 @@ def test_the_command_layer_keeps_off_the_cube_where_the_observation_puts_it():
     env.close()
 
 
-@pytest.mark.parametrize("env_id", sorted(ENV_IDS.values()))
-def test_a_built_env_compiles_nothing_in_its_control_loop(env_id, compiled_specializations):
+def _perturbed(camera: bool):
+    from anthro_stack.randomization import load_profile
+
+    p = load_profile("realistic").with_factor("motor.model", "position")
+    if not camera:
+        for name in ("object.position_noise_std", "object.orientation_noise_std",
+                     "object.rate", "object.delay"):  # fmt: skip
+            p = p.with_factor(name, 0.0)
+    return p
+
+
+@pytest.mark.parametrize(
+    ("env_id", "camera"),
+    [*((env_id, None) for env_id in sorted(ENV_IDS.values())),
+     ("AnthroPush-v0", True), ("AnthroPush-v0", False)],
+    ids=[*sorted(ENV_IDS.values()), "perturbed", "perturbed-exact-camera"],
+)  # fmt: skip
+def test_a_built_env_compiles_nothing_in_its_control_loop(env_id, camera, compiled_specializations):
     """Every kernel an episode calls is compiled (or loaded from numba's cache) when the env
     and its command layer are built, with the types the loop passes: stepping, resetting and
     stepping again compile nothing (a compilation inside the loop stalls it for seconds the
-    first time on a machine, the motors' timeout is tens of ms)."""
-    env = gym.make(env_id)
+    first time on a machine, the motors' timeout is tens of ms). Nominal and perturbed (the
+    position motors: the compiled stream of another target data), in one process."""
+    env = gym.make(env_id, randomization=None if camera is None else _perturbed(camera))
     env.reset(seed=0)
     env.action_space.seed(0)
     before = compiled_specializations()

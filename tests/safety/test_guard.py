@@ -349,3 +349,36 @@ def test_the_stream_leaves_its_first_unplain_tick_to_the_python_tick(bad, kin):
             c2.ticks, c2.modified_ticks, c2.refused_inputs, c2.stale_command_ticks,
         )  # fmt: skip
         assert c1.streamed_ticks == 7 and c2.streamed_ticks == 0
+
+
+class _FrameHook:
+    """A TickHook that acts once, at the first tick ending at ``due`` or later."""
+
+    def __init__(self, due: float) -> None:
+        self.due, self.calls = due, []
+
+    def __call__(self, t: float) -> None:
+        if t + 1e-9 >= self.due and not self.calls:
+            self.calls.append(t)
+
+    def next_due(self) -> float:
+        return np.inf if self.calls else self.due
+
+
+@pytest.mark.skipif(bool(capi.unavailable()), reason=capi.unavailable())
+def test_a_stream_goes_on_after_the_targets_work_between_ticks():
+    """A perturbed episode's stream with a hook due at its 3rd tick: the compiled call stops
+    after that tick, the target runs the hook (``after_stream``), and the guard's stream goes
+    on: all 7 ticks streamed, the hook called once, at the 3rd tick's end."""
+    from anthro_stack.targets.pybullet import Actuation
+
+    with Scene() as scene:
+        target = PyBulletTarget(scene)
+        target.configure(Actuation(latency_ticks=1), np.random.default_rng(0))
+        hook = _FrameHook(3 * target.dt)
+        target.after_tick.append(hook)
+        guard = SafetyGuard(target, LIM, CFG.guard)
+        guard.start()
+        streamed = guard.stream(np.repeat(guard.q[None], 7, axis=0))
+        assert streamed.ticks == 7 and guard.counters.streamed_ticks == 7
+        assert len(hook.calls) == 1 and hook.calls[0] == pytest.approx(3 * target.dt)

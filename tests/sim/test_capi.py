@@ -15,7 +15,7 @@ from anthro_stack.sim.scene import (
     stream_read,
     stream_step,
 )
-from anthro_stack.targets.pybullet import PyBulletTarget
+from anthro_stack.targets.pybullet import Actuation, PyBulletTarget
 
 needs_capi = pytest.mark.skipif(bool(capi.unavailable()), reason=capi.unavailable())
 
@@ -71,8 +71,21 @@ def test_the_stream_follows_a_rebuilt_world():
         assert second.values.scene.screw is scene._screw  # (a Bundle of the stream data)
 
 
+class _Hook:
+    """A TickHook that acts at ``due`` and after."""
+
+    def __init__(self, due: float) -> None:
+        self.due, self.calls = due, []
+
+    def __call__(self, t: float) -> None:
+        self.calls.append(t)
+
+    def next_due(self) -> float:
+        return self.due
+
+
 @needs_capi
-def test_the_target_offers_the_stream_only_on_its_exact_path():
+def test_the_target_offers_the_stream_where_its_python_path_allows():
     with Scene() as scene:
         target = PyBulletTarget(scene)
         assert target.stream() is None  # disabled
@@ -82,9 +95,39 @@ def test_the_target_offers_the_stream_only_on_its_exact_path():
         assert target.stream() is None  # every write is to be logged
         target.log = None
         target.after_tick.append(lambda t: None)
-        assert target.stream() is None  # a hook runs after every tick
+        assert target.stream() is None  # a hook that does not say when it acts
+        target.after_tick[0] = _Hook(np.inf)
+        assert target.stream() is not None  # one that does (the perturbed episode's stream)
         target.after_tick.clear()
         target.disable()
+        target.configure(Actuation(motor="mit_pd", kp=(1.0,) * 8, kd=(0.1,) * 8,
+                                   max_torque=(1.0,) * 8), np.random.default_rng(0))  # fmt: skip
+        target.enable()
+        assert target.stream() is None  # the MIT law's torque loop runs in Python
+
+
+@needs_capi
+def test_the_compiled_time_step_is_pybullets():
+    """A jittered tick's physics step through the C API: the same server state as through the
+    pybullet module, bit for bit."""
+    with Scene(with_cube=True) as python, Scene(with_cube=True) as compiled:
+        python.capi = None
+        q0 = np.array([*HOME_ARM, 0.02])
+        states = []
+        for scene in (python, compiled):
+            scene.reset_joints(q0)
+            scene.engage_position_motors(q0 + 0.1)
+            for k in range(30):
+                step = scene.config.time_step * (1.0 + 0.01 * np.sin(k))
+                if scene is python:
+                    scene.set_time_step(step)
+                else:
+                    assert capi.set_time_step(np.uint64(scene.capi), step)
+                scene.step()
+            states.append(scene.joint_states())
+            assert scene.client.getPhysicsEngineParameters()["fixedTimeStep"] == step
+        for a, b in zip(states[0], states[1], strict=True):
+            assert np.array_equal(a, b)
 
 
 @needs_capi
