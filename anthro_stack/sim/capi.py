@@ -44,6 +44,7 @@ CMD_DESIRED_STATE_RECEIVED_COMPLETED = 25
 CMD_STEP_FORWARD_SIMULATION_COMPLETED = 26
 CMD_SYNC_BODY_INFO_COMPLETED = 66
 CONTROL_MODE_POSITION_VELOCITY_PD = p.POSITION_CONTROL
+CONTROL_MODE_TORQUE = p.TORQUE_CONTROL
 
 # The C API's functions that the compiled code below calls, by their C signatures (handles and
 # pointers as uint64: one integer register either way). numba links them by name: registering
@@ -72,6 +73,7 @@ _set_kp = _external("b3JointControlSetKp", i32(u64, i32, f64))
 _set_velocity = _external("b3JointControlSetDesiredVelocity", i32(u64, i32, f64))
 _set_kd = _external("b3JointControlSetKd", i32(u64, i32, f64))
 _set_force = _external("b3JointControlSetMaximumForce", i32(u64, i32, f64))
+_set_torque = _external("b3JointControlSetDesiredForceTorque", i32(u64, i32, f64))
 _physics_command = _external("b3InitPhysicsParamCommand", u64(u64))
 _set_time_step = _external("b3PhysicsParamSetTimeStep", i32(u64, f64))
 del u64, i32, f64
@@ -223,6 +225,19 @@ def set_position_targets(  # pragma: no cover - compiled
         _set_velocity(command, u_index[k], velocity[k])
         _set_kd(command, u_index[k], kd[k])
         _set_force(command, u_index[k], force[k])
+    return bool(_status_type(_submit(handle, command)) == CMD_DESIRED_STATE_RECEIVED_COMPLETED)
+
+
+@njit(cache=True)
+def set_torques(  # pragma: no cover - compiled
+    handle: np.uint64, body: int, u_index: np.ndarray, torque: np.ndarray
+) -> bool:
+    """``setJointMotorControlArray(TORQUE_CONTROL, forces=torque)`` on the joints whose
+    velocity indices are the first ``torque.size`` of ``u_index`` (int32) [N m; N], for the
+    next physics step; False if the server did not take them."""
+    command = _control_command(handle, body, CONTROL_MODE_TORQUE)
+    for k in range(torque.size):
+        _set_torque(command, u_index[k], torque[k])
     return bool(_status_type(_submit(handle, command)) == CMD_DESIRED_STATE_RECEIVED_COMPLETED)
 
 

@@ -22,7 +22,15 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from anthro_stack.sim.scene import Scene
+from anthro_stack.sim.scene import (
+    POSITION_GAIN,
+    VELOCITY_GAIN,
+    PositionStream,
+    Scene,
+    stream_read,
+    stream_step,
+    stream_torques,
+)
 
 KD_STABILITY = 0.5
 KP_STABILITY = 0.25
@@ -121,10 +129,17 @@ class MitMotors:
         #: speed at which a motor's driving torque reaches zero [rad/s; m/s for the hand]
         self.no_load_speed = NO_LOAD_SPEED * np.ascontiguousarray(scene.max_velocity, dtype=float)
         self.inertia = np.ascontiguousarray(self.inertia, dtype=np.float64)
+        # the scene's compiled I/O, for the build it was made for (_stream)
+        self._compiled: PositionStream | None = None
+        self._stream_for = -1
         # compile (or load) the torque kernel now: a first call inside a real-time loop stalls it
         zero = np.zeros(len(self.inertia))
         mit_torque(zero, zero, zero, zero, zero, zero, zero, self.max_torque,
                    self.no_load_speed, 0.0, self.inertia, 1.0)  # fmt: skip
+        stream = self._stream()
+        if stream is not None:  # (and the substeps' loop, with no substeps)
+            mit_substeps(stream, zero, zero, zero, zero, zero, self.max_torque,
+                         self.no_load_speed, 0.0, self.inertia, 1.0, 0)  # fmt: skip
 
     def caps(self, kp: np.ndarray, kd: np.ndarray) -> np.ndarray:
         """Per joint: whether gains ``kp``, ``kd`` are capped for stability (never the hand,
@@ -155,12 +170,62 @@ class MitMotors:
         h = duration / n
         s.set_time_step(h)
         q, v, tau_ff = (np.ascontiguousarray(x, dtype=np.float64) for x in (q, v, tau_ff))
-        for _ in range(n):
-            qm, vm = s.joint_states()
-            tau = mit_torque(
-                q, v, qm, vm, kp_, kd_, tau_ff, self.max_torque, self.no_load_speed,
-                float(self.friction), self.inertia, h,
-            )  # fmt: skip
-            s.apply_torques(tau[:hand])
-            s.step()
+        stream = self._stream()
+        if stream is not None:
+            # the substeps in one compiled call through the C API (the same calls, bit for bit)
+            if not mit_substeps(
+                stream, q, v, kp_, kd_, tau_ff, self.max_torque, self.no_load_speed,
+                float(self.friction), self.inertia, h, n,
+            ):  # fmt: skip
+                raise RuntimeError("the physics server did not complete an MIT substep")
+        else:
+            for _ in range(n):
+                qm, vm = s.joint_states()
+                tau = mit_torque(
+                    q, v, qm, vm, kp_, kd_, tau_ff, self.max_torque, self.no_load_speed,
+                    float(self.friction), self.inertia, h,
+                )  # fmt: skip
+                s.apply_torques(tau[:hand])
+                s.step()
         s.set_time_step(nominal)
+
+    def _stream(self) -> PositionStream | None:
+        """The scene's compiled I/O for this build (None without the C API)."""
+        s = self.scene
+        if self._stream_for != s.builds or s.capi is None:
+            self._compiled = s.position_stream(POSITION_GAIN, VELOCITY_GAIN)
+            self._stream_for = s.builds
+        return self._compiled if s.capi is not None else None
+
+
+@njit(cache=True)
+def mit_substeps(  # pragma: no cover - compiled
+    stream: PositionStream,
+    q: np.ndarray,
+    v: np.ndarray,
+    kp: np.ndarray,
+    kd: np.ndarray,
+    tau_ff: np.ndarray,
+    max_torque: np.ndarray,
+    no_load_speed: np.ndarray,
+    friction: float,
+    inertia: np.ndarray,
+    h: float,
+    n: int,
+) -> bool:
+    """:meth:`MitMotors.advance`'s ``n`` substeps of ``h`` seconds through the C API: the
+    joints read, :func:`mit_torque`, the arm's torques applied (the hand runs on its screw),
+    one physics step; False if the server did not answer."""
+    qm = np.empty(q.size)
+    vm = np.empty(q.size)
+    for _ in range(n):
+        if not stream_read(stream, qm, vm):
+            return False
+        tau = mit_torque(
+            q, v, qm, vm, kp, kd, tau_ff, max_torque, no_load_speed, friction, inertia, h
+        )
+        if not stream_torques(stream, tau[: q.size - 1]):
+            return False
+        if not stream_step(stream):
+            return False
+    return True

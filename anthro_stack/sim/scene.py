@@ -139,6 +139,13 @@ def stream_drive(  # pragma: no cover - compiled
 
 
 @njit(cache=True)
+def stream_torques(s: PositionStream, tau: np.ndarray) -> bool:  # pragma: no cover - compiled
+    """:meth:`Scene.apply_torques` on the first ``tau.size`` joints; False if the server did
+    not take them."""
+    return capi.set_torques(s.handle, s.body, s.u_index, tau)
+
+
+@njit(cache=True)
 def stream_step(s: PositionStream) -> bool:  # pragma: no cover - compiled
     """:meth:`Scene.step`; False if the server did not complete it."""
     return capi.step_simulation(s.handle)
@@ -641,6 +648,8 @@ class Scene:
 
     def set_time_step(self, dt: float) -> None:
         """The length of the following physics steps [s] (a jittering control tick)."""
+        if self.capi is not None and capi.set_time_step(self._capi_handle, dt):
+            return
         p.setTimeStep(dt, physicsClientId=self._cid)
 
     def step(self) -> None:
