@@ -248,6 +248,8 @@ def main(argv: list[str] | None = None) -> int:
             f"  {'PandaPush-v3':<16} physics {panda_split[0]:6.1f}   everything else "
             f"{panda_split[1]:6.1f}"
         )
+        # (the target's 12 us is a figure of one machine; this ratio carries across machines)
+        print(f"everything else, ours / panda-gym's: {compiled_rest / panda_split[1]:.2f}x")
     print(
         f"our stack's overhead over bare stepping: {bare / (ours * SUBSTEPS):.2f}x the time; "
         f"whole-arm clearance: {unclear / ours:.2f}x the step time without it (the rows' runs)"
