@@ -190,7 +190,8 @@ class MitMotors:
         s.set_time_step(nominal)
 
     def _stream(self) -> PositionStream | None:
-        """The scene's compiled I/O for this build (None without the C API)."""
+        """The scene's compiled I/O for this build (None without the C API; its position
+        gains are the defaults, unused by torques)."""
         s = self.scene
         if self._stream_for != s.builds or s.capi is None:
             self._compiled = s.position_stream(POSITION_GAIN, VELOCITY_GAIN)

@@ -75,7 +75,9 @@ class PositionStream(NamedTuple):
     """What compiled per-tick code needs to read the joints and drive their position motors
     through PyBullet's C API (:mod:`anthro_stack.sim.capi`), as :meth:`Scene.joint_states`,
     :meth:`Scene.set_position_targets` and :meth:`Scene.step` do (:func:`stream_read`,
-    :func:`stream_drive`, :func:`stream_step`). The screw state is the scene's own array."""
+    :func:`stream_drive`, :func:`stream_step`), or apply joint torques as
+    :meth:`Scene.apply_torques` does (:func:`stream_torques`: the MIT law's substeps, which
+    use no gains). The screw state is the scene's own array."""
 
     handle: np.uint64
     body: int

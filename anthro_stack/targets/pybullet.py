@@ -447,9 +447,9 @@ class PyBulletTarget(Target):
         """The compiled per-tick I/O (:func:`anthro_stack.targets.base.stream_read` & co.)
         while enabled with no :attr:`log`, where the scene has a C-API client (``Scene.capi``):
         on the nominal path with no :attr:`after_tick` hooks, and on a perturbed episode's
-        with the position motors (latency, jitter, the encoders' noise and grid), its hooks all
-        :class:`TickHook` s (the stream stops after a tick at which one acts:
-        :meth:`after_stream`); None otherwise (the MIT law's torque loop runs in Python)."""
+        with the position motors (latency, jitter, the encoders' noise and grid) where every
+        hook is a :class:`TickHook` (the stream stops after a tick at which one acts:
+        :meth:`after_stream`); None otherwise (the MIT law's ticks run in Python)."""
         if not (self.enabled and self.log is None) or self.scene.capi is None:
             return None
         if self._nominal and not self.after_tick:
