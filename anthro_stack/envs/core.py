@@ -63,11 +63,12 @@ TASKS: dict[str, type[Task]] = {"push": Push, "pick_and_place": PickAndPlace}
 def _observe(  # pragma: no cover - compiled
     reader: Bundle, with_hand: bool, size: int
 ) -> tuple[bool, np.ndarray, np.ndarray, float]:
-    """:meth:`AnthroEnv._observation`'s nominal path in one compiled call: the joints by the
-    target's compiled read (``stream_read``, what ``read_state`` returns there), the cube by
-    the C API (what ``Scene.cube_state`` returns), its Euler angles (``quaternion_rpy``, what
-    ``Scene.euler`` returns) and the observation (``observation_into``, what
-    ``ObservationBuilder.build`` returns). ``reader``: :meth:`AnthroEnv._reader`'s bundle.
+    """:meth:`AnthroEnv._observation` in one compiled call, where the cube is seen as it is
+    (:meth:`AnthroEnv._reader`): the joints by the target's compiled read (``stream_read``,
+    what ``read_state`` returns there), the cube by the C API (what ``Scene.cube_state``
+    returns), its Euler angles (``quaternion_rpy``, what ``Scene.euler`` returns) and the
+    observation (``observation_into``, what ``ObservationBuilder.build`` returns).
+    ``reader``: :meth:`AnthroEnv._reader`'s bundle.
     Returns (whether both reads answered, the observation, the cube's position, its yaw)."""
     data, handle, cube, slots, R_joint, p_joint, axis, R_tool, p_tool = reader.values
     n = R_joint.shape[0] + 1
@@ -299,10 +300,11 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         return pos, self.scene.euler(quat), lin, ang
 
     def _reader(self) -> Bundle | None:
-        """The bundle :func:`_observe` reads with: where the target streams (the nominal
-        path: exact sensing), the scene has the C API, the cube is seen as it is (no camera
-        model) and the observation has no command state; None otherwise. Built anew when the
-        target's stream data or the cube's body changes (a rebuild, a reset in place)."""
+        """The bundle :func:`_observe` reads with: where the target streams (its compiled
+        read is its ``read_state``, the encoders' noise included), the scene has the C API, the
+        cube is seen as it is (no camera model) and the observation has no command state; None
+        otherwise. Built anew when the target's stream data or the cube's body changes (a
+        rebuild, a reset in place, an episode's perturbation)."""
         if self.object_sensor is not None or self.observer.command_state:
             return None
         data = self.target.stream()
