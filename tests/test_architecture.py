@@ -121,15 +121,17 @@ def test_only_the_guard_writes_to_targets():
 #: The compiled twin of a target write, and who may call each piece: the guard's tick loop
 #: (safety/limits.py's stream_kernel, called by the guard alone) calls the target's compiled
 #: write; only the PyBullet target's write drives the scene's compiled motor targets, and the
-#: MIT plant's substeps (sim/motors.py: the target's write and the HIL rig's plant call them)
-#: its torques.
+#: MIT plant's tick and substeps (sim/motors.py: the target's write and the HIL rig's plant call
+#: them) its torques and its hand.
 COMPILED_WRITERS = {
     "stream_write": {"safety/limits.py"},
     "stream_kernel": {"safety/guard.py"},
     "stream_drive": {"targets/pybullet.py"},
     "stream_step": {"targets/pybullet.py", "sim/motors.py"},
     "stream_torques": {"sim/motors.py"},
+    "stream_drive_hand": {"sim/motors.py"},
     "mit_substeps": {"sim/motors.py"},
+    "mit_tick": {"targets/pybullet.py"},
 }
 
 

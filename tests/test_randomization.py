@@ -231,14 +231,18 @@ def _position_motors(p):
         profile(object__rate=30.0, object__delay=0.04, object__position_noise_std=0.003),
         _position_motors(load_profile("realistic")),
         _position_motors(load_profile("harsh")),
+        load_profile("realistic"),
+        profile(motor__model="mit_pd", command__latency=3 / 240),
     ],
-    ids=["latency", "jitter", "encoders", "camera", "realistic-position", "harsh-position"],
+    ids=["latency", "jitter", "encoders", "camera", "realistic-position", "harsh-position",
+         "realistic", "mit-latency"],
 )  # fmt: skip
 def test_a_perturbed_episode_streams_its_ticks_and_is_every_tick_in_python(perturbation):
-    """Latency, jitter, the encoders and the camera on the position motors: the compiled
-    stream takes the ticks (all but those that draw a new block of noise or jitter) and the
-    episodes are those of every tick in Python, bit for bit - the observations, rewards, the
-    target's clock and the true joints, over blocks of draws used up and a reset."""
+    """Latency, jitter, the encoders and the camera, on the position motors and under the MIT
+    law: the compiled stream takes the ticks (all but those that draw a new block of noise or
+    jitter) and the episodes are those of every tick in Python, bit for bit - the observations,
+    rewards, the target's clock and the true joints, over blocks of draws used up and a
+    reset."""
     from anthro_stack.sim import capi
 
     if capi.unavailable():
@@ -262,14 +266,6 @@ def test_a_perturbed_episode_streams_its_ticks_and_is_every_tick_in_python(pertu
         env.close()
     assert runs[0] == runs[1]
     assert shares[0] > 0.95 and shares[1] == 0.0
-
-
-def test_the_mit_law_keeps_every_tick_in_python():
-    env = gym.make("AnthroPush-v0", randomization="realistic")
-    env.reset(seed=0)
-    env.step(np.zeros(4, np.float32))
-    assert env.unwrapped.target.stream() is None
-    assert env.unwrapped.layer.guard.counters.streamed_ticks == 0
 
 
 def test_dynamics_factors_build_the_scene_they_name():

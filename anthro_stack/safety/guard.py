@@ -47,6 +47,7 @@ from anthro_stack.safety.limits import (
     check_tracking,
     feedback_verdict,
     guard_kernel,
+    planned_commands,
     stream_kernel,
 )
 from anthro_stack.targets.base import Target, TargetError
@@ -317,6 +318,12 @@ class SafetyGuard:
         if data is None:
             return StreamedTicks(0, Status.OK, None)
         wishes = np.ascontiguousarray(wishes, dtype=np.float64)
+        if self.target.wants_commands_ahead():
+            planned = planned_commands(
+                self.q, self.v, self.a, wishes, self.limits.packed, FRACTIONS, self.dt,
+                self.config.tolerance,
+            )  # fmt: skip
+            self.target.before_stream(planned)
         done = 0
         command: JointCommand | None = None
         while True:  # (once at least: no wishes load the kernel for this target, start())

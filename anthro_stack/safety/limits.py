@@ -385,6 +385,36 @@ def limit_rate(
 
 
 @njit(cache=True)
+def planned_commands(  # pragma: no cover - compiled
+    q: np.ndarray,
+    v: np.ndarray,
+    a: np.ndarray,
+    wishes: np.ndarray,
+    packed: np.ndarray,
+    fractions: np.ndarray,
+    dt: float,
+    tol: float,
+) -> np.ndarray:
+    """The commands (k x 3 x n: position, velocity, acceleration) :func:`stream_kernel` writes
+    for the rows of ``wishes`` from the stream state ``q, v, a``, as far as the limiter takes
+    each wish exactly (a plain tick's command does not depend on the feedback, which may only
+    stop the stream sooner)."""
+    out = np.empty((wishes.shape[0], 3, q.size))
+    k = 0
+    while k < wishes.shape[0]:
+        wish = wishes[k]
+        if not all_finite(wish, wish[:0]):
+            break
+        q1, v1, a1, modified = limit_rate_kernel(q, v, a, wish, False, packed, fractions, dt, tol)
+        if modified:
+            break
+        out[k, 0], out[k, 1], out[k, 2] = q1, v1, a1
+        q, v, a = q1, v1, a1
+        k += 1
+    return out[:k]
+
+
+@njit(cache=True)
 def stream_kernel(  # pragma: no cover - compiled
     data: Any,
     q: np.ndarray,

@@ -74,6 +74,7 @@ _set_velocity = _external("b3JointControlSetDesiredVelocity", i32(u64, i32, f64)
 _set_kd = _external("b3JointControlSetKd", i32(u64, i32, f64))
 _set_force = _external("b3JointControlSetMaximumForce", i32(u64, i32, f64))
 _set_torque = _external("b3JointControlSetDesiredForceTorque", i32(u64, i32, f64))
+_set_max_velocity = _external("b3JointControlSetMaximumVelocity", i32(u64, i32, f64))
 _physics_command = _external("b3InitPhysicsParamCommand", u64(u64))
 _set_time_step = _external("b3PhysicsParamSetTimeStep", i32(u64, f64))
 del u64, i32, f64
@@ -225,6 +226,33 @@ def set_position_targets(  # pragma: no cover - compiled
         _set_velocity(command, u_index[k], velocity[k])
         _set_kd(command, u_index[k], kd[k])
         _set_force(command, u_index[k], force[k])
+    return bool(_status_type(_submit(handle, command)) == CMD_DESIRED_STATE_RECEIVED_COMPLETED)
+
+
+@njit(cache=True)
+def set_position_target(  # pragma: no cover - compiled
+    handle: np.uint64,
+    body: int,
+    q_index: int,
+    u_index: int,
+    position: float,
+    velocity: float,
+    force: float,
+    kp: float,
+    kd: float,
+    max_velocity: float,
+) -> bool:
+    """``setJointMotorControl2(POSITION_CONTROL, ...)`` on one joint (position index
+    ``q_index``, velocity index ``u_index``), with its speed capped at ``max_velocity`` (> 0),
+    in PyBullet's order of calls; False if the server did not take it."""
+    command = _control_command(handle, body, CONTROL_MODE_POSITION_VELOCITY_PD)
+    if max_velocity > 0:
+        _set_max_velocity(command, u_index, max_velocity)
+    _set_position(command, q_index, position)
+    _set_kp(command, u_index, kp)
+    _set_velocity(command, u_index, velocity)
+    _set_kd(command, u_index, kd)
+    _set_force(command, u_index, force)
     return bool(_status_type(_submit(handle, command)) == CMD_DESIRED_STATE_RECEIVED_COMPLETED)
 
 

@@ -19,14 +19,18 @@ Units: rad, rad/s, N m (the hand: m, m/s, N), s.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numba import njit
 
+from anthro_stack.sim import capi
 from anthro_stack.sim.scene import (
     POSITION_GAIN,
     VELOCITY_GAIN,
     PositionStream,
     Scene,
+    stream_drive_hand,
     stream_read,
     stream_step,
     stream_torques,
@@ -189,6 +193,18 @@ class MitMotors:
                 s.step()
         s.set_time_step(nominal)
 
+    def tick_args(self, kp: np.ndarray, kd: np.ndarray) -> tuple[Any, ...]:
+        """:func:`mit_tick`'s arguments after the command for gains ``kp``, ``kd``: the capped
+        gains, whether the hand motor has gains, the motors' constants, the substeps and the
+        nominal time step [s]."""
+        hand = len(kp) - 1
+        return (
+            np.minimum(kp, self.kp_cap), np.minimum(kd, self.kd_cap),
+            bool(kp[hand] > 0.0 or kd[hand] > 0.0), self.max_torque, self.no_load_speed,
+            float(self.friction), self.inertia, int(self.substeps),
+            float(self.scene.config.time_step),
+        )  # fmt: skip
+
     def _stream(self) -> PositionStream | None:
         """The scene's compiled I/O for this build (None without the C API; its position
         gains are the defaults, unused by torques)."""
@@ -197,6 +213,42 @@ class MitMotors:
             self._compiled = s.position_stream(POSITION_GAIN, VELOCITY_GAIN)
             self._stream_for = s.builds
         return self._compiled if s.capi is not None else None
+
+
+@njit(cache=True)
+def mit_tick(  # pragma: no cover - compiled
+    stream: PositionStream,
+    q: np.ndarray,
+    v: np.ndarray,
+    tau_ff: np.ndarray,
+    kp: np.ndarray,
+    kd: np.ndarray,
+    hand_on: bool,
+    max_torque: np.ndarray,
+    no_load_speed: np.ndarray,
+    friction: float,
+    inertia: np.ndarray,
+    substeps: int,
+    nominal: float,
+    duration: float,
+) -> bool:
+    """:meth:`MitMotors.advance` in one compiled call, with the gains already capped (``kp``,
+    ``kd``; ``hand_on``: the hand motor has gains): the hand's screw drive, then the substeps
+    at their time step and the nominal one back; False if the server did not answer."""
+    hand = q.size - 1
+    if not stream_drive_hand(
+        stream, q[hand], hand_on, v[hand], duration, POSITION_GAIN, VELOCITY_GAIN
+    ):
+        return False
+    n = substeps * max(1, round(duration / nominal))
+    h = duration / n
+    if not capi.set_time_step(stream.handle, h):
+        return False
+    if not mit_substeps(
+        stream, q, v, kp, kd, tau_ff, max_torque, no_load_speed, friction, inertia, h, n
+    ):
+        return False
+    return capi.set_time_step(stream.handle, nominal)
 
 
 @njit(cache=True)

@@ -141,6 +141,30 @@ def stream_drive(  # pragma: no cover - compiled
 
 
 @njit(cache=True)
+def stream_drive_hand(  # pragma: no cover - compiled
+    s: PositionStream, command: float, on: bool, velocity: float, dt: float, kp: float, kd: float
+) -> bool:
+    """:meth:`Scene.drive_hand` (``command`` None where not ``on``) with gains ``kp``, ``kd``;
+    False if the server did not answer."""
+    screw, constants = s.screw, s.screw_constants
+    if not on:
+        if screw[_NUT] != screw[_NUT]:  # no nut yet: it holds where the pad is
+            q, qd = np.empty(s.q_index.size), np.empty(s.q_index.size)
+            if not capi.read_joint_states(s.handle, s.body, s.q_index, s.u_index, s.slots, q, qd):
+                return False
+            screw[_NUT], screw[_NUT_DIR] = q[q.size - 1], 0.0
+        target, feed, force = screw[_NUT], 0.0, constants[_HOLD]
+    else:
+        target, force = hand_screw(screw, constants, command, dt)
+        feed = velocity if target == command else 0.0
+    hand = s.q_index.size - 1
+    return capi.set_position_target(
+        s.handle, s.body, s.q_index[hand], s.u_index[hand], target, feed, force, kp, kd,
+        constants[_SPEED],
+    )  # fmt: skip
+
+
+@njit(cache=True)
 def stream_torques(s: PositionStream, tau: np.ndarray) -> bool:  # pragma: no cover - compiled
     """:meth:`Scene.apply_torques` on the first ``tau.size`` joints; False if the server did
     not take them."""

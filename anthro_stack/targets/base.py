@@ -107,6 +107,16 @@ class Target(abc.ABC):
         whatever it holds."""
         return None
 
+    def wants_commands_ahead(self) -> bool:
+        """Whether the guard hands :meth:`before_stream` a compiled stream's commands first."""
+        return False
+
+    def before_stream(self, commands: Any) -> None:  # noqa: B027  (most targets need none)
+        """Called by the guard before a compiled stream where :meth:`wants_commands_ahead`:
+        the commands (k x 3 x n: position, velocity, acceleration) its plain ticks will write,
+        as far as the guard's limiter alone decides (the feedback may stop the stream sooner),
+        for per-command work the compiled write cannot do itself."""
+
     def after_stream(self) -> None:  # noqa: B027  (nothing to do for most targets)
         """Called by the guard after a compiled stream of one or more ticks: what the target's
         :meth:`write` does after a tick beyond the compiled I/O, for the stream's last tick

@@ -25,7 +25,7 @@ from numba.extending import overload
 from anthro_stack.bundle import Bundle, BundleType
 from anthro_stack.control.dynamics import InverseDynamics
 from anthro_stack.sim import Scene, capi
-from anthro_stack.sim.motors import MitMotors
+from anthro_stack.sim.motors import MitMotors, mit_tick
 from anthro_stack.sim.scene import (
     POSITION_GAIN,
     VELOCITY_GAIN,
@@ -107,6 +107,9 @@ class Actuation:
 #: standard-normal draws made at once for the encoder noise and for the tick jitter (one
 #: draw per read or tick is the cost)
 NOISE_BLOCK = 256
+#: commands of one compiled stream whose feed-forward the MIT law's stream holds (a policy
+#: period is 20 ticks; a longer stream goes on in Python ticks after them)
+FEED_ROWS = 64
 
 
 @njit(cache=True)
@@ -170,6 +173,20 @@ class _PerturbedStreamData(NamedTuple):
     queue_at: np.ndarray  # int64 (2): the oldest's row, how many
     time_step: np.ndarray  # (1,): the physics step the scene runs at now [s]
     due: np.ndarray  # (1,): the earliest time an after-tick hook acts [s]
+    # the MIT law (mit_pd; empty or unused on the position motors)
+    mit: bool
+    feed: np.ndarray  # (FEED_ROWS, n): the feed-forward of the stream's commands [N m; N]
+    planned: np.ndarray  # (FEED_ROWS, n): those commands' positions (checked at each write)
+    feed_at: np.ndarray  # int64 (2): the next row, how many
+    kp: np.ndarray  # the capped gains
+    kd: np.ndarray
+    hand_on: bool
+    max_torque: np.ndarray
+    no_load_speed: np.ndarray
+    friction: float
+    inertia: np.ndarray
+    substeps: int
+    nominal_step: float  # [s]
 
 
 def _data_class(data: types.Type) -> type | None:
@@ -245,9 +262,18 @@ def _stream_write(data, q, qd):
         return None
 
     def write_perturbed(data, q, qd):
-        # PyBulletTarget._write_perturbed on the position motors: the command of latency ticks
-        # ago, the tick's jittered duration, its physics steps, the clock
+        # PyBulletTarget._write_perturbed: the command of latency ticks ago (with its
+        # feed-forward under the MIT law), the tick's jittered duration, its physics steps,
+        # the clock
         d = data.values
+        third = d.feed[0]  # (the MIT law's feed-forward; the position motors read none)
+        if d.mit:
+            row = d.feed_at[0]
+            d.feed_at[0] += 1
+            for i in range(q.size):
+                if q[i] != d.planned[row, i]:
+                    return False  # (not the command before_stream was given: never written)
+            third = d.feed[row]
         position, velocity = q, qd
         if d.latency > 0:
             rows = d.latency + 1
@@ -256,13 +282,21 @@ def _stream_write(data, q, qd):
             for i in range(q.size):
                 d.queue[slot, 0, i] = q[i]
                 d.queue[slot, 1, i] = qd[i]
-                d.queue[slot, 2, i] = 0.0  # (the stream has none: position motors read none)
+                d.queue[slot, 2, i] = third[i] if d.mit else 0.0
             count += 1
-            position, velocity = d.queue[first, 0], d.queue[first, 1]
+            position, velocity, third = d.queue[first, 0], d.queue[first, 1], d.queue[first, 2]
             if count > d.latency:
                 first, count = (first + 1) % rows, count - 1
             d.queue_at[0], d.queue_at[1] = first, count
         dt = _jittered(d)
+        if d.mit:
+            if not mit_tick(
+                d.scene, position, velocity, third, d.kp, d.kd, d.hand_on, d.max_torque,
+                d.no_load_speed, d.friction, d.inertia, d.substeps, d.nominal_step, dt,
+            ):  # fmt: skip
+                return False
+            d.clock[0] += dt
+            return True
         if not stream_drive(d.scene, position, velocity, dt):
             return False
         step = dt / d.steps
@@ -301,6 +335,8 @@ def _stream_ready(data):
             return False
         if d.jitter_std > 0 and d.draws[1] == 0:
             return False
+        if d.mit and d.feed_at[0] == d.feed_at[1]:
+            return False  # (no feed-forward for this tick: before_stream was not given it)
         return d.clock[0] + TICK_TOLERANCE < d.due[0]
 
     return ready
@@ -370,6 +406,11 @@ class PyBulletTarget(Target):
         self._queue_at = np.zeros(2, dtype=np.int64)
         self._time_step = np.array([scene.config.time_step])
         self._due = np.array([math.inf])
+        # the MIT law's stream: the feed-forward and the positions of the commands the guard
+        # hands over before a stream (before_stream), the next row and how many
+        self._feed = np.zeros((FEED_ROWS, n))
+        self._planned = np.zeros((FEED_ROWS, n))
+        self._feed_at = np.zeros(2, dtype=np.int64)
         self._perturbed: Bundle | None = None
         self._perturbed_for: tuple[int, int] | None = None
         self._configured = 0
@@ -424,6 +465,7 @@ class PyBulletTarget(Target):
         self._draws[:] = (NOISE_BLOCK, 0)  # (both blocks drawn anew when first needed)
         self._queue = np.zeros((actuation.latency_ticks + 1, 3, n))
         self._queue_at[:] = 0
+        self._feed_at[:] = 0
         self._configured += 1
         self._mit = None
         self.gains_capped = ()
@@ -460,8 +502,6 @@ class PyBulletTarget(Target):
                 self._stream = Bundle(_StreamData(scene, self._clock, self.steps))
                 self._stream_build = self.scene.builds
             return self._stream
-        if self.actuation.motor != "position":
-            return None
         if not self._hooks_due():
             return None
         built = (self.scene.builds, self._configured)
@@ -470,13 +510,38 @@ class PyBulletTarget(Target):
             if scene is None:
                 return None
             a = self.actuation
+            if self._mit is not None:
+                mit = (True, self._feed, self._planned, self._feed_at,
+                       *self._mit.tick_args(self._kp, self._kd))  # fmt: skip
+            else:
+                none = np.zeros(0)
+                mit = (False, self._feed, self._planned, self._feed_at, none, none, False,
+                       none, none, 0.0, none, 0, 0.0)  # fmt: skip
             self._perturbed = Bundle(_PerturbedStreamData(
                 scene, self._clock, self.steps, self._exact, self._sense, self._noise,
                 self._jitter, self._draws, float(a.tick_jitter_std), int(a.latency_ticks),
-                self._queue, self._queue_at, self._time_step, self._due,
+                self._queue, self._queue_at, self._time_step, self._due, *mit,
             ))  # fmt: skip
             self._perturbed_for = built
         return self._perturbed
+
+    def wants_commands_ahead(self) -> bool:
+        """Under the MIT law: its compiled write needs each command's feed-forward (the URDF
+        model's inverse dynamics, Pinocchio's, in Python), computed in :meth:`before_stream`."""
+        return self._mit is not None
+
+    def before_stream(self, commands: np.ndarray) -> None:
+        """The feed-forward of the first :data:`FEED_ROWS` of ``commands`` (k x 3 x n: position,
+        velocity, acceleration), for the compiled stream's MIT writes that follow (each checks
+        it writes the command its row was computed for)."""
+        if self._dynamics is None:
+            return
+        k = min(len(commands), FEED_ROWS)
+        for i in range(k):
+            c = commands[i]
+            self._feed[i] = self._dynamics.torque(c[0], c[1], c[2])
+            self._planned[i] = c[0]
+        self._feed_at[:] = (0, k)
 
     def after_stream(self) -> None:
         """The after-tick hooks, where one acts at the last streamed tick (the stream stops
@@ -540,9 +605,16 @@ class PyBulletTarget(Target):
             hook(self.t)
 
     def _write_perturbed(self, command: JointCommand, act: Actuation) -> None:
-        position, velocity, acceleration = command.position, command.velocity, command.acceleration
+        # (under the MIT law the host's feed-forward, the URDF model's inverse dynamics of the
+        # command, goes with it: computed as it is written, it is the same at any latency)
+        position, velocity, third = command.position, command.velocity, command.acceleration
+        if self._mit is not None:
+            assert self._dynamics is not None
+            third = self._dynamics.torque(position, velocity, command.acceleration)
         if act.latency_ticks:
-            position, velocity, acceleration = self._in_flight(command, act.latency_ticks)
+            position, velocity, third = self._in_flight(
+                position, velocity, third, act.latency_ticks
+            )
         dt = self.dt
         if act.tick_jitter_std > 0:
             draws = self._draws
@@ -553,10 +625,7 @@ class PyBulletTarget(Target):
             jitter = float(self._jitter[draws[1]]) * act.tick_jitter_std / dt
             dt = self.dt * (1.0 + min(max(jitter, -0.5), 0.5))
         if self._mit is not None:
-            assert self._dynamics is not None
-            # the host's feed-forward: the URDF model's inverse dynamics of the command
-            tau_ff = self._dynamics.torque(position, velocity, acceleration)
-            self._mit.advance(position, velocity, self._kp, self._kd, tau_ff, dt)
+            self._mit.advance(position, velocity, self._kp, self._kd, third, dt)
         else:
             self.scene.set_position_targets(
                 position, self.position_gain, self.velocity_gain, qd=velocity, dt=dt
@@ -570,17 +639,17 @@ class PyBulletTarget(Target):
         self.t += dt
 
     def _in_flight(
-        self, command: JointCommand, latency: int
+        self, position: np.ndarray, velocity: np.ndarray, third: np.ndarray, latency: int
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``command`` joins the commands in flight; returns the position, velocity and
-        acceleration of the one written ``latency`` ticks ago (the first one until then): rows
-        of the ring, valid for this tick."""
+        """A command (its position, velocity and acceleration, or feed-forward under the MIT
+        law) joins the commands in flight; returns those of the one written ``latency`` ticks
+        ago (the first one until then): rows of the ring, valid for this tick."""
         ring, at = self._queue, self._queue_at
         first, count = int(at[0]), int(at[1])
         slot = (first + count) % len(ring)
-        ring[slot, 0] = command.position
-        ring[slot, 1] = command.velocity
-        ring[slot, 2] = command.acceleration
+        ring[slot, 0] = position
+        ring[slot, 1] = velocity
+        ring[slot, 2] = third
         late = ring[first]
         count += 1
         if count > latency:

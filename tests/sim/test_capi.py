@@ -103,7 +103,8 @@ def test_the_target_offers_the_stream_where_its_python_path_allows():
         target.configure(Actuation(motor="mit_pd", kp=(1.0,) * 8, kd=(0.1,) * 8,
                                    max_torque=(1.0,) * 8), np.random.default_rng(0))  # fmt: skip
         target.enable()
-        assert target.stream() is None  # the MIT law's torque loop runs in Python
+        assert target.stream() is not None  # the MIT law's (its feed-forward: before_stream)
+        assert target.wants_commands_ahead()
 
 
 @needs_capi

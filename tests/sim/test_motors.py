@@ -118,3 +118,40 @@ def test_the_compiled_substeps_are_the_python_ones_bit_for_bit():
                 trace.append(np.concatenate(scene.joint_states()))
             states.append(np.array(trace))
     assert np.array_equal(states[0], states[1])
+
+
+def test_the_compiled_tick_is_advance_bit_for_bit_with_the_hand_on_and_off():
+    """``mit_tick`` (the MIT law's whole tick through the C API: the hand's screw drive, the
+    substeps, the time steps) against ``MitMotors.advance`` through the pybullet module."""
+    import pytest
+
+    from anthro_stack.sim import capi
+    from anthro_stack.sim.motors import mit_tick
+
+    if capi.unavailable():
+        pytest.skip(capi.unavailable())
+    commands = [Q0 + 0.02 * np.sin(0.1 * k) for k in range(30)]
+    for hand_on in (True, False):
+        states = []
+        for compiled in (True, False):
+            with Scene(with_cube=True) as scene:
+                if not compiled:
+                    scene.capi = None
+                motors, kp, kd = _mit(scene)
+                if not hand_on:
+                    kp[-1] = kd[-1] = 0.0
+                trace = []
+                for k, q in enumerate(commands):
+                    dt = DT * (1.0 + 0.05 * np.cos(k))  # (a jittered tick)
+                    tau = np.full(8, 0.05)
+                    if compiled:
+                        stream = motors._stream()
+                        assert stream is not None
+                        assert mit_tick(
+                            stream, q, np.full(8, 0.1), tau, *motors.tick_args(kp, kd), dt
+                        )
+                    else:
+                        motors.advance(q, np.full(8, 0.1), kp, kd, tau, dt)
+                    trace.append(np.concatenate(scene.joint_states()))
+                states.append(np.array(trace))
+        assert np.array_equal(states[0], states[1]), hand_on
