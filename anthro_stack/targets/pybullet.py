@@ -8,7 +8,8 @@ simulated arm.
 An :class:`Actuation` (per episode, :meth:`PyBulletTarget.configure`) makes the plant less
 ideal, as a real arm is: commands act late, the tick jitters, an MIT PD motor replaces the
 position motor, the joints have friction, and the joint states read back are noisy and
-quantized. The nominal :class:`Actuation` is the exact path above, bit for bit.
+quantized. The nominal :class:`Actuation` is the exact path above, bit for bit. Both run in
+the guard's compiled stream too (:meth:`PyBulletTarget.stream`), the same ticks bit for bit.
 """
 
 from __future__ import annotations
@@ -489,9 +490,10 @@ class PyBulletTarget(Target):
         """The compiled per-tick I/O (:func:`anthro_stack.targets.base.stream_read` & co.)
         while enabled with no :attr:`log`, where the scene has a C-API client (``Scene.capi``):
         on the nominal path with no :attr:`after_tick` hooks, and on a perturbed episode's
-        with the position motors (latency, jitter, the encoders' noise and grid) where every
-        hook is a :class:`TickHook` (the stream stops after a tick at which one acts:
-        :meth:`after_stream`); None otherwise (the MIT law's ticks run in Python)."""
+        (latency, jitter, the encoders' noise and grid; the position motors or the MIT law,
+        whose feed-forward comes from :meth:`before_stream`) where every hook is a
+        :class:`TickHook` (the stream stops after a tick at which one acts:
+        :meth:`after_stream`); None otherwise."""
         if not (self.enabled and self.log is None) or self.scene.capi is None:
             return None
         if self._nominal and not self.after_tick:
