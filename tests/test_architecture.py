@@ -131,7 +131,7 @@ COMPILED_WRITERS = {
     "stream_torques": {"sim/motors.py"},
     "stream_drive_hand": {"sim/motors.py"},
     "mit_substeps": {"sim/motors.py"},
-    "mit_tick": {"targets/pybullet.py"},
+    "mit_tick": {"targets/pybullet.py", "sim/motors.py"},
 }
 
 

@@ -161,36 +161,30 @@ class MitMotors:
         tau_ff: np.ndarray,
         duration: float,
     ) -> None:
-        """Hold the command (q*, v*, kp, kd, tau_ff) for ``duration`` seconds of physics."""
-        kp_ = np.minimum(kp, self.kp_cap)
-        kd_ = np.minimum(kd, self.kd_cap)
+        """Hold the command (q*, v*, kp, kd, tau_ff) for ``duration`` seconds of physics: where
+        the scene has the C API in one compiled call (:func:`mit_tick`), else through the
+        pybullet module (the same calls, bit for bit)."""
         self.capped = self.caps(kp, kd)
-        s = self.scene
-        hand = len(q) - 1
-        on = kp[hand] > 0.0 or kd[hand] > 0.0
-        s.drive_hand(float(q[hand]) if on else None, float(v[hand]), duration)
-        nominal = s.config.time_step
-        n = self.substeps * max(1, round(duration / nominal))
-        h = duration / n
-        s.set_time_step(h)
         q, v, tau_ff = (np.ascontiguousarray(x, dtype=np.float64) for x in (q, v, tau_ff))
+        args = self.tick_args(kp, kd)
         stream = self._stream()
         if stream is not None:
-            # the substeps in one compiled call through the C API (the same calls, bit for bit)
-            if not mit_substeps(
-                stream, q, v, kp_, kd_, tau_ff, self.max_torque, self.no_load_speed,
-                float(self.friction), self.inertia, h, n,
-            ):  # fmt: skip
-                raise RuntimeError("the physics server did not complete an MIT substep")
-        else:
-            for _ in range(n):
-                qm, vm = s.joint_states()
-                tau = mit_torque(
-                    q, v, qm, vm, kp_, kd_, tau_ff, self.max_torque, self.no_load_speed,
-                    float(self.friction), self.inertia, h,
-                )  # fmt: skip
-                s.apply_torques(tau[:hand])
-                s.step()
+            if not mit_tick(stream, q, v, tau_ff, *args, duration):  # type: ignore[call-arg]
+                raise RuntimeError("the physics server did not complete an MIT tick")
+            return
+        kp_, kd_, on, max_torque, no_load_speed, friction, inertia, substeps, nominal = args
+        s = self.scene
+        hand = len(q) - 1
+        s.drive_hand(float(q[hand]) if on else None, float(v[hand]), duration)
+        n, h = substep_count(substeps, nominal, duration)
+        s.set_time_step(h)
+        for _ in range(n):
+            qm, vm = s.joint_states()
+            tau = mit_torque(
+                q, v, qm, vm, kp_, kd_, tau_ff, max_torque, no_load_speed, friction, inertia, h
+            )
+            s.apply_torques(tau[:hand])
+            s.step()
         s.set_time_step(nominal)
 
     def tick_args(self, kp: np.ndarray, kd: np.ndarray) -> tuple[Any, ...]:
@@ -213,6 +207,14 @@ class MitMotors:
             self._compiled = s.position_stream(POSITION_GAIN, VELOCITY_GAIN)
             self._stream_for = s.builds
         return self._compiled if s.capi is not None else None
+
+
+@njit(cache=True)
+def substep_count(substeps: int, nominal: float, duration: float) -> tuple[int, float]:
+    """The MIT law's physics substeps for a tick of ``duration`` [s] (``substeps`` per nominal
+    step of ``nominal`` [s]) and their length [s]."""
+    n = substeps * max(1, round(duration / nominal))
+    return n, duration / n
 
 
 @njit(cache=True)
@@ -240,8 +242,7 @@ def mit_tick(  # pragma: no cover - compiled
         stream, q[hand], hand_on, v[hand], duration, POSITION_GAIN, VELOCITY_GAIN
     ):
         return False
-    n = substeps * max(1, round(duration / nominal))
-    h = duration / n
+    n, h = substep_count(substeps, nominal, duration)
     if not capi.set_time_step(stream.handle, h):
         return False
     if not mit_substeps(

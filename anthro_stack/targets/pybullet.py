@@ -536,8 +536,7 @@ class PyBulletTarget(Target):
         """The feed-forward of the first :data:`FEED_ROWS` of ``commands`` (k x 3 x n: position,
         velocity, acceleration), for the compiled stream's MIT writes that follow (each checks
         it writes the command its row was computed for)."""
-        if self._dynamics is None:
-            return
+        assert self._dynamics is not None  # (set with the MIT law: wants_commands_ahead)
         k = min(len(commands), FEED_ROWS)
         for i in range(k):
             c = commands[i]
