@@ -239,10 +239,10 @@ def _position_motors(p):
 )  # fmt: skip
 def test_a_perturbed_episode_streams_its_ticks_and_is_every_tick_in_python(perturbation):
     """Latency, jitter, the encoders and the camera, on the position motors and under the MIT
-    law: the compiled stream takes the ticks (all but those that draw a new block of noise or
-    jitter) and the episodes are those of every tick in Python, bit for bit - the observations,
-    rewards, the target's clock and the true joints, over blocks of draws used up and a
-    reset."""
+    law: the compiled stream takes every tick (new blocks of noise and jitter and the camera's
+    frames included) and the episodes are those of every tick in Python, bit for bit - the
+    observations, rewards, the target's clock and the true joints, over blocks of draws used
+    up and a reset."""
     from anthro_stack.sim import capi
 
     if capi.unavailable():
@@ -265,7 +265,7 @@ def test_a_perturbed_episode_streams_its_ticks_and_is_every_tick_in_python(pertu
         runs.append(trace)
         env.close()
     assert runs[0] == runs[1]
-    assert shares[0] > 0.95 and shares[1] == 0.0
+    assert shares == [1.0, 0.0]
 
 
 def test_dynamics_factors_build_the_scene_they_name():

@@ -44,7 +44,7 @@ from anthro_stack.control.clearance import ObjectBox
 from anthro_stack.control.ik import ArmKinematics
 from anthro_stack.envs import perturb
 from anthro_stack.envs.layout import observation_size
-from anthro_stack.envs.object_sensor import ObjectSensor
+from anthro_stack.envs.object_sensor import ObjectSensor, estimate_into
 from anthro_stack.envs.observation import ObservationBuilder, observation_into
 from anthro_stack.envs.tasks.base import Task
 from anthro_stack.envs.tasks.pick_and_place import PickAndPlace
@@ -52,7 +52,7 @@ from anthro_stack.envs.tasks.push import Push
 from anthro_stack.randomization import NOMINAL, Perturbation, Profile, episode_rng, load_profile
 from anthro_stack.sim import Scene, capi
 from anthro_stack.sim.scene import quaternion_rpy
-from anthro_stack.targets.base import stream_read
+from anthro_stack.targets.base import stream_now, stream_read
 from anthro_stack.targets.pybullet import Actuation, PyBulletTarget
 from anthro_stack.types import JointCommand
 
@@ -61,29 +61,44 @@ TASKS: dict[str, type[Task]] = {"push": Push, "pick_and_place": PickAndPlace}
 
 @njit(cache=True)
 def _observe(  # pragma: no cover - compiled
-    reader: Bundle, with_hand: bool, size: int
-) -> tuple[bool, np.ndarray, np.ndarray, float]:
-    """:meth:`AnthroEnv._observation` in one compiled call, where the cube is seen as it is
-    (:meth:`AnthroEnv._reader`): the joints by the target's compiled read (``stream_read``,
-    what ``read_state`` returns there), the cube by the C API (what ``Scene.cube_state``
-    returns), its Euler angles (``quaternion_rpy``, what ``Scene.euler`` returns) and the
-    observation (``observation_into``, what ``ObservationBuilder.build`` returns).
-    ``reader``: :meth:`AnthroEnv._reader`'s bundle.
-    Returns (whether both reads answered, the observation, the cube's position, its yaw)."""
+    reader: Bundle, with_hand: bool, size: int, camera: Bundle | None
+) -> tuple[bool, np.ndarray, np.ndarray, np.ndarray, float]:
+    """:meth:`AnthroEnv._observation` in one compiled call (:meth:`AnthroEnv._reader`): the
+    joints by the target's compiled read (``stream_read``, what ``read_state`` returns there),
+    the cube by the C API (what ``Scene.cube_state`` returns), its Euler angles
+    (``quaternion_rpy``, what ``Scene.euler`` returns) and the observation
+    (``observation_into``, what ``ObservationBuilder.build`` returns) with the cube as it is
+    or, with a camera, as it sees it (its estimate at the target's time, ``estimate_into`` on
+    the ``camera``'s arrays: :meth:`ObjectSensor.stream_hook`'s bundle, what
+    ``ObjectSensor.estimate`` returns). ``reader``: :meth:`AnthroEnv._reader`'s bundle.
+    Returns (whether both reads answered, the observation, the cube's true position, the
+    position and yaw of the cube the policy sees)."""
     data, handle, cube, slots, R_joint, p_joint, axis, R_tool, p_tool = reader.values
     n = R_joint.shape[0] + 1
     q, qd = np.empty(n), np.empty(n)
     pos, quat, lin, ang, rpy = np.empty(3), np.empty(4), np.empty(3), np.empty(3), np.empty(3)
     obs = np.empty(size)
     if not stream_read(data, q, qd):
-        return False, obs, pos, 0.0
+        return False, obs, pos, pos, 0.0
     if not capi.read_base_state(handle, cube, slots, pos, quat, lin, ang):
-        return False, obs, pos, 0.0
+        return False, obs, pos, pos, 0.0
     quaternion_rpy(quat, rpy)
+    if camera is not None:
+        c: Any = camera.values  # (ObjectSensor's _CameraData)
+        seen = np.empty((4, 3))
+        estimate_into(
+            c.frames, c.at, c.delivered, c.delivered_count, c.period, c.delay,
+            stream_now(data), seen,
+        )  # fmt: skip
+        observation_into(
+            R_joint, p_joint, axis, R_tool, p_tool, q, qd, seen[0], seen[1], seen[2], seen[3],
+            with_hand, obs,
+        )  # fmt: skip
+        return True, obs, pos, seen[0], seen[1, 2]
     observation_into(
         R_joint, p_joint, axis, R_tool, p_tool, q, qd, pos, rpy, lin, ang, with_hand, obs
     )
-    return True, obs, pos, rpy[2]
+    return True, obs, pos, pos, rpy[2]
 
 
 class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
@@ -228,8 +243,9 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             camera = perturb.camera(self.perturbation)
             if not camera.exact:
                 self.object_sensor = ObjectSensor(
-                    camera, self._true_cube, self._prng, self.target.dt
-                )
+                    camera, self._true_cube, self._prng, self.target.dt,
+                    reader=self.scene.cube_reader(),
+                )  # fmt: skip
                 self.target.after_tick.append(self.object_sensor)
         elif not self.target.actuation.nominal:
             self.target.configure(Actuation(), self._prng)
@@ -301,11 +317,11 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
 
     def _reader(self) -> Bundle | None:
         """The bundle :func:`_observe` reads with: where the target streams (its compiled
-        read is its ``read_state``, the encoders' noise included), the scene has the C API, the
-        cube is seen as it is (no camera model) and the observation has no command state; None
-        otherwise. Built anew when the target's stream data or the cube's body changes (a
-        rebuild, a reset in place, an episode's perturbation)."""
-        if self.object_sensor is not None or self.observer.command_state:
+        read is its ``read_state``, the encoders' noise included), the scene has the C API and
+        the observation has no command state; None otherwise. Built anew when the target's
+        stream data or the cube's body changes (a rebuild, a reset in place, an episode's
+        perturbation)."""
+        if self.observer.command_state:
             return None
         data = self.target.stream()
         cube = self.scene.cube_reader()
@@ -321,10 +337,14 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         # The robot's path: the hand's state by kinematics from the joint state the target
         # reports (as the runtime does on a real arm), the cube's from PyBullet or its camera.
         reader = self._reader()
-        if reader is not None:
-            read, obs, true_pos, yaw = _observe(reader, self.observer.with_hand, self.observer.size)
+        sensor = self.object_sensor
+        camera = None if sensor is None else sensor.stream_hook()
+        if reader is not None and (sensor is None or camera is not None):
+            read, obs, true_pos, seen_pos, yaw = _observe(
+                reader, self.observer.with_hand, self.observer.size, camera
+            )
             if read:
-                self._object = ObjectBox(true_pos.copy(), yaw, self._cube_half)
+                self._object = ObjectBox(seen_pos.copy(), yaw, self._cube_half)
                 return {
                     "observation": obs,
                     "achieved_goal": true_pos,

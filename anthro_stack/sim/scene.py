@@ -20,7 +20,7 @@ from typing import NamedTuple
 
 import numpy as np
 import pybullet as p
-from numba import njit
+from numba import njit, typeof, types
 from pybullet_utils.bullet_client import BulletClient
 
 from anthro_stack.config import check_ranges, ranged
@@ -574,9 +574,12 @@ class Scene:
         return hand_screw(self._screw, self._screw_constants, command, dt)
 
     def load_tick_kernels(self) -> None:
-        """Compile (or load) the kernel that :meth:`set_position_targets` calls
-        (:func:`hand_screw`) now, not on the first tick (run on a copy of the screw's state)."""
+        """Compile (or load) the kernels that a perturbed episode's Python calls run now, not
+        on the first tick or reset that calls them: :meth:`set_position_targets`'s
+        (:func:`hand_screw`, run on a copy of the screw's state) and :meth:`set_time_step`'s."""
         hand_screw(self._screw.copy(), self._screw_constants, 0.0, self.config.time_step)
+        if self.capi is not None:
+            capi.set_time_step.compile((typeof(self._capi_handle), types.float64))
 
     def engage_position_motors(self, q: np.ndarray) -> None:
         """Switch the 8 joints to position motors holding ``q``, each capped at its URDF

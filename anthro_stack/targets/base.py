@@ -65,8 +65,25 @@ def stream_now(data: Any) -> float:
 def stream_ready(data: Any) -> bool:
     """Whether the next tick can go through the compiled I/O: False where the target's Python
     path has work first (:meth:`Target.after_stream` for the last tick, or state the compiled
-    code cannot make, such as a new block of random draws); the guard's own tick takes it."""
+    code cannot make); the guard's own tick takes it."""
     raise NotImplementedError("compiled only: a target implements it with numba's overload")
+
+
+# A target's after-tick hook in compiled code (a camera on the cube,
+# ``envs/object_sensor.py``): a target's compiled write calls ``tick_hook`` after its tick
+# where the hook gave it compiled data, and its ``stream_ready`` asks ``tick_hook_ready``. The
+# hook implements both for its data's type with numba's ``overload``, as a target does the
+# functions above, doing what its Python call does, bit for bit.
+
+
+def tick_hook(hook: Any, t: float) -> bool:
+    """The hook's call after the tick that ends at ``t`` [s] (False: a read it needs failed)."""
+    raise NotImplementedError("compiled only: a hook implements it with numba's overload")
+
+
+def tick_hook_ready(hook: Any) -> bool:
+    """Whether :func:`tick_hook` can take the next tick (False: the Python path first)."""
+    raise NotImplementedError("compiled only: a hook implements it with numba's overload")
 
 
 class Target(abc.ABC):

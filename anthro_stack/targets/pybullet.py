@@ -15,12 +15,13 @@ the guard's compiled stream too (:meth:`PyBulletTarget.stream`), the same ticks 
 from __future__ import annotations
 
 import collections
+import functools
 import math
 from dataclasses import dataclass
 from typing import NamedTuple, Protocol
 
 import numpy as np
-from numba import njit, types
+from numba import njit, typeof, types
 from numba.extending import overload
 
 from anthro_stack.bundle import Bundle, BundleType
@@ -114,6 +115,20 @@ FEED_ROWS = 64
 
 
 @njit(cache=True)
+def standard_normals(  # pragma: no cover - compiled
+    rng: np.random.Generator, out: np.ndarray
+) -> None:
+    """Fill ``out`` (C-contiguous) with ``rng``'s next standard normals in C order: what
+    ``out[...] = rng.standard_normal(out.shape)`` puts there, bit for bit, and ``rng`` is left
+    where NumPy leaves it (numba's Generator shares the bit generator's state; checked in
+    ``tests/targets/test_pybullet_target.py``). The encoders' and the jitter's blocks are drawn with
+    it on both paths, so a compiled stream draws them where a Python tick would."""
+    flat = out.reshape(-1)
+    for i in range(flat.size):
+        flat[i] = rng.standard_normal()
+
+
+@njit(cache=True)
 def _sense_into(  # pragma: no cover - compiled
     q: np.ndarray,
     v: np.ndarray,
@@ -168,12 +183,14 @@ class _PerturbedStreamData(NamedTuple):
     noise: np.ndarray  # (NOISE_BLOCK, 2, n): the block of encoder noise
     jitter: np.ndarray  # (NOISE_BLOCK,): the block of tick-jitter draws
     draws: np.ndarray  # int64 (2): noise rows used, jitter draws left
+    rng: np.random.Generator  # the episode's: draws the next blocks
     jitter_std: float  # [s]
     latency: int  # [ticks]
     queue: np.ndarray  # (latency + 1, 3, n): the commands in flight (position, velocity, acc.)
     queue_at: np.ndarray  # int64 (2): the oldest's row, how many
     time_step: np.ndarray  # (1,): the physics step the scene runs at now [s]
-    due: np.ndarray  # (1,): the earliest time an after-tick hook acts [s]
+    due: np.ndarray  # (1,): the earliest time an after-tick hook in Python acts [s]
+    hook: Bundle  # the after-tick hook the stream runs itself (base.tick_hook), or _no_hook()
     # the MIT law (mit_pd; empty or unused on the position motors)
     mit: bool
     feed: np.ndarray  # (FEED_ROWS, n): the feed-forward of the stream's commands [N m; N]
@@ -210,11 +227,38 @@ def _is_perturbed_data(data: types.Type) -> bool:
     return _data_class(data) is _PerturbedStreamData
 
 
+class _NoHook(NamedTuple):
+    """No after-tick hook in the stream."""
+
+
+@functools.cache
+def _no_hook() -> Bundle:
+    """The compiled hook of a stream without one."""
+    return Bundle(_NoHook())
+
+
+@overload(base.tick_hook)
+def _no_tick_hook(hook, t):
+    if _data_class(hook) is _NoHook:
+        return lambda hook, t: True
+    return None
+
+
+@overload(base.tick_hook_ready)
+def _no_tick_hook_ready(hook):
+    if _data_class(hook) is _NoHook:
+        return lambda hook: True
+    return None
+
+
 @njit(cache=True)
 def _jittered(d: _PerturbedStreamData) -> float:  # pragma: no cover - compiled
     """The next tick's duration [s] (its draw taken): :meth:`PyBulletTarget._write_perturbed`'s."""
     dt = d.clock[1]
     if d.jitter_std > 0:
+        if d.draws[1] == 0:
+            standard_normals(d.rng, d.jitter)
+            d.draws[1] = d.jitter.size
         d.draws[1] -= 1
         jitter = d.jitter[d.draws[1]] * d.jitter_std / dt
         dt = d.clock[1] * (1.0 + min(max(jitter, -0.5), 0.5))
@@ -231,11 +275,12 @@ def _stream_read(data, q, qd):
     def read(data, q, qd):
         # PyBulletTarget.read_state: the joints, then the encoders' noise and grid
         d = data.values
-        if not d.exact and d.draws[0] == d.noise.shape[0]:
-            return False  # (a new block of noise: the Python read draws it)
         if not stream_read(d.scene, q, qd):
             return False
         if not d.exact:
+            if d.draws[0] == d.noise.shape[0]:
+                standard_normals(d.rng, d.noise)
+                d.draws[0] = 0
             _sense_into(q, qd, d.noise[d.draws[0]], d.sense, q, qd)
             d.draws[0] += 1
         return True
@@ -297,7 +342,7 @@ def _stream_write(data, q, qd):
             ):  # fmt: skip
                 return False
             d.clock[0] += dt
-            return True
+            return base.tick_hook(d.hook, d.clock[0])
         if not stream_drive(d.scene, position, velocity, dt):
             return False
         step = dt / d.steps
@@ -309,7 +354,7 @@ def _stream_write(data, q, qd):
             if not stream_step(d.scene):
                 return False
         d.clock[0] += dt
-        return True
+        return base.tick_hook(d.hook, d.clock[0])
 
     return write_perturbed
 
@@ -329,12 +374,10 @@ def _stream_ready(data):
         return None
 
     def ready(data):
-        # not where the next read or tick needs a new block of draws, nor after a tick at
-        # which an after-tick hook acts (PyBulletTarget.after_stream runs it)
+        # not after a tick at which an after-tick hook in Python acts (after_stream runs it;
+        # new blocks of draws come from the generator in the stream itself)
         d = data.values
-        if not d.exact and d.draws[0] == d.noise.shape[0]:
-            return False
-        if d.jitter_std > 0 and d.draws[1] == 0:
+        if not base.tick_hook_ready(d.hook):
             return False
         if d.mit and d.feed_at[0] == d.feed_at[1]:
             return False  # (no feed-forward for this tick: before_stream was not given it)
@@ -354,6 +397,9 @@ class TickHook(Protocol):
     def next_due(self) -> float:
         """The earliest ``t`` [s] at which a call does anything: a call at ``t`` with
         ``t + TICK_TOLERANCE < next_due()`` does nothing (-inf: every call may act)."""
+
+    # A hook may also offer ``stream_hook() -> Bundle | None``: its call in compiled code
+    # (``base.tick_hook`` on that bundle), which the stream runs after every tick itself.
 
 
 class PyBulletTarget(Target):
@@ -413,7 +459,7 @@ class PyBulletTarget(Target):
         self._planned = np.zeros((FEED_ROWS, n))
         self._feed_at = np.zeros(2, dtype=np.int64)
         self._perturbed: Bundle | None = None
-        self._perturbed_for: tuple[int, int] | None = None
+        self._perturbed_for: tuple[int, int, int] | None = None
         self._configured = 0
         self._rng = np.random.default_rng(0)
         self._kp = self._kd = np.zeros(0)
@@ -461,6 +507,9 @@ class PyBulletTarget(Target):
         ])  # fmt: skip
         if not self._exact:  # compile (or load) the sensing kernel now, not on the first read
             _sense_state(np.zeros(n), np.zeros(n), np.zeros((2, n)), self._sense)
+        if not (self._exact and actuation.tick_jitter_std == 0) and not standard_normals.overloads:
+            for block in (self._noise, self._jitter):  # (and the draws', once per process)
+                standard_normals.compile((typeof(rng), typeof(block)))
         if not self._nominal:  # (and what a Python tick calls: a perturbed episode has some)
             self.scene.load_tick_kernels()
         self._draws[:] = (NOISE_BLOCK, 0)  # (both blocks drawn anew when first needed)
@@ -492,8 +541,9 @@ class PyBulletTarget(Target):
         on the nominal path with no :attr:`after_tick` hooks, and on a perturbed episode's
         (latency, jitter, the encoders' noise and grid; the position motors or the MIT law,
         whose feed-forward comes from :meth:`before_stream`) where every hook is a
-        :class:`TickHook` (the stream stops after a tick at which one acts:
-        :meth:`after_stream`); None otherwise."""
+        :class:`TickHook`: the first one's compiled form, where it has one, runs after each
+        streamed tick; the stream stops after a tick at which another acts
+        (:meth:`after_stream`). None otherwise."""
         if not (self.enabled and self.log is None) or self.scene.capi is None:
             return None
         if self._nominal and not self.after_tick:
@@ -506,7 +556,8 @@ class PyBulletTarget(Target):
             return self._stream
         if not self._hooks_due():
             return None
-        built = (self.scene.builds, self._configured)
+        hook = self._compiled_hook()[1]
+        built = (self.scene.builds, self._configured, id(hook))
         if self._perturbed is None or self._perturbed_for != built:
             scene = self.scene.position_stream(self.position_gain, self.velocity_gain)
             if scene is None:
@@ -521,8 +572,9 @@ class PyBulletTarget(Target):
                        none, none, 0.0, none, 0, 0.0)  # fmt: skip
             self._perturbed = Bundle(_PerturbedStreamData(
                 scene, self._clock, self.steps, self._exact, self._sense, self._noise,
-                self._jitter, self._draws, float(a.tick_jitter_std), int(a.latency_ticks),
-                self._queue, self._queue_at, self._time_step, self._due, *mit,
+                self._jitter, self._draws, self._rng, float(a.tick_jitter_std),
+                int(a.latency_ticks),
+                self._queue, self._queue_at, self._time_step, self._due, hook, *mit,
             ))  # fmt: skip
             self._perturbed_for = built
         return self._perturbed
@@ -545,19 +597,38 @@ class PyBulletTarget(Target):
         self._feed_at[:] = (0, k)
 
     def after_stream(self) -> None:
-        """The after-tick hooks, where one acts at the last streamed tick (the stream stops
-        there: :func:`~anthro_stack.targets.base.stream_ready`)."""
+        """The after-tick hooks in Python, where one acts at the last streamed tick (the stream
+        stops there: :func:`~anthro_stack.targets.base.stream_ready`; the compiled hook has
+        run in the stream)."""
         t = self.t
         if self.after_tick and t + TICK_TOLERANCE >= self._due[0]:
+            compiled = self._compiled_hook()[0]
             for hook in self.after_tick:
-                hook(t)
+                if hook is not compiled:
+                    hook(t)
             self._hooks_due()
 
+    def _compiled_hook(self) -> tuple[object | None, Bundle]:
+        """The hook the stream runs itself and its compiled data: the first of
+        :attr:`after_tick` where it offers one (``stream_hook()``: a
+        :func:`~anthro_stack.targets.base.tick_hook` bundle; the first, so the hooks run in
+        their order on both paths), else (None, a bundle of no hook)."""
+        if self.after_tick:
+            first = self.after_tick[0]
+            offer = getattr(first, "stream_hook", None)
+            data = offer() if offer is not None else None
+            if data is not None:
+                return first, data
+        return None, _no_hook()
+
     def _hooks_due(self) -> bool:
-        """The earliest time an after-tick hook acts, for the stream (:attr:`_due`); False
-        where a hook does not say (not a :class:`TickHook`)."""
+        """The earliest time an after-tick hook in Python acts, for the stream (:attr:`_due`);
+        False where a hook does not say (not a :class:`TickHook`)."""
         due = math.inf
+        compiled = self._compiled_hook()[0]
         for hook in self.after_tick:
+            if hook is compiled:
+                continue
             next_due = getattr(hook, "next_due", None)
             if next_due is None:
                 return False
@@ -576,7 +647,7 @@ class PyBulletTarget(Target):
         if not self._exact:
             draws = self._draws
             if draws[0] == NOISE_BLOCK:
-                self._noise[...] = self._rng.standard_normal(self._noise.shape)
+                standard_normals(self._rng, self._noise)
                 draws[0] = 0
             noise = self._noise[draws[0]]
             draws[0] += 1
@@ -620,7 +691,7 @@ class PyBulletTarget(Target):
         if act.tick_jitter_std > 0:
             draws = self._draws
             if draws[1] == 0:  # standard normals drawn a block at a time (per-call cost)
-                self._jitter[:] = self._rng.standard_normal(NOISE_BLOCK)
+                standard_normals(self._rng, self._jitter)
                 draws[1] = NOISE_BLOCK
             draws[1] -= 1
             jitter = float(self._jitter[draws[1]]) * act.tick_jitter_std / dt

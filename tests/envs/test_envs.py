@@ -312,12 +312,23 @@ def test_a_built_env_compiles_nothing_in_its_control_loop(env_id, camera, compil
     env.close()
 
 
-@pytest.mark.parametrize("env_id", ["AnthroPush-v0", "AnthroPickAndPlace-v0"])
-def test_the_one_call_observation_is_the_step_by_step_one(env_id):
-    """On the nominal path the observation is one compiled call (``core._observe``): the
-    same arrays, the same object box, as the target's read, the scene's cube state, its Euler
-    angles and the builder's call one by one (read again at the same state)."""
-    e = gym.make(env_id, disable_env_checker=True)
+@pytest.mark.parametrize(
+    ("env_id", "randomization"),
+    [("AnthroPush-v0", None), ("AnthroPickAndPlace-v0", None), ("AnthroPush-v0", "camera")],
+)
+def test_the_one_call_observation_is_the_step_by_step_one(env_id, randomization):
+    """The observation is one compiled call (``core._observe``): the same arrays, the same
+    object box, as the target's read, the scene's cube state, its Euler angles (or the
+    camera's estimate) and the builder's call one by one (read again at the same state)."""
+    from anthro_stack.randomization import NOMINAL
+
+    camera = NOMINAL
+    for name, value in (("object.rate", 30.0), ("object.delay", 0.04),
+                        ("object.position_noise_std", 0.003),
+                        ("object.orientation_noise_std", 0.03)):  # fmt: skip
+        camera = camera.with_factor(name, value)
+    e = gym.make(env_id, disable_env_checker=True,
+                 randomization=camera if randomization else None)  # fmt: skip
     u = e.unwrapped
     e.reset(seed=4)
     e.action_space.seed(4)
