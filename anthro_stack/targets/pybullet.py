@@ -121,8 +121,8 @@ def standard_normals(  # pragma: no cover - compiled
     """Fill ``out`` (C-contiguous) with ``rng``'s next standard normals in C order: what
     ``out[...] = rng.standard_normal(out.shape)`` puts there, bit for bit, and ``rng`` is left
     where NumPy leaves it (numba's Generator shares the bit generator's state; checked in
-    ``tests/targets/test_pybullet_target.py``). The encoders' and the jitter's blocks are drawn with
-    it on both paths, so a compiled stream draws them where a Python tick would."""
+    ``tests/targets/test_pybullet_target.py``). The encoders' and the jitter's blocks are
+    drawn with it on both paths, so a compiled stream draws them where a Python tick would."""
     flat = out.reshape(-1)
     for i in range(flat.size):
         flat[i] = rng.standard_normal()
@@ -459,7 +459,7 @@ class PyBulletTarget(Target):
         self._planned = np.zeros((FEED_ROWS, n))
         self._feed_at = np.zeros(2, dtype=np.int64)
         self._perturbed: Bundle | None = None
-        self._perturbed_for: tuple[int, int, int] | None = None
+        self._perturbed_for: tuple[int, int, Bundle] | None = None
         self._configured = 0
         self._rng = np.random.default_rng(0)
         self._kp = self._kd = np.zeros(0)
@@ -557,7 +557,7 @@ class PyBulletTarget(Target):
         if not self._hooks_due():
             return None
         hook = self._compiled_hook()[1]
-        built = (self.scene.builds, self._configured, id(hook))
+        built = (self.scene.builds, self._configured, hook)
         if self._perturbed is None or self._perturbed_for != built:
             scene = self.scene.position_stream(self.position_gain, self.velocity_gain)
             if scene is None:
