@@ -24,7 +24,7 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
+from numba import njit, typeof
 from numba.extending import overload
 
 from anthro_stack.bundle import Bundle, BundleType
@@ -234,7 +234,13 @@ class ObjectSensor:
         self._hook: Bundle | None = None
         self._delivered = np.zeros((2, ROW))
         self._delivered_count = np.zeros(1, dtype=np.int64)
-        self.record(0.0)
+        self.record(0.0)  # (which compiles or loads _prune now)
+        if not self.exact:  # (estimate_into's too: now, not in a host loop's tick)
+            args = (self._frames, self._at, self._delivered, self._delivered_count, 0.0, 0.0,
+                    0.0, np.empty((4, 3)))  # fmt: skip
+            signature = tuple(typeof(x) for x in args)
+            if signature not in estimate_into.overloads:
+                estimate_into.compile(signature)
 
     @property
     def next_frame(self) -> float:

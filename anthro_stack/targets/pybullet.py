@@ -507,9 +507,11 @@ class PyBulletTarget(Target):
         ])  # fmt: skip
         if not self._exact:  # compile (or load) the sensing kernel now, not on the first read
             _sense_state(np.zeros(n), np.zeros(n), np.zeros((2, n)), self._sense)
-        if not (self._exact and actuation.tick_jitter_std == 0) and not standard_normals.overloads:
-            for block in (self._noise, self._jitter):  # (and the draws', once per process)
-                standard_normals.compile((typeof(rng), typeof(block)))
+        if not (self._exact and actuation.tick_jitter_std == 0):  # (and the draws' kernel)
+            for block in (self._noise, self._jitter):
+                signature = (typeof(rng), typeof(block))
+                if signature not in standard_normals.overloads:
+                    standard_normals.compile(signature)
         if not self._nominal:  # (and what a Python tick calls: a perturbed episode has some)
             self.scene.load_tick_kernels()
         self._draws[:] = (NOISE_BLOCK, 0)  # (both blocks drawn anew when first needed)

@@ -140,3 +140,20 @@ def test_a_full_ring_sends_the_next_tick_to_python_which_grows_it():
         sensor.record(t + DT / 10)
         assert len(sensor.frames) == capacity + 1 and sensor.stream_hook() is not hook
         assert [f[0] for f in sensor.frames] == sorted(f[0] for f in sensor.frames)
+
+
+def test_a_built_sensor_compiles_nothing_when_it_takes_frames_and_estimates(
+    compiled_specializations,
+):
+    """What a host loop calls every tick (the CAN deployment's camera: ``record`` and
+    ``estimate`` from Python) is compiled, or loaded from numba's cache, when the sensor is
+    built, not on a tick (a compilation stalls the loop past the motors' timeout)."""
+    model = CameraModel(30.0, 0.04, 0.003, 0.03)
+    sensor = ObjectSensor(model, _truth([0.0]), np.random.default_rng(1), DT)
+    before = compiled_specializations()
+    t = 0.0
+    for _ in range(100):
+        t += DT
+        sensor.record(t)
+        sensor.estimate(t)
+    assert compiled_specializations() == before
