@@ -262,6 +262,17 @@ class Scene:
         #: how many times the world was built (a :meth:`position_stream` is valid for one)
         self.builds = 0
         self._build()
+        self._load_read_kernels()
+
+    def _load_read_kernels(self) -> None:
+        """Compile (or load from numba's cache) what the state reads called from Python run
+        (:meth:`cube_state`'s C-API read, :meth:`euler`'s conversion, and the hand's screw
+        drive of :meth:`set_position_targets`) now, not in a host loop's first tick or action
+        (deploy over CAN reads the cube and drives the rig's arm through them: 11-19 ms late
+        there, once). Reads change nothing in the world."""
+        if self.cube is not None:
+            self.euler(self.cube_state()[1])
+        self.load_tick_kernels()
 
     def rebuild(self, config: SceneConfig | None = None, full: bool = False) -> None:
         """A bit-exact fresh start of the physics world, with ``config`` from now on if given

@@ -60,3 +60,23 @@ def test_a_command_state_observation_without_the_command_is_refused(kin):
     q = np.zeros(8)
     with pytest.raises(ValueError, match="command_state observations need"):
         builder.build(q, q, *(np.zeros(3) for _ in range(4)))
+
+
+def test_a_built_builder_compiles_nothing_whatever_arrays_it_is_given(
+    kin, rng, compiled_specializations
+):
+    """The builder's call is compiled (or loaded) when it is built: a host loop's first
+    observation (the CAN deployment's) does not stall on it, and read-only, non-contiguous or
+    list inputs take the same compiled call, with the same numbers."""
+    builder = ObservationBuilder("pick_and_place", kin)
+    before = compiled_specializations()
+    q, qd = rng.standard_normal(8), rng.standard_normal(8)
+    cube = [rng.standard_normal(3) for _ in range(4)]
+    plain = builder.build(q, qd, *cube)
+    frozen = [x.copy() for x in (q, qd, *cube)]
+    for x in frozen:
+        x.setflags(write=False)
+    strided = np.repeat(q, 2)[::2]
+    assert builder.build(*frozen).tolist() == plain.tolist()
+    assert builder.build(strided, qd.tolist(), *cube).tolist() == plain.tolist()
+    assert compiled_specializations() == before

@@ -347,3 +347,19 @@ def test_the_compiled_euler_angles_are_pybullets_bit_for_bit(rng):
         assert np.array_equal(np.signbit(out), np.signbit(reference))
     with Scene() as scene, pytest.raises(ValueError, match="quaternion must have shape"):
         scene.euler(np.zeros(3))
+
+
+def test_a_built_scene_compiles_nothing_when_it_is_read_and_driven(compiled_specializations):
+    """The state reads and the position drive called from Python (a host loop's camera on the
+    cube and the CAN rig's arm: ``cube_state``, ``euler``, ``set_position_targets``) are
+    compiled, or loaded, when the scene is built: a first action does not stall on them."""
+    from anthro_stack.robot import HOME_ARM
+
+    with Scene(with_cube=True) as scene:
+        before = compiled_specializations()
+        scene.euler(scene.cube_state()[1])
+        q = np.array([*HOME_ARM, 0.02])
+        scene.engage_position_motors(q)
+        scene.set_position_targets(q, 0.1, 1.0, qd=np.zeros(8), dt=scene.config.time_step)
+        scene.step()
+        assert compiled_specializations() == before
