@@ -64,6 +64,7 @@ def observation_into(  # pragma: no cover - compiled
 
 
 def _writable(x: np.ndarray) -> np.ndarray:
+    """``x`` as a writable, C-contiguous float64 array (itself where it is one)."""
     return np.require(x, np.float64, ("C", "W"))
 
 
@@ -86,27 +87,13 @@ class ObservationBuilder:
         self.size = observation_size(task, command_state)
         self._command_start = observation_size(task)
         # the call compiled (or loaded from numba's cache) now, not in the first action of a
-        # host loop (deploy over CAN builds every observation here: 11 ms late there, once)
-        self._into(np.zeros(8), np.zeros(8), *(np.zeros(3) for _ in range(4)))
-
-    def _into(
-        self,
-        q: np.ndarray,
-        qd: np.ndarray,
-        obj_pos: np.ndarray,
-        obj_rpy: np.ndarray,
-        obj_lin: np.ndarray,
-        obj_ang: np.ndarray,
-    ) -> np.ndarray:
-        """:func:`observation_into` of :meth:`build`'s arrays, each as a writable, contiguous
-        float64 array (the call's one compiled type; a copy only where one is not)."""
-        out = np.empty(self.size)
-        w = _writable
+        # host loop (deploy over CAN builds every observation here: 11 ms late there, once);
+        # build passes the same types
+        z = np.zeros
         observation_into(
-            *self.kin.chain.arrays, w(q), w(qd), w(obj_pos), w(obj_rpy), w(obj_lin), w(obj_ang),
-            self.with_hand, out,
+            *self.kin.chain.arrays, z(8), z(8), z(3), z(3), z(3), z(3), self.with_hand,
+            np.empty(self.size),
         )  # fmt: skip
-        return out
 
     def build(
         self,
@@ -125,7 +112,12 @@ class ObservationBuilder:
             obj_pos [m], obj_rpy [rad], obj_lin [m/s], obj_ang [rad/s]: the cube's state.
             command: the last command the guard wrote (needed with ``command_state``).
         """
-        out = self._into(q, qd, obj_pos, obj_rpy, obj_lin, obj_ang)
+        out = np.empty(self.size)
+        w = _writable  # (the call's one compiled type; a copy only where an array is not it)
+        observation_into(
+            *self.kin.chain.arrays, w(q), w(qd), w(obj_pos), w(obj_rpy), w(obj_lin), w(obj_ang),
+            self.with_hand, out,
+        )  # fmt: skip
         if self.command_state:
             if command is None:
                 raise ValueError("command_state observations need the last written command")
