@@ -59,6 +59,13 @@ class CameraModel:
 
 
 def _wrap(a: np.ndarray) -> np.ndarray:
+    """Angles [rad] into [-pi, pi) (arrays; :func:`_wrap_angle` is the same for one)."""
+    return (a + np.pi) % (2 * np.pi) - np.pi
+
+
+@njit(cache=True)
+def _wrap_angle(a: float) -> float:  # pragma: no cover - compiled
+    """:func:`_wrap` of one angle in compiled code (the same operations: the same number)."""
     return (a + np.pi) % (2 * np.pi) - np.pi
 
 
@@ -87,7 +94,9 @@ class _CameraData(NamedTuple):
 
 
 @njit(cache=True)
-def _prune(frames: np.ndarray, at: np.ndarray, t: float, delay: float) -> None:
+def _prune(  # pragma: no cover - compiled
+    frames: np.ndarray, at: np.ndarray, t: float, delay: float
+) -> None:
     """Drop the frames older than the newest deliverable one at ``t`` (never the last two):
     :meth:`ObjectSensor.record`'s pruning, on the ring."""
     first, count = at[0], at[1]
@@ -135,15 +144,14 @@ def estimate_into(  # pragma: no cover - compiled
             dt = delivered[1, 0] - delivered[0, 0]
             for i in range(3):
                 out[2, i] = (delivered[1, 1 + i] - delivered[0, 1 + i]) / dt
-                d = delivered[1, 4 + i] - delivered[0, 4 + i]
-                out[3, i] = ((d + np.pi) % (2 * np.pi) - np.pi) / dt
+                out[3, i] = _wrap_angle(delivered[1, 4 + i] - delivered[0, 4 + i]) / dt
         else:
             for i in range(3):
                 out[2, i] = 0.0
                 out[3, i] = 0.0
 
 
-def is_camera_data(hook: object) -> bool:
+def _is_camera_data(hook: object) -> bool:
     """Whether numba type ``hook`` is that of :meth:`ObjectSensor.stream_hook`'s bundle."""
     return (
         isinstance(hook, BundleType)
@@ -153,7 +161,7 @@ def is_camera_data(hook: object) -> bool:
 
 @overload(base.tick_hook)
 def _tick_hook(hook, t):
-    if not is_camera_data(hook):
+    if not _is_camera_data(hook):
         return None
 
     def record(hook, t):
@@ -173,9 +181,7 @@ def _tick_hook(hook, t):
                 pos[i] = pos[i] + c.rng.normal(0.0, c.position_noise_std)
         if c.orientation_noise_std > 0.0:
             for i in range(3):
-                rpy[i] = (rpy[i] + c.rng.normal(0.0, c.orientation_noise_std) + np.pi) % (
-                    2 * np.pi
-                ) - np.pi
+                rpy[i] = _wrap_angle(rpy[i] + c.rng.normal(0.0, c.orientation_noise_std))
         row = c.frames[(first + count) % c.frames.shape[0]]
         row[0] = t
         for i in range(3):
@@ -192,7 +198,7 @@ def _tick_hook(hook, t):
 
 @overload(base.tick_hook_ready)
 def _tick_hook_ready(hook):
-    if not is_camera_data(hook):
+    if not _is_camera_data(hook):
         return None
     # room for the frame the next tick may take
     return lambda hook: hook.values.at[1] < hook.values.frames.shape[0]
