@@ -262,17 +262,21 @@ class Scene:
         #: how many times the world was built (a :meth:`position_stream` is valid for one)
         self.builds = 0
         self._build()
-        self._load_read_kernels()
+        self._load_kernels()
 
-    def _load_read_kernels(self) -> None:
-        """Compile (or load from numba's cache) what the state reads called from Python run
-        (:meth:`cube_state`'s C-API read, :meth:`euler`'s conversion, and the hand's screw
-        drive of :meth:`set_position_targets`) now, not in a host loop's first tick or action
-        (deploy over CAN reads the cube and drives the rig's arm through them: 11-19 ms late
-        there, once). Reads change nothing in the world."""
+    def _load_kernels(self) -> None:
+        """Compile (or load from numba's cache) the kernels the scene's methods call from
+        Python now, not in the first tick, action or reset that calls them (a host loop, a
+        perturbed episode's Python ticks; deploy over CAN reads the cube and drives the rig's
+        arm through them: 11-19 ms late there, once): :meth:`cube_state`'s C-API read,
+        :meth:`euler`'s conversion, :meth:`set_position_targets`'s screw drive
+        (:func:`hand_screw`, run on a copy of the screw's state) and :meth:`set_time_step`'s.
+        Nothing in the world changes."""
         if self.cube is not None:
             self.euler(self.cube_state()[1])
-        self.load_tick_kernels()
+        hand_screw(self._screw.copy(), self._screw_constants, 0.0, self.config.time_step)
+        if self.capi is not None:
+            capi.set_time_step.compile((typeof(self._capi_handle), types.float64))
 
     def rebuild(self, config: SceneConfig | None = None, full: bool = False) -> None:
         """A bit-exact fresh start of the physics world, with ``config`` from now on if given
@@ -583,14 +587,6 @@ class Scene:
         engaged (:meth:`engage_position_motors`), or the first command. (One compiled kernel,
         :func:`hand_screw`, for this path and the compiled one.)"""
         return hand_screw(self._screw, self._screw_constants, command, dt)
-
-    def load_tick_kernels(self) -> None:
-        """Compile (or load) the kernels that a perturbed episode's Python calls run now, not
-        on the first tick or reset that calls them: :meth:`set_position_targets`'s
-        (:func:`hand_screw`, run on a copy of the screw's state) and :meth:`set_time_step`'s."""
-        hand_screw(self._screw.copy(), self._screw_constants, 0.0, self.config.time_step)
-        if self.capi is not None:
-            capi.set_time_step.compile((typeof(self._capi_handle), types.float64))
 
     def engage_position_motors(self, q: np.ndarray) -> None:
         """Switch the 8 joints to position motors holding ``q``, each capped at its URDF

@@ -462,6 +462,10 @@ class PyBulletTarget(Target):
         self._perturbed_for: tuple[int, int, Bundle] | None = None
         self._configured = 0
         self._rng = np.random.default_rng(0)
+        for block in (self._noise, self._jitter):  # (the draws' kernel loaded now, once)
+            signature = (typeof(self._rng), typeof(block))
+            if signature not in standard_normals.overloads:
+                standard_normals.compile(signature)
         self._kp = self._kd = np.zeros(0)
         self._dynamics: InverseDynamics | None = None
         self._mit: MitMotors | None = None
@@ -507,13 +511,6 @@ class PyBulletTarget(Target):
         ])  # fmt: skip
         if not self._exact:  # compile (or load) the sensing kernel now, not on the first read
             _sense_state(np.zeros(n), np.zeros(n), np.zeros((2, n)), self._sense)
-        if not (self._exact and actuation.tick_jitter_std == 0):  # (and the draws' kernel)
-            for block in (self._noise, self._jitter):
-                signature = (typeof(rng), typeof(block))
-                if signature not in standard_normals.overloads:
-                    standard_normals.compile(signature)
-        if not self._nominal:  # (and what a Python tick calls: a perturbed episode has some)
-            self.scene.load_tick_kernels()
         self._draws[:] = (NOISE_BLOCK, 0)  # (both blocks drawn anew when first needed)
         self._queue = np.zeros((actuation.latency_ticks + 1, 3, n))
         self._queue_at[:] = 0
