@@ -30,9 +30,9 @@ def package_run(
     layout = layout_dict(cfg.task, cfg.command_state)
     n_obs = int(layout["policy_input_size"]) - 3  # type: ignore[call-overload]
     # the acting half only: no learner, no discount
-    policy, network = policy_from_checkpoint(cfg, n_obs, 3, 4, state["agent"])
-    ctrl = load_controller_config()
     epoch = int(state["epoch"])
+    policy, network = policy_from_checkpoint(cfg, (n_obs, 3, 4), state["agent"], epoch)
+    ctrl = load_controller_config()
     meta: dict[str, Any] = {
         "task": cfg.task,
         "layout_version": LAYOUT_VERSION,

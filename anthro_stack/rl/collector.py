@@ -63,15 +63,20 @@ def run_episode(
     obs, _ = env.reset(seed=job.seed, options=options)
     o, ag, g, acts = [obs["observation"]], [obs["achieved_goal"]], [], []
     done, success = False, False
+    # the action's bound, in the executed action's units: the clip limit [m] in clip mode
+    # (the policy's output is the motion itself), 1 in scale mode (the env scales by the limit);
+    # noise and random actions are drawn relative to it, as HER draws them relative to max_u
+    bound = job.clip_limit if job.action_mode == "clip" else 1.0
     while not done:
         a = policy.act(obs["observation"], obs["desired_goal"])
         if rng is not None:
-            a = np.clip(a + cfg.exploration.noise_std * rng.standard_normal(a.shape), -1, 1)
+            noise = cfg.exploration.noise_std * bound * rng.standard_normal(a.shape)
+            a = np.clip(a + noise, -bound, bound)
             if rng.random() < cfg.exploration.random_prob:
-                a = rng.uniform(-1.0, 1.0, a.shape)
-        if job.action_mode == "clip":
-            # the executed motion [m]: a stored action keeps its meaning when the limit changes
-            a = np.clip(a, -job.clip_limit, job.clip_limit)
+                a = rng.uniform(-bound, bound, a.shape)
+        # stored as executed: in clip mode the motion [m], which keeps its meaning when the
+        # limit changes (the acting policy's own output is already inside the bound)
+        a = np.clip(a, -bound, bound)
         g.append(obs["desired_goal"])
         obs, _, term, trunc, info = env.step(a.astype(np.float32))
         o.append(obs["observation"])

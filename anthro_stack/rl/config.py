@@ -339,6 +339,11 @@ class TrainConfig:
                 f"finetune.method={self.finetune.method!r} fine-tunes a cloned actor and needs "
                 'demo.mode = "bc"'
             )
+        if self.finetune.method != "none" and self.schedule.mode == "clip":
+            raise ConfigError(
+                f"finetune.method={self.finetune.method!r} with schedule.mode = \"clip\"; "
+                'valid: schedule.mode = "scale" (only the plain actor is bounded by the limit)'
+            )
 
     def env_kwargs(self) -> dict[str, Any]:
         """The keyword arguments of the run's env (``gym.make(ENV_IDS[task], **these)``): its

@@ -90,14 +90,33 @@ def frozen(net: nn.Module) -> Iterator[None]:
 
 
 class Actor(nn.Module):
-    """pi(x) = tanh(MLP(x)); x = normalized [o, g]."""
+    r"""pi(x) = L tanh(MLP(x) / L); x = normalized [o, g].
+
+    ``L`` (:attr:`limit`, 1 unless :meth:`set_limit` changes it) bounds the output: with the
+    default it is the plain tanh actor in [-1, 1] (``schedule.mode = "scale"``). In clip mode
+    the trainer sets ``L`` to the clip limit in force [m per step], so the actor's output is
+    the executed motion itself: a soft clip that is the identity for small motions (they keep
+    their meaning in metres when the limit narrows) and never leaves [-L, L], so the critic is
+    only asked about actions the buffer can hold, and the gradient never vanishes at the limit
+    as a hard clip's would.
+    """
+
+    limit: torch.Tensor
 
     def __init__(self, inp: int, act: int, hidden: int, layers: int) -> None:
         super().__init__()
         self.net = mlp(inp, act, hidden, layers)
+        # not saved: the schedule holds the limit, the trainer and export set it from there
+        self.register_buffer("limit", torch.ones(()), persistent=False)
+
+    def set_limit(self, limit: float) -> None:
+        if not 0.0 < limit <= 1.0:
+            raise ValueError(f"actor limit={limit}; valid: (0, 1]")
+        self.limit.fill_(float(limit))
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        return torch.tanh(self.net(x)).float()  # fp32 out also under bf16 autocast
+        z = self.net(x).float()  # fp32 out also under bf16 autocast
+        return self.limit * torch.tanh(z / self.limit)
 
 
 class Critic(nn.Module):
@@ -177,6 +196,12 @@ class DDPG:
         """The acting module: normalized input -> action in [-1, 1] (here: the actor)."""
         return self.actor
 
+    def set_action_limit(self, limit: float) -> None:
+        """The bound of the actor and its target (:class:`Actor`): the clip limit in force in
+        clip mode, 1 in scale mode."""
+        for net in (self.actor, self.actor_target):
+            net.set_limit(limit)
+
     def acting_policy(self) -> GoalPolicy:
         """A live view of what acts: :meth:`policy` and the normalizers."""
         return GoalPolicy(self.policy(), self.o_norm, self.g_norm, self.cfg.clip_obs)
@@ -228,7 +253,8 @@ class DDPG:
                 # TD3+BC's scaling: the Q term divided by the batch's mean |Q| (no gradient),
                 # so bc_weight sets the balance whatever the scale of the returns.
                 rl_loss = rl_loss / q_pi.abs().mean().detach().clamp(min=1e-6)
-            actor_loss = rl_loss + self.cfg.action_l2 * pi.pow(2).mean()
+            # the penalty on the executed action as a share of its bound (HER's (pi / max_u)^2)
+            actor_loss = rl_loss + self.cfg.action_l2 * (pi / self.actor.limit).pow(2).mean()
         bc_loss = torch.zeros(())
         if demo_batch is not None:
             n = demo_batch.o.shape[0]

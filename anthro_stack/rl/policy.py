@@ -116,15 +116,26 @@ def build_policy_module(net: dict[str, Any]) -> nn.Module:
 
 
 def policy_from_checkpoint(
-    cfg: TrainConfig, obs_size: int, goal_size: int, action_size: int, agent_state: dict[str, Any]
+    cfg: TrainConfig,
+    sizes: tuple[int, int, int],
+    agent_state: dict[str, Any],
+    epoch: int,
 ) -> tuple[GoalPolicy, dict[str, Any]]:
     """The acting policy of a checkpoint's agent state and its ``network`` metadata.
 
-    Reads the learner's saved tensors (``actor``, ``bc_actor``, ``critic``, the normalizers)
-    into the acting module alone: the critic targets and optimizers are never built."""
+    ``sizes``: (observation, goal, action); ``epoch``: the epochs the checkpoint has run (in
+    clip mode the actor is bounded by the limit of its last one). Reads the learner's saved
+    tensors (``actor``, ``bc_actor``, ``critic``, the normalizers) into the acting module
+    alone: the critic targets and optimizers are never built."""
+    obs_size, goal_size, action_size = sizes
     finetuning = bool(agent_state.get("finetuning", False))
     net = network_metadata(cfg, obs_size + goal_size, action_size, finetuning)
     module = build_policy_module(net)
+    if cfg.schedule.mode == "clip":  # (the config allows clip mode with the plain actor only)
+        from anthro_stack.rl.ddpg import Actor
+
+        assert isinstance(module, Actor)
+        module.set_limit(cfg.schedule.limit(max(epoch - 1, 0)))
     if net["kind"] == "ibrl":
         weights = {f"bc.{k}": v for k, v in agent_state["bc_actor"].items()}
         weights |= {f"rl.{k}": v for k, v in agent_state["actor"].items()}

@@ -128,9 +128,11 @@ class Trainer:
             if cfg.demo.episodes:
                 d = Demonstrations(*(x[: cfg.demo.episodes] for x in (d.o, d.ag, d.g, d.a)))
             if cfg.schedule.mode == "clip":
-                # recorded in scale mode at the recorded limit: the motion in metres
+                # recorded in scale mode at the recorded limit: the motion in metres, inside
+                # the limit the first epochs execute
                 metres = d.a * cfg.demo.recorded_clip_limit
-                d = Demonstrations(d.o, d.ag, d.g, np.clip(metres, -1.0, 1.0))
+                lim = cfg.schedule.limit(0)
+                d = Demonstrations(d.o, d.ag, d.g, np.clip(metres, -lim, lim))
             else:
                 scale = cfg.demo.recorded_clip_limit / cfg.schedule.limit(0)
                 if scale != 1.0:
@@ -191,6 +193,7 @@ class Trainer:
         episodes of Q(o_0, g, a_0) - G_0, the critic's value of the first step minus the
         discounted return the episode really got (0: calibrated; > 0: optimistic)."""
         cfg = self.cfg
+        self._bound_actor(limit)
         jobs = [
             EpisodeJob(cfg.loop.eval_seed + i, limit, False, cfg.schedule.mode)
             for i in range(cfg.loop.eval_episodes)
@@ -216,6 +219,13 @@ class Trainer:
             bias.append(q0 - g0)
         self.q_bias = float(np.mean(bias))
         return float(np.mean([ok for _, ok in done]))
+
+    def _bound_actor(self, limit: float) -> None:
+        """In clip mode the actor's output is bounded by the limit in force (:class:`~anthro_
+        stack.rl.ddpg.Actor`), so acting, the actor loss and the TD target all evaluate the
+        critic at executable actions only."""
+        if self.cfg.schedule.mode == "clip":
+            self.agent.set_action_limit(limit)
 
     def episode_seed(self) -> int:
         return self.seed * 10_000_000 + self.episodes
@@ -275,6 +285,7 @@ class Trainer:
         episodes of every epoch are collected with the current actor."""
         cfg = self.cfg
         limit = cfg.schedule.limit(self.epoch)
+        self._bound_actor(limit)
         if isinstance(self.agent, FinetuneAgent) and self.epoch >= cfg.demo.bc.rl_start_epoch:
             self.agent.start_finetuning()  # before this epoch's first episode is stored
         if cfg.demo.bc.rl_lr_actor and self.epoch >= cfg.demo.bc.rl_start_epoch:

@@ -66,7 +66,7 @@ def test_a_checkpoint_acts_the_same_rebuilt_without_the_learner(method):
                 if w.requires_grad:
                     w.add_(0.1 * torch.randn_like(w))
     _fed(agent, rng)
-    policy, net = policy_from_checkpoint(cfg, 3, 3, 4, agent.state_dict())
+    policy, net = policy_from_checkpoint(cfg, (3, 3, 4), agent.state_dict(), 1)
     assert net["kind"] == {"none": "mlp", "awr": "mlp"}.get(method, method)
     x = rng.normal(size=(8, 3))
     np.testing.assert_allclose(policy.act(x, x), agent.act(x, x), atol=1e-6)

@@ -387,3 +387,73 @@ def test_bf16_without_bf16_units_warns_and_auto_picks_fp32(monkeypatch):
     assert ddpg.resolve_precision("auto") == "fp32"
     monkeypatch.setattr(ddpg, "cpu_bf16_flags", lambda: ["amx_bf16"])
     assert ddpg.resolve_precision("auto") == "bf16"
+
+
+def _record(nets, seen: list[float], actions_of) -> None:  # type: ignore[no-untyped-def]
+    """Append max |a| of every evaluation of ``nets`` to ``seen`` (``actions_of(args, out)``
+    picks the action)."""
+    for net in nets:
+        net.register_forward_hook(
+            lambda _m, args, out: seen.append(float(actions_of(args, out).detach().abs().max()))
+        )
+
+
+def test_clip_mode_evaluates_the_critic_inside_the_executed_range_across_a_schedule_change(
+    tmp_path: Path,
+):
+    """In clip mode the actor's output is the executed motion, bounded by the limit in force:
+    neither acting, the actor loss, the TD target nor the evaluation's Q ever asks the critic
+    about an action outside [-L, L], also with an actor saturated far beyond it; the new limit
+    reaches the episodes, the evaluation and the progress row, and a resume across it."""
+    from anthro_stack.config import ClipSchedule
+
+    cfg = dataclasses.replace(
+        TINY,
+        schedule=ClipSchedule((0.5, 0.1), (0, 1), mode="clip"),
+        loop=dataclasses.replace(
+            TINY.loop, epochs=1, episodes_per_epoch=4, gradient_steps=4, eval_episodes=2
+        ),
+    )
+    trainer = Trainer(cfg, make_point_reach, tmp_path / "run", 0)
+    try:
+        with torch.no_grad():  # saturate the tanh: the raw actor would say +-1 everywhere
+            trainer.agent.actor.net[-1].weight.mul_(1e3)
+            trainer.agent.actor_target.net[-1].weight.mul_(1e3)
+        agent = trainer.agent
+        critic: list[float] = []
+        actor: list[float] = []
+        _record((agent.critic, agent.critic_target), critic, lambda args, _out: args[1])
+        _record((agent.actor, agent.actor_target), actor, lambda _args, out: out)
+        rows = [trainer.run_epoch()]
+        assert max(critic) <= 0.5 + 1e-6 and len(critic) > 8
+        critic.clear()
+        actor.clear()
+        rows.append(trainer.run_epoch())
+        assert [r["clip_limit"] for r in rows] == [0.5, 0.1]
+        # the policy's actions (acting, actor loss, TD target) saturate at the new limit
+        assert 0.09 < max(actor) <= 0.1 + 1e-6
+        # the critic: at those, or at stored actions (executed under the old limit)
+        stored = float(np.abs(trainer.buffer.a[: trainer.buffer.size]).max())
+        assert stored <= 0.5 + 1e-6 and max(critic) <= stored + 1e-6
+        last = np.abs(trainer.buffer.a[: trainer.buffer.size]).reshape(-1, 2)[-40:]
+        assert last.max() <= 0.1 + 1e-6  # (float32 storage)
+    finally:
+        trainer.close()
+    # resume across the change: the limit comes from the schedule at the resumed epoch
+    cfg2 = dataclasses.replace(cfg, loop=dataclasses.replace(cfg.loop, epochs=3))
+    train(cfg, make_point_reach, tmp_path / "r", seed=0, progress=False)
+    rows = train(cfg2, make_point_reach, tmp_path / "r", seed=0, resume=True, progress=False)
+    assert [r["clip_limit"] for r in rows] == [0.1, 0.1]
+
+
+def test_scale_mode_actor_is_the_plain_tanh_actor():
+    from anthro_stack.rl.ddpg import Actor
+
+    torch.manual_seed(0)
+    actor = Actor(4, 2, 16, 2)
+    x = torch.randn(5, 4)
+    assert torch.equal(actor(x), torch.tanh(actor.net(x)))
+    actor.set_limit(0.1)
+    assert float(actor(x * 1e3).abs().max()) <= 0.1 + 1e-7
+    with pytest.raises(ValueError, match="limit"):
+        actor.set_limit(0.0)
