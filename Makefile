@@ -12,6 +12,7 @@ $(STAMP): pyproject.toml constraints.txt
 	$(BIN)/python -m pip install -q --upgrade pip
 	$(BIN)/python -m pip install -q -c constraints.txt -e '.[dev]'
 	$(BIN)/python -c "import pinocchio, placo; assert pinocchio.__version__ == '3.8.0', pinocchio.__version__"
+	$(BIN)/anthro-stack compile
 	touch $(STAMP)
 
 venv: $(STAMP)

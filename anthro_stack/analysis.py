@@ -31,6 +31,7 @@ from typing import Any
 
 import numpy as np
 
+from anthro_stack.config import MAX_EPISODE_STEPS
 from anthro_stack.fileio import atomic_path
 
 DELTA = 0.05  # success distance [m] (the tasks' delta)
@@ -127,7 +128,7 @@ def analyze_run(
         cubes, sat, clamp, ags = [obs["achieved_goal"]], 0, 0, []
         a0 = None
         info: dict[str, object] = {}
-        for _ in range(150):
+        for _ in range(MAX_EPISODE_STEPS):
             a = agent.act(obs["observation"], obs["desired_goal"])
             a0 = a if a0 is None else a0
             obs, _, _, _, info = env.step(a.astype(np.float32))
@@ -136,7 +137,9 @@ def analyze_run(
             sat += bool(info["action_saturated"])
             clamp += bool(info["envelope_clamped"])
         cube = np.array(cubes)
-        r = np.asarray(compute_reward(np.array(ags), np.tile(g, (150, 1)), None), dtype=float)
+        r = np.asarray(
+            compute_reward(np.array(ags), np.tile(g, (MAX_EPISODE_STEPS, 1)), None), dtype=float
+        )
         success = bool(info["is_success"])
         assert a0 is not None
         out.append(
@@ -148,8 +151,8 @@ def analyze_run(
                 cube_y=float(cube[0, 1]),
                 start_distance=float(np.linalg.norm(cube[0] - g)),
                 final_distance=float(np.linalg.norm(cube[-1] - g)),
-                saturated_fraction=sat / 150,
-                clamped_fraction=clamp / 150,
+                saturated_fraction=sat / MAX_EPISODE_STEPS,
+                clamped_fraction=clamp / MAX_EPISODE_STEPS,
                 q0=float(agent.q_values(o0[None], g[None], a0[None])[0]),
                 return0=_discounted(r, gamma),
             )

@@ -20,6 +20,29 @@ def cmd_model(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_compile(args: argparse.Namespace) -> int:
+    """Compile (or load from numba's cache) every kernel the envs and the command layer run:
+    one short episode per task, nominal and under the ``realistic`` profile."""
+    import time
+
+    import gymnasium as gym
+    import numpy as np
+
+    from anthro_stack.envs import ENV_IDS
+
+    t0 = time.perf_counter()
+    print("compiling the control kernels with numba (cached in the checkout's __pycache__)")
+    for env_id in ENV_IDS.values():
+        for profile in (None, "realistic"):
+            env = gym.make(env_id, randomization=profile)
+            env.reset(seed=0)
+            for _ in range(3):
+                env.step(np.zeros(4, dtype=np.float32))
+            env.close()
+    print(f"kernels ready in {time.perf_counter() - t0:.0f} s")
+    return 0
+
+
 def cmd_bench(args: argparse.Namespace) -> int:
     import importlib
 
@@ -217,7 +240,9 @@ def cmd_info(args: argparse.Namespace) -> int:
         f"jerk {cfg.limits.max_jerk}"
     )
     training = data_dir("controllers") / "training"
-    print(f"training presets: {', '.join(sorted(p.stem for p in training.glob('*.toml')))}")
+    # the paper's and the shipped policies' at the top, then experiments/NAME
+    names = [p.relative_to(training).with_suffix("").as_posix() for p in training.rglob("*.toml")]
+    print(f"training presets: {', '.join(sorted(names, key=lambda n: (n.count('/'), n)))}")
     try:
         policies = sorted(p.name for p in data_dir("policies").iterdir() if p.is_dir())
     except FileNotFoundError:
@@ -388,6 +413,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("model", help="print the arm's joint table read from the URDF")
     p.set_defaults(func=cmd_model)
 
+    p = sub.add_parser("compile", help="compile the control kernels now (make venv runs it)")
+    p.set_defaults(func=cmd_compile)
+
     p = sub.add_parser("bench", help="run a benchmark (prints ratios against a peer)")
     p.add_argument("name", choices=sorted(BENCHES), help="which benchmark")
     p.add_argument("rest", nargs=argparse.REMAINDER, help="arguments for the benchmark")
@@ -419,7 +447,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("train", help="train DDPG + HER on a task from a preset TOML")
     p.add_argument(
-        "--config", required=True, help="preset, e.g. controllers/training/push_tuned.toml"
+        "--config", required=True, help="preset, e.g. controllers/training/push_awr_anchored.toml"
     )
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", required=True, help="run folder (runs/...)")

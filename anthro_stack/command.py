@@ -15,11 +15,8 @@ Per policy step (:meth:`CommandLayer.act`):
    then **whole-arm clearance** (:mod:`anthro_stack.control.clearance`): the target is moved
    so that no point of the arm's collision shapes is below the table (and, with
    ``[clearance] object_links``, the hand does not land on the task's object where the robot
-   perceives it), and shortened where the path to it would cross
-   (:mod:`anthro_stack.control.path_check`; reported as ``StepReport.clearance_clamped``).
-Steps 1-3 run in one compiled call where the setting allows (the pinocchio IK, the clearance
-step, the compiled Ruckig: the default; :mod:`anthro_stack.control.action_target`), otherwise
-one call at a time; the two make the same targets bit for bit.
+   perceives it), and shortened where its jerk-limited path would cross
+   (:meth:`CommandLayer._keep_clear`; reported as ``StepReport.clearance_clamped``).
 
 4. Per control tick (:meth:`CommandLayer.tick`): **Ruckig** samples a jerk-limited trajectory
    to those targets and the **safety guard** writes it to the target.
@@ -33,22 +30,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
-from numba import njit, typeof
 
-from anthro_stack.bundle import Bundle
 from anthro_stack.config import ACTION_MODES, DEFAULT_CLIP_LIMIT, ControllerConfig, check_clip_limit
-from anthro_stack.control.action_target import MADE, action_target, bound_action, not_made
 from anthro_stack.control.clearance import Clearance, Keepout, ObjectBox
-from anthro_stack.control.ik import ArmKinematics, IKOptions, seeded_args, solve_ik
-from anthro_stack.control.path_check import pull_back
+from anthro_stack.control.ik import ArmKinematics, solve_ik
 from anthro_stack.control.trajectory import OnlineTrajectory, TrajectoryError
 from anthro_stack.robot import ARM_JOINTS, HOME_ARM, JOINTS, hand_down_rotation, load_arm_model
 from anthro_stack.safety.guard import SafetyGuard
 from anthro_stack.safety.limits import StreamLimits
-from anthro_stack.targets.base import Target, stream_read
+from anthro_stack.targets.base import Target
 from anthro_stack.types import JointCommand, Status
 
 N_ARM = len(ARM_JOINTS)
@@ -62,42 +54,6 @@ PLANNING_FRACTION = np.array([0.95, 0.95, 0.6])
 #: it; with this first pass a check samples 17.8 of a plan's 30.5 points on average
 #: (docs/results/diagnostics/path_passes.py)
 PATH_CHECK_STRIDE = 8
-#: :func:`_read_action_target`'s first result where the target's compiled read did not answer
-READ_FAILED = -1
-
-
-@njit(cache=True)
-def _read_action_target(  # pragma: no cover - compiled
-    data: Any,
-    action: np.ndarray,
-    scale: bool,
-    limit: float,
-    gripper_blocked: bool,
-    measured: np.ndarray,
-    previous: np.ndarray,
-    obj: tuple[Any, ...],
-    known: bool,
-    last: tuple[np.ndarray, np.ndarray, np.ndarray],
-    planner: np.uint64,
-    state: np.ndarray,
-    plans: np.ndarray,
-    model: Bundle,
-    q_target: np.ndarray,
-    hand_target: np.ndarray,
-) -> tuple[
-    int, bool, bool, bool, float, bool, int, bool, np.ndarray, np.ndarray, np.ndarray, float
-]:
-    """:func:`~anthro_stack.control.action_target.action_target` (its arguments after
-    ``data``) on the joints read into ``measured`` by the target's compiled read (``data``:
-    what :meth:`Target.stream` returns; the numbers :meth:`Target.read_state` gives there), in
-    the same call; :data:`READ_FAILED` (nothing else done) where the read did not answer."""
-    velocity = np.empty(measured.size)
-    if not stream_read(data, measured, velocity):
-        return not_made(READ_FAILED, model, False, False, 0.0)
-    return action_target(
-        action, scale, limit, gripper_blocked, measured, previous, obj, known, last, planner,
-        state, plans, model, q_target, hand_target,
-    )  # fmt: skip
 
 
 def _margins(config: ControllerConfig) -> np.ndarray:
@@ -158,16 +114,6 @@ class CommandLayer:
         action_mode: ``"clip"`` (the action is metres; the default, for callers that command
             the hand directly) or ``"scale"`` (module docstring, step 1).
         gripper_blocked: the hand stays closed whatever the action's ``dgrip`` (Push).
-        compiled_ticks: let the guard stream plain ticks in one compiled call where the target
-            offers it (:meth:`step`); False sends every tick through :meth:`tick` (the same
-            stream, for comparisons).
-        compiled_plans: plan with the compiled Ruckig and check the clearance step's plans
-            in one compiled call (:mod:`anthro_stack.control.path_check`); None: where this
-            machine builds it; False: Ruckig's binding and the check in Python (the same
-            targets and stream, for comparisons).
-        compiled_act: with the pinocchio IK, the clearance step and the compiled plans, run
-            an action's steps in one compiled call (:mod:`anthro_stack.control.action_target`);
-            False: one call at a time (the same targets, for comparisons).
     """
 
     def __init__(
@@ -179,15 +125,11 @@ class CommandLayer:
         raw: bool = False,
         action_mode: str = "clip",
         gripper_blocked: bool = False,
-        compiled_ticks: bool = True,
-        compiled_plans: bool | None = None,
-        compiled_act: bool = True,
     ) -> None:
         if action_mode not in ACTION_MODES:
             raise ValueError(f"action_mode={action_mode!r}; valid: {', '.join(ACTION_MODES)}")
         self.action_mode = action_mode
         self.gripper_blocked = gripper_blocked
-        self.compiled_ticks = compiled_ticks
         self.target = target
         self.config = config
         self.kin = kin if kin is not None else ArmKinematics()
@@ -205,10 +147,9 @@ class CommandLayer:
             fv * np.array(config.limits.max_velocity),
             fa * np.array(config.limits.max_acceleration),
             fj * np.array(config.limits.max_jerk),
-            compiled=compiled_plans,
         )
         self.R_hand = hand_down_rotation(config.ik.hand_pitch, config.ik.hand_yaw)
-        self.ik_options = IKOptions.from_config(config.ik)
+        self.ik_options = config.ik
         if self.ik_options.backend in ("auto", "placo"):
             # PlaCo's robot model loads in ~30 ms: now, not inside the control loop on the
             # first target the first backend cannot reach.
@@ -230,44 +171,9 @@ class CommandLayer:
         self.refused_actions = 0
         #: the last command's clearance floors (what keeps off the object stays off it)
         self._keepout: Keepout | None = None
-        #: :func:`action_target`'s constants, where this setting has the one compiled call
-        self._action_model: Bundle | None = None
-        if (
-            compiled_act
-            and self.clearance is not None
-            and self.trajectory.compiled
-            and self.ik_options.backend == "pinocchio"
-        ):
-            self._action_model = self._compiled_model(self.clearance)
-        elif self.clearance is not None and self.trajectory.compiled and not pull_back.overloads:
-            # compile (or load) the plan check now, not inside the control loop
-            planner, state, plans = self.trajectory.scratch_plans()
-            q = state[0].copy()
-            pull_back(planner, state, plans, q, q.copy(), 1.0, 1, 1, self.clearance.path_args(0.0))
         #: ticks on which the trajectory planner failed and the guard's stop took over
         self.planner_failures = 0
         self.last_planner_error = ""
-
-    def _compiled_model(self, clearance: Clearance) -> Bundle:
-        """:func:`action_target`'s constants (one bundle: one argument to dispatch), its
-        kernels compiled (or loaded) now, not inside the control loop."""
-        cfg = self.config.clearance
-        model = Bundle((
-            *self.kin.chain.arrays, self.ws_lower, self.ws_upper, self.grip_range[0],
-            self.grip_range[1], self.joint_lower, self.joint_upper, self.R_hand,
-            seeded_args(self.kin, self.ik_options), self._task_weights, clearance.start_args,
-            clearance.step_args,
-            (clearance.path_model, float(cfg.path_step), PATH_CHECK_STRIDE, cfg.path_bisections),
-        ))  # fmt: skip
-        if not action_target.overloads:  # (.signatures: ~5 us a call)
-            planner, state, plans = self.trajectory.scratch_plans()
-            q = state[0].copy()
-            action_target(
-                np.zeros(4), True, 0.0, False, q, q.copy(), clearance.object_args(None), False,
-                clearance.no_object, planner, state, plans, model, np.empty(q.size),
-                np.empty(3),
-            )  # fmt: skip
-        return model
 
     def set_clip_limit(self, limit: float) -> None:
         """Action Clip Scaling: the clip limit [m per step] (changed between episodes)."""
@@ -279,14 +185,6 @@ class CommandLayer:
         self._keepout = None
         self.trajectory.reset(self.written.position)
         self.joint_target = self.written.position.copy()
-        data = self.target.stream() if self._action_model is not None else None
-        if data is not None:
-            stream_type = typeof(data)  # (a Bundle's: its own attribute, no typing)
-            if not any(sig[0] == stream_type for sig in _read_action_target.overloads):
-                # compile (or load) the read and the action's call for this target's stream
-                # now, not on the first action (typed from the arguments; nothing is run)
-                args = (data, *self._action_args(np.zeros(4), np.empty(len(JOINTS)), None))
-                _read_action_target.compile(tuple(typeof(x) for x in args))
 
     def _continue_from_written(self) -> None:
         w = self.written
@@ -308,25 +206,30 @@ class CommandLayer:
             self.trajectory.stop()
             self.joint_target = self.written.position.copy()
             return StepReport(status=Status.HOLD_STALE_COMMAND, refused=True)
-        measured = None
-        if self._action_model is not None:
-            report, measured = self._act_compiled(a, obj)
-            if report is not None:
-                return report
-        if measured is None:
-            # (writable float64 copies whatever the caller and the target pass: the compiled
-            # call's one type, loaded when the layer is built)
-            measured = np.array(self.target.read_state().position, dtype=np.float64)
+        measured = np.asarray(self.target.read_state().position, dtype=np.float64)
         return self._act_steps(a, measured, obj)
 
+    def _bound(self, a: np.ndarray, measured: np.ndarray) -> tuple[np.ndarray, float, bool, bool]:
+        """Steps 1 and 2 (module docstring): the action as metres per step, added to the
+        measured hand position and opening, the hand target clamped to the workspace box.
+        Returns (hand target [m], grip target [m], whether the action saturated, whether the
+        box clamped the target)."""
+        lim = self.clip_limit
+        bound = 1.0 if self.action_mode == "scale" else lim
+        bounded = np.clip(a, -bound, bound)
+        delta = bounded * (lim / bound)
+        saturated = bounded != a
+        if self.gripper_blocked:
+            saturated[3] = False
+            delta[3] = -lim  # pads stay closed
+        wish = self.hand_position(measured) + delta[:3]
+        hand_target = np.clip(wish, self.ws_lower, self.ws_upper)
+        grip = min(max(float(measured[N_ARM] + delta[3]), self.grip_range[0]), self.grip_range[1])
+        return hand_target, grip, bool(saturated.any()), bool((hand_target != wish).any())
+
     def _act_steps(self, a: np.ndarray, measured: np.ndarray, obj: ObjectBox | None) -> StepReport:
-        """:meth:`act`'s steps one call at a time (any setting)."""
-        hand_target = np.empty(3)
-        clipped, clamped, grip_target = bound_action(
-            a, self.action_mode == "scale", self.clip_limit, self.gripper_blocked,
-            self.hand_position(measured), float(measured[N_ARM]), self.ws_lower, self.ws_upper,
-            self.grip_range[0], self.grip_range[1], hand_target,
-        )  # fmt: skip
+        """:meth:`act`'s steps 1-3 on the measured joints."""
+        hand_target, grip_target, clipped, clamped = self._bound(a, measured)
         # Warm start from the last joint target: the IK's previous answer for a nearby target.
         result = solve_ik(
             self.kin, self.joint_target[:N_ARM], hand_target, self.R_hand, self.ik_options
@@ -344,56 +247,6 @@ class CommandLayer:
             q_target, hand_target, grip_target, result.position_error, result.converged,
             clipped, clamped, clearance_clamped,
         )  # fmt: skip
-
-    def _action_args(
-        self, a: np.ndarray, measured: np.ndarray, obj: ObjectBox | None
-    ) -> tuple[Any, ...]:
-        """:func:`action_target`'s arguments for action ``a`` at joints ``measured`` (the out
-        arrays for the joint and hand targets last)."""
-        clearance = self.clearance
-        assert clearance is not None and self._action_model is not None
-        known, last = clearance.previous_args(self._keepout)
-        planner, state, plans = self.trajectory.scratch_plans()
-        return (
-            a, self.action_mode == "scale", self.clip_limit, self.gripper_blocked, measured,
-            self.joint_target, clearance.object_args(obj), known, last, planner, state, plans,
-            self._action_model, np.empty(N_ARM + 1), np.empty(3),
-        )  # fmt: skip
-
-    def _act_compiled(
-        self, a: np.ndarray, obj: ObjectBox | None
-    ) -> tuple[StepReport | None, np.ndarray | None]:
-        """:meth:`act`'s steps in one compiled call (:mod:`anthro_stack.control.action_target`),
-        the joints read in it where the target streams (:meth:`Target.stream`), else by
-        :meth:`Target.read_state` first. Returns (the report, the joints it read): no report
-        where the IK's input is invalid (the step-by-step path raises its error), and no
-        joints either where the compiled read did not answer."""
-        clearance = self.clearance
-        assert clearance is not None
-        data = self.target.stream()
-        if data is not None:
-            measured = np.empty(len(JOINTS))  # (read into by the call)
-            args = self._action_args(a, measured, obj)
-            result = _read_action_target(data, *args)
-            if result[0] == READ_FAILED:
-                return None, None
-        else:
-            measured = np.array(self.target.read_state().position, dtype=np.float64)
-            args = self._action_args(a, measured, obj)
-            result = action_target(*args)
-        q_target, hand_target = args[-2:]
-        (made, clipped, clamped, converged, error, clearance_clamped, kept, kept_off, box, above,
-         boxes_above, grip_target) = result  # fmt: skip
-        if made != MADE:
-            return None, measured
-        self._keepout = Keepout(box, above, boxes_above) if kept_off else clearance.no_object
-        if kept >= 0:
-            self.trajectory.keep_scratch(kept, q_target)
-        report = self._commit(
-            q_target, hand_target, grip_target, error, converged, clipped, clamped,
-            clearance_clamped,
-        )  # fmt: skip
-        return report, measured
 
     def _commit(
         self,
@@ -441,17 +294,6 @@ class CommandLayer:
             )
             q_target[:N_ARM] = arm
             changed = True
-
-        if self.trajectory.compiled:
-            planner, state, plans = self.trajectory.scratch_plans()
-            moved, kept = pull_back(
-                planner, state, plans, q_target, self.joint_target, cfg.path_step,
-                PATH_CHECK_STRIDE, cfg.path_bisections,
-                clearance.path_args(start_height, keepout),
-            )  # fmt: skip
-            if kept >= 0:
-                self.trajectory.keep_scratch(kept, q_target)
-            return changed or moved
 
         def clear(q: np.ndarray) -> bool:
             # every sample of the plan clear, checked in two passes (a plan that crosses a
@@ -508,42 +350,14 @@ class CommandLayer:
         return status
 
     def step(self, action: np.ndarray, obj: ObjectBox | None = None) -> StepReport:
-        """``act`` then one policy period of ticks; the report carries the worst status.
-
-        Where the guard can stream (:meth:`SafetyGuard.stream`: a target with compiled I/O),
-        the ticks go to it in one compiled call, the plan's first included (it is the plan
-        the clearance step previewed, or Ruckig's calculation in :meth:`OnlineTrajectory.samples`);
-        a tick the guard would change, and every tick after a planner failure, run as
-        :meth:`tick`. The written stream is the same bit for bit."""
+        """``act`` then one policy period of :meth:`tick`; the report carries the worst
+        status."""
         report = self.act(action, obj)
         worst = report.status
-        ticks = self.config.rates.ticks_per_action
-        done = 0
-        stream = self.compiled_ticks and not self.raw and self.guard.can_stream()
-        while done < ticks:
-            if stream:
-                streamed, status = self._stream_ticks(ticks - done)
-                done += streamed
-                worst = max(worst, status)
-                if done == ticks:
-                    break
+        for _ in range(self.config.rates.ticks_per_action):
             worst = max(worst, self.tick())
-            done += 1
         report.status = Status(worst)
         return report
-
-    def _stream_ticks(self, count: int) -> tuple[int, Status]:
-        """Up to ``count`` ticks through the guard's compiled stream, sampled from the
-        trajectory's plan (planned first if the target changed); returns (ticks done, their
-        worst status)."""
-        wishes = self.trajectory.samples(count)
-        if wishes is None:
-            return 0, Status.OK
-        streamed = self.guard.stream(wishes)
-        if streamed.command is not None:
-            self.trajectory.advance(streamed.ticks)
-            self.written = streamed.command
-        return streamed.ticks, streamed.status
 
     def estop(self) -> None:
         self.guard.estop()

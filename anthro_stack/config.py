@@ -143,16 +143,28 @@ class TaskRegionConfig:
 
 @dataclass(frozen=True)
 class IKConfig:
-    """How the command layer calls the IK (see :mod:`anthro_stack.control.ik`).
+    r"""The IK's settings (:mod:`anthro_stack.control.ik`), read from the ``[ik]`` section:
+    the command layer solves with them. A field the section leaves out has its default here.
 
     Attributes:
-        backend: "auto", "pinocchio" or "placo".
-        orientation_weight: orientation task weight relative to position [m/rad].
+        backend: "auto" (pinocchio, then placo if it fails), "pinocchio" or "placo".
+        orientation_weight: orientation task weight relative to position [m/rad]; 0 solves
+            position only.
         hand_pitch: pitch of the fingers below the horizontal in the hand-down pose [rad].
         hand_yaw: yaw of the hand-down pose about z [rad].
         max_iterations: per seed. The layer warm-starts from its last answer every policy
             step, so a partial answer is refined at the next step.
-        max_restarts: extra seeds tried when a solve stalls.
+        max_restarts: extra seeds tried when a solve stalls (pinocchio).
+        position_tolerance: converged when the position error is below this [m].
+        orientation_tolerance: ... and the orientation error below this [rad].
+        posture_gain: null-space pull towards the posture per iteration [1] (pinocchio).
+        damping: base damping :math:`\lambda_0` of the least-squares step [1].
+        dt: time step for PlaCo's velocity limits [s]; the velocity limit bounds each
+            iteration's step to ``v_max * dt``.
+        seed: seed of the restart configurations (deterministic).
+        seed_library: start a cold solve (start pose farther than ``seed_distance`` from the
+            target) from the nearest of 4096 stored solutions (pinocchio).
+        seed_distance: the pose-feature distance [m] beyond which a start counts as cold.
     """
 
     backend: str = "auto"
@@ -161,6 +173,14 @@ class IKConfig:
     hand_yaw: float = ranged(0.0, -math.pi, math.pi)
     max_iterations: int = ranged(15, 1, 1000)
     max_restarts: int = ranged(1, 0, 100)
+    position_tolerance: float = ranged(5e-4, 0.0, 1.0, lo_open=True)
+    orientation_tolerance: float = ranged(5e-3, 0.0, math.pi, lo_open=True)
+    posture_gain: float = ranged(0.05, 0.0, 1.0)
+    damping: float = ranged(1e-3, 0.0, 10.0)
+    dt: float = ranged(0.05, 0.0, 1.0, lo_open=True)
+    seed: int = ranged(0, 0, 2**32 - 1)
+    seed_library: bool = True
+    seed_distance: float = ranged(0.05, 0.0, 10.0)
 
     def __post_init__(self) -> None:
         if self.backend not in ("auto", "pinocchio", "placo"):
@@ -318,6 +338,8 @@ ACTION_MODES = ("scale", "clip")
 #: [m per policy step]: the paper's initial +-0.5 m. Schedules that narrow it live in the
 #: training presets (``[schedule]``), which travel in a policy's metadata.
 DEFAULT_CLIP_LIMIT = 0.5
+#: Policy steps per episode of the anthro envs (their time limit: truncation, never termination)
+MAX_EPISODE_STEPS = 150
 #: The largest clip limit anything accepts [m per policy step]
 MAX_CLIP_LIMIT = 1.0
 
@@ -343,7 +365,7 @@ class ClipSchedule:
             action is in metres and the limit clips it (a stored action keeps its meaning).
     """
 
-    limits: tuple[float, ...] = (0.5,)
+    limits: tuple[float, ...] = (DEFAULT_CLIP_LIMIT,)
     starts: tuple[int, ...] = (0,)
     mode: str = "scale"
 

@@ -15,6 +15,7 @@ import gymnasium as gym
 import numpy as np
 from tqdm import tqdm
 
+from anthro_stack.config import MAX_EPISODE_STEPS, RatesConfig, load_controller_config
 from anthro_stack.envs import ENV_IDS
 from anthro_stack.envs.expert import ScriptedExpert
 from anthro_stack.fileio import atomic_path
@@ -107,6 +108,27 @@ def make_policy(task: str, policy: str | Path) -> Policy:
     return onnx_policy
 
 
+def check_rates(agent: Policy, rates: RatesConfig, bus_rate: float | None = None) -> None:
+    """Refuse, in one line, a policy trained at other policy or control rates than the
+    controller's (``rates``), and a bus whose
+    control rate is not the controller's: a policy's actions mean motions per policy period
+    of ``ticks_per_action`` control ticks."""
+    meta = getattr(agent, "meta", None)
+    if meta is not None:
+        trained = meta["rates"]
+        for key, have in (("policy_hz", rates.policy), ("control_hz", rates.control)):
+            if abs(float(trained[key]) - have) > 1e-9:
+                raise ValueError(
+                    f"policy trained at rates.{key.removesuffix('_hz')} = {trained[key]} Hz, "
+                    f"the controller runs {have} Hz (controllers/anthro_arm.toml [rates])"
+                )
+    if bus_rate is not None and abs(bus_rate - rates.control) > 1e-9:
+        raise ValueError(
+            f"can bus.control_rate = {bus_rate} Hz, the controller's rates.control = "
+            f"{rates.control} Hz: they must be equal (controllers/can.toml [bus])"
+        )
+
+
 def run(
     task: str,
     policy: str | Path,
@@ -121,6 +143,7 @@ def run(
     """``episodes`` episodes from reset seed ``seed`` on, under a perturbation profile if
     given (:mod:`anthro_stack.randomization`); ``agent`` reuses a :func:`make_policy`."""
     agent_ = make_policy(task, policy) if agent is None else agent
+    check_rates(agent_, load_controller_config().rates)
     env = gym.make(
         ENV_IDS[task],
         render_mode="rgb_array" if record else None,
@@ -142,7 +165,11 @@ def run(
         episode_log: list[JointCommand] = []
         target.log = episode_log
         info: dict[str, object] = {"is_success": False}
-        steps = env.spec.max_episode_steps if env.spec and env.spec.max_episode_steps else 150
+        steps = (
+            env.spec.max_episode_steps
+            if env.spec and env.spec.max_episode_steps
+            else MAX_EPISODE_STEPS
+        )
         episode_return, first_success = 0.0, None
         for t in range(steps):
             a = agent_.act_obs(obs)
@@ -289,7 +316,7 @@ def run_can(
     policy: str | Path,
     episodes: int,
     seed: int,
-    max_steps: int = 150,
+    max_steps: int = MAX_EPISODE_STEPS,
     progress: bool = True,
     channel: str = "anthro_deploy",
     randomization: str | Path | Profile | None = None,
@@ -307,7 +334,6 @@ def run_can(
     import dataclasses
 
     from anthro_stack.command import CommandLayer, start_pose
-    from anthro_stack.config import load_controller_config
     from anthro_stack.control.ik import ArmKinematics
     from anthro_stack.envs import perturb
     from anthro_stack.envs.core import TASKS
@@ -323,10 +349,7 @@ def run_can(
     ctrl = load_controller_config()
     can_cfg = load_can_config()
     can_cfg = dataclasses.replace(can_cfg, bus=dataclasses.replace(can_cfg.bus, channel=channel))
-    if abs(can_cfg.bus.control_rate - ctrl.rates.control) > 1e-9:
-        ctrl = dataclasses.replace(
-            ctrl, rates=dataclasses.replace(ctrl.rates, control=can_cfg.bus.control_rate)
-        )
+    check_rates(agent, ctrl.rates, can_cfg.bus.control_rate)
     kin = ArmKinematics()
     builder = ObservationBuilder(task, kin, command_state=agent.command_state)
     task_obj = TASKS[task](ctrl.task_region)

@@ -68,8 +68,6 @@ def test_pinocchio_placo_ruckig_only_in_control():
 def test_sim_control_targets_import_only_small_shared_modules():
     shared = (
         "anthro_stack.types",
-        "anthro_stack.native",
-        "anthro_stack.bundle",
         "anthro_stack.config",
         "anthro_stack.paths",
         "anthro_stack.robot",
@@ -118,37 +116,42 @@ def test_only_the_guard_writes_to_targets():
     assert not offenders, offenders
 
 
-#: The compiled twin of a target write, and who may call each piece: the guard's tick loop
-#: (safety/limits.py's stream_kernel, called by the guard alone) calls the target's compiled
-#: write; only the PyBullet target's write drives the scene's compiled motor targets, and the
-#: MIT plant's tick and substeps (sim/motors.py: the target's write and the HIL rig's plant call
-#: them) its torques and its hand.
-COMPILED_WRITERS = {
-    "stream_write": {"safety/limits.py"},
-    "stream_kernel": {"safety/guard.py"},
-    "stream_drive": {"targets/pybullet.py"},
-    "stream_step": {"targets/pybullet.py", "sim/motors.py"},
-    "stream_torques": {"sim/motors.py"},
-    "stream_drive_hand": {"sim/motors.py"},
-    "mit_substeps": {"sim/motors.py"},
-    "mit_tick": {"targets/pybullet.py", "sim/motors.py"},
-}
-
-
-def test_only_the_guard_writes_through_the_compiled_stream():
-    offenders = []
+def import_graph() -> dict[str, set[str]]:
+    """Each module of the package -> the package's modules it imports, module-level or inside
+    functions (``from pkg import mod`` counts as importing ``pkg.mod``)."""
+    names = {}
     for path in ROOT.rglob("*.py"):
-        rel = path.relative_to(ROOT).as_posix()
+        parts = path.relative_to(ROOT.parent).with_suffix("").parts
+        names[".".join(parts[:-1] if parts[-1] == "__init__" else parts)] = path
+    graph: dict[str, set[str]] = {}
+    for name, path in names.items():
+        edges: set[str] = set()
         for node in ast.walk(ast.parse(path.read_text())):
-            if isinstance(node, ast.Call):
-                f = node.func
-                name = (
-                    f.id
-                    if isinstance(f, ast.Name)
-                    else f.attr
-                    if isinstance(f, ast.Attribute)
-                    else ""
-                )
-                if name in COMPILED_WRITERS and rel not in COMPILED_WRITERS[name]:
-                    offenders.append(f"{rel}:{node.lineno} {name}")
-    assert not offenders, offenders
+            if isinstance(node, ast.Import):
+                edges |= {a.name for a in node.names}
+            elif isinstance(node, ast.ImportFrom) and node.module:
+                edges.add(node.module)
+                edges |= {f"{node.module}.{a.name}" for a in node.names}
+        graph[name] = {e for e in edges if e in names and e != name}
+    return graph
+
+
+def test_no_import_cycles():
+    """No module reaches itself through imports (module-level or inside functions)."""
+    graph = import_graph()
+    cycles = []
+    for start in graph:
+        path, todo, seen = [start], [iter(sorted(graph[start]))], {start}
+        while todo:  # depth-first from ``start``: a path back to it is a cycle
+            nxt = next(todo[-1], None)
+            if nxt is None:
+                todo.pop()
+                path.pop()
+            elif nxt == start:
+                cycles.append(" -> ".join([*path, start]))
+                break
+            elif nxt not in seen:
+                seen.add(nxt)
+                path.append(nxt)
+                todo.append(iter(sorted(graph[nxt])))
+    assert not cycles, cycles

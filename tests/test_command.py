@@ -11,7 +11,6 @@ from anthro_stack.command import CommandLayer
 from anthro_stack.config import load_controller_config
 from anthro_stack.robot import HOME_ARM
 from anthro_stack.targets.kinematic import KinematicTarget
-from anthro_stack.targets.pybullet import PyBulletTarget
 from anthro_stack.types import Status
 
 CFG = load_controller_config()
@@ -74,48 +73,17 @@ def test_refused_action_is_counted_and_holds(shared_kin):
     assert np.abs(layer.guard.v).max() < 1e-3  # stopped and holding
 
 
-@pytest.mark.parametrize("one_call", [True, False])
-def test_a_non_finite_measured_state_raises_the_iks_error_on_either_path(shared_kin, one_call):
-    """Joint feedback that is not finite makes a hand target that is not: the one compiled
-    call makes no target of it and the layer raises what the IK raises, as one call at a time
-    does, before anything reaches the trajectory."""
+def test_a_non_finite_measured_state_raises_the_iks_error(shared_kin):
+    """Joint feedback that is not finite makes a hand target that is not: the layer raises
+    what the IK raises, before anything reaches the trajectory."""
     target = KinematicTarget(Q0, DT)
-    layer = CommandLayer(target, CFG, kin=shared_kin, compiled_act=one_call)
-    assert (layer._action_model is not None) is one_call
+    layer = CommandLayer(target, CFG, kin=shared_kin)
     layer.start()
     before = layer.joint_target.copy()
     target.q[2] = np.nan
     with pytest.raises(ValueError, match="target_position must be finite"):
         layer.act(np.array([0.01, 0.0, 0.0, 0.0]))
     assert np.array_equal(layer.joint_target, before)
-
-
-class _ReadOnlyStateTarget(KinematicTarget):
-    """A target whose joint readings are read-only arrays (as a frozen buffer's would be)."""
-
-    def read_state(self):
-        state = super().read_state()
-        for array in (state.position, state.velocity):
-            array.setflags(write=False)
-        return state
-
-
-def test_read_only_inputs_compile_nothing_in_the_loop(shared_kin, compiled_specializations):
-    """The compiled call is loaded when the layer is built, for the types the loop passes:
-    read-only actions, joint readings and object centres are copied to them, not compiled for
-    on the first action."""
-    from anthro_stack.control.clearance import ObjectBox
-
-    layer = CommandLayer(_ReadOnlyStateTarget(Q0, DT), CFG, kin=shared_kin, action_mode="scale")
-    layer.start()
-    before = compiled_specializations()
-    action = np.array([0.3, -0.2, -0.5, 0.4])
-    action.setflags(write=False)
-    center = np.array([0.35, 0.0, 0.025])
-    center.setflags(write=False)
-    for obj in (None, ObjectBox(center, 0.2, (0.025,) * 3)):
-        layer.step(action, obj)
-    assert compiled_specializations() == before
 
 
 def test_actions_move_the_hand_by_the_clipped_delta(shared_kin):
@@ -250,135 +218,36 @@ def test_planner_failure_becomes_a_guard_stop_not_an_exception(shared_kin, case)
     assert np.all(np.abs(A) <= lim.max_acceleration * (1 + 1e-5))
 
 
-class _PythonTicksTarget(PyBulletTarget):
-    """The PyBullet target without its compiled stream: every tick through the guard's tick."""
-
-    def stream(self):
-        return None
-
-
-@settings(
-    max_examples=15, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
-)
-@given(
-    seq=st.lists(
-        st.one_of(
-            st.lists(action_values, min_size=4, max_size=4),
-            st.sampled_from(["estop", "reset", "stall"]),
-        ),
-        min_size=1,
-        max_size=8,
-    ),
-    clip=st.sampled_from([0.05, 0.5]),
-)
-def test_the_compiled_stream_writes_what_the_python_ticks_write(shared_kin, seq, clip):
-    """The same actions, e-stops, resets and watchdog stalls on two PyBullet arms: one with
-    the guard's compiled stream, one with every tick in Python. Bit for bit the same stream,
-    reports, counters and measured states after every step."""
-    from anthro_stack.sim import Scene
-
-    runs = []
-    with Scene(with_cube=True) as s1, Scene(with_cube=True) as s2:
-        for scene, cls in ((s1, PyBulletTarget), (s2, _PythonTicksTarget)):
-            scene.reset_joints(Q0)
-            target = cls(scene)
-            layer = CommandLayer(target, CFG, kin=shared_kin, clip_limit=clip, action_mode="scale")
-            layer.start()
-            trace = []
-            for item in seq:
-                if item == "estop":
-                    layer.estop()
-                    report = layer.step(np.zeros(4))
-                elif item == "reset":
-                    layer.reset_estop()
-                    report = layer.step(np.zeros(4))
-                elif item == "stall":  # no action for longer than the watchdog's timeout
-                    for _ in range(int(CFG.guard.command_timeout / DT) + 3):
-                        layer.tick()
-                    report = None
-                else:
-                    report = layer.step(np.array(item))
-                state = target.read_state()
-                trace.append((
-                    None if report is None else (report.status, report.refused,
-                                                 report.action_clipped, report.clearance_clamped),
-                    layer.guard.q.tolist(), layer.guard.v.tolist(), layer.guard.a.tolist(),
-                    layer.written.position.tolist(), layer.written.timestamp,
-                    state.position.tolist(), state.velocity.tolist(), target.now(),
-                    layer.guard.fault, layer.guard.estopped,
-                ))  # fmt: skip
-            c = layer.guard.counters
-            runs.append((trace, c.ticks, c.modified_ticks, c.refused_inputs,
-                         c.stale_command_ticks, c.streamed_ticks))  # fmt: skip
-    streamed, python = runs
-    assert streamed[:-1] == python[:-1]
-    assert python[-1] == 0
-    # (that the stream runs at all is asserted where it must: tests/envs/test_envs.py and the
-    # hand-over test in tests/safety/test_guard.py; here an e-stop first may leave it unused)
-
-
-@settings(
-    max_examples=20, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
-)
-@given(
-    seq=st.lists(
-        st.tuples(
-            st.floats(-1.0, 1.0), st.floats(-1.0, 1.0), st.floats(-1.0, 0.3), st.floats(-1.0, 1.0)
-        ),
-        min_size=1,
-        max_size=10,
-    ),
-    clip=st.sampled_from([0.05, 0.15]),
-    cube_offset=st.tuples(st.floats(-0.04, 0.04), st.floats(-0.04, 0.04)),
-    gripper_blocked=st.booleans(),
-)
-def test_the_compiled_plan_check_keeps_what_the_python_check_keeps(
-    shared_kin, seq, clip, cube_offset, gripper_blocked
-):
-    """Actions into the table and onto a cube under the hand, on three layers: one makes each
-    action's target in one compiled call (the default), one calls the IK, the clearance step
-    and the compiled plan check one by one, the third plans with Ruckig's binding and checks
-    in Python. Bit for bit the same targets, reports and streams."""
-    _compare_plan_checks(shared_kin, seq, clip, cube_offset, gripper_blocked)
-
-
-def _compare_plan_checks(kin, seq, clip, cube_offset, gripper_blocked):
-    from anthro_stack.control import ruckig_c
+def _plan_check_trace(kin, seq, clip, gripper_blocked):  # type: ignore[no-untyped-def]
+    """Actions with a cube right under the hand: per step (status, clearance_clamped, joint
+    target), and the written stream."""
     from anthro_stack.control.clearance import ObjectBox
 
-    if ruckig_c.load() is None:
-        pytest.skip(f"no compiled Ruckig: {ruckig_c.unavailable()}")
     start = np.array([*HOME_ARM, 0.005])
-    runs = []
-    for compiled, one_call in ((True, True), (True, False), (False, False)):
-        target = KinematicTarget(start, DT)
-        layer = CommandLayer(
-            target, CFG, kin=kin, clip_limit=clip, action_mode="scale",
-            gripper_blocked=gripper_blocked, compiled_plans=compiled, compiled_act=one_call,
-        )  # fmt: skip
-        assert layer.trajectory.compiled is compiled
-        assert (layer._action_model is not None) is one_call
-        x, y, _ = layer.hand_position(start)
-        cube = ObjectBox(
-            np.array([x + cube_offset[0], y + cube_offset[1], 0.025]), 0.3, (0.025,) * 3
-        )
-        layer.start()
-        trace = []
-        for a in seq:
-            r = layer.step(np.array(a), cube)
-            trace.append((
-                r.status, r.clearance_clamped, layer.joint_target.tolist(), r.action_clipped,
-                r.envelope_clamped, r.hand_target.tolist(), r.grip_target, r.ik_position_error,
-                None if layer._keepout is None else [k.tolist() for k in layer._keepout],
-            ))  # fmt: skip
-        runs.append((trace, [c.position.tolist() for c in target.commands]))
-    assert runs[0] == runs[1] == runs[2]
-    return [(status, clamped, q) for status, clamped, q, *_ in runs[0][0]]
+    target = KinematicTarget(start, DT)
+    layer = CommandLayer(
+        target, CFG, kin=kin, clip_limit=clip, action_mode="scale",
+        gripper_blocked=gripper_blocked,
+    )  # fmt: skip
+    x, y, _ = layer.hand_position(start)
+    cube = ObjectBox(np.array([x, y, 0.025]), 0.3, (0.025,) * 3)
+    layer.start()
+    trace = []
+    for a in seq:
+        r = layer.step(np.array(a), cube)
+        trace.append((r.status, r.clearance_clamped, layer.joint_target.copy()))
+    return trace, np.array([c.position for c in target.commands]), layer
 
 
-def test_the_plan_check_comparison_pulls_targets_back(shared_kin):
-    """The comparison above on full-speed actions down onto the cube and into the table: the
-    checks pull targets back there (a check that always passed would fail this)."""
+def test_the_plan_check_pulls_targets_back_and_the_stream_stays_clear(shared_kin):
+    """Full-speed actions down onto the cube and into the table: the plan check pulls targets
+    back (a check that always passed would fail this), and no written command puts a point of
+    the arm below the table's floor."""
     down = [(0.0, 0.0, -1.0, 0.0), (1.0, -1.0, -1.0, 0.0), (-1.0, 1.0, -1.0, -1.0)] * 3
-    trace = _compare_plan_checks(shared_kin, down, 0.15, (0.0, 0.0), True)
+    trace, stream, layer = _plan_check_trace(shared_kin, down, 0.15, True)
     assert sum(clamped for _, clamped, _ in trace) >= 3
+    clearance = layer.clearance
+    lowest = min(clearance.min_height(q[:7], q[7]) for q in stream[::5])
+    assert lowest >= clearance.floor - CFG.clearance.tolerance - 1e-6, lowest
+
+

@@ -8,11 +8,11 @@ from anthro_stack.config import (
     ClipSchedule,
     ConfigError,
     ControllerConfig,
+    IKConfig,
     from_dict,
     load_controller_config,
     load_toml,
 )
-from anthro_stack.control.ik import IKOptions
 from anthro_stack.envs.tasks.base import TaskConfig
 from anthro_stack.paths import controller_config_path
 from anthro_stack.sim.scene import SceneConfig
@@ -37,6 +37,31 @@ def test_the_paper_schedule_lives_in_the_paper_presets_alone():
     assert "schedules" not in load_toml(controller_config_path())
 
 
+def test_every_preset_loads_and_the_top_level_holds_the_paper_and_shipped_ones():
+    """``controllers/training/`` holds the paper's presets and those the shipped policies were
+    trained with (their ``training.command``); every other preset is under ``experiments/``."""
+    import json
+    import re
+
+    from anthro_stack.paths import data_dir
+    from anthro_stack.rl.config import load_train_config
+
+    training = data_dir("controllers") / "training"
+    for path in training.rglob("*.toml"):
+        load_train_config(path)
+    shipped = {
+        m
+        for meta in data_dir("policies").glob("*/policy.json")
+        for m in re.findall(
+            r"controllers/training/(\w+)\.toml",
+            json.loads(meta.read_text())["training"].get("command", ""),
+        )
+    }
+    paper = {f"{t}_paper{s}" for t in ("push", "pick_and_place") for s in ("", "_no_expert")}
+    assert {p.stem for p in training.glob("*.toml")} == paper | shipped
+    assert (training / "experiments" / "push_tuned.toml").is_file()
+
+
 def test_unknown_key_is_named():
     table = load_toml(controller_config_path())
     table["guard"]["comand_timeout"] = 1.0
@@ -48,6 +73,18 @@ def test_out_of_range_value_names_field_and_range():
     table = load_toml(controller_config_path())
     table["guard"]["feedback_timeout"] = -1.0
     with pytest.raises(ConfigError, match=r"guard\.feedback_timeout=-1\.0 is out of range; valid"):
+        from_dict(ControllerConfig, table)
+
+
+def test_the_ik_section_sets_the_solver_settings_within_their_ranges():
+    """``[ik]`` holds every solver setting (:class:`IKConfig`): one it sets is the solve's, one
+    out of its range is refused by name, and one it leaves out has the default."""
+    table = load_toml(controller_config_path())
+    table["ik"]["damping"] = 0.002
+    assert from_dict(ControllerConfig, table).ik.damping == 0.002
+    assert load_controller_config().ik.seed_distance == IKConfig().seed_distance
+    table["ik"]["seed_distance"] = -1.0
+    with pytest.raises(ConfigError, match=r"ik\.seed_distance=-1\.0 is out of range; valid"):
         from_dict(ControllerConfig, table)
 
 
@@ -92,8 +129,10 @@ def test_a_toml_syntax_error_names_the_file_once(tmp_path):
         (lambda: TaskConfig(distance_threshold=0.6),
          r"TaskConfig.distance_threshold=0.6 is out of range"),
         (lambda: MotorRanges(v_max=-1.0), r"MotorRanges.v_max=-1.0 is out of range"),
-        (lambda: IKOptions(max_iterations=0),
-         r"IKOptions.max_iterations=0 is out of range; valid: \[1, 100000\]"),
+        (lambda: IKConfig(max_iterations=0),
+         r"ik.max_iterations=0 is out of range; valid: \[1, 1000\]"),
+        (lambda: IKConfig(position_tolerance=0.0),
+         r"ik.position_tolerance=0.0 is out of range; valid: \(0.0, 1.0\]"),
     ],
 )  # fmt: skip
 def test_component_settings_declare_their_ranges_and_name_the_field(make, message):

@@ -158,3 +158,23 @@ def test_a_nested_real_time_section_leaves_the_outer_one_in_force():
         assert (sys.getswitchinterval(), gc.isenabled()) == inside
         assert inside[1] is False and inside[0] < switch
     assert (sys.getswitchinterval(), gc.isenabled()) == (switch, enabled)
+
+
+def test_a_policy_or_bus_at_other_rates_is_refused_in_one_line():
+    """A policy's actions are motions per policy period: one trained at another policy or
+    control rate, or a bus at another control rate than the controller's, is refused."""
+    from types import SimpleNamespace
+
+    from anthro_stack.config import RatesConfig
+    from anthro_stack.deploy import check_rates
+
+    rates = RatesConfig()
+    same = {"policy_hz": rates.policy, "control_hz": rates.control}
+    check_rates(SimpleNamespace(meta={"rates": same}), rates, rates.control)  # type: ignore[arg-type]
+    for key in same:
+        other = SimpleNamespace(meta={"rates": {**same, key: same[key] * 2}})
+        with pytest.raises(ValueError, match=f"rates.{key[:-3]}") as info:
+            check_rates(other, rates)  # type: ignore[arg-type]
+        assert "\n" not in str(info.value)
+    with pytest.raises(ValueError, match=r"bus\.control_rate = 500\.0 Hz"):
+        check_rates(SimpleNamespace(), rates, 500.0)  # type: ignore[arg-type]

@@ -217,57 +217,6 @@ def test_tick_jitter_changes_each_ticks_real_duration():
     assert u.scene.client.getPhysicsEngineParameters()["fixedTimeStep"] == u.scene.config.time_step
 
 
-def _position_motors(p):
-    return p.with_factor("motor.model", "position")
-
-
-@pytest.mark.parametrize(
-    "perturbation",
-    [
-        profile(command__latency=5 / 240),
-        profile(command__tick_jitter_std=0.0005),
-        profile(encoder__position_noise_std=0.001, encoder__velocity_noise_std=0.05,
-                encoder__quantization=4.0),
-        profile(object__rate=30.0, object__delay=0.04, object__position_noise_std=0.003),
-        _position_motors(load_profile("realistic")),
-        _position_motors(load_profile("harsh")),
-        load_profile("realistic"),
-        profile(motor__model="mit_pd", command__latency=3 / 240),
-    ],
-    ids=["latency", "jitter", "encoders", "camera", "realistic-position", "harsh-position",
-         "realistic", "mit-latency"],
-)  # fmt: skip
-def test_a_perturbed_episode_streams_its_ticks_and_is_every_tick_in_python(perturbation):
-    """Latency, jitter, the encoders and the camera, on the position motors and under the MIT
-    law: the compiled stream takes every tick (new blocks of noise and jitter and the camera's
-    frames included) and the episodes are those of every tick in Python, bit for bit - the
-    observations, rewards, the target's clock and the true joints, over blocks of draws used
-    up and a reset."""
-    from anthro_stack.sim import capi
-
-    if capi.unavailable():
-        pytest.skip(capi.unavailable())
-    actions = np.random.default_rng(2).uniform(-1, 1, (40, 4)).astype(np.float32)
-    runs, shares = [], []
-    for compiled in (True, False):
-        env = gym.make("AnthroPush-v0", randomization=perturbation, compiled_ticks=compiled)
-        u = env.unwrapped
-        obs, _ = env.reset(seed=3)
-        trace = []
-        for k, a in enumerate(actions):
-            obs, reward, *_ = env.step(a)
-            trace.append((obs["observation"].tolist(), reward, u.target.now(),
-                          u.scene.joint_states()[0].tolist()))  # fmt: skip
-            if k == 19:
-                obs, _ = env.reset(seed=4)
-        c = u.layer.guard.counters
-        shares.append(c.streamed_ticks / c.ticks)
-        runs.append(trace)
-        env.close()
-    assert runs[0] == runs[1]
-    assert shares == [1.0, 0.0]
-
-
 def test_dynamics_factors_build_the_scene_they_name():
     p = profile(
         dynamics__cube_mass=0.3,

@@ -82,5 +82,9 @@ def test_parse_rejects_a_joint_without_limits(tmp_path):
         parse_urdf(bad)
 
 
-def test_arm_joints_are_the_first_seven():
-    assert JOINTS[:7] == ARM_JOINTS
+def test_the_urdfs_movable_joints_are_the_joint_table_in_chain_order():
+    """The URDF's revolute/prismatic joints, in file order, are the arm's seven then the hand:
+    the order every array of joint values in the package is in."""
+    from anthro_stack.robot import load_arm_model
+
+    assert load_arm_model().names == JOINTS and JOINTS[:7] == ARM_JOINTS

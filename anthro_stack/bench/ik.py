@@ -17,6 +17,7 @@ Run: ``anthro-stack bench ik`` (or ``python bench/ik.py``).
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import time
 from dataclasses import dataclass
 from typing import Any
@@ -24,9 +25,9 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
-from anthro_stack.config import load_controller_config
+from anthro_stack.config import IKConfig, load_controller_config
 from anthro_stack.control.clearance import Clearance, solve_qp
-from anthro_stack.control.ik import ArmKinematics, IKOptions, quaternion_xyzw, solve_ik
+from anthro_stack.control.ik import ArmKinematics, quaternion_xyzw, solve_ik
 from anthro_stack.robot import HOME_ARM
 from anthro_stack.sim import Scene, SceneConfig
 
@@ -47,6 +48,10 @@ class Row:
             f"{100 * np.mean(e < 1e-3):>9.1f}{1e3 * np.median(e):>11.3f}{self.violations:>8d}"
         )
 
+
+#: the settings of the benchmark's rows of our IK: the ``[ik]`` defaults with more iterations
+#: and restarts than the command layer's (its cold starts begin far from the target)
+BENCH_IK = dataclasses.replace(IKConfig(), max_iterations=40, max_restarts=6)
 
 HEADER = (
     f"{'method':<22}{'start':<6}{'med µs':>9}{'p95 µs':>9}{'succ %':>9}"
@@ -78,7 +83,7 @@ def run(n: int = 500, seed: int = 0) -> list[Row]:
     rows: list[Row] = []
     for start in ("cold", "warm"):
         for backend in ("auto", "pinocchio", "placo"):
-            opt = IKOptions(backend=backend)
+            opt = dataclasses.replace(BENCH_IK, backend=backend)
             row = Row(f"ours:{backend}", start, [], [])
             for _, T, q_warm in tqdm(targets, desc=f"{backend} {start}", leave=False):
                 q0 = home if start == "cold" else q_warm
@@ -143,7 +148,7 @@ def run_clearance(n: int = 500, seed: int = 0) -> ClearanceRow:
     kin = ArmKinematics()
     clearance = Clearance(kin.chain, config.clearance)
     weights = np.r_[np.ones(3), config.ik.orientation_weight * np.ones(3)][:, None]
-    opt = IKOptions.from_config(config.ik)
+    opt = config.ik
     rng = np.random.default_rng(seed + 1)
     floor_z = config.workspace.lower[2]
     row = ClearanceRow(0, 0, 0, [], [], [])

@@ -1,5 +1,6 @@
 r"""Compiled kinematics of a serial revolute chain: forward kinematics, the frame Jacobian and
-the damped-least-squares IK loop, as numba kernels on plain arrays.
+the damped-least-squares IK loop, as numba kernels on the chain's arrays (:class:`Chain`, a
+named tuple the kernels take whole).
 
 The chain is read once from Pinocchio's model (:meth:`Chain.from_pinocchio`): per joint its
 placement in the parent joint's frame and its rotation axis, and the placement of the tool
@@ -15,17 +16,17 @@ Conventions: positions in m, angles in rad; the Jacobian is world-aligned, rows
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
 from numba import njit
 
 
-@dataclass(frozen=True)
-class Chain:
+class Chain(NamedTuple):
     """A serial chain of n revolute joints (C-contiguous float64 arrays; treat as read-only:
-    numba dispatches writeable arrays faster).
+    numba dispatches writeable arrays faster). The kernels take it whole (a named tuple:
+    numba reads its fields by name); its methods are for Python callers.
 
     Attributes:
         R_joint: (n, 3, 3) rotation of each joint's frame in its parent's at q = 0.
@@ -70,15 +71,8 @@ class Chain:
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         J = np.empty((6, self.axis.shape[0]))
         R, p = np.empty((3, 3)), np.empty(3)
-        forward_kinematics(
-            *self.arrays, np.ascontiguousarray(q, dtype=np.float64), R, p, J, with_jacobian
-        )
+        forward_kinematics(self, np.ascontiguousarray(q, dtype=np.float64), R, p, J, with_jacobian)
         return R, p, J
-
-    @property
-    def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """The chain's arrays in the kernels' argument order."""
-        return (self.R_joint, self.p_joint, self.axis, self.R_tool, self.p_tool)
 
     def forward(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Tool rotation (3, 3) and position (3,) at ``q``."""
@@ -91,13 +85,57 @@ class Chain:
 
     def jacobian(self, q: np.ndarray) -> np.ndarray:
         """World-aligned 6 x n Jacobian of the tool frame at ``q``."""
-        return self._evaluate(q, True)[2]
+        _, _, J = self._evaluate(q, True)
+        return J
 
     def pose_distance(self, q: np.ndarray, R_target: np.ndarray, p_target: np.ndarray) -> float:
         """|p* - p| + 0.1 m/rad * |log(R* R^T)| at ``q`` (the seed library's metric)."""
-        return _pose_distance(
-            *self.arrays, np.ascontiguousarray(q, dtype=np.float64), R_target, p_target
-        )
+        return _pose_distance(self, np.ascontiguousarray(q, dtype=np.float64), R_target, p_target)
+
+
+class JointFrames(NamedTuple):
+    """Every joint's world frame at one configuration (:func:`joint_frames_into`'s output)
+    and the scratch it works in.
+
+    Attributes:
+        origins: (n, 3) each joint's origin [m].
+        axes: (n, 3) its rotation axis in the world.
+        R: (n, 3, 3) the rotation of the frame after the joint's rotation, in which the links
+            it carries are fixed; p: (n, 3) that frame's origin [m].
+        work: (4, 3, 3) scratch.
+    """
+
+    origins: np.ndarray
+    axes: np.ndarray
+    R: np.ndarray
+    p: np.ndarray
+    work: np.ndarray
+
+
+class IKModel(NamedTuple):
+    r"""The damped-least-squares solve's bounds and settings (:func:`dls_solve`).
+
+    Attributes:
+        lower, upper: (n,) joint limits [rad].
+        posture: (n,) the null-space task's posture [rad].
+        orientation_weight: the orientation rows' weight [m/rad]; 0 solves position only.
+        posture_gain: null-space pull towards the posture per iteration [1].
+        damping: base damping :math:`\lambda_0` [1].
+        lm_coef: Levenberg-Marquardt's share of the squared error in the damping [1].
+        position_tolerance [m], orientation_tolerance [rad]: converged below both.
+        max_iterations: iterations of one solve.
+    """
+
+    lower: np.ndarray
+    upper: np.ndarray
+    posture: np.ndarray
+    orientation_weight: float
+    posture_gain: float
+    damping: float
+    lm_coef: float
+    position_tolerance: float
+    orientation_tolerance: float
+    max_iterations: int
 
 
 @njit(cache=True)
@@ -118,41 +156,34 @@ def _axis_rotation(axis: np.ndarray, angle: float, out: np.ndarray) -> None:
 
 
 @njit(cache=True)
-def joint_frames(
-    R_joint: np.ndarray, p_joint: np.ndarray, axis: np.ndarray, q: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Every joint's world frame at ``q``: (origins (n, 3), world axes (n, 3), the rotation
-    (n, 3, 3) and origin (n, 3) of the frame after its rotation, in which the links it carries
-    are fixed).
+def frame_buffers(n: int) -> JointFrames:
+    """Empty :class:`JointFrames` for ``n`` joints."""
+    return JointFrames(
+        np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3, 3)), np.empty((n, 3)),
+        np.empty((4, 3, 3)),
+    )  # fmt: skip
+
+
+@njit(cache=True)
+def joint_frames(chain: Chain, q: np.ndarray) -> JointFrames:
+    """Every joint's world frame at ``q`` (:class:`JointFrames`).
 
     Written as scalar loops: numpy-style small-matrix products inside numba allocate and go
     through BLAS, ~1 us each, which would dominate a 7-joint chain.
     """
-    n = q.size
-    origins = np.empty((n, 3))
-    axes_w = np.empty((n, 3))
-    frames_R = np.empty((n, 3, 3))
-    frames_p = np.empty((n, 3))
-    joint_frames_into(R_joint, p_joint, axis, q, origins, axes_w, frames_R, frames_p,
-                      np.empty((4, 3, 3)))  # fmt: skip
-    return origins, axes_w, frames_R, frames_p
+    frames = frame_buffers(q.size)
+    joint_frames_into(chain, q, frames)
+    return frames
 
 
 @njit(cache=True)
-def joint_frames_into(
-    R_joint: np.ndarray,
-    p_joint: np.ndarray,
-    axis: np.ndarray,
-    q: np.ndarray,
-    origins: np.ndarray,
-    axes_w: np.ndarray,
-    frames_R: np.ndarray,
-    frames_p: np.ndarray,
-    work: np.ndarray,
-) -> None:
-    """:func:`joint_frames` into the given arrays, with ``work`` (4, 3, 3) as scratch: no
-    allocation, for loops over many configurations (a plan's samples)."""
+def joint_frames_into(chain: Chain, q: np.ndarray, frames: JointFrames) -> None:
+    """:func:`joint_frames` into ``frames``: no allocation, for loops over many configurations
+    (a plan's samples)."""
+    R_joint, p_joint, axis = chain.R_joint, chain.p_joint, chain.axis
+    origins, axes_w, frames_R, frames_p = frames.origins, frames.axes, frames.R, frames.p
     n = q.size
+    work = frames.work
     R, tmp, rot, p = work[0], work[1], work[2], work[3, 0]
     for r in range(3):
         p[r] = 0.0
@@ -182,19 +213,14 @@ def joint_frames_into(
 
 @njit(cache=True)
 def joint_heights_into(
-    R_joint: np.ndarray,
-    p_joint: np.ndarray,
-    axis: np.ndarray,
-    q: np.ndarray,
-    rows: np.ndarray,
-    heights: np.ndarray,
-    rot: np.ndarray,
+    chain: Chain, q: np.ndarray, rows: np.ndarray, heights: np.ndarray, rot: np.ndarray
 ) -> None:
-    """The third rows of :func:`joint_frames_into`'s ``frames_R`` (into ``rows``, n x 3) and
-    the heights of its ``frames_p`` (``heights``, n), with ``rot`` (3, 3) as scratch: the
-    heights of points fixed in the frames, for a third of the work. Each product's third row
-    needs only the third row of its left factor, so these are the same operations in the same
-    order as there: the same numbers bit for bit."""
+    """The third rows of :func:`joint_frames_into`'s ``R`` (into ``rows``, n x 3) and the
+    heights of its ``p`` (``heights``, n), with ``rot`` (3, 3) as scratch: the heights of
+    points fixed in the frames, for a third of the work. Each product's third row needs only
+    the third row of its left factor, so these are the same operations in the same order as
+    there: the same numbers bit for bit."""
+    R_joint, p_joint, axis = chain.R_joint, chain.p_joint, chain.axis
     z0, z1, z2 = 0.0, 0.0, 1.0  # (the identity's third row)
     pz = 0.0
     for i in range(q.size):
@@ -212,21 +238,20 @@ def joint_heights_into(
 
 @njit(cache=True)
 def forward_kinematics(
-    R_joint: np.ndarray,
-    p_joint: np.ndarray,
-    axis: np.ndarray,
-    R_tool: np.ndarray,
-    p_tool: np.ndarray,
+    chain: Chain,
     q: np.ndarray,
     R_out: np.ndarray,
     p_out: np.ndarray,
     J_out: np.ndarray,
     with_jacobian: bool,
 ) -> None:
-    """Tool pose (into ``R_out``, ``p_out``) and, optionally, its world-aligned Jacobian."""
+    """Tool pose (into ``R_out``, ``p_out``) and, optionally, its world-aligned Jacobian
+    (``J_out``, 6 x n)."""
+    R_tool, p_tool = chain.R_tool, chain.p_tool
     n = q.size
-    origins, axes_w, frames_R, frames_p = joint_frames(R_joint, p_joint, axis, q)
-    R, p = frames_R[n - 1], frames_p[n - 1]
+    frames = joint_frames(chain, q)
+    origins, axes_w = frames.origins, frames.axes
+    R, p = frames.R[n - 1], frames.p[n - 1]
     for r in range(3):
         p_out[r] = p[r] + R[r, 0] * p_tool[0] + R[r, 1] * p_tool[1] + R[r, 2] * p_tool[2]
         for c in range(3):
@@ -331,28 +356,16 @@ def _solve_spd(A: np.ndarray, b: np.ndarray, x: np.ndarray) -> None:
 
 @njit(cache=True)
 def dls_solve(
-    R_joint: np.ndarray,
-    p_joint: np.ndarray,
-    axis: np.ndarray,
-    R_tool: np.ndarray,
-    p_tool: np.ndarray,
-    q0: np.ndarray,
-    R_target: np.ndarray,
-    p_target: np.ndarray,
-    lower: np.ndarray,
-    upper: np.ndarray,
-    posture: np.ndarray,
-    w_o: float,
-    posture_gain: float,
-    damping: float,
-    lm_coef: float,
-    position_tolerance: float,
-    orientation_tolerance: float,
-    max_iterations: int,
+    chain: Chain, q0: np.ndarray, R_target: np.ndarray, p_target: np.ndarray, model: IKModel
 ) -> tuple[np.ndarray, float, float, int]:
     """Damped least squares from ``q0`` with an active set for the joint limits (the step of
-    :mod:`anthro_stack.control.ik`); returns (best q, its position error [m], its orientation
-    error [rad], iterations)."""
+    :mod:`anthro_stack.control.ik`; bounds and settings: ``model``); returns (best q, its
+    position error [m], its orientation error [rad], iterations)."""
+    lower, upper, posture = model.lower, model.upper, model.posture
+    w_o, posture_gain, damping = model.orientation_weight, model.posture_gain, model.damping
+    lm_coef, max_iterations = model.lm_coef, model.max_iterations
+    position_tolerance = model.position_tolerance
+    orientation_tolerance = model.orientation_tolerance
     n = q0.size
     q = np.minimum(np.maximum(q0, lower), upper)
     R = np.empty((3, 3))
@@ -371,7 +384,7 @@ def dls_solve(
     best_ep, best_eo = np.inf, np.inf
     it = 0
     for it in range(max_iterations + 1):
-        forward_kinematics(R_joint, p_joint, axis, R_tool, p_tool, q, R, p, J, True)
+        forward_kinematics(chain, q, R, p, J, True)
         e_o = _orientation_error(R, R_target)
         for k in range(3):
             e[k] = p_target[k] - p[k]
@@ -442,19 +455,12 @@ def dls_solve(
 
 @njit(cache=True)
 def _pose_distance(
-    R_joint: np.ndarray,
-    p_joint: np.ndarray,
-    axis: np.ndarray,
-    R_tool: np.ndarray,
-    p_tool: np.ndarray,
-    q: np.ndarray,
-    R_target: np.ndarray,
-    p_target: np.ndarray,
+    chain: Chain, q: np.ndarray, R_target: np.ndarray, p_target: np.ndarray
 ) -> float:
     R = np.empty((3, 3))
     p = np.empty(3)
     J = np.empty((6, q.size))
-    forward_kinematics(R_joint, p_joint, axis, R_tool, p_tool, q, R, p, J, False)
+    forward_kinematics(chain, q, R, p, J, False)
     w = _orientation_error(R, R_target)
     d = p_target - p
     return math.sqrt(d @ d) + 0.1 * math.sqrt(w @ w)

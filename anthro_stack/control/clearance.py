@@ -42,14 +42,21 @@ import math
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
 from numba import njit
 
 from anthro_stack.config import ClearanceConfig
-from anthro_stack.control.chain import Chain, joint_frames, joint_frames_into, joint_heights_into
+from anthro_stack.control.chain import (
+    Chain,
+    JointFrames,
+    frame_buffers,
+    joint_frames,
+    joint_frames_into,
+    joint_heights_into,
+)
 from anthro_stack.paths import urdf_path
 from anthro_stack.robot import ARM_JOINTS, HAND_JOINT
 
@@ -63,12 +70,11 @@ BOUND_BAND = 0.2
 SURFACE_SPACING = 0.02
 
 
-@dataclass(frozen=True)
-class ClearancePoints:
-    """Points fixed to the arm's links, each in the frame of the arm joint that carries it.
+class PointsModel(NamedTuple):
+    """Points fixed to the arm's links, each in the frame of the arm joint that carries it, as
+    the kernels take them.
 
     Attributes:
-        links: (m,) name of each point's link.
         joint: (m,) index in the 7-joint chain of the joint whose frame holds the point.
         local: (m, 3) the point in that joint's frame at hand opening 0 [m].
         hand_direction: (m, 3) its displacement per metre of hand opening, in the same frame
@@ -80,13 +86,25 @@ class ClearancePoints:
             them: a cheap lower bound of their heights, :func:`configuration_clear`).
     """
 
-    links: tuple[str, ...]
     joint: np.ndarray
     local: np.ndarray
     hand_direction: np.ndarray
     group_start: np.ndarray
     group_center: np.ndarray
     group_radius: np.ndarray
+
+
+@dataclass(frozen=True)
+class ClearancePoints:
+    """Points fixed to the arm's links (the URDF's collision shapes).
+
+    Attributes:
+        links: (m,) name of each point's link.
+        model: the points' arrays (:class:`PointsModel`).
+    """
+
+    links: tuple[str, ...]
+    model: PointsModel
 
     @classmethod
     def from_urdf(
@@ -132,8 +150,7 @@ def _points_from_urdf(
     groups = [local_a[a:b] for a, b in itertools.pairwise(starts)]
     centers = np.array([g.mean(axis=0) for g in groups]).reshape(-1, 3)
     radii = [np.linalg.norm(g - c, axis=1).max() for g, c in zip(groups, centers, strict=True)]
-    points = ClearancePoints(
-        tuple(names),
+    model = PointsModel(
         np.array(joints, dtype=np.int64),
         local_a,
         np.ascontiguousarray(direction, dtype=np.float64).reshape(-1, 3),
@@ -141,15 +158,14 @@ def _points_from_urdf(
         np.ascontiguousarray(centers),
         np.array(radii),
     )
-    fields = ("joint", "local", "hand_direction", "group_start", "group_center", "group_radius")
-    _read_only(*(getattr(points, f) for f in fields))
-    return points
+    _read_only(*model)
+    return ClearancePoints(tuple(names), model)
 
 
-@dataclass(frozen=True)
-class ClearanceBoxes:
+class ClearanceBoxes(NamedTuple):
     """The collision boxes of some links, each in the frame of the arm joint that carries it
-    (for the exact test against an object, :func:`box_overlaps_prism`).
+    (for the exact test against an object, :func:`box_overlaps_prism`); the kernels take them
+    whole.
 
     Attributes:
         joint: (b,) index in the 7-joint chain of the joint whose frame holds the box.
@@ -179,21 +195,31 @@ def _boxes_from_urdf(links: tuple[str, ...]) -> ClearanceBoxes:
     model = pin.buildModelFromUrdf(str(path))
     shapes = _collision_shapes(path)
     boxes = _collision_boxes(path)
-    rows: list[tuple[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []
+    joints: list[int] = []
+    rotations, centers, directions, halves = [], [], [], []
     for link in links:
         joint, to_joint, d = _mount(model, path, link, shapes)
         for origin, half in boxes.get(link, []):
             placement = to_joint * origin
-            rows.append((joint, placement.rotation, placement.translation, d, half))
-    arrays = [np.array([r[k] for r in rows]) for k in range(5)]
-    if not rows:
-        arrays = [np.zeros(0, dtype=np.int64), np.zeros((0, 3, 3)), *[np.zeros((0, 3))] * 3]
+            joints.append(joint)
+            rotations.append(placement.rotation)
+            centers.append(placement.translation)
+            directions.append(d)
+            halves.append(half)
     out = ClearanceBoxes(
-        arrays[0].astype(np.int64),
-        *(np.ascontiguousarray(a, dtype=np.float64) for a in arrays[1:]),
+        joint=np.array(joints, dtype=np.int64),
+        rotation=_float_rows(rotations, (3, 3)),
+        center=_float_rows(centers, (3,)),
+        hand_direction=_float_rows(directions, (3,)),
+        half=_float_rows(halves, (3,)),
     )
-    _read_only(out.joint, out.rotation, out.center, out.hand_direction, out.half)
+    _read_only(*out)
     return out
+
+
+def _float_rows(rows: list[np.ndarray], shape: tuple[int, ...]) -> np.ndarray:
+    """``rows`` stacked into a C-contiguous float64 array (len(rows), *shape)."""
+    return np.ascontiguousarray(np.reshape(np.array(rows, dtype=np.float64), (-1, *shape)))
 
 
 def _mount(
@@ -304,26 +330,127 @@ def _box_surface(half: np.ndarray) -> list[np.ndarray]:
     ]
 
 
+class PointBuffers(NamedTuple):
+    """:func:`point_heights`' output for m points on n joints.
+
+    Attributes:
+        h: (m,) each point's height [m].
+        xy: (m, 2) its (x, y) [m].
+        Jz: (m, n) d height / d q [m/rad] (where asked for).
+    """
+
+    h: np.ndarray
+    xy: np.ndarray
+    Jz: np.ndarray
+
+
+def point_buffers(m: int, n: int) -> PointBuffers:
+    """Empty :class:`PointBuffers` for ``m`` points on ``n`` joints."""
+    return PointBuffers(np.empty(m), np.empty((m, 2)), np.empty((m, n)))
+
+
+class Keepout(NamedTuple):
+    """One command's clearance floors (:meth:`Clearance.keepout`): the object packed for the
+    kernels (:data:`NO_BOX` for none) and, per point and per box of the object links, whether
+    it keeps off the object."""
+
+    box: np.ndarray
+    above: np.ndarray
+    boxes_above: np.ndarray
+
+
+class ObjectModel(NamedTuple):
+    """An :class:`ObjectBox` as :func:`start_floors` takes it (:meth:`Clearance.object_args`).
+
+    Attributes:
+        present: whether there is an object to keep off.
+        center: (3,) its centre [m]; yaw: its rotation about the vertical [rad];
+        half: (3,) its half-extents [m] (zeros where there is none).
+    """
+
+    present: bool
+    center: np.ndarray
+    yaw: float
+    half: np.ndarray
+
+
+class ClearanceModel(NamedTuple):
+    """A :class:`Clearance`'s points on the chain and its floors' and QP's settings, as its
+    kernels take them.
+
+    Attributes:
+        chain: the IK's chain.
+        points: every point (the corners and rims, and the object links' surface grids).
+        floor: the table's floor, ``table_height + min_height`` [m].
+        object_min_height, tolerance, band, max_iterations: the ``[clearance]`` settings of
+            the same names.
+        regularization: (n, n) ``regularization`` times the identity.
+    """
+
+    chain: Chain
+    points: PointsModel
+    floor: float
+    object_min_height: float
+    tolerance: float
+    band: float
+    max_iterations: int
+    regularization: np.ndarray
+
+
+class KeepoutModel(NamedTuple):
+    """What keeps off an object from above (:func:`start_floors`).
+
+    Attributes:
+        object_points: (m,) the points that may (those of ``object_links``).
+        boxes: the collision boxes of ``object_links``.
+        table_height, object_resting_height, object_margin: the ``[clearance]`` settings of
+            the same names.
+        no_object: the floors without an object (the table's alone).
+    """
+
+    object_points: np.ndarray
+    boxes: ClearanceBoxes
+    table_height: float
+    object_resting_height: float
+    object_margin: float
+    no_object: Keepout
+
+
+class Workspace(NamedTuple):
+    """A :class:`Clearance`'s work buffers, for m points and b object boxes.
+
+    Attributes:
+        points: the points' heights, (x, y) and height Jacobian (:func:`point_heights`).
+        floors: (m,) each point's floor [m].
+        over: (m,) whether each point is over the object's footprint.
+        box_lowest: (b,) each box's lowest height [m]; box_over: (b,) whether it reaches over
+            the object's footprint.
+    """
+
+    points: PointBuffers
+    floors: np.ndarray
+    over: np.ndarray
+    box_lowest: np.ndarray
+    box_over: np.ndarray
+
+
 @njit(cache=True)
 def point_heights(
-    R_joint: np.ndarray,
-    p_joint: np.ndarray,
-    axis: np.ndarray,
+    chain: Chain,
     q: np.ndarray,
     hand: float,
-    joint: np.ndarray,
-    local: np.ndarray,
-    hand_direction: np.ndarray,
-    h_out: np.ndarray,
-    xy_out: np.ndarray,
-    Jz_out: np.ndarray,
+    points: PointsModel,
+    out: PointBuffers,
     with_jacobian: bool,
 ) -> None:
-    """Heights of the points (into ``h_out``), their (x, y) (``xy_out``, m x 2) and, optionally,
-    d height / d q (``Jz_out``, m x n) for arm joints ``q`` [rad] and hand opening ``hand``
+    """Heights of the points (into ``out.h``), their (x, y) (``out.xy``, m x 2) and, optionally,
+    d height / d q (``out.Jz``, m x n) for arm joints ``q`` [rad] and hand opening ``hand``
     [m]."""
+    joint, local, hand_direction = points.joint, points.local, points.hand_direction
+    h_out, xy_out, Jz_out = out.h, out.xy, out.Jz
     n = q.size
-    origins, axes_w, frames_R, frames_p = joint_frames(R_joint, p_joint, axis, q)
+    frames = joint_frames(chain, q)
+    origins, axes_w, frames_R, frames_p = frames.origins, frames.axes, frames.R, frames.p
     x = np.empty(3)
     for k in range(joint.size):
         j = joint[k]
@@ -536,40 +663,30 @@ def _deepest(h: np.ndarray, floors: np.ndarray) -> float:
 
 @njit(cache=True)
 def project_clear(
-    R_joint: np.ndarray,
-    p_joint: np.ndarray,
-    axis: np.ndarray,
-    joint: np.ndarray,
-    local: np.ndarray,
-    hand_direction: np.ndarray,
+    model: ClearanceModel,
     q0: np.ndarray,
     hand: float,
     J: np.ndarray,
-    regularization: np.ndarray,
     lower: np.ndarray,
     upper: np.ndarray,
-    floor: float,
-    above: np.ndarray,
-    box: np.ndarray,
-    object_offset: float,
-    tolerance: float,
-    band: float,
-    iterations: int,
+    keepout: Keepout,
 ) -> tuple[np.ndarray, bool]:
-    """:meth:`Clearance.project`: the QP step, re-linearized up to ``iterations`` times.
-    Returns (q, clear)."""
-    n, m = q0.size, joint.size
+    """:meth:`Clearance.project`: the QP step, re-linearized up to ``model.max_iterations``
+    times, against ``keepout``'s floors. Returns (q, clear)."""
+    chain, points = model.chain, model.points
+    floor, above, box = model.floor, keepout.above, keepout.box
+    object_offset, tolerance, band = model.object_min_height, model.tolerance, model.band
+    n, m = q0.size, points.joint.size
     h = np.empty(m)
     xy = np.empty((m, 2))
     floors = np.empty(m)
     Jz = np.empty((m, n))
+    out = PointBuffers(h, xy, Jz)
     q = q0.copy()
     g = np.zeros(n)
-    H = J.T @ J + regularization
-    for _ in range(iterations):
-        point_heights(
-            R_joint, p_joint, axis, q, hand, joint, local, hand_direction, h, xy, Jz, True
-        )
+    H = J.T @ J + model.regularization
+    for _ in range(model.max_iterations):
+        point_heights(chain, q, hand, points, out, True)
         point_floors(xy, above, floor, box, object_offset, floors)
         if _deepest(h, floors) <= tolerance:
             return q, True
@@ -577,18 +694,59 @@ def project_clear(
         dq, _ = solve_qp(H, g, A, b)
         for j in range(n):
             q[j] = min(max(q[j] + dq[j], lower[j]), upper[j])
-    point_heights(R_joint, p_joint, axis, q, hand, joint, local, hand_direction, h, xy, Jz, False)
+    point_heights(chain, q, hand, points, out, False)
     point_floors(xy, above, floor, box, object_offset, floors)
     return q, _deepest(h, floors) <= tolerance
 
 
+class PathCheck(NamedTuple):
+    """What :func:`configuration_clear` checks a configuration against
+    (:meth:`Clearance.path_args`).
+
+    Attributes:
+        chain: the IK's chain.
+        corners: the points held above ``floor`` (the corners and rims).
+        floor: the floor no corner may be below [m].
+        box: the object, packed as in :func:`point_floors` (:data:`NO_BOX` for none).
+        tolerance: how far below the object's top a box may reach [m].
+        boxes: the object links' collision boxes; boxes_above: (b,) those kept off the object.
+    """
+
+    chain: Chain
+    corners: PointsModel
+    floor: float
+    box: np.ndarray
+    tolerance: float
+    boxes: ClearanceBoxes
+    boxes_above: np.ndarray
+
+
+class PathBuffers(NamedTuple):
+    """The work buffers of :func:`configuration_clear` for n arm joints.
+
+    Attributes:
+        q: (n,) the arm joints. frames: the joints' frames (:func:`joint_frames_into`).
+        Ra: (3, 3) a box's axes and ca: (3,) its centre (:func:`_box_world`); Ra also the
+            scratch of :func:`joint_heights_into`.
+        sat: (4, 3, 3) the scratch of the separating-axis test.
+        rows: (n, 3) the frames' third rows; heights: (n,) their origins' heights [m].
+    """
+
+    q: np.ndarray
+    frames: JointFrames
+    Ra: np.ndarray
+    ca: np.ndarray
+    sat: np.ndarray
+    rows: np.ndarray
+    heights: np.ndarray
+
+
 @njit(cache=True)
-def path_buffers(n: int) -> tuple[np.ndarray, ...]:
+def path_buffers(n: int) -> PathBuffers:
     """The work buffers of :func:`configuration_clear` for ``n`` arm joints (allocated once
     per check, none per sample)."""
-    return (
-        np.empty(n), np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3, 3)), np.empty((n, 3)),
-        np.empty((4, 3, 3)), np.empty((3, 3)), np.empty(3), np.empty((4, 3, 3)),
+    return PathBuffers(
+        np.empty(n), frame_buffers(n), np.empty((3, 3)), np.empty(3), np.empty((4, 3, 3)),
         np.empty((n, 3)), np.empty(n),
     )  # fmt: skip
 
@@ -600,32 +758,11 @@ BOUND_MARGIN = 1e-9
 
 
 @njit(cache=True)
-def configuration_clear(
-    position: np.ndarray,
-    R_joint: np.ndarray,
-    p_joint: np.ndarray,
-    axis: np.ndarray,
-    joint: np.ndarray,
-    local: np.ndarray,
-    hand_direction: np.ndarray,
-    group_start: np.ndarray,
-    group_center: np.ndarray,
-    group_radius: np.ndarray,
-    floor: float,
-    box: np.ndarray,
-    tolerance: float,
-    box_joint: np.ndarray,
-    box_rotation: np.ndarray,
-    box_center: np.ndarray,
-    box_hand_direction: np.ndarray,
-    box_half: np.ndarray,
-    boxes_above: np.ndarray,
-    buffers: tuple[np.ndarray, ...],
-) -> bool:
-    """Whether at ``position`` (8: the arm joints, the hand last) no point is below the
-    table's ``floor`` (the corners and rims: a box's lowest point is a corner) and no box
-    flagged in ``boxes_above`` reaches into the prism under the object's top less
-    ``tolerance`` (exact, where points could miss an edge that crosses the object).
+def configuration_clear(position: np.ndarray, check: PathCheck, buffers: PathBuffers) -> bool:
+    """Whether at ``position`` (8: the arm joints, the hand last) no corner of ``check`` is
+    below its ``floor`` (the corners and rims: a box's lowest point is a corner) and no box
+    flagged in ``check.boxes_above`` reaches into the prism under the object's top less
+    ``check.tolerance`` (exact, where points could miss an edge that crosses the object).
     ``buffers``: :func:`path_buffers`.
 
     Bounds first, the same answers: a shape whose points' sphere (``group_center``,
@@ -633,14 +770,20 @@ def configuration_clear(
     flagged box whose lowest corner (from the frames' heights alone) is that far above the
     object's top is separated from the prism along the vertical, one of the exact test's
     axes; only the rest is tested point by point and box by box."""
-    q, origins, axes_w, frames_R, frames_p, work, Ra, ca, sat, rows, heights = buffers
+    chain, corners, boxes = check.chain, check.corners, check.boxes
+    joint, local, hand_direction = corners.joint, corners.local, corners.hand_direction
+    group_start, group_center = corners.group_start, corners.group_center
+    group_radius = corners.group_radius
+    floor, box, boxes_above = check.floor, check.box, check.boxes_above
+    q, Ra, ca, sat = buffers.q, buffers.Ra, buffers.ca, buffers.sat
+    rows, heights = buffers.rows, buffers.heights
     n = q.size
     for j in range(n):
         q[j] = position[j]
     hand = position[n]
     # the table needs the heights alone (the frames' third rows: the same numbers as the
     # whole frames' there); the whole frames only where a kept-off box may reach the object
-    joint_heights_into(R_joint, p_joint, axis, q, rows, heights, Ra)
+    joint_heights_into(chain, q, rows, heights, Ra)
     bound = floor + BOUND_MARGIN
     for g in range(group_radius.size):
         first = group_start[g]
@@ -656,7 +799,9 @@ def configuration_clear(
                 z += rows[j, c] * (local[k, c] + hand * hand_direction[k, c])
             if z < floor:
                 return False
-    top = box[6] - tolerance
+    box_joint, box_rotation, box_center = boxes.joint, boxes.rotation, boxes.center
+    box_hand_direction, box_half = boxes.hand_direction, boxes.half
+    top = box[6] - check.tolerance
     near = False
     for k in range(box_joint.size):
         if boxes_above[k]:
@@ -673,26 +818,22 @@ def configuration_clear(
                 break
     if not near:
         return True
-    joint_frames_into(R_joint, p_joint, axis, q, origins, axes_w, frames_R, frames_p, work)
+    joint_frames_into(chain, q, buffers.frames)
     for k in range(box_joint.size):
         if boxes_above[k]:
-            _box_world(
-                frames_R, frames_p, box_joint[k], box_rotation[k], box_center[k],
-                box_hand_direction[k], hand, Ra, ca,
-            )  # fmt: skip
+            _box_world(buffers.frames, boxes, k, hand, Ra, ca)
             if _box_overlaps_prism_into(Ra, ca, box_half[k], box, top, 1.0, sat):
                 return False
     return True
 
 
 @njit(cache=True)
-def _path_clear(positions: np.ndarray, *clearance: Any) -> bool:
-    """:func:`configuration_clear` of every row of ``positions`` (k x 8, the hand last);
-    ``clearance``: its arguments after ``position`` and before the buffers
-    (:meth:`Clearance.path_args`)."""
+def _path_clear(positions: np.ndarray, check: PathCheck) -> bool:
+    """:func:`configuration_clear` of every row of ``positions`` (k x 8, the hand last)
+    against ``check`` (:meth:`Clearance.path_args`)."""
     buffers = path_buffers(positions.shape[1] - 1)
     for r in range(positions.shape[0]):
-        if not configuration_clear(positions[r], *clearance, buffers):  # type: ignore[call-arg]
+        if not configuration_clear(positions[r], check, buffers):
             return False
     return True
 
@@ -752,51 +893,45 @@ def _box_overlaps_prism_into(
 
 @njit(cache=True)
 def _box_world(
-    frames_R: np.ndarray,
-    frames_p: np.ndarray,
-    joint: int,
-    rotation: np.ndarray,
-    center: np.ndarray,
-    hand_direction: np.ndarray,
+    frames: JointFrames,
+    boxes: ClearanceBoxes,
+    k: int,
     hand: float,
     Ra: np.ndarray,
     ca: np.ndarray,
 ) -> None:
-    """A box's axes (as columns, into ``Ra``) and centre (into ``ca``) in the base frame."""
-    F = frames_R[joint]
+    """Box ``k``'s axes (as columns, into ``Ra``) and centre (into ``ca``) in the base frame,
+    at the joint frames ``frames``."""
+    joint = boxes.joint[k]
+    rotation, center, hand_direction = boxes.rotation[k], boxes.center[k], boxes.hand_direction[k]
+    F = frames.R[joint]
     for r in range(3):
-        ca[r] = frames_p[joint, r]
-        for k in range(3):
-            ca[r] += F[r, k] * (center[k] + hand * hand_direction[k])
-            Ra[r, k] = (
-                F[r, 0] * rotation[0, k] + F[r, 1] * rotation[1, k] + F[r, 2] * rotation[2, k]
+        ca[r] = frames.p[joint, r]
+        for c in range(3):
+            ca[r] += F[r, c] * (center[c] + hand * hand_direction[c])
+            Ra[r, c] = (
+                F[r, 0] * rotation[0, c] + F[r, 1] * rotation[1, c] + F[r, 2] * rotation[2, c]
             )
 
 
 @njit(cache=True)
 def box_state(
-    R_joint: np.ndarray,
-    p_joint: np.ndarray,
-    axis: np.ndarray,
+    chain: Chain,
     q: np.ndarray,
     hand: float,
-    joint: np.ndarray,
-    rotation: np.ndarray,
-    center: np.ndarray,
-    hand_direction: np.ndarray,
-    half: np.ndarray,
+    boxes: ClearanceBoxes,
     box: np.ndarray,
     lowest: np.ndarray,
     over: np.ndarray,
 ) -> None:
-    """Per box: the height of its lowest point [m] (into ``lowest``) and whether it reaches
-    over the object's footprint at any height (``over``)."""
-    _, _, frames_R, frames_p = joint_frames(R_joint, p_joint, axis, q)
+    """Per box of ``boxes`` at arm joints ``q`` and hand opening ``hand``: the height of its
+    lowest point [m] (into ``lowest``) and whether it reaches over the object's footprint at
+    any height (``over``; ``box`` packed as in :func:`point_floors`)."""
+    half = boxes.half
+    frames = joint_frames(chain, q)
     Ra, ca = np.empty((3, 3)), np.empty(3)
-    for k in range(joint.size):
-        _box_world(
-            frames_R, frames_p, joint[k], rotation[k], center[k], hand_direction[k], hand, Ra, ca
-        )
+    for k in range(boxes.joint.size):
+        _box_world(frames, boxes, k, hand, Ra, ca)
         lowest[k] = ca[2] - (
             abs(Ra[2, 0]) * half[k, 0] + abs(Ra[2, 1]) * half[k, 1] + abs(Ra[2, 2]) * half[k, 2]
         )
@@ -815,130 +950,77 @@ def over_footprint(xy: np.ndarray, box: np.ndarray, out: np.ndarray) -> None:
 
 @njit(cache=True)
 def _keepout_floors(
-    R_joint: np.ndarray,
-    p_joint: np.ndarray,
-    axis: np.ndarray,
+    model: ClearanceModel,
+    keepouts: KeepoutModel,
+    work: Workspace,
     q: np.ndarray,
     hand: float,
-    joint: np.ndarray,
-    local: np.ndarray,
-    hand_direction: np.ndarray,
-    h: np.ndarray,
-    xy: np.ndarray,
-    Jz: np.ndarray,
-    object_points: np.ndarray,
     level: float,
     box: np.ndarray,
-    box_joint: np.ndarray,
-    box_rotation: np.ndarray,
-    box_center: np.ndarray,
-    box_hand_direction: np.ndarray,
-    box_half: np.ndarray,
-    box_lowest: np.ndarray,
-    box_over: np.ndarray,
-    previous: bool,
-    previous_above: np.ndarray,
-    previous_boxes_above: np.ndarray,
-    over: np.ndarray,
 ) -> tuple[float, np.ndarray, np.ndarray]:
-    """:meth:`Clearance.keepout`'s floors for an object on the table, in one pass: the lowest
-    point's height [m] and which points and boxes keep off the object (``previous``: whether
-    ``previous_above``/``previous_boxes_above`` are the last command's)."""
-    point_heights(R_joint, p_joint, axis, q, hand, joint, local, hand_direction, h, xy, Jz, False)
-    above = object_points & (h >= level)
-    box_state(
-        R_joint, p_joint, axis, q, hand, box_joint, box_rotation, box_center,
-        box_hand_direction, box_half, box, box_lowest, box_over,
-    )  # fmt: skip
-    boxes_above = box_lowest >= level
-    if previous:
-        over_footprint(xy, box, over)
-        above |= previous_above & over
-        boxes_above |= previous_boxes_above & box_over
-    return h.min(), above, boxes_above
+    """:meth:`Clearance.keepout`'s floors for an object on the table (``box``, packed as in
+    :func:`point_floors`), in one pass: the lowest point's height [m] and which points and
+    boxes start at ``level`` or higher (the last command's floors aside)."""
+    out = work.points
+    point_heights(model.chain, q, hand, model.points, out, False)
+    above = keepouts.object_points & (out.h >= level)
+    box_state(model.chain, q, hand, keepouts.boxes, box, work.box_lowest, work.box_over)
+    boxes_above = work.box_lowest >= level
+    return out.h.min(), above, boxes_above
 
 
 @njit(cache=True)
 def violation_depth(
-    R_joint: np.ndarray,
-    p_joint: np.ndarray,
-    axis: np.ndarray,
-    q: np.ndarray,
-    hand: float,
-    joint: np.ndarray,
-    local: np.ndarray,
-    hand_direction: np.ndarray,
-    h: np.ndarray,
-    xy: np.ndarray,
-    Jz: np.ndarray,
-    above: np.ndarray,
-    floor: float,
-    box: np.ndarray,
-    object_min_height: float,
-    floors: np.ndarray,
+    model: ClearanceModel, work: Workspace, q: np.ndarray, hand: float, keepout: Keepout
 ) -> float:
     """:meth:`Clearance.violation` in one pass."""
-    point_heights(R_joint, p_joint, axis, q, hand, joint, local, hand_direction, h, xy, Jz, False)
-    point_floors(xy, above, floor, box, object_min_height, floors)
-    return _deepest(h, floors)
-
-
-@njit(cache=True)
-def check_args(  # pragma: no cover - compiled
-    model: tuple[Any, ...], start_height: float, box: np.ndarray, boxes_above: np.ndarray
-) -> tuple[Any, ...]:
-    """:func:`configuration_clear`'s arguments after its ``position`` and before its buffers,
-    for the check of a plan whose start's lowest point is at ``start_height`` [m]: a plan that
-    starts below the table's floor (after contact) is held to no lower than its start.
-    ``model``: :attr:`Clearance.path_model`; ``box``, ``boxes_above``: the keep-out's."""
-    corners, floor, tolerance, object_boxes = model
-    floors = (min(floor - tolerance, start_height), box, tolerance)
-    return corners + floors + object_boxes + (boxes_above,)
+    out = work.points
+    point_heights(model.chain, q, hand, model.points, out, False)
+    point_floors(out.xy, keepout.above, model.floor, keepout.box, model.object_min_height,
+                 work.floors)  # fmt: skip
+    return _deepest(out.h, work.floors)
 
 
 @njit(cache=True)
 def start_floors(  # pragma: no cover - compiled
+    model: ClearanceModel,
+    keepouts: KeepoutModel,
+    work: Workspace,
     q: np.ndarray,
     hand: float,
-    obj: tuple[bool, np.ndarray, float, np.ndarray],
+    obj: ObjectModel,
     known: bool,
-    last: tuple[np.ndarray, np.ndarray, np.ndarray],
-    model: tuple[Any, ...],
-) -> tuple[float, bool, np.ndarray, np.ndarray, np.ndarray]:
+    last: Keepout,
+) -> tuple[float, bool, Keepout]:
     """:meth:`Clearance.start` compiled: the lowest point's height at the command's start
     state (arm joints ``q``, hand opening ``hand``) and its floors.
 
     Args:
-        obj: :meth:`Clearance.object_args`. known: ``last`` is the last command's keep-out
-            (box, above, boxes_above), not the table's alone. model:
-            :attr:`Clearance.start_args`.
+        obj: :meth:`Clearance.object_args`. known: ``last`` is the last command's keep-out,
+            not the table's alone.
 
     Returns:
-        (the lowest height [m], whether the object is kept off, the packed box and which points
-        and boxes keep off it: the table's alone, :attr:`Clearance.no_object`'s arrays, where
-        it is not).
+        (the lowest height [m], whether the object is kept off, the floors: the table's alone,
+        ``keepouts.no_object``, where it is not).
     """
-    (R_joint, p_joint, axis, joint, local, hand_direction, h, xy, Jz, object_points,
-     table_height, resting_height, margin, min_height, tolerance, box_joint, box_rotation,
-     box_center, box_hand_direction, box_half, box_lowest, box_over, over,
-     none) = model  # fmt: skip
-    has_object, center, yaw, half = obj
+    center, half, margin = obj.center, obj.half, keepouts.object_margin
     hx, hy, hz = half[0], half[1], half[2]
     # (lifted more than object_resting_height: in the hand, not an obstacle)
-    if has_object and center[2] - hz <= table_height + resting_height:
+    if obj.present and center[2] - hz <= keepouts.table_height + keepouts.object_resting_height:
         top = center[2] + hz
         box = np.array(
-            [center[0], center[1], math.cos(yaw), math.sin(yaw), hx + margin, hy + margin, top]
-        )
-        lowest, above, boxes_above = _keepout_floors(
-            R_joint, p_joint, axis, q, hand, joint, local, hand_direction, h, xy, Jz,
-            object_points, top + min_height - tolerance, box, box_joint, box_rotation,
-            box_center, box_hand_direction, box_half, box_lowest, box_over, known, last[1],
-            last[2], over,
+            [center[0], center[1], math.cos(obj.yaw), math.sin(obj.yaw), hx + margin,
+             hy + margin, top]
         )  # fmt: skip
-        return lowest, True, box, above, boxes_above
-    point_heights(R_joint, p_joint, axis, q, hand, joint, local, hand_direction, h, xy, Jz, False)
-    return h.min(), False, none[0], none[1], none[2]
+        level = top + model.object_min_height - model.tolerance
+        lowest, above, boxes_above = _keepout_floors(model, keepouts, work, q, hand, level, box)
+        if known:  # what kept off the object and is still over its footprint stays above
+            over_footprint(work.points.xy, box, work.over)
+            above |= last.above & work.over
+            boxes_above |= last.boxes_above & work.box_over
+        return lowest, True, Keepout(box, above, boxes_above)
+    point_heights(model.chain, q, hand, model.points, work.points, False)
+    return work.points.h.min(), False, keepouts.no_object
 
 
 @dataclass(frozen=True)
@@ -962,22 +1044,11 @@ _KERNELS = (
     point_heights,
     solve_qp,
     start_floors,
-    check_args,
     violation_depth,
     project_clear,
     _qp_rows,
     _path_clear,
 )
-
-
-class Keepout(NamedTuple):
-    """One command's clearance floors (:meth:`Clearance.keepout`): the object packed for the
-    kernels (:data:`NO_BOX` for none) and, per point and per box of the object links, whether
-    it keeps off the object."""
-
-    box: np.ndarray
-    above: np.ndarray
-    boxes_above: np.ndarray
 
 
 class Clearance:
@@ -999,7 +1070,7 @@ class Clearance:
         )
         self.chain = chain
         self.floor = float(config.table_height + config.min_height)
-        m, n = self.points.joint.size, chain.axis.shape[0]
+        m, n = self.points.model.joint.size, chain.axis.shape[0]
         #: the points that keep off an object from above (those of ``object_links``)
         self.object_points = np.array(
             [link in config.object_links for link in self.points.links], dtype=np.bool_
@@ -1007,46 +1078,34 @@ class Clearance:
         self._keepout_on = bool(self.object_points.any())
         #: the collision boxes of ``object_links``, tested exactly against the object
         self.object_boxes = ClearanceBoxes.from_urdf(config.object_links)
-        self._box_lowest = np.empty(self.object_boxes.joint.size)
-        self._box_over = np.empty(self.object_boxes.joint.size, dtype=np.bool_)
-        self._over = np.empty(m, dtype=np.bool_)
-        self._h = np.empty(m)
-        self._xy = np.empty((m, 2))
-        self._Jz = np.empty((m, n))
-        self._floors = np.empty(m)
-        self._regularization = config.regularization * np.eye(n)
+        b = self.object_boxes.joint.size
+        #: this instance's work buffers (the points' heights, (x, y) and height Jacobian
+        #: after :meth:`heights`)
+        self.work = Workspace(
+            point_buffers(m, n), np.empty(m), np.empty(m, dtype=np.bool_), np.empty(b),
+            np.empty(b, dtype=np.bool_),
+        )  # fmt: skip
         #: the floors without an object: the table's alone
-        self.no_object = Keepout(
-            NO_BOX, np.zeros(m, dtype=np.bool_), np.zeros(self._box_lowest.size, dtype=np.bool_)
+        self.no_object = Keepout(NO_BOX, np.zeros(m, dtype=np.bool_), np.zeros(b, dtype=np.bool_))
+        #: the kernels' models: the points on the chain and the settings; the keep-out's
+        self.model = ClearanceModel(
+            chain=chain,
+            points=self.points.model,
+            floor=self.floor,
+            object_min_height=float(config.object_min_height),
+            tolerance=float(config.tolerance),
+            band=float(config.band),
+            max_iterations=int(config.max_iterations),
+            regularization=config.regularization * np.eye(n),
         )
-        c, pts, b = chain, self.points, self.object_boxes
-        #: :func:`start_floors`' model: the chain, the points, the configured heights, the
-        #: object links' boxes, this instance's work buffers and the table's floors alone
-        self.start_args = (
-            c.R_joint, c.p_joint, c.axis, pts.joint, pts.local, pts.hand_direction, self._h,
-            self._xy, self._Jz, self.object_points, float(config.table_height),
-            float(config.object_resting_height), float(config.object_margin),
-            float(config.object_min_height), float(config.tolerance), b.joint, b.rotation,
-            b.center, b.hand_direction, b.half, self._box_lowest, self._box_over, self._over,
-            self.no_object,
-        )  # fmt: skip
-        corners = self.corners
-        #: :func:`check_args`' model: the chain, the corners and their spheres, the table's
-        #: floor, the tolerance and the object links' boxes
-        self.path_model = (
-            (c.R_joint, c.p_joint, c.axis, corners.joint, corners.local,
-             corners.hand_direction, corners.group_start, corners.group_center,
-             corners.group_radius),
-            self.floor, float(config.tolerance),
-            (b.joint, b.rotation, b.center, b.hand_direction, b.half),
-        )  # fmt: skip
-        #: the compiled clearance step's model (:mod:`anthro_stack.control.action_target`):
-        #: the points, this instance's work buffers, the table's floor and the QP's settings
-        self.step_args = (
-            pts.joint, pts.local, pts.hand_direction, self._h, self._xy, self._Jz, self._floors,
-            self.floor, float(config.object_min_height), float(config.tolerance),
-            self._regularization, float(config.band), int(config.max_iterations),
-        )  # fmt: skip
+        self.keepouts = KeepoutModel(
+            object_points=self.object_points,
+            boxes=self.object_boxes,
+            table_height=float(config.table_height),
+            object_resting_height=float(config.object_resting_height),
+            object_margin=float(config.object_margin),
+            no_object=self.no_object,
+        )
         # compile (or load) the kernels now, not inside a control loop (once a process: a
         # layer is built every episode)
         if not all(kernel.overloads for kernel in _KERNELS):  # (.signatures: ~5 us each)
@@ -1065,13 +1124,13 @@ class Clearance:
 
     def heights(self, q: np.ndarray, hand: float, jacobian: bool = False) -> np.ndarray:
         """Height of every point [m] at arm joints ``q`` and hand opening ``hand`` (their
-        (x, y) are in :attr:`_xy` after the call)."""
-        c, pts = self.chain, self.points
+        (x, y) are in ``work.points.xy`` after the call, with ``jacobian`` their height
+        Jacobian in ``work.points.Jz``)."""
         point_heights(
-            c.R_joint, c.p_joint, c.axis, np.ascontiguousarray(q, dtype=np.float64), float(hand),
-            pts.joint, pts.local, pts.hand_direction, self._h, self._xy, self._Jz, jacobian,
+            self.chain, np.ascontiguousarray(q, dtype=np.float64), float(hand),
+            self.points.model, self.work.points, jacobian,
         )  # fmt: skip
-        return self._h
+        return self.work.points.h
 
     def min_height(self, q: np.ndarray, hand: float) -> float:
         """The lowest point's height [m]."""
@@ -1100,7 +1159,8 @@ class Clearance:
         it (pads that grasp or push it) and keeps the table's floor alone. An object lifted
         more than ``object_resting_height`` off the table is in the hand and kept off by
         nothing (the table's floors alone)."""
-        return self.start(q, hand, obj, previous)[1]
+        _, keepout = self.start(q, hand, obj, previous)
+        return keepout
 
     def start(
         self, q: np.ndarray, hand: float, obj: ObjectBox | None, previous: Keepout | None = None
@@ -1108,15 +1168,17 @@ class Clearance:
         """:meth:`min_height` and :meth:`keepout` of one command's start state (arm joints
         ``q``, hand opening ``hand``) from one pass of the kinematics."""
         known, last = self.previous_args(previous)
-        lowest, kept_off, box, above, boxes_above = start_floors(
+        lowest, kept_off, keepout = start_floors(
+            model=self.model,
+            keepouts=self.keepouts,
+            work=self.work,
             q=np.ascontiguousarray(q, dtype=np.float64),
             hand=float(hand),
             obj=self.object_args(obj),
             known=known,
             last=last,
-            model=self.start_args,
         )
-        return lowest, (Keepout(box, above, boxes_above) if kept_off else self.no_object)
+        return lowest, (keepout if kept_off else self.no_object)
 
     def previous_args(self, previous: Keepout | None) -> tuple[bool, Keepout]:
         """The last command's keep-out as :func:`start_floors` takes it: (whether there is
@@ -1125,22 +1187,22 @@ class Clearance:
             return False, self.no_object
         return True, previous
 
-    def object_args(self, obj: ObjectBox | None) -> tuple[bool, np.ndarray, float, np.ndarray]:
-        """``obj`` as :func:`start_floors` takes it: (whether there is one to keep off, its
-        centre, yaw, half-extents)."""
+    def object_args(self, obj: ObjectBox | None) -> ObjectModel:
+        """``obj`` as :func:`start_floors` takes it (none where this model keeps off no
+        object)."""
         if obj is None or not self._keepout_on:
-            return False, _NO_CENTER, 0.0, _NO_CENTER
+            return ObjectModel(False, _NO_CENTER, 0.0, _NO_CENTER)
         center = np.array(obj.center, dtype=np.float64)  # (writable: one compiled type)
-        return True, center, float(obj.yaw), np.asarray(obj.half_extents, dtype=np.float64)
+        return ObjectModel(
+            True, center, float(obj.yaw), np.asarray(obj.half_extents, dtype=np.float64)
+        )
 
     def violation(self, q: np.ndarray, hand: float, keepout: Keepout) -> float:
         """How far the deepest point is below the height it is aimed at, at ``q``, ``hand``
         [m] (<= 0: clear; over the object that is ``object_min_height`` above its top)."""
-        c, pts = self.chain, self.points
         deepest = violation_depth(
-            c.R_joint, c.p_joint, c.axis, np.ascontiguousarray(q, dtype=np.float64), float(hand),
-            pts.joint, pts.local, pts.hand_direction, self._h, self._xy, self._Jz, keepout.above,
-            self.floor, keepout.box, self.config.object_min_height, self._floors,
+            self.model, self.work, np.ascontiguousarray(q, dtype=np.float64), float(hand),
+            keepout,
         )  # fmt: skip
         return float(deepest)
 
@@ -1165,16 +1227,11 @@ class Clearance:
             (q', clear): ``q'`` within the bounds; ``clear`` when every point is at or above
             its floor (within ``clearance.tolerance``). ``q`` itself when it is clear already.
         """
-        cfg = self.config
-        c, pts = self.chain, self.points
-        k = self.no_object if keepout is None else keepout
+        f64 = np.float64
         q_out, ok = project_clear(
-            c.R_joint, c.p_joint, c.axis, pts.joint, pts.local, pts.hand_direction,
-            np.ascontiguousarray(q, dtype=np.float64), float(hand),
-            np.ascontiguousarray(task_jacobian, dtype=np.float64), self._regularization,
-            np.ascontiguousarray(lower, dtype=np.float64),
-            np.ascontiguousarray(upper, dtype=np.float64), self.floor, k.above, k.box,
-            cfg.object_min_height, cfg.tolerance, cfg.band, cfg.max_iterations,
+            self.model, np.ascontiguousarray(q, dtype=f64), float(hand),
+            np.ascontiguousarray(task_jacobian, dtype=f64), np.ascontiguousarray(lower, dtype=f64),
+            np.ascontiguousarray(upper, dtype=f64), self.no_object if keepout is None else keepout,
         )  # fmt: skip
         return q_out, bool(ok)
 
@@ -1184,10 +1241,11 @@ class Clearance:
         """The first QP's constraint rows (A, b) that :meth:`project` solves at ``q`` against
         the table (for benchmarks and tests)."""
         h = self.heights(q, hand, jacobian=True)
-        self._floors[:] = self.floor
+        floors = self.work.floors
+        floors[:] = self.floor
         return _qp_rows(
-            h, self._Jz, np.ascontiguousarray(q, dtype=np.float64), lower, upper, self._floors,
-            self.config.tolerance, self.config.band,
+            h, self.work.points.Jz, np.ascontiguousarray(q, dtype=np.float64), lower, upper,
+            floors, self.config.tolerance, self.config.band,
         )  # fmt: skip
 
     def path_clear(
@@ -1198,11 +1256,22 @@ class Clearance:
         floor (after contact) counts as clear there while it goes no lower than
         ``start_height``, the start's lowest point [m]."""
         positions = np.ascontiguousarray(positions, dtype=np.float64)
-        return bool(_path_clear(positions, *self.path_args(start_height, keepout)))
+        return bool(_path_clear(positions, self.path_args(start_height, keepout)))
 
-    def path_args(self, start_height: float, keepout: Keepout | None = None) -> tuple[Any, ...]:
-        """The arguments of :func:`configuration_clear` after its ``position`` and before its
-        buffers, for :meth:`path_clear`'s check: for compiled callers that check plans
-        (:mod:`anthro_stack.control.path_check`)."""
+    def path_args(self, start_height: float, keepout: Keepout | None = None) -> PathCheck:
+        """What :func:`configuration_clear` checks :meth:`path_clear`'s configurations
+        against, for a plan whose start's lowest point is at ``start_height`` [m] (for callers
+        that check plans themselves): the corners above the table's floor, less the tolerance
+        (a plan that starts below it, after contact, is held to no lower than its start), and
+        the boxes that keep off the object (``keepout``; default: none)."""
         k = self.no_object if keepout is None else keepout
-        return check_args(self.path_model, float(start_height), k.box, k.boxes_above)
+        tolerance = float(self.config.tolerance)
+        return PathCheck(
+            chain=self.chain,
+            corners=self.corners.model,
+            floor=min(self.floor - tolerance, float(start_height)),
+            box=k.box,
+            tolerance=tolerance,
+            boxes=self.object_boxes,
+            boxes_above=k.boxes_above,
+        )

@@ -25,6 +25,9 @@ One entry point, :func:`solve_ik`, two backends behind it:
     PlaCo's QP-based ``KinematicsSolver``: a soft frame task on ``ee``, a posture task, joint
     position limits and joint velocity limits (``solver.dt`` = ``options.dt``), iterated.
 
+The settings of both are :class:`~anthro_stack.config.IKConfig` (the ``[ik]`` section of
+``controllers/anthro_arm.toml``).
+
 ``auto`` (what the command layer uses) runs ``pinocchio`` and, if it fails from every seed,
 ``placo`` as a second opinion; the better of the two answers is returned.
 
@@ -37,15 +40,16 @@ import enum
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Any
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
 from numba import njit
 
-from anthro_stack.config import IKConfig, check_ranges, ranged
+from anthro_stack.config import IKConfig
 from anthro_stack.control.chain import (
     Chain,
+    IKModel,
     _pose_distance,
     dls_solve,
     is_rotation,
@@ -63,58 +67,6 @@ class IKStatus(enum.Enum):
     JOINT_LIMIT = "joint_limit"
     #: Not converged: the nearest solution found is returned.
     UNREACHABLE = "unreachable"
-
-
-@dataclass(frozen=True)
-class IKOptions:
-    r"""Solver settings.
-
-    Attributes:
-        backend: ``"pinocchio"``, ``"placo"`` or ``"auto"`` (pinocchio, then placo if it fails).
-        position_tolerance: converged when the position error is below this [m].
-        orientation_tolerance: ... and the orientation error below this [rad].
-        orientation_weight: weight of the orientation task relative to position [m/rad];
-            0 solves position only.
-        posture_gain: null-space pull towards the posture per iteration [1] (pinocchio).
-        damping: base damping :math:`\lambda_0` of the least-squares step [1].
-        max_iterations: iterations per seed.
-        max_restarts: extra seeds tried after a stall (pinocchio).
-        dt: time step for PlaCo's velocity limits [s]; the velocity limit bounds each
-            iteration's step to ``v_max * dt``.
-        seed: seed of the restart configurations (deterministic).
-        seed_library: start a cold solve (start pose farther than ``seed_distance`` from the
-            target) from the nearest of 4096 stored solutions (pinocchio).
-        seed_distance: the pose-feature distance [m] beyond which a start counts as cold.
-    """
-
-    backend: str = "auto"
-    position_tolerance: float = ranged(5e-4, 0.0, 1.0, lo_open=True)
-    orientation_tolerance: float = ranged(5e-3, 0.0, math.pi, lo_open=True)
-    orientation_weight: float = ranged(0.1, 0.0, 100.0)
-    posture_gain: float = ranged(0.05, 0.0, 1.0)
-    damping: float = ranged(1e-3, 0.0, 10.0)
-    max_iterations: int = ranged(40, 1, 100_000)
-    max_restarts: int = ranged(6, 0, 1000)
-    dt: float = ranged(0.05, 0.0, 1.0, lo_open=True)
-    seed: int = 0
-    seed_library: bool = True
-    seed_distance: float = ranged(0.05, 0.0, 10.0)
-
-    @classmethod
-    def from_config(cls, config: IKConfig) -> IKOptions:
-        """The solver settings of ``controllers/anthro_arm.toml``'s ``[ik]`` (the fields it
-        has; the solver's own defaults for the rest)."""
-        return cls(
-            backend=config.backend,
-            orientation_weight=config.orientation_weight,
-            max_iterations=config.max_iterations,
-            max_restarts=config.max_restarts,
-        )
-
-    def __post_init__(self) -> None:
-        if self.backend not in ("pinocchio", "placo", "auto"):
-            raise ValueError(f"IKOptions.backend={self.backend!r}; valid: pinocchio, placo, auto")
-        check_ranges(self, "IKOptions")
 
 
 @dataclass(frozen=True)
@@ -146,6 +98,10 @@ class ArmKinematics:
     restart_seeds: dict[tuple[int, int], np.ndarray] = field(
         default_factory=dict, init=False, repr=False, compare=False
     )
+    #: :func:`solve_seeded`'s models by settings, built on first use (:func:`seeded_models`)
+    models: dict[IKConfig, tuple[IKModel, SeedModel]] = field(
+        default_factory=dict, init=False, repr=False, compare=False
+    )
 
     def __post_init__(self) -> None:
         full = pin.buildModelFromUrdf(str(urdf_path()))
@@ -169,11 +125,12 @@ class ArmKinematics:
         # kernels are loaded here with one solve.
         _ = self.seed_library
         R, p = self.chain.forward(self.posture)
-        solve_ik(self, self.posture, p, R, IKOptions(backend="pinocchio", max_iterations=1))
+        solve_ik(self, self.posture, p, R, IKConfig(backend="pinocchio", max_iterations=1))
 
     def frame_position(self, q: np.ndarray) -> np.ndarray:
         """World (base) position of :attr:`frame` at ``q`` [m] (compiled chain, ~1 us)."""
-        return self.chain.forward(q)[1]
+        _, p = self.chain.forward(q)
+        return p
 
     def frame_pose(self, q: np.ndarray) -> pin.SE3:
         """World (base) pose of :attr:`frame` at ``q``."""
@@ -200,6 +157,26 @@ class ArmKinematics:
 SEED_CELL = 0.1
 
 
+class SeedGrid(NamedTuple):
+    """The seed library's rows and the grid over their positions (:func:`_nearest_in_grid`).
+
+    Attributes:
+        features: (r, 12) each row's pose feature (:meth:`SeedLibrary.feature`).
+        configurations: (r, n) each row's joint angles [rad].
+        origin: (3,) the grid's lowest corner [m]; cells: (3,) its cells per axis.
+        order: (r,) the rows in cell order; starts: (cells + 1,) each cell's first in it.
+        cell: the cells' edge [m].
+    """
+
+    features: np.ndarray
+    configurations: np.ndarray
+    origin: np.ndarray
+    cells: np.ndarray
+    order: np.ndarray
+    starts: np.ndarray
+    cell: float
+
+
 @dataclass(frozen=True)
 class SeedLibrary:
     """Known (pose, q) pairs; the nearest one seeds a solve whose start is far from the target.
@@ -213,11 +190,8 @@ class SeedLibrary:
 
     features: np.ndarray
     configurations: np.ndarray
-    #: the grid: its origin [m], cells per axis, the rows in cell order and each cell's start
-    origin: np.ndarray = field(init=False, repr=False, compare=False)
-    cells: np.ndarray = field(init=False, repr=False, compare=False)
-    order: np.ndarray = field(init=False, repr=False, compare=False)
-    starts: np.ndarray = field(init=False, repr=False, compare=False)
+    #: the rows and the grid over their positions, as the compiled search takes them
+    grid: SeedGrid = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         positions = self.features[:, :3]
@@ -227,9 +201,12 @@ class SeedLibrary:
         flat = (index[:, 0] * cells[1] + index[:, 1]) * cells[2] + index[:, 2]
         order = np.argsort(flat, kind="stable")  # (rows of one cell in index order)
         starts = np.searchsorted(flat[order], np.arange(int(np.prod(cells)) + 1))
-        for name, value in (("origin", origin), ("cells", cells), ("order", order),
-                            ("starts", starts)):  # fmt: skip
-            object.__setattr__(self, name, np.ascontiguousarray(value))
+        c = np.ascontiguousarray
+        grid = SeedGrid(
+            self.features, self.configurations, c(origin), c(cells), c(order), c(starts),
+            SEED_CELL,
+        )  # fmt: skip
+        object.__setattr__(self, "grid", grid)
 
     @staticmethod
     def feature(R: np.ndarray, p: np.ndarray) -> np.ndarray:
@@ -245,10 +222,7 @@ class SeedLibrary:
 
     def nearest(self, R: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, float]:
         """The stored configuration nearest to pose (R, p) and its feature distance."""
-        i, d = _nearest_in_grid(
-            self.features, self.order, self.starts, self.origin, self.cells, SEED_CELL,
-            np.ascontiguousarray(R), np.ascontiguousarray(p),
-        )  # fmt: skip
+        i, d = _nearest_in_grid(self.grid, np.ascontiguousarray(R), np.ascontiguousarray(p))
         return self.configurations[i], d
 
 
@@ -283,19 +257,14 @@ def _nearest_row(F: np.ndarray, R: np.ndarray, p: np.ndarray) -> tuple[int, floa
 
 @njit(cache=True)
 def _nearest_in_grid(  # pragma: no cover - compiled
-    F: np.ndarray,
-    order: np.ndarray,
-    starts: np.ndarray,
-    origin: np.ndarray,
-    cells: np.ndarray,
-    cell: float,
-    R: np.ndarray,
-    p: np.ndarray,
+    grid: SeedGrid, R: np.ndarray, p: np.ndarray
 ) -> tuple[int, float]:
     """:func:`_nearest_row`'s answer (the nearest row, the lowest index among equals) by
     rings of grid cells around the query's: a cell r rings out holds positions at least
     (r - 1) cells away, and the feature distance is at least the position distance, so the
     search ends at the first ring that cannot beat the best row found."""
+    F, order, starts = grid.features, grid.order, grid.starts
+    origin, cells, cell = grid.origin, grid.cells, grid.cell
     f = _feature(R, p)
     c0 = np.empty(3, dtype=np.int64)
     reach = 0
@@ -392,7 +361,7 @@ def _error(current: pin.SE3, target: pin.SE3, w_o: float) -> tuple[np.ndarray, f
     return np.concatenate((e_p, w_o * e_o)), ep, eo
 
 
-def _converged(ep: float, eo: float, w_o: float, opt: IKOptions) -> bool:
+def _converged(ep: float, eo: float, w_o: float, opt: IKConfig) -> bool:
     return ep < opt.position_tolerance and (w_o == 0 or eo < opt.orientation_tolerance)
 
 
@@ -400,7 +369,7 @@ def _converged(ep: float, eo: float, w_o: float, opt: IKOptions) -> bool:
 _LM_COEF = 0.1
 
 
-def _restart_seeds(kin: ArmKinematics, opt: IKOptions) -> np.ndarray:
+def _restart_seeds(kin: ArmKinematics, opt: IKConfig) -> np.ndarray:
     """The restart seeds of ``opt`` (drawn once per model and seed: the same every solve, and
     a generator costs more to build than a warm solve takes)."""
     key = (opt.seed, opt.max_restarts)
@@ -416,63 +385,64 @@ def _restart_seeds(kin: ArmKinematics, opt: IKOptions) -> np.ndarray:
     return seeds
 
 
-def _status(q: np.ndarray, kin: ArmKinematics, ep: float, eo: float, opt: IKOptions) -> IKStatus:
+def _status(q: np.ndarray, kin: ArmKinematics, ep: float, eo: float, opt: IKConfig) -> IKStatus:
     if _converged(ep, eo, opt.orientation_weight, opt):
         return IKStatus.CONVERGED
     at_limit = bool(((q <= kin.lower + 1e-9) | (q >= kin.upper - 1e-9)).any())
     return IKStatus.JOINT_LIMIT if at_limit else IKStatus.UNREACHABLE
 
 
-def seeded_args(kin: ArmKinematics, opt: IKOptions) -> tuple[Any, ...]:
-    """:func:`solve_seeded`'s arguments after the start and the target: the limits, the
-    posture, ``opt``'s settings, the seed library and the restart seeds."""
-    lib = kin.seed_library  # (built with the model; searched only with opt.seed_library)
-    return (
-        kin.lower, kin.upper, kin.posture, float(opt.orientation_weight),
-        float(opt.posture_gain), float(opt.damping), _LM_COEF, float(opt.position_tolerance),
-        float(opt.orientation_tolerance), int(opt.max_iterations), opt.seed_library,
-        float(opt.seed_distance), lib.features, lib.order, lib.starts, lib.origin, lib.cells,
-        lib.configurations, SEED_CELL, _restart_seeds(kin, opt),
-    )  # fmt: skip
+class SeedModel(NamedTuple):
+    """Where :func:`solve_seeded` starts its solves from.
+
+    Attributes:
+        use_library: a cold start (farther than ``distance`` from the target) begins at the
+            library's nearest solution.
+        distance: the pose-feature distance [m] beyond which a start counts as cold.
+        library: the seed library's rows and grid.
+        restarts: (k, n) the restart seeds [rad], tried in order after a stall.
+    """
+
+    use_library: bool
+    distance: float
+    library: SeedGrid
+    restarts: np.ndarray
+
+
+def seeded_models(kin: ArmKinematics, opt: IKConfig) -> tuple[IKModel, SeedModel]:
+    """:func:`solve_seeded`'s models of ``opt`` on ``kin``: the limits, the posture and the
+    settings; the seed library and the restart seeds (built once per settings)."""
+    models = kin.models.get(opt)
+    if models is None:
+        lib = kin.seed_library  # (built with the model; searched only with opt.seed_library)
+        model = IKModel(
+            kin.lower, kin.upper, kin.posture, float(opt.orientation_weight),
+            float(opt.posture_gain), float(opt.damping), _LM_COEF,
+            float(opt.position_tolerance), float(opt.orientation_tolerance),
+            int(opt.max_iterations),
+        )  # fmt: skip
+        seeds = SeedModel(
+            bool(opt.seed_library), float(opt.seed_distance), lib.grid, _restart_seeds(kin, opt)
+        )
+        models = kin.models[opt] = (model, seeds)
+    return models
 
 
 def _solve_pinocchio(
-    kin: ArmKinematics, q0: np.ndarray, R: np.ndarray, p: np.ndarray, opt: IKOptions
+    kin: ArmKinematics, q0: np.ndarray, R: np.ndarray, p: np.ndarray, opt: IKConfig
 ) -> IKResult:
-    q, ep, eo, total, _ = solve_seeded(*kin.chain.arrays, q0, R, p, *seeded_args(kin, opt))
+    q, ep, eo, total, _ = solve_seeded(kin.chain, q0, R, p, *seeded_models(kin, opt))
     return IKResult(q, _status(q, kin, ep, eo, opt), ep, eo, total, "pinocchio")
 
 
 @njit(cache=True)
 def solve_seeded(  # pragma: no cover - compiled
-    R_joint: np.ndarray,
-    p_joint: np.ndarray,
-    axis: np.ndarray,
-    R_tool: np.ndarray,
-    p_tool: np.ndarray,
+    chain: Chain,
     q0: np.ndarray,
     R: np.ndarray,
     p: np.ndarray,
-    lower: np.ndarray,
-    upper: np.ndarray,
-    posture: np.ndarray,
-    w_o: float,
-    posture_gain: float,
-    damping: float,
-    lm_coef: float,
-    position_tolerance: float,
-    orientation_tolerance: float,
-    max_iterations: int,
-    use_library: bool,
-    seed_distance: float,
-    features: np.ndarray,
-    order: np.ndarray,
-    starts: np.ndarray,
-    origin: np.ndarray,
-    cells: np.ndarray,
-    configurations: np.ndarray,
-    cell: float,
-    restart_seeds: np.ndarray,
+    model: IKModel,
+    seeds: SeedModel,
 ) -> tuple[np.ndarray, float, float, int, bool]:
     """The pinocchio backend's solve in one compiled call: a start far from the target (a
     cold solve) begins at the seed library's nearest solution instead (a warm start, the
@@ -480,21 +450,21 @@ def solve_seeded(  # pragma: no cover - compiled
     (:func:`dls_solve`) from there and, while it has not converged, from each restart seed;
     the best answer (position error first, 1 rad counted as 0.1 m). Returns (q, position
     error, orientation error, iterations in all, whether q is within both tolerances)."""
+    w_o = model.orientation_weight
+    position_tolerance = model.position_tolerance
+    orientation_tolerance = model.orientation_tolerance
+    restart_seeds = seeds.restarts
     start = q0
-    if use_library:
+    if seeds.use_library:
         # about the feature distance (position + 0.1 m per rad), without building features
-        start_distance = _pose_distance(R_joint, p_joint, axis, R_tool, p_tool, q0, R, p)
-        if start_distance > seed_distance:
-            i, d = _nearest_in_grid(features, order, starts, origin, cells, cell, R, p)
+        start_distance = _pose_distance(chain, q0, R, p)
+        if start_distance > seeds.distance:
+            i, d = _nearest_in_grid(seeds.library, R, p)
             if d < start_distance:
-                start = configurations[i]
+                start = seeds.library.configurations[i]
     best_q, best_ep, best_eo, total = start, np.inf, np.inf, 0
     for k in range(-1, restart_seeds.shape[0]):  # the start, then each restart seed
-        q, ep, eo, iters = dls_solve(
-            R_joint, p_joint, axis, R_tool, p_tool, start if k < 0 else restart_seeds[k], R, p,
-            lower, upper, posture, w_o, posture_gain, damping, lm_coef, position_tolerance,
-            orientation_tolerance, max_iterations,
-        )  # fmt: skip
+        q, ep, eo, iters = dls_solve(chain, start if k < 0 else restart_seeds[k], R, p, model)
         total += iters
         if k < 0 or ep + 0.1 * eo < best_ep + 0.1 * best_eo:
             best_q, best_ep, best_eo = q, ep, eo
@@ -524,9 +494,7 @@ class _PlacoBackend:
         # Index of each arm joint in PlaCo's configuration vector (after the 7 free-flyer slots).
         self.q_index = np.array([self.robot.get_joint_offset(n) for n in ARM_JOINTS], dtype=int)
 
-    def solve(
-        self, kin: ArmKinematics, q0: np.ndarray, target: pin.SE3, opt: IKOptions
-    ) -> IKResult:
+    def solve(self, kin: ArmKinematics, q0: np.ndarray, target: pin.SE3, opt: IKConfig) -> IKResult:
         if self.configured != (opt.orientation_weight, opt.posture_gain):
             self.task.configure(self.frame, "soft", 1.0, max(opt.orientation_weight, 1e-9))
             # The posture must stay far below the frame task: its error is in rad, the frame
@@ -557,7 +525,7 @@ def solve_ik(
     q_start: np.ndarray,
     target_position: np.ndarray,
     target_rotation: np.ndarray,
-    options: IKOptions = IKOptions(),
+    options: IKConfig = IKConfig(),
 ) -> IKResult:
     """Joint angles that put ``kin.frame`` at the target pose.
 
@@ -566,7 +534,8 @@ def solve_ik(
         q_start: warm start, the 7 current arm joint angles [rad]; clipped into limits.
         target_position: desired frame position in the base frame [m], shape (3,).
         target_rotation: desired frame orientation, a 3x3 rotation matrix in the base frame.
-        options: see :class:`IKOptions`.
+        options: the solver's settings (:class:`~anthro_stack.config.IKConfig`; default: the
+            ``[ik]`` section's defaults).
 
     Returns:
         :class:`IKResult`; ``q`` is finite and within the joint limits for every status.

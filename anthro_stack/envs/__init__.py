@@ -1,7 +1,7 @@
 """Gymnasium ids, generated from data: importing this module registers them.
 
 ``AnthroPush-v0`` and ``AnthroPickAndPlace-v0``: one env class (:class:`core.AnthroEnv`) and a
-task per id; 150 steps per episode (truncation).
+task per id; :data:`~anthro_stack.config.MAX_EPISODE_STEPS` steps per episode (truncation).
 """
 
 from __future__ import annotations
@@ -10,9 +10,10 @@ from typing import Any
 
 import gymnasium as gym
 
+from anthro_stack.config import MAX_EPISODE_STEPS
+
 #: id suffix -> task name
 TASK_IDS = {"Push": "push", "PickAndPlace": "pick_and_place"}
-MAX_EPISODE_STEPS = 150
 
 ENV_IDS: dict[str, str] = {}
 for _suffix, _task in TASK_IDS.items():

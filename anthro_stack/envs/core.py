@@ -30,9 +30,7 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from numba import njit
 
-from anthro_stack.bundle import Bundle
 from anthro_stack.command import CommandLayer, start_pose
 from anthro_stack.config import (
     ACTION_MODES,
@@ -44,61 +42,17 @@ from anthro_stack.control.clearance import ObjectBox
 from anthro_stack.control.ik import ArmKinematics
 from anthro_stack.envs import perturb
 from anthro_stack.envs.layout import observation_size
-from anthro_stack.envs.object_sensor import ObjectSensor, estimate_into
-from anthro_stack.envs.observation import ObservationBuilder, observation_into
+from anthro_stack.envs.object_sensor import ObjectSensor
+from anthro_stack.envs.observation import ObservationBuilder
 from anthro_stack.envs.tasks.base import Task
 from anthro_stack.envs.tasks.pick_and_place import PickAndPlace
 from anthro_stack.envs.tasks.push import Push
 from anthro_stack.randomization import NOMINAL, Perturbation, Profile, episode_rng, load_profile
-from anthro_stack.sim import Scene, capi
-from anthro_stack.sim.scene import quaternion_rpy
-from anthro_stack.targets.base import stream_now, stream_read
+from anthro_stack.sim import Scene
 from anthro_stack.targets.pybullet import Actuation, PyBulletTarget
 from anthro_stack.types import JointCommand
 
 TASKS: dict[str, type[Task]] = {"push": Push, "pick_and_place": PickAndPlace}
-
-
-@njit(cache=True)
-def _observe(  # pragma: no cover - compiled
-    reader: Bundle, with_hand: bool, size: int, camera: Bundle | None
-) -> tuple[bool, np.ndarray, np.ndarray, np.ndarray, float]:
-    """:meth:`AnthroEnv._observation` in one compiled call (:meth:`AnthroEnv._reader`): the
-    joints by the target's compiled read (``stream_read``, what ``read_state`` returns there),
-    the cube by the C API (what ``Scene.cube_state`` returns), its Euler angles
-    (``quaternion_rpy``, what ``Scene.euler`` returns) and the observation
-    (``observation_into``, what ``ObservationBuilder.build`` returns) with the cube as it is
-    or, with a camera, as it sees it (its estimate at the target's time, ``estimate_into`` on
-    the ``camera``'s arrays: :meth:`ObjectSensor.stream_hook`'s bundle, what
-    ``ObjectSensor.estimate`` returns). ``reader``: :meth:`AnthroEnv._reader`'s bundle.
-    Returns (whether both reads answered, the observation, the cube's true position, the
-    position and yaw of the cube the policy sees)."""
-    data, handle, cube, slots, R_joint, p_joint, axis, R_tool, p_tool = reader.values
-    n = R_joint.shape[0] + 1
-    q, qd = np.empty(n), np.empty(n)
-    pos, quat, lin, ang, rpy = np.empty(3), np.empty(4), np.empty(3), np.empty(3), np.empty(3)
-    obs = np.empty(size)
-    if not stream_read(data, q, qd):
-        return False, obs, pos, pos, 0.0
-    if not capi.read_base_state(handle, cube, slots, pos, quat, lin, ang):
-        return False, obs, pos, pos, 0.0
-    quaternion_rpy(quat, rpy)
-    if camera is not None:
-        c: Any = camera.values  # (ObjectSensor's _CameraData)
-        seen = np.empty((4, 3))
-        estimate_into(
-            c.frames, c.at, c.delivered, c.delivered_count, c.period, c.delay,
-            stream_now(data), seen,
-        )  # fmt: skip
-        observation_into(
-            R_joint, p_joint, axis, R_tool, p_tool, q, qd, seen[0], seen[1], seen[2], seen[3],
-            with_hand, obs,
-        )  # fmt: skip
-        return True, obs, pos, seen[0], seen[1, 2]
-    observation_into(
-        R_joint, p_joint, axis, R_tool, p_tool, q, qd, pos, rpy, lin, ang, with_hand, obs
-    )
-    return True, obs, pos, pos, rpy[2]
 
 
 class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
@@ -116,12 +70,6 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             ``COMMAND_STATE`` fields: what the guard last wrote against what is measured).
         randomization: a perturbation profile (name in ``controllers/randomization``, a TOML
             path or a :class:`Profile`); default: nominal.
-        compiled_ticks: the command layer's compiled stream of plain ticks
-            (:meth:`anthro_stack.command.CommandLayer.step`); False: every tick in Python (the
-            same episodes bit for bit, slower; for comparisons).
-        compiled_plans: the command layer's compiled Ruckig and plan check
-            (:class:`anthro_stack.command.CommandLayer`); None: where this machine builds it;
-            False: Ruckig's Python binding (the same episodes bit for bit, slower).
     """
 
     metadata = {"render_modes": ("rgb_array",), "render_fps": 12}  # noqa: RUF012
@@ -135,8 +83,6 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         config_path: str | Path | None = None,
         command_state: bool = False,
         randomization: str | Path | Profile | None = None,
-        compiled_ticks: bool = True,
-        compiled_plans: bool | None = None,
     ) -> None:
         if task not in TASKS:
             raise ValueError(f"unknown task {task!r}; valid: {', '.join(TASKS)}")
@@ -147,8 +93,6 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         self.task = TASKS[task](self.config.task_region)
         self.render_mode = render_mode
         self.raw = raw
-        self.compiled_ticks = compiled_ticks
-        self.compiled_plans = compiled_plans
         if randomization is None:
             self.profile = NOMINAL
         elif isinstance(randomization, Profile):
@@ -165,9 +109,6 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         #: put it, at the size the robot believes (the nominal scene's, not a randomized one)
         self._cube_half = (self._scene_base.cube_size / 2,) * 3
         self._object: ObjectBox | None = None
-        #: :meth:`_reader`'s bundle and what it was built for (the stream data, the cube)
-        self._reader_bundle: Bundle | None = None
-        self._reader_for: tuple[Any, int] | None = None
         steps = self.config.rates.physics / self.config.rates.control
         if abs(steps - round(steps)) > 1e-9:
             raise ValueError("rates.physics must be an integer multiple of rates.control")
@@ -243,9 +184,8 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             camera = perturb.camera(self.perturbation)
             if not camera.exact:
                 self.object_sensor = ObjectSensor(
-                    camera, self._true_cube, self._prng, self.target.dt,
-                    reader=self.scene.cube_reader(),
-                )  # fmt: skip
+                    camera, self._true_cube, self._prng, self.target.dt
+                )
                 self.target.after_tick.append(self.object_sensor)
         elif not self.target.actuation.nominal:
             self.target.configure(Actuation(), self._prng)
@@ -257,8 +197,6 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             raw=self.raw,
             action_mode=self.action_mode,
             gripper_blocked=self.task.gripper_blocked,
-            compiled_ticks=self.compiled_ticks,
-            compiled_plans=self.compiled_plans,
         )
         self.layer.start()
         obs = self._observation()
@@ -315,41 +253,9 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         pos, quat, lin, ang = self.scene.cube_state()
         return pos, self.scene.euler(quat), lin, ang
 
-    def _reader(self) -> Bundle | None:
-        """The bundle :func:`_observe` reads with: where the target streams (its compiled
-        read is its ``read_state``, the encoders' noise included), the scene has the C API and
-        the observation has no command state; None otherwise. Built anew when the target's
-        stream data or the cube's body changes (a rebuild, a reset in place, an episode's
-        perturbation)."""
-        if self.observer.command_state:
-            return None
-        data = self.target.stream()
-        cube = self.scene.cube_reader()
-        if data is None or cube is None:
-            return None
-        built = self._reader_for
-        if built is None or built[0] is not data or built[1] != cube[1]:
-            self._reader_bundle = Bundle((data, *cube, *self.kin.chain.arrays))
-            self._reader_for = (data, cube[1])
-        return self._reader_bundle
-
     def _observation(self) -> dict[str, np.ndarray]:
         # The robot's path: the hand's state by kinematics from the joint state the target
         # reports (as the runtime does on a real arm), the cube's from PyBullet or its camera.
-        reader = self._reader()
-        sensor = self.object_sensor
-        camera = None if sensor is None else sensor.stream_hook()
-        if reader is not None and (sensor is None or camera is not None):
-            read, obs, true_pos, seen_pos, yaw = _observe(
-                reader, self.observer.with_hand, self.observer.size, camera
-            )
-            if read:
-                self._object = ObjectBox(seen_pos.copy(), yaw, self._cube_half)
-                return {
-                    "observation": obs,
-                    "achieved_goal": true_pos,
-                    "desired_goal": self.task.goal.copy(),
-                }
         state = self.target.read_state()
         true_pos, quat, lin, ang = self.scene.cube_state()
         if self.object_sensor is None:

@@ -7,6 +7,7 @@ import argparse
 import gymnasium as gym
 from tqdm import tqdm
 
+from anthro_stack.config import MAX_EPISODE_STEPS
 from anthro_stack.envs import ENV_IDS
 from anthro_stack.envs.expert import ScriptedExpert
 
@@ -19,7 +20,7 @@ def expert_success(task: str, seeds: range, progress: bool = True) -> list[bool]
         obs, _ = env.reset(seed=seed)
         expert.reset()
         info: dict[str, object] = {}
-        for _ in range(150):
+        for _ in range(MAX_EPISODE_STEPS):
             obs, _, _, _, info = env.step(expert.act(obs))
         out.append(bool(info["is_success"]))
     env.close()

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from anthro_stack.control.chain import forward_kinematics, rotation_rpy
+from anthro_stack.control.chain import Chain, forward_kinematics, rotation_rpy
 from anthro_stack.control.ik import ArmKinematics
 from anthro_stack.envs.layout import observation_size
 from anthro_stack.types import JointCommand
@@ -20,11 +20,7 @@ from anthro_stack.types import JointCommand
 
 @njit(cache=True)
 def observation_into(  # pragma: no cover - compiled
-    R_joint: np.ndarray,
-    p_joint: np.ndarray,
-    axis: np.ndarray,
-    R_tool: np.ndarray,
-    p_tool: np.ndarray,
+    chain: Chain,
     q: np.ndarray,
     qd: np.ndarray,
     obj_pos: np.ndarray,
@@ -35,17 +31,17 @@ def observation_into(  # pragma: no cover - compiled
     out: np.ndarray,
 ) -> None:
     """The observation's fields before the command state (:mod:`anthro_stack.envs.layout`)
-    into ``out``: the hand's pose by forward kinematics of the arm joints of ``q`` (the
-    chain's arrays first, :attr:`~anthro_stack.control.chain.Chain.arrays`), its twist
+    into ``out``: the hand's pose by forward kinematics of the arm joints of ``q`` on
+    ``chain``, its twist
     ``J(q) qd`` (``numpy.dot``: numpy's ``J @ qd``, the same BLAS call), the object's state
     and, ``with_hand``, the hand opening ``q[-1]``, in the order of the layout's fields
     (``tests/envs/test_observation.py`` checks them by its slices). Units as
     :meth:`ObservationBuilder.build`'s."""
-    n = R_joint.shape[0]
+    n = chain.axis.shape[0]
     R = np.empty((3, 3))
     p = np.empty(3)
     J = np.empty((6, n))
-    forward_kinematics(R_joint, p_joint, axis, R_tool, p_tool, q[:n], R, p, J, True)
+    forward_kinematics(chain, q[:n], R, p, J, True)
     twist = np.dot(J, np.ascontiguousarray(qd[:n]))
     rpy = np.empty(3)
     rotation_rpy(R, rpy)
@@ -91,7 +87,7 @@ class ObservationBuilder:
         # build passes the same types
         z = np.zeros
         observation_into(
-            *self.kin.chain.arrays, z(8), z(8), z(3), z(3), z(3), z(3), self.with_hand,
+            self.kin.chain, z(8), z(8), z(3), z(3), z(3), z(3), self.with_hand,
             np.empty(self.size),
         )  # fmt: skip
 
@@ -115,7 +111,7 @@ class ObservationBuilder:
         out = np.empty(self.size)
         w = _writable  # (the call's one compiled type; a copy only where an array is not it)
         observation_into(
-            *self.kin.chain.arrays, w(q), w(qd), w(obj_pos), w(obj_rpy), w(obj_lin), w(obj_ang),
+            self.kin.chain, w(q), w(qd), w(obj_pos), w(obj_rpy), w(obj_lin), w(obj_ang),
             self.with_hand, out,
         )  # fmt: skip
         if self.command_state:

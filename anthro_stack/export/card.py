@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 from typing import Any
 
+from anthro_stack.config import MAX_EPISODE_STEPS
 from anthro_stack.fileio import write_bytes_atomic
 
 
@@ -36,7 +37,8 @@ def write_model_card(
         "",
         "## Measured",
         f"- success rate: **{rate:.1f} %** ({sum(successes)} of {len(successes)} episodes), "
-        f"success = cube within 5 cm of the goal at the end of the 150-step episode",
+        "success = cube within 5 cm of the goal at the end of the "
+        f"{MAX_EPISODE_STEPS}-step episode",
         f"- evaluation seeds: {seeds[0]} .. {seeds[-1]} (consecutive)",
         f"- command: `{eval_command}`",
         *([f"- evaluated at commit `{eval_commit}`"] if eval_commit else []),

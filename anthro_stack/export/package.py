@@ -17,7 +17,9 @@ from anthro_stack.rl.train import load_checkpoint
 def package_run(
     run: Path, out: Path, training_extra: dict[str, Any] | None = None
 ) -> dict[str, Any]:
-    """Write ``out/policy.safetensors`` and ``out/policy.json`` from ``run/checkpoint.pt``."""
+    """Write ``out/policy.safetensors`` and ``out/policy.json`` from ``run/checkpoint.pt``.
+
+    The metadata names the run by its folder's name (``training.run``), not its path."""
     from anthro_stack.config import from_dict
 
     state = load_checkpoint(Path(run) / "checkpoint.pt")
@@ -64,7 +66,7 @@ def package_run(
             "physics_hz": ctrl.rates.physics,
         },
         "training": {
-            "run": str(run),
+            "run": Path(run).name,  # the run folder's name: no machine path
             "seed": int(state["seed"]),
             "epochs": epoch,
             "env_steps": int(state["env_steps"]),

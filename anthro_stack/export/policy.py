@@ -43,7 +43,8 @@ class NormalizedPolicy(nn.Module):
     """x (raw policy input) -> clip -> standardize -> clip -> actor -> action.
 
     ``actor`` is any module from normalized input to action: the DDPG actor, or a fine-tuned
-    policy (:class:`~anthro_stack.rl.finetune.ResidualPolicy`, :class:`IBRLPolicy`)."""
+    policy (:class:`~anthro_stack.rl.networks.ResidualPolicy`,
+    :class:`~anthro_stack.rl.networks.IBRLPolicy`)."""
 
     def __init__(
         self, actor: nn.Module, mean: np.ndarray, std: np.ndarray, clip_obs: float, clip_norm: float

@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from anthro_stack.config import (
+    DEFAULT_CLIP_LIMIT,
     ClipSchedule,
     ConfigError,
     check_ranges,
@@ -167,7 +168,7 @@ class DemoConfig:
 
     mode: str = "none"
     episodes: int = ranged(0, 0, 10_000_000)
-    recorded_clip_limit: float = 0.5
+    recorded_clip_limit: float = DEFAULT_CLIP_LIMIT
     recorded_profile: str = "nominal"
     bc: BCConfig = field(default_factory=BCConfig)
 

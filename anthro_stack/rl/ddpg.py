@@ -34,6 +34,7 @@ from torch import nn
 
 from anthro_stack.rl.config import DDPGConfig, DemoConfig
 from anthro_stack.rl.her import Batch
+from anthro_stack.rl.networks import Actor, Critic
 from anthro_stack.rl.normalizer import Normalizer
 from anthro_stack.rl.policy import GoalPolicy, policy_inputs
 
@@ -66,16 +67,6 @@ def resolve_precision(precision: str) -> str:
     return precision
 
 
-def mlp(inp: int, out: int, hidden: int, layers: int) -> nn.Sequential:
-    mods: list[nn.Module] = []
-    size = inp
-    for _ in range(layers):
-        mods += [nn.Linear(size, hidden), nn.ReLU()]
-        size = hidden
-    mods.append(nn.Linear(size, out))
-    return nn.Sequential(*mods)
-
-
 @contextlib.contextmanager
 def frozen(net: nn.Module) -> Iterator[None]:
     """No weight gradients for ``net`` inside the block (input gradients still flow)."""
@@ -87,47 +78,6 @@ def frozen(net: nn.Module) -> Iterator[None]:
     finally:
         for w in params:
             w.requires_grad_(True)
-
-
-class Actor(nn.Module):
-    r"""pi(x) = L tanh(MLP(x) / L); x = normalized [o, g].
-
-    ``L`` (:attr:`limit`, 1 unless :meth:`set_limit` changes it) bounds the output: with the
-    default it is the plain tanh actor in [-1, 1] (``schedule.mode = "scale"``). In clip mode
-    the trainer sets ``L`` to the clip limit in force [m per step], so the actor's output is
-    the executed motion itself: a soft clip that is the identity for small motions (they keep
-    their meaning in metres when the limit narrows) and never leaves [-L, L], so the critic is
-    only asked about actions the buffer can hold, and the gradient never vanishes at the limit
-    as a hard clip's would.
-    """
-
-    limit: torch.Tensor
-
-    def __init__(self, inp: int, act: int, hidden: int, layers: int) -> None:
-        super().__init__()
-        self.net = mlp(inp, act, hidden, layers)
-        # not saved: the schedule holds the limit, the trainer and export set it from there
-        self.register_buffer("limit", torch.ones(()), persistent=False)
-
-    def set_limit(self, limit: float) -> None:
-        if not 0.0 < limit <= 1.0:
-            raise ValueError(f"actor limit={limit}; valid: (0, 1]")
-        self.limit.fill_(float(limit))
-
-    def forward(self, x: torch.Tensor) -> torch.Tensor:
-        z = self.net(x).float()  # fp32 out also under bf16 autocast
-        return self.limit * torch.tanh(z / self.limit)
-
-
-class Critic(nn.Module):
-    """Q(x, a) = MLP([x, a])."""
-
-    def __init__(self, inp: int, act: int, hidden: int, layers: int) -> None:
-        super().__init__()
-        self.net = mlp(inp + act, 1, hidden, layers)
-
-    def forward(self, x: torch.Tensor, a: torch.Tensor) -> torch.Tensor:
-        return self.net(torch.cat([x, a.to(x.dtype)], dim=-1)).squeeze(-1).float()
 
 
 class DDPG:
@@ -197,8 +147,8 @@ class DDPG:
         return self.actor
 
     def set_action_limit(self, limit: float) -> None:
-        """The bound of the actor and its target (:class:`Actor`): the clip limit in force in
-        clip mode, 1 in scale mode."""
+        """The bound of the actor and its target (:class:`~anthro_stack.rl.networks.Actor`):
+        the clip limit in force in clip mode, 1 in scale mode."""
         for net in (self.actor, self.actor_target):
             net.set_limit(limit)
 

@@ -48,86 +48,16 @@ success fell to 0.50 after 5 epochs of drift, push seed 0).
 from __future__ import annotations
 
 import copy
-import itertools
 import math
 
 import numpy as np
 import torch
 from torch import nn
-from torch.nn import functional as F
 
 from anthro_stack.rl.config import DDPGConfig, DemoConfig, FinetuneConfig
-from anthro_stack.rl.ddpg import DDPG, Actor, frozen
+from anthro_stack.rl.ddpg import DDPG, frozen
 from anthro_stack.rl.her import Batch
-
-
-class EnsembleLinear(nn.Module):
-    """K independent linear layers applied as one batched matmul: (K, B, i) -> (K, B, o)."""
-
-    def __init__(self, k: int, inp: int, out: int) -> None:
-        super().__init__()
-        bound = 1.0 / math.sqrt(inp)  # nn.Linear's default init, per member
-        self.weight = nn.Parameter(torch.empty(k, inp, out).uniform_(-bound, bound))
-        self.bias = nn.Parameter(torch.empty(k, 1, out).uniform_(-bound, bound))
-
-    def forward(self, x: torch.Tensor) -> torch.Tensor:
-        return torch.baddbmm(self.bias, x, self.weight)
-
-
-class CriticEnsemble(nn.Module):
-    """Q_k(x, a) for k = 1..K: K MLPs ([x, a] -> hidden -> ... -> 1), LayerNorm optional.
-
-    ``forward`` returns shape (K, B)."""
-
-    def __init__(self, k: int, inp: int, act: int, hidden: int, layers: int, layer_norm: bool):
-        super().__init__()
-        self.k = k
-        sizes = [inp + act] + [hidden] * layers
-        self.layers = nn.ModuleList(EnsembleLinear(k, a, b) for a, b in itertools.pairwise(sizes))
-        self.norms = nn.ModuleList(
-            nn.LayerNorm(hidden) if layer_norm else nn.Identity() for _ in range(layers)
-        )
-        self.head = EnsembleLinear(k, hidden, 1)
-
-    def forward(self, x: torch.Tensor, a: torch.Tensor) -> torch.Tensor:
-        h = torch.cat([x, a], dim=-1)
-        h = h.unsqueeze(0).expand(self.k, -1, -1) if h.dim() == 2 else h
-        for layer, norm in zip(self.layers, self.norms, strict=True):
-            h = F.relu(norm(layer(h)))
-        return self.head(h).squeeze(-1).float()  # fp32 out also under bf16 autocast
-
-
-class ResidualPolicy(nn.Module):
-    """clip(pi_BC(x) + bound * tanh(r(x)), -1, 1), r zero at initialisation."""
-
-    def __init__(self, bc: Actor, inp: int, act: int, hidden: int, layers: int, bound: float):
-        super().__init__()
-        self.bc = bc
-        self.residual = Actor(inp, act, hidden, layers)
-        last = self.residual.net[-1]
-        assert isinstance(last, nn.Linear)
-        nn.init.zeros_(last.weight)
-        nn.init.zeros_(last.bias)
-        self.bound = float(bound)
-
-    def forward(self, x: torch.Tensor) -> torch.Tensor:
-        base = self.bc(x).detach()  # frozen: no gradient into the cloned actor
-        return torch.clamp(base + self.bound * self.residual(x), -1.0, 1.0)
-
-
-class IBRLPolicy(nn.Module):
-    """The acting rule of IBRL as one module (for acting and export): whichever of the frozen
-    BC action and the RL action the ensemble's minimum Q rates higher."""
-
-    def __init__(self, bc: Actor, rl: nn.Module, critic: CriticEnsemble) -> None:
-        super().__init__()
-        self.bc, self.rl, self.critic = bc, rl, critic
-
-    def forward(self, x: torch.Tensor) -> torch.Tensor:
-        a_bc, a_rl = self.bc(x), self.rl(x)
-        q_bc = self.critic(x, a_bc).min(dim=0).values
-        q_rl = self.critic(x, a_rl).min(dim=0).values
-        return torch.where((q_rl > q_bc).unsqueeze(-1), a_rl, a_bc)
+from anthro_stack.rl.networks import Actor, CriticEnsemble, IBRLPolicy, ResidualPolicy
 
 
 class FinetuneAgent(DDPG):

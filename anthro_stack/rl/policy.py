@@ -17,6 +17,7 @@ import torch
 from torch import nn
 
 from anthro_stack.rl.config import TrainConfig
+from anthro_stack.rl.networks import Actor, CriticEnsemble, IBRLPolicy, ResidualPolicy
 from anthro_stack.rl.normalizer import Normalizer
 
 #: how a fine-tuning method acts once it is on (``network.kind`` in a policy's metadata); AWR
@@ -97,9 +98,6 @@ def build_policy_module(net: dict[str, Any]) -> nn.Module:
     ``net["kind"]``: ``"mlp"`` (the DDPG actor; the default for older policies),
     ``"residual"`` (frozen cloned actor + bounded residual) or ``"ibrl"`` (cloned actor, RL
     actor and the critic ensemble that chooses between them)."""
-    from anthro_stack.rl.ddpg import Actor
-    from anthro_stack.rl.finetune import CriticEnsemble, IBRLPolicy, ResidualPolicy
-
     kind = net.get("kind", "mlp")
     n_in, n_act = net["input_size"], net["action_size"]
     hidden, layers = net["hidden"], net["layers"]
@@ -132,8 +130,6 @@ def policy_from_checkpoint(
     net = network_metadata(cfg, obs_size + goal_size, action_size, finetuning)
     module = build_policy_module(net)
     if cfg.schedule.mode == "clip":  # (the config allows clip mode with the plain actor only)
-        from anthro_stack.rl.ddpg import Actor
-
         assert isinstance(module, Actor)
         module.set_limit(cfg.schedule.limit(max(epoch - 1, 0)))
     if net["kind"] == "ibrl":

@@ -29,7 +29,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
-from anthro_stack.config import from_dict
+from anthro_stack.config import MAX_EPISODE_STEPS, from_dict
 from anthro_stack.fileio import atomic_path, write_bytes_atomic
 from anthro_stack.rl.collector import EpisodeJob, ProcessCollector, run_episode
 from anthro_stack.rl.config import TrainConfig, discount, migrate_config
@@ -103,7 +103,9 @@ class Trainer:
             )
         self.compute_reward = self.env.unwrapped.compute_reward  # type: ignore[attr-defined]
         spec = self.env.spec
-        self.T = int(spec.max_episode_steps) if spec and spec.max_episode_steps else 150
+        self.T = (
+            int(spec.max_episode_steps) if spec and spec.max_episode_steps else MAX_EPISODE_STEPS
+        )
         space = self.env.observation_space
         n = int(space["observation"].shape[0])  # type: ignore[index]
         self.goal_size = int(space["desired_goal"].shape[0])  # type: ignore[index]
@@ -222,7 +224,7 @@ class Trainer:
 
     def _bound_actor(self, limit: float) -> None:
         """In clip mode the actor's output is bounded by the limit in force (:class:`~anthro_
-        stack.rl.ddpg.Actor`), so acting, the actor loss and the TD target all evaluate the
+        stack.rl.networks.Actor`), so acting, the actor loss and the TD target all evaluate the
         critic at executable actions only."""
         if self.cfg.schedule.mode == "clip":
             self.agent.set_action_limit(limit)

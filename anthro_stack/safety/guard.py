@@ -42,13 +42,13 @@ from anthro_stack.safety.limits import (
     FEEDBACK_IMPLAUSIBLE,
     FEEDBACK_NOT_FINITE,
     FEEDBACK_OK,
-    FRACTIONS,
+    Feedback,
+    GuardModel,
     StreamLimits,
+    StreamState,
     check_tracking,
     feedback_verdict,
     guard_kernel,
-    planned_commands,
-    stream_kernel,
 )
 from anthro_stack.targets.base import Target, TargetError
 from anthro_stack.types import JointCommand, Status
@@ -71,27 +71,11 @@ class GuardTick(NamedTuple):
     modified: bool
 
 
-class StreamedTicks(NamedTuple):
-    """What one :meth:`SafetyGuard.stream` did.
-
-    Attributes:
-        ticks: the ticks written (each plain: status OK, the wish taken as it was).
-        status: OK, or FAULT_FEEDBACK if the last write failed (the fault is latched).
-        command: the last command written (the stream's state), None if no tick was.
-    """
-
-    ticks: int
-    status: Status
-    command: JointCommand | None
-
-
 @dataclass
 class GuardCounters:
     """What the guard did since start (for logs and tests)."""
 
     ticks: int = 0
-    #: of ``ticks``, those written by the compiled stream (:meth:`SafetyGuard.stream`)
-    streamed_ticks: int = 0
     modified_ticks: int = 0
     refused_inputs: int = 0
     stale_command_ticks: int = 0
@@ -127,17 +111,18 @@ class SafetyGuard:
         arm, hand = config.max_tracking_error
         # The tracking reflex judges a rate-limited stream, which the motors can follow. The raw
         # path streams each IK solution as one jump, so the command leads the measured state by
-        # the whole step by design: there the reflex would stop the arm on its first action
-        # (it did, at bbd6c2e: 47 of 50 episodes of a trained policy froze at step 0).
+        # the whole step by design: there the reflex would stop the arm on its first action.
         self.max_tracking_error = (
             np.array([arm] * (self.n - 1) + [hand]) if rate_limit else np.full(self.n, np.inf)
         )
+        #: the per-tick kernel's model (:func:`~anthro_stack.safety.limits.guard_kernel`)
+        self.model = GuardModel(
+            limits.limiter(self.dt, config.tolerance), self.plausible_lower,
+            self.plausible_upper, self.max_tracking_error, rate_limit,
+        )  # fmt: skip
         for stop in (False, True):
-            guard_kernel(
-                mid, zero, zero, mid, zero, True, self.plausible_lower, self.plausible_upper,
-                self.max_tracking_error, mid, stop, limits.packed, FRACTIONS, self.dt,
-                config.tolerance, rate_limit,
-            )  # fmt: skip
+            state = StreamState(mid, zero, zero)
+            guard_kernel(self.model, state, Feedback(mid, zero, True), mid, stop)
         self.q = np.zeros(self.n)
         self.v = np.zeros(self.n)
         self.a = np.zeros(self.n)
@@ -161,9 +146,6 @@ class SafetyGuard:
         self.a = np.zeros(self.n)
         self.started = True
         self.last_feed = self.target.now()
-        # Load the compiled stream for this target's I/O now too, not on the first action
-        # (a 12.6 ms stall there, first_step.py): no wishes, so nothing is read or written.
-        self.stream(np.empty((0, self.n)))
         self._event("start")
         return JointCommand(self.q, self.v, self.a, self.last_feed)
 
@@ -250,24 +232,14 @@ class SafetyGuard:
                 status = Status.HOLD_STALE_COMMAND
                 misshaped = True
                 wish = self.q
-        q, v, a, modified, verdict, joint, refused = guard_kernel(
-            self.q,
-            self.v,
-            self.a,
-            measured_q,
-            measured_v,
-            check,
-            self.plausible_lower,
-            self.plausible_upper,
-            self.max_tracking_error,
+        step = guard_kernel(
+            self.model,
+            StreamState(self.q, self.v, self.a),
+            Feedback(measured_q, measured_v, check),
             wish,
             stop,
-            self.limits.packed,
-            FRACTIONS,
-            self.dt,
-            self.config.tolerance,
-            self.rate_limit,
         )
+        (q, v, a), modified, verdict, joint, refused = step
         if verdict != FEEDBACK_OK:
             self._latch(self._verdict_message(verdict, joint, measured_q))
             status = Status.FAULT_FEEDBACK if not self.estopped else status
@@ -294,59 +266,6 @@ class SafetyGuard:
                 self._latch(f"write failed: {exc}")
             status = Status.FAULT_FEEDBACK
         return GuardTick(status, command, modified)
-
-    def can_stream(self) -> bool:
-        """Whether :meth:`stream` can write now (the target offers compiled I/O, the stream
-        is rate-limited and running, nothing latched)."""
-        return (
-            self.started
-            and self.rate_limit
-            and not self.estopped
-            and self.fault is None
-            and self.target.stream() is not None
-        )
-
-    def stream(self, wishes: np.ndarray) -> StreamedTicks:
-        """Ticks towards the rows of ``wishes`` (k x n) in compiled calls, on the target's
-        compiled I/O (:meth:`Target.stream <anthro_stack.targets.base.Target.stream>`), for as
-        long as each is plain (:func:`~anthro_stack.safety.limits.stream_kernel`): the same
-        checks, limiter and writes as :meth:`tick` without its Python per tick. Where a call
-        stops for the target's own work after a tick (:meth:`Target.after_stream`, done between
-        the calls) the next goes on; it stops at the first tick that is not plain and leaves it
-        to :meth:`tick`. 0 ticks where the target offers no stream (:meth:`can_stream`)."""
-        data = self.target.stream() if self.can_stream() else None
-        if data is None:
-            return StreamedTicks(0, Status.OK, None)
-        wishes = np.ascontiguousarray(wishes, dtype=np.float64)
-        if self.target.wants_commands_ahead():
-            planned = planned_commands(
-                self.q, self.v, self.a, wishes, self.limits.packed, FRACTIONS, self.dt,
-                self.config.tolerance,
-            )  # fmt: skip
-            self.target.before_stream(planned)
-        done = 0
-        command: JointCommand | None = None
-        while True:  # (once at least: no wishes load the kernel for this target, start())
-            ticks, q, v, a, written_at, failed = stream_kernel(
-                data, self.q, self.v, self.a, wishes[done:], self.last_feed,
-                self.config.command_timeout, self.plausible_lower, self.plausible_upper,
-                self.max_tracking_error, self.limits.packed, FRACTIONS, self.dt,
-                self.config.tolerance,
-            )  # fmt: skip
-            if not ticks:
-                break
-            self.target.after_stream()
-            done += ticks
-            self.q, self.v, self.a = q, v, a
-            self.counters.ticks += ticks
-            self.counters.streamed_ticks += ticks
-            command = JointCommand(q, v, a, written_at)
-            if failed:
-                self._latch("write failed: the physics server did not complete the tick")
-                return StreamedTicks(done, Status.FAULT_FEEDBACK, command)
-            if done == len(wishes):
-                break
-        return StreamedTicks(done, Status.OK, command)
 
     # --- helpers ----------------------------------------------------------------------------
     def _read_feedback(self, now: float) -> tuple[str | None, np.ndarray, np.ndarray]:

@@ -15,12 +15,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
-
-from anthro_stack.targets.base import stream_now, stream_read, stream_ready, stream_write
 
 #: Candidate jerks per joint, as fractions of J (symmetric, includes 0 and +-1).
 FRACTIONS = np.linspace(-1.0, 1.0, 41)
@@ -61,9 +59,37 @@ class StreamLimits:
         packed.setflags(write=False)
         object.__setattr__(self, "packed", packed)
 
-    #: rows lower, upper, max_velocity, max_acceleration, max_jerk as one (5, n) array (what
-    #: the compiled limiter takes: one argument to check per call instead of five)
+    #: rows lower, upper, max_velocity, max_acceleration, max_jerk as one (5, n) array (the
+    #: compiled limiter's :attr:`Limiter.packed`)
     packed: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def limiter(self, dt: float, tol: float = 1e-6) -> Limiter:
+        """The rate limiter's model for these bounds at tick period ``dt`` [s]."""
+        return Limiter(self.packed, FRACTIONS, float(dt), float(tol))
+
+
+class Limiter(NamedTuple):
+    """The rate limiter's model (:func:`limit_rate_kernel`).
+
+    Attributes:
+        packed: (5, n) rows lower, upper, max_velocity, max_acceleration, max_jerk.
+        fractions: the candidate jerks as fractions of the jerk bound (:data:`FRACTIONS`).
+        dt: tick period [s]. tol: relative round-off slack.
+    """
+
+    packed: np.ndarray
+    fractions: np.ndarray
+    dt: float
+    tol: float
+
+
+class StreamState(NamedTuple):
+    """The written stream's state: position and its finite-difference velocity and
+    acceleration, shape (n,) each."""
+
+    q: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
 
 
 # The per-tick kernels below are compiled with numba (plain float loops over the joints): the
@@ -142,58 +168,41 @@ def stop_range(q: float, v: float, a: float, A: float, J: float, dt: float) -> t
 
 
 @njit(cache=True)
-def _viable(
-    q: float,
-    v: float,
-    a: float,
-    lo: float,
-    hi: float,
-    V: float,
-    A: float,
-    J: float,
-    dt: float,
-    tol: float,
-) -> bool:
-    """Viability of one joint's state (see the module docstring)."""
+def _viable(q: float, v: float, a: float, lim: Limiter, i: int) -> bool:
+    """Viability of joint ``i``'s state (see the module docstring)."""
+    b = lim.packed
+    lo, hi, V, A, J = b[0, i], b[1, i], b[2, i], b[3, i], b[4, i]
+    tol = lim.tol
     if abs(a) > A * (1 + tol) or abs(v) > V * (1 + tol) or not lo <= q <= hi:
         return False
     if abs(v + a * abs(a) / (2.0 * J)) > V * (1 + tol):
         return False
-    low, high = stop_range(q, v, a, A, J, dt)
+    low, high = stop_range(q, v, a, A, J, lim.dt)
     return lo <= low and high <= hi
 
 
 @njit(cache=True)
 def limit_rate_kernel(
-    q: np.ndarray,
-    v: np.ndarray,
-    a: np.ndarray,
-    q_desired: np.ndarray,
-    stop: bool,
-    packed: np.ndarray,
-    fractions: np.ndarray,
-    dt: float,
-    tol: float,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
-    """The compiled core of :func:`limit_rate`, for callers whose state already is float64
-    arrays in C order (the guard, every tick: it saves the wrapper's conversions). ``packed``
-    is :attr:`StreamLimits.packed`, ``fractions`` is :data:`FRACTIONS`; with ``stop`` the
-    ``q_desired`` argument is ignored (pass ``q``). The last result says whether any joint did
-    not get its wish."""
+    state: StreamState, q_desired: np.ndarray, stop: bool, lim: Limiter
+) -> tuple[StreamState, bool]:
+    """The compiled core of :func:`limit_rate` on float64 arrays in C order: the next stream
+    state towards ``q_desired`` (ignored with ``stop``: pass ``state.q``), and whether any
+    joint did not get its wish."""
+    q, v, a = state
+    packed, fractions, dt, tol = lim
     n = q.size
     q_next = np.empty(n)
     any_modified = False
     for i in range(n):
-        lo, hi, Vi, Ai, Ji = packed[0, i], packed[1, i], packed[2, i], packed[3, i], packed[4, i]
+        lo, hi, Ji = packed[0, i], packed[1, i], packed[4, i]
+        Ai = packed[3, i]
         u = 0.0
         if not stop:
             # The jerk that lands exactly on the wish next tick, and the state it leads to.
             v1 = (q_desired[i] - q[i]) / dt
             a1 = (v1 - v[i]) / dt
             u = (a1 - a[i]) / dt
-            if abs(u) <= Ji * (1 + tol) and _viable(
-                q_desired[i], v1, a1, lo, hi, Vi, Ai, Ji, dt, tol
-            ):
+            if abs(u) <= Ji * (1 + tol) and _viable(q_desired[i], v1, a1, lim, i):
                 q_next[i] = q_desired[i]
                 continue
         any_modified = True
@@ -205,7 +214,7 @@ def limit_rate_kernel(
             A1 = a[i] + U * dt
             V1 = v[i] + A1 * dt
             Q1 = q[i] + V1 * dt
-            if _viable(Q1, V1, A1, lo, hi, Vi, Ai, Ji, dt, tol):
+            if _viable(Q1, V1, A1, lim, i):
                 if stop:
                     # Drive the velocity reached after zeroing the acceleration to 0.
                     cost = abs(V1 + A1 * abs(A1) / (2.0 * Ji)) + 1e-3 * abs(A1) * dt
@@ -224,7 +233,7 @@ def limit_rate_kernel(
     # The state is the finite differences of what is actually written.
     v_next = (q_next - q) / dt
     a_next = (v_next - v) / dt
-    return q_next, v_next, a_next, any_modified
+    return StreamState(q_next, v_next, a_next), any_modified
 
 
 @njit(cache=True)
@@ -289,53 +298,71 @@ def feedback_verdict(
     return FEEDBACK_OK, -1
 
 
+class GuardModel(NamedTuple):
+    """The guard's per-tick model (:func:`guard_kernel`).
+
+    Attributes:
+        limiter: the rate limiter's model.
+        plausible_lower, plausible_upper: where a measured position can be (n,).
+        max_tracking_error: the largest |measured - commanded| per joint before the
+            collision reflex (n,).
+        rate_limit: False only for the paper's raw path (position bounds alone).
+    """
+
+    limiter: Limiter
+    plausible_lower: np.ndarray
+    plausible_upper: np.ndarray
+    max_tracking_error: np.ndarray
+    rate_limit: bool
+
+
+class Feedback(NamedTuple):
+    """A tick's measured state (n,) each, and whether to judge it (False: none was read)."""
+
+    q: np.ndarray
+    v: np.ndarray
+    check: bool
+
+
+class GuardStep(NamedTuple):
+    """What :func:`guard_kernel` did: the next stream state, whether any joint missed its
+    wish (always, for a stop), the feedback verdict and its joint (-1 if none), whether the
+    wish was refused."""
+
+    state: StreamState
+    modified: bool
+    verdict: int
+    joint: int
+    refused: bool
+
+
 @njit(cache=True)
 def guard_kernel(
-    q: np.ndarray,
-    v: np.ndarray,
-    a: np.ndarray,
-    measured_q: np.ndarray,
-    measured_v: np.ndarray,
-    check: bool,
-    plausible_lower: np.ndarray,
-    plausible_upper: np.ndarray,
-    max_tracking_error: np.ndarray,
-    wish: np.ndarray,
-    stop: bool,
-    packed: np.ndarray,
-    fractions: np.ndarray,
-    dt: float,
-    tol: float,
-    rate_limit: bool,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool, int, int, bool]:
+    model: GuardModel, state: StreamState, feedback: Feedback, wish: np.ndarray, stop: bool
+) -> GuardStep:
     """One safety-guard tick in one compiled call (per tick, numpy's call overhead would cost
-    more than the work): with ``check``, the :func:`feedback_verdict` on the measured state (a
-    verdict other than :data:`FEEDBACK_OK` stops the stream); else, unless ``stop``, a
+    more than the work): with ``feedback.check``, the :func:`feedback_verdict` on the measured
+    state (a verdict other than :data:`FEEDBACK_OK` stops the stream); else, unless ``stop``, a
     non-finite ``wish`` is refused (the stream stops for this tick); then
-    :func:`limit_rate_kernel` towards the wish or to a stop. Without ``rate_limit`` (the
+    :func:`limit_rate_kernel` towards the wish or to a stop. Without ``model.rate_limit`` (the
     paper's raw path, for comparisons only) the wish is only clipped to the position bounds,
-    and a stop holds the last position.
-
-    Returns:
-        (q, v, a, modified, verdict, joint, refused): the next stream state and whether any
-        joint missed its wish (always, for a stop); the feedback verdict and its joint;
-        whether the wish was refused.
-    """
+    and a stop holds the last position."""
+    q, v = state.q, state.v
     verdict, joint = FEEDBACK_OK, -1
-    if check:
+    if feedback.check:
         verdict, joint = feedback_verdict(
-            q, measured_q, measured_v, plausible_lower, plausible_upper, max_tracking_error
-        )
+            q, feedback.q, feedback.v, model.plausible_lower, model.plausible_upper,
+            model.max_tracking_error,
+        )  # fmt: skip
     refused = False
     if verdict != FEEDBACK_OK:
         stop = True
     elif not stop and not all_finite(wish, wish[:0]):
         refused, stop = True, True
-    if rate_limit:
-        q1, v1, a1, modified = limit_rate_kernel(
-            q, v, a, q if stop else wish, stop, packed, fractions, dt, tol
-        )
+    if model.rate_limit:
+        nxt, modified = limit_rate_kernel(state, q if stop else wish, stop, model.limiter)
     else:
+        packed, dt = model.limiter.packed, model.limiter.dt
         q1 = q.copy()
         modified = stop
         if not stop:
@@ -343,129 +370,26 @@ def guard_kernel(
                 q1[i] = min(max(wish[i], packed[0, i]), packed[1, i])
                 modified = modified or q1[i] != wish[i]
         v1 = (q1 - q) / dt
-        a1 = (v1 - v) / dt
-    return q1, v1, a1, modified, verdict, joint, refused
+        nxt = StreamState(q1, v1, (v1 - v) / dt)
+    return GuardStep(nxt, modified, verdict, joint, refused)
 
 
 def limit_rate(
-    q: np.ndarray,
-    v: np.ndarray,
-    a: np.ndarray,
-    q_desired: np.ndarray | None,
-    lim: StreamLimits,
-    dt: float,
-    tol: float = 1e-6,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
-    """Next (q, v, a) of the stream towards ``q_desired``, within every bound.
+    state: StreamState, q_desired: np.ndarray | None, lim: StreamLimits, dt: float
+) -> tuple[StreamState, bool]:
+    """Next stream state towards ``q_desired``, within every bound.
 
     Args:
-        q, v, a: current stream state (finite differences), shape (n,).
+        state: current stream state (finite differences), shape (n,) each.
         q_desired: where the caller wants the next position; ``None`` means stop (bring the
             velocity to zero, jerk-limited, then hold).
-        lim: the bounds. dt: tick period [s]. tol: relative round-off slack.
+        lim: the bounds. dt: tick period [s].
 
     Returns:
-        (q_next, v_next, a_next, modified): ``modified`` is True if any joint did not get
-        exactly its ``q_desired`` entry (always, for a stop).
+        (next state, modified): ``modified`` is True if any joint did not get exactly its
+        ``q_desired`` entry (always, for a stop).
     """
-    q, v, a = (np.ascontiguousarray(x, dtype=np.float64) for x in (q, v, a))
+    state = StreamState(*(np.ascontiguousarray(x, dtype=np.float64) for x in state))
     stop = q_desired is None
-    wish = q if q_desired is None else np.ascontiguousarray(q_desired, dtype=np.float64)
-    return limit_rate_kernel(
-        q,
-        v,
-        a,
-        wish,
-        stop,
-        lim.packed,
-        FRACTIONS,
-        float(dt),
-        float(tol),
-    )
-
-
-@njit(cache=True)
-def planned_commands(  # pragma: no cover - compiled
-    q: np.ndarray,
-    v: np.ndarray,
-    a: np.ndarray,
-    wishes: np.ndarray,
-    packed: np.ndarray,
-    fractions: np.ndarray,
-    dt: float,
-    tol: float,
-) -> np.ndarray:
-    """The commands (k x 3 x n: position, velocity, acceleration) :func:`stream_kernel` writes
-    for the rows of ``wishes`` from the stream state ``q, v, a``, as far as the limiter takes
-    each wish exactly (a plain tick's command does not depend on the feedback, which may only
-    stop the stream sooner)."""
-    out = np.empty((wishes.shape[0], 3, q.size))
-    k = 0
-    while k < wishes.shape[0]:
-        wish = wishes[k]
-        if not all_finite(wish, wish[:0]):
-            break
-        q1, v1, a1, modified = limit_rate_kernel(q, v, a, wish, False, packed, fractions, dt, tol)
-        if modified:
-            break
-        out[k, 0], out[k, 1], out[k, 2] = q1, v1, a1
-        q, v, a = q1, v1, a1
-        k += 1
-    return out[:k]
-
-
-@njit(cache=True)
-def stream_kernel(  # pragma: no cover - compiled
-    data: Any,
-    q: np.ndarray,
-    v: np.ndarray,
-    a: np.ndarray,
-    wishes: np.ndarray,
-    last_feed: float,
-    command_timeout: float,
-    plausible_lower: np.ndarray,
-    plausible_upper: np.ndarray,
-    max_tracking_error: np.ndarray,
-    packed: np.ndarray,
-    fractions: np.ndarray,
-    dt: float,
-    tol: float,
-) -> tuple[int, np.ndarray, np.ndarray, np.ndarray, float, bool]:
-    """The guard's rate-limited ticks towards the rows of ``wishes`` in one compiled call, on
-    a target's compiled I/O (:func:`~anthro_stack.targets.base.stream_read`, ``stream_write``,
-    ``stream_now`` and ``stream_ready`` on ``data``, what ``Target.stream`` returned), for as
-    long as every tick is *plain*: the watchdog fed, the target ready for it, the feedback read
-    and judged :data:`FEEDBACK_OK`, the wish taken exactly by :func:`guard_kernel`. The first
-    tick that is not is left unwritten, for the guard's own tick to take, which judges it the
-    same way (nothing physical happened in between).
-
-    Returns:
-        (ticks, q, v, a, time, failed): the ticks written, the stream state after them, the
-        target's time at the last one, and whether its write failed (it is counted).
-    """
-    n = q.size
-    measured_q = np.empty(n)
-    measured_v = np.empty(n)
-    done, failed = 0, False
-    written_at = stream_now(data)
-    for k in range(wishes.shape[0]):
-        t = stream_now(data)
-        if (
-            t - last_feed > command_timeout
-            or not stream_ready(data)
-            or not stream_read(data, measured_q, measured_v)
-        ):
-            break
-        q1, v1, a1, modified, verdict, _, refused = guard_kernel(
-            q, v, a, measured_q, measured_v, True, plausible_lower, plausible_upper,
-            max_tracking_error, wishes[k], False, packed, fractions, dt, tol, True,
-        )  # fmt: skip
-        if modified or refused or verdict != FEEDBACK_OK:
-            break
-        q, v, a = q1, v1, a1
-        done += 1
-        written_at = t
-        if not stream_write(data, q1, v1):
-            failed = True
-            break
-    return done, q, v, a, written_at, failed
+    wish = state.q if q_desired is None else np.ascontiguousarray(q_desired, dtype=np.float64)
+    return limit_rate_kernel(state, wish, stop, lim.limiter(dt))

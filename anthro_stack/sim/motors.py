@@ -19,22 +19,10 @@ Units: rad, rad/s, N m (the hand: m, m/s, N), s.
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 from numba import njit
 
-from anthro_stack.sim import capi
-from anthro_stack.sim.scene import (
-    POSITION_GAIN,
-    VELOCITY_GAIN,
-    PositionStream,
-    Scene,
-    stream_drive_hand,
-    stream_read,
-    stream_step,
-    stream_torques,
-)
+from anthro_stack.sim.scene import Scene
 
 KD_STABILITY = 0.5
 KP_STABILITY = 0.25
@@ -133,17 +121,10 @@ class MitMotors:
         #: speed at which a motor's driving torque reaches zero [rad/s; m/s for the hand]
         self.no_load_speed = NO_LOAD_SPEED * np.ascontiguousarray(scene.max_velocity, dtype=float)
         self.inertia = np.ascontiguousarray(self.inertia, dtype=np.float64)
-        # the scene's compiled I/O, for the build it was made for (_stream)
-        self._compiled: PositionStream | None = None
-        self._stream_for = -1
         # compile (or load) the torque kernel now: a first call inside a real-time loop stalls it
         zero = np.zeros(len(self.inertia))
         mit_torque(zero, zero, zero, zero, zero, zero, zero, self.max_torque,
                    self.no_load_speed, 0.0, self.inertia, 1.0)  # fmt: skip
-        stream = self._stream()
-        if stream is not None:  # (and the substeps' loop, with no substeps)
-            mit_substeps(stream, zero, zero, zero, zero, zero, self.max_torque,
-                         self.no_load_speed, 0.0, self.inertia, 1.0, 0)  # fmt: skip
 
     def caps(self, kp: np.ndarray, kd: np.ndarray) -> np.ndarray:
         """Per joint: whether gains ``kp``, ``kd`` are capped for stability (never the hand,
@@ -161,125 +142,33 @@ class MitMotors:
         tau_ff: np.ndarray,
         duration: float,
     ) -> None:
-        """Hold the command (q*, v*, kp, kd, tau_ff) for ``duration`` seconds of physics: where
-        the scene has the C API in one compiled call (:func:`mit_tick`), else through the
-        pybullet module (the same calls, bit for bit)."""
+        """Hold the command (q*, v*, kp, kd, tau_ff) for ``duration`` seconds of physics: the
+        hand's screw drive, then the substeps (each: the joints read, :func:`mit_torque`, the
+        arm's torques applied, one physics step) at their time step, and the nominal time step
+        back."""
         self.capped = self.caps(kp, kd)
         q, v, tau_ff = (np.ascontiguousarray(x, dtype=np.float64) for x in (q, v, tau_ff))
-        args = self.tick_args(kp, kd)
-        stream = self._stream()
-        if stream is not None:
-            if not mit_tick(stream, q, v, tau_ff, *args, duration):  # type: ignore[call-arg]
-                raise RuntimeError("the physics server did not complete an MIT tick")
-            return
-        kp_, kd_, on, max_torque, no_load_speed, friction, inertia, substeps, nominal = args
-        s = self.scene
         hand = len(q) - 1
-        s.drive_hand(float(q[hand]) if on else None, float(v[hand]), duration)
-        n, h = substep_count(substeps, nominal, duration)
+        hand_on = bool(kp[hand] > 0.0 or kd[hand] > 0.0)
+        kp_, kd_ = np.minimum(kp, self.kp_cap), np.minimum(kd, self.kd_cap)
+        s = self.scene
+        nominal = float(s.config.time_step)
+        s.drive_hand(float(q[hand]) if hand_on else None, float(v[hand]), duration)
+        n, h = substep_count(self.substeps, nominal, duration)
         s.set_time_step(h)
         for _ in range(n):
             qm, vm = s.joint_states()
             tau = mit_torque(
-                q, v, qm, vm, kp_, kd_, tau_ff, max_torque, no_load_speed, friction, inertia, h
-            )
+                q, v, qm, vm, kp_, kd_, tau_ff, self.max_torque, self.no_load_speed,
+                float(self.friction), self.inertia, h,
+            )  # fmt: skip
             s.apply_torques(tau[:hand])
             s.step()
         s.set_time_step(nominal)
 
-    def tick_args(self, kp: np.ndarray, kd: np.ndarray) -> tuple[Any, ...]:
-        """:func:`mit_tick`'s arguments after the command for gains ``kp``, ``kd``: the capped
-        gains, whether the hand motor has gains, the motors' constants, the substeps and the
-        nominal time step [s]."""
-        hand = len(kp) - 1
-        return (
-            np.minimum(kp, self.kp_cap), np.minimum(kd, self.kd_cap),
-            bool(kp[hand] > 0.0 or kd[hand] > 0.0), self.max_torque, self.no_load_speed,
-            float(self.friction), self.inertia, int(self.substeps),
-            float(self.scene.config.time_step),
-        )  # fmt: skip
 
-    def _stream(self) -> PositionStream | None:
-        """The scene's compiled I/O for this build (None without the C API; its position
-        gains are the defaults, unused by torques)."""
-        s = self.scene
-        if self._stream_for != s.builds or s.capi is None:
-            self._compiled = s.position_stream(POSITION_GAIN, VELOCITY_GAIN)
-            self._stream_for = s.builds
-        return self._compiled if s.capi is not None else None
-
-
-@njit(cache=True)
 def substep_count(substeps: int, nominal: float, duration: float) -> tuple[int, float]:
     """The MIT law's physics substeps for a tick of ``duration`` [s] (``substeps`` per nominal
     step of ``nominal`` [s]) and their length [s]."""
-    n = substeps * max(1, round(duration / nominal))
+    n = substeps * max(1, round(float(duration) / nominal))
     return n, duration / n
-
-
-@njit(cache=True)
-def mit_tick(  # pragma: no cover - compiled
-    stream: PositionStream,
-    q: np.ndarray,
-    v: np.ndarray,
-    tau_ff: np.ndarray,
-    kp: np.ndarray,
-    kd: np.ndarray,
-    hand_on: bool,
-    max_torque: np.ndarray,
-    no_load_speed: np.ndarray,
-    friction: float,
-    inertia: np.ndarray,
-    substeps: int,
-    nominal: float,
-    duration: float,
-) -> bool:
-    """:meth:`MitMotors.advance` in one compiled call, with the gains already capped (``kp``,
-    ``kd``; ``hand_on``: the hand motor has gains): the hand's screw drive, then the substeps
-    at their time step and the nominal one back; False if the server did not answer."""
-    hand = q.size - 1
-    if not stream_drive_hand(
-        stream, q[hand], hand_on, v[hand], duration, POSITION_GAIN, VELOCITY_GAIN
-    ):
-        return False
-    n, h = substep_count(substeps, nominal, duration)
-    if not capi.set_time_step(stream.handle, h):
-        return False
-    if not mit_substeps(
-        stream, q, v, kp, kd, tau_ff, max_torque, no_load_speed, friction, inertia, h, n
-    ):
-        return False
-    return capi.set_time_step(stream.handle, nominal)
-
-
-@njit(cache=True)
-def mit_substeps(  # pragma: no cover - compiled
-    stream: PositionStream,
-    q: np.ndarray,
-    v: np.ndarray,
-    kp: np.ndarray,
-    kd: np.ndarray,
-    tau_ff: np.ndarray,
-    max_torque: np.ndarray,
-    no_load_speed: np.ndarray,
-    friction: float,
-    inertia: np.ndarray,
-    h: float,
-    n: int,
-) -> bool:
-    """:meth:`MitMotors.advance`'s ``n`` substeps of ``h`` seconds through the C API: the
-    joints read, :func:`mit_torque`, the arm's torques applied (the hand runs on its screw),
-    one physics step; False if the server did not answer."""
-    qm = np.empty(q.size)
-    vm = np.empty(q.size)
-    for _ in range(n):
-        if not stream_read(stream, qm, vm):
-            return False
-        tau = mit_torque(
-            q, v, qm, vm, kp, kd, tau_ff, max_torque, no_load_speed, friction, inertia, h
-        )
-        if not stream_torques(stream, tau[: q.size - 1]):
-            return False
-        if not stream_step(stream):
-            return False
-    return True

@@ -16,17 +16,14 @@ import sys
 import time
 from collections.abc import Iterator
 from dataclasses import dataclass
-from typing import NamedTuple
 
 import numpy as np
 import pybullet as p
-from numba import njit, typeof, types
 from pybullet_utils.bullet_client import BulletClient
 
 from anthro_stack.config import check_ranges, ranged
 from anthro_stack.paths import urdf_path
 from anthro_stack.robot import ARM_JOINTS, HAND_JOINT, HOME_ARM, JOINTS
-from anthro_stack.sim import capi
 
 #: The hand's lead screw (:meth:`Scene.set_position_targets`): the pad is "at the nut" while it
 #: lags the nut by at most NUT_AT [m] in the way the nut drives it, "stalled" (on the cube) up to
@@ -35,146 +32,6 @@ NUT_AT = 0.0005
 NUT_STALL = 0.002
 #: PyBullet's position-motor gains (its defaults) for the drives this module sets itself [1]
 POSITION_GAIN, VELOCITY_GAIN = 0.1, 1.0
-
-# The lead screw's state (one array, shared by the Python path and compiled per-tick code):
-# the nut [m] (NaN: none yet), the way it last moved (+1 opening, -1 closing, 0 not yet) and the
-# pad's position at the last joint read [m] (NaN: none yet).
-_NUT, _NUT_DIR, _PAD = 0, 1, 2
-# Its constants: the nut's speed limit [m/s], the holding force and the drive's force [N].
-_SPEED, _HOLD, _DRIVE = 0, 1, 2
-
-
-@njit(cache=True)
-def hand_screw(  # pragma: no cover - compiled
-    screw: np.ndarray, constants: np.ndarray, command: float, dt: float
-) -> tuple[float, float]:
-    """One tick of the hand's lead screw (:meth:`Scene._hand_screw`): (the motor's target
-    [m], its force cap [N]) for the hand command ``command`` [m]; updates ``screw``."""
-    nut, way = screw[_NUT], screw[_NUT_DIR]
-    if nut != nut:  # NaN: no nut yet
-        nut, way = command, 0.0
-    reach = constants[_SPEED] * dt
-    step = min(max(command - nut, -reach), reach)
-    q = screw[_PAD]
-    lag = 0.0 if q != q else (nut - q) * way
-    if lag <= NUT_AT or step * way < 0.0:
-        if step != 0.0:
-            # within reach the nut is the command itself (exactly: its feed-forward applies)
-            nut = command if abs(command - nut) <= reach else nut + step
-            way = 1.0 if step > 0.0 else -1.0
-        force = constants[_HOLD]
-    elif lag <= NUT_STALL:
-        force = constants[_DRIVE]
-    else:
-        force = constants[_HOLD]
-    screw[_NUT], screw[_NUT_DIR] = nut, way
-    return nut, force
-
-
-class PositionStream(NamedTuple):
-    """What compiled per-tick code needs to read the joints and drive their position motors
-    through PyBullet's C API (:mod:`anthro_stack.sim.capi`), as :meth:`Scene.joint_states`,
-    :meth:`Scene.set_position_targets` and :meth:`Scene.step` do (:func:`stream_read`,
-    :func:`stream_drive`, :func:`stream_step`), or apply joint torques as
-    :meth:`Scene.apply_torques` does (:func:`stream_torques`: the MIT law's substeps, which
-    use no gains). The screw state is the scene's own array."""
-
-    handle: np.uint64
-    body: int
-    q_index: np.ndarray  # int32, the 8 joints' position indices
-    u_index: np.ndarray  # int32, their velocity indices
-    force: np.ndarray  # the force caps (the hand's entry follows the screw)
-    kp: np.ndarray
-    kd: np.ndarray
-    screw: np.ndarray
-    screw_constants: np.ndarray
-    slots: np.ndarray  # 2 uint64: where a state reply's array pointers land
-    position: np.ndarray  # scratch: the targets written
-    velocity: np.ndarray  # scratch: the feed-forward velocities written
-
-
-@njit(cache=True)
-def quaternion_rpy(quaternion: np.ndarray, out: np.ndarray) -> None:  # pragma: no cover
-    """Roll, pitch, yaw [rad] of a quaternion (x, y, z, w) into ``out`` (3): PyBullet's
-    ``getEulerFromQuaternion`` bit for bit (its C code's operations in its order, its gimbal
-    branches at |sin(pitch)| >= 0.99999 included; ``tests/sim/test_scene.py``), without the
-    Python call and the tuple."""
-    x, y, z, w = quaternion[0], quaternion[1], quaternion[2], quaternion[3]
-    sqx, sqy, sqz, squ = x * x, y * y, z * z, w * w
-    sarg = -2.0 * (x * z - w * y)
-    if sarg <= -0.99999:
-        out[0], out[1], out[2] = 0.0, -0.5 * math.pi, 2.0 * math.atan2(x, -y)
-    elif sarg >= 0.99999:
-        out[0], out[1], out[2] = 0.0, 0.5 * math.pi, 2.0 * math.atan2(-x, y)
-    else:
-        out[0] = math.atan2(2.0 * (y * z + w * x), squ - sqx - sqy + sqz)
-        out[1] = math.asin(sarg)
-        out[2] = math.atan2(2.0 * (x * y + w * z), squ + sqx - sqy - sqz)
-
-
-@njit(cache=True)
-def stream_read(s: PositionStream, q: np.ndarray, qd: np.ndarray) -> bool:  # pragma: no cover
-    """:meth:`Scene.joint_states` into ``q``, ``qd``; False if the server did not answer."""
-    if not capi.read_joint_states(s.handle, s.body, s.q_index, s.u_index, s.slots, q, qd):
-        return False
-    s.screw[_PAD] = q[q.size - 1]
-    return True
-
-
-@njit(cache=True)
-def stream_drive(  # pragma: no cover - compiled
-    s: PositionStream, q: np.ndarray, qd: np.ndarray, dt: float
-) -> bool:
-    """:meth:`Scene.set_position_targets` (the hand through its lead screw over ``dt``); False
-    if the server did not take the targets."""
-    n = q.size
-    for k in range(n - 1):
-        s.position[k] = q[k]
-        s.velocity[k] = qd[k]
-    target, force = hand_screw(s.screw, s.screw_constants, q[n - 1], dt)
-    s.position[n - 1] = target
-    s.velocity[n - 1] = qd[n - 1] if target == q[n - 1] else 0.0
-    s.force[n - 1] = force
-    return capi.set_position_targets(
-        s.handle, s.body, s.q_index, s.u_index, s.position, s.velocity, s.force, s.kp, s.kd
-    )
-
-
-@njit(cache=True)
-def stream_drive_hand(  # pragma: no cover - compiled
-    s: PositionStream, command: float, on: bool, velocity: float, dt: float, kp: float, kd: float
-) -> bool:
-    """:meth:`Scene.drive_hand` (``command`` None where not ``on``) with gains ``kp``, ``kd``;
-    False if the server did not answer."""
-    screw, constants = s.screw, s.screw_constants
-    if not on:
-        if screw[_NUT] != screw[_NUT]:  # no nut yet: it holds where the pad is
-            q, qd = np.empty(s.q_index.size), np.empty(s.q_index.size)
-            if not capi.read_joint_states(s.handle, s.body, s.q_index, s.u_index, s.slots, q, qd):
-                return False
-            screw[_NUT], screw[_NUT_DIR] = q[q.size - 1], 0.0
-        target, feed, force = screw[_NUT], 0.0, constants[_HOLD]
-    else:
-        target, force = hand_screw(screw, constants, command, dt)
-        feed = velocity if target == command else 0.0
-    hand = s.q_index.size - 1
-    return capi.set_position_target(
-        s.handle, s.body, s.q_index[hand], s.u_index[hand], target, feed, force, kp, kd,
-        constants[_SPEED],
-    )  # fmt: skip
-
-
-@njit(cache=True)
-def stream_torques(s: PositionStream, tau: np.ndarray) -> bool:  # pragma: no cover - compiled
-    """:meth:`Scene.apply_torques` on the first ``tau.size`` joints; False if the server did
-    not take them."""
-    return capi.set_torques(s.handle, s.body, s.u_index, tau)
-
-
-@njit(cache=True)
-def stream_step(s: PositionStream) -> bool:  # pragma: no cover - compiled
-    """:meth:`Scene.step`; False if the server did not complete it."""
-    return capi.step_simulation(s.handle)
 
 
 @dataclass(frozen=True)
@@ -254,29 +111,9 @@ class Scene:
         self.visuals = visuals
         with _c_stdout_silenced():  # PyBullet prints argv[0] and its build time on connect
             self.client = BulletClient(connection_mode=p.DIRECT)
-            #: this server's C-API client for compiled per-tick code, None where
-            #: :mod:`anthro_stack.sim.capi` is unavailable (:meth:`position_stream`)
-            self.capi: int | None = capi.attach(self.client._client)
-        self._capi_handle = np.uint64(0 if self.capi is None else self.capi)
-        self._slots = np.zeros(2, dtype=np.uint64)  # the C API's reply pointers
-        #: how many times the world was built (a :meth:`position_stream` is valid for one)
+        #: how many times the world was built (a reset in place counts as a build)
         self.builds = 0
         self._build()
-        self._load_kernels()
-
-    def _load_kernels(self) -> None:
-        """Compile (or load from numba's cache) the kernels the scene's methods call from
-        Python now, not in the first tick, action or reset that calls them (a host loop, a
-        perturbed episode's Python ticks; deploy over CAN reads the cube and drives the rig's
-        arm through them: 11-19 ms late there, once): :meth:`cube_state`'s C-API read,
-        :meth:`euler`'s conversion, :meth:`set_position_targets`'s screw drive
-        (:func:`hand_screw`, run on a copy of the screw's state) and :meth:`set_time_step`'s.
-        Nothing in the world changes."""
-        if self.cube is not None:
-            self.euler(self.cube_state()[1])
-        hand_screw(self._screw.copy(), self._screw_constants, 0.0, self.config.time_step)
-        if self.capi is not None:
-            capi.set_time_step.compile((typeof(self._capi_handle), types.float64))
 
     def rebuild(self, config: SceneConfig | None = None, full: bool = False) -> None:
         """A bit-exact fresh start of the physics world, with ``config`` from now on if given
@@ -330,8 +167,10 @@ class Scene:
         """The motion as a build leaves it: the motors off (:meth:`_motors_off`), the lead
         screw unset, the arm at home at rest; one more build."""
         self._motors_off()
-        # the lead screw's state (see hand_screw), shared with compiled per-tick code
-        self._screw = np.array([np.nan, 0.0, np.nan])
+        # the lead screw's state (:meth:`_hand_screw`): the nut [m] (NaN: none yet), the way it
+        # last moved (+1 opening, -1 closing, 0 not yet) and the pad's position at the last
+        # joint read [m] (NaN: none yet)
+        self._nut, self._nut_dir, self._pad = math.nan, 0.0, math.nan
         self.builds += 1
         self.reset_joints(np.array([*HOME_ARM, 0.0]))
 
@@ -365,19 +204,14 @@ class Scene:
             )
         self.joint_index: dict[str, int] = {}
         self.link_index: dict[str, int] = {}
-        # each joint's (position, velocity) index in PyBullet's state vectors (the C API's)
-        state_index: dict[int, tuple[int, int]] = {}
         for i in range(c.getNumJoints(self.robot)):
             info = c.getJointInfo(self.robot, i)
             self.link_index[info[12].decode()] = i
-            state_index[i] = (info[3], info[4])
             if info[2] != p.JOINT_FIXED:
                 self.joint_index[info[1].decode()] = i
         if tuple(self.joint_index) != JOINTS:
             raise RuntimeError(f"URDF joints {tuple(self.joint_index)} differ from {JOINTS}")
         self.indices = [self.joint_index[n] for n in JOINTS]
-        self._q_index = np.array([state_index[i][0] for i in self.indices], dtype=np.int32)
-        self._u_index = np.array([state_index[i][1] for i in self.indices], dtype=np.int32)
         self.arm_indices = [self.joint_index[n] for n in ARM_JOINTS]
         self.hand_index = self.joint_index[HAND_JOINT]
         self.effort = np.array([c.getJointInfo(self.robot, i)[10] for i in self.indices])
@@ -393,7 +227,6 @@ class Scene:
         #: :meth:`engage_position_motors`)
         self.max_velocity = np.array([c.getJointInfo(self.robot, i)[11] for i in self.indices])
         self._hand_speed = float(self.max_velocity[hand])  # the nut's speed limit [m/s]
-        self._screw_constants = np.array([self._hand_speed, self._hold_force, self._drive_force])
         self._motor_force_list = self.motor_force.tolist()
         self._cid = c._client
         # per-joint gain lists by (position_gain, velocity_gain), built once
@@ -413,8 +246,6 @@ class Scene:
             )
             self._add_cube()
         self._start_motion()
-        if self.capi is not None and self.builds == 1 and not self._check_capi():
-            self.capi = None
 
     def _add_cube(self) -> None:
         c, config = self.client, self.config
@@ -430,43 +261,6 @@ class Scene:
             rollingFriction=config.cube_rolling_friction,
         )
 
-    def _check_capi(self) -> bool:
-        """Whether the C-API client reads the joints as the Python module does (else the
-        Python path is used)."""
-        stream = self.position_stream(POSITION_GAIN, VELOCITY_GAIN)
-        assert stream is not None
-        n = len(self.indices)
-        q, qd = np.zeros(n), np.zeros(n)
-        pad = self._screw[_PAD]
-        read = stream_read(stream, q, qd)
-        self._screw[_PAD] = pad  # (a check, not a read the lead screw should know of)
-        if not read:
-            return False
-        states = p.getJointStates(self.robot, self.indices, physicsClientId=self._cid)
-        return q.tolist() == [x[0] for x in states] and qd.tolist() == [x[1] for x in states]
-
-    def position_stream(self, position_gain: float, velocity_gain: float) -> PositionStream | None:
-        """The compiled twin of :meth:`joint_states`, :meth:`set_position_targets` and
-        :meth:`step` for this build of the scene (see :class:`PositionStream`), or None where
-        the C API is unavailable (:attr:`capi`). Valid until the next :meth:`rebuild`."""
-        if self.capi is None:
-            return None
-        n = len(self.indices)
-        return PositionStream(
-            handle=np.uint64(self.capi),
-            body=int(self.robot),
-            q_index=self._q_index,
-            u_index=self._u_index,
-            force=self.motor_force.copy(),
-            kp=np.full(n, float(position_gain)),
-            kd=np.full(n, float(velocity_gain)),
-            screw=self._screw,
-            screw_constants=self._screw_constants,
-            slots=np.zeros(2, dtype=np.uint64),
-            position=np.zeros(n),
-            velocity=np.zeros(n),
-        )
-
     # --- joints -------------------------------------------------------------------------
     def reset_joints(self, q: np.ndarray, qd: np.ndarray | None = None) -> None:
         """Teleport all 8 joints to ``q`` (rad, m) with velocity ``qd`` (default 0)."""
@@ -476,20 +270,11 @@ class Scene:
 
     def joint_states(self) -> tuple[np.ndarray, np.ndarray]:
         """Positions and velocities of the 8 joints (arm then hand)."""
-        if self.capi is not None:
-            # the same numbers from the C API's state reply (3-4 against 7-10 us a read)
-            read_q, read_qd = np.empty(self._q_index.size), np.empty(self._q_index.size)
-            if capi.read_joint_states(
-                self._capi_handle, self.robot, self._q_index, self._u_index, self._slots,
-                read_q, read_qd,
-            ):  # fmt: skip
-                self._screw[_PAD] = read_q[-1]
-                return read_q, read_qd
         # The per-tick calls go to the pybullet module directly: BulletClient builds a
         # functools.partial on every attribute access.
         states = p.getJointStates(self.robot, self.indices, physicsClientId=self._cid)
         q, qd, _, _ = zip(*states, strict=True)
-        self._screw[_PAD] = q[-1]
+        self._pad = q[-1]
         return np.array(q), np.array(qd)
 
     def set_position_targets(
@@ -539,11 +324,10 @@ class Scene:
         forward only while the nut is at the command. ``command`` None: the screw's motor gets
         no commands (limp firmware), and the nut, which cannot be backdriven, holds."""
         if command is None:
-            screw = self._screw
-            if screw[_NUT] != screw[_NUT]:  # no nut yet: it holds where the pad is
+            if math.isnan(self._nut):  # no nut yet: it holds where the pad is
                 state = p.getJointState(self.robot, self.hand_index, physicsClientId=self._cid)
-                screw[_NUT], screw[_NUT_DIR] = float(state[0]), 0.0
-            return float(screw[_NUT]), 0.0, self._hold_force
+                self._nut, self._nut_dir = float(state[0]), 0.0
+            return self._nut, 0.0, self._hold_force
         target, force = self._hand_screw(command, dt)
         return target, (velocity if target == command else 0.0), force
 
@@ -584,9 +368,25 @@ class Scene:
         drive's force: the grasp's squeeze); beyond that a load has pushed it back (the nut
         stays; the holding force pulls the pad back to it). A command that turns back moves the
         nut whatever the lag (releasing). Before the first read the nut is where the pad was
-        engaged (:meth:`engage_position_motors`), or the first command. (One compiled kernel,
-        :func:`hand_screw`, for this path and the compiled one.)"""
-        return hand_screw(self._screw, self._screw_constants, command, dt)
+        engaged (:meth:`engage_position_motors`), or the first command."""
+        nut, way = self._nut, self._nut_dir
+        if math.isnan(nut):
+            nut, way = command, 0.0
+        reach = self._hand_speed * dt
+        step = min(max(command - nut, -reach), reach)
+        lag = 0.0 if math.isnan(self._pad) else (nut - self._pad) * way
+        if lag <= NUT_AT or step * way < 0.0:
+            if step != 0.0:
+                # within reach the nut is the command itself (exactly: its feed-forward applies)
+                nut = command if abs(command - nut) <= reach else nut + step
+                way = 1.0 if step > 0.0 else -1.0
+            force = self._hold_force
+        elif lag <= NUT_STALL:
+            force = self._drive_force
+        else:
+            force = self._hold_force
+        self._nut, self._nut_dir = nut, way
+        return nut, force
 
     def engage_position_motors(self, q: np.ndarray) -> None:
         """Switch the 8 joints to position motors holding ``q``, each capped at its URDF
@@ -597,7 +397,7 @@ class Scene:
         settable per joint) persists across later ``setJointMotorControlArray`` calls in the
         same mode, so the per-tick :meth:`set_position_targets` keeps it; a mode change (e.g.
         :meth:`release_motors`) drops it, so call this again after one."""
-        self._screw[_NUT], self._screw[_NUT_DIR] = float(q[-1]), 0.0
+        self._nut, self._nut_dir = float(q[-1]), 0.0
         for j, idx in enumerate(self.indices):
             p.setJointMotorControl2(
                 self.robot,
@@ -638,7 +438,7 @@ class Scene:
     def release_motors(self) -> None:
         """Zero-force velocity motors on every joint: the arm goes limp (the hand too: a
         torque-driven plant that keeps its screw calls :meth:`drive_hand` every tick)."""
-        self._screw[_NUT], self._screw[_NUT_DIR] = np.nan, 0.0
+        self._nut, self._nut_dir = math.nan, 0.0
         for i in self.indices:
             self.client.setJointMotorControl2(self.robot, i, p.VELOCITY_CONTROL, force=0.0)
 
@@ -684,8 +484,6 @@ class Scene:
 
     def set_time_step(self, dt: float) -> None:
         """The length of the following physics steps [s] (a jittering control tick)."""
-        if self.capi is not None and capi.set_time_step(self._capi_handle, dt):
-            return
         p.setTimeStep(dt, physicsClientId=self._cid)
 
     def step(self) -> None:
@@ -720,22 +518,9 @@ class Scene:
     def cube_state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Cube position, quaternion (x, y, z, w), linear and angular velocity."""
         assert self.cube is not None, "scene created without a cube"
-        if self.capi is not None:
-            # the same numbers from one C-API state reply
-            pos, quat, lin, ang = np.empty(3), np.empty(4), np.empty(3), np.empty(3)
-            if capi.read_base_state(self._capi_handle, self.cube, self._slots, pos, quat, lin, ang):
-                return pos, quat, lin, ang
         pos, quat = self.client.getBasePositionAndOrientation(self.cube)
         lin, ang = self.client.getBaseVelocity(self.cube)
         return np.array(pos), np.array(quat), np.array(lin), np.array(ang)
-
-    def cube_reader(self) -> tuple[np.uint64, int, np.ndarray] | None:
-        """What compiled code passes to :func:`anthro_stack.sim.capi.read_base_state` to read
-        the cube as :meth:`cube_state` does: (the C-API handle, the cube's body, the reply
-        slots); None without the C API or a cube. Valid until the next :meth:`rebuild`."""
-        if self.capi is None or self.cube is None:
-            return None
-        return self._capi_handle, int(self.cube), self._slots
 
     def reset_cube(
         self, position: np.ndarray, quaternion: tuple[float, ...] = (0, 0, 0, 1)
@@ -747,13 +532,12 @@ class Scene:
         self.client.resetBaseVelocity(self.cube, [0, 0, 0], [0, 0, 0])
 
     def euler(self, quaternion: np.ndarray) -> np.ndarray:
-        """Roll, pitch, yaw [rad] of a quaternion (x, y, z, w) (:func:`quaternion_rpy`)."""
-        q = np.ascontiguousarray(quaternion, dtype=np.float64)
+        """Roll, pitch, yaw [rad] of a quaternion (x, y, z, w): PyBullet's
+        ``getEulerFromQuaternion``."""
+        q = np.asarray(quaternion, dtype=np.float64)
         if q.shape != (4,):
             raise ValueError(f"quaternion must have shape (4,), got {q.shape}")
-        out = np.empty(3)
-        quaternion_rpy(q, out)
-        return out
+        return np.array(p.getEulerFromQuaternion(q.tolist()))
 
     def add_goal_marker(self, position: np.ndarray, radius: float) -> int:
         """A ghost sphere (no collision) marking a goal."""
@@ -814,7 +598,6 @@ class Scene:
         return np.reshape(np.asarray(img[2], dtype=np.uint8), (height, width, 4))[:, :, :3]
 
     def close(self) -> None:
-        self.capi = None  # (its server goes now: no compiled call may reach it after this)
         try:
             self.client.disconnect()
         except p.error:

@@ -23,7 +23,6 @@ Only :class:`anthro_stack.safety.guard.SafetyGuard` calls :meth:`write`.
 from __future__ import annotations
 
 import abc
-from typing import Any
 
 from anthro_stack.types import JointCommand, JointState
 
@@ -34,56 +33,6 @@ TICK_TOLERANCE = 1e-9
 
 class TargetError(RuntimeError):
     """A target could not do what was asked (enable, disable, send)."""
-
-
-# The compiled per-tick I/O of a target, for the guard's compiled stream of plain ticks
-# (:meth:`anthro_stack.safety.guard.SafetyGuard.stream`; the command layer's joint read for an
-# action and the env's observation read through ``stream_read`` too). A target that offers
-# one returns its data from :meth:`Target.stream`, and implements these four functions for
-# that data's type with numba's ``overload`` (so the guard's loop compiles, and caches,
-# against the target's code without importing it). Each does what the target's method of the
-# same role does, bit for bit. The stream stands for a state the Python path would read fresh,
-# with no faults and no age: a target offers one only while that holds.
-
-
-def stream_read(data: Any, q: Any, qd: Any) -> bool:
-    """:meth:`Target.read_state` into ``q``, ``qd`` (False: no state, nothing written)."""
-    raise NotImplementedError("compiled only: a target implements it with numba's overload")
-
-
-def stream_write(data: Any, q: Any, qd: Any) -> bool:
-    """:meth:`Target.write` of position ``q`` with feed-forward velocity ``qd`` (False: the
-    write failed)."""
-    raise NotImplementedError("compiled only: a target implements it with numba's overload")
-
-
-def stream_now(data: Any) -> float:
-    """:meth:`Target.now`."""
-    raise NotImplementedError("compiled only: a target implements it with numba's overload")
-
-
-def stream_ready(data: Any) -> bool:
-    """Whether the next tick can go through the compiled I/O: False where the target's Python
-    path has work first (:meth:`Target.after_stream` for the last tick, or state the compiled
-    code cannot make); the guard's own tick takes it."""
-    raise NotImplementedError("compiled only: a target implements it with numba's overload")
-
-
-# A target's after-tick hook in compiled code (a camera on the cube,
-# ``envs/object_sensor.py``): a target's compiled write calls ``tick_hook`` after its tick
-# where the hook gave it compiled data, and its ``stream_ready`` asks ``tick_hook_ready``. The
-# hook implements both for its data's type with numba's ``overload``, as a target does the
-# functions above, doing what its Python call does, bit for bit.
-
-
-def tick_hook(hook: Any, t: float) -> bool:
-    """The hook's call after the tick that ends at ``t`` [s] (False: a read it needs failed)."""
-    raise NotImplementedError("compiled only: a hook implements it with numba's overload")
-
-
-def tick_hook_ready(hook: Any) -> bool:
-    """Whether :func:`tick_hook` can take the next tick (False: the Python path first)."""
-    raise NotImplementedError("compiled only: a hook implements it with numba's overload")
 
 
 class Target(abc.ABC):
@@ -115,29 +64,6 @@ class Target(abc.ABC):
     def faults(self) -> tuple[str, ...]:
         """Current fault conditions; empty when healthy."""
         return ()
-
-    def stream(self) -> Any:
-        """The data of the compiled per-tick I/O (:func:`stream_read`, :func:`stream_write`,
-        :func:`stream_now`) while the target offers it, else None (the default: every tick
-        goes through the methods above). Callers pass it to compiled code at every action and
-        every policy period: a :class:`~anthro_stack.bundle.Bundle` dispatches in ~1 µs
-        whatever it holds."""
-        return None
-
-    def wants_commands_ahead(self) -> bool:
-        """Whether the guard hands :meth:`before_stream` a compiled stream's commands first."""
-        return False
-
-    def before_stream(self, commands: Any) -> None:  # noqa: B027  (most targets need none)
-        """Called by the guard before a compiled stream where :meth:`wants_commands_ahead`:
-        the commands (k x 3 x n: position, velocity, acceleration) its plain ticks will write,
-        as far as the guard's limiter alone decides (the feedback may stop the stream sooner),
-        for per-command work the compiled write cannot do itself."""
-
-    def after_stream(self) -> None:  # noqa: B027  (nothing to do for most targets)
-        """Called by the guard after a compiled stream of one or more ticks: what the target's
-        :meth:`write` does after a tick beyond the compiled I/O, for the stream's last tick
-        (:func:`stream_ready` stops a stream at the first tick that needs it)."""
 
     def reset(self) -> None:  # noqa: B027  (a no-op is the right default for real hardware)
         """Prepare for a new episode (a simulated target whose world was rebuilt restarts

@@ -15,15 +15,6 @@ def test_randomization_ratio_is_one_finite_ratio_per_repeat() -> None:
     assert all(np.isfinite(r) and r > 0 for r in ratios)
 
 
-def test_stream_ratio_is_one_finite_ratio_per_repeat() -> None:
-    import anthro_stack.envs  # noqa: F401  (registers the ids)
-    from anthro_stack.bench.env_throughput import stream_ratio
-
-    ratios = stream_ratio(steps=5, repeats=2)
-    assert len(ratios) == 2
-    assert all(np.isfinite(r) and r > 0 for r in ratios)
-
-
 def test_paired_ratios_alternate_the_two_sides() -> None:
     """Each ratio comes from a back-to-back pair: ours, peer, ours, peer, ..."""
     from anthro_stack.bench.env_throughput import paired_ratios

@@ -55,11 +55,11 @@ def test_the_heights_are_the_whole_frames_third_rows_bit_for_bit(kin, q):
     from anthro_stack.control.chain import joint_frames, joint_heights_into
 
     c, q = kin.chain, np.array(q)
-    _, _, frames_R, frames_p = joint_frames(c.R_joint, c.p_joint, c.axis, q)
+    frames = joint_frames(c, q)
     rows, heights = np.empty((7, 3)), np.empty(7)
-    joint_heights_into(c.R_joint, c.p_joint, c.axis, q, rows, heights, np.empty((3, 3)))
-    assert rows.tolist() == frames_R[:, 2].tolist()
-    assert heights.tolist() == frames_p[:, 2].tolist()
+    joint_heights_into(c, q, rows, heights, np.empty((3, 3)))
+    assert rows.tolist() == frames.R[:, 2].tolist()
+    assert heights.tolist() == frames.p[:, 2].tolist()
 
 
 def _rotations(rng: np.random.Generator) -> list[np.ndarray]:

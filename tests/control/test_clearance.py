@@ -65,7 +65,7 @@ def test_point_positions_match_pinocchio_on_the_full_model(
         q = kin.lower + (kin.upper - kin.lower) * rng.random(7)
         hand = 0.08 * rng.random()
         h = clearance.heights(q, hand).copy()
-        xyz = np.c_[clearance._xy, h]
+        xyz = np.c_[clearance.work.points.xy, h]
         pin.forwardKinematics(model, data, np.r_[q, hand])
         pin.updateFramePlacements(model, data)
         for link, origin, urdf_size in (
@@ -91,7 +91,7 @@ def test_height_jacobian_matches_finite_differences(kin, clearance):
     for _ in range(10):
         q = kin.lower + (kin.upper - kin.lower) * rng.random(7)
         h = clearance.heights(q, 0.03, jacobian=True).copy()
-        J = clearance._Jz.copy()
+        J = clearance.work.points.Jz.copy()
         eps = 1e-7
         fd = np.array([(clearance.heights(q + eps * e, 0.03) - h) / eps for e in np.eye(7)]).T
         np.testing.assert_allclose(J, fd, atol=2e-6)
@@ -312,7 +312,7 @@ def test_points_beside_the_cube_are_not_kept_off_it(kin, off_clearance, keepout_
     q, hand = np.array(HOME_ARM), 0.005
     h = clearance.heights(q, hand).copy()
     lowest, highest = h[clearance.object_points].min(), h[clearance.object_points].max()
-    x, y = clearance._xy[clearance.object_points][0]
+    x, y = clearance.work.points.xy[clearance.object_points][0]
     for top, flagged in ((highest + 0.01, 0), (lowest - 0.01, clearance.object_points.sum())):
         cube = ObjectBox(np.array([x, y, top - 0.025]), 0.0, (0.025, 0.025, 0.025))
         keepout = _on_a_table_under(kin, top).keepout(q, hand, cube)
@@ -331,7 +331,7 @@ def test_a_lifted_cube_is_in_the_hand_not_kept_off(kin):
     probe = _on_a_table_under(kin, 0.05)
     h = probe.heights(q, hand).copy()
     top = h[probe.object_points].min() - 0.01  # every hand point starts above it
-    x, y = probe._xy[probe.object_points][0]
+    x, y = probe.work.points.xy[probe.object_points][0]
     cube = ObjectBox(np.array([x, y, top - 0.025]), 0.0, (0.025, 0.025, 0.025))
     resting = _on_a_table_under(kin, top)
     assert resting.keepout(q, hand, cube).above.sum() == resting.object_points.sum()
@@ -350,12 +350,12 @@ def test_a_link_margin_grows_that_links_points_on_every_side():
     plain = ClearancePoints.from_urdf(("palm", "thumb"))
     grown = ClearancePoints.from_urdf(("palm", "thumb"), (), {"thumb": 0.002})
     palm = np.array(plain.links) == "palm"
-    np.testing.assert_array_equal(grown.local[palm], plain.local[palm])
-    thumb = plain.local[~palm]
+    np.testing.assert_array_equal(grown.model.local[palm], plain.model.local[palm])
+    thumb = plain.model.local[~palm]
     center = thumb.mean(axis=0)
     # the joint frame and the box's axes differ, so compare distances from the box's centre:
     # each corner moves by 2 mm along each of the 3 box axes, sqrt(3) * 2 mm in all
-    moved = np.linalg.norm(grown.local[~palm] - center, axis=1) - np.linalg.norm(
+    moved = np.linalg.norm(grown.model.local[~palm] - center, axis=1) - np.linalg.norm(
         thumb - center, axis=1
     )
     assert np.all(moved > 0.001) and np.all(moved < 0.0035)
@@ -457,14 +457,11 @@ def test_the_start_state_is_min_height_and_keepout_in_one(
     level = top + cfg.object_min_height - cfg.tolerance
     b, c = clearance.object_boxes, clearance.chain
     box_lowest, over = np.empty(b.joint.size), np.empty(b.joint.size, dtype=bool)
-    box_state(
-        c.R_joint, c.p_joint, c.axis, q, hand, b.joint, b.rotation, b.center, b.hand_direction,
-        b.half, np.array(box), box_lowest, over,
-    )  # fmt: skip
+    box_state(c, q, hand, b, np.array(box), box_lowest, over)
     above, boxes_above = clearance.object_points & (h >= level), box_lowest >= level
     if previous is not None:
         over_points = np.empty(h.size, dtype=bool)
-        over_footprint(clearance._xy, np.array(box), over_points)
+        over_footprint(clearance.work.points.xy, np.array(box), over_points)
         above |= previous.above & over_points
         boxes_above |= previous.boxes_above & over
     assert keepout.above.tolist() == above.tolist()
@@ -493,27 +490,24 @@ def test_the_bounded_configuration_test_decides_as_every_point_and_box_would(
         _box_world,
         configuration_clear,
         path_buffers,
+        point_buffers,
         point_heights,
     )
 
     clearance, cfg = keepout_clearance, keepout_clearance.config
-    c, pts, b = clearance.chain, clearance.corners, clearance.object_boxes
+    c, pts, b = clearance.chain, clearance.corners.model, clearance.object_boxes
     assert b.joint.size == len(flagged)  # (the hand's four boxes keep off the object)
     q = np.array(HOME_ARM) + np.array(dq)
-    m = pts.joint.size
-    h, xy, Jz = np.empty(m), np.empty((m, 2)), np.empty((m, 7))
-    point_heights(
-        c.R_joint, c.p_joint, c.axis, q, hand, pts.joint, pts.local, pts.hand_direction,
-        h, xy, Jz, False,
-    )  # fmt: skip
+    out = point_buffers(pts.joint.size, 7)
+    point_heights(c, q, hand, pts, out, False)
+    h = out.h
     floor = float(h.min() + floor_offset)
     if floor_offset == 1e-12:  # just above the lowest corner: that corner is below the floor
         floor = float(np.nextafter(h.min(), np.inf))
-    _, _, frames_R, frames_p = joint_frames(c.R_joint, c.p_joint, c.axis, q)
+    frames = joint_frames(c, q)
     Ra, ca, lowest, worlds = np.empty((3, 3)), np.empty(3), [], []
     for k in range(b.joint.size):
-        _box_world(frames_R, frames_p, b.joint[k], b.rotation[k], b.center[k],
-                   b.hand_direction[k], hand, Ra, ca)  # fmt: skip
+        _box_world(frames, b, k, hand, Ra, ca)
         worlds.append((Ra.copy(), ca.copy()))
         lowest.append(ca[2] - np.abs(Ra[2]) @ b.half[k])
     x, y, _ = kin.frame_position(q)
@@ -524,7 +518,8 @@ def test_the_bounded_configuration_test_decides_as_every_point_and_box_would(
         f and box_overlaps_prism(Ra, ca, b.half[k], box, box[6] - cfg.tolerance, 1.0)
         for k, (f, (Ra, ca)) in enumerate(zip(flagged, worlds, strict=True))
     )
-    args = list(clearance.path_args(floor, clearance.no_object))
-    args[9], args[10], args[-1] = floor, box, above  # (floor, object box, boxes_above)
-    got = configuration_clear(np.r_[q, hand], *args, path_buffers(7))
+    check = clearance.path_args(floor, clearance.no_object)._replace(
+        floor=floor, box=box, boxes_above=above
+    )
+    got = configuration_clear(np.r_[q, hand], check, path_buffers(7))
     assert got == expected

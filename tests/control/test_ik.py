@@ -2,15 +2,19 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pinocchio as pin
 import pytest
 
-from anthro_stack.config import load_controller_config
-from anthro_stack.control.ik import ArmKinematics, IKOptions, IKStatus, solve_ik
+from anthro_stack.config import IKConfig, load_controller_config
+from anthro_stack.control.ik import ArmKinematics, IKStatus, solve_ik
 from anthro_stack.robot import HOME_ARM, hand_down_rotation
 
 HOME = np.array(HOME_ARM)
+#: more iterations and restarts than the command layer's, for cold starts
+COLD = dataclasses.replace(IKConfig(), max_iterations=40, max_restarts=6)
 
 
 def random_pose(kin, rng):
@@ -20,10 +24,10 @@ def random_pose(kin, rng):
 
 @pytest.mark.parametrize("backend", ["auto", "pinocchio"])
 def test_reaches_random_reachable_targets_cold(kin, rng, backend):
-    ok = 0
+    ok, options = 0, dataclasses.replace(COLD, backend=backend)
     for _ in range(40):
         _, T = random_pose(kin, rng)
-        r = solve_ik(kin, HOME, T.translation, T.rotation, IKOptions(backend=backend))
+        r = solve_ik(kin, HOME, T.translation, T.rotation, options)
         assert np.all(r.q >= kin.lower) and np.all(r.q <= kin.upper)
         err = np.linalg.norm(kin.frame_pose(r.q).translation - T.translation)
         assert err == pytest.approx(r.position_error, abs=1e-9)
@@ -35,7 +39,7 @@ def test_placo_backend_warm(kin, rng):
     for _ in range(20):
         q, T = random_pose(kin, rng)
         q0 = np.clip(q + rng.normal(0, 0.02, 7), kin.lower, kin.upper)
-        r = solve_ik(kin, q0, T.translation, T.rotation, IKOptions(backend="placo"))
+        r = solve_ik(kin, q0, T.translation, T.rotation, dataclasses.replace(COLD, backend="placo"))
         assert r.backend == "placo"
         assert r.position_error < 1e-3
         assert np.all(r.q >= kin.lower) and np.all(r.q <= kin.upper)
@@ -46,7 +50,7 @@ def test_warm_start_takes_few_iterations(kin, rng):
     for _ in range(30):
         q, T = random_pose(kin, rng)
         q0 = np.clip(q + rng.normal(0, 0.01, 7), kin.lower, kin.upper)
-        r = solve_ik(kin, q0, T.translation, T.rotation)
+        r = solve_ik(kin, q0, T.translation, T.rotation, COLD)
         assert r.converged
         iterations.append(r.iterations)
     assert np.median(iterations) <= 2
@@ -54,7 +58,7 @@ def test_warm_start_takes_few_iterations(kin, rng):
 
 def test_unreachable_target_returns_nearest_in_limits(kin):
     far = np.array([1.5, 0.0, 0.4])  # the arm is 0.55 m from shoulder to wrist
-    r = solve_ik(kin, HOME, far, hand_down_rotation(), IKOptions(max_restarts=2))
+    r = solve_ik(kin, HOME, far, hand_down_rotation(), dataclasses.replace(COLD, max_restarts=2))
     assert r.status in (IKStatus.UNREACHABLE, IKStatus.JOINT_LIMIT)
     assert not r.converged
     assert np.all(np.isfinite(r.q))
@@ -115,7 +119,7 @@ def test_task_workspace_reachable_with_hand_down(kin):
                 cube_half + region.goal_height[0],
                 cube_half + region.goal_height[1],
             ):
-                r = solve_ik(kin, q, np.array([x, y, z]), R)
+                r = solve_ik(kin, q, np.array([x, y, z]), R, COLD)
                 if not r.converged:
                     failures.append((x, y, z, r.position_error, r.orientation_error))
     assert not failures, failures

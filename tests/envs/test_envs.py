@@ -54,33 +54,6 @@ def test_seeded_reset_and_actions_are_bit_identical(env):
     assert np.array_equal(first, second)
 
 
-@pytest.mark.parametrize("env_id", sorted(ENV_IDS.values()))
-def test_the_compiled_stream_changes_nothing_but_the_speed(env_id):
-    """The same seeds and actions with the compiled stream of plain ticks and with every tick
-    in Python: the same episodes, bit for bit (observations, rewards, infos)."""
-    from anthro_stack.sim import capi
-
-    if capi.unavailable():
-        pytest.skip(capi.unavailable())
-    actions = np.random.default_rng(1).uniform(-1, 1, (60, 4)).astype(np.float32)
-    runs = []
-    for compiled in (True, False):
-        e = gym.make(env_id, compiled_ticks=compiled)
-        obs, _ = e.reset(seed=5)
-        trace = [obs["observation"].tolist()]
-        for k, a in enumerate(actions):
-            obs, reward, term, trunc, info = e.step(a)
-            trace.append((obs["observation"].tolist(), reward, term, trunc, sorted(info.items())))
-            if k == 29:
-                obs, _ = e.reset(seed=6)
-                trace.append(obs["observation"].tolist())
-        streamed = e.unwrapped.layer.guard.counters.streamed_ticks
-        runs.append(trace)
-        e.close()
-        assert (streamed > 0) == compiled
-    assert runs[0] == runs[1]
-
-
 def test_vectorized_reward_equals_per_sample(env, rng):
     _, e = env
     ag = rng.uniform(-0.1, 0.1, (64, 3))
@@ -299,7 +272,7 @@ def test_a_built_env_compiles_nothing_in_its_control_loop(env_id, camera, compil
     and its command layer are built, with the types the loop passes: stepping, resetting and
     stepping again compile nothing (a compilation inside the loop stalls it for seconds the
     first time on a machine, the motors' timeout is tens of ms). Nominal and perturbed (the
-    position motors: the compiled stream of another target data), in one process."""
+    position motors), in one process."""
     env = gym.make(env_id, randomization=None if camera is None else _perturbed(camera))
     env.reset(seed=0)
     env.action_space.seed(0)
@@ -310,64 +283,3 @@ def test_a_built_env_compiles_nothing_in_its_control_loop(env_id, camera, compil
             env.reset()
     assert compiled_specializations() == before
     env.close()
-
-
-@pytest.mark.parametrize(
-    ("env_id", "randomization"),
-    [("AnthroPush-v0", None), ("AnthroPickAndPlace-v0", None), ("AnthroPush-v0", "camera")],
-)
-def test_the_one_call_observation_is_the_step_by_step_one(env_id, randomization):
-    """The observation is one compiled call (``core._observe``): the same arrays, the same
-    object box, as the target's read, the scene's cube state, its Euler angles (or the
-    camera's estimate) and the builder's call one by one (read again at the same state)."""
-    from anthro_stack.randomization import NOMINAL
-
-    camera = NOMINAL
-    for name, value in (("object.rate", 30.0), ("object.delay", 0.04),
-                        ("object.position_noise_std", 0.003),
-                        ("object.orientation_noise_std", 0.03)):  # fmt: skip
-        camera = camera.with_factor(name, value)
-    e = gym.make(env_id, disable_env_checker=True,
-                 randomization=camera if randomization else None)  # fmt: skip
-    u = e.unwrapped
-    e.reset(seed=4)
-    e.action_space.seed(4)
-    try:
-        for _ in range(40):
-            e.step(e.action_space.sample())
-            assert u._reader() is not None  # nominal: the one call
-            fast, box = u._observation(), u._object
-            u._reader = lambda: None  # the step-by-step path
-            slow = u._observation()
-            del u._reader
-            for key in ("observation", "achieved_goal", "desired_goal"):
-                assert np.array_equal(fast[key], slow[key]), key
-            assert np.array_equal(box.center, u._object.center)
-            assert (box.yaw, box.half_extents) == (u._object.yaw, u._object.half_extents)
-    finally:
-        e.close()
-
-
-@pytest.mark.parametrize("env_id", ["AnthroPush-v0", "AnthroPickAndPlace-v0"])
-def test_the_compiled_io_gives_the_python_ios_episodes(env_id):
-    """The target's compiled I/O (its stream: the action's joint read inside the action's
-    compiled call, the observation's one call, the guard's stream of ticks) against none of it
-    (``Target.stream`` None: read_state, the scene's reads, tick by tick): the same episode
-    bit for bit."""
-    runs = []
-    for compiled_io in (True, False):
-        e = gym.make(env_id, disable_env_checker=True)
-        u = e.unwrapped
-        if not compiled_io:
-            u.target.stream = lambda: None
-        obs, _ = e.reset(seed=7)
-        e.action_space.seed(7)
-        trace = [obs["observation"].tolist()]
-        for _ in range(40):
-            obs, reward, _, _, info = e.step(e.action_space.sample())
-            trace.append([*obs["observation"].tolist(), *obs["achieved_goal"].tolist(), reward])
-            trace.append(sorted(info.items()))
-        assert (u.layer.guard.counters.streamed_ticks > 0) is compiled_io
-        runs.append(trace)
-        e.close()
-    assert runs[0] == runs[1]

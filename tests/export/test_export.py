@@ -13,7 +13,7 @@ import torch
 
 from anthro_stack.envs.layout import LAYOUT_VERSION, layout_dict
 from anthro_stack.export.policy import ExportError, export_policy, load_policy, save_policy
-from anthro_stack.rl.ddpg import Actor
+from anthro_stack.rl.networks import Actor
 
 
 def make_policy_folder(folder: Path, task: str = "push") -> Path:
@@ -216,3 +216,19 @@ def test_runtime_refuses_a_policy_json_that_disagrees_with_the_onnx_metadata(exp
     (d / "policy.json").write_text(json.dumps(meta))
     with pytest.raises(PolicyLoadError, match="disagree on layout_version"):
         OnnxPolicy(d)
+
+
+SHIPPED = sorted((Path(__file__).parents[2] / "policies").glob("*/policy.json"))
+
+
+@pytest.mark.parametrize("meta_path", SHIPPED, ids=[p.parent.name for p in SHIPPED])
+def test_shipped_policies_name_their_run_without_a_machine_path(meta_path: Path):
+    """``training.run`` is the run folder's name alone, in policy.json, the ONNX metadata
+    (the runtime loads the folder: the two agree) and the model card."""
+    from anthro_stack.runtime import OnnxPolicy
+
+    run = json.loads(meta_path.read_text())["training"]["run"]
+    assert run == Path(run).name, run
+    card = (meta_path.parent / "MODEL_CARD.md").read_text()
+    assert f"- training run: `{run}`," in card
+    OnnxPolicy(meta_path.parent)

@@ -12,8 +12,9 @@ import torch
 
 from anthro_stack.config import ConfigError
 from anthro_stack.rl.config import BCConfig, DemoConfig, FinetuneConfig, TrainConfig
-from anthro_stack.rl.finetune import CriticEnsemble, FinetuneAgent
+from anthro_stack.rl.finetune import FinetuneAgent
 from anthro_stack.rl.her import Batch
+from anthro_stack.rl.networks import CriticEnsemble
 from anthro_stack.rl.train import Trainer, train
 from tests.rl.test_learning import TINY, make_point_reach, point_reach_demos
 

@@ -350,7 +350,9 @@ def test_bf16_precision_trains_in_fp32_numbers_and_is_recorded(tmp_path: Path):
     from anthro_stack.rl.ddpg import resolve_precision
 
     assert resolve_precision("fp32") == "fp32" and resolve_precision("bf16") == "bf16"
-    assert resolve_precision("auto") in ("fp32", "bf16")
+    from anthro_stack.rl.ddpg import cpu_bf16_flags
+
+    assert resolve_precision("auto") == ("bf16" if cpu_bf16_flags() else "fp32")
     with pytest.raises(ConfigError, match="precision"):
         DDPGConfig(precision="fp8")
     cfg = dataclasses.replace(
@@ -447,13 +449,14 @@ def test_clip_mode_evaluates_the_critic_inside_the_executed_range_across_a_sched
 
 
 def test_scale_mode_actor_is_the_plain_tanh_actor():
-    from anthro_stack.rl.ddpg import Actor
+    from anthro_stack.rl.networks import Actor
 
     torch.manual_seed(0)
     actor = Actor(4, 2, 16, 2)
     x = torch.randn(5, 4)
     assert torch.equal(actor(x), torch.tanh(actor.net(x)))
     actor.set_limit(0.1)
-    assert float(actor(x * 1e3).abs().max()) <= 0.1 + 1e-7
+    with torch.no_grad():
+        assert float(actor(x * 1e3).abs().max()) <= 0.1 + 1e-7
     with pytest.raises(ValueError, match="limit"):
         actor.set_limit(0.0)

@@ -9,11 +9,12 @@ from anthro_stack.command import stream_limits
 from anthro_stack.config import GuardConfig, load_controller_config
 from anthro_stack.robot import HOME_ARM
 from anthro_stack.safety.guard import SafetyGuard
-from anthro_stack.sim import Scene, capi
+from anthro_stack.sim import Scene
 from anthro_stack.targets.base import TargetError
 from anthro_stack.targets.kinematic import KinematicTarget
 from anthro_stack.targets.pybullet import PyBulletTarget
 from anthro_stack.types import Status
+from tests.safety.test_limits import check_stream
 
 DT = 1.0 / 240.0
 CFG = load_controller_config()
@@ -298,57 +299,41 @@ def test_a_tick_whose_feedback_faults_counts_nothing_else():
     assert guard.counters.refused_inputs == 0 and guard.counters.stale_command_ticks == 0
 
 
-class _PythonTicksTarget(PyBulletTarget):
-    def stream(self):
-        return None
-
-
-@pytest.mark.skipif(bool(capi.unavailable()), reason=capi.unavailable())
-@pytest.mark.parametrize("bad", ["jump", "nan", "watchdog", "bound"])
-def test_the_stream_leaves_its_first_unplain_tick_to_the_python_tick(bad, kin):
+@pytest.mark.parametrize(
+    ("bad", "status"),
+    [("jump", Status.CLAMPED), ("nan", Status.HOLD_STALE_COMMAND),
+     ("watchdog", Status.HOLD_STALE_COMMAND), ("bound", Status.CLAMPED)],
+)  # fmt: skip
+def test_an_unplain_tick_in_a_plan_is_the_guards_to_shape(bad, status, kin):
     """Twelve ticks of a Ruckig plan, the eighth made unplain (a jump the rate limiter must
-    shape, a non-finite wish, the watchdog running out, a wish past the position bound):
-    the stream writes the seven before it, the guard's tick takes the rest, and the stream and
-    the arm are bit for bit those of twelve Python ticks."""
+    shape, a non-finite wish, the watchdog running out, a wish past the position bound): the
+    seven before it are written as planned, the eighth gets the guard's status, and the
+    written stream stays inside every bound."""
     from anthro_stack.command import CommandLayer
 
-    def setup(scene, cls):
+    with Scene() as scene:
         scene.reset_joints(Q0)
-        target = cls(scene)
+        target = PyBulletTarget(scene)
         layer = CommandLayer(target, CFG, kin=kin, clip_limit=0.05, action_mode="scale")
         layer.start()
         layer.act(np.array([1.0, -0.5, 0.3, 0.0]))
         layer.tick()
-        return target, layer.guard, layer.trajectory.samples(12)
-
-    with Scene() as s1, Scene() as s2:
-        t1, g1, wishes = setup(s1, PyBulletTarget)
-        t2, g2, wishes2 = setup(s2, _PythonTicksTarget)
-        assert wishes.tolist() == wishes2.tolist()
+        guard = layer.guard
+        wishes = np.array([layer.trajectory.step_position() for _ in range(12)])
         if bad == "jump":
             wishes[7:, 0] += 0.3
         elif bad == "nan":
             wishes[7, 3] = np.nan
         elif bad == "bound":
             wishes[7:, 1] = LIM.upper[1] + 0.1
-        if bad == "watchdog":  # the last feed as long ago as the timeout allows at tick 8
-            for g, t in ((g1, t1), (g2, t2)):
-                g.last_feed = t.now() + 7 * DT - CFG.guard.command_timeout - 1e-9
-        streamed = g1.stream(wishes)
-        assert streamed.ticks == 7 and streamed.status is Status.OK
-        statuses1 = [g1.tick(w).status for w in wishes[7:]]
-        statuses2 = [g2.tick(w).status for w in wishes]
-        assert statuses2[:7] == [Status.OK] * 7
-        assert statuses1 == statuses2[7:] and statuses1[0] is not Status.OK
-        for a, b in ((g1.q, g2.q), (g1.v, g2.v), (g1.a, g2.a)):
-            assert a.tolist() == b.tolist()
-        r1, r2 = t1.read_state(), t2.read_state()
-        assert r1.position.tolist() == r2.position.tolist() and r1.timestamp == r2.timestamp
-        c1, c2 = g1.counters, g2.counters
-        assert (c1.ticks, c1.modified_ticks, c1.refused_inputs, c1.stale_command_ticks) == (
-            c2.ticks, c2.modified_ticks, c2.refused_inputs, c2.stale_command_ticks,
-        )  # fmt: skip
-        assert c1.streamed_ticks == 7 and c2.streamed_ticks == 0
+        elif bad == "watchdog":  # the last feed as long ago as the timeout allows at tick 8
+            guard.last_feed = target.now() + 7 * DT - CFG.guard.command_timeout - 1e-9
+        ticks = [guard.tick(w) for w in wishes]
+        assert [t.status for t in ticks[:7]] == [Status.OK] * 7
+        written = [t.command.position.tolist() for t in ticks[:7]]
+        assert written == wishes[:7].tolist()
+        assert ticks[7].status is status and ticks[7].modified
+        check_stream(np.array([t.command.position for t in ticks]), guard.limits, DT)
 
 
 class _FrameHook:
@@ -365,11 +350,9 @@ class _FrameHook:
         return np.inf if self.calls else self.due
 
 
-@pytest.mark.skipif(bool(capi.unavailable()), reason=capi.unavailable())
-def test_a_stream_goes_on_after_the_targets_work_between_ticks():
-    """A perturbed episode's stream with a hook due at its 3rd tick: the compiled call stops
-    after that tick, the target runs the hook (``after_stream``), and the guard's stream goes
-    on: all 7 ticks streamed, the hook called once, at the 3rd tick's end."""
+def test_a_targets_work_between_ticks_runs_when_it_is_due():
+    """A perturbed episode with a hook due at its 3rd tick: over 7 ticks the hook is called
+    once, at the 3rd tick's end."""
     from anthro_stack.targets.pybullet import Actuation
 
     with Scene() as scene:
@@ -379,6 +362,6 @@ def test_a_stream_goes_on_after_the_targets_work_between_ticks():
         target.after_tick.append(hook)
         guard = SafetyGuard(target, LIM, CFG.guard)
         guard.start()
-        streamed = guard.stream(np.repeat(guard.q[None], 7, axis=0))
-        assert streamed.ticks == 7 and guard.counters.streamed_ticks == 7
+        guard.feed()
+        assert all(guard.tick(guard.q).status is Status.OK for _ in range(7))
         assert len(hook.calls) == 1 and hook.calls[0] == pytest.approx(3 * target.dt)

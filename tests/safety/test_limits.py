@@ -6,7 +6,13 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from anthro_stack.safety.limits import StreamLimits, limit_rate, stop_distance, stop_range
+from anthro_stack.safety.limits import (
+    StreamLimits,
+    StreamState,
+    limit_rate,
+    stop_distance,
+    stop_range,
+)
 
 DT = 1.0 / 240.0
 LIM = StreamLimits(
@@ -52,7 +58,7 @@ def test_any_wish_sequence_stays_within_bounds(start, wishes):
     for w0, w1, hold in wishes:
         wish = np.array([w0, w1])
         for _ in range(hold):
-            q, v, a, _ = limit_rate(q, v, a, wish, LIM, DT, TOL)
+            (q, v, a), _ = limit_rate(StreamState(q, v, a), wish, LIM, DT)
             stream.append(q.copy())
     check_stream(np.array(stream), LIM, DT)
 
@@ -63,10 +69,11 @@ def test_stop_brings_the_stream_to_rest(v0, q0):
     q, v, a = np.array([q0, 0.04]), np.array([v0, 0.0]), np.zeros(2)
     # run towards a far wish to build up a moving, viable state first
     for _ in range(30):
-        q, v, a, _ = limit_rate(q, v, a, np.array([np.sign(v0) * 5.0, 0.04]), LIM, DT, TOL)
+        far = np.array([np.sign(v0) * 5.0, 0.04])
+        (q, v, a), _ = limit_rate(StreamState(q, v, a), far, LIM, DT)
     stream = [q.copy()]
     for _ in range(240):
-        q, v, a, _ = limit_rate(q, v, a, None, LIM, DT, TOL)
+        (q, v, a), _ = limit_rate(StreamState(q, v, a), None, LIM, DT)
         stream.append(q.copy())
     assert np.abs(v).max() < 1e-3 and np.abs(a).max() < 0.5
     assert np.all(np.array(stream) >= LIM.lower) and np.all(np.array(stream) <= LIM.upper)
@@ -117,7 +124,7 @@ def test_a_ruckig_stream_with_the_same_limits_passes_untouched():
         traj.set_target(np.array(goal))
         for _ in range(200):
             wish, _, _ = traj.step()
-            q, v, a, m = limit_rate(q, v, a, wish, LIM, DT, TOL)
+            (q, v, a), m = limit_rate(StreamState(q, v, a), wish, LIM, DT)
             modified += int(m)
     assert modified == 0
     np.testing.assert_allclose(q, [0.2, 0.05], atol=1e-9)

@@ -34,7 +34,6 @@ def _mit_pad_under_load(force: float, hand_on: bool = True) -> float:
     """The MIT plant holding Q0, ``force`` [N] pushing the thumb pad open for 0.2 s (a push
     applies for one physics step, so each substep gets it): where the pad ended [m]."""
     with Scene() as scene:
-        scene.capi = None  # (the substeps in Python: the push rides on each Scene.step)
         motors, kp, kd = _mit(scene)
         if not hand_on:
             kp[-1] = kd[-1] = 0.0
@@ -90,68 +89,3 @@ def test_the_rig_position_plant_holds_the_pad_through_the_screw():
                 scene.step()
                 scene.joint_states()
             assert abs(float(scene.joint_states()[0][-1]) - 0.04) < 0.001, active_hand
-
-
-def test_the_compiled_substeps_are_the_python_ones_bit_for_bit():
-    """The MIT law's substeps through the C API (one compiled call a tick) and through the
-    pybullet module: the same joint states after every tick, with friction, a moving command,
-    feed-forward torques and the hand's screw."""
-    from anthro_stack.sim import capi
-
-    if capi.unavailable():
-        import pytest
-
-        pytest.skip(capi.unavailable())
-    rng = np.random.default_rng(3)
-    commands = [Q0 + 0.02 * np.sin(0.1 * k) for k in range(40)]
-    feed = [rng.normal(0.0, 0.3, 8) for _ in range(40)]
-    states = []
-    for compiled in (True, False):
-        with Scene(with_cube=True) as scene:
-            if not compiled:
-                scene.capi = None
-            motors, kp, kd = _mit(scene)
-            motors.friction = 0.05
-            trace = []
-            for q, tau in zip(commands, feed, strict=True):
-                motors.advance(q, np.full(8, 0.1), kp, kd, tau, DT)
-                trace.append(np.concatenate(scene.joint_states()))
-            states.append(np.array(trace))
-    assert np.array_equal(states[0], states[1])
-
-
-def test_the_compiled_tick_is_advance_bit_for_bit_with_the_hand_on_and_off():
-    """``mit_tick`` (the MIT law's whole tick through the C API: the hand's screw drive, the
-    substeps, the time steps) against ``MitMotors.advance`` through the pybullet module."""
-    import pytest
-
-    from anthro_stack.sim import capi
-    from anthro_stack.sim.motors import mit_tick
-
-    if capi.unavailable():
-        pytest.skip(capi.unavailable())
-    commands = [Q0 + 0.02 * np.sin(0.1 * k) for k in range(30)]
-    for hand_on in (True, False):
-        states = []
-        for compiled in (True, False):
-            with Scene(with_cube=True) as scene:
-                if not compiled:
-                    scene.capi = None
-                motors, kp, kd = _mit(scene)
-                if not hand_on:
-                    kp[-1] = kd[-1] = 0.0
-                trace = []
-                for k, q in enumerate(commands):
-                    dt = DT * (1.0 + 0.05 * np.cos(k))  # (a jittered tick)
-                    tau = np.full(8, 0.05)
-                    if compiled:
-                        stream = motors._stream()
-                        assert stream is not None
-                        assert mit_tick(
-                            stream, q, np.full(8, 0.1), tau, *motors.tick_args(kp, kd), dt
-                        )
-                    else:
-                        motors.advance(q, np.full(8, 0.1), kp, kd, tau, dt)
-                    trace.append(np.concatenate(scene.joint_states()))
-                states.append(np.array(trace))
-        assert np.array_equal(states[0], states[1]), hand_on

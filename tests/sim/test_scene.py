@@ -329,37 +329,6 @@ def test_a_reset_in_place_leaves_no_bodies_behind_and_changed_dynamics_rebuild()
         assert scene.client.getDynamicsInfo(scene.robot, 3)[0] == mass
 
 
-def test_the_compiled_euler_angles_are_pybullets_bit_for_bit(rng):
-    import pybullet as p
-
-    from anthro_stack.sim.scene import quaternion_rpy
-
-    s = 0.7071067811865476  # pitch +-pi/2: PyBullet's two gimbal branches
-    special = [[0, s, 0, s], [0, -s, 0, s], [0, 0, 0, 1], [1, 0, 0, 0], [0.5, 0.5, 0.5, 0.5]]
-    unit = rng.standard_normal((3000, 4))
-    unit /= np.linalg.norm(unit, axis=1, keepdims=True)
-    out = np.empty(3)
-    for q in np.concatenate([special, unit, rng.standard_normal((300, 4))]):
-        q = np.ascontiguousarray(q)
-        reference = np.array(p.getEulerFromQuaternion(q))
-        quaternion_rpy(q, out)
-        assert np.array_equal(out, reference), (q, out, reference)
-        assert np.array_equal(np.signbit(out), np.signbit(reference))
+def test_euler_angles_refuse_a_quaternion_of_another_shape():
     with Scene() as scene, pytest.raises(ValueError, match="quaternion must have shape"):
         scene.euler(np.zeros(3))
-
-
-def test_a_built_scene_compiles_nothing_when_it_is_read_and_driven(compiled_specializations):
-    """The state reads and the position drive called from Python (a host loop's camera on the
-    cube and the CAN rig's arm: ``cube_state``, ``euler``, ``set_position_targets``) are
-    compiled, or loaded, when the scene is built: a first action does not stall on them."""
-    from anthro_stack.robot import HOME_ARM
-
-    with Scene(with_cube=True) as scene:
-        before = compiled_specializations()
-        scene.euler(scene.cube_state()[1])
-        q = np.array([*HOME_ARM, 0.02])
-        scene.engage_position_motors(q)
-        scene.set_position_targets(q, 0.1, 1.0, qd=np.zeros(8), dt=scene.config.time_step)
-        scene.step()
-        assert compiled_specializations() == before

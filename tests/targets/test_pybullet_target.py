@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 from anthro_stack.command import CommandLayer
 from anthro_stack.config import load_controller_config
@@ -88,25 +86,3 @@ def test_position_motors_are_capped_at_the_urdf_velocity_limits():
             scene.max_velocity,
         )  # solver round-off
         assert peak[0] > 0.9 * scene.max_velocity[0]  # it does move, at the cap
-
-
-@settings(max_examples=30, deadline=None)
-@given(
-    shape=st.sampled_from([(256,), (256, 2, 8), (3, 5), (1,)]),
-    seed=st.integers(0, 2**32 - 1),
-    blocks=st.integers(1, 4),
-)
-def test_compiled_blocks_of_draws_are_numpys_and_leave_the_generator_where_numpy_does(
-    shape, seed, blocks
-):
-    """The encoders' and the jitter's blocks (``standard_normals``, drawn in the compiled
-    stream too) are NumPy's ``standard_normal(shape)`` bit for bit, block after block, and the
-    generator's next draws after them are the same as well."""
-    from anthro_stack.targets.pybullet import standard_normals
-
-    ours, numpys = np.random.default_rng(seed), np.random.default_rng(seed)
-    out = np.zeros(shape)
-    for _ in range(blocks):
-        standard_normals(ours, out)
-        assert out.tolist() == numpys.standard_normal(shape).tolist()
-    assert ours.normal(0.0, 0.3, 3).tolist() == numpys.normal(0.0, 0.3, 3).tolist()

@@ -7,7 +7,7 @@ import time
 
 import torch
 
-from anthro_stack.rl.finetune import CriticEnsemble
+from anthro_stack.rl.networks import CriticEnsemble
 
 BATCH, INPUT, ACTION = 384, 30, 4  # AnthroPush-v0: 27-D observation + 3-D goal; 4-D action
 

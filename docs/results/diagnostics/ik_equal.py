@@ -10,7 +10,8 @@ import numpy as np
 import anthro_stack
 
 assert anthro_stack.__file__.startswith(sys.argv[1])
-from anthro_stack.control.ik import ArmKinematics, IKOptions, solve_ik
+from anthro_stack.config import IKConfig
+from anthro_stack.control.ik import ArmKinematics, solve_ik
 from anthro_stack.robot import hand_down_rotation
 
 kin = ArmKinematics()
@@ -18,7 +19,7 @@ rng = np.random.default_rng(5)
 out = []
 for lib in (True, False):
     for mr in (0, 1, 6):
-        opt = IKOptions(backend="pinocchio", max_iterations=15, max_restarts=mr, seed_library=lib)
+        opt = IKConfig(backend="pinocchio", max_iterations=15, max_restarts=mr, seed_library=lib)
         for _ in range(150):
             q0 = kin.lower + (kin.upper - kin.lower) * rng.random(7)
             p = rng.uniform([0.1, -0.5, -0.1], [0.7, 0.4, 0.6])

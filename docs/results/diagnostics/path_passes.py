@@ -39,16 +39,7 @@ def recorded(self, positions, start_height, keepout=None):
 
 OnlineTrajectory.preview_passes = preview_passes
 clearance.Clearance.path_clear = recorded
-# (the Python check, whose previews are patched here: since the compiled plan check,
-# compiled_plans=False asks for it; older worktrees have no such switch)
-import inspect
-
-from anthro_stack.envs.core import AnthroEnv
-
-_python_check = (
-    {"compiled_plans": False} if "compiled_plans" in inspect.signature(AnthroEnv).parameters else {}
-)
-env = gym.make("AnthroPush-v0", **_python_check)
+env = gym.make("AnthroPush-v0")
 env.reset(seed=0)
 env.action_space.seed(0)
 for _ in range(1000):
