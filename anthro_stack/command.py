@@ -16,10 +16,16 @@ Per policy step (:meth:`CommandLayer.act`):
    so that no point of the arm's collision shapes is below the table (and, with
    ``[clearance] object_links``, the hand does not land on the task's object where the robot
    perceives it), and shortened where its jerk-limited path would cross
-   (:meth:`CommandLayer._keep_clear`; reported as ``StepReport.clearance_clamped``).
+   (:meth:`CommandLayer._keep_clear`; reported as ``StepReport.clearance_clamped``). The path
+   checked is Ruckig's plan from the trajectory's current state
+   (:meth:`~anthro_stack.control.trajectory.OnlineTrajectory.preview_passes`), the motion the
+   ticks then run.
 
-4. Per control tick (:meth:`CommandLayer.tick`): **Ruckig** samples a jerk-limited trajectory
-   to those targets and the **safety guard** writes it to the target.
+4. Per control tick (:meth:`CommandLayer.tick`): **Ruckig**'s online update advances the
+   jerk-limited trajectory to those targets by one period and the **safety guard**
+   (:meth:`~anthro_stack.safety.guard.SafetyGuard.tick`: its checks and rate limiter in one
+   compiled call) writes it to the target. Every target (PyBullet, kinematic, CAN) is driven
+   this way, tick by tick.
 
 ``raw=True`` is the paper's path, for comparison only: the IK solution goes straight to the
 target as the position command of every tick (no Ruckig; the guard checks only finiteness and
@@ -77,7 +83,9 @@ def start_pose(config: ControllerConfig, hand_closed: bool) -> np.ndarray:
 
 def stream_limits(config: ControllerConfig, guard_margin: float = 0.5) -> StreamLimits:
     """The guard's bounds: URDF position limits minus ``guard_margin`` x the configured margin
-    (the layer keeps its own joint targets a full margin inside), and the configured rates."""
+    (the layer keeps its own joint targets a full margin inside), and the configured rates
+    (``[limits]``: the URDF's velocity limits times ``velocity_factor``, the acceleration
+    limits ``acceleration_rate`` times those, the jerk limits ``jerk_rate`` times those)."""
     model = load_arm_model()
     m = guard_margin * _margins(config)
     return StreamLimits(
@@ -111,8 +119,8 @@ class CommandLayer:
         target: where commands go. config: controller configuration.
         kin: kinematic model (shared, read-only use). clip_limit: initial clip [m per step].
         raw: the paper's path (comparison only).
-        action_mode: ``"clip"`` (the action is metres; the default, for callers that command
-            the hand directly) or ``"scale"`` (module docstring, step 1).
+        action_mode: ``"clip"`` (the action is metres) or ``"scale"`` (in [-1, 1], times the
+            clip limit; module docstring, step 1): what the caller's actions mean, always said.
         gripper_blocked: the hand stays closed whatever the action's ``dgrip`` (Push).
     """
 
@@ -123,7 +131,8 @@ class CommandLayer:
         kin: ArmKinematics | None = None,
         clip_limit: float = DEFAULT_CLIP_LIMIT,
         raw: bool = False,
-        action_mode: str = "clip",
+        *,
+        action_mode: str,
         gripper_blocked: bool = False,
     ) -> None:
         if action_mode not in ACTION_MODES:
@@ -198,7 +207,7 @@ class CommandLayer:
         """Take one policy action ``[dx, dy, dz, dgrip]`` (see module docstring, step 1);
         ``obj``: the task's object where the robot perceives it, which the hand keeps off from
         above (``[clearance] object_links``)."""
-        a = np.array(action, dtype=np.float64)  # (a writable copy: see measured below)
+        a = np.array(action, dtype=np.float64)
         if a.shape != (4,) or not all(map(math.isfinite, a.tolist())):
             # Refused: no feed for the watchdog, the arm stops and holds.
             self.refused_actions += 1
@@ -276,8 +285,9 @@ class CommandLayer:
     def _keep_clear(self, q_target: np.ndarray, obj: ObjectBox | None) -> bool:
         """The clearance step on ``q_target`` (8 joints, in place): the QP moves the arm joints
         clear of the table and of ``obj`` from above, then a target whose jerk-limited plan
-        from the current state would cross a floor is pulled back towards the previous target
-        (whose plan was checked to its end). Returns whether anything changed."""
+        from the current state (Ruckig's preview, the plan the online update then runs) would
+        cross a floor is pulled back by bisection towards the previous target (whose plan was
+        checked to its end). Returns whether anything changed."""
         clearance = self.clearance
         assert clearance is not None
         cfg = clearance.config
@@ -320,7 +330,8 @@ class CommandLayer:
         return changed
 
     def tick(self) -> Status:
-        """One control period: sample the trajectory and let the guard write it.
+        """One control period: advance the trajectory (Ruckig's online update) and let the
+        guard write it (:meth:`SafetyGuard.tick`, the only per-tick path to the target).
 
         Never raises on a planner failure: if Ruckig refuses its input (it can, for states
         inside every limit), the guard writes its own jerk-limited stop for this tick, the

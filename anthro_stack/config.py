@@ -24,6 +24,7 @@ else:  # pragma: no cover
     import tomli as tomllib
 
 from anthro_stack.paths import controller_config_path
+from anthro_stack.robot import JOINTS, load_arm_model
 
 T = TypeVar("T")
 
@@ -190,31 +191,42 @@ class IKConfig:
 
 @dataclass(frozen=True)
 class JointLimitsConfig:
-    """Motion limits of the 7 arm joints and the hand, in chain order.
-
-    Defaults: velocity = 0.8 x the URDF's velocity limit (headroom for tracking), acceleration
-    = 4 x velocity per second (full speed in 0.25 s), jerk = 10 x acceleration per second.
+    """Motion limits of the 7 arm joints and the hand, in chain order, derived from the URDF's
+    velocity limits ``v_urdf`` (``models/anthro_arm``): one factor per quantity.
 
     Attributes:
         position_margin: distance kept from each URDF position limit [rad or m], (arm, hand).
-        max_velocity: per joint [rad/s, hand m/s].
-        max_acceleration: per joint [rad/s^2, hand m/s^2].
-        max_jerk: per joint [rad/s^3, hand m/s^3].
+        velocity_factor: max velocity = this x ``v_urdf`` (headroom for tracking) [1].
+        acceleration_rate: max acceleration = this x max velocity [1/s] (4: full speed in
+            0.25 s).
+        jerk_rate: max jerk = this x max acceleration [1/s].
     """
 
     position_margin: tuple[float, float] = ranged((0.03, 0.005), 0.0, 0.2, n=2)
-    max_velocity: tuple[float, ...] = ranged(
-        (2.4, 2.4, 2.4, 2.8, 4.0, 4.0, 4.0, 0.12), 0.0, 50.0, lo_open=True, n=8
-    )
-    max_acceleration: tuple[float, ...] = ranged(
-        (9.6, 9.6, 9.6, 11.2, 16.0, 16.0, 16.0, 0.48), 0.0, 1e3, lo_open=True, n=8
-    )
-    max_jerk: tuple[float, ...] = ranged(
-        (96.0, 96.0, 96.0, 112.0, 160.0, 160.0, 160.0, 4.8), 0.0, 1e5, lo_open=True, n=8
-    )
+    velocity_factor: float = ranged(0.8, 0.0, 1.0, lo_open=True)
+    acceleration_rate: float = ranged(4.0, 0.0, 100.0, lo_open=True)
+    jerk_rate: float = ranged(10.0, 0.0, 1000.0, lo_open=True)
 
     def __post_init__(self) -> None:
         check_ranges(self, "limits")
+
+    # The limits are rounded to 12 decimals: a factor's binary rounding (0.8 x 3.0 is
+    # 2.4000000000000004) does not leak into the stream, whose limiter compares exactly.
+    @property
+    def max_velocity(self) -> tuple[float, ...]:
+        """Per joint [rad/s, hand m/s]."""
+        urdf = load_arm_model().max_velocity(JOINTS)
+        return tuple(round(float(self.velocity_factor * v), 12) for v in urdf)
+
+    @property
+    def max_acceleration(self) -> tuple[float, ...]:
+        """Per joint [rad/s^2, hand m/s^2]."""
+        return tuple(round(self.acceleration_rate * v, 12) for v in self.max_velocity)
+
+    @property
+    def max_jerk(self) -> tuple[float, ...]:
+        """Per joint [rad/s^3, hand m/s^3]."""
+        return tuple(round(self.jerk_rate * a, 12) for a in self.max_acceleration)
 
 
 @dataclass(frozen=True)
@@ -334,6 +346,8 @@ class GuardConfig:
 
 #: How a clip limit acts on a policy action (see :class:`ClipSchedule`).
 ACTION_MODES = ("scale", "clip")
+#: how a policy's action meets the clip limit unless a schedule or a policy says otherwise
+DEFAULT_ACTION_MODE = "scale"
 #: The clip limit an env, a command layer or the scripted expert starts with when none is given
 #: [m per policy step]: the paper's initial +-0.5 m. Schedules that narrow it live in the
 #: training presets (``[schedule]``), which travel in a policy's metadata.
@@ -367,7 +381,7 @@ class ClipSchedule:
 
     limits: tuple[float, ...] = (DEFAULT_CLIP_LIMIT,)
     starts: tuple[int, ...] = (0,)
-    mode: str = "scale"
+    mode: str = DEFAULT_ACTION_MODE
 
     def __post_init__(self) -> None:
         if self.mode not in ACTION_MODES:

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import gymnasium as gym
 import numpy as np
@@ -43,6 +43,19 @@ class EpisodeMetrics:
     rms_acceleration: float
     rms_jerk: float
     at_limit_fraction: float
+
+
+@dataclass(frozen=True)
+class Capture:
+    """What :func:`run` keeps of the first episode in its :class:`DeployResult`.
+
+    Attributes:
+        frames: its rendered frames, every second policy step (``DeployResult.frames``).
+        commands: the commands the safety guard wrote (``DeployResult.commands``).
+    """
+
+    frames: bool = False
+    commands: bool = False
 
 
 @dataclass
@@ -134,19 +147,19 @@ def run(
     policy: str | Path,
     episodes: int,
     seed: int,
-    record: bool = False,
-    log_commands: bool = False,
+    capture: Capture = Capture(),
     progress: bool = True,
     randomization: str | Path | Profile | None = None,
     agent: Policy | None = None,
 ) -> DeployResult:
     """``episodes`` episodes from reset seed ``seed`` on, under a perturbation profile if
-    given (:mod:`anthro_stack.randomization`); ``agent`` reuses a :func:`make_policy`."""
+    given (:mod:`anthro_stack.randomization`), keeping what ``capture`` asks of the first;
+    ``agent`` reuses a :func:`make_policy`."""
     agent_ = make_policy(task, policy) if agent is None else agent
     check_rates(agent_, load_controller_config().rates)
     env = gym.make(
         ENV_IDS[task],
-        render_mode="rgb_array" if record else None,
+        render_mode="rgb_array" if capture.frames else None,
         command_state=agent_.command_state,
         randomization=randomization,
     )
@@ -177,12 +190,12 @@ def run(
             episode_return += float(reward)
             if first_success is None and info["is_success"]:
                 first_success = t + 1
-            if record and i == 0 and t % 2 == 0:
+            if capture.frames and i == 0 and t % 2 == 0:
                 result.frames.append(env.render())  # type: ignore[arg-type]
             if term or trunc:
                 break
         target.log = None
-        if log_commands and i == 0:
+        if capture.commands and i == 0:
             result.commands.extend(episode_log)
         rms_a, rms_j, at_limit = stream_smoothness(episode_log, v_max, a_max, j_max, target.dt)
         result.metrics.append(EpisodeMetrics(episode_return, first_success, rms_a, rms_j, at_limit))
@@ -256,25 +269,36 @@ def plot_commands(
     plt.close(fig)
 
 
+class _Sensing(NamedTuple):
+    """Where a CAN episode's observation comes from: the CAN ``target``'s joint states, the
+    cube ``camera`` (:class:`~anthro_stack.envs.object_sensor.ObjectSensor`) and the
+    ``builder`` (:class:`~anthro_stack.envs.observation.ObservationBuilder`) that makes them
+    one observation."""
+
+    target: Any
+    camera: Any
+    builder: Any
+
+
 class _CanEpisode:
     """One CAN episode's policy step and tick bookkeeping (the hooks of
-    :class:`~anthro_stack.runtime.RealTimeLoop`): the observation from the CAN joint states and
-    the cube camera, the policy, the command layer; per tick the status count and the camera's
-    clock; the host loop's tick jitter (``jitter_std`` [s], drawn from ``rng``)."""
+    :class:`~anthro_stack.runtime.RealTimeLoop`): the observation from ``sensing`` (the CAN
+    joint states and the cube camera), the policy, the command layer; per tick the status count
+    and the camera's clock; the host loop's tick jitter (``jitter_std`` [s], drawn from
+    ``rng``)."""
 
     def __init__(
         self,
         layer: Any,
-        target: Any,
-        camera: Any,
-        builder: Any,
+        sensing: _Sensing,
         agent: Policy,
         goal: np.ndarray,
         cube_half: tuple[float, float, float],
         jitter_std: float,
         rng: np.random.Generator,
     ) -> None:
-        self.layer, self.target, self.camera, self.builder = layer, target, camera, builder
+        self.layer = layer
+        self.target, self.camera, self.builder = sensing
         self.agent, self.goal, self.cube_half = agent, goal, cube_half
         self.jitter_std, self.rng = jitter_std, rng
         self.t = 0.0  # [s] since the episode's start, the sum of the tick periods
@@ -401,7 +425,7 @@ def run_can(
                 gripper_blocked=task_obj.gripper_blocked,
             )
             episode = _CanEpisode(
-                layer, target, camera, builder, agent, goal, cube_half,
+                layer, _Sensing(target, camera, builder), agent, goal, cube_half,
                 actuation.tick_jitter_std, prng,
             )  # fmt: skip
             clock = RealTimeLoop(layer, dt, ctrl.rates.ticks_per_action).run(

@@ -42,7 +42,7 @@ from typing import Any
 import numpy as np
 
 from anthro_stack.config import ConfigError, load_toml
-from anthro_stack.sim.scene import SceneConfig
+from anthro_stack.sim.scene_config import SceneConfig
 
 #: the motor models a profile can choose (see :mod:`anthro_stack.targets.pybullet`)
 MOTOR_MODELS = ("position", "mit_pd")

@@ -4,20 +4,20 @@ on Ray (``anthro-stack sweep``).
 A sweep hands each (config, seed) trial to Ray as a task that needs one CPU. Each trial is an
 ordinary run folder ``<out>/<config stem>_s<seed>`` (the layout ``plot curves`` groups by), so
 a trial can be inspected, packaged or resumed like any run. Ray retries a task whose worker
-process dies (``max_retries``); the retried trial resumes from its last committed epoch (the
-trainer's epoch commit is atomic, so no epoch is lost or written twice). Every start of a trial
-is appended to ``<trial>/attempts.log``, with the process's niceness.
+process dies (:attr:`SweepCluster.max_retries`); the retried trial resumes from its last
+committed epoch (the trainer's epoch commit is atomic, so no epoch is lost or written twice).
+Every start of a trial is appended to ``<trial>/attempts.log``, with the process's niceness.
 
-A trial runs at the sweep's own scheduling priority plus ``niceness`` (default 0: like
-``anthro-stack train``). Ray would otherwise start its workers 15 nicer than the driver, so a
-trial yields its core to anything else on the machine. On this project's 2-core machine a
-``push_paper`` trial at Ray's default took ~80 s per epoch beside one other training run, and
-170-730 s while evaluations ran as well (``sweep_fig3`` at ``fb99fe6``).
+A trial runs at the sweep's own scheduling priority plus :attr:`SweepCluster.niceness`
+(default 0: like ``anthro-stack train``). Ray would otherwise start its workers 15 nicer than
+the driver, so a trial yields its core to anything else on the machine. On this project's
+2-core machine a ``push_paper`` trial at Ray's default took ~80 s per epoch beside one other
+training run, and 170-730 s while evaluations ran as well (``sweep_fig3`` at ``fb99fe6``).
 
 By default the sweep starts a private local Ray instance (``address="local"``) with one CPU
-per core of this machine and never contacts another address; ``address`` submits to an
-existing cluster, whose nodes must all see ``out`` and the datasets at the same paths (shared
-storage) and have this package installed.
+per core of this machine and never contacts another address; :attr:`SweepCluster.address`
+submits to an existing cluster, whose nodes must all see ``out`` and the datasets at the same
+paths (shared storage) and have this package installed.
 """
 
 from __future__ import annotations
@@ -96,6 +96,27 @@ class Trial:
         return self.folder.name
 
 
+@dataclass(frozen=True)
+class SweepCluster:
+    """Where and how a sweep's trials run on Ray (module docstring).
+
+    Attributes:
+        address: an existing Ray cluster to submit to; None starts a private local instance.
+        num_cpus: the local instance's CPUs (None: one per core of this machine).
+        max_concurrent: at most this many trials at once (None: all of them).
+        max_retries: Ray's retries of a trial whose worker process dies.
+        poll_s: the longest wait for a trial to finish between progress reports [s].
+        niceness: added to the sweep's own priority for every trial (0-19).
+    """
+
+    address: str | None = None
+    num_cpus: int | None = None
+    max_concurrent: int | None = None
+    max_retries: int = 3
+    poll_s: float = 5.0
+    niceness: int = 0
+
+
 def parse_seeds(text: str) -> list[int]:
     """``"0-2"`` -> [0, 1, 2]; ``"0,3,5"`` -> [0, 3, 5]; ``"0-1,4"`` -> [0, 1, 4]."""
     seeds: list[int] = []
@@ -154,17 +175,12 @@ def sweep(
     out: Path,
     epochs: int | None = None,
     datasets: Path = Path("datasets"),
-    max_concurrent: int | None = None,
-    address: str | None = None,
-    num_cpus: int | None = None,
-    max_retries: int = 3,
-    poll_s: float = 5.0,
+    cluster: SweepCluster = SweepCluster(),
     report: Callable[[str], None] = print,
-    niceness: int = 0,
 ) -> dict[str, dict[str, float]]:
-    """Run every (config, seed) as a Ray task of one CPU (module docstring); returns each
-    trial's last epoch count and success rate by trial name. ``niceness``: added to the
-    sweep's own priority for every trial (0-19; module docstring)."""
+    """Run every (config, seed) as a Ray task of one CPU on ``cluster`` (module docstring);
+    returns each trial's last epoch count and success rate by trial name."""
+    niceness = cluster.niceness
     if not 0 <= niceness <= 19:
         raise ValueError(f"niceness must be in [0, 19], got {niceness}")
     import ray
@@ -173,16 +189,16 @@ def sweep(
         load_train_config(Path(c))  # refuse a bad preset before anything starts
     trials = plan_trials(configs, seeds, out)
     Path(out).mkdir(parents=True, exist_ok=True)
-    if address is None:
-        ray.init(address="local", num_cpus=num_cpus or os.cpu_count() or 1,
+    if cluster.address is None:
+        ray.init(address="local", num_cpus=cluster.num_cpus or os.cpu_count() or 1,
                  include_dashboard=False, log_to_driver=False)  # fmt: skip
     else:
-        ray.init(address=address, log_to_driver=False)
+        ray.init(address=cluster.address, log_to_driver=False)
     try:
         # Ray's workers start RAY_worker_niceness (default 15) nicer than its raylet
         env = {"env_vars": {"RAY_worker_niceness": str(niceness)}}
-        task = ray.remote(num_cpus=1, max_retries=max_retries, runtime_env=env)(run_trial)
-        limit = max_concurrent or len(trials)
+        task = ray.remote(num_cpus=1, max_retries=cluster.max_retries, runtime_env=env)(run_trial)
+        limit = cluster.max_concurrent or len(trials)
         pending = list(trials)
         running: dict[ray.ObjectRef, Trial] = {}
         results: dict[str, dict[str, float]] = {}
@@ -194,7 +210,7 @@ def sweep(
                 t = pending.pop(0)
                 ref = task.remote(str(t.config), t.seed, str(t.folder), epochs, str(datasets))
                 running[ref] = t
-            done, _ = ray.wait(list(running), num_returns=1, timeout=poll_s)
+            done, _ = ray.wait(list(running), num_returns=1, timeout=cluster.poll_s)
             for t in running.values():  # progress per trial while it runs
                 rows = read_rows(t.folder)
                 if rows and len(rows) != seen.get(t.name):

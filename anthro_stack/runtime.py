@@ -21,7 +21,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from anthro_stack.config import ACTION_MODES
+from anthro_stack.config import ACTION_MODES, DEFAULT_ACTION_MODE
 from anthro_stack.envs.layout import LAYOUT_VERSION, observation_fields, slices
 from anthro_stack.envs.observation import ObservationBuilder
 
@@ -263,7 +263,7 @@ class OnnxPolicy:
         self.output_name = outputs[0].name
         self.clip_limit = float(meta["action"]["clip_limit"])
         #: how clip_limit acts on the action: "scale" (older policies) or "clip"
-        self.action_mode = str(meta["action"].get("mode", "scale"))
+        self.action_mode = str(meta["action"].get("mode", DEFAULT_ACTION_MODE))
         if self.action_mode not in ACTION_MODES:
             raise PolicyLoadError(
                 f"{path}: action.mode={self.action_mode!r}; valid: {', '.join(ACTION_MODES)}"

@@ -20,6 +20,19 @@ def imports_of(path: Path) -> set[str]:
     return out
 
 
+def imported_modules(path: Path) -> set[str]:
+    """The modules ``path`` imports, module-level or inside functions (``from pkg import mod``
+    counts as importing ``pkg.mod``)."""
+    edges: set[str] = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            edges |= {a.name for a in node.names}
+        elif isinstance(node, ast.ImportFrom) and node.module:
+            edges.add(node.module)
+            edges |= {f"{node.module}.{a.name}" for a in node.names}
+    return edges
+
+
 def modules(sub: str) -> list[Path]:
     return sorted((ROOT / sub).rglob("*.py")) if (ROOT / sub).is_dir() else [ROOT / f"{sub}.py"]
 
@@ -42,10 +55,16 @@ def test_rl_never_imports_envs_control_or_targets():
         assert not bad, (path, bad)
 
 
+#: the command-line interface's modules: nothing but one another imports them
+CLI_MODULES = ("anthro_stack.cli", "anthro_stack.cli_commands")
+
+
 def test_nothing_imports_the_cli():
+    cli_files = {ROOT.parent / (m.replace(".", "/") + ".py") for m in CLI_MODULES}
+    assert all(path.is_file() for path in cli_files), cli_files
     for path in ROOT.rglob("*.py"):
-        if path.name != "cli.py":
-            assert "anthro_stack.cli" not in imports_of(path), path
+        if path not in cli_files:
+            assert not set(CLI_MODULES) & imported_modules(path), path
 
 
 def test_pybullet_is_imported_only_in_sim():
@@ -123,17 +142,10 @@ def import_graph() -> dict[str, set[str]]:
     for path in ROOT.rglob("*.py"):
         parts = path.relative_to(ROOT.parent).with_suffix("").parts
         names[".".join(parts[:-1] if parts[-1] == "__init__" else parts)] = path
-    graph: dict[str, set[str]] = {}
-    for name, path in names.items():
-        edges: set[str] = set()
-        for node in ast.walk(ast.parse(path.read_text())):
-            if isinstance(node, ast.Import):
-                edges |= {a.name for a in node.names}
-            elif isinstance(node, ast.ImportFrom) and node.module:
-                edges.add(node.module)
-                edges |= {f"{node.module}.{a.name}" for a in node.names}
-        graph[name] = {e for e in edges if e in names and e != name}
-    return graph
+    return {
+        name: {e for e in imported_modules(path) if e in names and e != name}
+        for name, path in names.items()
+    }
 
 
 def test_no_import_cycles():

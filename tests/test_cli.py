@@ -82,7 +82,7 @@ def test_the_default_policy_of_each_task_is_shipped_and_trained_under_realistic(
     import json
     from pathlib import Path
 
-    from anthro_stack.cli import _default_policy
+    from anthro_stack.cli_commands import _default_policy
 
     for task in ("push", "pick_and_place"):
         folder = Path(_default_policy(task))
@@ -95,7 +95,7 @@ def test_the_default_policy_of_each_task_is_shipped_and_trained_under_realistic(
 def test_git_commit_is_a_short_hash_or_none():
     import re
 
-    from anthro_stack.cli import _git_commit
+    from anthro_stack.cli_commands import _git_commit
 
     commit = _git_commit()
     assert commit is None or re.fullmatch(r"[0-9a-f]{7,40}(\+changes|\+unknown)?", commit)

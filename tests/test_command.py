@@ -36,11 +36,11 @@ def shared_kin():
 )
 @given(seq=actions, start=st.lists(st.floats(-0.3, 0.3), min_size=8, max_size=8))
 def test_any_action_sequence_stays_within_limits_and_workspace(shared_kin, seq, start):
-    layer_probe = CommandLayer(KinematicTarget(Q0, DT), CFG, kin=shared_kin)
+    layer_probe = CommandLayer(KinematicTarget(Q0, DT), CFG, kin=shared_kin, action_mode="clip")
     lo, hi = layer_probe.joint_lower, layer_probe.joint_upper
     q0 = np.clip(Q0 + np.array(start) * np.r_[np.ones(7), 0.1], lo, hi)
     target = KinematicTarget(q0, DT)
-    layer = CommandLayer(target, CFG, kin=shared_kin)
+    layer = CommandLayer(target, CFG, kin=shared_kin, action_mode="clip")
     layer.start()
     for a in seq:
         report = layer.step(np.array(a))
@@ -63,7 +63,7 @@ def test_any_action_sequence_stays_within_limits_and_workspace(shared_kin, seq, 
 
 def test_refused_action_is_counted_and_holds(shared_kin):
     target = KinematicTarget(Q0, DT)
-    layer = CommandLayer(target, CFG, kin=shared_kin)
+    layer = CommandLayer(target, CFG, kin=shared_kin, action_mode="clip")
     layer.start()
     layer.step(np.array([0.05, 0.0, 0.0, 0.0]))
     report = layer.step(np.array([np.nan, 0.0, 0.0, 0.0]))
@@ -77,7 +77,7 @@ def test_a_non_finite_measured_state_raises_the_iks_error(shared_kin):
     """Joint feedback that is not finite makes a hand target that is not: the layer raises
     what the IK raises, before anything reaches the trajectory."""
     target = KinematicTarget(Q0, DT)
-    layer = CommandLayer(target, CFG, kin=shared_kin)
+    layer = CommandLayer(target, CFG, kin=shared_kin, action_mode="clip")
     layer.start()
     before = layer.joint_target.copy()
     target.q[2] = np.nan
@@ -88,7 +88,7 @@ def test_a_non_finite_measured_state_raises_the_iks_error(shared_kin):
 
 def test_actions_move_the_hand_by_the_clipped_delta(shared_kin):
     target = KinematicTarget(Q0, DT)
-    layer = CommandLayer(target, CFG, kin=shared_kin, clip_limit=0.02)
+    layer = CommandLayer(target, CFG, kin=shared_kin, clip_limit=0.02, action_mode="clip")
     layer.start()
     p0 = layer.hand_position(target.read_state().position)
     for _ in range(8):
@@ -103,7 +103,7 @@ def test_actions_move_the_hand_by_the_clipped_delta(shared_kin):
 
 
 def test_clip_limit_is_validated(shared_kin):
-    layer = CommandLayer(KinematicTarget(Q0, DT), CFG, kin=shared_kin)
+    layer = CommandLayer(KinematicTarget(Q0, DT), CFG, kin=shared_kin, action_mode="clip")
     for bad in (0.0, -0.1, 2.0, np.nan):
         with pytest.raises(ValueError, match="clip limit"):
             layer.set_clip_limit(bad)
@@ -188,14 +188,14 @@ def test_planner_failure_becomes_a_guard_stop_not_an_exception(shared_kin, case)
     # below is no longer exercised by this case and the regression needs a new state).
     from anthro_stack.control.trajectory import TrajectoryError
 
-    probe = CommandLayer(KinematicTarget(q, DT), CFG, kin=shared_kin).trajectory
+    probe = CommandLayer(KinematicTarget(q, DT), CFG, kin=shared_kin, action_mode="clip").trajectory
     probe.reset(q, v, a)
     probe.set_target(goal)
     with pytest.raises(TrajectoryError):
         probe.step_position()
 
     target = KinematicTarget(q, DT)
-    layer = CommandLayer(target, CFG, kin=shared_kin)
+    layer = CommandLayer(target, CFG, kin=shared_kin, action_mode="clip")
     layer.start()
     # Put the layer in the failing state: the guard's stream and the planner at (q, v, a).
     layer.guard.q, layer.guard.v, layer.guard.a = q.copy(), v.copy(), a.copy()

@@ -15,7 +15,7 @@ from anthro_stack.config import (
 )
 from anthro_stack.envs.tasks.base import TaskConfig
 from anthro_stack.paths import controller_config_path
-from anthro_stack.sim.scene import SceneConfig
+from anthro_stack.sim.scene_config import SceneConfig
 from anthro_stack.targets.can.protocol import MotorRanges
 
 

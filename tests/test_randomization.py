@@ -267,7 +267,13 @@ def test_torque_speed_envelope():
 
 
 def test_compiled_mit_torque_matches_the_numpy_reference():
-    from anthro_stack.sim.motors import envelope, friction_torque, mit_torque
+    from anthro_stack.sim.motors import (
+        MitCommand,
+        MitModel,
+        envelope,
+        friction_torque,
+        mit_torque,
+    )
 
     rng = np.random.default_rng(0)
     for _ in range(50):
@@ -277,7 +283,9 @@ def test_compiled_mit_torque_matches_the_numpy_reference():
         friction, h = float(rng.uniform(0, 0.5)), 1 / 960
         ref = np.clip(kp * (q - qm) + kd * (v - vm) + ff, -tmax, tmax)
         ref = envelope(ref, vm, tmax, w0) + friction_torque(vm, friction, inertia, h)
-        got = mit_torque(q, v, qm, vm, kp, kd, ff, tmax, w0, friction, inertia, h)
+        got = mit_torque(
+            MitCommand(q, v, ff), qm, vm, MitModel(kp, kd, tmax, w0, friction, inertia), h
+        )
         np.testing.assert_allclose(got, ref, atol=1e-12)
 
 

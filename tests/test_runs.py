@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from anthro_stack.runs import parse_seeds, plan_trials, read_rows, sweep
+from anthro_stack.runs import SweepCluster, parse_seeds, plan_trials, read_rows, sweep
 
 SHRUNK = """
 task = "push"
@@ -73,7 +73,8 @@ def test_sweep_completes_with_a_killed_trial_and_no_duplicate_epochs(tmp_path: P
     watcher = threading.Thread(target=kill_mid_run, daemon=True)
     watcher.start()
     lines: list[str] = []
-    results = sweep(configs, [0, 1], out, num_cpus=2, poll_s=0.5, report=lines.append)
+    cluster = SweepCluster(num_cpus=2, poll_s=0.5)
+    results = sweep(configs, [0, 1], out, cluster=cluster, report=lines.append)
     watcher.join(timeout=1)
     assert killed, "the trial finished before it could be killed"
     assert sorted(results) == ["push_shrunk_a_s0", "push_shrunk_a_s1", "push_shrunk_b_s0",

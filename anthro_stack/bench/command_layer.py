@@ -39,7 +39,7 @@ def run_episode(raw: bool, kin: ArmKinematics, clip: float = 0.5) -> dict[str, n
     with Scene() as scene:
         scene.reset_joints(np.array([*HOME_ARM, 0.04]))
         target = PyBulletTarget(scene)
-        layer = CommandLayer(target, cfg, kin=kin, clip_limit=clip, raw=raw)
+        layer = CommandLayer(target, cfg, kin=kin, clip_limit=clip, raw=raw, action_mode="clip")
         layer.start()
         t, hand, q, v, goal_of_tick = [], [], [], [], []
         for gi, goal in enumerate(GOALS):
@@ -84,7 +84,7 @@ def time_layer(kin: ArmKinematics, n_actions: int = 200) -> tuple[np.ndarray, np
     cfg = load_controller_config()
     dt = 1.0 / cfg.rates.control
     target = KinematicTarget(np.array([*HOME_ARM, 0.04]), dt)
-    layer = CommandLayer(target, cfg, kin=kin, clip_limit=0.5)
+    layer = CommandLayer(target, cfg, kin=kin, clip_limit=0.5, action_mode="clip")
     layer.start()
     rng = np.random.default_rng(0)
     ticks, acts = [], []

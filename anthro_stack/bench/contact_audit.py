@@ -2,9 +2,10 @@
 
 The command layer keeps every commanded stream inside the limits; this audit checks what
 PyBullet's arm really does when the hand meets the table or the cube. For each env and each of
-20 action streams (alternating +-1, uniform random, constant, sudden reversals) it runs one
-150-step episode and reads the joint states after every physics sub-step (the target writes
-once per sub-step when the control rate equals the physics rate). Reported per stream: the worst
+20 action streams (alternating +-1, uniform random, constant, sudden reversals, random salted
+with NaN and +-inf, random with a block of 30 all-NaN steps) it runs one episode and reads the
+joint states after every command the guard writes (one per physics sub-step when the control
+rate equals the physics rate: every tick the motors get). Reported per stream: the worst
 measured joint speed as a multiple of the configured velocity limit (``controllers/
 anthro_arm.toml``) and of the URDF limit, for all joints and for the arm joints alone, the
 worst position beyond the URDF limits [rad, m], the lowest point of the arm's clearance model
@@ -23,14 +24,18 @@ from dataclasses import dataclass
 import numpy as np
 from tqdm import tqdm
 
+from anthro_stack.config import MAX_EPISODE_STEPS
 from anthro_stack.control.clearance import Clearance
 
-STEPS = 150
+STEPS = MAX_EPISODE_STEPS
+#: the all-NaN block of the "nan-block" streams [steps]
+NAN_BLOCK = 30
 
 
 def action_streams(n: int, steps: int = STEPS) -> Iterator[tuple[str, np.ndarray]]:
-    """``n`` named adversarial streams of ``steps`` actions in [-1, 1]^4 (deterministic)."""
-    kinds = ("alternating", "random", "constant", "reversal")
+    """``n`` named adversarial streams of ``steps`` actions in [-1, 1]^4, some salted with
+    non-finite values (deterministic)."""
+    kinds = ("alternating", "random", "constant", "reversal", "salted", "nan-block")
     for i in range(n):
         kind = kinds[i % len(kinds)]
         rng = np.random.default_rng(1000 + i)
@@ -42,6 +47,13 @@ def action_streams(n: int, steps: int = STEPS) -> Iterator[tuple[str, np.ndarray
             a = rng.uniform(-1.0, 1.0, size=(steps, 4))
         elif kind == "constant":
             a = np.tile(sign, (steps, 1))
+        elif kind == "salted":  # a tenth of the entries NaN, +inf or -inf
+            a = rng.uniform(-1.0, 1.0, size=(steps, 4))
+            bad = rng.random((steps, 4)) < 0.1
+            a[bad] = rng.choice([np.nan, np.inf, -np.inf], size=int(bad.sum()))
+        elif kind == "nan-block":
+            a = rng.uniform(-1.0, 1.0, size=(steps, 4))
+            a[steps // 5 : steps // 5 + NAN_BLOCK] = np.nan  # from a fifth of the episode
         else:  # full speed one way, then the other, every 5-15 steps
             a = np.empty((steps, 4))
             t = 0

@@ -26,7 +26,8 @@ import numpy as np
 from tqdm import tqdm
 
 from anthro_stack.config import IKConfig, load_controller_config
-from anthro_stack.control.clearance import Clearance, solve_qp
+from anthro_stack.control.clearance import Clearance
+from anthro_stack.control.clearance_qp import solve_qp
 from anthro_stack.control.ik import ArmKinematics, quaternion_xyzw, solve_ik
 from anthro_stack.robot import HOME_ARM
 from anthro_stack.sim import Scene, SceneConfig

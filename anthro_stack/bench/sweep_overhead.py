@@ -44,7 +44,7 @@ def measure(
     """Seconds per epoch alone (``"alone"``) and per swept trial (``"swept"``: by trial name),
     as the module docstring describes."""
     from anthro_stack.rl.config import load_train_config
-    from anthro_stack.runs import read_rows, sweep, train_run, with_overrides
+    from anthro_stack.runs import SweepCluster, read_rows, sweep, train_run, with_overrides
 
     cfg = with_overrides(load_train_config(config), epochs=epochs)
     with tempfile.TemporaryDirectory(prefix="bench-sweep-") as tmp:
@@ -54,7 +54,7 @@ def measure(
         report(f"swept: {trials} trials of {config.stem} at once")
         swept = Path(tmp) / "sweep"
         done = sweep([config], list(range(trials)), swept, epochs=epochs, datasets=datasets,
-                     num_cpus=trials, report=report)  # fmt: skip
+                     cluster=SweepCluster(num_cpus=trials), report=report)  # fmt: skip
         return {
             "alone": epoch_seconds(read_rows(alone)),
             "swept": {n: epoch_seconds(read_rows(swept / n)) for n in sorted(done)},

@@ -34,6 +34,7 @@ import numpy as np
 from anthro_stack.command import CommandLayer, start_pose
 from anthro_stack.config import (
     ACTION_MODES,
+    DEFAULT_ACTION_MODE,
     DEFAULT_CLIP_LIMIT,
     check_clip_limit,
     load_controller_config,
@@ -118,7 +119,7 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         self.clip_limit = DEFAULT_CLIP_LIMIT if clip_limit is None else clip_limit
         #: how the clip limit acts on actions (reset option ``action_mode``): "scale" - the
         #: action in [-1, 1] times the limit; "clip" - the action in metres, clipped to it
-        self.action_mode = "scale"
+        self.action_mode = DEFAULT_ACTION_MODE
         self.layer: CommandLayer | None = None
         n = observation_size(task, command_state)
         box = gym.spaces.Box

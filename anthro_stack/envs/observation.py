@@ -9,6 +9,8 @@ follow PyBullet's roll-pitch-yaw convention (R = Rz(yaw) Ry(pitch) Rx(roll)).
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
@@ -18,15 +20,29 @@ from anthro_stack.envs.layout import observation_size
 from anthro_stack.types import JointCommand
 
 
+class ObjectState(NamedTuple):
+    """The object's state in the world frame, each a C-contiguous float64 array of 3 (a named
+    tuple: :func:`observation_into` takes it whole and reads its fields by name).
+
+    Attributes:
+        position: [m].
+        rpy: roll, pitch, yaw [rad].
+        linear: linear velocity [m/s].
+        angular: angular velocity [rad/s].
+    """
+
+    position: np.ndarray
+    rpy: np.ndarray
+    linear: np.ndarray
+    angular: np.ndarray
+
+
 @njit(cache=True)
 def observation_into(  # pragma: no cover - compiled
     chain: Chain,
     q: np.ndarray,
     qd: np.ndarray,
-    obj_pos: np.ndarray,
-    obj_rpy: np.ndarray,
-    obj_lin: np.ndarray,
-    obj_ang: np.ndarray,
+    obj: ObjectState,
     with_hand: bool,
     out: np.ndarray,
 ) -> None:
@@ -34,7 +50,7 @@ def observation_into(  # pragma: no cover - compiled
     into ``out``: the hand's pose by forward kinematics of the arm joints of ``q`` on
     ``chain``, its twist
     ``J(q) qd`` (``numpy.dot``: numpy's ``J @ qd``, the same BLAS call), the object's state
-    and, ``with_hand``, the hand opening ``q[-1]``, in the order of the layout's fields
+    ``obj`` and, ``with_hand``, the hand opening ``q[-1]``, in the order of the layout's fields
     (``tests/envs/test_observation.py`` checks them by its slices). Units as
     :meth:`ObservationBuilder.build`'s."""
     n = chain.axis.shape[0]
@@ -50,11 +66,11 @@ def observation_into(  # pragma: no cover - compiled
         out[3 + k] = rpy[k]
         out[6 + k] = twist[k]
         out[9 + k] = twist[3 + k]
-        out[12 + k] = obj_pos[k]
-        out[15 + k] = obj_rpy[k]
-        out[18 + k] = obj_pos[k] - p[k]
-        out[21 + k] = obj_lin[k]
-        out[24 + k] = obj_ang[k]
+        out[12 + k] = obj.position[k]
+        out[15 + k] = obj.rpy[k]
+        out[18 + k] = obj.position[k] - p[k]
+        out[21 + k] = obj.linear[k]
+        out[24 + k] = obj.angular[k]
     if with_hand:
         out[27] = q[n]
 
@@ -87,7 +103,7 @@ class ObservationBuilder:
         # build passes the same types
         z = np.zeros
         observation_into(
-            self.kin.chain, z(8), z(8), z(3), z(3), z(3), z(3), self.with_hand,
+            self.kin.chain, z(8), z(8), ObjectState(z(3), z(3), z(3), z(3)), self.with_hand,
             np.empty(self.size),
         )  # fmt: skip
 
@@ -110,10 +126,8 @@ class ObservationBuilder:
         """
         out = np.empty(self.size)
         w = _writable  # (the call's one compiled type; a copy only where an array is not it)
-        observation_into(
-            self.kin.chain, w(q), w(qd), w(obj_pos), w(obj_rpy), w(obj_lin), w(obj_ang),
-            self.with_hand, out,
-        )  # fmt: skip
+        obj = ObjectState(w(obj_pos), w(obj_rpy), w(obj_lin), w(obj_ang))
+        observation_into(self.kin.chain, w(q), w(qd), obj, self.with_hand, out)
         if self.command_state:
             if command is None:
                 raise ValueError("command_state observations need the last written command")

@@ -64,7 +64,7 @@ def run_scenario(
         )
         target = CanTarget(can_cfg, bus=host_bus, owns_bus=True)
         with target:
-            layer = CommandLayer(target, ctrl, kin=kin, clip_limit=0.05)
+            layer = CommandLayer(target, ctrl, kin=kin, clip_limit=0.05, action_mode="clip")
             loop = RealTimeLoop(layer, log.dt, ctrl.rates.ticks_per_action)
             last = [0.0, 0.0]  # the last tick's time [s] and its start [s, perf_counter]
 

@@ -24,6 +24,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 
+from anthro_stack.config import DEFAULT_ACTION_MODE
 from anthro_stack.rl.config import TrainConfig
 from anthro_stack.rl.policy import GoalPolicy
 
@@ -39,7 +40,7 @@ class EpisodeJob:
     seed: int
     clip_limit: float
     explore: bool
-    action_mode: str = "scale"
+    action_mode: str = DEFAULT_ACTION_MODE
 
 
 def exploration_rng(run_seed: int, episode_seed: int) -> np.random.Generator:

@@ -19,6 +19,8 @@ Units: rad, rad/s, N m (the hand: m, m/s, N), s.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
@@ -52,24 +54,46 @@ def envelope(
     return np.where(tau * v > 0.0, np.clip(tau, -available, available), tau)
 
 
+class MitCommand(NamedTuple):
+    """One MIT command per joint (C-contiguous float64 arrays): the target ``position``
+    q* [rad; m for the hand], ``velocity`` v* [rad/s; m/s] and feed-forward ``torque`` tau_ff
+    [N m; N]."""
+
+    position: np.ndarray
+    velocity: np.ndarray
+    torque: np.ndarray
+
+
+class MitModel(NamedTuple):
+    """The per-joint motor constants of :func:`mit_torque` (C-contiguous float64 arrays but
+    ``friction``): the gains ``kp`` [N m/rad], ``kd`` [N m s/rad], the torque limit
+    ``max_torque`` [N m], the ``no_load_speed`` [rad/s], the Coulomb ``friction`` [N m] (one for
+    all joints) and the ``inertia`` each joint drives [kg m^2] (the hand: N/m, N s/m, N, m/s, N,
+    kg)."""
+
+    kp: np.ndarray
+    kd: np.ndarray
+    max_torque: np.ndarray
+    no_load_speed: np.ndarray
+    friction: float
+    inertia: np.ndarray
+
+
 @njit(cache=True)
 def mit_torque(  # pragma: no cover - compiled
-    q: np.ndarray,
-    v: np.ndarray,
+    command: MitCommand,
     qm: np.ndarray,
     vm: np.ndarray,
-    kp: np.ndarray,
-    kd: np.ndarray,
-    tau_ff: np.ndarray,
-    max_torque: np.ndarray,
-    no_load_speed: np.ndarray,
-    friction: float,
-    inertia: np.ndarray,
+    model: MitModel,
     h: float,
 ) -> np.ndarray:
-    """One substep's joint torques in one compiled pass: the MIT law clipped to ``max_torque``,
-    then :func:`envelope`, then :func:`friction_torque` (the numpy functions are the reference;
-    a test checks they agree)."""
+    """One substep's joint torques at the measured joint positions ``qm`` and velocities
+    ``vm`` in one compiled pass: the MIT law of ``command`` under ``model``'s gains, clipped to
+    its ``max_torque``, then :func:`envelope`, then :func:`friction_torque` over a substep of
+    ``h`` seconds (the numpy functions are the reference; a test checks they agree)."""
+    q, v, tau_ff = command.position, command.velocity, command.torque
+    kp, kd, max_torque = model.kp, model.kd, model.max_torque
+    no_load_speed, friction, inertia = model.no_load_speed, model.friction, model.inertia
     n = q.size
     tau = np.empty(n)
     for i in range(n):
@@ -123,8 +147,10 @@ class MitMotors:
         self.inertia = np.ascontiguousarray(self.inertia, dtype=np.float64)
         # compile (or load) the torque kernel now: a first call inside a real-time loop stalls it
         zero = np.zeros(len(self.inertia))
-        mit_torque(zero, zero, zero, zero, zero, zero, zero, self.max_torque,
-                   self.no_load_speed, 0.0, self.inertia, 1.0)  # fmt: skip
+        mit_torque(
+            MitCommand(zero, zero, zero), zero, zero,
+            MitModel(zero, zero, self.max_torque, self.no_load_speed, 0.0, self.inertia), 1.0,
+        )  # fmt: skip
 
     def caps(self, kp: np.ndarray, kd: np.ndarray) -> np.ndarray:
         """Per joint: whether gains ``kp``, ``kd`` are capped for stability (never the hand,
@@ -156,12 +182,13 @@ class MitMotors:
         s.drive_hand(float(q[hand]) if hand_on else None, float(v[hand]), duration)
         n, h = substep_count(self.substeps, nominal, duration)
         s.set_time_step(h)
+        command = MitCommand(q, v, tau_ff)
+        model = MitModel(
+            kp_, kd_, self.max_torque, self.no_load_speed, float(self.friction), self.inertia
+        )
         for _ in range(n):
             qm, vm = s.joint_states()
-            tau = mit_torque(
-                q, v, qm, vm, kp_, kd_, tau_ff, self.max_torque, self.no_load_speed,
-                float(self.friction), self.inertia, h,
-            )  # fmt: skip
+            tau = mit_torque(command, qm, vm, model, h)
             s.apply_torques(tau[:hand])
             s.step()
         s.set_time_step(nominal)

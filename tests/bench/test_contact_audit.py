@@ -14,9 +14,13 @@ MAX_POSITION_EXCESS = 0.005
 MIN_COMMANDED_CLEARANCE = -0.002
 
 
-def test_one_adversarial_stream_keeps_the_arm_clear_and_inside_its_limits():
-    name, actions = next(s for s in action_streams(20) if s[0] == "alternating-16")
-    r = audit_stream("push", name, actions[:60], seed=7_000_016)
+@pytest.mark.parametrize("stream", ["alternating-12", "salted-4", "nan-block-5"])
+def test_an_adversarial_stream_keeps_the_arm_clear_and_inside_its_limits(stream):
+    """Every command the motors get is watched (the target's write): under full-speed
+    reversals, actions salted with NaN and +-inf, and a block of all-NaN actions."""
+    i = int(stream.rsplit("-", 1)[1])
+    name, actions = next(s for s in action_streams(20) if s[0] == stream)
+    r = audit_stream("push", name, actions[:60], seed=7_000_000 + i)
     assert r.exceptions == 0
     assert r.clearance_commanded >= MIN_COMMANDED_CLEARANCE
     assert r.position_excess <= MAX_POSITION_EXCESS

@@ -14,13 +14,10 @@ from hypothesis import strategies as st
 
 from anthro_stack.command import CommandLayer
 from anthro_stack.config import ClearanceConfig, ConfigError, load_controller_config
-from anthro_stack.control.clearance import (
-    Clearance,
-    ClearancePoints,
-    ObjectBox,
-    box_overlaps_prism,
-    solve_qp,
-)
+from anthro_stack.control.clearance import Clearance, ObjectBox
+from anthro_stack.control.clearance_path import box_overlaps_prism
+from anthro_stack.control.clearance_points import ClearancePoints
+from anthro_stack.control.clearance_qp import solve_qp
 from anthro_stack.paths import urdf_path
 from anthro_stack.robot import HOME_ARM
 from anthro_stack.targets.kinematic import KinematicTarget
@@ -345,8 +342,6 @@ def test_a_lifted_cube_is_in_the_hand_not_kept_off(kin):
 def test_a_link_margin_grows_that_links_points_on_every_side():
     """``link_margins`` moves each corner of the thumb's box 2 mm out along each of the box's
     axes (its points keep 2 mm more off the table); the other links' points stay."""
-    from anthro_stack.control.clearance import ClearancePoints
-
     plain = ClearancePoints.from_urdf(("palm", "thumb"))
     grown = ClearancePoints.from_urdf(("palm", "thumb"), (), {"thumb": 0.002})
     palm = np.array(plain.links) == "palm"
@@ -370,7 +365,8 @@ def test_free_hand_margins_grow_the_thumb_only_where_the_hand_may_open(kin):
     assert extra > 0.0  # shipped on
     layers = {
         blocked: CommandLayer(
-            KinematicTarget(np.r_[HOME_ARM, 0.04], 1 / 240), cfg, kin=kin, gripper_blocked=blocked
+            KinematicTarget(np.r_[HOME_ARM, 0.04], 1 / 240), cfg, kin=kin, gripper_blocked=blocked,
+            action_mode="clip",
         )
         for blocked in (True, False)
     }
@@ -440,7 +436,8 @@ def test_the_start_state_is_min_height_and_keepout_in_one(
     lowest point's height, and the floors of ``keepout``'s rule (above the object's top by
     ``object_min_height`` less the tolerance, or above it before and still over its
     footprint), previous floors included."""
-    from anthro_stack.control.clearance import box_state, over_footprint
+    from anthro_stack.control.clearance import over_footprint
+    from anthro_stack.control.clearance_path import box_state
 
     clearance, cfg = keepout_clearance, keepout_clearance.config
     q = np.array(HOME_ARM) + np.array(dq)
@@ -486,13 +483,8 @@ def test_the_bounded_configuration_test_decides_as_every_point_and_box_would(
     object, also with the floor at the lowest corner itself or one rounding step off it, and
     the object's top at the lowest flagged box's."""
     from anthro_stack.control.chain import joint_frames
-    from anthro_stack.control.clearance import (
-        _box_world,
-        configuration_clear,
-        path_buffers,
-        point_buffers,
-        point_heights,
-    )
+    from anthro_stack.control.clearance_path import configuration_clear, path_buffers
+    from anthro_stack.control.clearance_points import box_world, point_buffers, point_heights
 
     clearance, cfg = keepout_clearance, keepout_clearance.config
     c, pts, b = clearance.chain, clearance.corners.model, clearance.object_boxes
@@ -507,7 +499,7 @@ def test_the_bounded_configuration_test_decides_as_every_point_and_box_would(
     frames = joint_frames(c, q)
     Ra, ca, lowest, worlds = np.empty((3, 3)), np.empty(3), [], []
     for k in range(b.joint.size):
-        _box_world(frames, b, k, hand, Ra, ca)
+        box_world(frames, b, k, hand, Ra, ca)
         worlds.append((Ra.copy(), ca.copy()))
         lowest.append(ca[2] - np.abs(Ra[2]) @ b.half[k])
     x, y, _ = kin.frame_position(q)

@@ -117,7 +117,7 @@ def planner_failures() -> Trace:
     commands = []
     for q, v, a, goal in (tuple(np.array(x, dtype=float) for x in f) for f in RUCKIG_FAILURES):
         target = KinematicTarget(q, 1.0 / cfg.rates.control)
-        layer = CommandLayer(target, cfg)
+        layer = CommandLayer(target, cfg, action_mode="clip")
         layer.start()
         layer.guard.q, layer.guard.v, layer.guard.a = q.copy(), v.copy(), a.copy()
         target.v = v.copy()

@@ -26,7 +26,7 @@ def test_tracking_error_is_bounded(kin):
         q0 = np.array([*HOME_ARM, 0.04])
         scene.reset_joints(q0)
         target = PyBulletTarget(scene)
-        layer = CommandLayer(target, CFG, kin=kin, clip_limit=0.1)
+        layer = CommandLayer(target, CFG, kin=kin, clip_limit=0.1, action_mode="clip")
         layer.start()
         rng = np.random.default_rng(3)
         errors = []

@@ -10,7 +10,7 @@ import pybullet as p
 from anthro_stack.paths import urdf_path
 from anthro_stack.robot import HOME_ARM
 from anthro_stack.sim import Scene
-from anthro_stack.sim.scene import _c_stdout_silenced
+from anthro_stack.sim.pybullet_hooks import c_stdout_silenced
 
 home = np.array([*HOME_ARM, 0.005])
 
@@ -49,7 +49,7 @@ with Scene(with_cube=True) as s:
     print(f"read + write + step {tick:.1f} us: {tick - physics:.1f} us beside the physics")
     rebuild = best_us(s.rebuild, 30) / 1e3
     flags = p.URDF_USE_INERTIA_FROM_FILE | p.URDF_MERGE_FIXED_LINKS
-    with _c_stdout_silenced():
+    with c_stdout_silenced():
         load = best_us(lambda: s.client.loadURDF(str(urdf_path()), useFixedBase=True,
                                                  flags=flags), 30) / 1e3  # fmt: skip
     print(f"scene rebuild {rebuild:.1f} ms, of which loadURDF {load:.1f} ms")

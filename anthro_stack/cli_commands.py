@@ -1,0 +1,396 @@
+"""The ``anthro-stack`` subcommands (:mod:`anthro_stack.cli` parses the arguments): one
+function per subcommand, ``cmd_<name>(args) -> exit status``, and the helpers they share.
+
+Imports of heavy modules (pybullet, torch, can) happen inside the subcommand that needs them, so
+``anthro-stack --help`` is instant. Nothing but :mod:`anthro_stack.cli` imports this module.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+
+def cmd_model(args: argparse.Namespace) -> int:
+    from anthro_stack.robot import format_joint_table, load_arm_model
+
+    print(format_joint_table(load_arm_model()))
+    return 0
+
+
+def cmd_compile(args: argparse.Namespace) -> int:
+    """Compile (or load from numba's cache) every kernel the envs and the command layer run:
+    one short episode per task, nominal and under the ``realistic`` profile."""
+    import time
+
+    import gymnasium as gym
+    import numpy as np
+
+    from anthro_stack.envs import ENV_IDS
+
+    t0 = time.perf_counter()
+    print("compiling the control kernels with numba (cached in the checkout's __pycache__)")
+    for env_id in ENV_IDS.values():
+        for profile in (None, "realistic"):
+            env = gym.make(env_id, randomization=profile)
+            env.reset(seed=0)
+            for _ in range(3):
+                env.step(np.zeros(4, dtype=np.float32))
+            env.close()
+    print(f"kernels ready in {time.perf_counter() - t0:.0f} s")
+    return 0
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    import importlib
+
+    module = importlib.import_module(f"anthro_stack.bench.{BENCHES[args.name]}")
+    return int(module.main(args.rest))
+
+
+def _default_policy(task: str) -> str:
+    """The policy `deploy`, `eval` and `robustness` use without --policy: the task's policy
+    trained under the `realistic` profile, which matches the nominally trained one on the
+    nominal scene and beats it under every profile and over the CAN mock rig
+    (docs/results/robustness.md)."""
+    from anthro_stack.paths import data_dir
+
+    return str(data_dir("policies") / f"{task}_realistic")
+
+
+def cmd_deploy(args: argparse.Namespace) -> int:
+    from anthro_stack import deploy
+
+    if args.episodes < 1:
+        raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
+    policy = args.policy or _default_policy(args.task)
+    if args.target == "can-mock":
+        if args.record or args.plot:
+            raise ValueError("--record and --plot are available with --target pybullet")
+        result = deploy.run_can(
+            args.task, policy, args.episodes, args.seed, randomization=args.randomize
+        )
+    else:
+        result = deploy.run(
+            args.task,
+            policy,
+            args.episodes,
+            args.seed,
+            capture=deploy.Capture(frames=args.record is not None, commands=args.plot is not None),
+            randomization=args.randomize,
+        )
+    n = len(result.successes)
+    print(
+        f"{args.task} on {args.target}, policy {policy}, profile {args.randomize or 'nominal'}: "
+        f"success {sum(result.successes)}/{n} "
+        f"= {100 * result.success_rate:.1f} % (seeds {result.seeds[0]}..{result.seeds[-1]})"
+    )
+    if result.statuses:  # (the CAN path counts the guard's status per tick)
+        total = sum(result.statuses.values())
+        share = ", ".join(
+            f"{k} {100 * v / total:.2f} %" for k, v in sorted(result.statuses.items())
+        )
+        print(f"  ticks by status: {share}")
+    if result.overruns:
+        worst = max(late for _, _, late in result.overruns)
+        print(
+            f"  host loop overran (a tick more than one period late) in {len(result.overruns)} "
+            f"episodes, worst {worst * 1e3:.0f} ms: seeds "
+            + ", ".join(f"{seed} ({n}x, {late * 1e3:.0f} ms)" for seed, n, late in result.overruns)
+        )
+    for seed, fault in result.faults:
+        print(f"  fault in episode of seed {seed}: {fault}")
+    if args.record is not None:
+        deploy.write_gif(result.frames, Path(args.record))
+        print(f"GIF of episode 0: {args.record}")
+    if args.plot is not None:
+        from anthro_stack.command import stream_limits
+        from anthro_stack.config import load_controller_config
+
+        cfg = load_controller_config()
+        lim = stream_limits(cfg)
+        deploy.plot_commands(
+            result.commands,
+            lim.max_velocity,
+            lim.max_acceleration,
+            lim.max_jerk,
+            lim.lower,
+            lim.upper,
+            1.0 / cfg.rates.control,
+            Path(args.plot),
+        )
+        print(f"trajectory plot of episode 0: {args.plot}")
+    return 0
+
+
+def _git_commit() -> str | None:
+    """The checkout's commit (short hash, ``+changes`` if the code, models or controller
+    configs differ from it; docs do not count), or None outside a git checkout."""
+    import subprocess
+
+    root = Path(__file__).resolve().parent.parent
+    try:
+        head = subprocess.run(
+            ["git", "rev-parse", "--short", "HEAD"],
+            cwd=root,
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout.strip()
+        diff = subprocess.run(
+            ["git", "diff", "--quiet", "HEAD", "--", "anthro_stack", "models", "controllers"],
+            cwd=root,
+        ).returncode
+    except (OSError, subprocess.CalledProcessError):
+        return None
+    # git diff --quiet: 0 same, 1 different, anything else an error (e.g. a commit running)
+    return head + {0: "", 1: "+changes"}.get(diff, "+unknown")
+
+
+def cmd_eval(args: argparse.Namespace) -> int:
+    from anthro_stack import deploy
+
+    policy = args.policy or _default_policy(args.task)
+    commit = _git_commit() if args.write_card else None  # the code this evaluation runs
+    if args.randomize is not None and args.write_card:
+        raise ValueError("--write-card records the nominal evaluation; drop --randomize")
+    result = deploy.run(args.task, policy, args.episodes, args.seed, randomization=args.randomize)
+    if args.write_card:
+        from anthro_stack.export.card import write_model_card
+        from anthro_stack.export.policy import read_metadata
+
+        command = (
+            f"anthro-stack eval --task {args.task} --policy {policy} "
+            f"--episodes {args.episodes} --seed {args.seed} --write-card"
+        )
+        # the scripted expert on the same seeds, for the card's comparison
+        expert = deploy.run(args.task, "expert", args.episodes, args.seed)
+        card = write_model_card(
+            Path(policy),
+            read_metadata(Path(policy)),
+            result.seeds,
+            result.successes,
+            command,
+            commit,
+            summary=result.summary(),
+            expert_summary=expert.summary(),
+        )
+        print(f"model card: {card}")
+    m = result.summary()
+    profile = args.randomize or "nominal"
+    print(
+        f"eval {args.task}, policy {policy}, profile {profile}: "
+        f"{sum(result.successes)}/{len(result.successes)} "
+        f"= {100 * result.success_rate:.1f} %, seeds {result.seeds[0]}..{result.seeds[-1]}\n"
+        f"  mean return {m['mean_return']:.2f}, mean steps to success "
+        f"{m['mean_steps_to_success']:.1f}, RMS commanded acceleration "
+        f"{m['rms_acceleration']:.3f} rad/s^2, RMS jerk {m['rms_jerk']:.2f} rad/s^3, "
+        f"ticks at a limit {100 * m['at_limit_fraction']:.2f} %"
+    )
+    return 0
+
+
+def cmd_package(args: argparse.Namespace) -> int:
+    from anthro_stack.export.package import package_run
+
+    extra = {
+        k: v
+        for k, v in (
+            ("command", args.training_command),
+            ("commit", args.commit),
+            ("wall_clock", args.wall_clock),
+        )
+        if v
+    }
+    if args.note:
+        extra["notes"] = list(args.note)
+    meta = package_run(Path(args.run), Path(args.out), training_extra=extra)
+    print(f"packaged {args.run} (epoch {meta['training']['epochs']}) into {args.out}")
+    return 0
+
+
+def cmd_export(args: argparse.Namespace) -> int:
+    from anthro_stack.export.policy import export_policy
+
+    formats = tuple(f.strip() for f in args.format.split(",") if f.strip())
+    diffs = export_policy(Path(args.policy), formats)
+    for fmt, d in diffs.items():
+        print(f"{fmt}: written, max |diff| vs eager on 10000 inputs = {d:.2e} (limit 1e-5)")
+    return 0
+
+
+def cmd_info(args: argparse.Namespace) -> int:
+    from anthro_stack.config import load_controller_config
+    from anthro_stack.paths import controller_config_path, data_dir
+    from anthro_stack.robot import format_joint_table, load_arm_model
+
+    print(format_joint_table(load_arm_model()))
+    cfg = load_controller_config()
+    print(f"\ncontroller config: {controller_config_path()}")
+    print(
+        f"  rates: physics {cfg.rates.physics} Hz, control {cfg.rates.control} Hz, "
+        f"policy {cfg.rates.policy} Hz"
+    )
+    print(f"  workspace: {cfg.workspace.lower} .. {cfg.workspace.upper} m")
+    print(
+        f"  max velocity {cfg.limits.max_velocity}, acceleration {cfg.limits.max_acceleration}, "
+        f"jerk {cfg.limits.max_jerk}"
+    )
+    training = data_dir("controllers") / "training"
+    # the paper's and the shipped policies' at the top, then experiments/NAME
+    names = [p.relative_to(training).with_suffix("").as_posix() for p in training.rglob("*.toml")]
+    print(f"training presets: {', '.join(sorted(names, key=lambda n: (n.count('/'), n)))}")
+    try:
+        policies = sorted(p.name for p in data_dir("policies").iterdir() if p.is_dir())
+    except FileNotFoundError:
+        policies = []
+    print(f"shipped policies: {', '.join(policies) if policies else 'none'}")
+    for task in ("push", "pick_and_place"):
+        print(f"  default for --task {task}: {_default_policy(task)}")
+    return 0
+
+
+def cmd_collect_expert(args: argparse.Namespace) -> int:
+    from anthro_stack.envs.dataset import collect_expert
+
+    if args.episodes < 1:
+        raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
+    kept, attempted = collect_expert(
+        args.task,
+        args.episodes,
+        Path(args.out),
+        seed=args.seed,
+        command_state=args.command_state,
+        workers=args.workers,
+        profile=args.randomize,
+    )
+    print(
+        f"{args.task}: kept {kept} successful episodes of {attempted} "
+        f"({100 * kept / attempted:.1f} % expert success), seeds {args.seed}..."
+        f"{args.seed + attempted - 1}, profile {args.randomize}, dataset under {args.out}"
+    )
+    return 0
+
+
+def cmd_train(args: argparse.Namespace) -> int:
+    from anthro_stack.rl.config import load_train_config
+    from anthro_stack.runs import train_run, with_overrides
+
+    cfg = with_overrides(
+        load_train_config(Path(args.config)), args.epochs, args.collector, args.precision,
+        args.workers,
+    )  # fmt: skip
+    rows = train_run(cfg, args.seed, Path(args.out), Path(args.datasets), resume=args.resume)
+    if rows:
+        print(f"last epoch {int(rows[-1]['epoch'])}: eval success {rows[-1]['success_rate']:.2f}")
+    return 0
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from anthro_stack.runs import SweepCluster, parse_seeds, sweep
+
+    if args.max_concurrent is not None and args.max_concurrent < 1:
+        raise ValueError(f"--max-concurrent must be >= 1, got {args.max_concurrent}")
+    results = sweep(
+        [Path(c) for c in args.config],
+        parse_seeds(args.seeds),
+        Path(args.out),
+        epochs=args.epochs,
+        datasets=Path(args.datasets),
+        cluster=SweepCluster(
+            address=args.address,
+            num_cpus=args.num_cpus,
+            max_concurrent=args.max_concurrent,
+            niceness=args.niceness,
+        ),
+    )
+    print(f"sweep done: {len(results)} trials under {args.out}; plot them with")
+    print(f"  anthro-stack plot curves {args.out} --out {Path(args.out) / 'curves.png'}")
+    return 0
+
+
+def cmd_analyze(args: argparse.Namespace) -> int:
+    from anthro_stack.analysis import (
+        analysis_file,
+        analyze_run,
+        rank_actions,
+        summarize,
+        summarize_ranking,
+    )
+
+    if args.episodes < 1:
+        raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
+    if args.rank_actions:
+        steps = tuple(int(x) for x in args.rank_steps.split(","))
+        rows = rank_actions(
+            Path(args.run), args.rank_actions, args.episodes, steps, args.seed, args.clip_limit
+        )
+        print(summarize_ranking(rows))
+        return 0
+    results = analyze_run(Path(args.run), args.episodes, args.seed, args.clip_limit)
+    print(summarize(results))
+    print(f"per episode: {analysis_file(Path(args.run), args.clip_limit)}")
+    return 0
+
+
+def cmd_plot(args: argparse.Namespace) -> int:
+    from anthro_stack.plots import find_runs, plot_curves
+
+    plot_curves(find_runs(args.runs), Path(args.out), title=args.title, metric=args.metric)
+    print(f"wrote {args.out}")
+    return 0
+
+
+def cmd_claims(args: argparse.Namespace) -> int:
+    from anthro_stack.claims import measure, table
+    from anthro_stack.fileio import write_bytes_atomic
+    from anthro_stack.plots import find_runs
+
+    text = table(measure(find_runs(args.runs), per_seed=args.per_seed))
+    print(text, end="")
+    if args.out:
+        write_bytes_atomic(Path(args.out), text.encode())
+        print(f"wrote {args.out}")
+    return 0
+
+
+BENCHES = {
+    "epoch": "epoch",
+    "markov-gap": "markov_gap",
+    "contact-audit": "contact_audit",
+    "ik": "ik",
+    "command-layer": "command_layer",
+    "env-throughput": "env_throughput",
+    "hil-loop": "hil_loop",
+    "train-throughput": "train_throughput",
+    "runtime-latency": "runtime_latency",
+    "sweep": "sweep_overhead",
+}
+
+
+def cmd_robustness(args: argparse.Namespace) -> int:
+    from anthro_stack import robustness
+    from anthro_stack.fileio import write_bytes_atomic
+
+    policies = args.policy or [_default_policy(args.task)]
+    if len(policies) > 1 and args.out is None:
+        raise ValueError("--out is needed with several --policy (one report folder each)")
+    factors = None if args.factors is None else [f for f in args.factors.split(",") if f]
+    profiles = tuple(p for p in args.profiles.split(",") if p)
+    results: dict[str, list[robustness.Row]] = {}
+    for i, policy in enumerate(policies):
+        rows = robustness.sweep(args.task, policy, args.episodes, args.seed, factors, profiles)
+        results[policy] = rows
+        out = Path(policy) / "robustness" if args.out is None else Path(args.out)
+        if len(policies) > 1:
+            out = out / f"{i}_{Path(policy).name}"
+        for path in robustness.write_report(rows, out, f"{args.task}, policy {policy}"):
+            print(f"wrote {path}")
+        for r in rows:
+            if not r.condition.factor:
+                print(f"  {policy}, {r.condition.name}: success {100 * r.success_rate:.1f} %")
+    if len(policies) > 1:
+        path = Path(args.out) / "comparison.md"
+        write_bytes_atomic(path, robustness.comparison(results).encode())
+        print(f"wrote {path}")
+    return 0

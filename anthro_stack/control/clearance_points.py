@@ -1,0 +1,379 @@
+"""The arm's clearance points and boxes: read from the URDF's collision shapes, placed at a
+configuration.
+
+The points (:class:`ClearancePoints`) are the corners of the collision boxes and the end rims
+of the collision cylinders of some links (of the links that keep off an object, the boxes'
+whole surfaces), each in the frame of the arm joint that carries it; the points of the hand
+joint's child link (the thumb pad) move with the hand opening. The boxes
+(:class:`ClearanceBoxes`) are those links' collision boxes whole, for the exact test against
+an object (:mod:`anthro_stack.control.clearance_path`). :func:`point_heights` and
+:func:`box_world` place them on the IK's chain (:mod:`anthro_stack.control.chain`) at given
+arm joints and hand opening. :class:`anthro_stack.control.clearance.Clearance` builds on them.
+
+Units: m, rad; heights in the base frame.
+"""
+
+from __future__ import annotations
+
+import functools
+import itertools
+import math
+import xml.etree.ElementTree as ET
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+import pinocchio as pin
+from numba import njit
+
+from anthro_stack.control.chain import Chain, JointFrames, joint_frames
+from anthro_stack.paths import urdf_path
+from anthro_stack.robot import ARM_JOINTS, HAND_JOINT
+
+#: points around a collision cylinder's rim, at each end
+RIM_POINTS = 8
+#: spacing of the points on the faces of the boxes that keep off an object [m]: at most the
+#: 5 cm cube's half-width, so an edge or a face that reaches over the cube's footprint (grown
+#: by ``object_margin``) by more than that has a point over it
+SURFACE_SPACING = 0.02
+
+
+class PointsModel(NamedTuple):
+    """Points fixed to the arm's links, each in the frame of the arm joint that carries it, as
+    the kernels take them.
+
+    Attributes:
+        joint: (m,) index in the 7-joint chain of the joint whose frame holds the point.
+        local: (m, 3) the point in that joint's frame at hand opening 0 [m].
+        hand_direction: (m, 3) its displacement per metre of hand opening, in the same frame
+            (zero for points not on the hand joint's child link).
+        group_start: (g + 1,) the points of one collision shape are ``group_start[i]`` up to
+            ``group_start[i + 1]`` (one joint and one hand direction each).
+        group_center: (g, 3) each shape's points' mean in the joint's frame at hand opening 0
+            [m]; group_radius: (g,) their largest distance from it [m] (a sphere that holds
+            them: a cheap lower bound of their heights,
+            :func:`~anthro_stack.control.clearance_path.configuration_clear`).
+    """
+
+    joint: np.ndarray
+    local: np.ndarray
+    hand_direction: np.ndarray
+    group_start: np.ndarray
+    group_center: np.ndarray
+    group_radius: np.ndarray
+
+
+@dataclass(frozen=True)
+class ClearancePoints:
+    """Points fixed to the arm's links (the URDF's collision shapes).
+
+    Attributes:
+        links: (m,) name of each point's link.
+        model: the points' arrays (:class:`PointsModel`).
+    """
+
+    links: tuple[str, ...]
+    model: PointsModel
+
+    @classmethod
+    def from_urdf(
+        cls,
+        links: tuple[str, ...],
+        surface_links: tuple[str, ...] = (),
+        margins: Mapping[str, float] | None = None,
+    ) -> ClearancePoints:
+        """The corners of each link's collision boxes and the end rims of its cylinders; for
+        ``surface_links``, the boxes' whole surfaces at :data:`SURFACE_SPACING` (a box wider
+        than an object can straddle it with every corner outside its footprint). A link in
+        ``margins`` has its shapes grown by that much on every side [m]. The URDF is read once
+        per process and arguments (an env builds a command layer every reset); the arrays are
+        read-only."""
+        return _points_from_urdf(
+            tuple(links), tuple(surface_links), tuple(sorted((margins or {}).items()))
+        )
+
+
+def _read_only(*arrays: np.ndarray) -> None:
+    for a in arrays:
+        a.setflags(write=False)
+
+
+@functools.lru_cache(maxsize=16)
+def _points_from_urdf(
+    links: tuple[str, ...], surface_links: tuple[str, ...], margins: tuple[tuple[str, float], ...]
+) -> ClearancePoints:
+    path = urdf_path()
+    model = pin.buildModelFromUrdf(str(path))
+    shapes = _collision_shapes(path, frozenset(surface_links), dict(margins))
+    names, joints, local, direction, starts = [], [], [], [], [0]
+    for link in links:
+        joint, to_joint, d = _mount(model, path, link, shapes)
+        for origin, corners in shapes[link]:
+            for c in corners:
+                names.append(link)
+                joints.append(joint)
+                local.append(to_joint.act(origin.act(c)))
+                direction.append(d)
+            starts.append(len(names))
+    local_a = np.ascontiguousarray(local, dtype=np.float64).reshape(-1, 3)
+    groups = [local_a[a:b] for a, b in itertools.pairwise(starts)]
+    centers = np.array([g.mean(axis=0) for g in groups]).reshape(-1, 3)
+    radii = [np.linalg.norm(g - c, axis=1).max() for g, c in zip(groups, centers, strict=True)]
+    model = PointsModel(
+        np.array(joints, dtype=np.int64),
+        local_a,
+        np.ascontiguousarray(direction, dtype=np.float64).reshape(-1, 3),
+        np.array(starts, dtype=np.int64),
+        np.ascontiguousarray(centers),
+        np.array(radii),
+    )
+    _read_only(*model)
+    return ClearancePoints(tuple(names), model)
+
+
+class ClearanceBoxes(NamedTuple):
+    """The collision boxes of some links, each in the frame of the arm joint that carries it
+    (for the exact test against an object,
+    :func:`~anthro_stack.control.clearance_path.box_overlaps_prism`); the kernels take them
+    whole.
+
+    Attributes:
+        joint: (b,) index in the 7-joint chain of the joint whose frame holds the box.
+        rotation: (b, 3, 3) the box's axes in that frame.
+        center: (b, 3) its centre in that frame at hand opening 0 [m].
+        hand_direction: (b, 3) its displacement per metre of hand opening [m/m].
+        half: (b, 3) its half-extents [m].
+    """
+
+    joint: np.ndarray
+    rotation: np.ndarray
+    center: np.ndarray
+    hand_direction: np.ndarray
+    half: np.ndarray
+
+    @classmethod
+    def from_urdf(cls, links: tuple[str, ...]) -> ClearanceBoxes:
+        """The collision boxes of ``links``, as the URDF has them (no ``link_margins``: a
+        grown thumb box tested exactly against the cube faulted an audit stream,
+        pick-and-place random-13 at 1.25x). Read once per process and ``links``; read-only."""
+        return _boxes_from_urdf(tuple(links))
+
+
+@functools.lru_cache(maxsize=16)
+def _boxes_from_urdf(links: tuple[str, ...]) -> ClearanceBoxes:
+    path = urdf_path()
+    model = pin.buildModelFromUrdf(str(path))
+    shapes = _collision_shapes(path)
+    boxes = _collision_boxes(path)
+    joints: list[int] = []
+    rotations, centers, directions, halves = [], [], [], []
+    for link in links:
+        joint, to_joint, d = _mount(model, path, link, shapes)
+        for origin, half in boxes.get(link, []):
+            placement = to_joint * origin
+            joints.append(joint)
+            rotations.append(placement.rotation)
+            centers.append(placement.translation)
+            directions.append(d)
+            halves.append(half)
+    out = ClearanceBoxes(
+        joint=np.array(joints, dtype=np.int64),
+        rotation=_float_rows(rotations, (3, 3)),
+        center=_float_rows(centers, (3,)),
+        hand_direction=_float_rows(directions, (3,)),
+        half=_float_rows(halves, (3,)),
+    )
+    _read_only(*out)
+    return out
+
+
+def _float_rows(rows: list[np.ndarray], shape: tuple[int, ...]) -> np.ndarray:
+    """``rows`` stacked into a C-contiguous float64 array (len(rows), *shape)."""
+    return np.ascontiguousarray(np.reshape(np.array(rows, dtype=np.float64), (-1, *shape)))
+
+
+def _mount(
+    model: pin.Model, path: object, link: str, shapes: Mapping[str, object]
+) -> tuple[int, pin.SE3, np.ndarray]:
+    """Where ``link`` sits: (index of the arm joint whose frame carries it, its placement in
+    that frame at hand opening 0, its displacement per metre of hand opening in that frame)."""
+    if not model.existFrame(link) or link not in shapes:
+        valid = ", ".join(sorted(shapes))
+        raise ValueError(f"clearance.links: {link!r} has no collision shape; valid: {valid}")
+    hand_id = model.getJointId(HAND_JOINT)
+    frame = model.frames[model.getFrameId(link)]
+    parent = frame.parentJoint
+    to_joint = frame.placement
+    d = np.zeros(3)
+    if parent == hand_id:
+        hand_placement = model.jointPlacements[hand_id]
+        d = hand_placement.rotation @ _hand_axis(path)
+        to_joint = hand_placement * frame.placement
+        parent = model.parents[hand_id]
+    name = model.names[parent]
+    if name not in ARM_JOINTS:
+        raise ValueError(f"clearance.links: {link!r} is not carried by an arm joint")
+    return ARM_JOINTS.index(name), to_joint, d
+
+
+def _hand_axis(path: object) -> np.ndarray:
+    root = ET.parse(str(path)).getroot()
+    for joint in root.iter("joint"):
+        if joint.get("name") == HAND_JOINT:
+            axis = joint.find("axis")
+            return _floats(axis.get("xyz") if axis is not None else None, "1 0 0")
+    raise ValueError(f"{path}: no joint {HAND_JOINT!r}")
+
+
+def _floats(text: str | None, default: str) -> np.ndarray:
+    return np.array([float(x) for x in (text or default).split()])
+
+
+def _collision_shapes(
+    path: object,
+    surface_links: frozenset[str] = frozenset(),
+    margins: Mapping[str, float] | None = None,
+) -> dict[str, list[tuple[pin.SE3, list[np.ndarray]]]]:
+    """Per link: (placement of the shape in the link frame, its sample points in the shape's
+    frame) for every ``<collision>`` box and cylinder of the URDF: a box's corners, or for a
+    link of ``surface_links`` a grid on its faces; the shapes of a link in ``margins`` grown
+    by that much on every side [m]."""
+    root = ET.parse(str(path)).getroot()
+    shapes: dict[str, list[tuple[pin.SE3, list[np.ndarray]]]] = {}
+    for link in root.iter("link"):
+        grow = (margins or {}).get(link.get("name", ""), 0.0)
+        for col in link.iter("collision"):
+            o = col.find("origin")
+            xyz = _floats(o.get("xyz") if o is not None else None, "0 0 0")
+            rpy = _floats(o.get("rpy") if o is not None else None, "0 0 0")
+            placement = pin.SE3(pin.rpy.rpyToMatrix(*rpy), xyz)
+            geometry = col.find("geometry")
+            if geometry is None:
+                continue
+            box, cyl = geometry.find("box"), geometry.find("cylinder")
+            if box is not None:
+                half = _floats(box.get("size"), "0 0 0") / 2 + grow
+                if link.get("name", "") in surface_links:
+                    pts = _box_surface(half)
+                else:
+                    pts = [np.array(s) * half for s in itertools.product((-1.0, 1.0), repeat=3)]
+            elif cyl is not None:
+                r = float(cyl.get("radius", 0)) + grow
+                h = float(cyl.get("length", 0)) / 2 + grow
+                pts = [
+                    np.array([r * math.cos(a), r * math.sin(a), z])
+                    for z in (-h, h)
+                    for a in np.linspace(0.0, 2 * math.pi, RIM_POINTS, endpoint=False)
+                ]
+            else:
+                continue
+            shapes.setdefault(link.get("name", ""), []).append((placement, pts))
+    return shapes
+
+
+def _collision_boxes(path: object) -> dict[str, list[tuple[pin.SE3, np.ndarray]]]:
+    """Per link: (placement in the link frame, half-extents) of every ``<collision>`` box."""
+    root = ET.parse(str(path)).getroot()
+    boxes: dict[str, list[tuple[pin.SE3, np.ndarray]]] = {}
+    for link in root.iter("link"):
+        for col in link.iter("collision"):
+            box = col.find("geometry/box")
+            if box is None:
+                continue
+            o = col.find("origin")
+            xyz = _floats(o.get("xyz") if o is not None else None, "0 0 0")
+            rpy = _floats(o.get("rpy") if o is not None else None, "0 0 0")
+            boxes.setdefault(link.get("name", ""), []).append(
+                (pin.SE3(pin.rpy.rpyToMatrix(*rpy), xyz), _floats(box.get("size"), "0 0 0") / 2)
+            )
+    return boxes
+
+
+def _box_surface(half: np.ndarray) -> list[np.ndarray]:
+    """Points on the faces of a box of half-extents ``half``, at most :data:`SURFACE_SPACING`
+    apart along each axis, corners included."""
+    axes = [np.linspace(-h, h, max(2, math.ceil(2 * h / SURFACE_SPACING - 1e-9) + 1)) for h in half]
+    return [
+        np.array(x)
+        for x in itertools.product(*axes)
+        if any(abs(abs(x[i]) - half[i]) < 1e-12 for i in range(3))
+    ]
+
+
+class PointBuffers(NamedTuple):
+    """:func:`point_heights`' output for m points on n joints.
+
+    Attributes:
+        h: (m,) each point's height [m].
+        xy: (m, 2) its (x, y) [m].
+        Jz: (m, n) d height / d q [m/rad] (where asked for).
+    """
+
+    h: np.ndarray
+    xy: np.ndarray
+    Jz: np.ndarray
+
+
+def point_buffers(m: int, n: int) -> PointBuffers:
+    """Empty :class:`PointBuffers` for ``m`` points on ``n`` joints."""
+    return PointBuffers(np.empty(m), np.empty((m, 2)), np.empty((m, n)))
+
+
+@njit(cache=True)
+def point_heights(
+    chain: Chain,
+    q: np.ndarray,
+    hand: float,
+    points: PointsModel,
+    out: PointBuffers,
+    with_jacobian: bool,
+) -> None:
+    """Heights of the points (into ``out.h``), their (x, y) (``out.xy``, m x 2) and, optionally,
+    d height / d q (``out.Jz``, m x n) for arm joints ``q`` [rad] and hand opening ``hand``
+    [m]."""
+    joint, local, hand_direction = points.joint, points.local, points.hand_direction
+    h_out, xy_out, Jz_out = out.h, out.xy, out.Jz
+    n = q.size
+    frames = joint_frames(chain, q)
+    origins, axes_w, frames_R, frames_p = frames.origins, frames.axes, frames.R, frames.p
+    x = np.empty(3)
+    for k in range(joint.size):
+        j = joint[k]
+        for r in range(3):
+            x[r] = frames_p[j, r]
+            for c in range(3):
+                x[r] += frames_R[j, r, c] * (local[k, c] + hand * hand_direction[k, c])
+        h_out[k] = x[2]
+        xy_out[k, 0] = x[0]
+        xy_out[k, 1] = x[1]
+        if with_jacobian:
+            for i in range(n):
+                if i <= j:
+                    z = axes_w[i]
+                    Jz_out[k, i] = z[0] * (x[1] - origins[i, 1]) - z[1] * (x[0] - origins[i, 0])
+                else:
+                    Jz_out[k, i] = 0.0
+
+
+@njit(cache=True)
+def box_world(
+    frames: JointFrames,
+    boxes: ClearanceBoxes,
+    k: int,
+    hand: float,
+    Ra: np.ndarray,
+    ca: np.ndarray,
+) -> None:
+    """Box ``k``'s axes (as columns, into ``Ra``) and centre (into ``ca``) in the base frame,
+    at the joint frames ``frames``."""
+    joint = boxes.joint[k]
+    rotation, center, hand_direction = boxes.rotation[k], boxes.center[k], boxes.hand_direction[k]
+    F = frames.R[joint]
+    for r in range(3):
+        ca[r] = frames.p[joint, r]
+        for c in range(3):
+            ca[r] += F[r, c] * (center[c] + hand * hand_direction[c])
+            Ra[r, c] = (
+                F[r, 0] * rotation[0, c] + F[r, 1] * rotation[1, c] + F[r, 2] * rotation[2, c]
+            )
