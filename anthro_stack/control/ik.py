@@ -28,7 +28,7 @@ One entry point, :func:`solve_ik`, two backends behind it:
 The settings of both are :class:`~anthro_stack.config.IKConfig` (the ``[ik]`` section of
 ``controllers/anthro_arm.toml``).
 
-``auto`` (what the command layer uses) runs ``pinocchio`` and, if it fails from every seed,
+``auto`` runs ``pinocchio`` and, if it fails from every seed,
 ``placo`` as a second opinion; the better of the two answers is returned.
 
 Units: positions in m, angles in rad, in the arm's base frame (the scene's world frame).

@@ -38,10 +38,10 @@ def check_times(end: float, step: float, stride: int) -> tuple[np.ndarray, int]:
     pass holds: ``step, 2 step, ...`` below ``end``, and ``end``; every ``stride``-th and the
     end first, then the others in order (``stride`` 1: all in order, one pass)."""
     count = max(math.ceil((end - step) / step), 0) + 1
-    times = step * np.arange(1, count + 1, dtype=np.float64)
-    times[-1] = end
-    first = (np.arange(1, count + 1) % stride == 0) | (np.arange(count) == count - 1)
-    return np.concatenate([times[first], times[~first]]), int(first.sum())
+    first = [i for i in range(stride - 1, count - 1, stride)] + [count - 1]
+    rest = [i for i in range(count - 1) if (i + 1) % stride]
+    times = [step * (i + 1) for i in first[:-1]] + [end] + [step * (i + 1) for i in rest]
+    return np.array(times), len(first)
 
 
 class OnlineTrajectory:

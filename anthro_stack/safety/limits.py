@@ -15,10 +15,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.experimental import structref
 
 #: Candidate jerks per joint, as fractions of J (symmetric, includes 0 and +-1).
 FRACTIONS = np.linspace(-1.0, 1.0, 41)
@@ -298,8 +299,15 @@ def feedback_verdict(
     return FEEDBACK_OK, -1
 
 
-class GuardModel(NamedTuple):
-    """The guard's per-tick model (:func:`guard_kernel`).
+@structref.register
+class _GuardModelType(types.StructRef):
+    def preprocess_fields(self, fields: Any) -> tuple[tuple[str, Any], ...]:
+        return tuple((name, types.unliteral(typ)) for name, typ in fields)
+
+
+class GuardModel(structref.StructRefProxy):
+    """The guard's per-tick model (:func:`guard_kernel`), a numba structref: one object to
+    hand to the kernel every tick (a NamedTuple of its arrays costs ~5 us of typing per call).
 
     Attributes:
         limiter: the rate limiter's model.
@@ -309,11 +317,31 @@ class GuardModel(NamedTuple):
         rate_limit: False only for the paper's raw path (position bounds alone).
     """
 
+    # (the fields, as define_proxy below makes them: read-only properties)
     limiter: Limiter
     plausible_lower: np.ndarray
     plausible_upper: np.ndarray
     max_tracking_error: np.ndarray
     rate_limit: bool
+
+    def __new__(
+        cls,
+        limiter: Limiter,
+        plausible_lower: np.ndarray,
+        plausible_upper: np.ndarray,
+        max_tracking_error: np.ndarray,
+        rate_limit: bool,
+    ) -> GuardModel:
+        return structref.StructRefProxy.__new__(
+            cls, limiter, plausible_lower, plausible_upper, max_tracking_error, rate_limit
+        )
+
+
+structref.define_proxy(
+    GuardModel,
+    _GuardModelType,
+    ["limiter", "plausible_lower", "plausible_upper", "max_tracking_error", "rate_limit"],
+)
 
 
 class Feedback(NamedTuple):
