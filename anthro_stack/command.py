@@ -209,11 +209,11 @@ class CommandLayer:
         above (``[clearance] object_links``)."""
         a = np.array(action, dtype=np.float64)
         if a.shape != (4,) or not all(map(math.isfinite, a.tolist())):
-            # Refused: no feed for the watchdog, the arm stops and holds.
+            # Refused: nothing new is planned and the watchdog is not fed. The arm goes on to
+            # the last target, whose whole plan the clearance step checked, and comes to rest
+            # there; a stop from where it is could brake through a floor (momentum). The
+            # watchdog holds it once no good action has come for guard.command_timeout.
             self.refused_actions += 1
-            self._continue_from_written()
-            self.trajectory.stop()
-            self.joint_target = self.written.position.copy()
             return StepReport(status=Status.HOLD_STALE_COMMAND, refused=True)
         measured = np.asarray(self.target.read_state().position, dtype=np.float64)
         return self._act_steps(a, measured, obj)
