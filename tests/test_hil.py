@@ -144,4 +144,6 @@ def test_deploy_over_can_runs_a_profile_and_keeps_the_seeds_task():
         "push", "expert", 1, 11, channel="hil_dr", randomization="realistic", **run
     )
     assert not realistic.faults, realistic.faults
-    assert sum(realistic.statuses.values()) == sum(nominal.statuses.values()) == 6 * 20
+    # every tick went to the bus and came back judged plain or shaped, never refused or stale
+    assert set(realistic.statuses) <= {"OK", "CLAMPED"}, realistic.statuses
+    assert nominal.seeds == realistic.seeds == [11]

@@ -50,6 +50,8 @@ def soak(task: str, ticks: int, seed: int) -> tuple[int, dict[str, int]]:
         assert np.all(np.abs(V) <= limits.max_velocity * slack), episode
         assert np.all(np.abs(A) <= limits.max_acceleration * slack), episode
         assert np.all(np.abs(J) <= limits.max_jerk * slack), episode
+        # the log is the guard's every write: each of the episode's ticks reached the motors
+        assert len(log) == 150 * core.config.rates.ticks_per_action, (episode, len(log))
         written += len(log)
         episode += 1
     env.close()
@@ -57,14 +59,15 @@ def soak(task: str, ticks: int, seed: int) -> tuple[int, dict[str, int]]:
 
 
 def test_short_soak_runs_clean():
-    """The same loop for two episodes per env, in the default suite."""
+    """The same loop for three episodes per env, in the default suite."""
     for task in ("push", "pick_and_place"):
-        written, _ = soak(task, 2 * 150 * 20, seed=1)
-        assert written >= 6000
+        _, statuses = soak(task, 3 * 150 * 20, seed=1)  # one episode of each kind
+        # the loop met the guard's shaping and its refusals, not only plain ticks
+        assert {"CLAMPED", "HOLD_STALE_COMMAND"} <= set(statuses), statuses
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("task", ["push", "pick_and_place"])
 def test_a_million_ticks_without_an_exception_or_a_limit_violation(task):
-    written, statuses = soak(task, 500_000, seed=2)  # 10^6 ticks over both envs
-    assert written >= 500_000, statuses
+    _, statuses = soak(task, 500_000, seed=2)  # 10^6 ticks over both envs
+    assert {"OK", "CLAMPED", "HOLD_STALE_COMMAND"} <= set(statuses), statuses
