@@ -489,6 +489,27 @@ def load_dataclass(cls: type[T], path: Path) -> T:
         raise ConfigError(f"{path}: {exc}") from exc
 
 
+def _merged(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
+    """``base`` with ``over``'s keys in their place (tables merged key by key)."""
+    out = dict(base)
+    for key, value in over.items():
+        both = isinstance(value, dict) and isinstance(out.get(key), dict)
+        out[key] = _merged(out[key], value) if both else value
+    return out
+
+
 def load_controller_config(path: Path | None = None) -> ControllerConfig:
-    """Read ``controllers/anthro_arm.toml`` (or ``path``) into a :class:`ControllerConfig`."""
-    return load_dataclass(ControllerConfig, controller_config_path() if path is None else path)
+    """Read ``controllers/anthro_arm.toml`` (or ``path``) into a :class:`ControllerConfig`.
+
+    A controller file may start from another: ``base = "anthro_arm"`` takes that file's
+    settings (a name in ``controllers/``) and the file's own keys replace them, so a variant
+    states only what differs."""
+    path = controller_config_path() if path is None else path
+    data = load_toml(path)
+    if "base" in data:
+        base = data.pop("base")
+        data = _merged(load_toml(controller_config_path(str(base))), data)
+    try:
+        return from_dict(ControllerConfig, data)
+    except ConfigError as exc:
+        raise ConfigError(f"{path}: {exc}") from exc

@@ -140,3 +140,27 @@ def test_component_settings_declare_their_ranges_and_name_the_field(make, messag
     ranges the same way as the loaded configs: one declared range per field, one message."""
     with pytest.raises(ConfigError, match=message):
         make()
+
+
+def test_a_controller_variant_states_only_what_differs(tmp_path):
+    """``base = "anthro_arm"`` takes the shipped controller and the file's own keys replace
+    its keys; a training preset names such a variant for its episodes."""
+    from anthro_stack.config import ConfigError, load_controller_config
+    from anthro_stack.paths import controller_config_path
+    from anthro_stack.rl.config import TrainConfig
+
+    shipped = load_controller_config()
+    variant = load_controller_config(controller_config_path("experiments/no_clearance"))
+    assert shipped.clearance.enabled and not variant.clearance.enabled
+    assert variant.limits == shipped.limits and variant.ik == shipped.ik
+    assert variant.clearance.links == shipped.clearance.links  # the rest of the table kept
+    bad = tmp_path / "bad.toml"
+    bad.write_text('base = "anthro_arm"\n[clearance]\nnot_a_key = 1\n')
+    with pytest.raises(ConfigError, match="not_a_key") as info:
+        load_controller_config(bad)
+    assert str(bad) in str(info.value) and "\n" not in str(info.value)
+    cfg = TrainConfig(controller="experiments/no_clearance")
+    assert cfg.env_kwargs()["config_path"].endswith("controllers/experiments/no_clearance.toml")
+    assert "config_path" not in TrainConfig().env_kwargs()
+    with pytest.raises(ConfigError, match="controller='no_such'"):
+        TrainConfig(controller="no_such")

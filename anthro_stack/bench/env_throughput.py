@@ -106,24 +106,11 @@ def measure_bare(steps: int, resend: bool = False) -> float:
 
 
 def _without_clearance() -> str:
-    """A copy of ``controllers/anthro_arm.toml`` with ``[clearance] enabled = false`` (in a
-    temporary folder that lives as long as the process)."""
-    import atexit
-    import re
-    import tempfile
-    from pathlib import Path
+    """The shipped controller without its clearance step (``controllers/experiments/
+    no_clearance.toml``)."""
+    from anthro_stack.paths import controller_config_path
 
-    from anthro_stack.paths import data_dir
-
-    text = (data_dir("controllers") / "anthro_arm.toml").read_text()
-    text, n = re.subn(r"(?m)^(\[clearance\][^\[]*?)^enabled = true", r"\1enabled = false", text)
-    if n != 1:
-        raise RuntimeError("controllers/anthro_arm.toml: no [clearance] enabled = true to turn off")
-    folder = tempfile.TemporaryDirectory()
-    atexit.register(folder.cleanup)
-    path = Path(folder.name) / "anthro_arm.toml"
-    path.write_text(text)
-    return str(path)
+    return str(controller_config_path("experiments/no_clearance"))
 
 
 def main(argv: list[str] | None = None) -> int:

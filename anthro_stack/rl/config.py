@@ -17,6 +17,7 @@ from anthro_stack.config import (
     load_dataclass,
     ranged,
 )
+from anthro_stack.paths import controller_config_path
 
 #: how a run's actions reach the motors (:attr:`TrainConfig.action_path`)
 ACTION_PATHS = ("command_layer", "raw")
@@ -312,6 +313,10 @@ class TrainConfig:
             fields; needs an expert dataset collected with ``--command-state``).
         schedule: Action Clip Scaling: clip limit [m per step] per epoch.
         randomization: the perturbation profile the run trains and evaluates under.
+        controller: the controller TOML the run's episodes (training and evaluation) use, a
+            name in ``controllers/`` (e.g. ``"experiments/no_clearance"`` for an ablation;
+            evaluate such a policy afterwards with ``anthro-stack eval``, which runs the
+            shipped controller).
         action_path: ``"command_layer"`` (every action through the motor-safe command layer,
             as deployed) or ``"raw"``: the paper's path, the IK solution straight to the
             position motors every tick (an experiment on the action path; a policy trained
@@ -320,6 +325,7 @@ class TrainConfig:
 
     task: str = "push"
     command_state: bool = False
+    controller: str = "anthro_arm"
     action_path: str = "command_layer"
     ddpg: DDPGConfig = field(default_factory=DDPGConfig)
     exploration: ExplorationConfig = field(default_factory=ExplorationConfig)
@@ -333,6 +339,10 @@ class TrainConfig:
     def __post_init__(self) -> None:
         if self.task not in ("push", "pick_and_place"):
             raise ConfigError(f"task={self.task!r}; valid: push, pick_and_place")
+        try:
+            controller_config_path(self.controller)
+        except FileNotFoundError as exc:
+            raise ConfigError(f"controller={self.controller!r}: {exc}") from None
         if self.action_path not in ACTION_PATHS:
             raise ConfigError(f"action_path={self.action_path!r}; valid: {', '.join(ACTION_PATHS)}")
         if self.finetune.method != "none" and self.demo.mode != "bc":
@@ -350,11 +360,14 @@ class TrainConfig:
         """The keyword arguments of the run's env (``gym.make(ENV_IDS[task], **these)``): its
         observation option, perturbation profile and action path, for training, evaluation and
         analysis alike."""
-        return {
+        kwargs: dict[str, Any] = {
             "command_state": self.command_state,
             "randomization": self.randomization.profile,
             "raw": self.action_path == "raw",
         }
+        if self.controller != "anthro_arm":
+            kwargs["config_path"] = str(controller_config_path(self.controller))
+        return kwargs
 
     def to_dict(self) -> dict[str, object]:
         return asdict(self)
