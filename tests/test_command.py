@@ -194,15 +194,9 @@ def test_planner_failure_becomes_a_guard_stop_not_an_exception(shared_kin, case)
     with pytest.raises(TrajectoryError):
         probe.step_position()
 
-    target = KinematicTarget(q, DT)
-    layer = CommandLayer(target, CFG, kin=shared_kin, action_mode="clip")
-    layer.start()
-    # Put the layer in the failing state: the guard's stream and the planner at (q, v, a).
-    layer.guard.q, layer.guard.v, layer.guard.a = q.copy(), v.copy(), a.copy()
-    target.v = v.copy()
-    layer.trajectory.reset(q, v, a)
-    layer.trajectory.set_target(goal)
-    layer.guard.feed()
+    from tests.golden.scenarios import in_planner_failure
+
+    target, layer = in_planner_failure(RUCKIG_FAILURES[case], CFG, shared_kin)
     statuses = [layer.tick() for _ in range(20)]
     assert statuses[0] is Status.PLANNER_STOP
     assert layer.planner_failures >= 1 and "ruckig" in layer.last_planner_error.lower()

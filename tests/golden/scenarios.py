@@ -20,7 +20,8 @@ import numpy as np
 
 import anthro_stack.envs  # noqa: F401  (registers the ids)
 from anthro_stack.command import CommandLayer, start_pose
-from anthro_stack.config import MAX_EPISODE_STEPS, load_controller_config
+from anthro_stack.config import MAX_EPISODE_STEPS, ControllerConfig, load_controller_config
+from anthro_stack.control.ik import ArmKinematics
 from anthro_stack.envs import ENV_IDS
 from anthro_stack.envs.expert import ScriptedExpert
 from anthro_stack.sim import Scene
@@ -107,6 +108,24 @@ def handovers() -> Trace:
         return {"status": np.array(statuses), "commands": _commands(log)}
 
 
+def in_planner_failure(
+    failure: tuple[list[float], ...], cfg: ControllerConfig, kin: ArmKinematics | None = None
+) -> tuple[KinematicTarget, CommandLayer]:
+    """A started layer on a kinematic arm put in one recorded state Ruckig refuses
+    (``failure``: position, velocity, acceleration, goal): the guard's stream and the planner
+    at that state, the goal set, the watchdog fed."""
+    q, v, a, goal = (np.array(x, dtype=float) for x in failure)
+    target = KinematicTarget(q, 1.0 / cfg.rates.control)
+    layer = CommandLayer(target, cfg, kin=kin, action_mode="clip")
+    layer.start()
+    layer.guard.q, layer.guard.v, layer.guard.a = q.copy(), v.copy(), a.copy()
+    target.v = v.copy()
+    layer.trajectory.reset(q, v, a)
+    layer.trajectory.set_target(goal)
+    layer.guard.feed()
+    return target, layer
+
+
 def planner_failures() -> Trace:
     """The two recorded states Ruckig refuses: the guard's stop takes over (statuses per
     tick), then actions plan again from what it wrote."""
@@ -115,15 +134,8 @@ def planner_failures() -> Trace:
     cfg = load_controller_config()
     statuses: list[int] = []
     commands = []
-    for q, v, a, goal in (tuple(np.array(x, dtype=float) for x in f) for f in RUCKIG_FAILURES):
-        target = KinematicTarget(q, 1.0 / cfg.rates.control)
-        layer = CommandLayer(target, cfg, action_mode="clip")
-        layer.start()
-        layer.guard.q, layer.guard.v, layer.guard.a = q.copy(), v.copy(), a.copy()
-        target.v = v.copy()
-        layer.trajectory.reset(q, v, a)
-        layer.trajectory.set_target(goal)
-        layer.guard.feed()
+    for failure in RUCKIG_FAILURES:
+        target, layer = in_planner_failure(failure, cfg)
         statuses.extend(int(layer.tick()) for _ in range(20))
         for _ in range(5):
             statuses.append(int(layer.step(np.array([0.0, 0.0, 0.01, 0.0])).status))
