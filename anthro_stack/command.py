@@ -50,16 +50,6 @@ from anthro_stack.targets.base import Target
 from anthro_stack.types import JointCommand, Status
 
 N_ARM = len(ARM_JOINTS)
-#: Fractions of the configured velocity, acceleration and jerk limits that Ruckig plans with.
-#: The guard enforces the full limits on what it writes; the headroom keeps it from stepping in
-#: on a normal plan (its finite-difference state lags the plan slightly) and, for jerk, leaves
-#: room for the motor's tracking: PyBullet's measured joint jerk runs up to ~1.3x the commanded.
-PLANNING_FRACTION = np.array([0.95, 0.95, 0.6])
-#: the plan check's first pass takes every 8th sample and the end: over 1000 random Push
-#: actions 61 % of the checked plans cross a floor and 39 % of such a plan's samples are below
-#: it; with this first pass a check samples 17.8 of a plan's 30.5 points on average
-#: (docs/results/diagnostics/path_passes.py)
-PATH_CHECK_STRIDE = 8
 
 
 def _margins(config: ControllerConfig) -> np.ndarray:
@@ -148,9 +138,9 @@ class CommandLayer:
         self.guard = SafetyGuard(target, self.limits, config.guard, rate_limit=not raw)
         self.joint_lower, self.joint_upper = joint_target_bounds(config)
         self.grip_range = (float(self.joint_lower[N_ARM]), float(self.joint_upper[N_ARM]))
-        # Ruckig plans inside the guard's bounds (PLANNING_FRACTION), so the guard only steps
+        # Ruckig plans inside the guard's bounds (limits.planning_fraction), so the guard only steps
         # in near position limits or on a stop.
-        fv, fa, fj = PLANNING_FRACTION
+        fv, fa, fj = config.limits.planning_fraction
         self.trajectory = OnlineTrajectory(
             self.dt,
             fv * np.array(config.limits.max_velocity),
@@ -309,7 +299,7 @@ class CommandLayer:
             # every sample of the plan clear, checked in two passes (a plan that crosses a
             # floor mostly shows it in the first, and the second is never sampled)
             try:
-                passes = self.trajectory.preview_passes(q, cfg.path_step, PATH_CHECK_STRIDE)
+                passes = self.trajectory.preview_passes(q, cfg.path_step, cfg.path_check_stride)
             except TrajectoryError:
                 return False
             return all(clearance.path_clear(plan, start_height, keepout) for plan in passes)

@@ -200,12 +200,19 @@ class JointLimitsConfig:
         acceleration_rate: max acceleration = this x max velocity [1/s] (4: full speed in
             0.25 s).
         jerk_rate: max jerk = this x max acceleration [1/s].
+        planning_fraction: the shares of max velocity, acceleration and jerk that Ruckig plans
+            with; the guard enforces the full limits on what it writes, so the headroom keeps
+            it from stepping in on a normal plan (its finite-difference state lags the plan
+            slightly) and, for jerk, leaves room for the motor's tracking.
     """
 
     position_margin: tuple[float, float] = ranged((0.03, 0.005), 0.0, 0.2, n=2)
     velocity_factor: float = ranged(0.8, 0.0, 1.0, lo_open=True)
     acceleration_rate: float = ranged(4.0, 0.0, 100.0, lo_open=True)
     jerk_rate: float = ranged(10.0, 0.0, 1000.0, lo_open=True)
+    planning_fraction: tuple[float, float, float] = ranged(
+        (0.95, 0.95, 0.6), 0.0, 1.0, lo_open=True, n=3
+    )
 
     def __post_init__(self) -> None:
         check_ranges(self, "limits")
@@ -245,6 +252,8 @@ class ClearanceConfig:
         path_step: the time between two checked samples of a plan [s]; every plan is
             checked to its end, which the fallback to the previous target relies on.
         path_bisections: halvings of the target's step when pulling a target back.
+        path_check_stride: the check's first pass takes every this-many-th sample and the
+            end, the rest only if those pass (a plan that crosses a floor mostly shows it there).
         tolerance: a point this far below the floor still counts as clear [m].
         band: points less than this above the floor enter the QP as constraints [m].
         regularization: weight of |dq|^2 beside the hand task in the QP [m^2/rad^2].
@@ -275,6 +284,7 @@ class ClearanceConfig:
     links: tuple[str, ...] = ("upper_arm", "forearm", "palm", "fingers", "finger_pad", "thumb")
     path_step: float = ranged(0.025, 0.0, 1.0, lo_open=True)
     path_bisections: int = ranged(5, 0, 30)
+    path_check_stride: int = ranged(8, 1, 1000)
     tolerance: float = ranged(5e-4, 0.0, 0.01, lo_open=True)
     band: float = ranged(0.03, 0.0, 0.5)
     regularization: float = ranged(1e-4, 0.0, 1.0, lo_open=True)
