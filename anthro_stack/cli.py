@@ -88,9 +88,24 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--epochs", type=int, default=None, help="override loop.epochs")
     p.add_argument(
         "--collector",
-        choices=("serial", "process"),
+        choices=("serial", "process", "ray"),
         default=None,
-        help="override loop.collector (process: episodes in a second process during updates)",
+        help="override loop.collector (process: episodes in a second process during updates; "
+        "ray: each cycle's episodes on the rollout workers' Ray actors)",
+    )
+    p.add_argument(
+        "--rollout-workers",
+        type=int,
+        default=None,
+        help="HER's parallel workers as Ray actors: each collects loop.episodes_per_update "
+        "episodes a cycle, each gradient step averages one mini-batch per worker "
+        "(loop.rollout_workers; sets --collector ray)",
+    )
+    p.add_argument(
+        "--address",
+        default=None,
+        help="the Ray cluster for --rollout-workers (loop.ray_address; default: a private "
+        "local instance)",
     )
     p.add_argument(
         "--workers",

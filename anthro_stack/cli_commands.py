@@ -278,7 +278,7 @@ def cmd_train(args: argparse.Namespace) -> int:
 
     cfg = with_overrides(
         load_train_config(Path(args.config)), args.epochs, args.collector, args.precision,
-        args.workers,
+        args.workers, args.rollout_workers, args.address,
     )  # fmt: skip
     rows = train_run(cfg, args.seed, Path(args.out), Path(args.datasets), resume=args.resume)
     if rows:

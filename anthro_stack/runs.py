@@ -69,9 +69,12 @@ def with_overrides(
     collector: str | None = None,
     precision: str | None = None,
     workers: int | None = None,
+    rollout_workers: int | None = None,
+    ray_address: str | None = None,
 ) -> TrainConfig:
     """``cfg`` with the command line's overrides (None: the preset's value): ``loop.epochs``,
-    ``loop.collector``, ``ddpg.precision`` and ``loop.workers``."""
+    ``loop.collector``, ``ddpg.precision``, ``loop.workers``, and ``loop.rollout_workers``
+    (with the ``"ray"`` collector) and ``loop.ray_address``."""
     if epochs is not None:
         cfg = dataclasses.replace(cfg, loop=dataclasses.replace(cfg.loop, epochs=epochs))
     if collector is not None:
@@ -80,6 +83,11 @@ def with_overrides(
         cfg = dataclasses.replace(cfg, ddpg=dataclasses.replace(cfg.ddpg, precision=precision))
     if workers is not None:
         cfg = dataclasses.replace(cfg, loop=dataclasses.replace(cfg.loop, workers=workers))
+    if rollout_workers is not None:
+        loop = dataclasses.replace(cfg.loop, rollout_workers=rollout_workers, collector="ray")
+        cfg = dataclasses.replace(cfg, loop=loop)
+    if ray_address is not None:
+        cfg = dataclasses.replace(cfg, loop=dataclasses.replace(cfg.loop, ray_address=ray_address))
     return cfg
 
 

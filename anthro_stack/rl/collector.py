@@ -187,3 +187,68 @@ class ProcessCollector:
                 process.join(timeout=5)
             conn.close()
         self._busy = []
+
+
+class _Rollout:
+    """A Ray actor's state: one env; runs the episodes it is handed with the policy snapshot
+    that comes with them."""
+
+    def __init__(self, make_env: Callable[[], gym.Env], cfg: TrainConfig, run_seed: int) -> None:
+        torch.set_num_threads(1)
+        self.env, self.cfg, self.run_seed = make_env(), cfg, run_seed
+
+    def run(self, policy: GoalPolicy, jobs: list[EpisodeJob]) -> list[tuple[Episode, bool]]:
+        return [run_episode(self.env, policy, job, self.cfg, self.run_seed) for job in jobs]
+
+
+class RayCollector:
+    """``cfg.loop.rollout_workers`` Ray actors running episodes: a batch is split into one
+    contiguous share per actor and collected back in job order (the interface of
+    :class:`ProcessCollector`). Ray starts here if it is not running: on
+    ``cfg.loop.ray_address``, or as a private local instance with one logical CPU per actor.
+    """
+
+    def __init__(self, make_env: Callable[[], gym.Env], cfg: TrainConfig, run_seed: int) -> None:
+        import ray
+
+        n = cfg.loop.rollout_workers
+        if not ray.is_initialized():
+            if cfg.loop.ray_address:
+                ray.init(address=cfg.loop.ray_address, log_to_driver=False)
+            else:
+                ray.init(num_cpus=n, include_dashboard=False, log_to_driver=False)
+        actor = ray.remote(num_cpus=1)(_Rollout)
+        self._ray = ray
+        self.timeout = cfg.loop.worker_timeout
+        #: the actors' handles (untyped: Ray's stubs type a remote class's methods as plain)
+        self.actors: list[Any] = [actor.remote(make_env, cfg, run_seed) for _ in range(n)]
+        self._pending: list[Any] = []
+
+    @property
+    def busy(self) -> bool:
+        return bool(self._pending)
+
+    def submit(self, policy: GoalPolicy, jobs: list[EpisodeJob]) -> None:
+        """Start ``jobs`` on the actors with a snapshot of ``policy`` (returns at once)."""
+        if self.busy:
+            raise RuntimeError("RayCollector.submit while a batch is still running")
+        snapshot = self._ray.put(policy.snapshot())
+        n = len(self.actors)
+        for w, actor in enumerate(self.actors):
+            share = jobs[w * len(jobs) // n : (w + 1) * len(jobs) // n]
+            if share:
+                self._pending.append(actor.run.remote(snapshot, share))
+
+    def collect(self) -> list[tuple[Episode, bool]]:
+        """Wait for the submitted jobs (at most ``loop.worker_timeout`` seconds)."""
+        pending, self._pending = self._pending, []
+        try:
+            shares = self._ray.get(pending, timeout=self.timeout)
+        except self._ray.exceptions.GetTimeoutError:
+            raise RuntimeError(f"rollout workers timed out after {self.timeout:.0f} s") from None
+        return [episode for share in shares for episode in share]
+
+    def close(self) -> None:
+        for actor in self.actors:
+            self._ray.kill(actor)
+        self.actors, self._pending = [], []

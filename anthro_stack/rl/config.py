@@ -19,6 +19,8 @@ from anthro_stack.config import (
 )
 from anthro_stack.paths import controller_config_path
 
+#: where a run's episodes run (:attr:`LoopConfig.collector`)
+COLLECTORS = ("serial", "process", "ray")
 #: how a run's actions reach the motors (:attr:`TrainConfig.action_path`)
 ACTION_PATHS = ("command_layer", "raw")
 
@@ -276,7 +278,17 @@ class LoopConfig:
         threads: torch threads (1: one core per run; run seeds side by side).
         collector: ``"serial"`` - episodes run in this process between updates; ``"process"``
             - a second process runs the next update's episodes (and half of the evaluation)
-            while this one updates: the second core works, at one update of policy lag.
+            while this one updates: the second core works, at one update of policy lag;
+            ``"ray"`` - each cycle's episodes run on ``rollout_workers`` Ray actors with the
+            current actor, then the update (the serial run's episodes, wherever they run).
+        rollout_workers: HER's parallel workers (baselines' MPI ranks): every cycle collects
+            ``episodes_per_update`` episodes per rollout worker, and every gradient step
+            averages as many mini-batches (one batch of ``ddpg.batch_size`` x this); an epoch
+            holds ``episodes_per_epoch`` x this episodes. The same arithmetic runs on any
+            collector; ``"ray"`` gives each rollout worker an actor (one logical CPU).
+        ray_address: the Ray cluster of the ``"ray"`` collector (``ray start --head``'s
+            address, or ``"auto"``); empty: a private local instance with one logical CPU per
+            rollout worker.
         worker_timeout: the longest wait for the worker's episodes before the run fails [s].
         workers: the ``"process"`` collector's worker processes: each runs its contiguous
             share of a batch, so the episodes, their order and the run are the same for any
@@ -294,10 +306,14 @@ class LoopConfig:
     collector: str = "serial"
     worker_timeout: float = ranged(600.0, 1.0, 86_400.0)
     workers: int = ranged(1, 1, 64)
+    rollout_workers: int = ranged(1, 1, 1024)
+    ray_address: str = ""
 
     def __post_init__(self) -> None:
-        if self.collector not in ("serial", "process"):
-            raise ConfigError(f"loop.collector={self.collector!r}; valid: serial, process")
+        if self.collector not in COLLECTORS:
+            raise ConfigError(
+                f"loop.collector={self.collector!r}; valid: {', '.join(COLLECTORS)}"
+            )
         check_ranges(self, "loop")
         if self.episodes_per_epoch % self.episodes_per_update:
             raise ConfigError("loop.episodes_per_epoch must be a multiple of episodes_per_update")

@@ -31,7 +31,7 @@ from tqdm import tqdm
 
 from anthro_stack.config import MAX_EPISODE_STEPS, from_dict
 from anthro_stack.fileio import atomic_path, write_bytes_atomic
-from anthro_stack.rl.collector import EpisodeJob, ProcessCollector, run_episode
+from anthro_stack.rl.collector import EpisodeJob, ProcessCollector, RayCollector, run_episode
 from anthro_stack.rl.config import TrainConfig, discount, migrate_config
 from anthro_stack.rl.ddpg import DDPG, cpu_bf16_flags
 from anthro_stack.rl.finetune import FinetuneAgent
@@ -96,11 +96,13 @@ class Trainer:
         self.rng = np.random.default_rng(seed)
         self.env = make_env()
         self.eval_env = self.env
-        self.collector: ProcessCollector | None = None
+        self.collector: ProcessCollector | RayCollector | None = None
         if cfg.loop.collector == "process":
             self.collector = ProcessCollector(
                 make_env, cfg, seed, timeout=cfg.loop.worker_timeout, workers=cfg.loop.workers
             )
+        elif cfg.loop.collector == "ray":
+            self.collector = RayCollector(make_env, cfg, seed)
         self.compute_reward = self.env.unwrapped.compute_reward  # type: ignore[attr-defined]
         spec = self.env.spec
         self.T = (
@@ -241,7 +243,7 @@ class Trainer:
 
     def _jobs(self, limit: float) -> list[EpisodeJob]:
         """The next update's exploration episodes (seeds from the run seed and a counter)."""
-        n = self.cfg.loop.episodes_per_update
+        n = self.cfg.loop.episodes_per_update * self.cfg.loop.rollout_workers
         mode = self.cfg.schedule.mode
         jobs = [EpisodeJob(self.episode_seed() + i, limit, True, mode) for i in range(n)]
         self.episodes += n
@@ -267,8 +269,10 @@ class Trainer:
     def _update(self, losses: list[dict[str, float]]) -> None:
         cfg = self.cfg
         p = cfg.her.relabel_probability
+        # each step averages one mini-batch per rollout worker: one batch of them all
+        batch_size = cfg.ddpg.batch_size * cfg.loop.rollout_workers
         for _ in range(cfg.loop.gradient_steps):
-            batch = self._sample(self.buffer, cfg.ddpg.batch_size, p)
+            batch = self._sample(self.buffer, batch_size, p)
             demo = None
             if self.demo_buffer is not None:
                 demo = self._sample(
@@ -297,15 +301,19 @@ class Trainer:
         losses: list[dict[str, float]] = []
         steps0 = self.env_steps
         cycles = cfg.loop.episodes_per_epoch // cfg.loop.episodes_per_update
-        if self.collector is None:
+        if not isinstance(self.collector, ProcessCollector):
+            # each cycle's episodes with the current actor, here or on the rollout workers
             for _ in range(cycles):
                 jobs = self._jobs(limit)
-                self._store(
-                    [
+                if self.collector is None:
+                    episodes = [
                         run_episode(self.env, self.agent.acting_policy(), j, cfg, self.seed)
                         for j in jobs
                     ]
-                )
+                else:
+                    self.collector.submit(self.agent.acting_policy(), jobs)
+                    episodes = self.collector.collect()
+                self._store(episodes)
                 self._update(losses)
         else:
             self.collector.submit(self.agent.acting_policy(), self._jobs(limit))

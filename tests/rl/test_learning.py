@@ -460,3 +460,45 @@ def test_scale_mode_actor_is_the_plain_tanh_actor():
         assert float(actor(x * 1e3).abs().max()) <= 0.1 + 1e-7
     with pytest.raises(ValueError, match="limit"):
         actor.set_limit(0.0)
+
+
+@pytest.fixture(scope="module")
+def local_ray():
+    """A private Ray instance of 2 logical CPUs whose workers can import this test module."""
+    ray = pytest.importorskip("ray")
+    root = str(Path(__file__).resolve().parents[2])
+    ray.init(
+        num_cpus=2, include_dashboard=False, log_to_driver=False,
+        runtime_env={"env_vars": {"PYTHONPATH": root}},
+    )  # fmt: skip
+    yield ray
+    ray.shutdown()
+
+
+def test_one_rollout_worker_on_ray_is_the_serial_run_and_more_scale_the_epoch(
+    tmp_path: Path, local_ray
+):
+    """``loop.rollout_workers`` = 1 on the Ray collector: the serial run, bit for bit (the same
+    episodes with the same actor, the same updates); 2 rollout workers: twice the episodes a
+    cycle and twice the batch, on two actors."""
+    loop = dataclasses.replace(
+        TINY.loop, epochs=1, episodes_per_epoch=4, gradient_steps=3, eval_episodes=2
+    )
+    serial = dataclasses.replace(TINY, loop=loop)
+    on_ray = dataclasses.replace(TINY, loop=dataclasses.replace(loop, collector="ray"))
+    rows = [
+        train(c, make_point_reach, tmp_path / name, seed=4, progress=False)
+        for name, c in (("serial", serial), ("ray", on_ray))
+    ]
+    for a, b in zip(*rows, strict=True):
+        for k in ("success_rate", "critic_loss", "actor_loss", "q_mean", "env_steps"):
+            assert a[k] == b[k], k
+    a, b = (load_checkpoint(tmp_path / name / "checkpoint.pt") for name in ("serial", "ray"))
+    for name, w in a["agent"]["actor"].items():
+        assert torch.equal(w, b["agent"]["actor"][name]), name
+    two = dataclasses.replace(
+        TINY, loop=dataclasses.replace(loop, collector="ray", rollout_workers=2)
+    )
+    rows2 = train(two, make_point_reach, tmp_path / "two", seed=4, progress=False)
+    assert rows2[-1]["env_steps"] == 2 * rows[0][-1]["env_steps"]
+    assert rows2[-1]["gradient_steps"] == rows[0][-1]["gradient_steps"]
