@@ -475,6 +475,7 @@ def local_ray():
     ray.shutdown()
 
 
+@pytest.mark.slow  # (Ray's start: ~10 s)
 def test_one_rollout_worker_on_ray_is_the_serial_run_and_more_scale_the_epoch(
     tmp_path: Path, local_ray
 ):
