@@ -108,6 +108,8 @@ def _load(run: Path, clip_limit: float | None) -> tuple[Any, Any, float, float, 
     gamma = discount(cfg.ddpg, env.spec.max_episode_steps)
     agent = make_agent(cfg, observation_size(cfg.task, cfg.command_state), 3, 4, gamma)
     agent.load_state_dict(state["agent"])
+    if cfg.schedule.mode == "clip":  # the actor acts bounded by the limit, as in training
+        agent.set_action_limit(limit)
     return env, agent, gamma, limit, cfg.schedule.mode
 
 

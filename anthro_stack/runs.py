@@ -84,7 +84,9 @@ def with_overrides(
     if workers is not None:
         cfg = dataclasses.replace(cfg, loop=dataclasses.replace(cfg.loop, workers=workers))
     if rollout_workers is not None:
-        loop = dataclasses.replace(cfg.loop, rollout_workers=rollout_workers, collector="ray")
+        # the workers as Ray actors, unless the command line chose another collector
+        where = collector if collector is not None else "ray"
+        loop = dataclasses.replace(cfg.loop, rollout_workers=rollout_workers, collector=where)
         cfg = dataclasses.replace(cfg, loop=loop)
     if ray_address is not None:
         cfg = dataclasses.replace(cfg, loop=dataclasses.replace(cfg.loop, ray_address=ray_address))

@@ -47,7 +47,10 @@ def package_run(
         },
         "action": {
             "names": ["dx", "dy", "dz", "dgrip"],
-            "range": [-1.0, 1.0],
+            # the policy's output: [-1, 1] in scale mode, metres within the limit in clip mode
+            "range": [-network["action_limit"], network["action_limit"]]
+            if "action_limit" in network
+            else [-1.0, 1.0],
             "clip_limit": cfg.schedule.limit(max(epoch - 1, 0)),
             "clip_schedule": {
                 "limits": list(cfg.schedule.limits),

@@ -315,6 +315,11 @@ class LoopConfig:
                 f"loop.collector={self.collector!r}; valid: {', '.join(COLLECTORS)}"
             )
         check_ranges(self, "loop")
+        if self.ray_address and self.collector != "ray":
+            raise ConfigError(
+                f"loop.ray_address={self.ray_address!r} with loop.collector="
+                f"{self.collector!r}; valid: collector \"ray\" (or no address)"
+            )
         if self.episodes_per_epoch % self.episodes_per_update:
             raise ConfigError("loop.episodes_per_epoch must be a multiple of episodes_per_update")
 

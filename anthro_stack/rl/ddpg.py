@@ -1,13 +1,15 @@
 r"""DDPG for goal-conditioned tasks (HER reference settings), read top to bottom.
 
-Actor :math:`\pi(o, g) \in [-1, 1]^4` (tanh), critic :math:`Q(o, g, a)`, both MLPs on the
-normalized, clipped ``[o, g]``. One gradient step on a batch (o, g, a, r, o'):
+Actor :math:`\pi(o, g) = L \tanh(z / L) \in [-L, L]^4` (:class:`~anthro_stack.rl.networks.
+Actor`: :math:`L = 1` in scale mode, the clip limit in force in clip mode), critic
+:math:`Q(o, g, a)`, both MLPs on the normalized, clipped ``[o, g]``. One gradient step on a
+batch (o, g, a, r, o'):
 
 .. math::
     y = \mathrm{clip}\big(r + \gamma Q'(o', g, \pi'(o', g)),\ -1/(1-\gamma),\ 0\big)
 
     L_Q = \mathrm{mean}(Q(o, g, a) - y)^2, \qquad
-    L_\pi = -\mathrm{mean}\, Q(o, g, \pi(o, g)) + \lambda\, \mathrm{mean}\, \pi(o, g)^2
+    L_\pi = -\mathrm{mean}\, Q(o, g, \pi(o, g)) + \lambda\, \mathrm{mean}\, (\pi(o, g) / L)^2
             \ [+ \text{BC term on demonstrations}]
             \ [+ \lambda_T\, \mathrm{mean} \lVert \pi(o_{t+1}, g) - \pi(o_t, g) \rVert^2]
 

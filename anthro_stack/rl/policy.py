@@ -95,14 +95,18 @@ def network_metadata(
 def build_policy_module(net: dict[str, Any]) -> nn.Module:
     """The acting module described by ``network`` metadata (weights not loaded).
 
-    ``net["kind"]``: ``"mlp"`` (the DDPG actor; the default for older policies),
+    ``net["kind"]``: ``"mlp"`` (the DDPG actor; the default for older policies; with
+    ``net["action_limit"]`` the clip-mode actor bounded by that limit [m per step]),
     ``"residual"`` (frozen cloned actor + bounded residual) or ``"ibrl"`` (cloned actor, RL
     actor and the critic ensemble that chooses between them)."""
     kind = net.get("kind", "mlp")
     n_in, n_act = net["input_size"], net["action_size"]
     hidden, layers = net["hidden"], net["layers"]
     if kind == "mlp":
-        return Actor(n_in, n_act, hidden, layers)
+        actor = Actor(n_in, n_act, hidden, layers)
+        if "action_limit" in net:
+            actor.set_limit(float(net["action_limit"]))
+        return actor
     bc = Actor(n_in, n_act, hidden, layers)
     if kind == "residual":
         return ResidualPolicy(bc, n_in, n_act, hidden, layers, float(net["residual_bound"]))
@@ -128,10 +132,11 @@ def policy_from_checkpoint(
     obs_size, goal_size, action_size = sizes
     finetuning = bool(agent_state.get("finetuning", False))
     net = network_metadata(cfg, obs_size + goal_size, action_size, finetuning)
-    module = build_policy_module(net)
     if cfg.schedule.mode == "clip":  # (the config allows clip mode with the plain actor only)
-        assert isinstance(module, Actor)
-        module.set_limit(cfg.schedule.limit(max(epoch - 1, 0)))
+        # the bound of the checkpoint's last epoch, in the metadata: an exported or reloaded
+        # policy acts as the trained one did
+        net["action_limit"] = cfg.schedule.limit(max(epoch - 1, 0))
+    module = build_policy_module(net)
     if net["kind"] == "ibrl":
         weights = {f"bc.{k}": v for k, v in agent_state["bc_actor"].items()}
         weights |= {f"rl.{k}": v for k, v in agent_state["actor"].items()}

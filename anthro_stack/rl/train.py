@@ -40,7 +40,7 @@ from anthro_stack.rl.her import Batch, EpisodeBuffer
 CHECKPOINT = "checkpoint.pt"
 PROGRESS = "progress.csv"
 #: the loop settings a resumed run may change (:meth:`Trainer.load`)
-RESUMABLE = ("epochs", "collector", "worker_timeout", "workers")
+RESUMABLE = ("epochs", "collector", "worker_timeout", "workers", "ray_address")
 CSV_FIELDS = (
     "epoch",
     "success_rate",
@@ -114,6 +114,7 @@ class Trainer:
         self.action_size = int(self.env.action_space.shape[0])  # type: ignore[index]
         gamma = discount(cfg.ddpg, self.T)
         self.agent = make_agent(cfg, n, self.goal_size, self.action_size, gamma)
+        self._bound_actor(cfg.schedule.limit(0))  # (pre-training acts and learns bounded too)
         self.buffer = EpisodeBuffer(
             cfg.her.buffer_episodes, self.T, n, self.goal_size, self.action_size
         )

@@ -121,3 +121,32 @@ def test_the_q_filter_reads_the_critic_after_its_step(precision):
     assert stats["bc_loss"] == pytest.approx(bc_loss(), rel=1e-5)
     agent.critic.load_state_dict(before)  # the mask of the critic before its step differs
     assert stats["bc_loss"] != pytest.approx(bc_loss(), rel=1e-5)
+
+
+def test_a_clip_mode_checkpoint_rebuilds_bounded_from_its_metadata():
+    """In clip mode the policy's metadata holds the bound of the checkpoint's last epoch, and
+    a module built from that metadata alone (what export and the runtime do) acts as the
+    trained, bounded actor did."""
+    from anthro_stack.config import ClipSchedule
+    from anthro_stack.rl.policy import build_policy_module
+
+    rng = np.random.default_rng(2)
+    cfg = dataclasses.replace(
+        TrainConfig(),
+        ddpg=dataclasses.replace(TrainConfig().ddpg, hidden=32, layers=2),
+        schedule=ClipSchedule((0.5, 0.1), (0, 3), mode="clip"),
+    )
+    agent = _fed(DDPG(3, 3, 4, cfg.ddpg, cfg.demo, 0.98), rng)
+    with torch.no_grad():
+        agent.actor.net[-1].weight.mul_(50.0)  # outputs far beyond the bound
+    agent.set_action_limit(0.1)  # the limit of epoch 3, the checkpoint's last
+    policy, net = policy_from_checkpoint(cfg, (3, 3, 4), agent.state_dict(), 4)
+    assert net["action_limit"] == 0.1
+    x = rng.normal(size=(16, 3))
+    np.testing.assert_allclose(policy.act(x, x), agent.act(x, x), atol=1e-6)
+    assert np.abs(policy.act(x, x)).max() <= 0.1 + 1e-7
+    rebuilt = build_policy_module(net)
+    rebuilt.load_state_dict(agent.actor.state_dict())
+    with torch.no_grad():
+        inputs = agent.inputs(x, x)
+        np.testing.assert_allclose(rebuilt(inputs).numpy(), agent.act(x, x), atol=1e-6)
