@@ -204,15 +204,19 @@ class _Rollout:
 class RayCollector:
     """``cfg.loop.rollout_workers`` Ray actors running episodes: a batch is split into one
     contiguous share per actor and collected back in job order (the interface of
-    :class:`ProcessCollector`). Ray starts here if it is not running: on
-    ``cfg.loop.ray_address``, or as a private local instance with one logical CPU per actor.
+    :class:`ProcessCollector`). Ray starts here if it is not running, on
+    ``cfg.loop.ray_address`` or as a private local instance with one logical CPU per actor,
+    and then stops with :meth:`close`; a Ray the caller started is used as it is (it must have
+    a CPU per actor).
     """
 
     def __init__(self, make_env: Callable[[], gym.Env], cfg: TrainConfig, run_seed: int) -> None:
         import ray
 
         n = cfg.loop.rollout_workers
-        if not ray.is_initialized():
+        #: whether this collector started Ray (and so shuts it down on close)
+        self._owns_ray = not ray.is_initialized()
+        if self._owns_ray:
             if cfg.loop.ray_address:
                 ray.init(address=cfg.loop.ray_address, log_to_driver=False)
             else:
@@ -254,3 +258,6 @@ class RayCollector:
         for actor in self.actors:
             self._ray.kill(actor)
         self.actors, self._pending = [], []
+        if self._owns_ray:
+            self._ray.shutdown()
+            self._owns_ray = False
