@@ -415,7 +415,7 @@ def run_can(
             MockRig(can_cfg, q0, scene=scene, seed=s, actuation=actuation) as rig,
             CanTarget(can_cfg) as target,
         ):
-            camera = ObjectSensor(perturb.camera(p), true_cube, prng, dt)
+            camera = ObjectSensor(perturb.camera(p), true_cube, prng)
             layer = CommandLayer(
                 target,
                 ctrl,

@@ -10,16 +10,6 @@ import anthro_stack
 ROOT = Path(anthro_stack.__file__).parent
 
 
-def imports_of(path: Path) -> set[str]:
-    out: set[str] = set()
-    for node in ast.walk(ast.parse(path.read_text())):
-        if isinstance(node, ast.Import):
-            out |= {a.name for a in node.names}
-        elif isinstance(node, ast.ImportFrom) and node.module:
-            out.add(node.module)
-    return out
-
-
 def imported_modules(path: Path) -> set[str]:
     """The modules ``path`` imports, module-level or inside functions (``from pkg import mod``
     counts as importing ``pkg.mod``)."""
@@ -41,7 +31,7 @@ def test_rl_never_imports_envs_control_or_targets():
     for path in modules("rl"):
         bad = {
             m
-            for m in imports_of(path)
+            for m in imported_modules(path)
             if m.startswith(
                 (
                     "anthro_stack.envs",
@@ -70,14 +60,14 @@ def test_nothing_imports_the_cli():
 def test_pybullet_is_imported_only_in_sim():
     for path in ROOT.rglob("*.py"):
         rel = path.relative_to(ROOT).as_posix()
-        if "pybullet" in {m.split(".")[0] for m in imports_of(path)}:
+        if "pybullet" in {m.split(".")[0] for m in imported_modules(path)}:
             assert rel.startswith("sim/"), rel
 
 
 def test_pinocchio_placo_ruckig_only_in_control():
     for path in ROOT.rglob("*.py"):
         rel = path.relative_to(ROOT).as_posix()
-        mods = {m.split(".")[0] for m in imports_of(path)}
+        mods = {m.split(".")[0] for m in imported_modules(path)}
         if mods & {"placo", "ruckig"}:
             assert rel.startswith("control/"), rel
         if "pinocchio" in mods:
@@ -96,7 +86,7 @@ def test_sim_control_targets_import_only_small_shared_modules():
     )
     for sub in ("sim", "control", "targets"):
         for path in modules(sub):
-            own = {m for m in imports_of(path) if m.startswith("anthro_stack")}
+            own = {m for m in imported_modules(path) if m.startswith("anthro_stack")}
             assert all(m.startswith(shared) for m in own), (path, own)
 
 

@@ -255,38 +255,36 @@ def test_mit_pd_motor_holds_still_and_tracks():
     assert u.layer.guard.fault is None
 
 
+def _torque(tau_ff, vm, friction=0.0, inertia=None, h=1 / 960):  # type: ignore[no-untyped-def]
+    """mit_torque of a pure feed-forward command (no PD) at velocities ``vm``."""
+    from anthro_stack.sim.motors import MitCommand, MitModel, mit_torque
+
+    n, zero = len(tau_ff), np.zeros(len(tau_ff))
+    tmax, w0 = np.full(n, 10.0), np.full(n, 2.0)
+    inertia = np.full(n, 0.1) if inertia is None else inertia
+    model = MitModel(zero, zero, tmax, w0, friction, inertia)
+    return mit_torque(MitCommand(zero, zero, np.asarray(tau_ff, float)), zero, vm, model, h)
+
+
 def test_torque_speed_envelope():
-    from anthro_stack.sim.motors import envelope
-
-    tau_max, w0 = np.array([10.0, 10.0, 10.0, 10.0]), np.array([2.0, 2.0, 2.0, 2.0])
-    v = np.array([0.0, 1.0, 1.0, 3.0])
-    tau = np.array([10.0, 10.0, -10.0, 10.0])
+    v = np.array([0.0, 1.0, 1.0, 3.0, 0.0])
+    tau = np.array([10.0, 10.0, -10.0, 10.0, 25.0])
     # at rest all of it; at half the no-load speed half of it when driving, all when braking;
-    # nothing beyond the no-load speed
-    np.testing.assert_allclose(envelope(tau, v, tau_max, w0), [10.0, 5.0, -10.0, 0.0])
+    # nothing beyond the no-load speed; never more than the torque limit
+    np.testing.assert_allclose(_torque(tau, v), [10.0, 5.0, -10.0, 0.0, 10.0])
 
 
-def test_compiled_mit_torque_matches_the_numpy_reference():
-    from anthro_stack.sim.motors import (
-        MitCommand,
-        MitModel,
-        envelope,
-        friction_torque,
-        mit_torque,
-    )
+def test_coulomb_friction_opposes_the_motion_and_stops_no_more_than_its_share():
+    """Friction f opposes the velocity; at low speed it is only what stops FRICTION_STOP of the
+    speed within the substep (no chatter through zero)."""
+    from anthro_stack.sim.motors import FRICTION_STOP
 
-    rng = np.random.default_rng(0)
-    for _ in range(50):
-        q, v, qm, vm = (rng.normal(size=8) for _ in range(4))
-        kp, kd, ff = rng.uniform(0, 50, 8), rng.uniform(0, 2, 8), rng.normal(size=8)
-        tmax, w0, inertia = rng.uniform(1, 20, 8), rng.uniform(0.5, 3, 8), rng.uniform(1e-3, 1, 8)
-        friction, h = float(rng.uniform(0, 0.5)), 1 / 960
-        ref = np.clip(kp * (q - qm) + kd * (v - vm) + ff, -tmax, tmax)
-        ref = envelope(ref, vm, tmax, w0) + friction_torque(vm, friction, inertia, h)
-        got = mit_torque(
-            MitCommand(q, v, ff), qm, vm, MitModel(kp, kd, tmax, w0, friction, inertia), h
-        )
-        np.testing.assert_allclose(got, ref, atol=1e-12)
+    h, inertia, f = 1 / 960, np.full(3, 0.1), 0.2
+    v = np.array([1.0, -1.0, 1e-3])
+    got = _torque(np.zeros(3), v, friction=f, inertia=inertia, h=h)
+    small = FRICTION_STOP * 0.1 * 1e-3 / h
+    assert small < f
+    np.testing.assert_allclose(got, [-f, f, -small])
 
 
 def test_mit_motors_cannot_drive_a_joint_past_its_no_load_speed():

@@ -184,9 +184,7 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             self.target.configure(perturb.actuation(self.perturbation, self.target.dt), self._prng)
             camera = perturb.camera(self.perturbation)
             if not camera.exact:
-                self.object_sensor = ObjectSensor(
-                    camera, self._true_cube, self._prng, self.target.dt
-                )
+                self.object_sensor = ObjectSensor(camera, self._true_cube, self._prng)
                 self.target.after_tick.append(self.object_sensor)
         elif not self.target.actuation.nominal:
             self.target.configure(Actuation(), self._prng)

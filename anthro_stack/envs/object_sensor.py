@@ -57,7 +57,6 @@ class ObjectSensor:
         model: the camera.
         read: returns the true cube state now.
         rng: the episode's generator (frame phase and noise).
-        dt: the control tick [s] (frames are taken on ticks).
     """
 
     def __init__(
@@ -65,9 +64,8 @@ class ObjectSensor:
         model: CameraModel,
         read: Callable[[], CubeState],
         rng: np.random.Generator,
-        dt: float,
     ) -> None:
-        self.model, self.read, self.rng, self.dt = model, read, rng, dt
+        self.model, self.read, self.rng = model, read, rng
         self.exact = model.exact
         self.period = 1.0 / model.rate if model.rate > 0 else 0.0
         #: when the next frame is due [s] (with a frame rate)

@@ -89,6 +89,12 @@ def run_episode(
     return ep, success
 
 
+def shares(jobs: list[EpisodeJob], n: int) -> list[list[EpisodeJob]]:
+    """``jobs`` in ``n`` contiguous shares, in order (a worker each; the first are the
+    smaller ones)."""
+    return [jobs[w * len(jobs) // n : (w + 1) * len(jobs) // n] for w in range(n)]
+
+
 def _worker(conn: Any, make_env: Callable[[], gym.Env], cfg: TrainConfig, run_seed: int) -> None:
     torch.set_num_threads(1)
     env = make_env()
@@ -148,9 +154,7 @@ class ProcessCollector:
         if self.busy:
             raise RuntimeError("ProcessCollector.submit while a batch is still running")
         snapshot = policy.snapshot()
-        n = len(self.conns)
-        for w in range(n):
-            share = jobs[w * len(jobs) // n : (w + 1) * len(jobs) // n]
+        for w, share in enumerate(shares(jobs, len(self.conns))):
             if share or w == 0:  # (an empty batch still makes a round trip to one worker)
                 self.conns[w].send((snapshot, share))
                 self._busy.append(w)
@@ -239,9 +243,7 @@ class RayCollector:
         if self.busy:
             raise RuntimeError("RayCollector.submit while a batch is still running")
         snapshot = self._ray.put(policy.snapshot())
-        n = len(self.actors)
-        for w, actor in enumerate(self.actors):
-            share = jobs[w * len(jobs) // n : (w + 1) * len(jobs) // n]
+        for actor, share in zip(self.actors, shares(jobs, len(self.actors)), strict=True):
             if share:
                 self._pending.append(actor.run.remote(snapshot, share))
 

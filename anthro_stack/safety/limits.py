@@ -307,7 +307,8 @@ class _GuardModelType(types.StructRef):
 
 class GuardModel(structref.StructRefProxy):
     """The guard's per-tick model (:func:`guard_kernel`), a numba structref: one object to
-    hand to the kernel every tick (a NamedTuple of its arrays costs ~5 us of typing per call).
+    hand to the kernel every tick (numba types a NamedTuple of arrays element by element on
+    every call).
 
     Attributes:
         limiter: the rate limiter's model.

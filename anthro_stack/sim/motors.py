@@ -38,20 +38,22 @@ FRICTION_STOP = 0.5
 NO_LOAD_SPEED = 1.25
 
 
-def friction_torque(v: np.ndarray, friction: float, inertia: np.ndarray, h: float) -> np.ndarray:
-    """Coulomb friction ``friction`` [N m] opposing joint velocity ``v``, at most what stops
-    ``FRICTION_STOP`` of it within one step of ``h`` seconds."""
-    return -np.clip(FRICTION_STOP * inertia * v / h, -friction, friction)
-
-
-def envelope(
-    tau: np.ndarray, v: np.ndarray, max_torque: np.ndarray, no_load_speed: np.ndarray
-) -> np.ndarray:
+@njit(cache=True)
+def _envelope(tau: float, v: float, max_torque: float, no_load_speed: float) -> float:
     """``tau`` limited by the torque-speed line: where it drives the joint the way it turns
     (tau v > 0), |tau| <= max_torque (1 - |v| / no_load_speed), and 0 beyond the no-load
     speed; braking torque (tau v <= 0) is kept."""
-    available = max_torque * np.clip(1.0 - np.abs(v) / no_load_speed, 0.0, 1.0)
-    return np.where(tau * v > 0.0, np.clip(tau, -available, available), tau)
+    if tau * v > 0.0:
+        available = max_torque * min(max(1.0 - abs(v) / no_load_speed, 0.0), 1.0)
+        tau = min(max(tau, -available), available)
+    return tau
+
+
+@njit(cache=True)
+def _friction(v: float, friction: float, inertia: float, h: float) -> float:
+    """Coulomb friction ``friction`` [N m] opposing joint velocity ``v``, at most what stops
+    ``FRICTION_STOP`` of it within one step of ``h`` seconds."""
+    return -min(max(FRICTION_STOP * inertia * v / h, -friction), friction)
 
 
 class MitCommand(NamedTuple):
@@ -89,8 +91,8 @@ def mit_torque(  # pragma: no cover - compiled
 ) -> np.ndarray:
     """One substep's joint torques at the measured joint positions ``qm`` and velocities
     ``vm`` in one compiled pass: the MIT law of ``command`` under ``model``'s gains, clipped to
-    its ``max_torque``, then :func:`envelope`, then :func:`friction_torque` over a substep of
-    ``h`` seconds (the numpy functions are the reference; a test checks they agree)."""
+    its ``max_torque``, then the torque-speed envelope, then Coulomb friction over a substep of
+    ``h`` seconds."""
     q, v, tau_ff = command.position, command.velocity, command.torque
     kp, kd, max_torque = model.kp, model.kd, model.max_torque
     no_load_speed, friction, inertia = model.no_load_speed, model.friction, model.inertia
@@ -98,13 +100,10 @@ def mit_torque(  # pragma: no cover - compiled
     tau = np.empty(n)
     for i in range(n):
         t = kp[i] * (q[i] - qm[i]) + kd[i] * (v[i] - vm[i]) + tau_ff[i]
-        t = min(max(t, -max_torque[i]), max_torque[i])
-        if t * vm[i] > 0.0:
-            available = max_torque[i] * min(max(1.0 - abs(vm[i]) / no_load_speed[i], 0.0), 1.0)
-            t = min(max(t, -available), available)
+        t = _envelope(min(max(t, -max_torque[i]), max_torque[i]), vm[i], max_torque[i],
+                      no_load_speed[i])  # fmt: skip
         if friction > 0.0:
-            stop = FRICTION_STOP * inertia[i] * vm[i] / h
-            t -= min(max(stop, -friction), friction)
+            t += _friction(vm[i], friction, inertia[i], h)
         tau[i] = t
     return tau
 

@@ -36,8 +36,8 @@ def test_a_sensor_called_only_when_due_sees_what_one_called_every_tick_sees(
 ):
     model = CameraModel(rate, delay, noise, noise)
     clocks = [[0.0], [0.0]]
-    every = ObjectSensor(model, _truth(clocks[0]), np.random.default_rng(seed), DT)
-    due_only = ObjectSensor(model, _truth(clocks[1]), np.random.default_rng(seed), DT)
+    every = ObjectSensor(model, _truth(clocks[0]), np.random.default_rng(seed))
+    due_only = ObjectSensor(model, _truth(clocks[1]), np.random.default_rng(seed))
     t = 0.0
     for _ in range(200):
         t += DT
@@ -52,8 +52,8 @@ def test_a_sensor_called_only_when_due_sees_what_one_called_every_tick_sees(
 
 def test_next_due_is_never_for_an_exact_camera_and_every_tick_without_a_rate():
     read = _truth([0.0])
-    assert ObjectSensor(CameraModel(), read, np.random.default_rng(0), DT).next_due() == np.inf
-    every_tick = ObjectSensor(CameraModel(delay=0.02), read, np.random.default_rng(0), DT)
+    assert ObjectSensor(CameraModel(), read, np.random.default_rng(0)).next_due() == np.inf
+    every_tick = ObjectSensor(CameraModel(delay=0.02), read, np.random.default_rng(0))
     assert every_tick.next_due() == -np.inf
-    framed = ObjectSensor(CameraModel(rate=30.0), read, np.random.default_rng(0), DT)
+    framed = ObjectSensor(CameraModel(rate=30.0), read, np.random.default_rng(0))
     assert 0.0 < framed.next_due() <= 1 / 30
