@@ -235,6 +235,9 @@ class FinetuneConfig:
         awr_temperature: advantages are divided by this times their batch standard deviation
             before the exponential (method "awr"; smaller: greedier).
         awr_max_weight: exponential weights are capped here before normalization ("awr").
+        tau, n_step and mc_lower_bound set the critic's targets for every method, plain DDPG
+        (``"none"``) included:
+
         tau: 0 - target networks follow ``ddpg.polyak`` once per update (every
             ``loop.gradient_steps`` steps, the HER reference); > 0 - after every gradient step,
             target <- (1 - tau) target + tau main (TD3: 0.005), so values propagate per step.

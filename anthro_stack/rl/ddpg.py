@@ -20,7 +20,10 @@ With demonstrations and ``demo.bc.q_normalize``, the Q term is divided by the ba
 :math:`|Q|` (TD3+BC), so the BC weight is a fixed balance against it.
 
 Episodes are truncated, never terminated, so there is no terminal mask. Target networks follow
-by Polyak averaging after each update.
+by Polyak averaging after each update (``ddpg.polyak``), or after every gradient step with
+``finetune.tau`` > 0. With ``finetune.n_step`` > 1 the batch carries n-step rewards and each
+row's discount :math:`\gamma^n` (:mod:`anthro_stack.rl.her`), which replaces :math:`\gamma`
+in :math:`y`.
 """
 
 from __future__ import annotations
@@ -84,7 +87,8 @@ def frozen(net: nn.Module) -> Iterator[None]:
 
 class DDPG:
     """The learner: networks, targets, optimizers and normalizers of one agent, and its
-    discount ``gamma`` (:func:`anthro_stack.rl.config.discount`).
+    discount ``gamma`` (:func:`anthro_stack.rl.config.discount`); ``tau`` > 0 moves the
+    targets after every gradient step instead of once per update (``finetune.tau``).
 
     What acts is :meth:`acting_policy` (:class:`~anthro_stack.rl.policy.GoalPolicy`, a view
     of the policy module and the normalizers); collector workers and export use that alone.
@@ -98,11 +102,12 @@ class DDPG:
         cfg: DDPGConfig,
         demo: DemoConfig,
         gamma: float,
+        tau: float = 0.0,
     ) -> None:
         if not 0.0 < gamma < 1.0:
             raise ValueError(f"gamma must be in (0, 1), got {gamma}")
         self.cfg, self.demo = cfg, demo
-        self.gamma = float(gamma)
+        self.gamma, self.tau = float(gamma), float(tau)
         inp = obs_size + goal_size
         self.actor = Actor(inp, action_size, cfg.hidden, cfg.layers)
         self.critic = Critic(inp, action_size, cfg.hidden, cfg.layers)
@@ -219,6 +224,7 @@ class DDPG:
             actor_loss = actor_loss + self.demo.bc.bc_weight * bc_loss
         actor_loss = actor_loss + self.action_rate_loss(pi, batch)
         self.optimizer_step(self.actor_opt, actor_loss)
+        self.soft_update(self.actor, self.actor_target)
         return {
             "critic_loss": critic_loss,
             "actor_loss": actor_loss.item(),
@@ -249,14 +255,37 @@ class DDPG:
         """Critic regression on the Bellman target, clipped to the return range of a -1/0
         reward; returns (loss, mean Q)."""
         x2 = self.inputs(batch.o2, batch.g)
-        r = torch.as_tensor(batch.r, dtype=torch.float32)
         with torch.no_grad():
-            y = r + self.gamma * self.critic_target(x2, self.actor_target(x2))
-            y = y.clamp(-1.0 / (1.0 - self.gamma), 0.0)
+            y = self.td_target(batch, self.critic_target(x2, self.actor_target(x2)))
         q = self.critic(x, a)
         critic_loss = (q - y).pow(2).mean()
         self.optimizer_step(self.critic_opt, critic_loss)
+        self.soft_update(self.critic, self.critic_target)
         return critic_loss.item(), q.mean().item()
+
+    def td_target(self, batch: Batch, q_next: torch.Tensor) -> torch.Tensor:
+        """``r + gamma^n Q'(o', g, a')`` clipped to the return range of a -1/0 reward (``gamma``
+        for a 1-step row), raised to the stored episode's return where the batch has one
+        (``finetune.mc_lower_bound``)."""
+        r = torch.as_tensor(batch.r, dtype=torch.float32)
+        disc = (
+            self.gamma
+            if batch.discount is None
+            else torch.as_tensor(batch.discount, dtype=torch.float32)
+        )
+        y = (r + disc * q_next).clamp(-1.0 / (1.0 - self.gamma), 0.0)
+        if batch.mc_return is not None:
+            mc = torch.as_tensor(batch.mc_return, dtype=torch.float32)
+            y = torch.where(torch.isnan(mc), y, torch.maximum(y, mc))
+        return y
+
+    @torch.no_grad()
+    def soft_update(self, net: nn.Module, target: nn.Module) -> None:
+        """``target <- (1 - tau) target + tau net`` after a gradient step (nothing at tau 0)."""
+        if self.tau == 0:
+            return
+        for w, wt in zip(net.parameters(), target.parameters(), strict=True):
+            wt.lerp_(w, self.tau)
 
     @torch.no_grad()
     def q_values(self, o: np.ndarray, g: np.ndarray, a: np.ndarray) -> np.ndarray:
@@ -271,6 +300,10 @@ class DDPG:
 
     @torch.no_grad()
     def update_targets(self) -> None:
+        """Polyak averaging once per update (``ddpg.polyak``), unless ``tau`` moves the
+        targets every step."""
+        if self.tau > 0:
+            return
         p = self.cfg.polyak
         for net, tgt in ((self.actor, self.actor_target), (self.critic, self.critic_target)):
             for w, wt in zip(net.parameters(), tgt.parameters(), strict=True):

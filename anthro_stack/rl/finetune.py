@@ -73,7 +73,7 @@ class FinetuneAgent(DDPG):
         gamma: float,
         ft: FinetuneConfig,
     ) -> None:
-        super().__init__(obs_size, goal_size, action_size, cfg, demo, gamma)
+        super().__init__(obs_size, goal_size, action_size, cfg, demo, gamma, ft.tau)
         self.ft = ft
         inp = obs_size + goal_size
         self.inp, self.action_size = inp, action_size
@@ -145,37 +145,15 @@ class FinetuneAgent(DDPG):
 
     def _critic_step(self, batch: Batch, x: torch.Tensor, a: torch.Tensor) -> tuple[float, float]:
         x2 = self.inputs(batch.o2, batch.g)
-        r = torch.as_tensor(batch.r, dtype=torch.float32)
         with torch.no_grad():
             q2 = self.critic_target(x2, self._target_action(x2)).min(dim=0).values
-            disc = (
-                self.gamma
-                if batch.discount is None
-                else torch.as_tensor(batch.discount, dtype=torch.float32)
-            )
-            y = (r + disc * q2).clamp(-1.0 / (1.0 - self.gamma), 0.0)
-            if batch.mc_return is not None:
-                mc = torch.as_tensor(batch.mc_return, dtype=torch.float32)
-                y = torch.where(torch.isnan(mc), y, torch.maximum(y, mc))
+            y = self.td_target(batch, q2)
         q = self.critic(x, a)  # (K, B)
         critic_loss = (q - y.unsqueeze(0)).pow(2).mean(dim=1).sum()
         self.optimizer_step(self.critic_opt, critic_loss)
         self.critic_steps += 1
-        if self.ft.tau > 0:
-            self._soft_update(self.critic, self.critic_target, self.ft.tau)
+        self.soft_update(self.critic, self.critic_target)
         return critic_loss.item() / self.ft.critics, q.mean().item()
-
-    @staticmethod
-    @torch.no_grad()
-    def _soft_update(net: nn.Module, target: nn.Module, tau: float) -> None:
-        for w, wt in zip(net.parameters(), target.parameters(), strict=True):
-            wt.lerp_(w, tau)
-
-    @torch.no_grad()
-    def update_targets(self) -> None:
-        """Per update (``ddpg.polyak``) unless ``finetune.tau`` updates them every step."""
-        if self.ft.tau == 0:
-            super().update_targets()
 
     @torch.no_grad()
     def q_values(self, o: np.ndarray, g: np.ndarray, a: np.ndarray) -> np.ndarray:
@@ -220,8 +198,7 @@ class FinetuneAgent(DDPG):
         actor_loss = actor_loss + self.action_rate_loss(pi, batch)
         if actor_loss.requires_grad:
             self.optimizer_step(self.actor_opt, actor_loss)
-            if self.ft.tau > 0:
-                self._soft_update(self.actor, self.actor_target, self.ft.tau)
+            self.soft_update(self.actor, self.actor_target)
         out.update(actor_loss=actor_loss.item(), bc_loss=bc_loss.item())
         return out
 

@@ -75,7 +75,7 @@ def make_agent(cfg: TrainConfig, n_obs: int, n_goal: int, n_action: int, gamma: 
     """The run's learner: plain DDPG, or the fine-tuning agent when ``finetune.method`` says so
     (``gamma``: the discount, :func:`anthro_stack.rl.config.discount`)."""
     if cfg.finetune.method == "none":
-        return DDPG(n_obs, n_goal, n_action, cfg.ddpg, cfg.demo, gamma)
+        return DDPG(n_obs, n_goal, n_action, cfg.ddpg, cfg.demo, gamma, cfg.finetune.tau)
     return FinetuneAgent(n_obs, n_goal, n_action, cfg.ddpg, cfg.demo, gamma, cfg.finetune)
 
 
@@ -258,12 +258,12 @@ class Trainer:
                 self._update_normalizers(ep["o"], ep["ag"], ep["g"])
 
     def _sample(self, buffer: EpisodeBuffer, n: int, relabel: float) -> Batch:
-        """A batch with the run's TD horizon (``finetune.n_step``; 1 for plain DDPG)."""
+        """A batch with the run's TD horizon (``finetune.n_step``) and, with
+        ``finetune.mc_lower_bound``, the stored returns that bound the target from below."""
         ft = self.cfg.finetune
-        n_step = ft.n_step if ft.method != "none" else 1
-        mc = ft.mc_lower_bound and ft.method != "none"
         return buffer.sample(
-            n, self.rng, self.compute_reward, relabel, n_step, self.agent.gamma, mc_return=mc,
+            n, self.rng, self.compute_reward, relabel, ft.n_step, self.agent.gamma,
+            mc_return=ft.mc_lower_bound,
             next_obs=self.cfg.ddpg.action_rate > 0,
         )  # fmt: skip
 

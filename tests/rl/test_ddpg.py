@@ -14,6 +14,7 @@ import torch
 from anthro_stack.rl.config import DDPGConfig, DemoConfig, FinetuneConfig, TrainConfig, discount
 from anthro_stack.rl.ddpg import DDPG
 from anthro_stack.rl.finetune import FinetuneAgent
+from anthro_stack.rl.her import Batch
 from anthro_stack.rl.policy import policy_from_checkpoint
 
 
@@ -150,3 +151,35 @@ def test_a_clip_mode_checkpoint_rebuilds_bounded_from_its_metadata():
     with torch.no_grad():
         inputs = agent.inputs(x, x)
         np.testing.assert_allclose(rebuilt(inputs).numpy(), agent.act(x, x), atol=1e-6)
+
+
+def _batch(rng: np.random.Generator, n: int, discount: np.ndarray | None = None) -> Batch:
+    return Batch(
+        o=rng.normal(size=(n, 3)), g=rng.normal(size=(n, 3)), a=rng.uniform(-1, 1, (n, 4)),
+        r=-np.ones(n), o2=rng.normal(size=(n, 3)), discount=discount,
+    )  # fmt: skip
+
+
+def test_plain_ddpg_with_tau_moves_its_targets_every_step_and_not_per_update():
+    rng = np.random.default_rng(1)
+    agent = _fed(DDPG(3, 3, 4, DDPGConfig(), DemoConfig(), 0.98, tau=0.005), rng)
+    before = [w.clone() for w in agent.critic_target.parameters()]
+    agent.update(_batch(rng, 16))
+    moved = [w.clone() for w in agent.critic_target.parameters()]
+    assert any(not torch.equal(b, m) for b, m in zip(before, moved, strict=True))
+    # exactly one lerp at tau towards the stepped critic
+    for b, m, w in zip(before, moved, agent.critic.parameters(), strict=True):
+        torch.testing.assert_close(m, b + 0.005 * (w.detach() - b))
+    agent.update_targets()  # the per-update Polyak step is off at tau > 0
+    for m, w in zip(moved, agent.critic_target.parameters(), strict=True):
+        assert torch.equal(m, w)
+
+
+def test_the_td_target_bootstraps_an_n_step_row_with_its_own_discount():
+    rng = np.random.default_rng(2)
+    agent = DDPG(3, 3, 4, DDPGConfig(), DemoConfig(), 0.9)
+    q_next = torch.full((4,), -2.0)
+    one = agent.td_target(_batch(rng, 4), q_next)
+    torch.testing.assert_close(one, torch.full((4,), -1.0 - 0.9 * 2.0))
+    three = agent.td_target(_batch(rng, 4, discount=np.full(4, 0.9**3)), q_next)
+    torch.testing.assert_close(three, torch.full((4,), -1.0 - 0.9**3 * 2.0))
