@@ -29,12 +29,26 @@ from anthro_stack.cli_commands import (
     cmd_robustness,
     cmd_sweep,
     cmd_train,
+    cmd_view,
 )
 
 RANDOMIZE_HELP = (
     "perturbation profile: a name in controllers/randomization (nominal, realistic, harsh) or a "
     "TOML path"
 )
+
+
+def add_view_options(p: argparse.ArgumentParser) -> None:
+    """``--view``, ``--view-port`` and ``--record`` (deploy and eval)."""
+    p.add_argument(
+        "--view", action="store_true",
+        help="a live 3D view of every step on localhost while the run goes (docs/viewer.md)",
+    )  # fmt: skip
+    p.add_argument("--view-port", type=int, default=8080, help="its port (0: any free one)")
+    p.add_argument(
+        "--record", default=None, metavar="FILE.npz",
+        help="every step's view and written commands to a file (`anthro-stack view FILE`)",
+    )  # fmt: skip
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -192,7 +206,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--episodes", type=int, default=10)
     p.add_argument("--seed", type=int, default=2_000_000, help="first reset seed")
-    p.add_argument("--record", default=None, metavar="FILE.gif", help="GIF of episode 0")
+    p.add_argument("--gif", default=None, metavar="FILE.gif", help="GIF of episode 0")
     p.add_argument("--randomize", default=None, metavar="PROFILE", help=RANDOMIZE_HELP)
     p.add_argument(
         "--plot",
@@ -200,6 +214,7 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="FILE.png",
         help="joint position/velocity/acceleration/jerk of episode 0 with limits",
     )
+    add_view_options(p)
     p.set_defaults(func=cmd_deploy)
 
     p = sub.add_parser("eval", help="success rate of a policy over N episodes (seeds listed)")
@@ -213,7 +228,13 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="write MODEL_CARD.md into the policy folder with this evaluation",
     )
+    add_view_options(p)
     p.set_defaults(func=cmd_eval)
+
+    p = sub.add_parser("view", help="replay a recording (deploy/eval --record) in the 3D view")
+    p.add_argument("file", help="a recording, FILE.npz")
+    p.add_argument("--port", type=int, default=8080, help="the view's port (0: any free one)")
+    p.set_defaults(func=cmd_view)
 
     p = sub.add_parser(
         "robustness", help="success under each perturbation factor alone and whole profiles"

@@ -8,7 +8,11 @@ Imports of heavy modules (pybullet, torch, can) happen inside the subcommand tha
 from __future__ import annotations
 
 import argparse
+import contextlib
+import sys
+from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 
 def cmd_model(args: argparse.Namespace) -> int:
@@ -48,6 +52,79 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return int(module.main(args.rest))
 
 
+@contextlib.contextmanager
+def _view_sinks(args: argparse.Namespace, policy: str, target: str) -> Iterator[tuple[Any, ...]]:
+    """The run's view sinks from ``--view`` (a live view, closed after the run; with a
+    terminal, once Enter is pressed) and ``--record FILE`` (written after the run, also when it
+    fails or is interrupted)."""
+    sinks: list[Any] = []
+    title = f"{args.task} · {policy} · {target} · {args.randomize or 'nominal'}"
+    live = recorder = None
+    if args.record:
+        from anthro_stack.config import load_controller_config
+        from anthro_stack.view.recording import Recorder
+
+        rates = load_controller_config().rates
+        meta = {
+            "title": title, "task": args.task, "policy": policy, "target": target,
+            "profile": args.randomize or "nominal", "first_seed": args.seed,
+            "control_hz": rates.control, "ticks_per_action": rates.ticks_per_action,
+        }  # fmt: skip
+        recorder = Recorder(args.record, meta)
+        sinks.append(recorder)
+    if args.view:
+        from anthro_stack.view.live import LiveView
+        from anthro_stack.view.server import scene_spec
+
+        live = LiveView(scene_spec(args.task, title), args.view_port)
+        print(f"3D view: {live.url}", flush=True)
+        sinks.append(live)
+    try:
+        yield tuple(sinks)
+    finally:
+        if recorder is not None:
+            recorder.close()
+            size = recorder.path.stat().st_size / 1024
+            print(f"recording: {recorder.path} ({len(recorder.steps)} steps, {size:.0f} KiB)")
+        if live is not None:
+            if sys.stdin.isatty():
+                input(f"the 3D view stays at {live.url}; press Enter to close it ")
+            live.close()
+            if live.dropped:
+                print(f"3D view: {live.dropped} of {live.sent + live.dropped} steps dropped")
+
+
+def _plot_worst(worst: Any, path: Path) -> None:
+    """The worst episode's plot (:mod:`anthro_stack.view.worst`) to ``path``, if there was one."""
+    from anthro_stack.command import stream_limits
+    from anthro_stack.config import load_controller_config
+    from anthro_stack.view.worst import plot_episode
+
+    ep = worst.worst()
+    if ep is None:
+        return
+    cfg = load_controller_config()
+    plot_episode(ep, stream_limits(cfg).max_velocity, 1.0 / cfg.rates.control, path)
+    print(f"wrote {path}")
+
+
+def cmd_view(args: argparse.Namespace) -> int:
+    """Replay a recording in the 3D view until Ctrl-C."""
+    import threading
+
+    from anthro_stack.view.recording import load_recording
+    from anthro_stack.view.server import scene_spec, serve_recording
+
+    rec = load_recording(Path(args.file))
+    title = str(rec.meta.get("title", args.file))
+    stop = threading.Event()
+    try:
+        serve_recording(rec, scene_spec(str(rec.meta.get("task", "push")), title), args.port, stop)
+    except KeyboardInterrupt:
+        stop.set()
+    return 0
+
+
 def _default_policy(task: str) -> str:
     """The policy `deploy`, `eval` and `robustness` use without --policy: the task's policy
     trained under the `realistic` profile, which matches the nominally trained one on the
@@ -64,21 +141,21 @@ def cmd_deploy(args: argparse.Namespace) -> int:
     if args.episodes < 1:
         raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
     policy = args.policy or _default_policy(args.task)
-    if args.target == "can-mock":
-        if args.record or args.plot:
-            raise ValueError("--record and --plot are available with --target pybullet")
-        result = deploy.run_can(
-            args.task, policy, args.episodes, args.seed, randomization=args.randomize
-        )
-    else:
-        result = deploy.run(
-            args.task,
-            policy,
-            args.episodes,
-            args.seed,
-            capture=deploy.Capture(frames=args.record is not None, commands=args.plot is not None),
-            randomization=args.randomize,
-        )
+    if args.target == "can-mock" and (args.gif or args.plot):
+        raise ValueError("--gif and --plot are available with --target pybullet")
+    with _view_sinks(args, policy, args.target) as sinks:
+        if args.target == "can-mock":
+            result = deploy.run_can(
+                args.task, policy, args.episodes, args.seed,
+                capture=deploy.Capture(sinks=sinks), randomization=args.randomize,
+            )  # fmt: skip
+        else:
+            capture = deploy.Capture(
+                frames=args.gif is not None, commands=args.plot is not None, sinks=sinks
+            )
+            result = deploy.run(
+                args.task, policy, args.episodes, args.seed, capture, args.randomize
+            )
     n = len(result.successes)
     print(
         f"{args.task} on {args.target}, policy {policy}, profile {args.randomize or 'nominal'}: "
@@ -100,9 +177,9 @@ def cmd_deploy(args: argparse.Namespace) -> int:
         )
     for seed, fault in result.faults:
         print(f"  fault in episode of seed {seed}: {fault}")
-    if args.record is not None:
-        deploy.write_gif(result.frames, Path(args.record))
-        print(f"GIF of episode 0: {args.record}")
+    if args.gif is not None:
+        deploy.write_gif(result.frames, Path(args.gif))
+        print(f"GIF of episode 0: {args.gif}")
     if args.plot is not None:
         from anthro_stack.command import stream_limits
         from anthro_stack.config import load_controller_config
@@ -154,8 +231,14 @@ def cmd_eval(args: argparse.Namespace) -> int:
     commit = _git_commit() if args.write_card else None  # the code this evaluation runs
     if args.randomize is not None and args.write_card:
         raise ValueError("--write-card records the nominal evaluation; drop --randomize")
-    result = deploy.run(args.task, policy, args.episodes, args.seed, randomization=args.randomize)
+    from anthro_stack.view.worst import WorstEpisode
+
+    worst = WorstEpisode()
+    with _view_sinks(args, policy, "pybullet") as sinks:
+        capture = deploy.Capture(sinks=(*sinks, worst))
+        result = deploy.run(args.task, policy, args.episodes, args.seed, capture, args.randomize)
     if args.write_card:
+        _plot_worst(worst, Path(policy) / "worst_episode.png")
         from anthro_stack.export.card import write_model_card
         from anthro_stack.export.policy import read_metadata
 
@@ -178,6 +261,10 @@ def cmd_eval(args: argparse.Namespace) -> int:
         print(f"model card: {card}")
     m = result.summary()
     profile = args.randomize or "nominal"
+    ep = worst.worst()
+    if ep is not None:
+        verdict = "success" if ep.success else "failure"
+        print(f"worst episode: seed {ep.seed}, {verdict}, return {ep.episode_return:.0f}")
     print(
         f"eval {args.task}, policy {policy}, profile {profile}: "
         f"{sum(result.successes)}/{len(result.successes)} "
@@ -377,13 +464,19 @@ def cmd_robustness(args: argparse.Namespace) -> int:
         raise ValueError("--out is needed with several --policy (one report folder each)")
     factors = None if args.factors is None else [f for f in args.factors.split(",") if f]
     profiles = tuple(p for p in args.profiles.split(",") if p)
+    from anthro_stack.view.worst import WorstEpisode
+
     results: dict[str, list[robustness.Row]] = {}
     for i, policy in enumerate(policies):
-        rows = robustness.sweep(args.task, policy, args.episodes, args.seed, factors, profiles)
+        worst = WorstEpisode()
+        rows = robustness.sweep(
+            args.task, policy, args.episodes, args.seed, factors, profiles, worst=worst
+        )
         results[policy] = rows
         out = Path(policy) / "robustness" if args.out is None else Path(args.out)
         if len(policies) > 1:
             out = out / f"{i}_{Path(policy).name}"
+        _plot_worst(worst, out / "worst_episode.png")
         for path in robustness.write_report(rows, out, f"{args.task}, policy {policy}"):
             print(f"wrote {path}")
         for r in rows:

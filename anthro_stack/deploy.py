@@ -21,7 +21,8 @@ from anthro_stack.envs.expert import ScriptedExpert
 from anthro_stack.fileio import atomic_path
 from anthro_stack.randomization import Profile
 from anthro_stack.runtime import OnnxPolicy, Policy, RealTimeLoop, realtime
-from anthro_stack.types import JointCommand
+from anthro_stack.types import JointCommand, Status
+from anthro_stack.view.capture import StepSink, Where, World, publish, tick_rows, view_step
 
 
 @dataclass(frozen=True)
@@ -47,15 +48,22 @@ class EpisodeMetrics:
 
 @dataclass(frozen=True)
 class Capture:
-    """What :func:`run` keeps of the first episode in its :class:`DeployResult`.
+    """What a run shows and keeps: :func:`run` and :func:`run_can`.
 
     Attributes:
-        frames: its rendered frames, every second policy step (``DeployResult.frames``).
-        commands: the commands the safety guard wrote (``DeployResult.commands``).
+        progress: a progress bar and a line per episode.
+        frames: the first episode's rendered frames, every second policy step
+            (``DeployResult.frames``; :func:`run` only).
+        commands: the commands the safety guard wrote in the first episode
+            (``DeployResult.commands``; :func:`run` only).
+        sinks: where every policy step goes as a :class:`~anthro_stack.view.recording.
+            ViewStep` (a live 3D view, a recording); nothing is built for the view without one.
     """
 
+    progress: bool = True
     frames: bool = False
     commands: bool = False
+    sinks: tuple[StepSink, ...] = ()
 
 
 @dataclass
@@ -148,7 +156,6 @@ def run(
     episodes: int,
     seed: int,
     capture: Capture = Capture(),
-    progress: bool = True,
     randomization: str | Path | Profile | None = None,
     agent: Policy | None = None,
 ) -> DeployResult:
@@ -169,6 +176,7 @@ def run(
         np.array(x) for x in (limits.max_velocity, limits.max_acceleration, limits.max_jerk)
     )
     result = DeployResult([], [])
+    progress = capture.progress
     bar = tqdm(range(episodes), desc=f"deploy {task}", unit="ep", disable=not progress)
     for i in bar:
         s = seed + i
@@ -186,7 +194,10 @@ def run(
         episode_return, first_success = 0.0, None
         for t in range(steps):
             a = agent_.act_obs(obs)
+            logged = len(episode_log)
             obs, reward, term, trunc, info = env.step(a.astype(np.float32))
+            if capture.sinks:
+                _publish_sim(env, info, Where(i, s, t), tick_rows(episode_log[logged:]), capture)
             episode_return += float(reward)
             if first_success is None and info["is_success"]:
                 first_success = t + 1
@@ -206,6 +217,19 @@ def run(
         bar.set_postfix(success_rate=f"{np.mean(result.successes):.2f}")
     env.close()
     return result
+
+
+def _publish_sim(
+    env: gym.Env, info: dict[str, Any], where: Where, ticks: np.ndarray, capture: Capture
+) -> None:
+    """The step's view (:mod:`anthro_stack.view.capture`) to ``capture.sinks``; the arm's
+    state is PyBullet's (reading the target would draw its encoder noise)."""
+    u: Any = env.unwrapped
+    pos, quat, _, _ = u.scene.cube_state()
+    world = World(np.concatenate([pos, quat]), u.task.goal, info["is_success"], info["hand_target"])
+    measured = u.scene.joint_states()[0]
+    step = view_step(u.layer, measured, where, world, Status[info["status"]], ticks)
+    publish(capture.sinks, step)
 
 
 def write_gif(frames: list[np.ndarray], path: Path, fps: int = 6) -> None:
@@ -280,30 +304,45 @@ class _Sensing(NamedTuple):
     builder: Any
 
 
+class _CanTask(NamedTuple):
+    """A CAN episode's task: its goal, the cube's half-extents the robot believes, the
+    plant's true cube (position, quaternion xyzw) and the task that judges it (for the view)."""
+
+    goal: np.ndarray
+    cube_half: tuple[float, float, float]
+    true_cube: Any
+    task: Any
+
+
 class _CanEpisode:
     """One CAN episode's policy step and tick bookkeeping (the hooks of
     :class:`~anthro_stack.runtime.RealTimeLoop`): the observation from ``sensing`` (the CAN
     joint states and the cube camera), the policy, the command layer; per tick the status count
     and the camera's clock; the host loop's tick jitter (``jitter_std`` [s], drawn from
-    ``rng``)."""
+    ``rng``); with view sinks (``where``: the episode and seed), each policy step's view."""
 
     def __init__(
         self,
         layer: Any,
         sensing: _Sensing,
         agent: Policy,
-        goal: np.ndarray,
-        cube_half: tuple[float, float, float],
-        jitter_std: float,
-        rng: np.random.Generator,
+        task: _CanTask,
+        jitter: tuple[float, np.random.Generator],
+        sinks: tuple[StepSink, ...] = (),
+        where: Where = Where(0, 0, 0),
     ) -> None:
         self.layer = layer
         self.target, self.camera, self.builder = sensing
-        self.agent, self.goal, self.cube_half = agent, goal, cube_half
-        self.jitter_std, self.rng = jitter_std, rng
+        self.agent, self.task, self.goal, self.cube_half = agent, task, task.goal, task.cube_half
+        self.jitter_std, self.rng = jitter
+        self.sinks, self.where = sinks, where
         self.t = 0.0  # [s] since the episode's start, the sum of the tick periods
         self.period = layer.dt  # this tick's period [s]
         self.statuses: dict[str, int] = {}
+        self.steps = 0
+        self.worst = Status.OK  # the worst status since the last action (the view's)
+        self.written: list[JointCommand] = []  # this step's commands (with view sinks)
+        self.hand_target = np.full(3, np.nan)
         from anthro_stack.control.clearance import ObjectBox
 
         self._box = ObjectBox
@@ -317,6 +356,9 @@ class _CanEpisode:
 
     def act(self) -> None:
         st = self.target.read_state()
+        if self.sinks and self.steps:
+            self.publish(st.position)
+        self.steps += 1
         cube_pos, rpy, lin, ang = self.camera.estimate(self.t)
         o = self.builder.build(
             st.position, st.velocity, cube_pos, rpy, lin, ang,
@@ -327,10 +369,28 @@ class _CanEpisode:
         )
         # the layer makes it metres (scale or clip), pads closed in Push, and keeps the hand
         # off the cube where the camera sees it
-        self.layer.act(a, self._box(cube_pos, float(rpy[2]), self.cube_half))
+        report = self.layer.act(a, self._box(cube_pos, float(rpy[2]), self.cube_half))
+        self.hand_target, self.worst = report.hand_target, report.status
+
+    def publish(self, measured: np.ndarray) -> None:
+        """The view of the step that just ended (its ticks, the plant's cube)."""
+        pos, quat = self.task.true_cube()
+        world = World(
+            np.concatenate([pos, quat]),
+            self.goal,
+            self.task.task.is_success(pos, self.goal),
+            self.hand_target,
+        )
+        where = self.where._replace(step=self.steps - 1)
+        step = view_step(self.layer, measured, where, world, self.worst, tick_rows(self.written))
+        self.written = []
+        publish(self.sinks, step)
 
     def after_tick(self, _t: float, status: Any) -> None:
         self.statuses[status.name] = self.statuses.get(status.name, 0) + 1
+        if self.sinks:
+            self.worst = max(self.worst, status)
+            self.written.append(self.layer.written)
         self.t += self.period
         self.camera.record(self.t)
 
@@ -341,7 +401,7 @@ def run_can(
     episodes: int,
     seed: int,
     max_steps: int = MAX_EPISODE_STEPS,
-    progress: bool = True,
+    capture: Capture = Capture(),
     channel: str = "anthro_deploy",
     randomization: str | Path | Profile | None = None,
 ) -> DeployResult:
@@ -388,7 +448,9 @@ def run_can(
     cube_half = (base.cube_size / 2,) * 3  # the size the robot believes (not a randomized one)
     result = DeployResult([], [])
     dt = 1.0 / ctrl.rates.control
-    bar = tqdm(range(episodes), desc=f"deploy {task} over CAN", unit="ep", disable=not progress)
+    bar = tqdm(
+        range(episodes), desc=f"deploy {task} over CAN", unit="ep", disable=not capture.progress
+    )
     for i in bar:
         s = seed + i
         rng = np.random.default_rng(s)
@@ -424,9 +486,16 @@ def run_can(
                 action_mode=agent.action_mode,
                 gripper_blocked=task_obj.gripper_blocked,
             )
+
+            def plant_cube() -> tuple[np.ndarray, np.ndarray]:
+                with rig.lock:
+                    pos, quat, _, _ = scene.cube_state()
+                    return pos, quat
+
             episode = _CanEpisode(
-                layer, _Sensing(target, camera, builder), agent, goal, cube_half,
-                actuation.tick_jitter_std, prng,
+                layer, _Sensing(target, camera, builder), agent,
+                _CanTask(goal, cube_half, plant_cube, task_obj),
+                (actuation.tick_jitter_std, prng), capture.sinks, Where(i, s, 0),
             )  # fmt: skip
             clock = RealTimeLoop(layer, dt, ctrl.rates.ticks_per_action).run(
                 max_steps * ctrl.rates.ticks_per_action,
@@ -434,6 +503,8 @@ def run_can(
                 period=episode.next_period if actuation.tick_jitter_std > 0 else None,
                 after_tick=episode.after_tick,
             )
+            if capture.sinks:
+                episode.publish(target.read_state().position)  # the last step's end
             for name, count in episode.statuses.items():
                 result.statuses[name] = result.statuses.get(name, 0) + count
             with rig.lock:

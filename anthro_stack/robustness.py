@@ -19,6 +19,7 @@ from tqdm import tqdm
 from anthro_stack import deploy
 from anthro_stack.fileio import atomic_path
 from anthro_stack.randomization import FACTORS, NOMINAL, Profile, factor_key, load_profile
+from anthro_stack.view.worst import WorstEpisode
 
 
 @dataclass(frozen=True)
@@ -67,7 +68,10 @@ def sweep(
     factors: list[str] | None = None,
     profiles: tuple[str, ...] = ("realistic", "harsh"),
     progress: bool = True,
+    worst: WorstEpisode | None = None,
 ) -> list[Row]:
+    """Every condition's success over the same ``episodes`` seeds from ``seed``; ``worst``
+    keeps the worst episode of them all, labelled with its condition."""
     if episodes < 1:
         raise ValueError(f"episodes must be >= 1, got {episodes}")
     agent = deploy.make_policy(task, policy)
@@ -76,9 +80,11 @@ def sweep(
     bar = tqdm(todo, desc=f"robustness {task}", unit="condition", disable=not progress)
     for c in bar:
         bar.set_postfix_str(c.name)
-        r = deploy.run(
-            task, policy, episodes, seed, progress=False, randomization=c.profile, agent=agent
-        )
+        sinks: tuple[WorstEpisode, ...] = ()
+        if worst is not None:
+            worst.label, sinks = c.name, (worst,)
+        capture = deploy.Capture(progress=False, sinks=sinks)
+        r = deploy.run(task, policy, episodes, seed, capture, c.profile, agent)
         m = r.summary()
         rows.append(
             Row(c, episodes, m["success_rate"], m["mean_return"], m["mean_steps_to_success"])
@@ -177,8 +183,16 @@ def write_report(rows: list[Row], out: Path, title: str) -> list[Path]:
     out.mkdir(parents=True, exist_ok=True)
     paths = [out / "robustness.csv", out / "robustness.md", out / "robustness.png"]
     write_csv(rows, paths[0])
+    text = markdown(rows, title)
+    if (out / "worst_episode.png").is_file():
+        text += (
+            "\n## Worst episode\n\nThe worst of all these episodes (a failure before a success, "
+            "then the lowest return; its condition in the title): each arm joint's commanded "
+            "speed against its limit and the tracking error.\n\n"
+            "![worst episode](worst_episode.png)\n"
+        )
     with atomic_path(paths[1]) as tmp:
-        Path(tmp).write_text(markdown(rows, title))
+        Path(tmp).write_text(text)
     plot(rows, paths[2], title)
     return paths
 

@@ -21,7 +21,7 @@ def test_deploy_expert_on_pybullet_writes_gif_and_plot(tmp_path, capsys):
                 "1",
                 "--seed",
                 "1000",
-                "--record",
+                "--gif",
                 str(gif),
                 "--plot",
                 str(png),
@@ -36,7 +36,8 @@ def test_deploy_expert_on_pybullet_writes_gif_and_plot(tmp_path, capsys):
 
 def test_deploy_over_can_to_the_mock_rig():
     r = deploy.run_can(
-        "push", "expert", 1, 1000, max_steps=24, progress=False, channel="test_deploy_can"
+        "push", "expert", 1, 1000, max_steps=24, capture=deploy.Capture(progress=False),
+        channel="test_deploy_can",
     )
     assert r.seeds == [1000]
     assert set(r.statuses) <= {"OK", "CLAMPED"}, r.statuses
@@ -63,7 +64,7 @@ def test_stream_smoothness_of_a_known_stream():
 def test_eval_reports_return_and_steps_for_the_expert(capsys):
     from anthro_stack import deploy
 
-    result = deploy.run("push", "expert", 1, 4_000_000, progress=False)
+    result = deploy.run("push", "expert", 1, 4_000_000, capture=deploy.Capture(progress=False))
     m = result.summary()
     assert m["success_rate"] == 1.0
     # sparse -1/0 reward: the return counts the steps the cube was off the goal

@@ -138,7 +138,7 @@ def test_rig_encoders_under_an_actuation_are_noisy_at_the_motor():
 def test_deploy_over_can_runs_a_profile_and_keeps_the_seeds_task():
     from anthro_stack import deploy
 
-    run = dict(max_steps=6, progress=False)
+    run = dict(max_steps=6, capture=deploy.Capture(progress=False))
     nominal = deploy.run_can("push", "expert", 1, 11, channel="hil_dn", **run)
     realistic = deploy.run_can(
         "push", "expert", 1, 11, channel="hil_dr", randomization="realistic", **run

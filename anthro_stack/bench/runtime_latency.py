@@ -1,7 +1,10 @@
 """Runtime latency: the exported policy in onnxruntime beside torch eager and TorchScript, and a
 whole runtime step (observation from joint states + policy + command layer), batch 1.
 
-Run: ``anthro-stack bench runtime-latency [--policy policies/push]``.
+Run: ``anthro-stack bench runtime-latency [--policy policies/push] [--view]``. With ``--view``
+the whole step is timed twice in the same run, on alternate iterations: as is, and with its
+:class:`~anthro_stack.view.recording.ViewStep` built and handed to a live 3D view (a viewer
+process serving the page), so the view's cost is a ratio against the step without it.
 """
 
 from __future__ import annotations
@@ -32,6 +35,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="anthro-stack bench runtime-latency", description=__doc__)
     parser.add_argument("--policy", default="policies/push", help="exported policy folder")
     parser.add_argument("--n", type=int, default=5000)
+    parser.add_argument("--view", action="store_true", help="also time the step with a live view")
     args = parser.parse_args(argv)
     import torch
 
@@ -41,6 +45,7 @@ def main(argv: list[str] | None = None) -> int:
     from anthro_stack.robot import HOME_ARM
     from anthro_stack.runtime import ObservationBuilder, OnnxPolicy
     from anthro_stack.targets.kinematic import KinematicTarget
+    from anthro_stack.types import Status
 
     torch.set_num_threads(1)
     folder = Path(args.policy)
@@ -74,8 +79,24 @@ def main(argv: list[str] | None = None) -> int:
     builder = ObservationBuilder(onnx_policy.task, layer.kin)
     cube = (np.array([0.35, -0.1, 0.025]), np.zeros(3), np.zeros(3), np.zeros(3))
     goal = np.array([0.3, -0.15, 0.025])
-    t_obs, t_pol, t_act, t_tick, t_step = [], [], [], [], []
-    for _ in range(min(args.n, 1000)):
+    t_obs, t_pol, t_act, t_tick, t_step, t_viewed = [], [], [], [], [], []
+    live = publish = None
+    if args.view:
+        from anthro_stack.view.capture import Where, World, view_step
+        from anthro_stack.view.live import LiveView
+        from anthro_stack.view.server import scene_spec
+
+        live = LiveView(scene_spec(onnx_policy.task, "bench runtime-latency"), port=0)
+        world = World(np.array([*cube[0], 0.0, 0.0, 0.0, 1.0]), goal, False, goal)
+        no_ticks = np.zeros((0, 8))
+
+        def publish(i: int, status: Status) -> None:
+            st = target.read_state()
+            step = view_step(layer, st.position, Where(0, 0, i), world, status, no_ticks)
+            live.publish(step)
+
+    for i in range(min(args.n, 1000) * (2 if args.view else 1)):
+        viewed = publish is not None and i % 2 == 1
         t0 = time.perf_counter()
         st = target.read_state()
         o = builder.build(st.position, st.velocity, *cube)
@@ -84,8 +105,13 @@ def main(argv: list[str] | None = None) -> int:
         t2 = time.perf_counter()
         layer.act(a)
         t3 = time.perf_counter()
-        layer.tick()
+        status = layer.tick()
+        if viewed:
+            publish(i, status)
         t4 = time.perf_counter()
+        if viewed:
+            t_viewed.append(t4 - t0)
+            continue
         t_obs.append(t1 - t0)
         t_pol.append(t2 - t1)
         t_act.append(t3 - t2)
@@ -97,6 +123,15 @@ def main(argv: list[str] | None = None) -> int:
     print(f"  act (IK)     {stats(t_act)}")
     print(f"  tick         {stats(t_tick)}")
     print(f"  step total   {stats(t_step)}   (target <= 300 us)")
+    if live is not None:
+        live.close()
+        off, on = np.array(t_step), np.array(t_viewed)
+        print(f"  with --view  {stats(t_viewed)}   (a live view's process serving the page)")
+        print(
+            f"  the view's cost: median {np.median(on) / np.median(off) - 1:+.1%}, p99 "
+            f"{np.percentile(on, 99) / np.percentile(off, 99) - 1:+.1%} of the step "
+            f"(target <= 5 %); {live.dropped} of {live.sent + live.dropped} steps dropped"
+        )
     return 0
 
 

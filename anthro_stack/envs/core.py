@@ -224,6 +224,7 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             "action_saturated": report.action_clipped,
             "envelope_clamped": report.envelope_clamped,
             "clearance_clamped": report.clearance_clamped,
+            "hand_target": report.hand_target,
         }
         return obs, reward, False, False, info
 

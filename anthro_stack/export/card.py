@@ -59,6 +59,7 @@ def write_model_card(
         f"{meta['action']['clip_limit']} m per policy step",
         f"- rates: {json.dumps(meta['rates'])}",
         "",
+        *_worst_episode(Path(folder)),
         *_robustness(Path(folder)),
         "## Limits",
         *_training_conditions(cfg),
@@ -77,6 +78,19 @@ def _training_conditions(cfg: dict[str, Any]) -> list[str]:
                 "joint states and cube pose, PyBullet position motors"]  # fmt: skip
     return [f"- trained in simulation only (PyBullet) under the randomization profile "
             f"`{profile}` (controllers/randomization/{profile}.toml)"]  # fmt: skip
+
+
+def _worst_episode(folder: Path) -> list[str]:
+    """The evaluation's worst episode, if ``anthro-stack eval --write-card`` plotted one here."""
+    if not (folder / "worst_episode.png").is_file():
+        return []
+    return [
+        "## Worst episode", "",
+        "The evaluation's worst episode (a failure before a success, then the lowest return): "
+        "each arm joint's commanded speed against its limit, every tick, and the tracking error "
+        "(commanded minus measured) after every policy step.", "",
+        "![worst episode](worst_episode.png)", "",
+    ]  # fmt: skip
 
 
 def _robustness(folder: Path) -> list[str]:

@@ -39,7 +39,7 @@ for w, l2 in pairs:
         tr._update(losses)
     tr.close()
     ag = Wrapped(tr.agent.acting_policy(), cfg.schedule.limit(tr.epoch), cfg.schedule.mode, cfg.command_state)
-    r = deploy.run(cfg.task, "probe", episodes, seed, progress=False, agent=ag)
+    r = deploy.run(cfg.task, "probe", episodes, seed, capture=deploy.Capture(progress=False), agent=ag)
     s = r.summary()
     print(f"action_rate {w} action_l2 {l2}: {n_steps} steps, success {s['success_rate']:.3f} return {s['mean_return']:.2f} "
           f"rms_jerk {s['rms_jerk']:.2f} rms_acc {s['rms_acceleration']:.3f} actor_loss {np.mean([x['actor_loss'] for x in losses]):.4f}", flush=True)

@@ -30,7 +30,7 @@ def timed_write(self, c):
 R.MockRig._step_scene = timed_step
 CT.CanTarget.write = timed_write
 task, policy, n = sys.argv[1], sys.argv[2], int(sys.argv[3])
-r = deploy.run_can(task, policy, n, 7100000, progress=False, randomization="realistic")
+r = deploy.run_can(task, policy, n, 7100000, capture=deploy.Capture(progress=False), randomization="realistic")
 for name, t in (("rig steps", rig_t), ("host writes", host_t)):
     g = np.diff(np.array(t)) * 1e3
     within = np.sort(g)[: g.size - (n - 1)]  # without the N - 1 set-up pauses

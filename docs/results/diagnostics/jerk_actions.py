@@ -16,7 +16,7 @@ class Logged:
 
 for name in ("expert", policy):
     ag = Logged(deploy.make_policy(task, name))
-    r = deploy.run(task, name, n, seed, progress=False, agent=ag)
+    r = deploy.run(task, name, n, seed, capture=deploy.Capture(progress=False), agent=ag)
     s = r.summary()
     da = [np.abs(np.diff(np.array(e)[:, :3], axis=0)).mean() for e in ag.actions]
     dda = [np.abs(np.diff(np.array(e)[:, :3], n=2, axis=0)).mean() for e in ag.actions]

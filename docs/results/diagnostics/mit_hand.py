@@ -37,6 +37,6 @@ class Count:
     def __init__(self, a): self.a = a; self.clip_limit, self.action_mode, self.command_state = a.clip_limit, a.action_mode, a.command_state
     def reset(self): peaks.append(0.0); self.a.reset()
     def act_obs(self, o): return self.a.act_obs(o)
-r = deploy.run(task, policy, n, seed, progress=False, randomization="realistic", agent=Count(agent))
+r = deploy.run(task, policy, n, seed, capture=deploy.Capture(progress=False), randomization="realistic", agent=Count(agent))
 pk = np.array(peaks)
 print(f"F={F} drive<{DRIVE}: success {r.success_rate:.2f}, hand peak speed median {np.median(pk):.3f} max {pk.max():.3f} m/s, episodes above 0.30 m/s {int((pk > 0.30).sum())}/{n}")

@@ -49,7 +49,7 @@ class Count:
         return self.a.act_obs(o)
 
 
-r = deploy.run(task, policy, n, seed, progress=False, randomization="realistic", agent=Count(agent))
+r = deploy.run(task, policy, n, seed, capture=deploy.Capture(progress=False), randomization="realistic", agent=Count(agent))
 pk = np.array(peaks)
 print(
     f"screw: success {r.success_rate:.2f}, hand peak speed median {np.median(pk):.3f} "

@@ -1,0 +1,200 @@
+"""What the 3D view shows, one policy step at a time, and the file that keeps it.
+
+A :class:`ViewStep` is read from the state the per-tick path already has after a policy step
+(the measured joints, what the guard last wrote, the command layer's joint target, the action's
+hand target, the cube, the goal, the step's worst status); nothing in the control loop computes
+it for the view. A :class:`Recording` is a run's steps plus every tick's written command, as
+one ``.npz`` of plain arrays (no pickles), written atomically and checked whole when read: a
+file that is not a recording, or whose arrays disagree, raises :class:`RecordingError` and
+nothing of it is used.
+
+Units: rad, m (base frame); the cube's quaternion is (x, y, z, w), as PyBullet's.
+"""
+
+from __future__ import annotations
+
+import json
+import zipfile
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from anthro_stack.fileio import atomic_path
+from anthro_stack.robot import JOINTS
+from anthro_stack.types import Status
+
+#: the file format's version (``meta["format"]``)
+FORMAT = 1
+N_JOINTS = len(JOINTS)
+
+
+class RecordingError(ValueError):
+    """A file that is not a readable recording of this format."""
+
+
+@dataclass(frozen=True)
+class ViewStep:
+    """One policy step as the view draws it.
+
+    Attributes:
+        episode: index of the episode in its run; seed: its reset seed; step: 0-based policy
+            step within it (the state after that step's ticks).
+        measured: (8,) the target's joint feedback [rad, m]; commanded: (8,) what the safety
+            guard last wrote; joint_target: (8,) the command layer's joint target of the action.
+        hand_target: (3,) the action's hand target after the clip and the workspace box [m].
+        cube: (7,) the cube's position [m] and quaternion (x, y, z, w); goal: (3,) [m].
+        status: the worst :class:`~anthro_stack.types.Status` of the step's ticks.
+        clip_limit: the action clip limit in force [m per step]; success: the task solved now.
+        fault: the guard's latched fault ("" for none).
+        ticks: (k, 8) the commands the guard wrote during this step, one row per tick (empty
+            where the run did not log them: the live view gets none).
+    """
+
+    episode: int
+    seed: int
+    step: int
+    measured: np.ndarray
+    commanded: np.ndarray
+    joint_target: np.ndarray
+    hand_target: np.ndarray
+    cube: np.ndarray
+    goal: np.ndarray
+    status: Status
+    clip_limit: float
+    success: bool
+    fault: str = ""
+    ticks: np.ndarray = field(default_factory=lambda: np.zeros((0, N_JOINTS)))
+
+
+#: the per-step arrays of a file: name -> (columns per step, dtype); () for a scalar column
+_COLUMNS: dict[str, tuple[tuple[int, ...], str]] = {
+    "episode": ((), "int64"),
+    "seed": ((), "int64"),
+    "step": ((), "int64"),
+    "measured": ((N_JOINTS,), "float64"),
+    "commanded": ((N_JOINTS,), "float64"),
+    "joint_target": ((N_JOINTS,), "float64"),
+    "hand_target": ((3,), "float64"),
+    "cube": ((7,), "float64"),
+    "goal": ((3,), "float64"),
+    "status": ((), "int64"),
+    "clip_limit": ((), "float64"),
+    "success": ((), "bool"),
+}
+
+
+@dataclass(frozen=True)
+class Recording:
+    """A run's view steps as columns (:data:`_COLUMNS`, one row per step), the faults as
+    strings, every tick's written command (``ticks``, rows ``tick_start[i]:tick_start[i+1]``
+    belong to step ``i``) and ``meta`` (task, policy, target, rates, joint names)."""
+
+    columns: dict[str, np.ndarray]
+    faults: tuple[str, ...]
+    ticks: np.ndarray
+    tick_start: np.ndarray
+    meta: dict[str, Any]
+
+    def __len__(self) -> int:
+        return int(self.columns["step"].shape[0])
+
+    def __getitem__(self, i: int) -> ViewStep:
+        c = self.columns
+        return ViewStep(
+            episode=int(c["episode"][i]),
+            seed=int(c["seed"][i]),
+            step=int(c["step"][i]),
+            measured=c["measured"][i],
+            commanded=c["commanded"][i],
+            joint_target=c["joint_target"][i],
+            hand_target=c["hand_target"][i],
+            cube=c["cube"][i],
+            goal=c["goal"][i],
+            status=Status(int(c["status"][i])),
+            clip_limit=float(c["clip_limit"][i]),
+            success=bool(c["success"][i]),
+            fault=self.faults[i],
+            ticks=self.ticks[self.tick_start[i] : self.tick_start[i + 1]],
+        )
+
+    def __iter__(self) -> Iterator[ViewStep]:
+        return (self[i] for i in range(len(self)))
+
+
+class Recorder:
+    """Collects a run's view steps (a sink of :func:`anthro_stack.deploy.run`) and writes
+    them to ``path`` at :meth:`close` (atomically: the file is whole or absent)."""
+
+    def __init__(self, path: Path | str, meta: dict[str, Any]) -> None:
+        self.path = Path(path)
+        self.meta = {**meta, "format": FORMAT, "joints": list(JOINTS)}
+        self.steps: list[ViewStep] = []
+
+    def publish(self, step: ViewStep) -> None:
+        self.steps.append(step)
+
+    def recording(self) -> Recording:
+        steps = self.steps
+        columns = {
+            name: np.array([getattr(s, name) for s in steps], dtype=dtype).reshape(
+                (len(steps), *shape)
+            )
+            for name, (shape, dtype) in _COLUMNS.items()
+        }
+        counts = [len(s.ticks) for s in steps]
+        ticks = (
+            np.concatenate([s.ticks for s in steps]).reshape(-1, N_JOINTS)
+            if steps
+            else np.zeros((0, N_JOINTS))
+        )
+        start = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+        return Recording(columns, tuple(s.fault for s in steps), ticks, start, self.meta)
+
+    def close(self) -> None:
+        save_recording(self.path, self.recording())
+
+
+def save_recording(path: Path | str, rec: Recording) -> None:
+    """``rec`` as a compressed ``.npz`` at ``path`` (atomic)."""
+    arrays = {f"col_{k}": v for k, v in rec.columns.items()}
+    arrays["faults"] = np.array(rec.faults, dtype=np.str_)
+    arrays["ticks"] = np.asarray(rec.ticks, dtype=np.float32)  # the written stream, ~1e-7 rad
+    arrays["tick_start"] = rec.tick_start
+    arrays["meta"] = np.array(json.dumps(rec.meta))
+    with atomic_path(path) as tmp, open(tmp, "wb") as f:
+        np.savez_compressed(f, **arrays)  # type: ignore[arg-type]
+
+
+def load_recording(path: Path | str) -> Recording:
+    """The recording in ``path``, checked whole (:class:`RecordingError` otherwise)."""
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            data = {k: z[k] for k in z.files}
+    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
+        raise RecordingError(f"{path}: not a recording ({exc})") from exc
+    try:
+        meta = json.loads(str(data["meta"]))
+        if meta.get("format") != FORMAT:
+            raise RecordingError(f"{path}: format {meta.get('format')!r}, this reader: {FORMAT}")
+        columns = {k: data[f"col_{k}"] for k in _COLUMNS}
+        faults = tuple(str(x) for x in data["faults"])
+        ticks, start = data["ticks"].astype(np.float64), data["tick_start"]
+    except (KeyError, json.JSONDecodeError) as exc:
+        raise RecordingError(f"{path}: not a recording (missing {exc})") from exc
+    n = columns["step"].shape[0]
+    for name, (shape, _) in _COLUMNS.items():
+        if columns[name].shape != (n, *shape):
+            raise RecordingError(
+                f"{path}: column {name} has shape {columns[name].shape}, expected {(n, *shape)}"
+            )
+    if len(faults) != n or start.shape != (n + 1,) or ticks.ndim != 2:
+        raise RecordingError(f"{path}: faults, tick_start or ticks do not match {n} steps")
+    if start[0] != 0 or np.any(np.diff(start) < 0) or start[-1] != ticks.shape[0]:
+        raise RecordingError(f"{path}: tick_start is not an index of the {len(ticks)} ticks")
+    known = {int(s) for s in Status}
+    if ticks.shape[1] != N_JOINTS or not set(columns["status"].tolist()) <= known:
+        raise RecordingError(f"{path}: ticks of {ticks.shape[1]} joints or an unknown status")
+    return Recording(columns, faults, ticks, start, meta)

@@ -1,0 +1,272 @@
+"""The 3D view: a viser scene served on localhost, drawn from :class:`ViewStep` s.
+
+viser is the viewer: a pip wheel with its web client inside (no download at run time, no
+notebook), a scene graph the Python side moves by name, and GUI controls (buttons, a slider,
+markdown) in the same page - what play/pause, stepping and the status panel need. MeshCat has
+no GUI controls of its own.
+
+The page shows the table, the workspace box every hand target is clamped into, the cube and
+the goal; the arm where the target measures it (solid) and where the guard last commanded it
+(ghost); the action's hand target (green); the clearance points of the commanded configuration
+(red where they are within the clearance band of their floor, that is where the clearance step
+bounds the motion; grey elsewhere); and a status panel (episode, seed, step, status, clip limit,
+success, fault). Every step that arrives is kept: pause freezes the view, the step buttons and
+the slider move through what has arrived, play follows the newest step live (or, for a
+recording, plays it at the policy rate).
+
+:func:`serve_live` runs in its own process (:class:`~anthro_stack.view.live.LiveView`), so
+neither the page nor the drawing can hold up the control loop; :func:`serve_recording` is
+``anthro-stack view FILE``.
+"""
+
+from __future__ import annotations
+
+import queue as queue_mod
+import threading
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import viser
+
+from anthro_stack.control.visuals import ArmVisuals
+from anthro_stack.view.geometry import rgb, shape_mesh
+from anthro_stack.view.recording import Recording, ViewStep
+
+GHOST_RGB = (90, 160, 255)
+ACTIVE_RGB = np.array([230, 40, 40], dtype=np.uint8)
+IDLE_RGB = np.array([150, 150, 160], dtype=np.uint8)
+
+
+@dataclass(frozen=True)
+class SceneSpec:
+    """The fixed part of the scene (picklable: it crosses to the viewer process).
+
+    Attributes:
+        task: ``"push"`` or ``"pick_and_place"`` (the hand may open: its clearance margins).
+        title: the page's heading (what runs: policy, target, profile).
+        workspace: ((3,), (3,)) the workspace box [m]; table: (x min, size x, size y, height)
+            [m]; cube_size: edge [m].
+        policy_hz: the policy rate [Hz] (replay speed).
+    """
+
+    task: str
+    title: str
+    workspace: tuple[tuple[float, ...], tuple[float, ...]]
+    table: tuple[float, float, float, float]
+    cube_size: float
+    policy_hz: float
+
+
+def scene_spec(task: str, title: str) -> SceneSpec:
+    """The spec of the nominal scene under the shipped controller configuration."""
+    from anthro_stack.config import load_controller_config
+    from anthro_stack.sim.scene_config import SceneConfig
+
+    ctrl, sc = load_controller_config(), SceneConfig()
+    ws = (tuple(ctrl.workspace.lower), tuple(ctrl.workspace.upper))
+    table = (sc.table_x_min, sc.table_size[0], sc.table_size[1], sc.table_height)
+    return SceneSpec(task, title, ws, table, sc.cube_size, ctrl.rates.policy)
+
+
+class ClearanceProbe:
+    """The command layer's clearance points at a configuration, and which of them are within
+    the clearance band of the table's floor (the model of ``[clearance]``)."""
+
+    def __init__(self, task: str) -> None:
+        from anthro_stack.config import load_controller_config
+        from anthro_stack.control.clearance import Clearance
+        from anthro_stack.control.ik import ArmKinematics
+
+        cfg = load_controller_config().clearance
+        self.clearance = Clearance(ArmKinematics().chain, cfg, hand_free=task != "push")
+        self.band = float(cfg.band)
+
+    def points(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """((m, 3) positions [m], (m,) active) at joints ``q`` (8)."""
+        c = self.clearance
+        h = c.heights(np.ascontiguousarray(q[:7], dtype=np.float64), float(q[7])).copy()
+        xy = c.work.points.xy.reshape(-1, 2)
+        return np.column_stack([xy, h]), h < c.floor + self.band
+
+
+class ArmView:
+    """One viser server's scene, timeline and controls (module docstring)."""
+
+    def __init__(self, spec: SceneSpec, port: int, live: bool) -> None:
+        self.spec, self.live = spec, live
+        self.server = viser.ViserServer(host="127.0.0.1", port=port, verbose=False)
+        self.port = self.server.get_port()
+        self.visuals = ArmVisuals()
+        self.probe = ClearanceProbe(spec.task)
+        self.steps: list[ViewStep] = []
+        self.cursor = -1
+        self.shown = -2
+        self.playing = True
+        self.lock = threading.Lock()
+        self._build_scene()
+        self._build_gui()
+
+    # --- the scene ---------------------------------------------------------------------------
+    def _build_scene(self) -> None:
+        s, spec = self.server.scene, self.spec
+        cam = self.server.initial_camera
+        cam.position, cam.look_at = (0.95, -0.8, 0.55), (0.28, -0.08, 0.1)
+        x0, sx, sy, height = spec.table
+        s.add_box(
+            "/table", color=(196, 180, 150), dimensions=(sx, sy, 0.04),
+            position=(x0 + sx / 2, 0.0, height - 0.02),
+        )  # fmt: skip
+        lo, hi = (np.array(v) for v in spec.workspace)
+        s.add_box(
+            "/workspace", color=(60, 120, 60), dimensions=tuple(hi - lo), wireframe=True,
+            position=tuple((lo + hi) / 2),
+        )  # fmt: skip
+        meshes = [(v.name, shape_mesh(v), rgb(v)) for v in self.visuals.shapes]
+        self.arm = [
+            s.add_mesh_simple(f"/arm/{n}", m.vertices, m.faces, color=c, flat_shading=True)
+            for n, m, c in meshes
+        ]
+        self.ghost = [
+            s.add_mesh_simple(f"/ghost/{n}", m.vertices, m.faces, color=GHOST_RGB, opacity=0.35)
+            for n, m, _ in meshes
+        ]
+        c = spec.cube_size
+        self.cube = s.add_box("/cube", color=(40, 90, 220), dimensions=(c, c, c))
+        self.goal = s.add_icosphere("/goal", radius=c / 2, color=(230, 60, 60), opacity=0.45)
+        self.hand_target = s.add_icosphere("/hand_target", radius=0.012, color=(40, 200, 60))
+        pts, _ = self.probe.points(np.zeros(8))
+        self.points = s.add_point_cloud(
+            "/clearance_points", pts.astype(np.float32), np.tile(IDLE_RGB, (len(pts), 1)),
+            point_size=0.007, point_shape="circle",
+        )  # fmt: skip
+
+    def _build_gui(self) -> None:
+        g = self.server.gui
+        g.add_markdown(f"**{self.spec.title}**")
+        self.status = g.add_markdown("waiting for the first step")
+        self.play = g.add_button("pause")
+        back, forward = g.add_button("◀ step"), g.add_button("step ▶")
+        self.slider = g.add_slider("timeline", min=0, max=1, step=1, initial_value=0)
+        self.show_arm = g.add_checkbox("arm (measured)", True)
+        self.show_ghost = g.add_checkbox("ghost (commanded)", True)
+        g.add_markdown(
+            "solid: measured · blue ghost: commanded · green: hand target · red points: "
+            "clearance bound active"
+        )
+
+        @self.play.on_click
+        def _(_: Any) -> None:
+            self.playing = not self.playing
+            self.play.label = "pause" if self.playing else "play"
+
+        def move(delta: int) -> None:
+            with self.lock:
+                self.playing = False
+                self.play.label = "play"
+                self.cursor = int(np.clip(self.cursor + delta, 0, max(len(self.steps) - 1, 0)))
+
+        back.on_click(lambda _: move(-1))
+        forward.on_click(lambda _: move(+1))
+
+        @self.slider.on_update
+        def _(event: Any) -> None:
+            if event.client is None:  # the view moved the slider itself (draw)
+                return
+            with self.lock:
+                if int(self.slider.value) != self.cursor and self.steps:
+                    self.playing = False
+                    self.play.label = "play"
+                    self.cursor = int(np.clip(self.slider.value, 0, len(self.steps) - 1))
+
+        self.show_arm.on_update(lambda _: self._visible(self.arm, self.show_arm.value))
+        self.show_ghost.on_update(lambda _: self._visible(self.ghost, self.show_ghost.value))
+
+    @staticmethod
+    def _visible(handles: list[Any], on: bool) -> None:
+        for h in handles:
+            h.visible = on
+
+    # --- drawing -----------------------------------------------------------------------------
+    def draw(self, step: ViewStep) -> None:
+        """Move everything to ``step``."""
+        with self.server.atomic():
+            for handles, q in ((self.arm, step.measured), (self.ghost, step.commanded)):
+                if np.all(np.isfinite(q)):
+                    for h, (p, wxyz) in zip(handles, self.visuals.poses(q), strict=True):
+                        h.position, h.wxyz = p, wxyz
+            cube = step.cube
+            self.cube.position = cube[:3]
+            self.cube.wxyz = (cube[6], cube[3], cube[4], cube[5])
+            self.goal.position = step.goal
+            self.hand_target.position = step.hand_target
+            if np.all(np.isfinite(step.commanded)):
+                pts, active = self.probe.points(step.commanded)
+                self.points.points = pts.astype(np.float32)
+                self.points.colors = np.where(active[:, None], ACTIVE_RGB, IDLE_RGB)
+            self.status.content = status_text(step, self.spec.policy_hz)
+            self.slider.max = max(len(self.steps) - 1, 1)
+            self.slider.value = self.cursor  # type: ignore[misc]
+
+    def add(self, step: ViewStep) -> None:
+        with self.lock:
+            self.steps.append(step)
+            if self.playing and self.live:
+                self.cursor = len(self.steps) - 1
+
+    def refresh(self) -> None:
+        """Draw the step under the cursor if it changed."""
+        with self.lock:
+            if self.cursor < 0 or self.cursor == self.shown:
+                return
+            step, self.shown = self.steps[self.cursor], self.cursor
+        self.draw(step)
+
+
+def status_text(step: ViewStep, policy_hz: float) -> str:
+    """The status panel's markdown."""
+    lines = [
+        f"episode **{step.episode}** (seed {step.seed}) · step **{step.step}** "
+        f"(t = {step.step / policy_hz:.2f} s)",
+        f"status **{step.status.name}** · clip limit {step.clip_limit * 1000:.0f} mm",
+        f"success: **{'yes' if step.success else 'no'}**",
+    ]
+    if step.fault:
+        lines.append(f"fault: `{step.fault}`")
+    return "\n\n".join(lines)
+
+
+def serve_live(spec: SceneSpec, port: int, channel: Any) -> None:
+    """The viewer process: serve ``spec`` on ``port``, draw the steps that arrive on
+    ``channel`` (:class:`~anthro_stack.view.live.Channel`) until it says stop."""
+    view = ArmView(spec, port, live=True)
+    channel.ready(view.port)
+    while not channel.stopped():
+        try:
+            view.add(channel.queue.get(timeout=0.05))
+            while True:  # drain: draw only the newest when steps come faster than drawing
+                view.add(channel.queue.get_nowait())
+        except queue_mod.Empty:
+            pass
+        view.refresh()
+    view.server.stop()
+
+
+def serve_recording(rec: Recording, spec: SceneSpec, port: int, stop: threading.Event) -> None:
+    """``anthro-stack view FILE``: the recording on a timeline, playing at the policy rate
+    from the start, until ``stop`` is set."""
+    view = ArmView(spec, port, live=False)
+    for step in rec:
+        view.add(step)
+    view.cursor = 0
+    print(f"view of {len(rec)} steps at http://127.0.0.1:{view.port} (Ctrl-C to stop)", flush=True)
+    period = 1.0 / spec.policy_hz
+    while not stop.is_set():
+        t0 = time.monotonic()
+        view.refresh()
+        with view.lock:
+            if view.playing and view.cursor < len(view.steps) - 1:
+                view.cursor += 1
+        stop.wait(max(0.0, period - (time.monotonic() - t0)))
+    view.server.stop()
