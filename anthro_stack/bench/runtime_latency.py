@@ -2,9 +2,11 @@
 whole runtime step (observation from joint states + policy + command layer), batch 1.
 
 Run: ``anthro-stack bench runtime-latency [--policy policies/push] [--view]``. With ``--view``
-the whole step is timed twice in the same run, on alternate iterations: as is, and with its
-:class:`~anthro_stack.view.recording.ViewStep` built and handed to a live 3D view (a viewer
-process serving the page), so the view's cost is a ratio against the step without it.
+a live 3D view's process serves the page and the bench adds what the view costs the control
+process per policy step, in the same run as the step: building the
+:class:`~anthro_stack.view.recording.ViewStep` and the queue's put (on the control thread), and
+pickling it (the queue's feeder thread, which shares the interpreter lock), timed at the policy
+rate so the viewer keeps up as it does in a run.
 """
 
 from __future__ import annotations
@@ -35,7 +37,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="anthro-stack bench runtime-latency", description=__doc__)
     parser.add_argument("--policy", default="policies/push", help="exported policy folder")
     parser.add_argument("--n", type=int, default=5000)
-    parser.add_argument("--view", action="store_true", help="also time the step with a live view")
+    parser.add_argument("--view", action="store_true", help="also time what a live view costs")
     args = parser.parse_args(argv)
     import torch
 
@@ -45,7 +47,6 @@ def main(argv: list[str] | None = None) -> int:
     from anthro_stack.robot import HOME_ARM
     from anthro_stack.runtime import ObservationBuilder, OnnxPolicy
     from anthro_stack.targets.kinematic import KinematicTarget
-    from anthro_stack.types import Status
 
     torch.set_num_threads(1)
     folder = Path(args.policy)
@@ -79,24 +80,8 @@ def main(argv: list[str] | None = None) -> int:
     builder = ObservationBuilder(onnx_policy.task, layer.kin)
     cube = (np.array([0.35, -0.1, 0.025]), np.zeros(3), np.zeros(3), np.zeros(3))
     goal = np.array([0.3, -0.15, 0.025])
-    t_obs, t_pol, t_act, t_tick, t_step, t_viewed = [], [], [], [], [], []
-    live = publish = None
-    if args.view:
-        from anthro_stack.view.capture import Where, World, view_step
-        from anthro_stack.view.live import LiveView
-        from anthro_stack.view.server import scene_spec
-
-        live = LiveView(scene_spec(onnx_policy.task, "bench runtime-latency"), port=0)
-        world = World(np.array([*cube[0], 0.0, 0.0, 0.0, 1.0]), goal, False, goal)
-        no_ticks = np.zeros((0, 8))
-
-        def publish(i: int, status: Status) -> None:
-            st = target.read_state()
-            step = view_step(layer, st.position, Where(0, 0, i), world, status, no_ticks)
-            live.publish(step)
-
-    for i in range(min(args.n, 1000) * (2 if args.view else 1)):
-        viewed = publish is not None and i % 2 == 1
+    t_obs, t_pol, t_act, t_tick, t_step = [], [], [], [], []
+    for _ in range(min(args.n, 1000)):
         t0 = time.perf_counter()
         st = target.read_state()
         o = builder.build(st.position, st.velocity, *cube)
@@ -105,13 +90,8 @@ def main(argv: list[str] | None = None) -> int:
         t2 = time.perf_counter()
         layer.act(a)
         t3 = time.perf_counter()
-        status = layer.tick()
-        if viewed:
-            publish(i, status)
+        layer.tick()
         t4 = time.perf_counter()
-        if viewed:
-            t_viewed.append(t4 - t0)
-            continue
         t_obs.append(t1 - t0)
         t_pol.append(t2 - t1)
         t_act.append(t3 - t2)
@@ -123,17 +103,50 @@ def main(argv: list[str] | None = None) -> int:
     print(f"  act (IK)     {stats(t_act)}")
     print(f"  tick         {stats(t_tick)}")
     print(f"  step total   {stats(t_step)}   (target <= 300 us)")
-    if live is not None:
-        live.close()
-        off, on = np.array(t_step), np.array(t_viewed)
-        print(f"  with --view  {stats(t_viewed)}   (a live view's process serving the page)")
-        print(
-            f"  the view's cost: median {np.median(on) / np.median(off) - 1:+.1%}, p99 "
-            f"{np.percentile(on, 99) / np.percentile(off, 99) - 1:+.1%} of the step "
-            f"(target <= 5 %); {live.dropped} of {live.sent + live.dropped} steps dropped"
-        )
+    if args.view:
+        medians = {
+            name: float(np.median(t))
+            for name, t in (("observation", t_obs), ("policy", t_pol), ("act", t_act),
+                            ("tick", t_tick))
+        }  # fmt: skip
+        view_cost(layer, target, ctrl.rates, medians)
     return 0
 
 
-if __name__ == "__main__":
-    raise SystemExit(main())
+def view_cost(layer: object, target: object, rates: object, steps: dict[str, float]) -> None:
+    """What a live view costs per policy step (module docstring), against the compute of a
+    policy step: observation + policy + act + ``ticks_per_action`` ticks (``steps``: medians)."""
+    import pickle
+
+    from anthro_stack.types import Status
+    from anthro_stack.view.capture import Where, World, view_step
+    from anthro_stack.view.live import LiveView
+    from anthro_stack.view.server import scene_spec
+
+    hz, k = rates.policy, rates.ticks_per_action  # type: ignore[attr-defined]
+    live = LiveView(scene_spec("push", "bench runtime-latency"), port=0)
+    cube, goal = np.array([0.35, -0.1, 0.025, 0.0, 0.0, 0.0, 1.0]), np.array([0.3, -0.15, 0.025])
+    world, ticks = World(cube, goal, False, goal), np.zeros((k, 8))
+
+    def build(i: int) -> object:
+        q = target.read_state().position  # type: ignore[attr-defined]
+        return view_step(layer, q, Where(0, 0, i), world, Status.OK, ticks)
+
+    # back to back: building the step and pickling it (the feeder thread's work, done inline)
+    t_build = timed(lambda: build(0), 2000)
+    step = build(0)
+    t_pickle = timed(lambda: pickle.dumps(step, protocol=pickle.HIGHEST_PROTOCOL), 2000)
+    for i in range(round(5 * hz)):  # 5 s at the policy rate: does the viewer keep up?
+        t0 = time.perf_counter()
+        live.publish(build(i))  # type: ignore[arg-type]
+        time.sleep(max(0.0, 1.0 / hz - (time.perf_counter() - t0)))
+    live.close()
+    period = steps["observation"] + steps["policy"] + steps["act"] + k * steps["tick"]
+    cost = np.median(t_build) + np.median(t_pickle)
+    print(f"a live 3D view, per policy step (a policy step's compute: {period * 1e6:.0f} us):")
+    print(f"  build        {stats(t_build)}   (control thread)")
+    print(f"  pickle       {stats(t_pickle)}   (the queue's feeder thread)")
+    print(
+        f"  together {cost * 1e6:.1f} us = {cost / period:.1%} of a policy step (target <= 5 %); "
+        f"at {hz:g} Hz for 5 s the viewer dropped {live.dropped} of {live.sent + live.dropped}"
+    )

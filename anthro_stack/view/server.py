@@ -21,6 +21,7 @@ neither the page nor the drawing can hold up the control loop; :func:`serve_reco
 
 from __future__ import annotations
 
+import os
 import queue as queue_mod
 import threading
 import time
@@ -239,7 +240,14 @@ def status_text(step: ViewStep, policy_hz: float) -> str:
 
 def serve_live(spec: SceneSpec, port: int, channel: Any) -> None:
     """The viewer process: serve ``spec`` on ``port``, draw the steps that arrive on
-    ``channel`` (:class:`~anthro_stack.view.live.Channel`) until it says stop."""
+    ``channel`` (:class:`~anthro_stack.view.live.Channel`) until it says stop. The view is
+    best effort and the control loop is not: the process runs at nice + 10 and, on a machine
+    with more than one core, on the last core only (the scheduler keeps the control process
+    on the others)."""
+    os.nice(10)
+    cores = sorted(os.sched_getaffinity(0))
+    if len(cores) > 1:
+        os.sched_setaffinity(0, {cores[-1]})
     view = ArmView(spec, port, live=True)
     channel.ready(view.port)
     while not channel.stopped():
