@@ -121,6 +121,7 @@ def view_cost(layer: object, target: object, rates: object, steps: dict[str, flo
     from anthro_stack.types import Status
     from anthro_stack.view.capture import Where, World, view_step
     from anthro_stack.view.live import LiveView
+    from anthro_stack.view.recording import ViewStep, pack
     from anthro_stack.view.server import scene_spec
 
     hz, k = rates.policy, rates.ticks_per_action  # type: ignore[attr-defined]
@@ -128,24 +129,24 @@ def view_cost(layer: object, target: object, rates: object, steps: dict[str, flo
     cube, goal = np.array([0.35, -0.1, 0.025, 0.0, 0.0, 0.0, 1.0]), np.array([0.3, -0.15, 0.025])
     world, ticks = World(cube, goal, False, goal), np.zeros((k, 8))
 
-    def build(i: int) -> object:
+    def build(i: int) -> ViewStep:
         q = target.read_state().position  # type: ignore[attr-defined]
         return view_step(layer, q, Where(0, 0, i), world, Status.OK, ticks)
 
     # back to back: building the step and pickling it (the feeder thread's work, done inline)
     t_build = timed(lambda: build(0), 2000)
     step = build(0)
-    t_pickle = timed(lambda: pickle.dumps(step, protocol=pickle.HIGHEST_PROTOCOL), 2000)
+    t_pickle = timed(lambda: pickle.dumps(pack(step), protocol=pickle.HIGHEST_PROTOCOL), 2000)
     for i in range(round(5 * hz)):  # 5 s at the policy rate: does the viewer keep up?
         t0 = time.perf_counter()
-        live.publish(build(i))  # type: ignore[arg-type]
+        live.publish(build(i))
         time.sleep(max(0.0, 1.0 / hz - (time.perf_counter() - t0)))
     live.close()
     period = steps["observation"] + steps["policy"] + steps["act"] + k * steps["tick"]
     cost = np.median(t_build) + np.median(t_pickle)
     print(f"a live 3D view, per policy step (a policy step's compute: {period * 1e6:.0f} us):")
     print(f"  build        {stats(t_build)}   (control thread)")
-    print(f"  pickle       {stats(t_pickle)}   (the queue's feeder thread)")
+    print(f"  pack+pickle  {stats(t_pickle)}   (pack: control thread; pickle: the queue's feeder)")
     print(
         f"  together {cost * 1e6:.1f} us = {cost / period:.1%} of a policy step (target <= 5 %); "
         f"at {hz:g} Hz for 5 s the viewer dropped {live.dropped} of {live.sent + live.dropped}"

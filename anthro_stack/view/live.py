@@ -1,7 +1,9 @@
 """The live view's handle on the control side: a viewer process and a bounded queue to it.
 
 :meth:`LiveView.publish` is the only call the run makes per policy step: a non-blocking put of
-one :class:`~anthro_stack.view.recording.ViewStep` (pickled by the queue's feeder thread). When
+one :class:`~anthro_stack.view.recording.ViewStep`, packed into one float array and a few
+scalars without its ticks (:func:`~anthro_stack.view.recording.pack`; the queue's feeder thread
+pickles it). When
 the viewer falls behind (a slow browser, a slow machine) the queue fills and the step is
 dropped and counted, so the control loop never waits for the view. The viewer runs in a
 separate process (:func:`~anthro_stack.view.server.serve_live`): its drawing and its web server
@@ -15,7 +17,7 @@ import queue as queue_mod
 import time
 from typing import Any
 
-from anthro_stack.view.recording import ViewStep
+from anthro_stack.view.recording import ViewStep, pack
 from anthro_stack.view.server import SceneSpec, serve_live
 
 #: steps the queue holds before new ones are dropped (~2.5 s at 12 Hz)
@@ -81,7 +83,7 @@ class LiveView:
     def publish(self, step: ViewStep) -> None:
         """Hand ``step`` to the viewer, or drop it if the viewer is behind (never blocks)."""
         try:
-            self.channel.queue.put_nowait(step)
+            self.channel.queue.put_nowait(pack(step))
             self.sent += 1
         except queue_mod.Full:
             self.dropped += 1

@@ -69,6 +69,33 @@ class ViewStep:
     ticks: np.ndarray = field(default_factory=lambda: np.zeros((0, N_JOINTS)))
 
 
+#: the float fields of a step in :func:`pack`'s array, in order, with their sizes
+_PACKED = (("measured", N_JOINTS), ("commanded", N_JOINTS), ("joint_target", N_JOINTS),
+           ("hand_target", 3), ("cube", 7), ("goal", 3))  # fmt: skip
+
+
+def pack(step: ViewStep) -> tuple[tuple[int, int, int, int, bool, float, str], np.ndarray]:
+    """``step`` without its ticks as a tuple of scalars and one float array: what the live view's
+    queue carries (one array pickles in a fraction of the time of six)."""
+    floats = np.concatenate([getattr(step, name) for name, _ in _PACKED])
+    head = (step.episode, step.seed, step.step, int(step.status), step.success,
+            step.clip_limit, step.fault)  # fmt: skip
+    return head, floats
+
+
+def unpack(packed: tuple[tuple[int, int, int, int, bool, float, str], np.ndarray]) -> ViewStep:
+    """The step :func:`pack` packed (without its ticks)."""
+    (episode, seed, step, status, success, clip_limit, fault), floats = packed
+    fields, i = {}, 0
+    for name, n in _PACKED:
+        fields[name] = floats[i : i + n]
+        i += n
+    return ViewStep(
+        episode=episode, seed=seed, step=step, status=Status(status), success=success,
+        clip_limit=clip_limit, fault=fault, **fields,
+    )  # fmt: skip
+
+
 #: the per-step arrays of a file: name -> (columns per step, dtype); () for a scalar column
 _COLUMNS: dict[str, tuple[tuple[int, ...], str]] = {
     "episode": ((), "int64"),

@@ -33,7 +33,7 @@ import viser
 
 from anthro_stack.control.visuals import ArmVisuals
 from anthro_stack.view.geometry import rgb, shape_mesh
-from anthro_stack.view.recording import Recording, ViewStep
+from anthro_stack.view.recording import Recording, ViewStep, unpack
 
 GHOST_RGB = (90, 160, 255)
 ACTIVE_RGB = np.array([230, 40, 40], dtype=np.uint8)
@@ -252,9 +252,9 @@ def serve_live(spec: SceneSpec, port: int, channel: Any) -> None:
     channel.ready(view.port)
     while not channel.stopped():
         try:
-            view.add(channel.queue.get(timeout=0.05))
+            view.add(unpack(channel.queue.get(timeout=0.05)))
             while True:  # drain: draw only the newest when steps come faster than drawing
-                view.add(channel.queue.get_nowait())
+                view.add(unpack(channel.queue.get_nowait()))
         except queue_mod.Empty:
             pass
         view.refresh()

@@ -106,3 +106,18 @@ def test_a_file_that_is_not_a_whole_recording_is_refused(tmp_path):
     save_recording(tmp_path / "idx.npz", idx)
     with pytest.raises(RecordingError, match="tick_start"):
         load_recording(tmp_path / "idx.npz")
+
+
+def test_the_live_views_packed_step_is_the_step_without_its_ticks():
+    from anthro_stack.view.recording import pack, unpack
+
+    step = _step(2)
+    back = unpack(pack(step))
+    for f in dataclasses.fields(ViewStep):
+        a, b = getattr(back, f.name), getattr(step, f.name)
+        if f.name == "ticks":
+            assert a.shape == (0, 8)
+        elif isinstance(b, np.ndarray):
+            np.testing.assert_array_equal(a, b)
+        else:
+            assert a == b and type(a) is type(b), f.name
