@@ -157,3 +157,23 @@ def test_no_import_cycles():
                 path.append(nxt)
                 todo.append(iter(sorted(graph[nxt])))
     assert not cycles, cycles
+
+
+def test_the_view_reads_and_only_entry_points_use_it():
+    """``view/`` never imports a target, the guard, the command layer or the envs (it reads what
+    a run hands it), only the entry points import it, and only its server imports viser."""
+    entry = ("cli_commands.py", "deploy.py", "robustness.py", "bench/")
+    for path in ROOT.rglob("*.py"):
+        rel = path.relative_to(ROOT).as_posix()
+        mods = imported_modules(path)
+        if rel.startswith("view/"):
+            bad = {
+                m for m in mods
+                if m.startswith(("anthro_stack.targets", "anthro_stack.safety",
+                                 "anthro_stack.command", "anthro_stack.envs"))
+            }  # fmt: skip
+            assert not bad, (rel, bad)
+        elif any(m.startswith("anthro_stack.view") for m in mods):
+            assert rel.startswith(entry), rel
+        if "viser" in {m.split(".")[0] for m in mods}:
+            assert rel == "view/server.py", rel

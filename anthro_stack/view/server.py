@@ -8,8 +8,8 @@ no GUI controls of its own.
 The page shows the table, the workspace box every hand target is clamped into, the cube and
 the goal; the arm where the target measures it (solid) and where the guard last commanded it
 (ghost); the action's hand target (green); the clearance points of the commanded configuration
-(red where they are within the clearance band of their floor, that is where the clearance step
-bounds the motion; grey elsewhere); and a status panel (episode, seed, step, status, clip limit,
+(red where they are within ``[clearance] band`` of the table's floor, the points the clearance
+QP constrains; grey elsewhere); and a status panel (episode, seed, step, status, clip limit,
 success, fault). Every step that arrives is kept: pause freezes the view, the step buttons and
 the slider move through what has arrived, play follows the newest step live (or, for a
 recording, plays it at the policy rate).
@@ -154,7 +154,7 @@ class ArmView:
         self.show_ghost = g.add_checkbox("ghost (commanded)", True)
         g.add_markdown(
             "solid: measured · blue ghost: commanded · green: hand target · red points: "
-            "clearance bound active"
+            "within the clearance band of the table (constrained by the clearance QP)"
         )
 
         @self.play.on_click

@@ -121,3 +121,17 @@ def test_the_live_views_packed_step_is_the_step_without_its_ticks():
             np.testing.assert_array_equal(a, b)
         else:
             assert a == b and type(a) is type(b), f.name
+
+
+def test_deploy_records_from_the_command_line_and_view_refuses_a_broken_file(tmp_path, capsys):
+    from anthro_stack.cli import main
+
+    path = tmp_path / "run.npz"
+    assert main(["deploy", "--policy", "expert", "--episodes", "1", "--record", str(path)]) == 0
+    assert f"recording: {path} (150 steps" in capsys.readouterr().out
+    assert len(load_recording(path)) == 150
+    broken = tmp_path / "broken.npz"
+    broken.write_bytes(path.read_bytes()[:1000])
+    assert main(["view", str(broken)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "not a recording" in err[0]

@@ -14,14 +14,13 @@ from anthro_stack.view.worst import WorstEpisode, plot_episode
 def _episode(sink: WorstEpisode, seed: int, solved_from: int | None, n: int = 10) -> None:
     for t in range(n):
         q = np.zeros(8)
-        sink.publish(
-            ViewStep(
-                episode=seed, seed=seed, step=t, measured=q, commanded=q, joint_target=q,
-                hand_target=np.zeros(3), cube=np.array([0, 0, 0, 0, 0, 0, 1.0]),
-                goal=np.zeros(3), status=Status.OK, clip_limit=0.1,
-                success=solved_from is not None and t >= solved_from,
-            )  # fmt: skip
-        )
+        step = ViewStep(
+            episode=seed, seed=seed, step=t, measured=q, commanded=q, joint_target=q,
+            hand_target=np.zeros(3), cube=np.array([0, 0, 0, 0, 0, 0, 1.0]),
+            goal=np.zeros(3), status=Status.OK, clip_limit=0.1,
+            success=solved_from is not None and t >= solved_from,
+        )  # fmt: skip
+        sink.publish(step)
 
 
 def test_a_failure_is_worse_than_any_success_and_then_the_return_decides():
