@@ -58,7 +58,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
 
-    p = sub.add_parser("model", help="print the arm's joint table read from the URDF")
+    p = sub.add_parser("model", help="a robot file checked against its URDF, and its joint table")
+    p.add_argument("--robot", default="anthro_arm", help="controllers/robots/NAME.toml")
     p.set_defaults(func=cmd_model)
 
     p = sub.add_parser("compile", help="compile the control kernels now (make venv runs it)")

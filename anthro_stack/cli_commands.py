@@ -16,9 +16,13 @@ from typing import Any
 
 
 def cmd_model(args: argparse.Namespace) -> int:
-    from anthro_stack.robot import format_joint_table, load_arm_model
+    from anthro_stack.robot import format_joint_table, load_robot, parse_urdf
 
-    print(format_joint_table(load_arm_model()))
+    spec = load_robot(args.robot)  # checked against its URDF
+    print(f"robot {spec.name}: {spec.description}")
+    print(f"arm joints (chain order): {', '.join(spec.arm_joints)}; ee frame: {spec.ee_frame}")
+    print(f"gripper: {spec.gripper.kind} {', '.join(spec.gripper.joints)}".rstrip())
+    print(format_joint_table(parse_urdf(spec.urdf_path)))
     return 0
 
 

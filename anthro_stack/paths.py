@@ -26,11 +26,6 @@ def data_dir(folder: str) -> Path:
     )
 
 
-def urdf_path() -> Path:
-    """Path of the arm's URDF."""
-    return data_dir("models") / "anthro_arm" / "anthro_arm.urdf"
-
-
 def controller_config_path(name: str = "anthro_arm") -> Path:
     """Path of a controller TOML file in ``controllers/``."""
     path = data_dir("controllers") / f"{name}.toml"

@@ -1,11 +1,20 @@
-"""The arm model as data: joint and frame names and limits, read from the URDF.
+"""Robots as data: ``controllers/robots/<name>.toml`` and its URDF, checked against each other.
+
+A robot file names the URDF, the arm's joints in chain order, the end-effector frame, the home
+pose and the gripper (:class:`RobotSpec`); :func:`load_robot` reads it with the one TOML loader
+and checks it against the URDF, with a one-line error naming the file, the key and the valid
+names (a missing joint, joints out of chain order, a frame that is not in the URDF, a gripper
+joint that is not prismatic or revolute, a home pose outside the URDF's limits). The arm this
+stack ships for is ``anthro_arm``; :data:`ARM_JOINTS`, :data:`HAND_JOINT`, :data:`EE_FRAME`,
+:data:`HOME_ARM` and :func:`urdf_path` are its facts, read from its file.
 
 Nothing here imports a simulator or a kinematics library; ``sim`` and ``control`` build their own
-models from :func:`anthro_stack.paths.urdf_path` and check them against this description.
+models from the URDF and check them against this description.
 """
 
 from __future__ import annotations
 
+import importlib.util
 import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
@@ -14,26 +23,172 @@ from pathlib import Path
 
 import numpy as np
 
-from anthro_stack.paths import urdf_path
+from anthro_stack.paths import data_dir
+from anthro_stack.tomlio import ConfigError, from_dict, load_toml
 
-#: The seven arm joints, proximal to distal, then the hand's one DOF.
-ARM_JOINTS = (
-    "shoulder_flexion",
-    "shoulder_abduction",
-    "shoulder_rotation",
-    "elbow_flexion",
-    "forearm_rotation",
-    "wrist_flexion",
-    "wrist_deviation",
-)
-HAND_JOINT = "hand"
-JOINTS = (*ARM_JOINTS, HAND_JOINT)
-#: The point the policy controls (between the pads, 0.16 m below the wrist).
-EE_FRAME = "ee"
+GRIPPER_KINDS = {"none": 0, "joint": 1, "mimic_pair": 2}
 
-#: Fixed start pose [rad] (paper: the arm starts in a fixed pose): the palm faces the table with the
-#: grasp point about 0.15 m above it, in the middle of the task region, joints mid-range.
-HOME_ARM = (0.0, 0.55, 0.0, 2.02, 0.86, 0.73, -0.30)
+
+@dataclass(frozen=True)
+class GripperSpec:
+    """The gripper: ``kind`` ``"none"``, ``"joint"`` (one DOF) or ``"mimic_pair"`` (two
+    fingers, the second following the first), and its joints in the URDF."""
+
+    kind: str = "none"
+    joints: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        if self.kind not in GRIPPER_KINDS:
+            raise ConfigError(f"gripper.kind={self.kind!r}; valid: {', '.join(GRIPPER_KINDS)}")
+        if len(self.joints) != GRIPPER_KINDS[self.kind]:
+            raise ConfigError(
+                f"gripper.joints has {len(self.joints)} joints; kind {self.kind!r} has "
+                f"{GRIPPER_KINDS[self.kind]}"
+            )
+
+
+@dataclass(frozen=True)
+class RobotSpec:
+    """One ``controllers/robots/<name>.toml`` (module docstring).
+
+    Attributes:
+        name: the file's stem. description: one line for ``anthro-stack model``.
+        urdf: the URDF: a path under one of the repository's data folders
+            (``models/...``) or ``package:path`` inside an installed package
+            (``pybullet_data:franka_panda/panda.urdf``).
+        arm_joints: the arm's joints, proximal to distal. ee_frame: the controlled frame (a
+            link or joint of the URDF below the last arm joint).
+        home: the start pose of the arm joints [rad, m]. gripper: :class:`GripperSpec`.
+    """
+
+    urdf: str
+    arm_joints: tuple[str, ...]
+    ee_frame: str
+    home: tuple[float, ...]
+    gripper: GripperSpec = GripperSpec()
+    description: str = ""
+    name: str = ""
+
+    @property
+    def urdf_path(self) -> Path:
+        return resolve_urdf(self.urdf)
+
+    @property
+    def joints(self) -> tuple[str, ...]:
+        """The arm's joints, then the gripper's."""
+        return (*self.arm_joints, *self.gripper.joints)
+
+
+def resolve_urdf(ref: str) -> Path:
+    """The file of a robot file's ``urdf`` (:class:`RobotSpec`)."""
+    if ":" in ref:
+        package, _, rel = ref.partition(":")
+        spec = importlib.util.find_spec(package)
+        if spec is None or not spec.submodule_search_locations:
+            raise ConfigError(f"urdf={ref!r}: no installed package {package!r}")
+        path = Path(next(iter(spec.submodule_search_locations))) / rel
+    else:
+        folder, _, rel = ref.partition("/")
+        path = data_dir(folder) / rel
+    if not path.is_file():
+        raise ConfigError(f"urdf={ref!r}: no file {path}")
+    return path
+
+
+def robot_names() -> list[str]:
+    return sorted(p.stem for p in (data_dir("controllers") / "robots").glob("*.toml"))
+
+
+@lru_cache(maxsize=16)
+def load_robot(name: str = "anthro_arm") -> RobotSpec:
+    """``controllers/robots/<name>.toml``, checked against its URDF (module docstring)."""
+    path = data_dir("controllers") / "robots" / f"{name}.toml"
+    if not path.is_file():
+        raise ConfigError(f"no robot {name!r}; valid: {', '.join(robot_names())}")
+    return load_robot_file(path)
+
+
+def load_robot_file(path: Path) -> RobotSpec:
+    """A robot file anywhere (named by its stem), checked against its URDF; every error is one
+    line naming the file and the key."""
+    try:
+        spec = from_dict(RobotSpec, {**load_toml(path), "name": path.stem})
+        check_robot(spec)
+    except ConfigError as exc:
+        raise ConfigError(f"{path}: {exc}") from exc
+    return spec
+
+
+@dataclass(frozen=True)
+class _UrdfJoint:
+    name: str
+    type: str
+    parent: str
+    child: str
+
+
+def _urdf_tree(path: Path) -> tuple[dict[str, _UrdfJoint], set[str]]:
+    root = ET.parse(path).getroot()
+    joints = {}
+    for el in root.findall("joint"):
+        parent, child = el.find("parent"), el.find("child")
+        joints[el.get("name", "")] = _UrdfJoint(
+            el.get("name", ""),
+            el.get("type", ""),
+            parent.get("link", "") if parent is not None else "",
+            child.get("link", "") if child is not None else "",
+        )
+    return joints, {el.get("name", "") for el in root.findall("link")}
+
+
+def _movable_above(link: str, by_child: dict[str, _UrdfJoint]) -> str | None:
+    """The first movable joint above ``link`` (through fixed joints), or None at the root."""
+    while link in by_child:
+        joint = by_child[link]
+        if joint.type != "fixed":
+            return joint.name
+        link = joint.parent
+    return None
+
+
+def check_robot(spec: RobotSpec) -> None:
+    """``spec`` against its URDF; :class:`ConfigError` names the key and what is valid."""
+    joints, links = _urdf_tree(spec.urdf_path)
+    movable = [j for j in joints.values() if j.type in ("revolute", "prismatic", "continuous")]
+    names = ", ".join(j.name for j in movable)
+    by_child = {j.child: j for j in joints.values()}
+    for i, name in enumerate(spec.arm_joints):
+        if name not in joints or joints[name].type == "fixed":
+            raise ConfigError(f"arm_joints[{i}]={name!r} is not a movable joint; valid: {names}")
+        above = _movable_above(joints[name].parent, by_child)
+        want = spec.arm_joints[i - 1] if i else None
+        if above != want:
+            raise ConfigError(
+                f"arm_joints[{i}]={name!r} follows {above!r} in the URDF, not {want!r}: the arm "
+                "joints must be one serial chain, proximal to distal"
+            )
+    last = spec.arm_joints[-1]
+    frames = links | set(joints)
+    if spec.ee_frame not in frames:
+        raise ConfigError(f"ee_frame={spec.ee_frame!r} is not a link or joint of {spec.urdf}")
+    ee_link = joints[spec.ee_frame].child if spec.ee_frame in joints else spec.ee_frame
+    if _movable_above(ee_link, by_child) not in (last, *spec.gripper.joints):
+        raise ConfigError(f"ee_frame={spec.ee_frame!r} is not carried by {last!r}")
+    for i, name in enumerate(spec.gripper.joints):
+        if name not in joints or joints[name].type not in ("prismatic", "revolute"):
+            raise ConfigError(
+                f"gripper.joints[{i}]={name!r} is not a prismatic or revolute joint; "
+                f"valid: {names}"
+            )
+    if len(spec.home) != len(spec.arm_joints):
+        raise ConfigError(f"home has {len(spec.home)} values for {len(spec.arm_joints)} joints")
+    model = parse_urdf(spec.urdf_path)
+    for i, (name, q) in enumerate(zip(spec.arm_joints, spec.home, strict=True)):
+        j = model.joint(name)
+        if not j.lower <= q <= j.upper:
+            raise ConfigError(
+                f"home[{i}]={q} is outside {name}'s URDF range; valid: [{j.lower}, {j.upper}]"
+            )
 
 
 @dataclass(frozen=True)
@@ -66,14 +221,17 @@ class ArmModel:
                 return j
         raise KeyError(f"no joint {name!r}; valid: {', '.join(self.names)}")
 
-    def lower(self, names: tuple[str, ...] = ARM_JOINTS) -> np.ndarray:
-        return np.array([self.joint(n).lower for n in names])
+    def lower(self, names: tuple[str, ...] | None = None) -> np.ndarray:
+        """Per joint of ``names`` (default: the shipped arm's, :data:`ARM_JOINTS`)."""
+        return np.array([self.joint(n).lower for n in (ARM_JOINTS if names is None else names)])
 
-    def upper(self, names: tuple[str, ...] = ARM_JOINTS) -> np.ndarray:
-        return np.array([self.joint(n).upper for n in names])
+    def upper(self, names: tuple[str, ...] | None = None) -> np.ndarray:
+        """Per joint of ``names`` (default: the shipped arm's, :data:`ARM_JOINTS`)."""
+        return np.array([self.joint(n).upper for n in (ARM_JOINTS if names is None else names)])
 
-    def max_velocity(self, names: tuple[str, ...] = ARM_JOINTS) -> np.ndarray:
-        return np.array([self.joint(n).velocity for n in names])
+    def max_velocity(self, names: tuple[str, ...] | None = None) -> np.ndarray:
+        """Per joint of ``names`` (default: the shipped arm's, :data:`ARM_JOINTS`)."""
+        return np.array([self.joint(n).velocity for n in (ARM_JOINTS if names is None else names)])
 
 
 def _floats(text: str | None, n: int, what: str) -> tuple[float, ...]:
@@ -149,3 +307,20 @@ def hand_down_rotation(pitch: float = 0.349066, yaw: float = 0.0) -> np.ndarray:
     Ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
     Rz = np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]])
     return Rz @ Ry @ R0
+
+
+#: the arm this stack ships for (its facts below come from its robot file)
+ROBOT = load_robot("anthro_arm")
+#: The seven arm joints, proximal to distal, then the hand's one DOF.
+ARM_JOINTS: tuple[str, ...] = ROBOT.arm_joints
+HAND_JOINT: str = ROBOT.gripper.joints[0]
+JOINTS: tuple[str, ...] = ROBOT.joints
+#: The point the policy controls (between the pads, 0.16 m below the wrist).
+EE_FRAME: str = ROBOT.ee_frame
+#: Fixed start pose [rad] of the arm joints.
+HOME_ARM: tuple[float, ...] = ROBOT.home
+
+
+def urdf_path() -> Path:
+    """Path of the arm's URDF."""
+    return ROBOT.urdf_path

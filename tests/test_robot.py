@@ -7,8 +7,15 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
-from anthro_stack.paths import data_dir, urdf_path
-from anthro_stack.robot import ARM_JOINTS, JOINTS, format_joint_table, load_arm_model, parse_urdf
+from anthro_stack.paths import data_dir
+from anthro_stack.robot import (
+    ARM_JOINTS,
+    JOINTS,
+    format_joint_table,
+    load_arm_model,
+    parse_urdf,
+    urdf_path,
+)
 
 
 def test_joint_table_lists_every_movable_joint():

@@ -11,7 +11,8 @@ arm below the table are projected clear; reported are how many needed it, how ma
 clear and inside the joint bounds, the time of the whole clearance-constrained step, and its QP
 solved by our compiled least-distance solver against OSQP on the same problems.
 
-Run: ``anthro-stack bench ik`` (or ``python bench/ik.py``).
+Run: ``anthro-stack bench ik [--robot NAME]`` (or ``python bench/ik.py``); any robot of
+``controllers/robots/``, PyBullet's IK on the same URDF (:class:`~anthro_stack.sim.bare.BareArm`).
 """
 
 from __future__ import annotations
@@ -29,8 +30,8 @@ from anthro_stack.config import IKConfig, load_controller_config
 from anthro_stack.control.clearance import Clearance
 from anthro_stack.control.clearance_qp import solve_qp
 from anthro_stack.control.ik import ArmKinematics, quaternion_xyzw, solve_ik
-from anthro_stack.robot import HOME_ARM
-from anthro_stack.sim import Scene, SceneConfig
+from anthro_stack.robot import load_robot, robot_names
+from anthro_stack.sim.bare import BareArm
 
 
 @dataclass
@@ -76,11 +77,12 @@ def make_targets(
     return out
 
 
-def run(n: int = 500, seed: int = 0) -> list[Row]:
-    kin = ArmKinematics()
+def run(n: int = 500, seed: int = 0, robot: str = "anthro_arm") -> list[Row]:
+    spec = load_robot(robot)
+    kin = ArmKinematics(robot=spec)
     rng = np.random.default_rng(seed)
     targets = make_targets(kin, n, rng)
-    home = np.array(HOME_ARM)
+    home = np.array(spec.home)
     rows: list[Row] = []
     for start in ("cold", "warm"):
         for backend in ("auto", "pinocchio", "placo"):
@@ -96,7 +98,7 @@ def run(n: int = 500, seed: int = 0) -> list[Row]:
                 )
                 row.violations += int(np.any((r.q < kin.lower - 1e-9) | (r.q > kin.upper + 1e-9)))
             rows.append(row)
-        with Scene(SceneConfig(merge_fixed_links=False)) as scene:
+        with BareArm(spec) as bare:
             settings: tuple[tuple[str, int | None, float | None], ...] = (
                 ("pybullet:default", None, None),
                 ("pybullet:100it/1e-5", 100, 1e-5),
@@ -105,10 +107,10 @@ def run(n: int = 500, seed: int = 0) -> list[Row]:
                 row = Row(label, start, [], [])
                 for _, T, q_warm in tqdm(targets, desc=f"{label} {start}", leave=False):
                     q0 = home if start == "cold" else q_warm
-                    scene.reset_joints(np.r_[q0, 0.0])
+                    bare.set_arm(q0)
                     quat = quaternion_xyzw(T.rotation)
                     t0 = time.perf_counter()
-                    q = scene.pybullet_ik(T.translation, quat, max_iterations, threshold)
+                    q = bare.ik(T.translation, quat, max_iterations, threshold)
                     row.times_us.append(1e6 * (time.perf_counter() - t0))
                     row.errors.append(
                         float(np.linalg.norm(kin.frame_pose(q).translation - T.translation))
@@ -193,13 +195,17 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--targets", type=int, default=500, help="number of random targets")
     parser.add_argument("--seed", type=int, default=0, help="seed of the target generator")
+    parser.add_argument(
+        "--robot", default="anthro_arm", choices=robot_names(), help="controllers/robots/NAME"
+    )
     args = parser.parse_args(argv)
     if args.targets < 1:
         parser.error("--targets must be >= 1")
-    rows = run(args.targets, args.seed)
+    rows = run(args.targets, args.seed, args.robot)
+    spec = load_robot(args.robot)
     print(
-        f"IK benchmark: {args.targets} random reachable ee poses (seed {args.seed}), "
-        "success = position error < 1 mm"
+        f"IK benchmark, {args.robot}: {args.targets} random reachable {spec.ee_frame} poses "
+        f"(seed {args.seed}), success = position error < 1 mm"
     )
     print(HEADER)
     for row in rows:
@@ -213,6 +219,9 @@ def main(argv: list[str] | None = None) -> int:
             f"(>1 = faster); success {100 * np.mean(np.array(ours.errors) < 1e-3):.1f} % vs "
             f"{100 * np.mean(np.array(peer.errors) < 1e-3):.1f} %"
         )
+    if args.robot != "anthro_arm":
+        print(f"clearance: not benchmarked for {args.robot} (its links are anthro_arm's config)")
+        return 0
     for line in run_clearance(args.targets, args.seed).lines():
         print(line)
     return 0

@@ -28,8 +28,7 @@ import pinocchio as pin
 from numba import njit
 
 from anthro_stack.control.chain import Chain, JointFrames, joint_frames
-from anthro_stack.paths import urdf_path
-from anthro_stack.robot import ARM_JOINTS, HAND_JOINT
+from anthro_stack.robot import ARM_JOINTS, HAND_JOINT, urdf_path
 
 #: points around a collision cylinder's rim, at each end
 RIM_POINTS = 8

@@ -12,8 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from anthro_stack.paths import urdf_path
-from anthro_stack.robot import JOINTS
+from anthro_stack.robot import JOINTS, urdf_path
 
 
 class InverseDynamics:

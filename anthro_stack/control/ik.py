@@ -55,8 +55,7 @@ from anthro_stack.control.chain import (
     is_rotation,
     rotation_rpy,
 )
-from anthro_stack.paths import urdf_path
-from anthro_stack.robot import ARM_JOINTS, EE_FRAME, HAND_JOINT, HOME_ARM
+from anthro_stack.robot import ROBOT, RobotSpec
 
 
 class IKStatus(enum.Enum):
@@ -87,13 +86,16 @@ class IKResult:
 
 @dataclass
 class ArmKinematics:
-    """Pinocchio model of the 7 arm joints (the hand joint is locked; it does not move ``ee``).
+    """Pinocchio model of a robot's arm joints (:class:`~anthro_stack.robot.RobotSpec`; the
+    gripper's joints are locked, they do not move the end-effector frame).
 
-    Holds the model and its data buffers; one instance per thread.
+    ``frame`` (default, "": the robot's ``ee_frame``) and ``posture`` (default, empty: its home
+    pose) may be given. Holds the model and its data buffers; one instance per thread.
     """
 
-    frame: str = EE_FRAME
-    posture: np.ndarray = field(default_factory=lambda: np.array(HOME_ARM))
+    robot: RobotSpec = ROBOT
+    frame: str = ""
+    posture: np.ndarray = field(default_factory=lambda: np.zeros(0))
     #: restart seeds by (seed, count), drawn on first use (:func:`_restart_seeds`)
     restart_seeds: dict[tuple[int, int], np.ndarray] = field(
         default_factory=dict, init=False, repr=False, compare=False
@@ -104,12 +106,14 @@ class ArmKinematics:
     )
 
     def __post_init__(self) -> None:
-        full = pin.buildModelFromUrdf(str(urdf_path()))
-        hand_id = full.getJointId(HAND_JOINT)
-        self.model = pin.buildReducedModel(full, [hand_id], pin.neutral(full))
+        robot = self.robot
+        self.frame = self.frame or robot.ee_frame
+        full = pin.buildModelFromUrdf(str(robot.urdf_path))
+        locked = [full.getJointId(n) for n in full.names[1:] if n not in robot.arm_joints]
+        self.model = pin.buildReducedModel(full, locked, pin.neutral(full))
         names = tuple(self.model.names[1:])
-        if names != ARM_JOINTS:
-            raise RuntimeError(f"URDF arm joints {names} differ from {ARM_JOINTS}")
+        if names != robot.arm_joints:
+            raise RuntimeError(f"URDF arm joints {names} differ from {robot.arm_joints}")
         self.data = self.model.createData()
         if not self.model.existFrame(self.frame):
             valid = sorted({f.name for f in self.model.frames} - {"universe"})
@@ -118,7 +122,9 @@ class ArmKinematics:
         self.lower = self.model.lowerPositionLimit.copy()
         self.upper = self.model.upperPositionLimit.copy()
         self.max_velocity = self.model.velocityLimit.copy()
-        self.posture = np.ascontiguousarray(self.posture, dtype=np.float64)
+        self.posture = np.ascontiguousarray(
+            robot.home if self.posture.size == 0 else self.posture, dtype=np.float64
+        )
         self.chain = Chain.from_pinocchio(self.model, self.frame_id)
         # Built now, not on the first cold solve: that solve may come inside a control loop,
         # where a ~0.1 s stall makes the motors time out. For the same reason the compiled
@@ -145,7 +151,7 @@ class ArmKinematics:
 
     @cached_property
     def _placo(self) -> _PlacoBackend:
-        return _PlacoBackend(self.frame)
+        return _PlacoBackend(self.robot, self.frame, self.posture)
 
     @cached_property
     def seed_library(self) -> SeedLibrary:
@@ -475,24 +481,27 @@ def solve_seeded(  # pragma: no cover - compiled
 
 
 class _PlacoBackend:
-    """PlaCo KinematicsSolver for the arm: floating base and hand masked."""
+    """PlaCo KinematicsSolver for the arm: floating base and gripper masked."""
 
-    def __init__(self, frame: str) -> None:
+    def __init__(self, spec: RobotSpec, frame: str, posture: np.ndarray) -> None:
         import placo
 
-        self.robot = placo.RobotWrapper(str(urdf_path()), placo.Flags.ignore_collisions)
+        self.robot = placo.RobotWrapper(str(spec.urdf_path), placo.Flags.ignore_collisions)
         self.solver = placo.KinematicsSolver(self.robot)
         self.solver.mask_fbase(True)
-        self.solver.mask_dof(HAND_JOINT)
+        for joint in spec.gripper.joints:
+            self.solver.mask_dof(joint)
         self.solver.enable_joint_limits(True)
         self.solver.enable_velocity_limits(True)
         self.frame = frame
         self.task = self.solver.add_frame_task(frame, np.eye(4))
         self.posture = self.solver.add_joints_task()
-        self.posture.set_joints(dict(zip(ARM_JOINTS, HOME_ARM, strict=True)))
+        self.posture.set_joints(dict(zip(spec.arm_joints, map(float, posture), strict=True)))
         self.configured: tuple[float, float] | None = None
         # Index of each arm joint in PlaCo's configuration vector (after the 7 free-flyer slots).
-        self.q_index = np.array([self.robot.get_joint_offset(n) for n in ARM_JOINTS], dtype=int)
+        self.q_index = np.array(
+            [self.robot.get_joint_offset(n) for n in spec.arm_joints], dtype=int
+        )
 
     def solve(self, kin: ArmKinematics, q0: np.ndarray, target: pin.SE3, opt: IKConfig) -> IKResult:
         if self.configured != (opt.orientation_weight, opt.posture_gain):

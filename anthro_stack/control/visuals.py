@@ -16,8 +16,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from anthro_stack.paths import urdf_path
-from anthro_stack.robot import JOINTS
+from anthro_stack.robot import JOINTS, urdf_path
 
 
 @dataclass(frozen=True)

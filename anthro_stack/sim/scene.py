@@ -14,8 +14,7 @@ import numpy as np
 import pybullet as p
 from pybullet_utils.bullet_client import BulletClient
 
-from anthro_stack.paths import urdf_path
-from anthro_stack.robot import ARM_JOINTS, HAND_JOINT, HOME_ARM, JOINTS
+from anthro_stack.robot import ARM_JOINTS, HAND_JOINT, HOME_ARM, JOINTS, urdf_path
 from anthro_stack.sim.pybullet_hooks import c_stdout_silenced
 from anthro_stack.sim.scene_config import SceneConfig
 
@@ -482,31 +481,6 @@ class Scene:
         return marker
 
     # --- IK of PyBullet itself (for comparison only) -------------------------------------
-    def pybullet_ik(
-        self,
-        position: np.ndarray,
-        quaternion: np.ndarray,
-        max_iterations: int | None = None,
-        threshold: float | None = None,
-    ) -> np.ndarray:
-        """PyBullet's ``calculateInverseKinematics`` for ``ee`` (defaults unless given); needs a
-        scene with ``merge_fixed_links=False``, where ``ee`` is a PyBullet link."""
-        if "ee" not in self.link_index:
-            raise ValueError("pybullet_ik needs Scene(SceneConfig(merge_fixed_links=False))")
-        kwargs: dict[str, float] = {}
-        if max_iterations is not None:
-            kwargs["maxNumIterations"] = max_iterations
-        if threshold is not None:
-            kwargs["residualThreshold"] = threshold
-        q = self.client.calculateInverseKinematics(
-            self.robot,
-            self.link_index["ee"],
-            list(map(float, position)),
-            list(map(float, quaternion)),
-            **kwargs,
-        )
-        return np.array(q[: len(ARM_JOINTS)])
-
     # --- rendering ----------------------------------------------------------------------
     def render(
         self,

@@ -18,8 +18,7 @@ from anthro_stack.control.clearance import Clearance, ObjectBox
 from anthro_stack.control.clearance_path import box_overlaps_prism
 from anthro_stack.control.clearance_points import ClearancePoints
 from anthro_stack.control.clearance_qp import solve_qp
-from anthro_stack.paths import urdf_path
-from anthro_stack.robot import HOME_ARM
+from anthro_stack.robot import HOME_ARM, urdf_path
 from anthro_stack.targets.kinematic import KinematicTarget
 
 CFG = load_controller_config()

@@ -11,8 +11,7 @@ import pinocchio as pin
 import placo
 import pytest
 
-from anthro_stack.paths import urdf_path
-from anthro_stack.robot import HOME_ARM, JOINTS, load_arm_model
+from anthro_stack.robot import HOME_ARM, JOINTS, load_arm_model, urdf_path
 from anthro_stack.sim import Scene, SceneConfig
 
 UNMERGED = SceneConfig(merge_fixed_links=False)
@@ -123,8 +122,6 @@ def test_merged_scene_is_the_same_arm_with_fewer_links(kin, rng):
                     np.testing.assert_allclose(a, b, atol=1e-7)
         with pytest.raises(KeyError, match="merge_fixed_links"):
             merged.link_pose("ee")
-        with pytest.raises(ValueError, match="merge_fixed_links=False"):
-            merged.pybullet_ik(np.zeros(3), np.array([0.0, 0.0, 0.0, 1.0]))
 
 
 def test_loading_a_merged_scene_prints_nothing(capfd):

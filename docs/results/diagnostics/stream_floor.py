@@ -7,7 +7,7 @@ import time
 import numpy as np
 import pybullet as p
 
-from anthro_stack.paths import urdf_path
+from anthro_stack.robot import urdf_path
 from anthro_stack.robot import HOME_ARM
 from anthro_stack.sim import Scene
 from anthro_stack.sim.pybullet_hooks import c_stdout_silenced

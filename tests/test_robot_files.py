@@ -1,0 +1,62 @@
+"""Robot files (``controllers/robots/*.toml``): every shipped one loads and checks against its
+URDF, and a malformed one gets a one-line error naming the key, per rule."""
+
+from __future__ import annotations
+
+import pytest
+
+from anthro_stack.paths import data_dir
+from anthro_stack.robot import (
+    ARM_JOINTS,
+    EE_FRAME,
+    HOME_ARM,
+    ROBOT,
+    load_robot,
+    load_robot_file,
+    robot_names,
+)
+from anthro_stack.tomlio import ConfigError
+
+PANDA = (data_dir("controllers") / "robots" / "panda.toml").read_text()
+
+
+def test_every_shipped_robot_loads_and_the_arms_facts_come_from_its_file():
+    for name in robot_names():
+        spec = load_robot(name)
+        assert spec.name == name and len(spec.arm_joints) == len(spec.home) == 7
+    assert ROBOT.name == "anthro_arm"
+    assert (ARM_JOINTS, EE_FRAME, HOME_ARM) == (ROBOT.arm_joints, ROBOT.ee_frame, ROBOT.home)
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "message"),
+    [
+        ('"panda_joint3"', '"panda_joint33"', r"arm_joints\[2\]='panda_joint33' is not a movable"),
+        ('"panda_joint3", "panda_joint4"', '"panda_joint4", "panda_joint3"',
+         r"arm_joints\[2\]='panda_joint4' follows 'panda_joint3' in the URDF, not 'panda_joint2'"),
+        ('ee_frame = "panda_grasptarget"', 'ee_frame = "tool0"', r"ee_frame='tool0' is not a link"),
+        ('ee_frame = "panda_grasptarget"', 'ee_frame = "panda_link3"',
+         r"ee_frame='panda_link3' is not carried by 'panda_joint7'"),
+        ('"panda_finger_joint2"]', '"panda_hand_joint"]',
+         r"gripper.joints\[1\]='panda_hand_joint' is not a prismatic or revolute joint"),
+        ('kind = "mimic_pair"', 'kind = "joint"', r"gripper.joints has 2 joints; kind 'joint'"),
+        ('kind = "mimic_pair"', 'kind = "suction"', r"gripper.kind='suction'; valid: none"),
+        ("home = [0.0, -0.3", "home = [0.0, -2.3", r"home\[1\]=-2.3 is outside panda_joint2's"),
+        ("home = [0.0, -0.3, 0.0,", "home = [-0.3, 0.0,", r"home has 6 values for 7 joints"),
+        ('urdf = "pybullet_data:', 'urdf = "no_such_pkg:', r"no installed package 'no_such_pkg'"),
+        ('description =', 'colour = "red"\ndescription =', r"unknown key\(s\) colour"),
+    ],
+)  # fmt: skip
+def test_a_malformed_robot_file_names_its_key(tmp_path, old, new, message):
+    assert old in PANDA
+    path = tmp_path / "arm.toml"
+    path.write_text(PANDA.replace(old, new, 1))
+    with pytest.raises(ConfigError, match=message) as info:
+        load_robot_file(path)
+    text = str(info.value)
+    assert "\n" not in text and text.startswith(str(path))
+
+
+def test_an_unknown_robot_lists_the_shipped_ones():
+    with pytest.raises(ConfigError, match="no robot 'ur5'; valid: anthro_arm, kuka_iiwa, panda"):
+        load_robot("ur5")
