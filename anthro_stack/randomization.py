@@ -16,6 +16,11 @@ of :class:`Perturbation`; the file format::
     [motor]
     model = "mit_pd"                         # or a choice: { choice = ["position", "mit_pd"] }
 
+The file is read by the one TOML loader (:func:`~anthro_stack.tomlio.from_dict`) into a
+dataclass made from the factors' declarations (a table per section, a fixed value or a
+:class:`Uniform`, :class:`Normal` or :class:`Choice` per factor), so an unknown section or
+factor gets the loader's one-line error; the factors' ranges are checked after.
+
 Where each factor acts (nothing is special-cased for evaluation; training, ``eval`` and
 ``deploy`` go through the same code):
 
@@ -41,8 +46,8 @@ from typing import Any
 
 import numpy as np
 
-from anthro_stack.config import ConfigError, load_toml
 from anthro_stack.sim.scene_config import SceneConfig
+from anthro_stack.tomlio import ConfigError, from_dict, load_toml
 
 #: the motor models a profile can choose (see :mod:`anthro_stack.targets.pybullet`)
 MOTOR_MODELS = ("position", "mit_pd")
@@ -229,43 +234,84 @@ class Distribution:
         return float(np.clip(rng.normal(mean, std), *valid))
 
 
-def _parse(name: str, spec: Any, where: str) -> Distribution:
+@dataclass(frozen=True)
+class Uniform:
+    """A factor drawn uniformly in [low, high] per episode."""
+
+    low: float
+    high: float
+
+
+@dataclass(frozen=True)
+class Normal:
+    """A factor drawn from N(mean, std) per episode, clipped to its valid range."""
+
+    mean: float
+    std: float
+
+
+@dataclass(frozen=True)
+class Choice:
+    """A factor drawn uniformly from ``choice`` per episode."""
+
+    choice: tuple[float | str, ...]
+
+
+#: what a profile may give a factor: a fixed value or one of the distributions
+FactorValue = float | str | Uniform | Normal | Choice | None
+
+
+def _distribution(name: str, spec: FactorValue, key: str) -> Distribution:
+    """The parsed value of factor ``name`` as a :class:`Distribution`, its values checked
+    against the factor's valid range (``key`` names it in errors)."""
     valid = FACTORS[name].metadata["valid"]
-    key = f"{where}: {factor_key(name)}"
-    if isinstance(spec, dict):
-        kinds = {
-            frozenset({"low", "high"}): "uniform",
-            frozenset({"mean", "std"}): "normal",
-            frozenset({"choice"}): "choice",
-        }
-        kind = kinds.get(frozenset(spec))
-        if kind is None:
-            raise ConfigError(
-                f"{key} = {spec!r}: a distribution is {{low, high}}, {{mean, std}} or {{choice}}"
-            )
-        if kind == "choice":
-            values = spec["choice"]
-            if not isinstance(values, list) or not values:
-                raise ConfigError(f"{key}.choice must be a non-empty array")
-            for v in values:
-                _check_in(key, name, v, valid)
-            return Distribution("choice", tuple(values))
-        if isinstance(valid[0], str):
-            raise ConfigError(f"{key} is a choice of {', '.join(valid)}, not a number range")
-        if kind == "uniform":
-            lo, hi = spec["low"], spec["high"]
-            _check_in(key + ".low", name, lo, valid)
-            _check_in(key + ".high", name, hi, valid)
-            if lo > hi:
-                raise ConfigError(f"{key}: low={lo} is above high={hi}")
-            return Distribution("uniform", (float(lo), float(hi)))
-        mean, std = spec["mean"], spec["std"]
-        _check_in(key + ".mean", name, mean, valid)
-        if isinstance(std, bool) or not isinstance(std, int | float) or not std >= 0:
-            raise ConfigError(f"{key}.std={std!r} must be a number >= 0")
-        return Distribution("normal", (float(mean), float(std)))
+    if isinstance(spec, Choice):
+        if not spec.choice:
+            raise ConfigError(f"{key}.choice must be a non-empty array")
+        for v in spec.choice:
+            _check_in(key, name, v, valid)
+        return Distribution("choice", spec.choice)
+    if isinstance(spec, Uniform | Normal) and isinstance(valid[0], str):
+        raise ConfigError(f"{key} is a choice of {', '.join(valid)}, not a number range")
+    if isinstance(spec, Uniform):
+        _check_in(key + ".low", name, spec.low, valid)
+        _check_in(key + ".high", name, spec.high, valid)
+        if spec.low > spec.high:
+            raise ConfigError(f"{key}: low={spec.low} is above high={spec.high}")
+        return Distribution("uniform", (spec.low, spec.high))
+    if isinstance(spec, Normal):
+        _check_in(key + ".mean", name, spec.mean, valid)
+        if not spec.std >= 0:
+            raise ConfigError(f"{key}.std={spec.std!r} must be a number >= 0")
+        return Distribution("normal", (spec.mean, spec.std))
     _check_in(key, name, spec, valid)
-    return Distribution("fixed", (spec if isinstance(spec, str) else float(spec),))
+    return Distribution("fixed", (spec if isinstance(spec, str) else float(spec),))  # type: ignore[arg-type]
+
+
+def _profile_file() -> type:
+    """The profile file's dataclass, made from :data:`FACTORS` (their one declaration): a
+    table per section, a :data:`FactorValue` per factor, name and description."""
+    sections: dict[str, list[str]] = {}
+    for n in FACTORS:
+        section, key = factor_key(n).split(".", 1)
+        sections.setdefault(section, []).append(key)
+    tables = {
+        section: dataclasses.make_dataclass(
+            f"{section.title()}Factors",
+            [(key, FactorValue, field(default=None)) for key in keys],
+            frozen=True,
+        )
+        for section, keys in sections.items()
+    }
+    return dataclasses.make_dataclass(
+        "ProfileFile",
+        [
+            ("name", str, field(default="")),
+            ("description", str, field(default="")),
+            *((section, cls, field(default_factory=cls)) for section, cls in tables.items()),
+        ],
+        frozen=True,
+    )
 
 
 def _check_in(key: str, name: str, value: Any, valid: tuple[Any, ...]) -> None:
@@ -317,28 +363,24 @@ def factor_names() -> list[str]:
 NOMINAL = Profile("nominal")
 
 
+_PROFILE_FILE = _profile_file()
+
+
 def profile_from_dict(data: dict[str, Any], where: str) -> Profile:
-    """Build a profile from a parsed TOML table; every error names ``where``."""
-    data = dict(data)
-    name = data.pop("name", None)
-    if not isinstance(name, str) or not name:
+    """Build a profile from a parsed TOML table (the one loader, :func:`~anthro_stack.tomlio.
+    from_dict`, on the dataclass :func:`_profile_file` makes); every error names ``where``."""
+    try:
+        parsed: Any = from_dict(_PROFILE_FILE, data)
+    except ConfigError as exc:
+        raise ConfigError(f"{where}: {exc}") from None
+    if not parsed.name:
         raise ConfigError(f'{where}: needs name = "..."')
-    description = data.pop("description", "")
-    if not isinstance(description, str):
-        raise ConfigError(f"{where}: description must be a string")
-    sections = sorted({factor_key(n).split(".")[0] for n in FACTORS})
     factors: dict[str, Distribution] = {}
-    for section, table in data.items():
-        if section not in sections or not isinstance(table, dict):
-            raise ConfigError(f"{where}: unknown section [{section}]; valid: {', '.join(sections)}")
-        for key, spec in table.items():
-            fname = f"{section}_{key}"
-            if fname not in FACTORS:
-                valid = [factor_key(n) for n in FACTORS if n.startswith(section + "_")]
-                raise ConfigError(
-                    f"{where}: unknown factor {section}.{key}; valid: {', '.join(valid)}"
-                )
-            factors[fname] = _parse(fname, spec, where)
+    for fname in FACTORS:
+        section, key = factor_key(fname).split(".", 1)
+        spec = getattr(getattr(parsed, section), key)
+        if spec is not None:
+            factors[fname] = _distribution(fname, spec, f"{where}: {factor_key(fname)}")
     motor = factors.get("motor_model")
     for fname in factors:
         needs_mit = FACTORS[fname].metadata["mit_only"]
@@ -346,7 +388,7 @@ def profile_from_dict(data: dict[str, Any], where: str) -> Profile:
             raise ConfigError(
                 f'{where}: {factor_key(fname)} acts only under motor.model = "mit_pd"; set it'
             )
-    return Profile(name, factors, description)
+    return Profile(parsed.name, factors, parsed.description)
 
 
 def profile_dir() -> Path:

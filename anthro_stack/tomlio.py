@@ -88,7 +88,7 @@ def _convert(value: Any, hint: Any, where: str) -> Any:
         elem = args[0]
         return tuple(_convert(v, elem, f"{where}[{i}]") for i, v in enumerate(value))
     if origin in (typing.Union, types.UnionType):
-        return value
+        return _union(value, typing.get_args(hint), where)
     if hint is float:
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise ConfigError(f"{where} must be a number, got {value!r}")
@@ -106,6 +106,21 @@ def _convert(value: Any, hint: Any, where: str) -> Any:
             raise ConfigError(f"{where} must be true or false, got {value!r}")
         return value
     return value
+
+
+def _union(value: Any, members: tuple[Any, ...], where: str) -> Any:
+    """A value of a union hint: a table becomes the member dataclass whose fields are exactly
+    its keys; anything else passes as it is (its field's checks judge it)."""
+    tables = [m for m in members if dataclasses.is_dataclass(m) and isinstance(m, type)]
+    if not isinstance(value, dict) or not tables:
+        return value
+    for member in tables:
+        if set(value) == {f.name for f in dataclasses.fields(member)}:
+            return from_dict(member, value, where)
+    shapes = " or ".join(
+        "{" + ", ".join(f.name for f in dataclasses.fields(m)) + "}" for m in tables
+    )
+    raise ConfigError(f"{where} = {value!r}: a table here is {shapes}")
 
 
 def from_dict(cls: type[T], table: dict[str, Any], where: str = "") -> T:

@@ -66,8 +66,8 @@ def test_every_factor_declares_unit_range_and_sweep():
 @pytest.mark.parametrize(
     ("table", "message"),
     [
-        ({"encoder": {"bogus": 1.0}}, "unknown factor encoder.bogus"),
-        ({"camera": {"rate": 1.0}}, "unknown section [camera]"),
+        ({"encoder": {"bogus": 1.0}}, "unknown key(s) encoder.bogus; valid: position_noise_std"),
+        ({"camera": {"rate": 1.0}}, "unknown key(s) camera; valid: command, description, dynamics"),
         ({"object": {"delay": {"mean": 0.05, "std": -0.01}}}, "object.delay.std=-0.01"),
         (
             {"command": {"latency": 20.0}},
@@ -75,7 +75,7 @@ def test_every_factor_declares_unit_range_and_sweep():
         ),
         ({"object": {"delay": {"low": 0.1, "high": 0.05}}}, "low=0.1 is above high=0.05"),
         ({"motor": {"model": "hydraulic"}}, "motor.model='hydraulic'; valid: position, mit_pd"),
-        ({"dynamics": {"cube_mass": {"median": 1}}}, "a distribution is"),
+        ({"dynamics": {"cube_mass": {"median": 1}}}, "a table here is {low, high} or {mean, std}"),
         ({"encoder": {"quantization": True}}, "must be a number"),
     ],
 )
