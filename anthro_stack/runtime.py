@@ -13,8 +13,10 @@ from __future__ import annotations
 import contextlib
 import gc
 import json
+import os
 import sys
 import time
+import warnings
 from collections.abc import Callable, Iterator, Mapping
 from pathlib import Path
 from typing import Any, Protocol
@@ -94,6 +96,27 @@ REQUIRED_KEYS = ("format", "task", "layout_version", "layout", "network", "actio
 
 #: the interpreter's thread switch interval inside :func:`realtime` [s]
 SWITCH_INTERVAL = 1e-4
+#: the SCHED_FIFO priority of a real-time section (1-99; low: above every normal process,
+#: below the kernel's own real-time threads)
+RT_PRIORITY = 10
+
+
+def _raise_priority() -> tuple[int, Any] | None:
+    """SCHED_FIFO at :data:`RT_PRIORITY` for the calling thread (threads it starts after
+    inherit it); returns the policy to restore, or None (with a warning) where the system does
+    not allow it."""
+    try:
+        before = (os.sched_getscheduler(0), os.sched_getparam(0))
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(RT_PRIORITY))
+    except (AttributeError, PermissionError, OSError) as exc:
+        warnings.warn(
+            f"real-time priority refused ({exc}): the host loop runs at normal priority and "
+            "is late under load (grant CAP_SYS_NICE, or rtprio in /etc/security/limits.conf)",
+            RuntimeWarning,
+            stacklevel=3,
+        )
+        return None
+    return before
 
 
 @contextlib.contextmanager
@@ -102,10 +125,13 @@ def realtime() -> Iterator[None]:
     the interpreter's thread switch interval drops from 5 ms to 0.1 ms (else a rig thread
     holding the GIL delays a control tick by a whole slice; a real rig is another machine) and
     the garbage collector is off (collected and frozen before; a full collection can take
-    milliseconds). Nested inside another such section it changes nothing: a caller that starts
-    a mock rig enters it first, so the collection happens before the rig's clock runs (a
-    collection of a large heap would otherwise delay the motors' enable past a scenario's
-    fault time)."""
+    milliseconds), and the thread runs at SCHED_FIFO priority where the system allows it
+    (:data:`RT_PRIORITY`; a mock rig's threads started inside inherit it): other processes no
+    longer delay its ticks (under two training runs, 3 CAN episodes: 51 late ticks of 9000 at
+    normal priority, 2 at SCHED_FIFO; docs/can_hil.md). Nested inside another such section it
+    changes nothing: a caller that starts a mock rig enters it first, so the collection happens
+    before the rig's clock runs (a collection of a large heap would otherwise delay the motors'
+    enable past a scenario's fault time)."""
     if not gc.isenabled() and sys.getswitchinterval() <= SWITCH_INTERVAL:
         yield
         return
@@ -115,9 +141,12 @@ def realtime() -> Iterator[None]:
     gc.freeze()
     was_enabled = gc.isenabled()
     gc.disable()
+    policy = _raise_priority()
     try:
         yield
     finally:
+        if policy is not None:
+            os.sched_setscheduler(0, *policy)
         if was_enabled:
             gc.enable()
         gc.unfreeze()
