@@ -14,7 +14,9 @@ models from the URDF and check them against this description.
 
 from __future__ import annotations
 
+import hashlib
 import importlib.util
+import json
 import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
@@ -307,6 +309,20 @@ def hand_down_rotation(pitch: float = 0.349066, yaw: float = 0.0) -> np.ndarray:
     Ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
     Rz = np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]])
     return Rz @ Ry @ R0
+
+
+def robot_identity(spec: RobotSpec) -> dict[str, str]:
+    """What a policy records of the robot it was trained for: the robot's name and a SHA-256 of
+    its joint table (each joint's name, type, axis, limits, velocity and effort, in chain
+    order, and the end-effector frame), so a policy is refused on another robot or on the same
+    name with other joints."""
+    model = parse_urdf(spec.urdf_path)
+    rows = [
+        [j.name, j.type, list(j.axis), j.lower, j.upper, j.velocity, j.effort]
+        for j in (model.joint(n) for n in spec.joints)
+    ]
+    text = json.dumps({"joints": rows, "ee_frame": spec.ee_frame}, sort_keys=True)
+    return {"name": spec.name, "joints_sha256": hashlib.sha256(text.encode()).hexdigest()}
 
 
 #: the arm this stack ships for (its facts below come from its robot file)

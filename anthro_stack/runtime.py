@@ -26,6 +26,7 @@ import numpy as np
 from anthro_stack.config import ACTION_MODES, DEFAULT_ACTION_MODE
 from anthro_stack.envs.layout import LAYOUT_VERSION, observation_fields, slices
 from anthro_stack.envs.observation import ObservationBuilder
+from anthro_stack.robot import ROBOT, robot_identity
 
 __all__ = [
     "ObservationBuilder",
@@ -91,7 +92,9 @@ class TickClock:
         return now
 
 
-REQUIRED_KEYS = ("format", "task", "layout_version", "layout", "network", "action", "rates")
+REQUIRED_KEYS = (
+    "format", "task", "layout_version", "layout", "network", "action", "rates", "robot",
+)  # fmt: skip
 
 
 #: the interpreter's thread switch interval inside :func:`realtime` [s]
@@ -251,6 +254,14 @@ class OnnxPolicy:
                     f"{json_path} and {path} disagree on {', '.join(differ)}; re-export the "
                     "policy (`anthro-stack export`)"
                 )
+        here = robot_identity(ROBOT)
+        if meta["robot"] != here:
+            trained = meta["robot"]
+            raise PolicyLoadError(
+                f"{path}: trained for robot {trained.get('name')!r} (joint table "
+                f"{str(trained.get('joints_sha256'))[:12]}), this runtime drives {here['name']!r} "
+                f"({here['joints_sha256'][:12]})"
+            )
         if int(meta["layout_version"]) != LAYOUT_VERSION:
             raise PolicyLoadError(
                 f"{path}: observation layout v{meta['layout_version']}, this "

@@ -12,6 +12,7 @@ from anthro_stack.export.policy import save_policy
 from anthro_stack.rl.config import TrainConfig, migrate_config
 from anthro_stack.rl.policy import policy_from_checkpoint
 from anthro_stack.rl.train import load_checkpoint
+from anthro_stack.robot import ROBOT, robot_identity
 
 
 def package_run(
@@ -63,6 +64,7 @@ def package_run(
                 else "metres per policy step = clip(action, -clip_limit, clip_limit)"
             ),
         },
+        "robot": robot_identity(ROBOT),  # training runs on the shipped arm
         "rates": {
             "policy_hz": ctrl.rates.policy,
             "control_hz": ctrl.rates.control,

@@ -14,6 +14,7 @@ import torch
 from anthro_stack.envs.layout import LAYOUT_VERSION, layout_dict
 from anthro_stack.export.policy import ExportError, export_policy, load_policy, save_policy
 from anthro_stack.rl.networks import Actor
+from anthro_stack.robot import ROBOT, robot_identity
 
 
 def make_policy_folder(folder: Path, task: str = "push") -> Path:
@@ -35,6 +36,7 @@ def make_policy_folder(folder: Path, task: str = "push") -> Path:
         },
         "action": {"names": ["dx", "dy", "dz", "dgrip"], "clip_limit": 0.5},
         "rates": {"policy_hz": 12.0, "control_hz": 240.0, "physics_hz": 240.0},
+        "robot": robot_identity(ROBOT),
     }
     save_policy(
         folder,
@@ -232,3 +234,21 @@ def test_shipped_policies_name_their_run_without_a_machine_path(meta_path: Path)
     card = (meta_path.parent / "MODEL_CARD.md").read_text()
     assert f"- training run: `{run}`," in card
     OnnxPolicy(meta_path.parent)
+
+
+def test_a_policy_for_another_robot_is_refused_in_one_line(tmp_path):
+    import shutil
+
+    from anthro_stack.paths import data_dir
+    from anthro_stack.runtime import OnnxPolicy, PolicyLoadError
+
+    folder = tmp_path / "push"
+    shutil.copytree(data_dir("policies") / "push", folder)
+    OnnxPolicy(folder)  # the shipped policy records the shipped arm
+    meta = json.loads((folder / "policy.json").read_text())
+    meta["robot"] = {"name": "panda", "joints_sha256": "193f82e703d9"}
+    (folder / "policy.json").write_text(json.dumps(meta))
+    export_policy(folder, ("onnx",))
+    with pytest.raises(PolicyLoadError, match="trained for robot 'panda'") as err:
+        OnnxPolicy(folder)
+    assert "\n" not in str(err.value) and "drives 'anthro_arm'" in str(err.value)
