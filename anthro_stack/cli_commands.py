@@ -64,6 +64,8 @@ def _view_sinks(args: argparse.Namespace, policy: str, target: str) -> Iterator[
     sinks: list[Any] = []
     title = f"{args.task} · {policy} · {target} · {args.randomize or 'nominal'}"
     live = recorder = None
+    if args.record and not str(args.record).endswith(".npz"):
+        raise ValueError(f"--record {args.record}: a recording is a .npz file (a GIF: --gif)")
     if args.record:
         from anthro_stack.config import load_controller_config
         from anthro_stack.view.recording import Recorder
@@ -86,16 +88,18 @@ def _view_sinks(args: argparse.Namespace, policy: str, target: str) -> Iterator[
     try:
         yield tuple(sinks)
     finally:
-        if recorder is not None:
-            recorder.close()
-            size = recorder.path.stat().st_size / 1024
-            print(f"recording: {recorder.path} ({len(recorder.steps)} steps, {size:.0f} KiB)")
-        if live is not None:
-            if sys.stdin.isatty():
-                input(f"the 3D view stays at {live.url}; press Enter to close it ")
-            live.close()
-            if live.dropped:
-                print(f"3D view: {live.dropped} of {live.sent + live.dropped} steps dropped")
+        try:
+            if recorder is not None:
+                recorder.close()
+                size = recorder.path.stat().st_size / 1024
+                print(f"recording: {recorder.path} ({len(recorder.steps)} steps, {size:.0f} KiB)")
+        finally:
+            if live is not None:
+                if sys.stdin.isatty():
+                    input(f"the 3D view stays at {live.url}; press Enter to close it ")
+                live.close()
+                if live.dropped:
+                    print(f"3D view: {live.dropped} of {live.sent + live.dropped} steps dropped")
 
 
 def _plot_worst(worst: Any, path: Path) -> None:

@@ -51,7 +51,8 @@ class Capture:
     """What a run shows and keeps: :func:`run` and :func:`run_can`.
 
     Attributes:
-        progress: a progress bar and a line per episode.
+        progress: a progress bar (and, in :func:`run`, a line per episode; :func:`run_can`
+            prints its episode lines always: they come from a real-time run).
         frames: the first episode's rendered frames, every second policy step
             (``DeployResult.frames``; :func:`run` only).
         commands: the commands the safety guard wrote in the first episode
@@ -197,7 +198,8 @@ def run(
             logged = len(episode_log)
             obs, reward, term, trunc, info = env.step(a.astype(np.float32))
             if capture.sinks:
-                _publish_sim(env, info, Where(i, s, t), tick_rows(episode_log[logged:]), capture)
+                ticks = tick_rows(episode_log[logged:])
+                _publish_sim(env, info, float(reward), Where(i, s, t), ticks, capture)
             episode_return += float(reward)
             if first_success is None and info["is_success"]:
                 first_success = t + 1
@@ -220,15 +222,17 @@ def run(
 
 
 def _publish_sim(
-    env: gym.Env, info: dict[str, Any], where: Where, ticks: np.ndarray, capture: Capture
-) -> None:
+    env: gym.Env, info: dict[str, Any], reward: float, where: Where, ticks: np.ndarray,
+    capture: Capture,
+) -> None:  # fmt: skip
     """The step's view (:mod:`anthro_stack.view.capture`) to ``capture.sinks``; the arm's
-    state is PyBullet's (reading the target would draw its encoder noise)."""
+    state is PyBullet's (reading the target would draw its encoder noise), read without side
+    effects; a refused action has no hand target (NaN)."""
     u: Any = env.unwrapped
     pos, quat, _, _ = u.scene.cube_state()
-    world = World(np.concatenate([pos, quat]), u.task.goal, info["is_success"], info["hand_target"])
-    measured = u.scene.joint_states()[0]
-    step = view_step(u.layer, measured, where, world, Status[info["status"]], ticks)
+    target = np.full(3, np.nan) if info["action_refused"] else info["hand_target"]
+    world = World(np.concatenate([pos, quat]), u.task.goal, info["is_success"], target, reward)
+    step = view_step(u.layer, u.scene.positions(), where, world, Status[info["status"]], ticks)
     publish(capture.sinks, step)
 
 
@@ -310,7 +314,7 @@ class _CanTask(NamedTuple):
 
     goal: np.ndarray
     cube_half: tuple[float, float, float]
-    true_cube: Any
+    plant_cube: Any
     task: Any
 
 
@@ -370,17 +374,15 @@ class _CanEpisode:
         # the layer makes it metres (scale or clip), pads closed in Push, and keeps the hand
         # off the cube where the camera sees it
         report = self.layer.act(a, self._box(cube_pos, float(rpy[2]), self.cube_half))
-        self.hand_target, self.worst = report.hand_target, report.status
+        self.worst = report.status
+        self.hand_target = np.full(3, np.nan) if report.refused else report.hand_target
 
     def publish(self, measured: np.ndarray) -> None:
         """The view of the step that just ended (its ticks, the plant's cube)."""
-        pos, quat = self.task.true_cube()
-        world = World(
-            np.concatenate([pos, quat]),
-            self.goal,
-            self.task.task.is_success(pos, self.goal),
-            self.hand_target,
-        )
+        pos, quat, _, _ = self.task.plant_cube()
+        success = bool(self.task.task.is_success(pos, self.goal))
+        reward = float(self.task.task.reward_of(success))
+        world = World(np.concatenate([pos, quat]), self.goal, success, self.hand_target, reward)
         where = self.where._replace(step=self.steps - 1)
         step = view_step(self.layer, measured, where, world, self.worst, tick_rows(self.written))
         self.written = []
@@ -466,10 +468,14 @@ def run_can(
         perturb.apply_physics(p, scene)
         actuation = perturb.actuation(p, dt)
 
-        def true_cube() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        def plant_cube() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+            """The plant's cube (position, quaternion, velocities), read between its steps."""
             with rig.lock:
-                pos, quat, lin, ang = scene.cube_state()
-                return pos, scene.euler(quat), lin, ang
+                return scene.cube_state()
+
+        def true_cube() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+            pos, quat, lin, ang = plant_cube()
+            return pos, scene.euler(quat), lin, ang
 
         agent.reset()
         with (
@@ -487,11 +493,6 @@ def run_can(
                 gripper_blocked=task_obj.gripper_blocked,
             )
 
-            def plant_cube() -> tuple[np.ndarray, np.ndarray]:
-                with rig.lock:
-                    pos, quat, _, _ = scene.cube_state()
-                    return pos, quat
-
             episode = _CanEpisode(
                 layer, _Sensing(target, camera, builder), agent,
                 _CanTask(goal, cube_half, plant_cube, task_obj),
@@ -503,12 +504,11 @@ def run_can(
                 period=episode.next_period if actuation.tick_jitter_std > 0 else None,
                 after_tick=episode.after_tick,
             )
+            cube_pos = plant_cube()[0]  # success on the true cube, at the last tick's end
             if capture.sinks:
                 episode.publish(target.read_state().position)  # the last step's end
             for name, count in episode.statuses.items():
                 result.statuses[name] = result.statuses.get(name, 0) + count
-            with rig.lock:
-                cube_pos = scene.cube_state()[0]  # success on the true cube
             if layer.guard.fault:
                 result.faults.append((s, layer.guard.fault))
             if clock.late_ticks:

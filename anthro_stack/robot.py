@@ -91,7 +91,10 @@ def resolve_urdf(ref: str) -> Path:
         path = Path(next(iter(spec.submodule_search_locations))) / rel
     else:
         folder, _, rel = ref.partition("/")
-        path = data_dir(folder) / rel
+        try:
+            path = data_dir(folder) / rel
+        except (ValueError, FileNotFoundError) as exc:
+            raise ConfigError(f"urdf={ref!r}: {exc}") from None
     if not path.is_file():
         raise ConfigError(f"urdf={ref!r}: no file {path}")
     return path
@@ -155,6 +158,8 @@ def _movable_above(link: str, by_child: dict[str, _UrdfJoint]) -> str | None:
 
 def check_robot(spec: RobotSpec) -> None:
     """``spec`` against its URDF; :class:`ConfigError` names the key and what is valid."""
+    if not spec.arm_joints:
+        raise ConfigError("arm_joints is empty; name the arm's joints, proximal to distal")
     joints, links = _urdf_tree(spec.urdf_path)
     movable = [j for j in joints.values() if j.type in ("revolute", "prismatic", "continuous")]
     names = ", ".join(j.name for j in movable)

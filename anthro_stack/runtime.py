@@ -116,7 +116,7 @@ def _raise_priority() -> tuple[int, Any] | None:
             f"real-time priority refused ({exc}): the host loop runs at normal priority and "
             "is late under load (grant CAP_SYS_NICE, or rtprio in /etc/security/limits.conf)",
             RuntimeWarning,
-            stacklevel=3,
+            stacklevel=4,  # the caller of the ``with realtime()``
         )
         return None
     return before
@@ -124,17 +124,16 @@ def _raise_priority() -> tuple[int, Any] | None:
 
 @contextlib.contextmanager
 def realtime() -> Iterator[None]:
-    """A real-time section for a host loop that shares its process with a mock rig thread:
-    the interpreter's thread switch interval drops from 5 ms to 0.1 ms (else a rig thread
-    holding the GIL delays a control tick by a whole slice; a real rig is another machine) and
-    the garbage collector is off (collected and frozen before; a full collection can take
-    milliseconds), and the thread runs at SCHED_FIFO priority where the system allows it
-    (:data:`RT_PRIORITY`; a mock rig's threads started inside inherit it): other processes no
-    longer delay its ticks (under two training runs, 3 CAN episodes: 51 late ticks of 9000 at
-    normal priority, 2 at SCHED_FIFO; docs/can_hil.md). Nested inside another such section it
-    changes nothing: a caller that starts a mock rig enters it first, so the collection happens
-    before the rig's clock runs (a collection of a large heap would otherwise delay the motors'
-    enable past a scenario's fault time)."""
+    """A real-time section for a host loop that shares its process with a mock rig thread: the
+    interpreter's thread switch interval drops from 5 ms to 0.1 ms (else a rig thread holding the
+    GIL delays a control tick by a whole slice; a real rig is another machine) and the garbage
+    collector is off (collected and frozen before; a full collection can take milliseconds), and the
+    thread runs at SCHED_FIFO priority where the system allows it (:data:`RT_PRIORITY`; threads
+    started inside inherit it, a mock rig's among them), so other processes rarely delay its ticks
+    (docs/can_hil.md has the measurement). Nested inside another such section it changes nothing: a
+    caller that starts a mock rig enters it first, so the collection happens before the rig's clock
+    runs (a collection of a large heap would otherwise delay the motors' enable past a scenario's
+    fault time)."""
     if not gc.isenabled() and sys.getswitchinterval() <= SWITCH_INTERVAL:
         yield
         return
@@ -144,8 +143,9 @@ def realtime() -> Iterator[None]:
     gc.freeze()
     was_enabled = gc.isenabled()
     gc.disable()
-    policy = _raise_priority()
+    policy = None
     try:
+        policy = _raise_priority()
         yield
     finally:
         if policy is not None:

@@ -135,6 +135,16 @@ def from_dict(cls: type[T], table: dict[str, Any], where: str = "") -> T:
             f"unknown key(s) {', '.join(prefix + k for k in unknown)}; "
             f"valid: {', '.join(sorted(names))}"
         )
+    missing = sorted(
+        f.name
+        for f in dataclasses.fields(cls)
+        if f.init
+        and f.name not in table
+        and f.default is dataclasses.MISSING
+        and f.default_factory is dataclasses.MISSING
+    )
+    if missing:
+        raise ConfigError(f"missing key(s) {', '.join(prefix + k for k in missing)}")
     kwargs = {k: _convert(v, hints[k], prefix + k) for k, v in table.items()}
     return cls(**kwargs)
 

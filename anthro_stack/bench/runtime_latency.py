@@ -4,9 +4,10 @@ whole runtime step (observation from joint states + policy + command layer), bat
 Run: ``anthro-stack bench runtime-latency [--policy policies/push] [--view]``. With ``--view``
 a live 3D view's process serves the page and the bench adds what the view costs the control
 process per policy step, in the same run as the step: building the
-:class:`~anthro_stack.view.recording.ViewStep` and the queue's put (on the control thread), and
-pickling it (the queue's feeder thread, which shares the interpreter lock), timed at the policy
-rate so the viewer keeps up as it does in a run.
+:class:`~anthro_stack.view.recording.ViewStep` (control thread), and packing and pickling it for
+the queue (packing on the control thread, pickling on the queue's feeder thread, which shares
+the interpreter lock), timed back to back; then 5 s of steps handed to the viewer at the policy
+rate, to see whether it keeps up (dropped steps).
 """
 
 from __future__ import annotations
@@ -127,7 +128,7 @@ def view_cost(layer: object, target: object, rates: object, steps: dict[str, flo
     hz, k = rates.policy, rates.ticks_per_action  # type: ignore[attr-defined]
     live = LiveView(scene_spec("push", "bench runtime-latency"), port=0)
     cube, goal = np.array([0.35, -0.1, 0.025, 0.0, 0.0, 0.0, 1.0]), np.array([0.3, -0.15, 0.025])
-    world, ticks = World(cube, goal, False, goal), np.zeros((k, 8))
+    world, ticks = World(cube, goal, False, goal, -1.0), np.zeros((k, 8))
 
     def build(i: int) -> ViewStep:
         q = target.read_state().position  # type: ignore[attr-defined]
@@ -151,3 +152,7 @@ def view_cost(layer: object, target: object, rates: object, steps: dict[str, flo
         f"  together {cost * 1e6:.1f} us = {cost / period:.1%} of a policy step (target <= 5 %); "
         f"at {hz:g} Hz for 5 s the viewer dropped {live.dropped} of {live.sent + live.dropped}"
     )
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -200,6 +200,12 @@ class Scene:
         for i, qi, vi in zip(self.indices, q, qd, strict=True):
             self.client.resetJointState(self.robot, i, float(qi), float(vi))
 
+    def positions(self) -> np.ndarray:
+        """Positions of the 8 joints, read without touching anything (:meth:`joint_states`
+        also keeps the hand's opening for the hand motor's model)."""
+        states = p.getJointStates(self.robot, self.indices, physicsClientId=self._cid)
+        return np.array([st[0] for st in states])
+
     def joint_states(self) -> tuple[np.ndarray, np.ndarray]:
         """Positions and velocities of the 8 joints (arm then hand)."""
         # The per-tick calls go to the pybullet module directly: BulletClient builds a

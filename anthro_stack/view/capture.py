@@ -1,7 +1,8 @@
 """A :class:`~anthro_stack.view.recording.ViewStep` from what a run already holds after a
-policy step: the command layer's written command and joint target, the target's feedback, the
-world (cube, goal, success) and the step's status. Reads only; the sim and the CAN runs of
-:mod:`anthro_stack.deploy` both build their steps here."""
+policy step: the command layer's written command and joint target, the arm's joints, the world
+(cube, goal, success, reward) and the step's status. It only reads (nothing it reads changes
+the run); the sim and the CAN runs of :mod:`anthro_stack.deploy` both build their steps here,
+at the policy step's boundary, outside the ticks."""
 
 from __future__ import annotations
 
@@ -31,12 +32,14 @@ class Where(NamedTuple):
 
 class World(NamedTuple):
     """The task's side of a step: the cube (position, quaternion xyzw) [m], the goal [m],
-    whether the task is solved, and the action's hand target [m]."""
+    whether the task is solved, the action's hand target [m] (NaN for a refused action) and
+    the step's reward (the task's, as the run counts it)."""
 
     cube: np.ndarray
     goal: np.ndarray
     success: bool
     hand_target: np.ndarray
+    reward: float
 
 
 def tick_rows(commands: Sequence[JointCommand]) -> np.ndarray:
@@ -65,6 +68,7 @@ def view_step(
         status=Status(status),
         clip_limit=float(layer.clip_limit),
         success=bool(world.success),
+        reward=float(world.reward),
         fault=layer.guard.fault or "",
         ticks=ticks,
     )

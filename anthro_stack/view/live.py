@@ -79,6 +79,9 @@ class LiveView:
             raise
         self.url = f"http://127.0.0.1:{self.port}"
         self.sent = self.dropped = 0
+        # the queue's feeder thread starts with the first put: now, at this thread's priority,
+        # not inside a run's real-time section (whose threads inherit its SCHED_FIFO)
+        self.channel.queue.put(None)
 
     def publish(self, step: ViewStep) -> None:
         """Hand ``step`` to the viewer, or drop it if the viewer is behind (never blocks)."""

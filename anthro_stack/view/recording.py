@@ -1,12 +1,13 @@
 """What the 3D view shows, one policy step at a time, and the file that keeps it.
 
 A :class:`ViewStep` is read from the state the per-tick path already has after a policy step
-(the measured joints, what the guard last wrote, the command layer's joint target, the action's
-hand target, the cube, the goal, the step's worst status); nothing in the control loop computes
-it for the view. A :class:`Recording` is a run's steps plus every tick's written command, as
-one ``.npz`` of plain arrays (no pickles), written atomically and checked whole when read: a
-file that is not a recording, or whose arrays disagree, raises :class:`RecordingError` and
-nothing of it is used.
+(the arm's joints, what the guard last wrote, the command layer's joint target, the action's
+hand target, the cube, the goal, the step's worst status and reward), at the step's boundary
+(:mod:`anthro_stack.view.capture`); nothing inside the ticks is added for the view. A
+:class:`Recording` is a run's steps plus every tick's written command, as one ``.npz`` of plain
+arrays (no pickles), written atomically and checked whole when read: a file that is not a
+recording, or whose arrays disagree in shape or kind, raises :class:`RecordingError` and nothing
+of it is used.
 
 Units: rad, m (base frame); the cube's quaternion is (x, y, z, w), as PyBullet's.
 """
@@ -42,12 +43,15 @@ class ViewStep:
     Attributes:
         episode: index of the episode in its run; seed: its reset seed; step: 0-based policy
             step within it (the state after that step's ticks).
-        measured: (8,) the target's joint feedback [rad, m]; commanded: (8,) what the safety
-            guard last wrote; joint_target: (8,) the command layer's joint target of the action.
-        hand_target: (3,) the action's hand target after the clip and the workspace box [m].
+        measured: (8,) the arm's joints [rad, m]: PyBullet's state in simulation, the CAN
+            feedback over CAN; commanded: (8,) what the safety guard last wrote;
+            joint_target: (8,) the command layer's joint target of the action.
+        hand_target: (3,) the action's hand target after the clip and the workspace box [m]
+            (NaN for a refused action).
         cube: (7,) the cube's position [m] and quaternion (x, y, z, w); goal: (3,) [m].
         status: the worst :class:`~anthro_stack.types.Status` of the step's ticks.
         clip_limit: the action clip limit in force [m per step]; success: the task solved now.
+        reward: the step's reward (the task's sparse -1/0, as the run counts it).
         fault: the guard's latched fault ("" for none).
         ticks: (k, 8) the commands the guard wrote during this step, one row per tick (empty
             where the run did not log them: the live view gets none).
@@ -65,6 +69,7 @@ class ViewStep:
     status: Status
     clip_limit: float
     success: bool
+    reward: float = 0.0
     fault: str = ""
     ticks: np.ndarray = field(default_factory=lambda: np.zeros((0, N_JOINTS)))
 
@@ -74,25 +79,28 @@ _PACKED = (("measured", N_JOINTS), ("commanded", N_JOINTS), ("joint_target", N_J
            ("hand_target", 3), ("cube", 7), ("goal", 3))  # fmt: skip
 
 
-def pack(step: ViewStep) -> tuple[tuple[int, int, int, int, bool, float, str], np.ndarray]:
+Packed = tuple[tuple[int, int, int, int, bool, float, float, str], np.ndarray]
+
+
+def pack(step: ViewStep) -> Packed:
     """``step`` without its ticks as a tuple of scalars and one float array: what the live view's
     queue carries (one array pickles in a fraction of the time of six)."""
     floats = np.concatenate([getattr(step, name) for name, _ in _PACKED])
     head = (step.episode, step.seed, step.step, int(step.status), step.success,
-            step.clip_limit, step.fault)  # fmt: skip
+            step.clip_limit, step.reward, step.fault)  # fmt: skip
     return head, floats
 
 
-def unpack(packed: tuple[tuple[int, int, int, int, bool, float, str], np.ndarray]) -> ViewStep:
+def unpack(packed: Packed) -> ViewStep:
     """The step :func:`pack` packed (without its ticks)."""
-    (episode, seed, step, status, success, clip_limit, fault), floats = packed
+    (episode, seed, step, status, success, clip_limit, reward, fault), floats = packed
     fields, i = {}, 0
     for name, n in _PACKED:
         fields[name] = floats[i : i + n]
         i += n
     return ViewStep(
         episode=episode, seed=seed, step=step, status=Status(status), success=success,
-        clip_limit=clip_limit, fault=fault, **fields,
+        clip_limit=clip_limit, reward=reward, fault=fault, **fields,
     )  # fmt: skip
 
 
@@ -110,6 +118,7 @@ _COLUMNS: dict[str, tuple[tuple[int, ...], str]] = {
     "status": ((), "int64"),
     "clip_limit": ((), "float64"),
     "success": ((), "bool"),
+    "reward": ((), "float64"),
 }
 
 
@@ -143,6 +152,7 @@ class Recording:
             status=Status(int(c["status"][i])),
             clip_limit=float(c["clip_limit"][i]),
             success=bool(c["success"][i]),
+            reward=float(c["reward"][i]),
             fault=self.faults[i],
             ticks=self.ticks[self.tick_start[i] : self.tick_start[i + 1]],
         )
@@ -195,6 +205,10 @@ def save_recording(path: Path | str, rec: Recording) -> None:
         np.savez_compressed(f, **arrays)  # type: ignore[arg-type]
 
 
+#: the array kinds (numpy ``dtype.kind``) a column may have, by its declared dtype
+_KINDS = {"int64": "iu", "float64": "fiu", "bool": "b"}
+
+
 def load_recording(path: Path | str) -> Recording:
     """The recording in ``path``, checked whole (:class:`RecordingError` otherwise)."""
     try:
@@ -204,19 +218,23 @@ def load_recording(path: Path | str) -> Recording:
         raise RecordingError(f"{path}: not a recording ({exc})") from exc
     try:
         meta = json.loads(str(data["meta"]))
-        if meta.get("format") != FORMAT:
-            raise RecordingError(f"{path}: format {meta.get('format')!r}, this reader: {FORMAT}")
+        if not isinstance(meta, dict) or meta.get("format") != FORMAT:
+            got = meta.get("format") if isinstance(meta, dict) else meta
+            raise RecordingError(f"{path}: format {got!r}, this reader: {FORMAT}")
         columns = {k: data[f"col_{k}"] for k in _COLUMNS}
         faults = tuple(str(x) for x in data["faults"])
-        ticks, start = data["ticks"].astype(np.float64), data["tick_start"]
+        ticks, start = data["ticks"], data["tick_start"]
     except (KeyError, json.JSONDecodeError) as exc:
         raise RecordingError(f"{path}: not a recording (missing {exc})") from exc
     n = columns["step"].shape[0]
-    for name, (shape, _) in _COLUMNS.items():
-        if columns[name].shape != (n, *shape):
+    for name, (shape, dtype) in _COLUMNS.items():
+        col = columns[name]
+        if col.shape != (n, *shape) or col.dtype.kind not in _KINDS[dtype]:
             raise RecordingError(
-                f"{path}: column {name} has shape {columns[name].shape}, expected {(n, *shape)}"
+                f"{path}: column {name} is {col.dtype} {col.shape}, expected {dtype} {(n, *shape)}"
             )
+    if ticks.dtype.kind not in "fiu" or start.dtype.kind not in "iu":
+        raise RecordingError(f"{path}: ticks ({ticks.dtype}) or tick_start ({start.dtype})")
     if len(faults) != n or start.shape != (n + 1,) or ticks.ndim != 2:
         raise RecordingError(f"{path}: faults, tick_start or ticks do not match {n} steps")
     if start[0] != 0 or np.any(np.diff(start) < 0) or start[-1] != ticks.shape[0]:
@@ -224,4 +242,4 @@ def load_recording(path: Path | str) -> Recording:
     known = {int(s) for s in Status}
     if ticks.shape[1] != N_JOINTS or not set(columns["status"].tolist()) <= known:
         raise RecordingError(f"{path}: ticks of {ticks.shape[1]} joints or an unknown status")
-    return Recording(columns, faults, ticks, start, meta)
+    return Recording(columns, faults, ticks.astype(np.float64), start.astype(np.int64), meta)

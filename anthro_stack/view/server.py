@@ -201,7 +201,10 @@ class ArmView:
             self.cube.position = cube[:3]
             self.cube.wxyz = (cube[6], cube[3], cube[4], cube[5])
             self.goal.position = step.goal
-            self.hand_target.position = step.hand_target
+            shown = bool(np.all(np.isfinite(step.hand_target)))  # NaN: a refused action
+            self.hand_target.visible = shown
+            if shown:
+                self.hand_target.position = step.hand_target
             if np.all(np.isfinite(step.commanded)):
                 pts, active = self.probe.points(step.commanded)
                 self.points.points = pts.astype(np.float32)
@@ -229,7 +232,7 @@ def status_text(step: ViewStep, policy_hz: float) -> str:
     """The status panel's markdown."""
     lines = [
         f"episode **{step.episode}** (seed {step.seed}) · step **{step.step}** "
-        f"(t = {step.step / policy_hz:.2f} s)",
+        f"(t = {(step.step + 1) / policy_hz:.2f} s)",
         f"status **{step.status.name}** · clip limit {step.clip_limit * 1000:.0f} mm",
         f"success: **{'yes' if step.success else 'no'}**",
     ]
@@ -252,9 +255,11 @@ def serve_live(spec: SceneSpec, port: int, channel: Any) -> None:
     channel.ready(view.port)
     while not channel.stopped():
         try:
-            view.add(unpack(channel.queue.get(timeout=0.05)))
+            packed = channel.queue.get(timeout=0.05)
             while True:  # drain: draw only the newest when steps come faster than drawing
-                view.add(unpack(channel.queue.get_nowait()))
+                if packed is not None:  # (None: the handle's first put, which starts its feeder)
+                    view.add(unpack(packed))
+                packed = channel.queue.get_nowait()
         except queue_mod.Empty:
             pass
         view.refresh()

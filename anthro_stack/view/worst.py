@@ -2,8 +2,8 @@
 
 :class:`WorstEpisode` is a view sink (:class:`~anthro_stack.view.capture.StepSink`): it keeps the
 steps of the episode in progress and, when the next one starts, keeps whichever of the two is
-worse: a failure before a success, then the lower return (the sparse reward's -1 per step the
-cube is off the goal). :func:`plot_episode` draws it where people look next to a success table:
+worse: a failure before a success, then the lower return (the sum of the steps' rewards, as
+the run counted them). :func:`plot_episode` draws it where people look next to a success table:
 each arm joint's commanded speed as a share of its limit (every tick, from the stream the guard
 wrote) and the tracking error, commanded minus measured, at the end of every policy step.
 """
@@ -60,9 +60,8 @@ class WorstEpisode:
         if not self._current:
             return
         steps = tuple(self._current)
-        ep = Episode(
-            steps, -float(sum(not s.success for s in steps)), steps[-1].success, self._label
-        )
+        ret = float(sum(s.reward for s in steps))
+        ep = Episode(steps, ret, steps[-1].success, self._label)
         if ep.worse_than(self._worst):
             self._worst = ep
         self._current = []

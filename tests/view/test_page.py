@@ -54,7 +54,7 @@ def test_the_scene_draws_the_arm_at_each_step_and_the_timeline_moves_through_the
 def test_the_status_panel_says_episode_step_status_limit_success_and_fault():
     step = ViewStep(**{**_step(12, np.zeros(8)).__dict__, "fault": "joint 3 feedback NaN"})
     text = status_text(step, 12.0)
-    assert "episode **0** (seed 3) · step **12** (t = 1.00 s)" in text
+    assert "episode **0** (seed 3) · step **12** (t = 1.08 s)" in text
     assert "status **OK** · clip limit 500 mm" in text and "`joint 3 feedback NaN`" in text
 
 

@@ -135,3 +135,21 @@ def test_deploy_records_from_the_command_line_and_view_refuses_a_broken_file(tmp
     assert main(["view", str(broken)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "not a recording" in err[0]
+
+
+def test_a_recording_with_arrays_of_the_wrong_kind_is_refused(tmp_path):
+    rec = Recorder(tmp_path / "r.npz", {})
+    rec.publish(_step(1))
+    good = rec.recording()
+    floats = dataclasses.replace(good, tick_start=good.tick_start.astype(np.float64))
+    save_recording(tmp_path / "f.npz", floats)
+    with pytest.raises(RecordingError, match="tick_start"):
+        load_recording(tmp_path / "f.npz")
+    text = dataclasses.replace(good, columns=dict(good.columns, step=np.array(["a"])))
+    save_recording(tmp_path / "t.npz", text)
+    with pytest.raises(RecordingError, match="column step is <U1"):
+        load_recording(tmp_path / "t.npz")
+    meta = dataclasses.replace(good, meta=[1, 2])  # type: ignore[arg-type]
+    save_recording(tmp_path / "m.npz", meta)
+    with pytest.raises(RecordingError, match="format"):
+        load_recording(tmp_path / "m.npz")

@@ -14,11 +14,12 @@ from anthro_stack.view.worst import WorstEpisode, plot_episode
 def _episode(sink: WorstEpisode, seed: int, solved_from: int | None, n: int = 10) -> None:
     for t in range(n):
         q = np.zeros(8)
+        solved = solved_from is not None and t >= solved_from
         step = ViewStep(
             episode=seed, seed=seed, step=t, measured=q, commanded=q, joint_target=q,
             hand_target=np.zeros(3), cube=np.array([0, 0, 0, 0, 0, 0, 1.0]),
             goal=np.zeros(3), status=Status.OK, clip_limit=0.1,
-            success=solved_from is not None and t >= solved_from,
+            success=solved, reward=0.0 if solved else -1.0,
         )  # fmt: skip
         sink.publish(step)
 
