@@ -45,6 +45,9 @@ def test_every_shipped_robot_loads_and_the_arms_facts_come_from_its_file():
         ("home = [0.0, -0.3, 0.0,", "home = [-0.3, 0.0,", r"home has 6 values for 7 joints"),
         ('urdf = "pybullet_data:', 'urdf = "no_such_pkg:', r"no installed package 'no_such_pkg'"),
         ('description =', 'colour = "red"\ndescription =', r"unknown key\(s\) colour"),
+        ('ee_frame = "panda_grasptarget"', "", r"missing key\(s\) ee_frame"),
+        ('urdf = "pybullet_data:franka_panda/panda.urdf"', 'urdf = "urdfs/panda.urdf"',
+         r"urdf='urdfs/panda.urdf': unknown data folder"),
     ],
 )  # fmt: skip
 def test_a_malformed_robot_file_names_its_key(tmp_path, old, new, message):
