@@ -340,6 +340,9 @@ def cmd_info(args: argparse.Namespace) -> int:
     except FileNotFoundError:
         policies = []
     print(f"shipped policies: {', '.join(policies) if policies else 'none'}")
+    from anthro_stack.robot import ROBOT, robot_names
+
+    print(f"robots (controllers/robots): {', '.join(robot_names())}; the envs drive {ROBOT.name}")
     for task in ("push", "pick_and_place"):
         print(f"  default for --task {task}: {_default_policy(task)}")
     return 0

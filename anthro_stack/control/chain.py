@@ -88,10 +88,6 @@ class Chain(NamedTuple):
         _, _, J = self._evaluate(q, True)
         return J
 
-    def pose_distance(self, q: np.ndarray, R_target: np.ndarray, p_target: np.ndarray) -> float:
-        """|p* - p| + 0.1 m/rad * |log(R* R^T)| at ``q`` (the seed library's metric)."""
-        return _pose_distance(self, np.ascontiguousarray(q, dtype=np.float64), R_target, p_target)
-
 
 class JointFrames(NamedTuple):
     """Every joint's world frame at one configuration (:func:`joint_frames_into`'s output)

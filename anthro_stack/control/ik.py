@@ -53,7 +53,6 @@ from anthro_stack.control.chain import (
     _pose_distance,
     dls_solve,
     is_rotation,
-    rotation_rpy,
 )
 from anthro_stack.robot import ROBOT, RobotSpec
 
@@ -305,15 +304,6 @@ def _nearest_in_grid(  # pragma: no cover - compiled
 def quaternion_xyzw(R: np.ndarray) -> np.ndarray:
     """Unit quaternion (x, y, z, w) of a rotation matrix (PyBullet's order)."""
     return np.asarray(pin.Quaternion(np.asarray(R, dtype=float)).coeffs()).copy()
-
-
-def rpy_from_rotation(R: np.ndarray) -> np.ndarray:
-    """Roll, pitch, yaw [rad] of a rotation matrix, R = Rz(yaw) Ry(pitch) Rx(roll) - the
-    convention of PyBullet's ``getEulerFromQuaternion``; Pinocchio's ``rpy.matrixToRpy``'s
-    numbers (:func:`~anthro_stack.control.chain.rotation_rpy`)."""
-    out = np.empty(3)
-    rotation_rpy(_float_array("R", R, (3, 3)), out)
-    return out
 
 
 def check_finite(name: str, value: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
