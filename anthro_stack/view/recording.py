@@ -28,7 +28,7 @@ from anthro_stack.robot import JOINTS
 from anthro_stack.types import Status
 
 #: the file format's version (``meta["format"]``)
-FORMAT = 1
+FORMAT = 2
 N_JOINTS = len(JOINTS)
 
 

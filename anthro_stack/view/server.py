@@ -5,14 +5,14 @@ notebook), a scene graph the Python side moves by name, and GUI controls (button
 markdown) in the same page - what play/pause, stepping and the status panel need. MeshCat has
 no GUI controls of its own.
 
-The page shows the table, the workspace box every hand target is clamped into, the cube and
-the goal; the arm where the target measures it (solid) and where the guard last commanded it
+The page shows the table, the workspace box every hand target is clamped into, the cube and the
+goal; the arm where the target measures it (solid) and where the guard last commanded it
 (ghost); the action's hand target (green); the clearance points of the commanded configuration
-(red where they are within ``[clearance] band`` of the table's floor, the points the clearance
-QP constrains; grey elsewhere); and a status panel (episode, seed, step, status, clip limit,
-success, fault). Every step that arrives is kept: pause freezes the view, the step buttons and
-the slider move through what has arrived, play follows the newest step live (or, for a
-recording, plays it at the policy rate).
+(red where they are within ``[clearance] band`` of their floor, the table's or the cube's top,
+the points the clearance QP constrains; grey elsewhere); and a status panel (episode, seed,
+step, status, clip limit, success, fault). Every step that arrives is kept: pause freezes the
+view, the step buttons and the slider move through what has arrived, play follows the newest
+step live (or, for a recording, plays it at the policy rate).
 
 :func:`serve_live` runs in its own process (:class:`~anthro_stack.view.live.LiveView`), so
 neither the page nor the drawing can hold up the control loop; :func:`serve_recording` is
@@ -73,9 +73,12 @@ def scene_spec(task: str, title: str) -> SceneSpec:
 
 class ClearanceProbe:
     """The command layer's clearance points at a configuration, and which of them are within
-    the clearance band of the table's floor (the model of ``[clearance]``)."""
+    ``[clearance] band`` of their floor: the table's, or for a point that keeps off the cube
+    from above (its link is an object link, it starts above the cube's top, it is over its
+    footprint) the cube's top plus ``object_min_height`` (the command layer's floors of one
+    command from this configuration, without the previous command's)."""
 
-    def __init__(self, task: str) -> None:
+    def __init__(self, task: str, cube_size: float) -> None:
         from anthro_stack.config import load_controller_config
         from anthro_stack.control.clearance import Clearance
         from anthro_stack.control.ik import ArmKinematics
@@ -83,13 +86,28 @@ class ClearanceProbe:
         cfg = load_controller_config().clearance
         self.clearance = Clearance(ArmKinematics().chain, cfg, hand_free=task != "push")
         self.band = float(cfg.band)
+        self.half = (cube_size / 2,) * 3
 
-    def points(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """((m, 3) positions [m], (m,) active) at joints ``q`` (8)."""
+    def points(
+        self, q: np.ndarray, cube: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """((m, 3) positions [m], (m,) active) at joints ``q`` (8), with the cube at ``cube``
+        (position and quaternion xyzw; None: no cube)."""
+        from anthro_stack.control.clearance import ObjectBox, point_floors
+
         c = self.clearance
-        h = c.heights(np.ascontiguousarray(q[:7], dtype=np.float64), float(q[7])).copy()
-        xy = c.work.points.xy.reshape(-1, 2)
-        return np.column_stack([xy, h]), h < c.floor + self.band
+        arm, hand = np.ascontiguousarray(q[:7], dtype=np.float64), float(q[7])
+        obj = None
+        if cube is not None:
+            x, y, z, w = cube[3:]
+            yaw = float(np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z)))
+            obj = ObjectBox(np.asarray(cube[:3], dtype=np.float64), yaw, self.half)
+        keepout = c.keepout(arm, hand, obj)
+        h = c.heights(arm, hand).copy()
+        xy = c.work.points.xy.reshape(-1, 2).copy()
+        floors = np.empty(h.size)
+        point_floors(xy, keepout.above, c.floor, keepout.box, c.model.object_min_height, floors)
+        return np.column_stack([xy, h]), h < floors + self.band
 
 
 class ArmView:
@@ -100,7 +118,7 @@ class ArmView:
         self.server = viser.ViserServer(host="127.0.0.1", port=port, verbose=False)
         self.port = self.server.get_port()
         self.visuals = ArmVisuals()
-        self.probe = ClearanceProbe(spec.task)
+        self.probe = ClearanceProbe(spec.task, spec.cube_size)
         self.steps: list[ViewStep] = []
         self.cursor = -1
         self.shown = -2
@@ -154,7 +172,7 @@ class ArmView:
         self.show_ghost = g.add_checkbox("ghost (commanded)", True)
         g.add_markdown(
             "solid: measured · blue ghost: commanded · green: hand target · red points: "
-            "within the clearance band of the table (constrained by the clearance QP)"
+            "within the clearance band of their floor (the table, or the cube's top)"
         )
 
         @self.play.on_click
@@ -206,7 +224,7 @@ class ArmView:
             if shown:
                 self.hand_target.position = step.hand_target
             if np.all(np.isfinite(step.commanded)):
-                pts, active = self.probe.points(step.commanded)
+                pts, active = self.probe.points(step.commanded, step.cube)
                 self.points.points = pts.astype(np.float32)
                 self.points.colors = np.where(active[:, None], ACTIVE_RGB, IDLE_RGB)
             self.status.content = status_text(step, self.spec.policy_hz)
