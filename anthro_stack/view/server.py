@@ -208,13 +208,17 @@ class ArmView:
             h.visible = on
 
     # --- drawing -----------------------------------------------------------------------------
+    def pose(self, handles: list[Any], q: np.ndarray) -> None:
+        """Move the arm's shapes ``handles`` (solid or ghost) to joints ``q`` (if finite)."""
+        if np.all(np.isfinite(q)):
+            for h, (p, wxyz) in zip(handles, self.visuals.poses(q), strict=True):
+                h.position, h.wxyz = p, wxyz
+
     def draw(self, step: ViewStep) -> None:
         """Move everything to ``step``."""
         with self.server.atomic():
-            for handles, q in ((self.arm, step.measured), (self.ghost, step.commanded)):
-                if np.all(np.isfinite(q)):
-                    for h, (p, wxyz) in zip(handles, self.visuals.poses(q), strict=True):
-                        h.position, h.wxyz = p, wxyz
+            self.pose(self.arm, step.measured)
+            self.pose(self.ghost, step.commanded)
             cube = step.cube
             self.cube.position = cube[:3]
             self.cube.wxyz = (cube[6], cube[3], cube[4], cube[5])
@@ -284,20 +288,36 @@ def serve_live(spec: SceneSpec, port: int, channel: Any) -> None:
     view.server.stop()
 
 
+#: frames per second of a recording's replay
+REPLAY_FPS = 30.0
+
+
 def serve_recording(rec: Recording, spec: SceneSpec, port: int, stop: threading.Event) -> None:
-    """``anthro-stack view FILE``: the recording on a timeline, playing at the policy rate
-    from the start, until ``stop`` is set."""
+    """``anthro-stack view FILE``: the recording on a timeline, playing in real time from the
+    start, until ``stop`` is set. While it plays, the ghost follows every tick's written
+    command between the policy steps (the recording's ticks, sampled at :data:`REPLAY_FPS`);
+    paused, a step shows its end."""
     view = ArmView(spec, port, live=False)
     for step in rec:
         view.add(step)
     view.cursor = 0
     print(f"view of {len(rec)} steps at http://127.0.0.1:{view.port} (Ctrl-C to stop)", flush=True)
-    period = 1.0 / spec.policy_hz
+    control_hz = float(rec.meta.get("control_hz", spec.policy_hz))
+    frame = 1.0 / REPLAY_FPS
+    tick = 0.0  # ticks played into the step under the cursor
     while not stop.is_set():
         t0 = time.monotonic()
         view.refresh()
         with view.lock:
             if view.playing and view.cursor < len(view.steps) - 1:
-                view.cursor += 1
-        stop.wait(max(0.0, period - (time.monotonic() - t0)))
+                # the next step's ticks lead from this step's end to the next one's
+                ahead = view.steps[view.cursor + 1].ticks
+                tick += control_hz * frame
+                if tick >= max(len(ahead), 1):
+                    view.cursor, tick = view.cursor + 1, 0.0
+                elif len(ahead):
+                    view.pose(view.ghost, ahead[int(tick)])
+            else:
+                tick = 0.0
+        stop.wait(max(0.0, frame - (time.monotonic() - t0)))
     view.server.stop()

@@ -3,6 +3,7 @@ arm during a 2-episode deploy with the status advancing (slow: a browser and a s
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import re
 import shutil
@@ -146,3 +147,43 @@ def _pixels(png: bytes) -> np.ndarray:
     import imageio.v2 as imageio
 
     return imageio.imread(png).astype(np.int64)[..., :3]
+
+
+def test_a_replay_plays_in_real_time_and_ends_on_the_last_step():
+    from anthro_stack.view.recording import Recorder
+    from anthro_stack.view.server import serve_recording
+
+    home = np.array([*HOME_ARM, 0.04])
+    rec = Recorder("unused.npz", {"control_hz": 240.0})
+    for i in range(4):
+        q = home + 0.05 * i
+        step = dataclasses.replace(_step(i, q), ticks=np.linspace(q - 0.05, q, 20))
+        rec.publish(step)
+    recording = rec.recording()
+    stop = threading.Event()
+    views: list[ArmView] = []
+    original = ArmView.__init__
+
+    def keep(self: ArmView, *a: object, **k: object) -> None:
+        original(self, *a, **k)  # type: ignore[arg-type]
+        views.append(self)
+
+    t0 = time.monotonic()
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(ArmView, "__init__", keep)
+        run = threading.Thread(
+            target=serve_recording, args=(recording, scene_spec("push", "t"), 0, stop)
+        )
+        run.start()
+        while not (views and views[0].shown >= 0) and time.monotonic() - t0 < 60:
+            time.sleep(0.001)  # the view is up and has drawn the first step
+        t1 = time.monotonic()
+        while views[0].shown != 3 and time.monotonic() - t0 < 60:
+            time.sleep(0.001)
+        elapsed = time.monotonic() - t1
+        stop.set()
+        run.join(timeout=10)
+    assert views[0].shown == 3  # drawn at the last step
+    assert elapsed >= 3 * 20 / 240  # three steps of 20 ticks at 240 Hz: not faster than real
+    want = views[0].visuals.poses(home + 0.15)[-1][0]
+    np.testing.assert_allclose(views[0].ghost[-1].position, want, atol=1e-9)
