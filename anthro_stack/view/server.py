@@ -12,7 +12,7 @@ goal; the arm where the target measures it (solid) and where the guard last comm
 the points the clearance QP constrains; grey elsewhere); and a status panel (episode, seed,
 step, status, clip limit, success, fault). Every step that arrives is kept: pause freezes the
 view, the step buttons and the slider move through what has arrived, play follows the newest
-step live (or, for a recording, plays it at the policy rate).
+step live (a recording plays in real time, its ghost following every tick's command).
 
 :func:`serve_live` runs in its own process (:class:`~anthro_stack.view.live.LiveView`), so
 neither the page nor the drawing can hold up the control loop; :func:`serve_recording` is
