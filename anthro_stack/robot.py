@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from anthro_stack.fileio import write_bytes_atomic
 from anthro_stack.paths import data_dir
 from anthro_stack.tomlio import ConfigError, from_dict, load_toml
 
@@ -50,6 +51,24 @@ class GripperSpec:
 
 
 @dataclass(frozen=True)
+class MountSpec:
+    """A tool URDF fixed to an arm link (a gripper for an arm that ships without one): its
+    ``urdf`` (as :attr:`RobotSpec.urdf`), the arm ``parent`` link, and the offset of the tool's
+    root link in it, ``xyz`` [m] and ``rpy`` [rad]."""
+
+    urdf: str
+    parent: str
+    xyz: tuple[float, ...]
+    rpy: tuple[float, ...]
+
+    def __post_init__(self) -> None:
+        for key in ("xyz", "rpy"):
+            values = getattr(self, key)
+            if len(values) != 3 or not all(math.isfinite(v) for v in values):
+                raise ConfigError(f"mount.{key} must be 3 finite numbers, got {list(values)}")
+
+
+@dataclass(frozen=True)
 class RobotSpec:
     """One ``controllers/robots/<name>.toml`` (module docstring).
 
@@ -61,6 +80,7 @@ class RobotSpec:
         arm_joints: the arm's joints, proximal to distal. ee_frame: the controlled frame (a
             link or joint of the URDF below the last arm joint).
         home: the start pose of the arm joints [rad, m]. gripper: :class:`GripperSpec`.
+        mount: a tool URDF fixed to an arm link (:class:`MountSpec`), or None.
     """
 
     urdf: str
@@ -68,12 +88,16 @@ class RobotSpec:
     ee_frame: str
     home: tuple[float, ...]
     gripper: GripperSpec = GripperSpec()
+    mount: MountSpec | None = None
     description: str = ""
     name: str = ""
 
     @property
     def urdf_path(self) -> Path:
-        return resolve_urdf(self.urdf)
+        """The robot's URDF: the arm's, or with a mount the arm and tool in one file
+        (:func:`mounted_urdf`)."""
+        arm = resolve_urdf(self.urdf)
+        return arm if self.mount is None else mounted_urdf(arm, self.mount)
 
     @property
     def joints(self) -> tuple[str, ...]:
@@ -97,6 +121,62 @@ def resolve_urdf(ref: str) -> Path:
             raise ConfigError(f"urdf={ref!r}: {exc}") from None
     if not path.is_file():
         raise ConfigError(f"urdf={ref!r}: no file {path}")
+    return path
+
+
+#: where composed URDFs (an arm with a mounted tool) are written, one file per content
+URDF_CACHE = Path.home() / ".cache" / "anthro_stack" / "urdf"
+
+
+def _absolute_meshes(root: ET.Element, folder: Path) -> None:
+    """Mesh file names relative to ``folder`` made absolute (the composed file lives elsewhere)."""
+    for mesh in root.iter("mesh"):
+        name = mesh.get("filename", "")
+        if name and "://" not in name and not Path(name).is_absolute():
+            mesh.set("filename", str((folder / name).resolve()))
+
+
+@lru_cache(maxsize=16)
+def mounted_urdf(arm: Path, mount: MountSpec) -> Path:
+    """One URDF of ``arm`` with ``mount``'s tool fixed to its parent link: the tool's links and
+    joints appended, its root link joined by a fixed joint ``<root>_mount``; written once per
+    content into :data:`URDF_CACHE` (atomically) and reused."""
+    arm_root = ET.parse(arm).getroot()
+    tool_path = resolve_urdf(mount.urdf)
+    tool_root = ET.parse(tool_path).getroot()
+    _absolute_meshes(arm_root, arm.parent)
+    _absolute_meshes(tool_root, tool_path.parent)
+    arm_links = {el.get("name", "") for el in arm_root.findall("link")}
+    if mount.parent not in arm_links:
+        raise ConfigError(f"mount.parent={mount.parent!r} is not a link of {arm.name}")
+    tool_links = [el.get("name", "") for el in tool_root.findall("link")]
+    children = {el.find("child").get("link") for el in tool_root.findall("joint")}  # type: ignore[union-attr]
+    roots = [name for name in tool_links if name not in children]
+    names = arm_links | {el.get("name", "") for el in arm_root.findall("joint")}
+    tool_names = {*tool_links} | {el.get("name", "") for el in tool_root.findall("joint")}
+    clash = sorted(names & tool_names)
+    if len(roots) != 1 or clash:
+        raise ConfigError(
+            f"mount.urdf={mount.urdf!r}: needs one root link and names the arm does not use "
+            f"(roots {roots}, shared names {clash})"
+        )
+    for el in [
+        *tool_root.findall("material"),
+        *tool_root.findall("link"),
+        *tool_root.findall("joint"),
+    ]:
+        arm_root.append(el)
+    joint = ET.SubElement(arm_root, "joint", name=f"{roots[0]}_mount", type="fixed")
+    ET.SubElement(joint, "parent", link=mount.parent)
+    ET.SubElement(joint, "child", link=roots[0])
+    ET.SubElement(
+        joint, "origin", xyz=" ".join(map(repr, mount.xyz)), rpy=" ".join(map(repr, mount.rpy))
+    )
+    text = ET.tostring(arm_root, encoding="unicode")
+    digest = hashlib.sha256(text.encode()).hexdigest()[:16]
+    path = URDF_CACHE / f"{arm.stem}+{tool_path.stem}-{digest}.urdf"
+    if not path.is_file():
+        write_bytes_atomic(path, text.encode())
     return path
 
 
@@ -184,8 +264,7 @@ def check_robot(spec: RobotSpec) -> None:
     for i, name in enumerate(spec.gripper.joints):
         if name not in joints or joints[name].type not in ("prismatic", "revolute"):
             raise ConfigError(
-                f"gripper.joints[{i}]={name!r} is not a prismatic or revolute joint; "
-                f"valid: {names}"
+                f"gripper.joints[{i}]={name!r} is not a prismatic or revolute joint; valid: {names}"
             )
     if len(spec.home) != len(spec.arm_joints):
         raise ConfigError(f"home has {len(spec.home)} values for {len(spec.arm_joints)} joints")

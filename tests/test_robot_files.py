@@ -3,6 +3,8 @@ URDF, and a malformed one gets a one-line error naming the key, per rule."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from anthro_stack.paths import data_dir
@@ -63,3 +65,41 @@ def test_a_malformed_robot_file_names_its_key(tmp_path, old, new, message):
 def test_an_unknown_robot_lists_the_shipped_ones():
     with pytest.raises(ConfigError, match="no robot 'ur5'; valid: anthro_arm, kuka_iiwa, panda"):
         load_robot("ur5")
+
+
+KUKA = (data_dir("controllers") / "robots" / "kuka_iiwa.toml").read_text()
+
+
+def test_a_mounted_gripper_makes_one_urdf_with_absolute_meshes_written_once():
+    import xml.etree.ElementTree as ET
+
+    spec = load_robot("kuka_iiwa")
+    path = spec.urdf_path
+    assert path == spec.urdf_path  # the same file, not written again
+    root = ET.parse(path).getroot()
+    joints = {j.get("name"): j for j in root.findall("joint")}
+    mount = joints["gripper_base_mount"]
+    assert (mount.find("parent").get("link"), mount.find("child").get("link")) == (
+        "lbr_iiwa_link_7",
+        "gripper_base",
+    )
+    meshes = [m.get("filename") for m in root.iter("mesh")]
+    assert meshes and all(m.startswith("/") and Path(m).is_file() for m in meshes)
+    assert spec.joints[-2:] == ("gripper_left_joint", "gripper_right_joint")
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "message"),
+    [
+        ('parent = "lbr_iiwa_link_7"', 'parent = "flange"', r"mount.parent='flange' is not a link"),
+        ("xyz = [0.0, 0.0, 0.045]", "xyz = [0.0, 0.045]", r"mount.xyz must be 3 finite numbers"),
+        ('urdf = "models/parallel_gripper/parallel_gripper.urdf"',
+         'urdf = "pybullet_data:kuka_iiwa/model.urdf"', r"shared names \['lbr_iiwa_joint_1'"),
+    ],
+)  # fmt: skip
+def test_a_malformed_mount_names_its_key(tmp_path, old, new, message):
+    assert old in KUKA
+    path = tmp_path / "arm.toml"
+    path.write_text(KUKA.replace(old, new, 1))
+    with pytest.raises(ConfigError, match=message):
+        load_robot_file(path)
