@@ -18,7 +18,7 @@ from anthro_stack.paths import controller_config_path
 from anthro_stack.robot import JOINTS, load_arm_model
 from anthro_stack.tomlio import (
     ConfigError,
-    _check_range,
+    check_range,
     check_ranges,
     from_dict,
     load_dataclass,
@@ -27,7 +27,8 @@ from anthro_stack.tomlio import (
 )
 
 __all__ = [
-    "ConfigError", "check_ranges", "from_dict", "load_dataclass", "load_toml", "ranged",
+    "ConfigError", "check_range", "check_ranges", "from_dict", "load_dataclass", "load_toml",
+    "ranged",
 ]  # fmt: skip
 
 
@@ -48,7 +49,7 @@ class RatesConfig:
 
     def __post_init__(self) -> None:
         check_ranges(self, "rates")
-        _check_range("rates.policy", self.policy, 0.1, self.control)
+        check_range("rates.policy", self.policy, 0.1, self.control)
         ticks = self.control / self.policy
         if abs(ticks - round(ticks)) > 1e-9:
             raise ConfigError(f"rates.control / rates.policy must be an integer, got {ticks}")
@@ -360,7 +361,7 @@ class ClipSchedule:
         if self.starts[0] != 0 or list(self.starts) != sorted(set(self.starts)):
             raise ConfigError("schedule.starts must begin at 0 and increase strictly")
         for i, lim in enumerate(self.limits):
-            _check_range(f"schedule.limits[{i}]", lim, 0.0, MAX_CLIP_LIMIT, lo_open=True)
+            check_range(f"schedule.limits[{i}]", lim, 0.0, MAX_CLIP_LIMIT, lo_open=True)
 
     def limit(self, epoch: int) -> float:
         """The clip limit [m per policy step] in force at ``epoch``."""

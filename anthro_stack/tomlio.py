@@ -30,7 +30,7 @@ class ConfigError(ValueError):
     """A configuration file or table that does not match its dataclass."""
 
 
-def _check_range(name: str, value: float, lo: float, hi: float, *, lo_open: bool = False) -> None:
+def check_range(name: str, value: float, lo: float, hi: float, *, lo_open: bool = False) -> None:
     ok = (value > lo if lo_open else value >= lo) and value <= hi and math.isfinite(value)
     if not ok:
         bracket = "(" if lo_open else "["
@@ -56,7 +56,7 @@ def check_ranges(obj: Any, section: str) -> None:
         lo, hi, lo_open, n = spec
         name = f"{section}.{f.name}"
         if n is None:
-            _check_range(name, getattr(obj, f.name), lo, hi, lo_open=lo_open)
+            check_range(name, getattr(obj, f.name), lo, hi, lo_open=lo_open)
         else:
             _check_vector(name, getattr(obj, f.name), n, lo, hi, lo_open=lo_open)
 
@@ -67,7 +67,7 @@ def _check_vector(
     if len(values) != n:
         raise ConfigError(f"{name} must have {n} entries, got {len(values)}")
     for i, v in enumerate(values):
-        _check_range(f"{name}[{i}]", float(v), lo, hi, lo_open=lo_open)
+        check_range(f"{name}[{i}]", float(v), lo, hi, lo_open=lo_open)
 
 
 def _convert(value: Any, hint: Any, where: str) -> Any:

@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
 
-from anthro_stack.config import ConfigError, _check_range, check_ranges, load_dataclass, ranged
+from anthro_stack.config import ConfigError, check_range, check_ranges, load_dataclass, ranged
 from anthro_stack.paths import controller_config_path
 from anthro_stack.robot import JOINTS
 from anthro_stack.targets.can import protocol as mit
@@ -67,8 +67,8 @@ class MotorConfig:
 
     def __post_init__(self) -> None:
         check_ranges(self, "motor")
-        _check_range("motor.kp", self.kp, 0.0, self.kp_max)
-        _check_range("motor.kd", self.kd, 0.0, self.kd_max)
+        check_range("motor.kp", self.kp, 0.0, self.kp_max)
+        check_range("motor.kd", self.kd, 0.0, self.kd_max)
 
     @cached_property
     def ranges(self) -> MotorRanges:
