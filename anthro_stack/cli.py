@@ -31,6 +31,7 @@ from anthro_stack.cli_commands import (
     cmd_train,
     cmd_view,
 )
+from anthro_stack.robot import DEFAULT_ROBOT, robot_names
 
 RANDOMIZE_HELP = (
     "perturbation profile: a name in controllers/randomization (nominal, realistic, harsh) or a "
@@ -51,15 +52,23 @@ def add_view_options(p: argparse.ArgumentParser) -> None:
     )  # fmt: skip
 
 
+def add_robot_option(p: argparse.ArgumentParser, default: str | None) -> None:
+    """``--robot NAME`` (a file in ``controllers/robots``); ``default`` None: a policy's own
+    robot (the scripted expert's: ``anthro_arm``)."""
+    help_ = "a robot in controllers/robots (" + ", ".join(robot_names()) + "); default: "
+    help_ += default if default is not None else "the policy's (the expert: anthro_arm)"
+    p.add_argument("--robot", default=default, choices=robot_names(), help=help_)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="anthro-stack",
-        description="Sim-to-real control stack for a 7-DOF anthropomorphic arm.",
+        description="Sim-to-real control stack for robot arms (controllers/robots).",
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
 
     p = sub.add_parser("model", help="a robot file checked against its URDF, and its joint table")
-    p.add_argument("--robot", default="anthro_arm", help="controllers/robots/NAME.toml")
+    add_robot_option(p, DEFAULT_ROBOT)
     p.set_defaults(func=cmd_model)
 
     p = sub.add_parser("compile", help="compile the control kernels now (make venv runs it)")
@@ -92,6 +101,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="record under this perturbation profile (a name in controllers/randomization; "
         "a dataset of its own, for presets with demo.recorded_profile)",
     )
+    add_robot_option(p, DEFAULT_ROBOT)
     p.set_defaults(func=cmd_collect_expert)
 
     p = sub.add_parser("train", help="train DDPG + HER on a task from a preset TOML")
@@ -138,6 +148,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--resume", action="store_true", help="continue the run in --out")
     p.add_argument("--datasets", default="datasets", help="expert dataset root")
+    add_robot_option(p, None)
     p.set_defaults(func=cmd_train)
 
     p = sub.add_parser(
@@ -215,6 +226,7 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="FILE.png",
         help="joint position/velocity/acceleration/jerk of episode 0 with limits",
     )
+    add_robot_option(p, None)
     add_view_options(p)
     p.set_defaults(func=cmd_deploy)
 
@@ -229,6 +241,7 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="write MODEL_CARD.md into the policy folder with this evaluation",
     )
+    add_robot_option(p, None)
     add_view_options(p)
     p.set_defaults(func=cmd_eval)
 
@@ -254,6 +267,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--profiles", default="realistic,harsh", help="whole profiles to run too")
     p.add_argument("--out", default=None, help="report folder (default: the policy folder)")
+    add_robot_option(p, None)
     p.set_defaults(func=cmd_robustness)
 
     p = sub.add_parser("package", help="turn a training run's checkpoint into a policy folder")
@@ -299,6 +313,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_claims)
 
     p = sub.add_parser("info", help="model, limits, configs and shipped policies")
+    add_robot_option(p, DEFAULT_ROBOT)
     p.set_defaults(func=cmd_info)
     return parser
 

@@ -57,10 +57,12 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 
 @contextlib.contextmanager
-def _view_sinks(args: argparse.Namespace, policy: str, target: str) -> Iterator[tuple[Any, ...]]:
-    """The run's view sinks from ``--view`` (a live view, closed after the run; with a
-    terminal, once Enter is pressed) and ``--record FILE`` (written after the run, also when it
-    fails or is interrupted)."""
+def _view_sinks(
+    args: argparse.Namespace, policy: str, target: str, robot: str
+) -> Iterator[tuple[Any, ...]]:
+    """The run's view sinks from ``--view`` (a live view of ``robot``, closed after the run;
+    with a terminal, once Enter is pressed) and ``--record FILE`` (written after the run, also
+    when it fails or is interrupted)."""
     sinks: list[Any] = []
     title = f"{args.task} · {policy} · {target} · {args.randomize or 'nominal'}"
     live = recorder = None
@@ -70,9 +72,9 @@ def _view_sinks(args: argparse.Namespace, policy: str, target: str) -> Iterator[
         from anthro_stack.config import load_controller_config
         from anthro_stack.view.recording import Recorder
 
-        rates = load_controller_config().rates
+        rates = load_controller_config(robot=robot).rates
         meta = {
-            "title": title, "task": args.task, "policy": policy, "target": target,
+            "title": title, "task": args.task, "robot": robot, "policy": policy, "target": target,
             "profile": args.randomize or "nominal", "first_seed": args.seed,
             "control_hz": rates.control, "ticks_per_action": rates.ticks_per_action,
         }  # fmt: skip
@@ -82,7 +84,7 @@ def _view_sinks(args: argparse.Namespace, policy: str, target: str) -> Iterator[
         from anthro_stack.view.live import LiveView
         from anthro_stack.view.server import scene_spec
 
-        live = LiveView(scene_spec(args.task, title), args.view_port)
+        live = LiveView(scene_spec(args.task, title, robot), args.view_port)
         print(f"3D view: {live.url}", flush=True)
         sinks.append(live)
     try:
@@ -102,8 +104,9 @@ def _view_sinks(args: argparse.Namespace, policy: str, target: str) -> Iterator[
                     print(f"3D view: {live.dropped} of {live.sent + live.dropped} steps dropped")
 
 
-def _plot_worst(worst: Any, path: Path) -> None:
-    """The worst episode's plot (:mod:`anthro_stack.view.worst`) to ``path``, if there was one."""
+def _plot_worst(worst: Any, path: Path, robot: str) -> None:
+    """The worst episode's plot (:mod:`anthro_stack.view.worst`) of a run of ``robot`` to
+    ``path``, if there was one."""
     from anthro_stack.command import stream_limits
     from anthro_stack.config import load_controller_config
     from anthro_stack.view.worst import plot_episode
@@ -111,8 +114,9 @@ def _plot_worst(worst: Any, path: Path) -> None:
     ep = worst.worst()
     if ep is None:
         return
-    cfg = load_controller_config()
-    plot_episode(ep, stream_limits(cfg).max_velocity, 1.0 / cfg.rates.control, path)
+    cfg = load_controller_config(robot=robot)
+    v_max = stream_limits(cfg).max_velocity
+    plot_episode(ep, v_max, cfg.robot.arm_joints, 1.0 / cfg.rates.control, path)
     print(f"wrote {path}")
 
 
@@ -120,6 +124,7 @@ def cmd_view(args: argparse.Namespace) -> int:
     """Replay a recording in the 3D view until Ctrl-C."""
     import threading
 
+    from anthro_stack.robot import DEFAULT_ROBOT
     from anthro_stack.view.recording import load_recording
     from anthro_stack.view.server import scene_spec, serve_recording
 
@@ -127,20 +132,29 @@ def cmd_view(args: argparse.Namespace) -> int:
     title = str(rec.meta.get("title", args.file))
     stop = threading.Event()
     try:
-        serve_recording(rec, scene_spec(str(rec.meta.get("task", "push")), title), args.port, stop)
+        task, robot = str(rec.meta.get("task", "push")), str(rec.meta.get("robot", DEFAULT_ROBOT))
+        serve_recording(rec, scene_spec(task, title, robot), args.port, stop)
     except KeyboardInterrupt:
         stop.set()
     return 0
 
 
-def _default_policy(task: str) -> str:
-    """The policy `deploy`, `eval` and `robustness` use without --policy: the task's policy
-    trained under the `realistic` profile, which matches the nominally trained one on the
-    nominal scene and beats it under every profile and over the CAN mock rig
-    (docs/results/robustness.md)."""
+def _default_policy(task: str, robot: str | None = None) -> str:
+    """The policy `deploy`, `eval` and `robustness` use without --policy: for the anthro_arm
+    the task's policy trained under the `realistic` profile, which matches the nominally
+    trained one on the nominal scene and beats it under every profile and over the CAN mock
+    rig (docs/results/robustness.md); for another robot ``policies/<robot>/<task>``."""
     from anthro_stack.paths import data_dir
+    from anthro_stack.robot import DEFAULT_ROBOT
 
-    return str(data_dir("policies") / f"{task}_realistic")
+    if robot is None or robot == DEFAULT_ROBOT:
+        return str(data_dir("policies") / f"{task}_realistic")
+    folder = data_dir("policies") / robot / task
+    if not folder.is_dir():
+        raise ValueError(
+            f"no shipped {task} policy for robot {robot!r}; pass --policy expert or a folder"
+        )
+    return str(folder)
 
 
 def cmd_deploy(args: argparse.Namespace) -> int:
@@ -148,22 +162,21 @@ def cmd_deploy(args: argparse.Namespace) -> int:
 
     if args.episodes < 1:
         raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
-    policy = args.policy or _default_policy(args.task)
+    policy = args.policy or _default_policy(args.task, args.robot)
     if args.target == "can-mock" and (args.gif or args.plot):
         raise ValueError("--gif and --plot are available with --target pybullet")
-    with _view_sinks(args, policy, args.target) as sinks:
+    agent = deploy.make_policy(args.task, policy, args.robot)
+    with _view_sinks(args, policy, args.target, agent.robot.name) as sinks:
         if args.target == "can-mock":
             result = deploy.run_can(
-                args.task, policy, args.episodes, args.seed,
+                args.task, agent, args.episodes, args.seed,
                 capture=deploy.Capture(sinks=sinks), randomization=args.randomize,
             )  # fmt: skip
         else:
             capture = deploy.Capture(
                 frames=args.gif is not None, commands=args.plot is not None, sinks=sinks
             )
-            result = deploy.run(
-                args.task, policy, args.episodes, args.seed, capture, args.randomize
-            )
+            result = deploy.run(args.task, agent, args.episodes, args.seed, capture, args.randomize)
     n = len(result.successes)
     print(
         f"{args.task} on {args.target}, policy {policy}, profile {args.randomize or 'nominal'}: "
@@ -192,18 +205,11 @@ def cmd_deploy(args: argparse.Namespace) -> int:
         from anthro_stack.command import stream_limits
         from anthro_stack.config import load_controller_config
 
-        cfg = load_controller_config()
-        lim = stream_limits(cfg)
+        cfg = load_controller_config(robot=agent.robot.name)
         deploy.plot_commands(
-            result.commands,
-            lim.max_velocity,
-            lim.max_acceleration,
-            lim.max_jerk,
-            lim.lower,
-            lim.upper,
-            1.0 / cfg.rates.control,
+            result.commands, stream_limits(cfg), cfg.robot.arm_joints, 1.0 / cfg.rates.control,
             Path(args.plot),
-        )
+        )  # fmt: skip
         print(f"trajectory plot of episode 0: {args.plot}")
     return 0
 
@@ -235,18 +241,20 @@ def _git_commit() -> str | None:
 def cmd_eval(args: argparse.Namespace) -> int:
     from anthro_stack import deploy
 
-    policy = args.policy or _default_policy(args.task)
+    policy = args.policy or _default_policy(args.task, args.robot)
     commit = _git_commit() if args.write_card else None  # the code this evaluation runs
     if args.randomize is not None and args.write_card:
         raise ValueError("--write-card records the nominal evaluation; drop --randomize")
     from anthro_stack.view.worst import WorstEpisode
 
+    agent = deploy.make_policy(args.task, policy, args.robot)
+    robot = agent.robot.name
     worst = WorstEpisode()
-    with _view_sinks(args, policy, "pybullet") as sinks:
+    with _view_sinks(args, policy, "pybullet", robot) as sinks:
         capture = deploy.Capture(sinks=(*sinks, worst))
-        result = deploy.run(args.task, policy, args.episodes, args.seed, capture, args.randomize)
+        result = deploy.run(args.task, agent, args.episodes, args.seed, capture, args.randomize)
     if args.write_card:
-        _plot_worst(worst, Path(policy) / "worst_episode.png")
+        _plot_worst(worst, Path(policy) / "worst_episode.png", robot)
         from anthro_stack.export.card import write_model_card
         from anthro_stack.export.policy import read_metadata
 
@@ -255,7 +263,9 @@ def cmd_eval(args: argparse.Namespace) -> int:
             f"--episodes {args.episodes} --seed {args.seed} --write-card"
         )
         # the scripted expert on the same seeds, for the card's comparison
-        expert = deploy.run(args.task, "expert", args.episodes, args.seed)
+        expert = deploy.run(
+            args.task, deploy.make_policy(args.task, "expert", robot), args.episodes, args.seed
+        )
         card = write_model_card(
             Path(policy),
             read_metadata(Path(policy)),
@@ -317,19 +327,19 @@ def cmd_export(args: argparse.Namespace) -> int:
 def cmd_info(args: argparse.Namespace) -> int:
     from anthro_stack.config import load_controller_config
     from anthro_stack.paths import controller_config_path, data_dir
-    from anthro_stack.robot import format_joint_table, load_arm_model
+    from anthro_stack.robot import DEFAULT_ROBOT, format_joint_table, joint_table, robot_names
 
-    print(format_joint_table(load_arm_model()))
-    cfg = load_controller_config()
-    print(f"\ncontroller config: {controller_config_path()}")
+    cfg = load_controller_config(robot=args.robot)
+    print(format_joint_table(joint_table(cfg.robot)))
+    print(f"\ncontroller config: {controller_config_path()} + controllers/robots/{args.robot}.toml")
     print(
         f"  rates: physics {cfg.rates.physics} Hz, control {cfg.rates.control} Hz, "
         f"policy {cfg.rates.policy} Hz"
     )
     print(f"  workspace: {cfg.workspace.lower} .. {cfg.workspace.upper} m")
     print(
-        f"  max velocity {cfg.limits.max_velocity}, acceleration {cfg.limits.max_acceleration}, "
-        f"jerk {cfg.limits.max_jerk}"
+        f"  max velocity {cfg.max_velocity}, acceleration {cfg.max_acceleration}, "
+        f"jerk {cfg.max_jerk}"
     )
     training = data_dir("controllers") / "training"
     # the paper's and the shipped policies' at the top, then experiments/NAME
@@ -340,30 +350,24 @@ def cmd_info(args: argparse.Namespace) -> int:
     except FileNotFoundError:
         policies = []
     print(f"shipped policies: {', '.join(policies) if policies else 'none'}")
-    from anthro_stack.robot import ROBOT, robot_names
-
-    print(f"robots (controllers/robots): {', '.join(robot_names())}; the envs drive {ROBOT.name}")
-    for task in ("push", "pick_and_place"):
-        print(f"  default for --task {task}: {_default_policy(task)}")
+    print(f"robots (controllers/robots): {', '.join(robot_names())}; default {DEFAULT_ROBOT}")
+    if args.robot == DEFAULT_ROBOT:
+        for task in ("push", "pick_and_place"):
+            print(f"  default for --task {task}: {_default_policy(task)}")
     return 0
 
 
 def cmd_collect_expert(args: argparse.Namespace) -> int:
-    from anthro_stack.envs.dataset import collect_expert
+    from anthro_stack.envs.dataset import DatasetKey, collect_expert
 
     if args.episodes < 1:
         raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
+    key = DatasetKey(args.task, args.command_state, args.randomize, args.robot)
     kept, attempted = collect_expert(
-        args.task,
-        args.episodes,
-        Path(args.out),
-        seed=args.seed,
-        command_state=args.command_state,
-        workers=args.workers,
-        profile=args.randomize,
+        key, args.episodes, Path(args.out), seed=args.seed, workers=args.workers
     )
     print(
-        f"{args.task}: kept {kept} successful episodes of {attempted} "
+        f"{args.task} ({args.robot}): kept {kept} successful episodes of {attempted} "
         f"({100 * kept / attempted:.1f} % expert success), seeds {args.seed}..."
         f"{args.seed + attempted - 1}, profile {args.randomize}, dataset under {args.out}"
     )
@@ -376,7 +380,7 @@ def cmd_train(args: argparse.Namespace) -> int:
 
     cfg = with_overrides(
         load_train_config(Path(args.config)), args.epochs, args.collector, args.precision,
-        args.workers, args.rollout_workers, args.address,
+        args.workers, args.rollout_workers, args.address, args.robot,
     )  # fmt: skip
     rows = train_run(cfg, args.seed, Path(args.out), Path(args.datasets), resume=args.resume)
     if rows:
@@ -467,10 +471,10 @@ BENCHES = {
 
 
 def cmd_robustness(args: argparse.Namespace) -> int:
-    from anthro_stack import robustness
+    from anthro_stack import deploy, robustness
     from anthro_stack.fileio import write_bytes_atomic
 
-    policies = args.policy or [_default_policy(args.task)]
+    policies = args.policy or [_default_policy(args.task, args.robot)]
     if len(policies) > 1 and args.out is None:
         raise ValueError("--out is needed with several --policy (one report folder each)")
     factors = None if args.factors is None else [f for f in args.factors.split(",") if f]
@@ -480,14 +484,15 @@ def cmd_robustness(args: argparse.Namespace) -> int:
     results: dict[str, list[robustness.Row]] = {}
     for i, policy in enumerate(policies):
         worst = WorstEpisode()
+        agent = deploy.make_policy(args.task, policy, args.robot)
         rows = robustness.sweep(
-            args.task, policy, args.episodes, args.seed, factors, profiles, worst=worst
+            args.task, agent, args.episodes, args.seed, factors, profiles, worst=worst
         )
         results[policy] = rows
         out = Path(policy) / "robustness" if args.out is None else Path(args.out)
         if len(policies) > 1:
             out = out / f"{i}_{Path(policy).name}"
-        _plot_worst(worst, out / "worst_episode.png")
+        _plot_worst(worst, out / "worst_episode.png", agent.robot.name)
         for path in robustness.write_report(rows, out, f"{args.task}, policy {policy}"):
             print(f"wrote {path}")
         for r in rows:

@@ -43,32 +43,31 @@ from anthro_stack.config import ACTION_MODES, DEFAULT_CLIP_LIMIT, ControllerConf
 from anthro_stack.control.clearance import Clearance, Keepout, ObjectBox
 from anthro_stack.control.ik import ArmKinematics, solve_ik
 from anthro_stack.control.trajectory import OnlineTrajectory, TrajectoryError
-from anthro_stack.robot import ARM_JOINTS, HOME_ARM, JOINTS, hand_down_rotation, load_arm_model
+from anthro_stack.robot import joint_table
 from anthro_stack.safety.guard import SafetyGuard
 from anthro_stack.safety.limits import StreamLimits
 from anthro_stack.targets.base import Target
 from anthro_stack.types import JointCommand, Status
 
-N_ARM = len(ARM_JOINTS)
-
 
 def _margins(config: ControllerConfig) -> np.ndarray:
     arm, hand = config.limits.position_margin
-    return np.array([arm] * N_ARM + [hand])
+    return np.array([arm] * len(config.robot.arm_joints) + [hand])
 
 
 def joint_target_bounds(config: ControllerConfig) -> tuple[np.ndarray, np.ndarray]:
-    """Where the layer keeps its joint targets: URDF limits minus the configured margin."""
-    model = load_arm_model()
+    """Where the layer keeps its joint targets (the robot's commanded joints): URDF limits
+    minus the configured margin."""
+    model, names = joint_table(config.robot), config.robot.commanded
     m = _margins(config)
-    return model.lower(JOINTS) + m, model.upper(JOINTS) - m
+    return model.lower(names) + m, model.upper(names) - m
 
 
 def start_pose(config: ControllerConfig, hand_closed: bool) -> np.ndarray:
-    """The episode's start pose [rad, m]: the arm at ``HOME_ARM``, the hand at its target bound
-    (closed for a task with the pads blocked, Push; open otherwise)."""
+    """The episode's start pose [rad, m]: the arm at the robot's ``home``, the gripper at its
+    target bound (closed for a task with the pads blocked, Push; open otherwise)."""
     lower, upper = joint_target_bounds(config)
-    return np.array([*HOME_ARM, lower[N_ARM] if hand_closed else upper[N_ARM]])
+    return np.array([*config.robot.home, lower[-1] if hand_closed else upper[-1]])
 
 
 def stream_limits(config: ControllerConfig, guard_margin: float = 0.5) -> StreamLimits:
@@ -76,14 +75,14 @@ def stream_limits(config: ControllerConfig, guard_margin: float = 0.5) -> Stream
     (the layer keeps its own joint targets a full margin inside), and the configured rates
     (``[limits]``: the URDF's velocity limits times ``velocity_factor``, the acceleration
     limits ``acceleration_rate`` times those, the jerk limits ``jerk_rate`` times those)."""
-    model = load_arm_model()
+    model, names = joint_table(config.robot), config.robot.commanded
     m = guard_margin * _margins(config)
     return StreamLimits(
-        lower=model.lower(JOINTS) + m,
-        upper=model.upper(JOINTS) - m,
-        max_velocity=np.array(config.limits.max_velocity),
-        max_acceleration=np.array(config.limits.max_acceleration),
-        max_jerk=np.array(config.limits.max_jerk),
+        lower=model.lower(names) + m,
+        upper=model.upper(names) - m,
+        max_velocity=np.array(config.max_velocity),
+        max_acceleration=np.array(config.max_acceleration),
+        max_jerk=np.array(config.max_jerk),
     )
 
 
@@ -131,30 +130,39 @@ class CommandLayer:
         self.gripper_blocked = gripper_blocked
         self.target = target
         self.config = config
-        self.kin = kin if kin is not None else ArmKinematics()
+        robot = config.robot
+        if robot.gripper.kind == "none":
+            raise ValueError(f"robot {robot.name!r} has no gripper; the command layer needs one")
+        self.kin = kin if kin is not None else ArmKinematics(robot=robot)
+        if self.kin.robot != robot:
+            raise ValueError(f"kinematics of {self.kin.robot.name!r} for robot {robot.name!r}")
+        #: the arm's joints (the commanded vector is these and the gripper's joint)
+        self.n_arm = n = len(robot.arm_joints)
         self.raw = raw
         self.dt = target.dt
         self.limits = stream_limits(config)
-        self.guard = SafetyGuard(target, self.limits, config.guard, rate_limit=not raw)
+        self.guard = SafetyGuard(
+            target, self.limits, config.guard, rate_limit=not raw, names=robot.commanded
+        )
         self.joint_lower, self.joint_upper = joint_target_bounds(config)
-        self.grip_range = (float(self.joint_lower[N_ARM]), float(self.joint_upper[N_ARM]))
+        self.grip_range = (float(self.joint_lower[n]), float(self.joint_upper[n]))
         # Ruckig plans inside the guard's bounds (limits.planning_fraction), so the guard only steps
         # in near position limits or on a stop.
         fv, fa, fj = config.limits.planning_fraction
         self.trajectory = OnlineTrajectory(
             self.dt,
-            fv * np.array(config.limits.max_velocity),
-            fa * np.array(config.limits.max_acceleration),
-            fj * np.array(config.limits.max_jerk),
+            fv * np.array(config.max_velocity),
+            fa * np.array(config.max_acceleration),
+            fj * np.array(config.max_jerk),
         )
-        self.R_hand = hand_down_rotation(config.ik.hand_pitch, config.ik.hand_yaw)
+        self.R_hand = robot.orientation.rotation()
         self.ik_options = config.ik
         if self.ik_options.backend in ("auto", "placo"):
             # PlaCo's robot model loads in ~30 ms: now, not inside the control loop on the
             # first target the first backend cannot reach.
             _ = self.kin._placo
         self.clearance = (
-            Clearance(self.kin.chain, config.clearance, hand_free=not gripper_blocked)
+            Clearance(self.kin, config.clearance, hand_free=not gripper_blocked)
             if config.clearance.enabled and not raw
             else None
         )
@@ -163,8 +171,8 @@ class CommandLayer:
         self.ws_upper = np.array(config.workspace.upper, dtype=np.float64)
         self.clip_limit = DEFAULT_CLIP_LIMIT
         self.set_clip_limit(clip_limit)
-        self.joint_target = np.zeros(len(JOINTS))
-        n = len(JOINTS)
+        self.joint_target = np.zeros(n + 1)
+        n += 1
         #: what the guard last wrote (the stream's state; its start state before the first tick)
         self.written = JointCommand(np.zeros(n), np.zeros(n), np.zeros(n), 0.0)
         self.refused_actions = 0
@@ -190,8 +198,9 @@ class CommandLayer:
         self.trajectory.reset(w.position, w.velocity, w.acceleration)
 
     def hand_position(self, q: np.ndarray) -> np.ndarray:
-        """Position of ``ee`` [m] for joint positions ``q`` (8 or 7 entries)."""
-        return self.kin.frame_position(np.asarray(q[:N_ARM], dtype=float))
+        """Position of the end-effector frame [m] for joint positions ``q`` (the arm's, with or
+        without the gripper's after them)."""
+        return self.kin.frame_position(np.asarray(q[: self.n_arm], dtype=float))
 
     def act(self, action: np.ndarray, obj: ObjectBox | None = None) -> StepReport:
         """Take one policy action ``[dx, dy, dz, dgrip]`` (see module docstring, step 1);
@@ -223,19 +232,20 @@ class CommandLayer:
             delta[3] = -lim  # pads stay closed
         wish = self.hand_position(measured) + delta[:3]
         hand_target = np.clip(wish, self.ws_lower, self.ws_upper)
-        grip = min(max(float(measured[N_ARM] + delta[3]), self.grip_range[0]), self.grip_range[1])
+        grip = min(max(float(measured[-1] + delta[3]), self.grip_range[0]), self.grip_range[1])
         return hand_target, grip, bool(saturated.any()), bool((hand_target != wish).any())
 
     def _act_steps(self, a: np.ndarray, measured: np.ndarray, obj: ObjectBox | None) -> StepReport:
         """:meth:`act`'s steps 1-3 on the measured joints."""
         hand_target, grip_target, clipped, clamped = self._bound(a, measured)
         # Warm start from the last joint target: the IK's previous answer for a nearby target.
+        n = self.n_arm
         result = solve_ik(
-            self.kin, self.joint_target[:N_ARM], hand_target, self.R_hand, self.ik_options
+            self.kin, self.joint_target[:n], hand_target, self.R_hand, self.ik_options
         )
-        q_target = np.empty(N_ARM + 1)
-        q_target[:N_ARM] = result.q
-        q_target[N_ARM] = grip_target
+        q_target = np.empty(n + 1)
+        q_target[:n] = result.q
+        q_target[n] = grip_target
         np.minimum(
             np.maximum(q_target, self.joint_lower, out=q_target), self.joint_upper, out=q_target
         )
@@ -273,26 +283,28 @@ class CommandLayer:
         )
 
     def _keep_clear(self, q_target: np.ndarray, obj: ObjectBox | None) -> bool:
-        """The clearance step on ``q_target`` (8 joints, in place): the QP moves the arm joints
-        clear of the table and of ``obj`` from above, then a target whose jerk-limited plan
-        from the current state (Ruckig's preview, the plan the online update then runs) would
+        """The clearance step on ``q_target`` (the commanded joints, in place): the QP moves
+        the arm joints clear of the table and of ``obj`` from above, then a target whose
+        jerk-limited plan from the current state (Ruckig's preview, the plan the online update
+        then runs) would
         cross a floor is pulled back by bisection towards the previous target (whose plan was
         checked to its end). Returns whether anything changed."""
         clearance = self.clearance
         assert clearance is not None
         cfg = clearance.config
         start = self.trajectory.position
-        start_height, keepout = clearance.start(start[:N_ARM], start[N_ARM], obj, self._keepout)
+        n = self.n_arm
+        start_height, keepout = clearance.start(start[:n], start[n], obj, self._keepout)
         self._keepout = keepout
-        hand = float(q_target[N_ARM])
-        arm = q_target[:N_ARM]
+        hand = float(q_target[n])
+        arm = q_target[:n]
         changed = False
         if clearance.violation(arm, hand, keepout) > cfg.tolerance:
             J = self.kin.chain.jacobian(arm) * self._task_weights[:, None]
             arm, _ = clearance.project(
-                arm, hand, J, self.joint_lower[:N_ARM], self.joint_upper[:N_ARM], keepout
+                arm, hand, J, self.joint_lower[:n], self.joint_upper[:n], keepout
             )
-            q_target[:N_ARM] = arm
+            q_target[:n] = arm
             changed = True
 
         def clear(q: np.ndarray) -> bool:

@@ -3,19 +3,28 @@
 Every component's settings are one frozen dataclass that validates itself in ``__post_init__``
 (naming the field and the valid range). :func:`~anthro_stack.tomlio.from_dict` builds nested
 dataclasses from a TOML table, rejecting keys that the dataclass does not declare;
-:func:`load_controller_config` reads ``controllers/anthro_arm.toml``. No value comes from
+:func:`load_controller_config` reads ``controllers/controller.toml`` and a robot file's
+tables. No value comes from
 environment variables or home files.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import MISSING, dataclass, field
 from pathlib import Path
 from typing import Any
 
 from anthro_stack.paths import controller_config_path
-from anthro_stack.robot import JOINTS, load_arm_model
+from anthro_stack.robot import (
+    CONTROLLER_TABLES,
+    DEFAULT_ROBOT,
+    RobotSpec,
+    joint_table,
+    load_robot,
+    robot_file,
+    robot_tables,
+)
 from anthro_stack.tomlio import (
     ConfigError,
     check_range,
@@ -30,7 +39,6 @@ __all__ = [
     "ConfigError", "check_range", "check_ranges", "from_dict", "load_dataclass", "load_toml",
     "ranged",
 ]  # fmt: skip
-
 
 
 @dataclass(frozen=True)
@@ -68,8 +76,8 @@ class WorkspaceConfig:
         upper: (x, y, z) upper corner [m].
     """
 
-    lower: tuple[float, float, float] = ranged((0.17, -0.32, 0.03), -1.0, 1.0, n=3)
-    upper: tuple[float, float, float] = ranged((0.53, 0.14, 0.30), -1.0, 1.0, n=3)
+    lower: tuple[float, float, float] = ranged(MISSING, -2.0, 2.0, n=3)
+    upper: tuple[float, float, float] = ranged(MISSING, -2.0, 2.0, n=3)
 
     def __post_init__(self) -> None:
         check_ranges(self, "workspace")
@@ -88,9 +96,9 @@ class TaskRegionConfig:
             (object centre above the cube's resting height).
     """
 
-    object_low: tuple[float, float] = ranged((0.25, -0.25), -1.0, 1.0, n=2)
-    object_high: tuple[float, float] = ranged((0.45, 0.05), -1.0, 1.0, n=2)
-    goal_height: tuple[float, float] = ranged((0.05, 0.20), 0.0, 0.5, n=2)
+    object_low: tuple[float, float] = ranged(MISSING, -2.0, 2.0, n=2)
+    object_high: tuple[float, float] = ranged(MISSING, -2.0, 2.0, n=2)
+    goal_height: tuple[float, float] = ranged(MISSING, 0.0, 0.5, n=2)
 
     def __post_init__(self) -> None:
         check_ranges(self, "task_region")
@@ -105,14 +113,13 @@ class TaskRegionConfig:
 @dataclass(frozen=True)
 class IKConfig:
     r"""The IK's settings (:mod:`anthro_stack.control.ik`), read from the ``[ik]`` section:
-    the command layer solves with them. A field the section leaves out has its default here.
+    the command layer solves with them for the robot's working orientation (its robot file's
+    ``[orientation]``). A field the section leaves out has its default here.
 
     Attributes:
         backend: "auto" (pinocchio, then placo if it fails), "pinocchio" or "placo".
         orientation_weight: orientation task weight relative to position [m/rad]; 0 solves
             position only.
-        hand_pitch: pitch of the fingers below the horizontal in the hand-down pose [rad].
-        hand_yaw: yaw of the hand-down pose about z [rad].
         max_iterations: per seed. The layer warm-starts from its last answer every policy
             step, so a partial answer is refined at the next step.
         max_restarts: extra seeds tried when a solve stalls (pinocchio).
@@ -130,8 +137,6 @@ class IKConfig:
 
     backend: str = "auto"
     orientation_weight: float = ranged(0.1, 0.0, 10.0)
-    hand_pitch: float = ranged(0.349066, -1.6, 1.6)
-    hand_yaw: float = ranged(0.0, -math.pi, math.pi)
     max_iterations: int = ranged(15, 1, 1000)
     max_restarts: int = ranged(1, 0, 100)
     position_tolerance: float = ranged(5e-4, 0.0, 1.0, lo_open=True)
@@ -151,8 +156,9 @@ class IKConfig:
 
 @dataclass(frozen=True)
 class JointLimitsConfig:
-    """Motion limits of the 7 arm joints and the hand, in chain order, derived from the URDF's
-    velocity limits ``v_urdf`` (``models/anthro_arm``): one factor per quantity.
+    """Motion limits of the commanded joints (the arm's and the gripper's), derived from the
+    URDF's velocity limits ``v_urdf``: one factor per quantity (the robot file's ``[limits]``;
+    the limits themselves: :meth:`ControllerConfig.max_velocity` and the two after it).
 
     Attributes:
         position_margin: distance kept from each URDF position limit [rad or m], (arm, hand).
@@ -166,34 +172,14 @@ class JointLimitsConfig:
             slightly) and, for jerk, leaves room for the motor's tracking.
     """
 
-    position_margin: tuple[float, float] = ranged((0.03, 0.005), 0.0, 0.2, n=2)
-    velocity_factor: float = ranged(0.8, 0.0, 1.0, lo_open=True)
-    acceleration_rate: float = ranged(4.0, 0.0, 100.0, lo_open=True)
-    jerk_rate: float = ranged(10.0, 0.0, 1000.0, lo_open=True)
-    planning_fraction: tuple[float, float, float] = ranged(
-        (0.95, 0.95, 0.6), 0.0, 1.0, lo_open=True, n=3
-    )
+    position_margin: tuple[float, float] = ranged(MISSING, 0.0, 0.2, n=2)
+    velocity_factor: float = ranged(MISSING, 0.0, 1.0, lo_open=True)
+    acceleration_rate: float = ranged(MISSING, 0.0, 100.0, lo_open=True)
+    jerk_rate: float = ranged(MISSING, 0.0, 1000.0, lo_open=True)
+    planning_fraction: tuple[float, float, float] = ranged(MISSING, 0.0, 1.0, lo_open=True, n=3)
 
     def __post_init__(self) -> None:
         check_ranges(self, "limits")
-
-    # The limits are rounded to 12 decimals: a factor's binary rounding (0.8 x 3.0 is
-    # 2.4000000000000004) does not leak into the stream, whose limiter compares exactly.
-    @property
-    def max_velocity(self) -> tuple[float, ...]:
-        """Per joint [rad/s, hand m/s]."""
-        urdf = load_arm_model().max_velocity(JOINTS)
-        return tuple(round(float(self.velocity_factor * v), 12) for v in urdf)
-
-    @property
-    def max_acceleration(self) -> tuple[float, ...]:
-        """Per joint [rad/s^2, hand m/s^2]."""
-        return tuple(round(self.acceleration_rate * v, 12) for v in self.max_velocity)
-
-    @property
-    def max_jerk(self) -> tuple[float, ...]:
-        """Per joint [rad/s^3, hand m/s^3]."""
-        return tuple(round(self.jerk_rate * a, 12) for a in self.max_acceleration)
 
 
 @dataclass(frozen=True)
@@ -238,10 +224,11 @@ class ClearanceConfig:
             and a keep-out that moved with it would push the hand up after it without end.
     """
 
+    links: tuple[str, ...]
+    object_links: tuple[str, ...]
     enabled: bool = True
     table_height: float = ranged(0.0, -0.5, 0.5)
     min_height: float = ranged(0.0, -0.01, 0.1)
-    links: tuple[str, ...] = ("upper_arm", "forearm", "palm", "fingers", "finger_pad", "thumb")
     path_step: float = ranged(0.025, 0.0, 1.0, lo_open=True)
     path_bisections: int = ranged(5, 0, 30)
     path_check_stride: int = ranged(8, 1, 1000)
@@ -249,7 +236,6 @@ class ClearanceConfig:
     band: float = ranged(0.03, 0.0, 0.5)
     regularization: float = ranged(1e-4, 0.0, 1.0, lo_open=True)
     max_iterations: int = ranged(4, 1, 50)
-    object_links: tuple[str, ...] = ("palm", "fingers", "finger_pad", "thumb")
     object_margin: float = ranged(0.0, 0.0, 0.1)
     object_min_height: float = ranged(0.003, 0.0, 0.1)
     object_resting_height: float = ranged(0.01, 0.0, 0.1)
@@ -376,15 +362,42 @@ class ClipSchedule:
 
 @dataclass(frozen=True)
 class ControllerConfig:
-    """Everything in ``controllers/anthro_arm.toml``."""
+    """The command layer's configuration for one robot: ``controllers/controller.toml`` with
+    the robot file's tables laid over it (:func:`load_controller_config`).
 
+    Attributes:
+        robot: the robot (:class:`~anthro_stack.robot.RobotSpec`). workspace, task_region,
+            limits, clearance: tables every robot file has; rates, ik, guard: the shared file's,
+            which a robot file may override.
+    """
+
+    robot: RobotSpec
+    workspace: WorkspaceConfig
+    task_region: TaskRegionConfig
+    limits: JointLimitsConfig
+    clearance: ClearanceConfig
     rates: RatesConfig = field(default_factory=RatesConfig)
-    workspace: WorkspaceConfig = field(default_factory=WorkspaceConfig)
-    task_region: TaskRegionConfig = field(default_factory=TaskRegionConfig)
     ik: IKConfig = field(default_factory=IKConfig)
-    limits: JointLimitsConfig = field(default_factory=JointLimitsConfig)
     guard: GuardConfig = field(default_factory=GuardConfig)
-    clearance: ClearanceConfig = field(default_factory=ClearanceConfig)
+
+    # The limits are rounded to 12 decimals: a factor's binary rounding (0.8 x 3.0 is
+    # 2.4000000000000004) does not leak into the limiter, which compares exactly.
+    @property
+    def max_velocity(self) -> tuple[float, ...]:
+        """Per commanded joint (``robot.commanded``) [rad/s, gripper m/s]: ``velocity_factor``
+        times the URDF's."""
+        urdf = joint_table(self.robot).max_velocity(self.robot.commanded)
+        return tuple(round(float(self.limits.velocity_factor * v), 12) for v in urdf)
+
+    @property
+    def max_acceleration(self) -> tuple[float, ...]:
+        """Per commanded joint [rad/s^2, gripper m/s^2]."""
+        return tuple(round(self.limits.acceleration_rate * v, 12) for v in self.max_velocity)
+
+    @property
+    def max_jerk(self) -> tuple[float, ...]:
+        """Per commanded joint [rad/s^3, gripper m/s^3]."""
+        return tuple(round(self.limits.jerk_rate * a, 12) for a in self.max_acceleration)
 
 
 def _merged(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
@@ -396,18 +409,36 @@ def _merged(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def load_controller_config(path: Path | None = None) -> ControllerConfig:
-    """Read ``controllers/anthro_arm.toml`` (or ``path``) into a :class:`ControllerConfig`.
-
-    A controller file may start from another: ``base = "anthro_arm"`` takes that file's
-    settings (a name in ``controllers/``) and the file's own keys replace them, so a variant
-    states only what differs."""
+def controller_table(path: Path | None = None, robot: str = DEFAULT_ROBOT) -> dict[str, Any]:
+    """The raw table :func:`load_controller_config` builds its :class:`ControllerConfig`
+    from: ``controllers/controller.toml`` (or ``path``, and the file it names as its ``base``),
+    ``robot``'s tables (:data:`~anthro_stack.robot.CONTROLLER_TABLES`) laid over it key by
+    key, the variant's own keys over those, and ``robot`` (its checked
+    :class:`~anthro_stack.robot.RobotSpec`)."""
     path = controller_config_path() if path is None else path
+    spec = load_robot(robot)
     data = load_toml(path)
+    own: dict[str, Any] = {}
     if "base" in data:
-        base = data.pop("base")
-        data = _merged(load_toml(controller_config_path(str(base))), data)
+        own = data
+        data = load_toml(controller_config_path(str(own.pop("base"))))
+    data = _merged(data, robot_tables(robot_file(robot), CONTROLLER_TABLES))
+    return {**_merged(data, own), "robot": spec}
+
+
+def load_controller_config(
+    path: Path | None = None, robot: str = DEFAULT_ROBOT
+) -> ControllerConfig:
+    """The :class:`ControllerConfig` of ``robot`` (a name in ``controllers/robots``):
+    ``controllers/controller.toml`` (or ``path``) with the robot file's tables laid over it
+    (:func:`controller_table`); an error is one line naming both files and the key.
+
+    A controller file may start from another: ``base = "controller"`` takes that file's
+    settings (a name in ``controllers/``) and the file's own keys replace them and the robot's,
+    so a variant states only what differs."""
+    path = controller_config_path() if path is None else path
+    table = controller_table(path, robot)
     try:
-        return from_dict(ControllerConfig, data)
+        return from_dict(ControllerConfig, table)
     except ConfigError as exc:
-        raise ConfigError(f"{path}: {exc}") from exc
+        raise ConfigError(f"{path} + {robot_file(robot)}: {exc}") from exc

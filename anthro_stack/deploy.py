@@ -20,7 +20,9 @@ from anthro_stack.envs import ENV_IDS
 from anthro_stack.envs.expert import ScriptedExpert
 from anthro_stack.fileio import atomic_path
 from anthro_stack.randomization import Profile
+from anthro_stack.robot import DEFAULT_ROBOT, load_robot
 from anthro_stack.runtime import OnnxPolicy, Policy, RealTimeLoop, realtime
+from anthro_stack.safety.limits import StreamLimits
 from anthro_stack.types import JointCommand, Status
 from anthro_stack.view.capture import StepSink, Where, World, publish, tick_rows, view_step
 
@@ -105,7 +107,7 @@ def stream_smoothness(
 ) -> tuple[float, float, float]:  # fmt: skip
     """(RMS acceleration, RMS jerk, fraction of ticks at a limit) of the arm joints of a
     written stream (see :class:`EpisodeMetrics`)."""
-    Q = np.array([c.position[:7] for c in commands])
+    Q = np.array([c.position[:-1] for c in commands])
     if len(Q) < 4:
         return float("nan"), float("nan"), float("nan")
     V = np.diff(Q, axis=0) / dt
@@ -113,18 +115,22 @@ def stream_smoothness(
     Jk = np.diff(A, axis=0) / dt
     near = 0.99
     at = (
-        (np.abs(V[2:]) >= near * v_max[:7]).any(1)
-        | (np.abs(A[1:]) >= near * a_max[:7]).any(1)
-        | (np.abs(Jk) >= near * j_max[:7]).any(1)
+        (np.abs(V[2:]) >= near * v_max[:-1]).any(1)
+        | (np.abs(A[1:]) >= near * a_max[:-1]).any(1)
+        | (np.abs(Jk) >= near * j_max[:-1]).any(1)
     )
     return float(np.sqrt(np.mean(A**2))), float(np.sqrt(np.mean(Jk**2))), float(at.mean())
 
 
-def make_policy(task: str, policy: str | Path) -> Policy:
-    """``"expert"`` (the scripted expert) or a policy folder (its ONNX export)."""
+def make_policy(task: str, policy: str | Path | Policy, robot: str | None = None) -> Policy:
+    """``"expert"`` (the scripted expert, for ``robot``, default ``anthro_arm``) or a policy
+    folder (its ONNX export, for the robot it was trained for: another ``robot`` is refused);
+    a :class:`Policy` passes as it is."""
+    if not isinstance(policy, str | Path):
+        return policy
     if str(policy) == "expert":
-        return ScriptedExpert(task)  # at DEFAULT_CLIP_LIMIT, scaled
-    onnx_policy = OnnxPolicy(Path(policy))
+        return ScriptedExpert(task, robot=load_robot(robot or DEFAULT_ROBOT))  # scaled
+    onnx_policy = OnnxPolicy(Path(policy), None if robot is None else load_robot(robot))
     if onnx_policy.task != task:
         raise ValueError(f"policy {policy} was trained for {onnx_policy.task!r}, not {task!r}")
     return onnx_policy
@@ -142,7 +148,7 @@ def check_rates(agent: Policy, rates: RatesConfig, bus_rate: float | None = None
             if abs(float(trained[key]) - have) > 1e-9:
                 raise ValueError(
                     f"policy trained at rates.{key.removesuffix('_hz')} = {trained[key]} Hz, "
-                    f"the controller runs {have} Hz (controllers/anthro_arm.toml [rates])"
+                    f"the controller runs {have} Hz (controllers/controller.toml [rates])"
                 )
     if bus_rate is not None and abs(bus_rate - rates.control) > 1e-9:
         raise ValueError(
@@ -153,28 +159,29 @@ def check_rates(agent: Policy, rates: RatesConfig, bus_rate: float | None = None
 
 def run(
     task: str,
-    policy: str | Path,
+    policy: str | Path | Policy,
     episodes: int,
     seed: int,
     capture: Capture = Capture(),
     randomization: str | Path | Profile | None = None,
-    agent: Policy | None = None,
 ) -> DeployResult:
     """``episodes`` episodes from reset seed ``seed`` on, under a perturbation profile if
     given (:mod:`anthro_stack.randomization`), keeping what ``capture`` asks of the first;
-    ``agent`` reuses a :func:`make_policy`."""
-    agent_ = make_policy(task, policy) if agent is None else agent
-    check_rates(agent_, load_controller_config().rates)
+    ``policy``: as :func:`make_policy` takes it (a made one is reused). The robot is the
+    policy's."""
+    agent_ = make_policy(task, policy)
+    ctrl = load_controller_config(robot=agent_.robot.name)
+    check_rates(agent_, ctrl.rates)
     env = gym.make(
         ENV_IDS[task],
         render_mode="rgb_array" if capture.frames else None,
         command_state=agent_.command_state,
         randomization=randomization,
+        robot=agent_.robot.name,
     )
     options = {"clip_limit": agent_.clip_limit, "action_mode": agent_.action_mode}
-    limits = env.unwrapped.config.limits  # type: ignore[attr-defined]
     v_max, a_max, j_max = (
-        np.array(x) for x in (limits.max_velocity, limits.max_acceleration, limits.max_jerk)
+        np.array(x) for x in (ctrl.max_velocity, ctrl.max_acceleration, ctrl.max_jerk)
     )
     result = DeployResult([], [])
     progress = capture.progress
@@ -247,23 +254,22 @@ def write_gif(frames: list[np.ndarray], path: Path, fps: int = 6) -> None:
 
 def plot_commands(
     commands: list[JointCommand],
-    limits_v: np.ndarray,
-    limits_a: np.ndarray,
-    limits_j: np.ndarray,
-    lower: np.ndarray,
-    upper: np.ndarray,
+    limits: StreamLimits,
+    names: tuple[str, ...],
     dt: float,
     path: Path,
 ) -> None:
-    """Joint position, velocity, acceleration and jerk of the written stream, limits drawn."""
+    """Joint position, velocity, acceleration and jerk of the written stream's arm joints
+    (``names``: the robot's arm joints), the guard's ``limits`` drawn."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from anthro_stack.robot import ARM_JOINTS
+    limits_v, limits_a, limits_j = limits.max_velocity, limits.max_acceleration, limits.max_jerk
+    lower, upper, n = limits.lower, limits.upper, len(names)
 
-    Q = np.array([c.position[:7] for c in commands])
+    Q = np.array([c.position[:-1] for c in commands])
     t = np.arange(len(Q)) * dt
     V = np.diff(Q, axis=0) / dt
     A = np.diff(V, axis=0) / dt
@@ -276,15 +282,13 @@ def plot_commands(
         (Jk, t[3:], "jerk [rad/s³]", limits_j),
     )
     for ax, (data, tt, label, lim) in zip(axes, series, strict=True):
-        for j in range(7):
-            ax.plot(
-                tt, data[:, j], color=f"C{j}", lw=1, label=ARM_JOINTS[j] if lim is None else None
-            )
+        for j in range(n):
+            ax.plot(tt, data[:, j], color=f"C{j}", lw=1, label=names[j] if lim is None else None)
             if lim is not None:
                 ax.axhline(lim[j], color=f"C{j}", ls=":", lw=0.8)
                 ax.axhline(-lim[j], color=f"C{j}", ls=":", lw=0.8)
         if lim is None:
-            for j in range(7):
+            for j in range(n):
                 ax.axhline(lower[j], color=f"C{j}", ls=":", lw=0.6)
                 ax.axhline(upper[j], color=f"C{j}", ls=":", lw=0.6)
             ax.legend(fontsize=7, ncol=4)
@@ -399,7 +403,7 @@ class _CanEpisode:
 
 def run_can(
     task: str,
-    policy: str | Path,
+    policy: str | Path | Policy,
     episodes: int,
     seed: int,
     max_steps: int = MAX_EPISODE_STEPS,
@@ -432,11 +436,12 @@ def run_can(
     from anthro_stack.targets.can.target import CanTarget
 
     agent = make_policy(task, policy)
-    ctrl = load_controller_config()
-    can_cfg = load_can_config()
+    robot = agent.robot
+    ctrl = load_controller_config(robot=robot.name)
+    can_cfg = load_can_config(robot=robot.name)
     can_cfg = dataclasses.replace(can_cfg, bus=dataclasses.replace(can_cfg.bus, channel=channel))
     check_rates(agent, ctrl.rates, can_cfg.bus.control_rate)
-    kin = ArmKinematics()
+    kin = ArmKinematics(robot=robot)
     builder = ObservationBuilder(task, kin, command_state=agent.command_state)
     task_obj = TASKS[task](ctrl.task_region)
     if randomization is None:
@@ -445,7 +450,7 @@ def run_can(
         profile = randomization
     else:
         profile = load_profile(randomization)
-    scene = Scene(with_cube=True)
+    scene = Scene(with_cube=True, robot=robot)
     base = scene.config
     cube_half = (base.cube_size / 2,) * 3  # the size the robot believes (not a randomized one)
     result = DeployResult([], [])
@@ -466,7 +471,7 @@ def run_can(
         scene.reset_joints(q0)
         scene.reset_cube(obj)
         perturb.apply_physics(p, scene)
-        actuation = perturb.actuation(p, dt)
+        actuation = perturb.actuation(p, dt, robot.name)
 
         def plant_cube() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
             """The plant's cube (position, quaternion, velocities), read between its steps."""

@@ -26,7 +26,7 @@ def data_dir(folder: str) -> Path:
     )
 
 
-def controller_config_path(name: str = "anthro_arm") -> Path:
+def controller_config_path(name: str = "controller") -> Path:
     """Path of a controller TOML file in ``controllers/``."""
     path = data_dir("controllers") / f"{name}.toml"
     if not path.is_file():

@@ -5,8 +5,10 @@ pose and the gripper (:class:`RobotSpec`); :func:`load_robot` reads it with the 
 and checks it against the URDF, with a one-line error naming the file, the key and the valid
 names (a missing joint, joints out of chain order, a frame that is not in the URDF, a gripper
 joint that is not prismatic or revolute, a home pose outside the URDF's limits). The arm this
-stack ships for is ``anthro_arm``; :data:`ARM_JOINTS`, :data:`HAND_JOINT`, :data:`EE_FRAME`,
-:data:`HOME_ARM` and :func:`urdf_path` are its facts, read from its file.
+stack ships for is ``anthro_arm`` (:data:`DEFAULT_ROBOT`). Besides the description a robot file
+holds the command layer's tables for this robot (:data:`CONTROLLER_TABLES`: workspace, task
+region, limits, clearance links, tracking reflex; read by :mod:`anthro_stack.config`) and its CAN
+motor map (:data:`CAN_TABLES`; read by :mod:`anthro_stack.targets.can.config`).
 
 Nothing here imports a simulator or a kinematics library; ``sim`` and ``control`` build their own
 models from the URDF and check them against this description.
@@ -22,25 +24,41 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from anthro_stack.fileio import write_bytes_atomic
 from anthro_stack.paths import data_dir
-from anthro_stack.tomlio import ConfigError, from_dict, load_toml
+from anthro_stack.tomlio import ConfigError, check_range, check_ranges, from_dict, load_toml, ranged
 
 GRIPPER_KINDS = {"none": 0, "joint": 1, "mimic_pair": 2}
+#: how the simulator drives the gripper's joint: an ordinary position motor, or the anthro
+#: hand's lead screw (a nut that holds any load and squeezes with the drive's force)
+GRIPPER_DRIVES = ("position", "lead_screw")
+#: the robot file's tables that configure the command layer and the CAN target for this
+#: robot; :mod:`anthro_stack.config` and :mod:`anthro_stack.targets.can.config` read and check
+#: them (the rest of the file is :class:`RobotSpec`)
+CONTROLLER_TABLES = ("workspace", "task_region", "limits", "guard", "clearance")
+CAN_TABLES = ("motors",)
+#: the robot the envs, the command layer and the CLI use unless told another
+DEFAULT_ROBOT = "anthro_arm"
 
 
 @dataclass(frozen=True)
 class GripperSpec:
     """The gripper: ``kind`` ``"none"``, ``"joint"`` (one DOF) or ``"mimic_pair"`` (two
-    fingers, the second following the first), and its joints in the URDF."""
+    fingers, the second following the first), its joints in the URDF, and how the simulator
+    drives it (:data:`GRIPPER_DRIVES`). The action's 4th component moves the first joint:
+    its URDF lower limit is closed, its upper limit open; a mimic follows it."""
 
     kind: str = "none"
     joints: tuple[str, ...] = ()
+    drive: str = "position"
 
     def __post_init__(self) -> None:
+        if self.drive not in GRIPPER_DRIVES:
+            raise ConfigError(f"gripper.drive={self.drive!r}; valid: {', '.join(GRIPPER_DRIVES)}")
         if self.kind not in GRIPPER_KINDS:
             raise ConfigError(f"gripper.kind={self.kind!r}; valid: {', '.join(GRIPPER_KINDS)}")
         if len(self.joints) != GRIPPER_KINDS[self.kind]:
@@ -69,6 +87,67 @@ class MountSpec:
 
 
 @dataclass(frozen=True)
+class OrientationSpec:
+    """The end-effector frame's working orientation in the base frame,
+    ``R = Rz(yaw) Ry(pitch) basis``: ``basis`` (3 rows of a rotation matrix) is the frame with
+    the tool pointing at the table, ``pitch`` [rad] tilts it about the base's y axis and
+    ``yaw`` [rad] turns it about z. The IK holds it (weighted against the position,
+    ``[ik] orientation_weight``)."""
+
+    basis: tuple[tuple[float, ...], ...]
+    pitch: float = 0.0
+    yaw: float = 0.0
+
+    def __post_init__(self) -> None:
+        B = np.array(self.basis, dtype=float)
+        if B.shape != (3, 3) or not np.all(np.isfinite(B)):
+            raise ConfigError("orientation.basis must be 3 rows of 3 finite numbers")
+        if not (np.allclose(B @ B.T, np.eye(3), atol=1e-9) and np.linalg.det(B) > 0):
+            raise ConfigError("orientation.basis must be a rotation matrix (orthonormal, det +1)")
+        for key in ("pitch", "yaw"):
+            check_range(f"orientation.{key}", getattr(self, key), -math.pi, math.pi)
+
+    def rotation(self) -> np.ndarray:
+        """The 3x3 rotation matrix of the working orientation."""
+        cp, sp = math.cos(self.pitch), math.sin(self.pitch)
+        cy, sy = math.cos(self.yaw), math.sin(self.yaw)
+        Ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
+        Rz = np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]])
+        return Rz @ Ry @ np.array(self.basis, dtype=float)
+
+
+@dataclass(frozen=True)
+class ExpertSpec:
+    """The gripper's geometry as the scripted experts use it (:mod:`anthro_stack.envs.expert`),
+    world frame, working orientation, relative to the end-effector frame [m].
+
+    Attributes:
+        push_block_offset: centre of the closed gripper's block (what pushes the cube).
+        push_block_half: its half extents along x and y.
+        grasp_offset: where the cube's centre sits with the gripper open, centred for a grasp.
+        hand_z: end-effector height when pushing or grasping a cube resting on the table.
+        open_enough: the gripper coordinate above which it is open wide enough to descend
+            over the cube [m].
+        grasp_lift: the end-effector's height above the cube's centre once it holds it [m]
+            (where the experts look for a held cube).
+    """
+
+    push_block_offset: tuple[float, float, float]
+    push_block_half: tuple[float, float]
+    grasp_offset: tuple[float, float, float]
+    hand_z: float = ranged(0.03, 0.0, 0.3)
+    open_enough: float = ranged(0.06, 0.0, 0.5)
+    grasp_lift: float = ranged(0.005, -0.1, 0.1)
+
+    def __post_init__(self) -> None:
+        check_ranges(self, "expert")
+        for key in ("push_block_offset", "push_block_half", "grasp_offset"):
+            values = getattr(self, key)
+            if not all(math.isfinite(v) and abs(v) <= 0.3 for v in values):
+                raise ConfigError(f"expert.{key} must be finite, within 0.3 m, got {list(values)}")
+
+
+@dataclass(frozen=True)
 class RobotSpec:
     """One ``controllers/robots/<name>.toml`` (module docstring).
 
@@ -80,6 +159,8 @@ class RobotSpec:
         arm_joints: the arm's joints, proximal to distal. ee_frame: the controlled frame (a
             link or joint of the URDF below the last arm joint).
         home: the start pose of the arm joints [rad, m]. gripper: :class:`GripperSpec`.
+        orientation: the end-effector's working orientation (:class:`OrientationSpec`).
+        expert: the gripper's geometry for the scripted experts (:class:`ExpertSpec`).
         mount: a tool URDF fixed to an arm link (:class:`MountSpec`), or None.
     """
 
@@ -87,6 +168,8 @@ class RobotSpec:
     arm_joints: tuple[str, ...]
     ee_frame: str
     home: tuple[float, ...]
+    orientation: OrientationSpec
+    expert: ExpertSpec
     gripper: GripperSpec = GripperSpec()
     mount: MountSpec | None = None
     description: str = ""
@@ -103,6 +186,13 @@ class RobotSpec:
     def joints(self) -> tuple[str, ...]:
         """The arm's joints, then the gripper's."""
         return (*self.arm_joints, *self.gripper.joints)
+
+    @property
+    def commanded(self) -> tuple[str, ...]:
+        """The joints the command layer commands: the arm's, then the gripper's first (a
+        mimic follows it): every joint vector of the command layer, the guard and the
+        targets is in this order."""
+        return (*self.arm_joints, *self.gripper.joints[:1])
 
 
 def resolve_urdf(ref: str) -> Path:
@@ -184,20 +274,34 @@ def robot_names() -> list[str]:
     return sorted(p.stem for p in (data_dir("controllers") / "robots").glob("*.toml"))
 
 
-@lru_cache(maxsize=16)
-def load_robot(name: str = "anthro_arm") -> RobotSpec:
-    """``controllers/robots/<name>.toml``, checked against its URDF (module docstring)."""
+def robot_file(name: str) -> Path:
+    """``controllers/robots/<name>.toml``; a one-line error listing the robots if none."""
     path = data_dir("controllers") / "robots" / f"{name}.toml"
     if not path.is_file():
         raise ConfigError(f"no robot {name!r}; valid: {', '.join(robot_names())}")
-    return load_robot_file(path)
+    return path
+
+
+@lru_cache(maxsize=16)
+def load_robot(name: str = DEFAULT_ROBOT) -> RobotSpec:
+    """``controllers/robots/<name>.toml``, checked against its URDF (module docstring)."""
+    return load_robot_file(robot_file(name))
+
+
+def robot_tables(path: Path, names: tuple[str, ...]) -> dict[str, Any]:
+    """The tables ``names`` of a robot file (those present), for the loaders that own them."""
+    data = load_toml(path)
+    return {k: data[k] for k in names if k in data}
 
 
 def load_robot_file(path: Path) -> RobotSpec:
     """A robot file anywhere (named by its stem), checked against its URDF; every error is one
-    line naming the file and the key."""
+    line naming the file and the key. The controller's and the CAN target's tables
+    (:data:`CONTROLLER_TABLES`, :data:`CAN_TABLES`) are theirs to check."""
+    data = load_toml(path)
+    own = {k: v for k, v in data.items() if k not in (*CONTROLLER_TABLES, *CAN_TABLES)}
     try:
-        spec = from_dict(RobotSpec, {**load_toml(path), "name": path.stem})
+        spec = from_dict(RobotSpec, {**own, "name": path.stem})
         check_robot(spec)
     except ConfigError as exc:
         raise ConfigError(f"{path}: {exc}") from exc
@@ -266,6 +370,25 @@ def check_robot(spec: RobotSpec) -> None:
             raise ConfigError(
                 f"gripper.joints[{i}]={name!r} is not a prismatic or revolute joint; valid: {names}"
             )
+    if spec.gripper.kind == "mimic_pair":
+        mimic = next(
+            (el.find("mimic") for el in ET.parse(spec.urdf_path).getroot().findall("joint")
+             if el.get("name") == spec.gripper.joints[1]),
+            None,
+        )  # fmt: skip
+        if mimic is not None and (
+            float(mimic.get("multiplier", "1")) != 1.0 or float(mimic.get("offset", "0")) != 0.0
+        ):
+            raise ConfigError(
+                f"gripper.joints[1]={spec.gripper.joints[1]!r} mimics with a multiplier or offset; "
+                "valid: multiplier 1, offset 0 (the pair moves as one coordinate)"
+            )
+        lead, follow = (parse_urdf(spec.urdf_path).joint(n) for n in spec.gripper.joints)
+        if (lead.lower, lead.upper) != (follow.lower, follow.upper):
+            raise ConfigError(
+                f"gripper.joints: {follow.name}'s range [{follow.lower}, {follow.upper}] differs "
+                f"from {lead.name}'s [{lead.lower}, {lead.upper}]; a mimic pair moves as one"
+            )
     if len(spec.home) != len(spec.arm_joints):
         raise ConfigError(f"home has {len(spec.home)} values for {len(spec.arm_joints)} joints")
     model = parse_urdf(spec.urdf_path)
@@ -307,17 +430,17 @@ class ArmModel:
                 return j
         raise KeyError(f"no joint {name!r}; valid: {', '.join(self.names)}")
 
-    def lower(self, names: tuple[str, ...] | None = None) -> np.ndarray:
-        """Per joint of ``names`` (default: the shipped arm's, :data:`ARM_JOINTS`)."""
-        return np.array([self.joint(n).lower for n in (ARM_JOINTS if names is None else names)])
+    def lower(self, names: tuple[str, ...]) -> np.ndarray:
+        """Per joint of ``names``."""
+        return np.array([self.joint(n).lower for n in names])
 
-    def upper(self, names: tuple[str, ...] | None = None) -> np.ndarray:
-        """Per joint of ``names`` (default: the shipped arm's, :data:`ARM_JOINTS`)."""
-        return np.array([self.joint(n).upper for n in (ARM_JOINTS if names is None else names)])
+    def upper(self, names: tuple[str, ...]) -> np.ndarray:
+        """Per joint of ``names``."""
+        return np.array([self.joint(n).upper for n in names])
 
-    def max_velocity(self, names: tuple[str, ...] | None = None) -> np.ndarray:
-        """Per joint of ``names`` (default: the shipped arm's, :data:`ARM_JOINTS`)."""
-        return np.array([self.joint(n).velocity for n in (ARM_JOINTS if names is None else names)])
+    def max_velocity(self, names: tuple[str, ...]) -> np.ndarray:
+        """Per joint of ``names``."""
+        return np.array([self.joint(n).velocity for n in names])
 
 
 def _floats(text: str | None, n: int, what: str) -> tuple[float, ...]:
@@ -355,10 +478,10 @@ def parse_urdf(path: Path) -> ArmModel:
     return ArmModel(path=path, joints=tuple(joints))
 
 
-@lru_cache(maxsize=1)
-def load_arm_model() -> ArmModel:
-    """The shipped arm model (cached; it is immutable)."""
-    return parse_urdf(urdf_path())
+@lru_cache(maxsize=16)
+def joint_table(spec: RobotSpec) -> ArmModel:
+    """The movable joints of ``spec``'s URDF (cached; it is immutable)."""
+    return parse_urdf(spec.urdf_path)
 
 
 def format_joint_table(model: ArmModel) -> str:
@@ -379,20 +502,15 @@ def format_joint_table(model: ArmModel) -> str:
     return "\n".join(lines)
 
 
-def hand_down_rotation(pitch: float = 0.349066, yaw: float = 0.0) -> np.ndarray:
-    """The manipulation orientation of ``ee`` in the base frame (a 3x3 rotation matrix).
-
-    Palm facing the table, fingers pointing forward (+x) and tilted ``pitch`` [rad] below the
-    horizontal, the pads closing along the base's y axis; ``yaw`` [rad] turns it about z.
-    The default pitch (20 deg) is where the arm reaches the whole task region (see the model
-    README).
-    """
-    # Columns: images of the palm's (width, normal, proximal) axes with pitch = yaw = 0.
-    R0 = np.array([[0.0, 0.0, -1.0], [1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
-    cp, sp, cy, sy = math.cos(pitch), math.sin(pitch), math.cos(yaw), math.sin(yaw)
-    Ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
-    Rz = np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]])
-    return Rz @ Ry @ R0
+def commanded_index(spec: RobotSpec, names: tuple[str, ...]) -> np.ndarray:
+    """For each joint of ``names`` (a kinematics library's order of the URDF's joints) its
+    index in the commanded vector (:attr:`RobotSpec.commanded`): a commanded joint its own, a
+    mimic finger its leader's. A joint that is neither is refused."""
+    commanded, follower = spec.commanded, spec.gripper.joints[1:]
+    stray = [n for n in names if n not in commanded and n not in follower]
+    if stray or any(n not in names for n in spec.joints):
+        raise ValueError(f"{spec.name}: URDF joints {list(names)}, the robot file's {spec.joints}")
+    return np.array([commanded.index(n) if n in commanded else len(commanded) - 1 for n in names])
 
 
 def robot_identity(spec: RobotSpec) -> dict[str, str]:
@@ -407,20 +525,3 @@ def robot_identity(spec: RobotSpec) -> dict[str, str]:
     ]
     text = json.dumps({"joints": rows, "ee_frame": spec.ee_frame}, sort_keys=True)
     return {"name": spec.name, "joints_sha256": hashlib.sha256(text.encode()).hexdigest()}
-
-
-#: the arm this stack ships for (its facts below come from its robot file)
-ROBOT = load_robot("anthro_arm")
-#: The seven arm joints, proximal to distal, then the hand's one DOF.
-ARM_JOINTS: tuple[str, ...] = ROBOT.arm_joints
-HAND_JOINT: str = ROBOT.gripper.joints[0]
-JOINTS: tuple[str, ...] = ROBOT.joints
-#: The point the policy controls (between the pads, 0.16 m below the wrist).
-EE_FRAME: str = ROBOT.ee_frame
-#: Fixed start pose [rad] of the arm joints.
-HOME_ARM: tuple[float, ...] = ROBOT.home
-
-
-def urdf_path() -> Path:
-    """Path of the arm's URDF."""
-    return ROBOT.urdf_path

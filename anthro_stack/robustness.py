@@ -62,7 +62,7 @@ def conditions(factors: list[str] | None, profiles: list[str]) -> list[Condition
 
 def sweep(
     task: str,
-    policy: str | Path,
+    policy: str | Path | deploy.Policy,
     episodes: int,
     seed: int,
     factors: list[str] | None = None,
@@ -84,7 +84,7 @@ def sweep(
         if worst is not None:
             worst.label, sinks = c.name, (worst,)
         capture = deploy.Capture(progress=False, sinks=sinks)
-        r = deploy.run(task, policy, episodes, seed, capture, c.profile, agent)
+        r = deploy.run(task, agent, episodes, seed, capture, c.profile)
         m = r.summary()
         rows.append(
             Row(c, episodes, m["success_rate"], m["mean_return"], m["mean_steps_to_success"])

@@ -45,16 +45,15 @@ def train_run(
     """One training run of ``cfg`` into ``out`` (expert data from ``datasets`` if the preset
     uses them); returns the progress rows written by this call."""
     from anthro_stack.envs import ENV_IDS, make
-    from anthro_stack.envs.dataset import load_expert_episodes
+    from anthro_stack.envs.dataset import DatasetKey, load_expert_episodes
     from anthro_stack.randomization import load_profile
     from anthro_stack.rl.train import Demonstrations, train
 
     load_profile(cfg.randomization.profile)  # a bad profile fails here, not in a worker
     demos = None
     if cfg.demo.mode != "none":
-        e = load_expert_episodes(
-            cfg.task, Path(datasets), cfg.command_state, cfg.demo.recorded_profile
-        )
+        key = DatasetKey(cfg.task, cfg.command_state, cfg.demo.recorded_profile, cfg.robot)
+        e = load_expert_episodes(key, Path(datasets))
         demos = Demonstrations(e.observation, e.achieved_goal, e.desired_goal, e.action)
     out = Path(out)
     if out.exists() and (out / "checkpoint.pt").exists() and not resume:
@@ -71,10 +70,13 @@ def with_overrides(
     workers: int | None = None,
     rollout_workers: int | None = None,
     ray_address: str | None = None,
+    robot: str | None = None,
 ) -> TrainConfig:
     """``cfg`` with the command line's overrides (None: the preset's value): ``loop.epochs``,
-    ``loop.collector``, ``ddpg.precision``, ``loop.workers``, and ``loop.rollout_workers``
-    (with the ``"ray"`` collector) and ``loop.ray_address``."""
+    ``loop.collector``, ``ddpg.precision``, ``loop.workers``, ``loop.rollout_workers``
+    (with the ``"ray"`` collector), ``loop.ray_address`` and ``robot``."""
+    if robot is not None:
+        cfg = dataclasses.replace(cfg, robot=robot)
     if epochs is not None:
         cfg = dataclasses.replace(cfg, loop=dataclasses.replace(cfg.loop, epochs=epochs))
     if collector is not None:

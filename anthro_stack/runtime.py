@@ -26,7 +26,8 @@ import numpy as np
 from anthro_stack.config import ACTION_MODES, DEFAULT_ACTION_MODE
 from anthro_stack.envs.layout import LAYOUT_VERSION, observation_fields, slices
 from anthro_stack.envs.observation import ObservationBuilder
-from anthro_stack.robot import ROBOT, robot_identity
+from anthro_stack.robot import RobotSpec, load_robot, robot_identity
+from anthro_stack.tomlio import ConfigError
 
 __all__ = [
     "ObservationBuilder",
@@ -44,12 +45,13 @@ class Policy(Protocol):
 
     Attributes: ``clip_limit`` [m per policy step] and ``action_mode`` ("scale" or "clip") tell
     the command layer how its actions become metres; ``command_state``: it observes the
-    command layer's state too.
+    command layer's state too; ``robot``: the robot it acts for.
     """
 
     clip_limit: float
     action_mode: str
     command_state: bool
+    robot: RobotSpec
 
     def reset(self) -> None:
         """A new episode begins."""
@@ -216,9 +218,11 @@ class PolicyLoadError(ValueError):
 
 
 class OnnxPolicy:
-    """``act(observation, desired_goal) -> action`` from ``folder/policy.onnx``."""
+    """``act(observation, desired_goal) -> action`` from ``folder/policy.onnx``, for the robot
+    it was trained for (``robot``: the one it will drive, default the robot its metadata names;
+    another robot, or the same name with another joint table, is refused in one line)."""
 
-    def __init__(self, folder: Path) -> None:
+    def __init__(self, folder: Path, robot: RobotSpec | None = None) -> None:
         import onnx
         import onnxruntime as ort
 
@@ -254,9 +258,14 @@ class OnnxPolicy:
                     f"{json_path} and {path} disagree on {', '.join(differ)}; re-export the "
                     "policy (`anthro-stack export`)"
                 )
-        here = robot_identity(ROBOT)
-        if meta["robot"] != here:
-            trained = meta["robot"]
+        trained = meta["robot"]
+        if robot is None:
+            try:
+                robot = load_robot(str(trained.get("name")))
+            except ConfigError as exc:
+                raise PolicyLoadError(f"{path}: trained for a robot not installed: {exc}") from None
+        here = robot_identity(robot)
+        if trained != here:
             raise PolicyLoadError(
                 f"{path}: trained for robot {trained.get('name')!r} (joint table "
                 f"{str(trained.get('joints_sha256'))[:12]}), this runtime drives {here['name']!r} "
@@ -268,6 +277,7 @@ class OnnxPolicy:
                 f"runtime reads v{LAYOUT_VERSION}; re-export the policy"
             )
         self.meta = meta
+        self.robot = robot
         self.task = str(meta["task"])
         #: the policy reads the command layer's state too (layout option ``command_state``)
         self.command_state = bool(meta["layout"].get("command_state", False))

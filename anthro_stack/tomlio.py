@@ -42,7 +42,8 @@ def ranged(
 ) -> Any:
     """A dataclass field with its valid range declared on it: a number in [lo, hi] (or (lo,
     hi] with ``lo_open``), or with ``n`` a vector of ``n`` such numbers. :func:`check_ranges`
-    checks every such field of an instance, with one message style."""
+    checks every such field of an instance, with one message style. ``default``
+    ``dataclasses.MISSING``: the file must give the value."""
     return field(default=default, metadata={"range": (lo, hi, lo_open, n)})
 
 
@@ -73,6 +74,8 @@ def _check_vector(
 def _convert(value: Any, hint: Any, where: str) -> Any:
     origin = typing.get_origin(hint)
     if dataclasses.is_dataclass(hint) and isinstance(hint, type):
+        if isinstance(value, hint):
+            return value  # (built and checked already)
         if not isinstance(value, dict):
             raise ConfigError(f"{where} must be a table")
         return from_dict(hint, value, where)

@@ -8,9 +8,9 @@ import pytest
 
 @pytest.fixture(scope="session")
 def kin():
-    from anthro_stack.control.ik import ArmKinematics
+    from tests.robots import kinematics
 
-    return ArmKinematics()
+    return kinematics()
 
 
 @pytest.fixture

@@ -9,9 +9,9 @@ from hypothesis import strategies as st
 
 from anthro_stack.command import CommandLayer
 from anthro_stack.config import load_controller_config
-from anthro_stack.robot import HOME_ARM
 from anthro_stack.targets.kinematic import KinematicTarget
 from anthro_stack.types import Status
+from tests.robots import HOME_ARM, ROBOT
 
 CFG = load_controller_config()
 DT = 1.0 / CFG.rates.control
@@ -28,7 +28,7 @@ actions = st.lists(st.lists(action_values, min_size=4, max_size=4), min_size=1, 
 def shared_kin():
     from anthro_stack.control.ik import ArmKinematics
 
-    return ArmKinematics()
+    return ArmKinematics(robot=ROBOT)
 
 
 @settings(
@@ -243,5 +243,3 @@ def test_the_plan_check_pulls_targets_back_and_the_stream_stays_clear(shared_kin
     clearance = layer.clearance
     lowest = min(clearance.min_height(q[:7], q[7]) for q in stream[::5])
     assert lowest >= clearance.floor - CFG.clearance.tolerance - 1e-6, lowest
-
-

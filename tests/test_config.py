@@ -9,6 +9,7 @@ from anthro_stack.config import (
     ConfigError,
     ControllerConfig,
     IKConfig,
+    controller_table,
     from_dict,
     load_controller_config,
     load_toml,
@@ -63,14 +64,14 @@ def test_every_preset_loads_and_the_top_level_holds_the_paper_and_shipped_ones()
 
 
 def test_unknown_key_is_named():
-    table = load_toml(controller_config_path())
+    table = controller_table()
     table["guard"]["comand_timeout"] = 1.0
     with pytest.raises(ConfigError, match=r"guard\.comand_timeout"):
         from_dict(ControllerConfig, table)
 
 
 def test_out_of_range_value_names_field_and_range():
-    table = load_toml(controller_config_path())
+    table = controller_table()
     table["guard"]["feedback_timeout"] = -1.0
     with pytest.raises(ConfigError, match=r"guard\.feedback_timeout=-1\.0 is out of range; valid"):
         from_dict(ControllerConfig, table)
@@ -79,7 +80,7 @@ def test_out_of_range_value_names_field_and_range():
 def test_the_ik_section_sets_the_solver_settings_within_their_ranges():
     """``[ik]`` holds every solver setting (:class:`IKConfig`): one it sets is the solve's, one
     out of its range is refused by name, and one it leaves out has the default."""
-    table = load_toml(controller_config_path())
+    table = controller_table()
     table["ik"]["damping"] = 0.002
     assert from_dict(ControllerConfig, table).ik.damping == 0.002
     assert load_controller_config().ik.seed_distance == IKConfig().seed_distance
@@ -89,7 +90,7 @@ def test_the_ik_section_sets_the_solver_settings_within_their_ranges():
 
 
 def test_wrong_type_is_named():
-    table = load_toml(controller_config_path())
+    table = controller_table()
     table["rates"]["control"] = "fast"
     with pytest.raises(ConfigError, match=r"rates\.control must be a number"):
         from_dict(ControllerConfig, table)
@@ -143,7 +144,7 @@ def test_component_settings_declare_their_ranges_and_name_the_field(make, messag
 
 
 def test_a_controller_variant_states_only_what_differs(tmp_path):
-    """``base = "anthro_arm"`` takes the shipped controller and the file's own keys replace
+    """``base = "controller"`` takes the shipped controller and the file's own keys replace
     its keys; a training preset names such a variant for its episodes."""
     from anthro_stack.config import ConfigError, load_controller_config
     from anthro_stack.paths import controller_config_path
@@ -155,7 +156,7 @@ def test_a_controller_variant_states_only_what_differs(tmp_path):
     assert variant.limits == shipped.limits and variant.ik == shipped.ik
     assert variant.clearance.links == shipped.clearance.links  # the rest of the table kept
     bad = tmp_path / "bad.toml"
-    bad.write_text('base = "anthro_arm"\n[clearance]\nnot_a_key = 1\n')
+    bad.write_text('base = "controller"\n[clearance]\nnot_a_key = 1\n')
     with pytest.raises(ConfigError, match="not_a_key") as info:
         load_controller_config(bad)
     assert str(bad) in str(info.value) and "\n" not in str(info.value)

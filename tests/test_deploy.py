@@ -36,7 +36,12 @@ def test_deploy_expert_on_pybullet_writes_gif_and_plot(tmp_path, capsys):
 
 def test_deploy_over_can_to_the_mock_rig():
     r = deploy.run_can(
-        "push", "expert", 1, 1000, max_steps=24, capture=deploy.Capture(progress=False),
+        "push",
+        "expert",
+        1,
+        1000,
+        max_steps=24,
+        capture=deploy.Capture(progress=False),
         channel="test_deploy_can",
     )
     assert r.seeds == [1000]

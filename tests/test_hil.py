@@ -78,10 +78,10 @@ def _hold(can_cfg, seconds: float, scene=None, actuation=None):  # type: ignore[
     import time
 
     from anthro_stack.hil.rig import MockRig
-    from anthro_stack.robot import HOME_ARM
     from anthro_stack.runtime import realtime
     from anthro_stack.targets.can.target import CanTarget
     from anthro_stack.types import JointCommand
+    from tests.robots import HOME_ARM
 
     q0 = np.array([*HOME_ARM, 0.04])
     if scene is not None:
@@ -127,7 +127,9 @@ def test_rig_encoders_under_an_actuation_are_noisy_at_the_motor():
     p = NOMINAL.with_factor("encoder.position_noise_std", 0.003).sample(np.random.default_rng(0))
     cfg = unique_channel("encoder_noise")
     with Scene(with_cube=False) as scene:
-        _, reads = _hold(cfg, 0.5, scene=scene, actuation=perturb.actuation(p, 1 / 240))
+        _, reads = _hold(
+            cfg, 0.5, scene=scene, actuation=perturb.actuation(p, 1 / 240, "anthro_arm")
+        )
     q = np.array([r.position for r in reads[20:]])
     wiggle = np.std(np.diff(q, axis=0), axis=0) / np.sqrt(2)  # reply-to-reply noise
     assert wiggle[:7] == pytest.approx(np.full(7, 0.003), rel=0.3)

@@ -21,7 +21,7 @@ from anthro_stack.randomization import (
     profile_dir,
     profile_from_dict,
 )
-from anthro_stack.robot import HOME_ARM
+from tests.robots import HOME_ARM
 
 IDS = {"push": "AnthroPush-v0", "pick_and_place": "AnthroPickAndPlace-v0"}
 SHIPPED = sorted(p.stem for p in profile_dir().glob("*.toml"))

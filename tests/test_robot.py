@@ -8,18 +8,12 @@ import numpy as np
 import pytest
 
 from anthro_stack.paths import data_dir
-from anthro_stack.robot import (
-    ARM_JOINTS,
-    JOINTS,
-    format_joint_table,
-    load_arm_model,
-    parse_urdf,
-    urdf_path,
-)
+from anthro_stack.robot import format_joint_table, joint_table, parse_urdf
+from tests.robots import ARM_JOINTS, JOINTS, ROBOT, urdf_path
 
 
 def test_joint_table_lists_every_movable_joint():
-    model = load_arm_model()
+    model = joint_table(ROBOT)
     assert model.names == JOINTS
     table = format_joint_table(model)
     for name in JOINTS:
@@ -29,7 +23,7 @@ def test_joint_table_lists_every_movable_joint():
 
 
 def test_limits_are_human_like_and_motor_like():
-    model = load_arm_model()
+    model = joint_table(ROBOT)
     for j in model.joints:
         assert j.lower < j.upper
         assert 0 < j.velocity <= 10 and 0 < j.effort <= 100
@@ -92,6 +86,6 @@ def test_parse_rejects_a_joint_without_limits(tmp_path):
 def test_the_urdfs_movable_joints_are_the_joint_table_in_chain_order():
     """The URDF's revolute/prismatic joints, in file order, are the arm's seven then the hand:
     the order every array of joint values in the package is in."""
-    from anthro_stack.robot import load_arm_model
+    from anthro_stack.robot import joint_table
 
-    assert load_arm_model().names == JOINTS and JOINTS[:7] == ARM_JOINTS
+    assert joint_table(ROBOT).names == JOINTS and JOINTS[:7] == ARM_JOINTS

@@ -5,19 +5,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from anthro_stack.paths import data_dir
-from anthro_stack.robot import (
-    ARM_JOINTS,
-    EE_FRAME,
-    HOME_ARM,
-    ROBOT,
-    load_robot,
-    load_robot_file,
-    robot_names,
-)
+from anthro_stack.robot import DEFAULT_ROBOT, load_robot, load_robot_file, robot_names
 from anthro_stack.tomlio import ConfigError
+from tests.robots import ROBOT
 
 PANDA = (data_dir("controllers") / "robots" / "panda.toml").read_text()
 
@@ -26,8 +20,11 @@ def test_every_shipped_robot_loads_and_the_arms_facts_come_from_its_file():
     for name in robot_names():
         spec = load_robot(name)
         assert spec.name == name and len(spec.arm_joints) == len(spec.home) == 7
-    assert ROBOT.name == "anthro_arm"
-    assert (ARM_JOINTS, EE_FRAME, HOME_ARM) == (ROBOT.arm_joints, ROBOT.ee_frame, ROBOT.home)
+    assert ROBOT.name == DEFAULT_ROBOT == "anthro_arm"
+    # the anthro hand's working orientation: palm down, fingers forward, tilted 20 deg
+    pitch = 0.349066
+    R = ROBOT.orientation.rotation()
+    np.testing.assert_allclose(R[:, 2], [-np.cos(pitch), 0.0, np.sin(pitch)], atol=1e-12)
 
 
 @pytest.mark.parametrize(
@@ -43,8 +40,11 @@ def test_every_shipped_robot_loads_and_the_arms_facts_come_from_its_file():
          r"gripper.joints\[1\]='panda_hand_joint' is not a prismatic or revolute joint"),
         ('kind = "mimic_pair"', 'kind = "joint"', r"gripper.joints has 2 joints; kind 'joint'"),
         ('kind = "mimic_pair"', 'kind = "suction"', r"gripper.kind='suction'; valid: none"),
-        ("home = [0.0, -0.3", "home = [0.0, -2.3", r"home\[1\]=-2.3 is outside panda_joint2's"),
-        ("home = [0.0, -0.3, 0.0,", "home = [-0.3, 0.0,", r"home has 6 values for 7 joints"),
+        ("home = [0.0, 0.028", "home = [0.0, -2.3", r"home\[1\]=-2.3 is outside panda_joint2's"),
+        ("home = [0.0, 0.028, 0.0,", "home = [0.028, 0.0,", r"home has 6 values for 7 joints"),
+        ("basis = [[1.0, 0.0, 0.0]", "basis = [[2.0, 0.0, 0.0]", r"orientation.basis must be a"),
+        ('drive = "position"', 'drive = "hydraulic"', r"gripper.drive=.hydraulic."),
+        ("hand_z = 0.022", "hand_z = 0.9", r"expert.hand_z=0.9 is out of range"),
         ('urdf = "pybullet_data:', 'urdf = "no_such_pkg:', r"no installed package 'no_such_pkg'"),
         ('description =', 'colour = "red"\ndescription =', r"unknown key\(s\) colour"),
         ('ee_frame = "panda_grasptarget"', "", r"missing key\(s\) ee_frame"),

@@ -25,7 +25,6 @@ from anthro_stack.command import CommandLayer
 from anthro_stack.config import load_controller_config
 from anthro_stack.control.ik import ArmKinematics
 from anthro_stack.fileio import atomic_path
-from anthro_stack.robot import HOME_ARM
 from anthro_stack.sim import Scene
 from anthro_stack.targets.kinematic import KinematicTarget
 from anthro_stack.targets.pybullet import PyBulletTarget
@@ -36,8 +35,8 @@ STEPS_PER_GOAL = 24  # 2 s at 12 Hz
 
 def run_episode(raw: bool, kin: ArmKinematics, clip: float = 0.5) -> dict[str, np.ndarray]:
     cfg = load_controller_config()
-    with Scene() as scene:
-        scene.reset_joints(np.array([*HOME_ARM, 0.04]))
+    with Scene(robot=cfg.robot) as scene:
+        scene.reset_joints(np.array([*cfg.robot.home, 0.04]))
         target = PyBulletTarget(scene)
         layer = CommandLayer(target, cfg, kin=kin, clip_limit=clip, raw=raw, action_mode="clip")
         layer.start()
@@ -83,7 +82,7 @@ def reach_times(run: dict[str, np.ndarray], dt: float) -> list[float]:
 def time_layer(kin: ArmKinematics, n_actions: int = 200) -> tuple[np.ndarray, np.ndarray]:
     cfg = load_controller_config()
     dt = 1.0 / cfg.rates.control
-    target = KinematicTarget(np.array([*HOME_ARM, 0.04]), dt)
+    target = KinematicTarget(np.array([*cfg.robot.home, 0.04]), dt)
     layer = CommandLayer(target, cfg, kin=kin, clip_limit=0.5, action_mode="clip")
     layer.start()
     rng = np.random.default_rng(0)
@@ -153,13 +152,13 @@ def main(argv: list[str] | None = None) -> int:
     )
     args = parser.parse_args(argv)
     cfg = load_controller_config()
-    kin = ArmKinematics()
+    kin = ArmKinematics(robot=cfg.robot)
     dt = 1.0 / cfg.rates.physics
     raw = run_episode(True, kin)
     safe = run_episode(False, kin)
-    lim_v = np.array(cfg.limits.max_velocity[:7])
-    lim_a = np.array(cfg.limits.max_acceleration[:7])
-    lim_j = np.array(cfg.limits.max_jerk[:7])
+    lim_v = np.array(cfg.max_velocity[:-1])
+    lim_a = np.array(cfg.max_acceleration[:-1])
+    lim_j = np.array(cfg.max_jerk[:-1])
     print("Fig. 4 comparison: same goal-seeking policy, clip +-0.5 m, measured PyBullet states")
     print(
         f"{'':<16}{'peak v/limit':>14}{'peak a/limit':>14}{'peak j/limit':>14}"

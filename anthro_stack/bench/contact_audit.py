@@ -26,6 +26,7 @@ from tqdm import tqdm
 
 from anthro_stack.config import MAX_EPISODE_STEPS
 from anthro_stack.control.clearance import Clearance
+from anthro_stack.robot import DEFAULT_ROBOT, robot_names
 
 STEPS = MAX_EPISODE_STEPS
 #: the all-NaN block of the "nan-block" streams [steps]
@@ -82,29 +83,28 @@ class StreamResult:
 
 
 def audit_stream(
-    task: str, name: str, actions: np.ndarray, seed: int, clearance: Clearance | None = None
+    task: str, name: str, actions: np.ndarray, seed: int, clearance: Clearance
 ) -> StreamResult:
-    """One episode of ``actions`` on ``task``'s env; joint states read after every sub-step.
-    ``clearance``: the model the heights are measured with (default: the controller config's,
-    built here; pass one to share it across streams)."""
+    """One episode of ``actions`` on ``task``'s env of the clearance model's robot; joint
+    states read after every sub-step. ``clearance``: the model the heights are measured with
+    (:func:`clearance_model`; shared across streams)."""
     import gymnasium as gym
 
     import anthro_stack.envs  # noqa: F401  (registers the env ids)
     from anthro_stack.envs import ENV_IDS
-    from anthro_stack.robot import JOINTS, load_arm_model
+    from anthro_stack.robot import joint_table
     from anthro_stack.types import JointCommand
 
-    env = gym.make(ENV_IDS[task])
+    robot = clearance.robot
+    env = gym.make(ENV_IDS[task], robot=robot.name)
     core = env.unwrapped
-    model = load_arm_model()
-    lower, upper = model.lower(JOINTS), model.upper(JOINTS)
-    v_urdf = model.max_velocity(JOINTS)
-    v_cfg = np.array(core.config.limits.max_velocity)  # type: ignore[attr-defined]
+    model, joints = joint_table(robot), robot.commanded
+    lower, upper = model.lower(joints), model.upper(joints)
+    v_urdf = model.max_velocity(joints)
+    v_cfg = np.array(core.config.max_velocity)  # type: ignore[attr-defined]
     target = core.target  # type: ignore[attr-defined]
-    if clearance is None:
-        clearance = _clearance_model()
     table = clearance.config.table_height
-    peak_v = np.zeros(len(JOINTS))
+    peak_v = np.zeros(len(joints))
     peak_excess = [0.0]
     lowest = [np.inf, np.inf]
     write = target.write
@@ -136,8 +136,8 @@ def audit_stream(
         stream=name,
         velocity_ratio=float(np.max(v / v_cfg)),
         velocity_ratio_urdf=float(np.max(v / v_urdf)),
-        velocity_ratio_arm=float(np.max(v[:7] / v_cfg[:7])),
-        worst_joint=JOINTS[worst],
+        velocity_ratio_arm=float(np.max(v[:-1] / v_cfg[:-1])),
+        worst_joint=joints[worst],
         position_excess=peak_excess[0],
         clearance_commanded=lowest[0],
         clearance_measured=lowest[1],
@@ -146,20 +146,25 @@ def audit_stream(
     )
 
 
-def _clearance_model() -> Clearance:
+def clearance_model(robot: str) -> Clearance:
+    """``robot``'s clearance model as the audit measures heights with it: the URDF's shapes
+    (hand_free=False: no free-hand margin), so the reported clearance is the geometry that is
+    there, not the grown model pick-and-place plans with."""
     from anthro_stack.config import load_controller_config
     from anthro_stack.control.ik import ArmKinematics
 
-    # the URDF's shapes (hand_free=False: no free-hand margin), so the reported clearance is
-    # the geometry that is there, not the grown model pick-and-place plans with
-    return Clearance(ArmKinematics().chain, load_controller_config().clearance)
+    cfg = load_controller_config(robot=robot)
+    return Clearance(ArmKinematics(robot=cfg.robot), cfg.clearance)
 
 
 def run_audit(
-    tasks: tuple[str, ...] = ("push", "pick_and_place"), n_streams: int = 20, progress: bool = True
+    tasks: tuple[str, ...] = ("push", "pick_and_place"),
+    n_streams: int = 20,
+    progress: bool = True,
+    robot: str = DEFAULT_ROBOT,
 ) -> list[StreamResult]:
     jobs = [(t, name, a) for t in tasks for name, a in action_streams(n_streams)]
-    clearance = _clearance_model()
+    clearance = clearance_model(robot)
     return [
         audit_stream(t, name, a, seed=7_000_000 + i, clearance=clearance)
         for i, (t, name, a) in enumerate(tqdm(jobs, "contact audit", disable=not progress))
@@ -196,10 +201,13 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="anthro-stack bench contact-audit", description=__doc__)
     ap.add_argument("--envs", default="push,pick_and_place", help="comma-separated tasks")
     ap.add_argument("--streams", type=int, default=20, help="action streams per env")
+    ap.add_argument(
+        "--robot", default=DEFAULT_ROBOT, choices=robot_names(), help="controllers/robots"
+    )
     args = ap.parse_args(argv)
     if args.streams < 1:
         raise SystemExit(f"--streams must be >= 1, got {args.streams}")
-    results = run_audit(tuple(args.envs.split(",")), args.streams)
+    results = run_audit(tuple(args.envs.split(",")), args.streams, robot=args.robot)
     print(format_results(results))
     return 0
 

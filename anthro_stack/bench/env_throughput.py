@@ -87,11 +87,11 @@ def measure_bare(steps: int, resend: bool = False) -> float:
     PyBullet position-motor targets per 20 sub-steps (random, within 0.3 rad of the home pose),
     no command layer, no trajectory, no checks. ``resend``: the same targets are sent again
     before every sub-step (what streaming costs PyBullet itself)."""
-    from anthro_stack.robot import HOME_ARM
+    from anthro_stack.robot import load_robot
     from anthro_stack.sim import Scene
 
     rng = np.random.default_rng(0)
-    home = np.array([*HOME_ARM, 0.005])
+    home = np.array([*load_robot().home, 0.005])
     with Scene(with_cube=True) as scene:
         scene.reset_joints(home)
         t0 = time.perf_counter()

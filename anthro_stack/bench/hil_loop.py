@@ -36,7 +36,7 @@ def main(argv: list[str] | None = None) -> int:
     bus = dataclasses.replace(
         can_cfg.bus, control_rate=args.rate, check_load=False, channel="bench_hil"
     )
-    cfg = CanConfig(bus=bus, motors=can_cfg.motors)
+    cfg = CanConfig(robot=can_cfg.robot, bus=bus, motors=can_cfg.motors)
     ctrl = load_controller_config()
     # policy at 12.5 Hz keeps an integer number of ticks per action at 500 Hz
     policy = args.rate / round(args.rate / 12.0)
@@ -44,7 +44,11 @@ def main(argv: list[str] | None = None) -> int:
         ctrl, rates=RatesConfig(physics=ctrl.rates.physics, control=args.rate, policy=policy)
     )
     log = run_scenario(
-        ctrl, cfg, FaultScenario(expected_status="OK"), duration=args.seconds, kin=ArmKinematics()
+        ctrl,
+        cfg,
+        FaultScenario(expected_status="OK"),
+        duration=args.seconds,
+        kin=ArmKinematics(robot=ctrl.robot),
     )
     target_latencies = log.latencies
     dt = 1.0 / args.rate

@@ -148,8 +148,8 @@ def run_clearance(n: int = 500, seed: int = 0) -> ClearanceRow:
     import scipy.sparse as sp
 
     config = load_controller_config()
-    kin = ArmKinematics()
-    clearance = Clearance(kin.chain, config.clearance)
+    kin = ArmKinematics(robot=config.robot)
+    clearance = Clearance(kin, config.clearance)
     weights = np.r_[np.ones(3), config.ik.orientation_weight * np.ones(3)][:, None]
     opt = config.ik
     rng = np.random.default_rng(seed + 1)

@@ -45,7 +45,6 @@ def main(argv: list[str] | None = None) -> int:
     from anthro_stack.command import CommandLayer
     from anthro_stack.config import load_controller_config
     from anthro_stack.export.policy import load_policy, sample_inputs
-    from anthro_stack.robot import HOME_ARM
     from anthro_stack.runtime import ObservationBuilder, OnnxPolicy
     from anthro_stack.targets.kinematic import KinematicTarget
 
@@ -69,7 +68,7 @@ def main(argv: list[str] | None = None) -> int:
         "faster than eager; target <= 45 us)"
     )
     ctrl = load_controller_config()
-    target = KinematicTarget(np.array([*HOME_ARM, 0.04]), 1.0 / ctrl.rates.control)
+    target = KinematicTarget(np.array([*ctrl.robot.home, 0.04]), 1.0 / ctrl.rates.control)
     layer = CommandLayer(
         target,
         ctrl,
@@ -126,7 +125,8 @@ def view_cost(layer: object, target: object, rates: object, steps: dict[str, flo
     from anthro_stack.view.server import scene_spec
 
     hz, k = rates.policy, rates.ticks_per_action  # type: ignore[attr-defined]
-    live = LiveView(scene_spec("push", "bench runtime-latency"), port=0)
+    robot = layer.config.robot.name  # type: ignore[attr-defined]
+    live = LiveView(scene_spec("push", "bench runtime-latency", robot), port=0)
     cube, goal = np.array([0.35, -0.1, 0.025, 0.0, 0.0, 0.0, 1.0]), np.array([0.3, -0.15, 0.025])
     world, ticks = World(cube, goal, False, goal, -1.0), np.zeros((k, 8))
 

@@ -42,7 +42,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 from numba import njit
@@ -59,6 +59,9 @@ from anthro_stack.control.clearance_points import (
     point_heights,
 )
 from anthro_stack.control.clearance_qp import qp_rows, solve_qp
+
+if TYPE_CHECKING:
+    from anthro_stack.control.ik import ArmKinematics
 
 
 class Keepout(NamedTuple):
@@ -337,19 +340,25 @@ _KERNELS = (
 
 
 class Clearance:
-    """The clearance model of ``controllers/anthro_arm.toml``'s ``[clearance]`` on the IK's
-    chain. One instance per command layer (it holds work buffers). ``hand_free``: the task lets
-    the hand open, so ``free_hand_link_margins`` apply too (:meth:`ClearanceConfig.margins`)."""
+    """The clearance model of a robot's ``[clearance]`` (``controllers/controller.toml`` and
+    the robot file) on its IK chain (``kin``: its :class:`~anthro_stack.control.ik.ArmKinematics`).
+    One instance per command layer (it holds work buffers). ``hand_free``: the task lets the
+    hand open, so ``free_hand_link_margins`` apply too (:meth:`ClearanceConfig.margins`)."""
 
-    def __init__(self, chain: Chain, config: ClearanceConfig, hand_free: bool = False) -> None:
+    def __init__(
+        self, kin: ArmKinematics, config: ClearanceConfig, hand_free: bool = False
+    ) -> None:
         self.config = config
+        robot, chain = kin.robot, kin.chain
+        #: the robot whose links these are
+        self.robot = robot
         #: each grown link's margin [m] (this model's: ``hand_free`` decides)
         self.margins = margins = config.margins(hand_free)
-        self.points = ClearancePoints.from_urdf(config.links, config.object_links, margins)
+        self.points = ClearancePoints.from_urdf(robot, config.links, config.object_links, margins)
         #: the corners and rims alone: what the plan's check against the table needs (a box's
         #: lowest point is a corner; the object's boxes are tested whole)
         self.corners = (
-            ClearancePoints.from_urdf(config.links, (), margins)
+            ClearancePoints.from_urdf(robot, config.links, (), margins)
             if config.object_links
             else self.points
         )
@@ -362,7 +371,7 @@ class Clearance:
         )
         self._keepout_on = bool(self.object_points.any())
         #: the collision boxes of ``object_links``, tested exactly against the object
-        self.object_boxes = ClearanceBoxes.from_urdf(config.object_links)
+        self.object_boxes = ClearanceBoxes.from_urdf(robot, config.object_links)
         b = self.object_boxes.joint.size
         #: this instance's work buffers (the points' heights, (x, y) and height Jacobian
         #: after :meth:`heights`)

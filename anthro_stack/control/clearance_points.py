@@ -21,6 +21,7 @@ import math
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping
 from dataclasses import dataclass
+from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
@@ -28,7 +29,7 @@ import pinocchio as pin
 from numba import njit
 
 from anthro_stack.control.chain import Chain, JointFrames, joint_frames
-from anthro_stack.robot import ARM_JOINTS, HAND_JOINT, urdf_path
+from anthro_stack.robot import RobotSpec
 
 #: points around a collision cylinder's rim, at each end
 RIM_POINTS = 8
@@ -78,6 +79,7 @@ class ClearancePoints:
     @classmethod
     def from_urdf(
         cls,
+        robot: RobotSpec,
         links: tuple[str, ...],
         surface_links: tuple[str, ...] = (),
         margins: Mapping[str, float] | None = None,
@@ -89,7 +91,7 @@ class ClearancePoints:
         per process and arguments (an env builds a command layer every reset); the arrays are
         read-only."""
         return _points_from_urdf(
-            tuple(links), tuple(surface_links), tuple(sorted((margins or {}).items()))
+            robot, tuple(links), tuple(surface_links), tuple(sorted((margins or {}).items()))
         )
 
 
@@ -100,14 +102,17 @@ def _read_only(*arrays: np.ndarray) -> None:
 
 @functools.lru_cache(maxsize=16)
 def _points_from_urdf(
-    links: tuple[str, ...], surface_links: tuple[str, ...], margins: tuple[tuple[str, float], ...]
+    robot: RobotSpec,
+    links: tuple[str, ...],
+    surface_links: tuple[str, ...],
+    margins: tuple[tuple[str, float], ...],
 ) -> ClearancePoints:
-    path = urdf_path()
+    path = robot.urdf_path
     model = pin.buildModelFromUrdf(str(path))
     shapes = _collision_shapes(path, frozenset(surface_links), dict(margins))
     names, joints, local, direction, starts = [], [], [], [], [0]
     for link in links:
-        joint, to_joint, d = _mount(model, path, link, shapes)
+        joint, to_joint, d = _mount(model, robot, link, shapes)
         for origin, corners in shapes[link]:
             for c in corners:
                 names.append(link)
@@ -152,23 +157,23 @@ class ClearanceBoxes(NamedTuple):
     half: np.ndarray
 
     @classmethod
-    def from_urdf(cls, links: tuple[str, ...]) -> ClearanceBoxes:
+    def from_urdf(cls, robot: RobotSpec, links: tuple[str, ...]) -> ClearanceBoxes:
         """The collision boxes of ``links``, as the URDF has them (no ``link_margins``: a
         grown thumb box tested exactly against the cube faulted an audit stream,
         pick-and-place random-13 at 1.25x). Read once per process and ``links``; read-only."""
-        return _boxes_from_urdf(tuple(links))
+        return _boxes_from_urdf(robot, tuple(links))
 
 
 @functools.lru_cache(maxsize=16)
-def _boxes_from_urdf(links: tuple[str, ...]) -> ClearanceBoxes:
-    path = urdf_path()
+def _boxes_from_urdf(robot: RobotSpec, links: tuple[str, ...]) -> ClearanceBoxes:
+    path = robot.urdf_path
     model = pin.buildModelFromUrdf(str(path))
     shapes = _collision_shapes(path)
     boxes = _collision_boxes(path)
     joints: list[int] = []
     rotations, centers, directions, halves = [], [], [], []
     for link in links:
-        joint, to_joint, d = _mount(model, path, link, shapes)
+        joint, to_joint, d = _mount(model, robot, link, shapes)
         for origin, half in boxes.get(link, []):
             placement = to_joint * origin
             joints.append(joint)
@@ -193,55 +198,79 @@ def _float_rows(rows: list[np.ndarray], shape: tuple[int, ...]) -> np.ndarray:
 
 
 def _mount(
-    model: pin.Model, path: object, link: str, shapes: Mapping[str, object]
+    model: pin.Model, robot: RobotSpec, link: str, shapes: Mapping[str, object]
 ) -> tuple[int, pin.SE3, np.ndarray]:
     """Where ``link`` sits: (index of the arm joint whose frame carries it, its placement in
-    that frame at hand opening 0, its displacement per metre of hand opening in that frame)."""
+    that frame at gripper coordinate 0, its displacement per unit of the gripper coordinate in
+    that frame: a gripper joint's axis, times its mimic multiplier for a mimic)."""
     if not model.existFrame(link) or link not in shapes:
         valid = ", ".join(sorted(shapes))
         raise ValueError(f"clearance.links: {link!r} has no collision shape; valid: {valid}")
-    hand_id = model.getJointId(HAND_JOINT)
     frame = model.frames[model.getFrameId(link)]
     parent = frame.parentJoint
     to_joint = frame.placement
     d = np.zeros(3)
-    if parent == hand_id:
-        hand_placement = model.jointPlacements[hand_id]
-        d = hand_placement.rotation @ _hand_axis(path)
-        to_joint = hand_placement * frame.placement
-        parent = model.parents[hand_id]
+    gripper = _gripper_axes(robot)
+    if model.names[parent] in gripper:
+        placement = model.jointPlacements[parent]
+        d = placement.rotation @ gripper[model.names[parent]]
+        to_joint = placement * frame.placement
+        parent = model.parents[parent]
     name = model.names[parent]
-    if name not in ARM_JOINTS:
+    if name not in robot.arm_joints:
         raise ValueError(f"clearance.links: {link!r} is not carried by an arm joint")
-    return ARM_JOINTS.index(name), to_joint, d
+    return robot.arm_joints.index(name), to_joint, d
 
 
-def _hand_axis(path: object) -> np.ndarray:
-    root = ET.parse(str(path)).getroot()
+def _gripper_axes(robot: RobotSpec) -> dict[str, np.ndarray]:
+    """Each gripper joint's motion per unit of the gripper coordinate, in its own frame: its
+    axis, a mimic's times its ``<mimic multiplier>`` (default 1)."""
+    root = ET.parse(str(robot.urdf_path)).getroot()
+    out = {}
     for joint in root.iter("joint"):
-        if joint.get("name") == HAND_JOINT:
-            axis = joint.find("axis")
-            return _floats(axis.get("xyz") if axis is not None else None, "1 0 0")
-    raise ValueError(f"{path}: no joint {HAND_JOINT!r}")
+        name = joint.get("name", "")
+        if name not in robot.gripper.joints:
+            continue
+        axis = joint.find("axis")
+        mimic = joint.find("mimic")
+        factor = float(mimic.get("multiplier", "1")) if mimic is not None else 1.0
+        out[name] = factor * _floats(axis.get("xyz") if axis is not None else None, "1 0 0")
+    return out
 
 
 def _floats(text: str | None, default: str) -> np.ndarray:
     return np.array([float(x) for x in (text or default).split()])
 
 
-def _collision_shapes(
-    path: object,
-    surface_links: frozenset[str] = frozenset(),
-    margins: Mapping[str, float] | None = None,
-) -> dict[str, list[tuple[pin.SE3, list[np.ndarray]]]]:
-    """Per link: (placement of the shape in the link frame, its sample points in the shape's
-    frame) for every ``<collision>`` box and cylinder of the URDF: a box's corners, or for a
-    link of ``surface_links`` a grid on its faces; the shapes of a link in ``margins`` grown
-    by that much on every side [m]."""
+def _mesh_file(name: str, urdf: Path) -> Path:
+    """A URDF mesh file name as a path: ``package://rel`` and relative names are taken from
+    the URDF's folder (where the packages that ship robots keep them)."""
+    rel = name.removeprefix("package://").removeprefix("file://")
+    path = Path(rel) if Path(rel).is_absolute() else urdf.parent / rel
+    if not path.is_file():
+        raise ValueError(f"{urdf}: collision mesh {name!r} not found at {path}")
+    return path
+
+
+@functools.lru_cache(maxsize=64)
+def _mesh_bounds(path: Path, scale: tuple[float, ...]) -> tuple[np.ndarray, np.ndarray]:
+    """The lower and upper corner of a mesh's axis-aligned bounds in its own frame [m]."""
+    import trimesh
+
+    mesh = trimesh.load(str(path), force="mesh")
+    lo, hi = (np.asarray(b, dtype=np.float64) * np.asarray(scale) for b in mesh.bounds)
+    return np.minimum(lo, hi), np.maximum(lo, hi)
+
+
+def _urdf_shapes(path: Path) -> dict[str, list[tuple[str, pin.SE3, np.ndarray]]]:
+    """Per link, its ``<collision>`` shapes: ("box", placement in the link frame,
+    half-extents) for a box, and for a mesh its bounding box in its own frame (the points and
+    the object test use that box: a mesh is kept clear by the box around it); ("cylinder",
+    placement, (radius, half-length)) for a cylinder. Spheres and shapes without geometry are
+    left out."""
     root = ET.parse(str(path)).getroot()
-    shapes: dict[str, list[tuple[pin.SE3, list[np.ndarray]]]] = {}
+    out: dict[str, list[tuple[str, pin.SE3, np.ndarray]]] = {}
     for link in root.iter("link"):
-        grow = (margins or {}).get(link.get("name", ""), 0.0)
         for col in link.iter("collision"):
             o = col.find("origin")
             xyz = _floats(o.get("xyz") if o is not None else None, "0 0 0")
@@ -250,43 +279,60 @@ def _collision_shapes(
             geometry = col.find("geometry")
             if geometry is None:
                 continue
-            box, cyl = geometry.find("box"), geometry.find("cylinder")
+            box, cyl, mesh = geometry.find("box"), geometry.find("cylinder"), geometry.find("mesh")
             if box is not None:
-                half = _floats(box.get("size"), "0 0 0") / 2 + grow
-                if link.get("name", "") in surface_links:
+                shape = ("box", placement, _floats(box.get("size"), "0 0 0") / 2)
+            elif cyl is not None:
+                size = np.array([float(cyl.get("radius", 0)), float(cyl.get("length", 0)) / 2])
+                shape = ("cylinder", placement, size)
+            elif mesh is not None:
+                scale = tuple(_floats(mesh.get("scale"), "1 1 1"))
+                lo, hi = _mesh_bounds(_mesh_file(mesh.get("filename", ""), path), scale)
+                centre = pin.SE3(np.eye(3), (lo + hi) / 2)
+                shape = ("box", placement * centre, (hi - lo) / 2)
+            else:
+                continue
+            out.setdefault(link.get("name", ""), []).append(shape)
+    return out
+
+
+def _collision_shapes(
+    path: Path,
+    surface_links: frozenset[str] = frozenset(),
+    margins: Mapping[str, float] | None = None,
+) -> dict[str, list[tuple[pin.SE3, list[np.ndarray]]]]:
+    """Per link: (placement of the shape in the link frame, its sample points in the shape's
+    frame) for every collision shape of the URDF (:func:`_urdf_shapes`): a box's corners, or
+    for a link of ``surface_links`` a grid on its faces, a cylinder's end rims; the shapes of a
+    link in ``margins`` grown by that much on every side [m]."""
+    shapes: dict[str, list[tuple[pin.SE3, list[np.ndarray]]]] = {}
+    for link, found in _urdf_shapes(path).items():
+        grow = (margins or {}).get(link, 0.0)
+        for kind, placement, size in found:
+            if kind == "box":
+                half = size + grow
+                if link in surface_links:
                     pts = _box_surface(half)
                 else:
                     pts = [np.array(s) * half for s in itertools.product((-1.0, 1.0), repeat=3)]
-            elif cyl is not None:
-                r = float(cyl.get("radius", 0)) + grow
-                h = float(cyl.get("length", 0)) / 2 + grow
+            else:
+                r, h = size[0] + grow, size[1] + grow
                 pts = [
                     np.array([r * math.cos(a), r * math.sin(a), z])
                     for z in (-h, h)
                     for a in np.linspace(0.0, 2 * math.pi, RIM_POINTS, endpoint=False)
                 ]
-            else:
-                continue
-            shapes.setdefault(link.get("name", ""), []).append((placement, pts))
+            shapes.setdefault(link, []).append((placement, pts))
     return shapes
 
 
-def _collision_boxes(path: object) -> dict[str, list[tuple[pin.SE3, np.ndarray]]]:
-    """Per link: (placement in the link frame, half-extents) of every ``<collision>`` box."""
-    root = ET.parse(str(path)).getroot()
-    boxes: dict[str, list[tuple[pin.SE3, np.ndarray]]] = {}
-    for link in root.iter("link"):
-        for col in link.iter("collision"):
-            box = col.find("geometry/box")
-            if box is None:
-                continue
-            o = col.find("origin")
-            xyz = _floats(o.get("xyz") if o is not None else None, "0 0 0")
-            rpy = _floats(o.get("rpy") if o is not None else None, "0 0 0")
-            boxes.setdefault(link.get("name", ""), []).append(
-                (pin.SE3(pin.rpy.rpyToMatrix(*rpy), xyz), _floats(box.get("size"), "0 0 0") / 2)
-            )
-    return boxes
+def _collision_boxes(path: Path) -> dict[str, list[tuple[pin.SE3, np.ndarray]]]:
+    """Per link: (placement in the link frame, half-extents) of every collision box (a mesh's
+    bounding box included, :func:`_urdf_shapes`)."""
+    return {
+        link: [(placement, size) for kind, placement, size in found if kind == "box"]
+        for link, found in _urdf_shapes(path).items()
+    }
 
 
 def _box_surface(half: np.ndarray) -> list[np.ndarray]:

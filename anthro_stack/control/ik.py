@@ -54,7 +54,7 @@ from anthro_stack.control.chain import (
     dls_solve,
     is_rotation,
 )
-from anthro_stack.robot import ROBOT, RobotSpec
+from anthro_stack.robot import RobotSpec
 
 
 class IKStatus(enum.Enum):
@@ -92,7 +92,7 @@ class ArmKinematics:
     pose) may be given. Holds the model and its data buffers; one instance per thread.
     """
 
-    robot: RobotSpec = ROBOT
+    robot: RobotSpec
     frame: str = ""
     posture: np.ndarray = field(default_factory=lambda: np.zeros(0))
     #: restart seeds by (seed, count), drawn on first use (:func:`_restart_seeds`)

@@ -11,12 +11,11 @@ Units: m, rad (base frame); rotations as (w, x, y, z) quaternions.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
-from anthro_stack.robot import JOINTS, urdf_path
+from anthro_stack.robot import RobotSpec, commanded_index
 
 
 @dataclass(frozen=True)
@@ -55,22 +54,25 @@ def _wxyz(rotation: np.ndarray) -> np.ndarray:
 
 
 class ArmVisuals:
-    """The URDF's visual shapes and their world poses at a joint vector (:data:`JOINTS`)."""
+    """A robot's visual shapes (its URDF's) and their world poses at a vector of its commanded
+    joints (:attr:`~anthro_stack.robot.RobotSpec.commanded`; a mimic finger follows its
+    leader)."""
 
-    def __init__(self, path: Path | None = None) -> None:
-        path = urdf_path() if path is None else path
+    def __init__(self, robot: RobotSpec) -> None:
+        path = robot.urdf_path
         self.model, self.visual = pin.buildModelsFromUrdf(
             str(path), str(path.parent), geometry_types=pin.GeometryType.VISUAL
         )
         names = tuple(self.model.names[i] for i in range(1, self.model.njoints))
-        if names != JOINTS:
-            raise ValueError(f"{path}: joints {names}, the view draws {JOINTS}")
+        self._source = commanded_index(robot, names)
         self.data = self.model.createData()
         self.visual_data = pin.GeometryData(self.visual)
         self.shapes = tuple(_shape(o) for o in self.visual.geometryObjects)
 
     def poses(self, q: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
-        """(position, wxyz) of every shape at joints ``q`` (8), in :attr:`shapes` order."""
-        pin.forwardKinematics(self.model, self.data, np.asarray(q, dtype=np.float64))
+        """(position, wxyz) of every shape at the commanded joints ``q``, in :attr:`shapes`
+        order."""
+        full = np.asarray(q, dtype=np.float64)[self._source]
+        pin.forwardKinematics(self.model, self.data, full)
         pin.updateGeometryPlacements(self.model, self.data, self.visual, self.visual_data)
         return [(m.translation.copy(), _wxyz(m.rotation)) for m in self.visual_data.oMg]

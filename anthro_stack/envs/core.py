@@ -49,6 +49,7 @@ from anthro_stack.envs.tasks.base import Task
 from anthro_stack.envs.tasks.pick_and_place import PickAndPlace
 from anthro_stack.envs.tasks.push import Push
 from anthro_stack.randomization import NOMINAL, Perturbation, Profile, episode_rng, load_profile
+from anthro_stack.robot import DEFAULT_ROBOT
 from anthro_stack.sim import Scene
 from anthro_stack.targets.pybullet import Actuation, PyBulletTarget
 from anthro_stack.types import JointCommand
@@ -71,6 +72,7 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             ``COMMAND_STATE`` fields: what the guard last wrote against what is measured).
         randomization: a perturbation profile (name in ``controllers/randomization``, a TOML
             path or a :class:`Profile`); default: nominal.
+        robot: the robot (a name in ``controllers/robots``); default ``anthro_arm``.
     """
 
     metadata = {"render_modes": ("rgb_array",), "render_fps": 12}  # noqa: RUF012
@@ -84,12 +86,13 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         config_path: str | Path | None = None,
         command_state: bool = False,
         randomization: str | Path | Profile | None = None,
+        robot: str = DEFAULT_ROBOT,
     ) -> None:
         if task not in TASKS:
             raise ValueError(f"unknown task {task!r}; valid: {', '.join(TASKS)}")
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode={render_mode!r}; valid: None, 'rgb_array'")
-        self.config = load_controller_config(Path(config_path) if config_path else None)
+        self.config = load_controller_config(Path(config_path) if config_path else None, robot)
         self.task_name = task
         self.task = TASKS[task](self.config.task_region)
         self.render_mode = render_mode
@@ -104,7 +107,9 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         self._prng = episode_rng(0)
         self.object_sensor: ObjectSensor | None = None
         # (the arm's visual shapes only where frames are rendered: a rebuild is ~3 ms cheaper)
-        self.scene = Scene(with_cube=True, visuals=render_mode == "rgb_array")
+        self.scene = Scene(
+            with_cube=True, visuals=render_mode == "rgb_array", robot=self.config.robot
+        )
         self._scene_base = self.scene.config
         #: the cube as the command layer keeps the hand off it: where the observation last
         #: put it, at the size the robot believes (the nominal scene's, not a randomized one)
@@ -114,7 +119,7 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         if abs(steps - round(steps)) > 1e-9:
             raise ValueError("rates.physics must be an integer multiple of rates.control")
         self.target = PyBulletTarget(self.scene, physics_steps_per_tick=round(steps))
-        self.kin = ArmKinematics()
+        self.kin = ArmKinematics(robot=self.config.robot)
         self.observer = ObservationBuilder(task, self.kin, command_state=command_state)
         self.clip_limit = DEFAULT_CLIP_LIMIT if clip_limit is None else clip_limit
         #: how the clip limit acts on actions (reset option ``action_mode``): "scale" - the
@@ -181,7 +186,8 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         self.object_sensor = None
         if randomized:
             perturb.apply_physics(self.perturbation, self.scene)
-            self.target.configure(perturb.actuation(self.perturbation, self.target.dt), self._prng)
+            actuation = perturb.actuation(self.perturbation, self.target.dt, self.config.robot.name)
+            self.target.configure(actuation, self._prng)
             camera = perturb.camera(self.perturbation)
             if not camera.exact:
                 self.object_sensor = ObjectSensor(camera, self._true_cube, self._prng)

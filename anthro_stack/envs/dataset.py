@@ -24,6 +24,7 @@ from tqdm import tqdm
 from anthro_stack.envs import ENV_IDS
 from anthro_stack.envs.expert import ScriptedExpert
 from anthro_stack.envs.layout import LAYOUT_VERSION, observation_size
+from anthro_stack.robot import DEFAULT_ROBOT
 
 DEFAULT_ROOT = Path("datasets")
 
@@ -32,13 +33,36 @@ class DatasetError(ValueError):
     """A dataset that is missing, corrupt, or of another task/layout."""
 
 
-def dataset_id(task: str, command_state: bool = False, profile: str = "nominal") -> str:
-    """Minari id; observations with the command layer's state, and episodes recorded under a
-    perturbation profile other than ``nominal``, are other datasets."""
-    name = f"{task}-command-state" if command_state else task
-    if profile != "nominal":
-        name = f"{name}-{profile}"
-    return f"anthro/{name}/expert-v{LAYOUT_VERSION}"
+@dataclass(frozen=True)
+class DatasetKey:
+    """Which expert dataset: its task, whether observations carry the command layer's state,
+    the perturbation profile its episodes were recorded under (a name in
+    ``controllers/randomization``) and the robot (a name in ``controllers/robots``)."""
+
+    task: str
+    command_state: bool = False
+    profile: str = "nominal"
+    robot: str = DEFAULT_ROBOT
+
+    @property
+    def id(self) -> str:
+        """The Minari id: each key its own dataset."""
+        name = f"{self.task}-command-state" if self.command_state else self.task
+        if self.profile != "nominal":
+            name = f"{name}-{self.profile}"
+        if self.robot != DEFAULT_ROBOT:
+            name = f"{self.robot}-{name}"
+        return f"anthro/{name}/expert-v{LAYOUT_VERSION}"
+
+    def env(self) -> gym.Env:
+        """The env its episodes run in."""
+        kwargs: dict[str, Any] = {
+            "command_state": self.command_state,
+            "randomization": self.profile,
+        }
+        if self.robot != DEFAULT_ROBOT:
+            kwargs["robot"] = self.robot
+        return gym.make(ENV_IDS[self.task], **kwargs)
 
 
 @contextlib.contextmanager
@@ -99,15 +123,16 @@ def run_expert_episode(
 _WORKER: tuple[gym.Env, ScriptedExpert] | None = None
 
 
-def _make_expert(task: str, command_state: bool, profile: str) -> tuple[gym.Env, ScriptedExpert]:
-    env = gym.make(ENV_IDS[task], command_state=command_state, randomization=profile)
-    expert = ScriptedExpert(task, clip_limit=env.unwrapped.clip_limit)  # type: ignore[attr-defined]
+def _make_expert(key: DatasetKey) -> tuple[gym.Env, ScriptedExpert]:
+    env = key.env()
+    core = env.unwrapped
+    expert = ScriptedExpert(key.task, core.clip_limit, core.config.robot)  # type: ignore[attr-defined]
     return env, expert
 
 
-def _init_worker(task: str, command_state: bool, profile: str) -> None:
+def _init_worker(key: DatasetKey) -> None:
     global _WORKER
-    _WORKER = _make_expert(task, command_state, profile)
+    _WORKER = _make_expert(key)
 
 
 def _run_seed(ep_seed: int) -> tuple[int, tuple[Any, ...]]:
@@ -116,13 +141,13 @@ def _run_seed(ep_seed: int) -> tuple[int, tuple[Any, ...]]:
 
 
 def _episodes_in_seed_order(
-    task: str, command_state: bool, profile: str, seeds: range, workers: int
+    key: DatasetKey, seeds: range, workers: int
 ) -> Generator[tuple[int, tuple[Any, ...]], None, None]:
     """(seed, episode) for ``seeds`` in order; ``workers`` > 1 runs them in that many
     processes (each episode is a function of its seed: every reset rebuilds the world and
     draws the episode's perturbation from its seed)."""
     if workers <= 1:
-        env, expert = _make_expert(task, command_state, profile)
+        env, expert = _make_expert(key)
         try:
             for s in seeds:
                 yield s, run_expert_episode(env, expert, s)
@@ -130,34 +155,33 @@ def _episodes_in_seed_order(
             env.close()
         return
     ctx = mp.get_context("spawn")
-    with ctx.Pool(workers, _init_worker, (task, command_state, profile)) as pool:
+    with ctx.Pool(workers, _init_worker, (key,)) as pool:
         yield from pool.imap(_run_seed, seeds, chunksize=2)
 
 
 def collect_expert(
-    task: str,
+    key: DatasetKey,
     episodes: int,
     root: Path = DEFAULT_ROOT,
     seed: int = 0,
     max_attempts_factor: float = 2.0,
-    command_state: bool = False,
     workers: int = 1,
-    profile: str = "nominal",
 ) -> tuple[int, int]:
-    """Record ``episodes`` successful expert episodes; returns (kept, attempted).
+    """Record ``episodes`` successful expert episodes of the dataset ``key``; returns (kept,
+    attempted).
 
     The kept episodes are the first successful ones in seed order from ``seed`` on, whatever
     ``workers`` (processes running episodes side by side): the same dataset as a serial run
     (an episode is a function of its seed whatever its worker's env ran before,
     ``tests/sim/test_scene.py``).
-    ``profile``: a perturbation profile name (``controllers/randomization``); each episode
-    draws its perturbation from its seed, and the expert acts on what the robot perceives
-    (a dataset of its own, :func:`dataset_id`)."""
+    Under a perturbation profile (``key.profile``) each episode draws its perturbation from
+    its seed, and the expert acts on what the robot perceives (a dataset of its own)."""
     from minari import create_dataset_from_buffers
     from minari.data_collector import EpisodeBuffer
 
     from anthro_stack.randomization import load_profile
 
+    task, profile = key.task, key.profile
     if Path(profile).suffix or load_profile(profile).name != profile:
         raise ValueError(
             f"profile {profile!r}: a dataset's profile is a name in controllers/randomization"
@@ -166,7 +190,7 @@ def collect_expert(
     buffers: list[EpisodeBuffer] = []
     attempted = 0
     limit = int(episodes * max_attempts_factor) + 10
-    run = _episodes_in_seed_order(task, command_state, profile, range(seed, seed + limit), workers)
+    run = _episodes_in_seed_order(key, range(seed, seed + limit), workers)
     with tqdm(total=episodes, desc=f"expert {task}", unit="ep") as bar:
         for ep_seed, (obs, actions, rewards, success) in run:
             attempted += 1
@@ -197,7 +221,7 @@ def collect_expert(
     with _minari_root(root):
         from minari import delete_dataset, list_local_datasets
 
-        ds_id = dataset_id(task, command_state, profile)
+        ds_id = key.id
         if ds_id in list_local_datasets():
             delete_dataset(ds_id)
         create_dataset_from_buffers(
@@ -207,21 +231,19 @@ def collect_expert(
             eval_env=ENV_IDS[task],
             algorithm_name="anthro_stack.envs.expert.ScriptedExpert",
             description=f"Successful scripted-expert episodes of {ENV_IDS[task]} "
-            f"(observation layout v{LAYOUT_VERSION}), first seed {seed}, perturbation "
-            f"profile {profile}.",
+            f"(observation layout v{LAYOUT_VERSION}), robot {key.robot}, first seed {seed}, "
+            f"perturbation profile {profile}.",
             code_permalink="anthro_stack/envs/expert.py",
         )
     return len(buffers), attempted
 
 
-def load_expert_episodes(
-    task: str, root: Path = DEFAULT_ROOT, command_state: bool = False, profile: str = "nominal"
-) -> ExpertEpisodes:
-    """Read a task's expert dataset (recorded under ``profile``); refuse a missing, corrupt or
-    mismatched one."""
+def load_expert_episodes(key: DatasetKey, root: Path = DEFAULT_ROOT) -> ExpertEpisodes:
+    """Read the expert dataset ``key``; refuse a missing, corrupt or mismatched one."""
     import minari
 
-    ds_id = dataset_id(task, command_state, profile)
+    task, profile, command_state = key.task, key.profile, key.command_state
+    ds_id = key.id
     with _minari_root(root):
         try:
             ds = minari.load_dataset(ds_id)
@@ -231,6 +253,7 @@ def load_expert_episodes(
                 f"{Path(root).resolve()}: {exc}. Create it with "
                 f"`anthro-stack collect-expert --task {task}"
                 + ("" if profile == "nominal" else f" --randomize {profile}")
+                + ("" if key.robot == DEFAULT_ROBOT else f" --robot {key.robot}")
                 + "`"
             ) from exc
         env_id = ds.spec.env_spec.id if ds.spec.env_spec is not None else None

@@ -1,10 +1,9 @@
 """Scripted experts with privileged state, acting through the same action interface.
 
 They read positions from the observation (the cube, the goal, the hand) and return actions in
-[-1, 1] that the env scales by the current clip limit, like the policy's. Geometry of the hand
-in the hand-down pose (measured from the model, world frame, relative to ``ee``): the closed
-pads form a block spanning y -0.045 .. 0 and x -0.031 .. 0.039; open, the gap spans
-y -0.025 .. +0.05.
+[-1, 1] that the env scales by the current clip limit, like the policy's. The gripper's geometry
+in the working orientation is the robot's (its robot file's ``[expert]``,
+:class:`~anthro_stack.robot.ExpertSpec`).
 """
 
 from __future__ import annotations
@@ -15,23 +14,27 @@ import numpy as np
 
 from anthro_stack.config import DEFAULT_CLIP_LIMIT
 from anthro_stack.envs.layout import observation_fields, slices
-
-#: centre of the closed pad block relative to ee (world, hand-down pose) [m]
-PUSH_BLOCK_OFFSET = np.array([0.004, -0.0225, 0.0])
-PUSH_BLOCK_HALF = np.array([0.035, 0.0225])
-#: where the cube sits relative to ee with the hand open, centred in the gap [m]
-GRASP_OFFSET = np.array([0.0, 0.0125, 0.0])
-HAND_Z = 0.03  # ee height when pushing or grasping [m] (cube centre at 0.025)
+from anthro_stack.robot import RobotSpec, load_robot
 
 
 class ScriptedExpert:
     """A state machine per task. ``clip_limit`` [m per step] must match the env's; its actions
-    are scaled by it (``action_mode`` "scale"). A :class:`anthro_stack.runtime.Policy`."""
+    are scaled by it (``action_mode`` "scale"). ``robot``: whose gripper (its ``expert``
+    geometry; default ``anthro_arm``). A :class:`anthro_stack.runtime.Policy`."""
 
     action_mode = "scale"
     command_state = False
 
-    def __init__(self, task: str, clip_limit: float = DEFAULT_CLIP_LIMIT) -> None:
+    def __init__(
+        self, task: str, clip_limit: float = DEFAULT_CLIP_LIMIT, robot: RobotSpec | None = None
+    ) -> None:
+        #: the robot it acts for (its gripper's geometry, ``robot.expert``)
+        self.robot = load_robot() if robot is None else robot
+        g = self.robot.expert
+        self.block_offset = np.array(g.push_block_offset)
+        self.block_half = np.array(g.push_block_half)
+        self.grasp_offset = np.array(g.grasp_offset)
+        self.hand_z, self.open_enough, self.grasp_lift = g.hand_z, g.open_enough, g.grasp_lift
         self.task = task
         self.clip_limit = clip_limit
         self.sl = slices(observation_fields(task))
@@ -66,10 +69,10 @@ class ScriptedExpert:
         to_goal = goal[:2] - cube[:2]
         dist = float(np.linalg.norm(to_goal))
         d = to_goal / max(dist, 1e-6)
-        half = float(PUSH_BLOCK_HALF @ np.abs(d))
+        half = float(self.block_half @ np.abs(d))
         behind_block = cube[:2] - d * (0.025 + half + 0.012)
-        behind_ee = np.r_[behind_block - PUSH_BLOCK_OFFSET[:2], HAND_Z]
-        block = ee[:2] + PUSH_BLOCK_OFFSET[:2]
+        behind_ee = np.r_[behind_block - self.block_offset[:2], self.hand_z]
+        block = ee[:2] + self.block_offset[:2]
         # lateral offset of the block from the cube-goal line, and progress along it
         rel = block - cube[:2]
         lateral = abs(rel[0] * d[1] - rel[1] * d[0])
@@ -89,12 +92,12 @@ class ScriptedExpert:
                 target = above if ee[2] > 0.07 else np.r_[ee[:2], 0.10]
                 a[:3] = self._move(ee, target, 0.08)
         if self.phase == "descend":
-            if abs(ee[2] - HAND_Z) < 0.01 and np.linalg.norm(ee[:2] - behind_ee[:2]) < 0.02:
+            if abs(ee[2] - self.hand_z) < 0.01 and np.linalg.norm(ee[:2] - behind_ee[:2]) < 0.02:
                 self.phase = "push"
             else:
                 a[:3] = self._move(ee, behind_ee, 0.05)
         if self.phase == "push":
-            push_to = np.r_[goal[:2] - d * (0.025 + half) - PUSH_BLOCK_OFFSET[:2], HAND_Z]
+            push_to = np.r_[goal[:2] - d * (0.025 + half) - self.block_offset[:2], self.hand_z]
             a[:3] = self._move(ee, push_to, 0.025)
         return a
 
@@ -102,19 +105,19 @@ class ScriptedExpert:
     def _pick(
         self, ee: np.ndarray, cube: np.ndarray, goal: np.ndarray, opening: float
     ) -> np.ndarray:
-        grasp_ee = cube - GRASP_OFFSET
-        grasp_ee[2] = HAND_Z + (cube[2] - 0.025)
+        grasp_ee = cube - self.grasp_offset
+        grasp_ee[2] = self.hand_z + (cube[2] - 0.025)
         a = np.zeros(4)
         if (
             self.phase in ("carry", "close")
-            and np.linalg.norm(cube - (ee + np.r_[0, 0, -0.005])) > 0.04
+            and np.linalg.norm(cube - (ee + np.r_[0, 0, -self.grasp_lift])) > 0.04
         ):
             self.phase = "approach"  # dropped it
             self.closed_steps = 0
         if self.phase == "approach":
             above = grasp_ee + np.array([0.0, 0.0, 0.08])
             a[3] = 1.0
-            if np.linalg.norm(ee[:2] - above[:2]) < 0.01 and opening > 0.06:
+            if np.linalg.norm(ee[:2] - above[:2]) < 0.01 and opening > self.open_enough:
                 self.phase = "descend"
             else:
                 target = above if ee[2] > cube[2] + 0.05 else np.r_[ee[:2], cube[2] + 0.09]
@@ -133,6 +136,6 @@ class ScriptedExpert:
                 self.phase = "carry"
         if self.phase == "carry":
             a[3] = -1.0
-            # the cube sits between the pads, GRASP_OFFSET from ee, once closed on it
+            # the cube sits between the pads, grasp_offset from ee, once closed on it
             a[:3] = self._move(ee, goal - np.array([0.0, 0.0, 0.0]), 0.04)
         return a

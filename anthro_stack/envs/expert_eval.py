@@ -14,7 +14,8 @@ from anthro_stack.envs.expert import ScriptedExpert
 
 def expert_success(task: str, seeds: range, progress: bool = True) -> list[bool]:
     env = gym.make(ENV_IDS[task])
-    expert = ScriptedExpert(task, env.unwrapped.clip_limit)  # type: ignore[attr-defined]
+    core = env.unwrapped
+    expert = ScriptedExpert(task, core.clip_limit, core.config.robot)  # type: ignore[attr-defined]
     out = []
     for seed in tqdm(seeds, desc=f"expert {task}", disable=not progress):
         obs, _ = env.reset(seed=seed)

@@ -24,17 +24,17 @@ class Field:
 
 
 _COMMON = (
-    Field("ee_position", 3, "m", "grasp point (URDF frame ee), world"),
-    Field("ee_euler", 3, "rad", "orientation of ee, roll-pitch-yaw, world"),
-    Field("ee_linear_velocity", 3, "m/s", "of ee, world"),
-    Field("ee_angular_velocity", 3, "rad/s", "of ee, world"),
+    Field("ee_position", 3, "m", "the robot's end-effector frame (its ee_frame), world"),
+    Field("ee_euler", 3, "rad", "orientation of the end-effector frame, roll-pitch-yaw, world"),
+    Field("ee_linear_velocity", 3, "m/s", "of the end-effector frame, world"),
+    Field("ee_angular_velocity", 3, "rad/s", "of the end-effector frame, world"),
     Field("object_position", 3, "m", "cube centre, world"),
     Field("object_euler", 3, "rad", "cube orientation, roll-pitch-yaw, world"),
     Field("object_relative_position", 3, "m", "object_position - ee_position, world"),
     Field("object_linear_velocity", 3, "m/s", "of the cube, world"),
     Field("object_angular_velocity", 3, "rad/s", "of the cube, world"),
 )
-_HAND = Field("hand_opening", 1, "m", "gap between the pads (joint 'hand')")
+_HAND = Field("hand_opening", 1, "m", "the gripper's joint (the robot's gripper.joints[0])")
 GOAL = Field("goal_position", 3, "m", "target of the cube centre, world")
 #: The command layer's own state (option ``command_state``): what the guard last wrote against
 #: what the joints measure. Known on any robot (it is this software's state), and it makes the

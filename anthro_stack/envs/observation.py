@@ -84,14 +84,12 @@ class ObservationBuilder:
     """``build(q, qd, object state) -> observation`` for one task.
 
     Args:
-        task: ``"push"`` or ``"pick_and_place"`` (adds the hand opening).
-        kin: the arm's kinematics (default: a new :class:`ArmKinematics`).
+        task: ``"push"`` or ``"pick_and_place"`` (adds the gripper's opening).
+        kin: the robot's kinematics.
     """
 
-    def __init__(
-        self, task: str, kin: ArmKinematics | None = None, command_state: bool = False
-    ) -> None:
-        self.kin = ArmKinematics() if kin is None else kin
+    def __init__(self, task: str, kin: ArmKinematics, command_state: bool = False) -> None:
+        self.kin = kin
         self.task = task
         self.with_hand = task == "pick_and_place"
         self.command_state = command_state
@@ -101,9 +99,9 @@ class ObservationBuilder:
         # the call compiled (or loaded from numba's cache) now, not in the first action of a
         # host loop (deploy over CAN builds every observation here: 11 ms late there, once);
         # build passes the same types
-        z = np.zeros
+        z, n = np.zeros, len(kin.robot.commanded)
         observation_into(
-            self.kin.chain, z(8), z(8), ObjectState(z(3), z(3), z(3), z(3)), self.with_hand,
+            self.kin.chain, z(n), z(n), ObjectState(z(3), z(3), z(3), z(3)), self.with_hand,
             np.empty(self.size),
         )  # fmt: skip
 
@@ -120,7 +118,7 @@ class ObservationBuilder:
         """The observation [SI units, world frame].
 
         Args:
-            q, qd: the 8 joint positions [rad, m] and velocities [rad/s, m/s].
+            q, qd: the commanded joints' positions [rad, m] and velocities [rad/s, m/s].
             obj_pos [m], obj_rpy [rad], obj_lin [m/s], obj_ang [rad/s]: the cube's state.
             command: the last command the guard wrote (needed with ``command_state``).
         """

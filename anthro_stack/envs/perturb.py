@@ -16,15 +16,18 @@ from anthro_stack.targets.pybullet import Actuation
 
 
 @cache
-def _motors() -> tuple[JointSpaceMotor, ...]:
-    """The motors of ``controllers/can.toml`` in joint units, in joint order."""
-    return tuple(m.joint_space() for m in load_can_config().motors.values())
+def _motors(robot: str) -> tuple[JointSpaceMotor, ...]:
+    """The motors of ``robot``'s CAN motor map in joint units, in joint order."""
+    return tuple(m.joint_space() for m in load_can_config(robot=robot).motors.values())
 
 
-def actuation(p: Perturbation, tick: float) -> Actuation:
-    """The target's actuation and sensing under ``p``; ``tick`` is the control period [s]."""
+def actuation(p: Perturbation, tick: float, robot: str) -> Actuation:
+    """The target's actuation and sensing under ``p`` for ``robot`` (a name in
+    ``controllers/robots``: its motors); ``tick`` is the control period [s]."""
     noisy = p.encoder_position_noise_std > 0 or p.encoder_velocity_noise_std > 0
-    motors = _motors() if (p.motor_model == "mit_pd" or p.encoder_quantization > 0 or noisy) else ()
+    motors = (
+        _motors(robot) if (p.motor_model == "mit_pd" or p.encoder_quantization > 0 or noisy) else ()
+    )
     grid: dict[str, tuple[float, ...] | None] = {
         "position_step": None,
         "position_origin": None,

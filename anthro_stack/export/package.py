@@ -12,7 +12,7 @@ from anthro_stack.export.policy import save_policy
 from anthro_stack.rl.config import TrainConfig, migrate_config
 from anthro_stack.rl.policy import policy_from_checkpoint
 from anthro_stack.rl.train import load_checkpoint
-from anthro_stack.robot import ROBOT, robot_identity
+from anthro_stack.robot import robot_identity
 
 
 def package_run(
@@ -35,7 +35,7 @@ def package_run(
     # the acting half only: no learner, no discount
     epoch = int(state["epoch"])
     policy, network = policy_from_checkpoint(cfg, (n_obs, 3, 4), state["agent"], epoch)
-    ctrl = load_controller_config()
+    ctrl = load_controller_config(robot=cfg.robot)
     meta: dict[str, Any] = {
         "task": cfg.task,
         "layout_version": LAYOUT_VERSION,
@@ -64,7 +64,7 @@ def package_run(
                 else "metres per policy step = clip(action, -clip_limit, clip_limit)"
             ),
         },
-        "robot": robot_identity(ROBOT),  # training runs on the shipped arm
+        "robot": robot_identity(ctrl.robot),  # the robot the run trained
         "rates": {
             "policy_hz": ctrl.rates.policy,
             "control_hz": ctrl.rates.control,

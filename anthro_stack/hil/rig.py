@@ -149,7 +149,7 @@ class MockRig(threading.Thread):
         self.frames_in = 0
         self.replies_out = 0
         self.lock = threading.Lock()
-        self.dynamics = InverseDynamics()
+        self.dynamics = InverseDynamics(config.robot)
         self.actuation = actuation or Actuation()
         if self.scenario.pushed_motor and scene is not None:
             raise ValueError("MockRig: scenario.pushed_motor needs the cheap plant (scene=None)")

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from anthro_stack.config import ConfigError, check_ranges, load_dataclass, ranged
 from anthro_stack.paths import data_dir
-from anthro_stack.robot import JOINTS
+from anthro_stack.robot import DEFAULT_ROBOT, load_robot
 
 
 @dataclass(frozen=True)
@@ -38,9 +38,11 @@ class FaultScenario:
             fault is tolerable: the stack keeps running).
         detect_periods: the stack reaches its safe state within this many control periods
             after the fault becomes detectable (fault_at + the feedback timeout).
+        robot: the robot whose motors the scenario names (a name in ``controllers/robots``).
     """
 
     description: str = ""
+    robot: str = DEFAULT_ROBOT
     fault_at: float = ranged(0.3, 0.0, 60.0)
     drop_rate: float = ranged(0.0, 0.0, 1.0)
     latency: float = ranged(0.0, 0.0, 1.0)
@@ -60,6 +62,7 @@ class FaultScenario:
 
     def __post_init__(self) -> None:
         check_ranges(self, "scenario")
+        joints = load_robot(self.robot).commanded
         for name in (
             "silent_motor",
             "hot_motor",
@@ -68,8 +71,8 @@ class FaultScenario:
             "pushed_motor",
         ):
             v = getattr(self, name)
-            if v and v not in JOINTS:
-                raise ConfigError(f"scenario.{name}={v!r}; valid: {', '.join(JOINTS)}")
+            if v and v not in joints:
+                raise ConfigError(f"scenario.{name}={v!r}; valid: {', '.join(joints)}")
         if self.pushed_motor and self.push_speed <= 0:
             raise ConfigError("scenario.push_speed must be > 0 with a pushed_motor")
         if self.expected_status not in ("FAULT_FEEDBACK", "OK"):

@@ -224,9 +224,7 @@ class RayCollector:
             if cfg.loop.ray_address:
                 ray.init(address=cfg.loop.ray_address, log_to_driver=False)
             else:
-                ray.init(
-                    address="local", num_cpus=n, include_dashboard=False, log_to_driver=False
-                )
+                ray.init(address="local", num_cpus=n, include_dashboard=False, log_to_driver=False)
         actor = ray.remote(num_cpus=1)(_Rollout)
         self._ray = ray
         self.timeout = cfg.loop.worker_timeout

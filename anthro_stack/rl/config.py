@@ -18,6 +18,7 @@ from anthro_stack.config import (
     ranged,
 )
 from anthro_stack.paths import controller_config_path
+from anthro_stack.robot import DEFAULT_ROBOT, robot_file
 
 #: where a run's episodes run (:attr:`LoopConfig.collector`)
 COLLECTORS = ("serial", "process", "ray")
@@ -189,7 +190,12 @@ _BC_KEYS = tuple(f.name for f in dataclasses.fields(BCConfig))
 
 def migrate_config(table: dict[str, Any]) -> dict[str, Any]:
     """A stored training config (a checkpoint's, a policy's metadata) in today's layout: the
-    mode-"bc" settings that older runs kept flat in ``demo`` move into ``demo.bc``."""
+    mode-"bc" settings that older runs kept flat in ``demo`` move into ``demo.bc``; a config
+    without ``robot`` trained the anthro_arm, whose controller file was named after it."""
+    if "robot" not in table:
+        controller = table.get("controller", "controller")
+        named = "controller" if controller == DEFAULT_ROBOT else controller
+        table = {**table, "robot": DEFAULT_ROBOT, "controller": named}
     demo = dict(table.get("demo", {}))
     moved = {k: demo.pop(k) for k in _BC_KEYS if k in demo}
     if moved:
@@ -314,14 +320,12 @@ class LoopConfig:
 
     def __post_init__(self) -> None:
         if self.collector not in COLLECTORS:
-            raise ConfigError(
-                f"loop.collector={self.collector!r}; valid: {', '.join(COLLECTORS)}"
-            )
+            raise ConfigError(f"loop.collector={self.collector!r}; valid: {', '.join(COLLECTORS)}")
         check_ranges(self, "loop")
         if self.ray_address and self.collector != "ray":
             raise ConfigError(
                 f"loop.ray_address={self.ray_address!r} with loop.collector="
-                f"{self.collector!r}; valid: collector \"ray\" (or no address)"
+                f'{self.collector!r}; valid: collector "ray" (or no address)'
             )
         if self.episodes_per_epoch % self.episodes_per_update:
             raise ConfigError("loop.episodes_per_epoch must be a multiple of episodes_per_update")
@@ -341,6 +345,7 @@ class TrainConfig:
             name in ``controllers/`` (e.g. ``"experiments/no_clearance"`` for an ablation;
             evaluate such a policy afterwards with ``anthro-stack eval``, which runs the
             shipped controller).
+        robot: the robot the run trains (a name in ``controllers/robots``).
         action_path: ``"command_layer"`` (every action through the motor-safe command layer,
             as deployed) or ``"raw"``: the paper's path, the IK solution straight to the
             position motors every tick (an experiment on the action path; a policy trained
@@ -349,7 +354,8 @@ class TrainConfig:
 
     task: str = "push"
     command_state: bool = False
-    controller: str = "anthro_arm"
+    controller: str = "controller"
+    robot: str = DEFAULT_ROBOT
     action_path: str = "command_layer"
     ddpg: DDPGConfig = field(default_factory=DDPGConfig)
     exploration: ExplorationConfig = field(default_factory=ExplorationConfig)
@@ -367,6 +373,7 @@ class TrainConfig:
             controller_config_path(self.controller)
         except FileNotFoundError as exc:
             raise ConfigError(f"controller={self.controller!r}: {exc}") from None
+        robot_file(self.robot)  # (a one-line error naming the robots)
         if self.action_path not in ACTION_PATHS:
             raise ConfigError(f"action_path={self.action_path!r}; valid: {', '.join(ACTION_PATHS)}")
         if self.finetune.method != "none" and self.demo.mode != "bc":
@@ -376,7 +383,7 @@ class TrainConfig:
             )
         if self.finetune.method != "none" and self.schedule.mode == "clip":
             raise ConfigError(
-                f"finetune.method={self.finetune.method!r} with schedule.mode = \"clip\"; "
+                f'finetune.method={self.finetune.method!r} with schedule.mode = "clip"; '
                 'valid: schedule.mode = "scale" (only the plain actor is bounded by the limit)'
             )
 
@@ -389,8 +396,10 @@ class TrainConfig:
             "randomization": self.randomization.profile,
             "raw": self.action_path == "raw",
         }
-        if self.controller != "anthro_arm":
+        if self.controller != "controller":
             kwargs["config_path"] = str(controller_config_path(self.controller))
+        if self.robot != DEFAULT_ROBOT:
+            kwargs["robot"] = self.robot
         return kwargs
 
     def to_dict(self) -> dict[str, object]:

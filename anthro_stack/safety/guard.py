@@ -37,7 +37,6 @@ from typing import NamedTuple
 import numpy as np
 
 from anthro_stack.config import GuardConfig
-from anthro_stack.robot import JOINTS
 from anthro_stack.safety.limits import (
     FEEDBACK_IMPLAUSIBLE,
     FEEDBACK_NOT_FINITE,
@@ -89,12 +88,20 @@ class SafetyGuard:
         target: the robot. limits: bounds of the written stream. config: timeouts.
         rate_limit: False only for the paper's raw comparison path (no rate limits and no
             tracking reflex; feedback is still checked for finiteness and plausible bounds).
+        names: the joints' names, for fault messages.
     """
 
     def __init__(
-        self, target: Target, limits: StreamLimits, config: GuardConfig, rate_limit: bool = True
+        self,
+        target: Target,
+        limits: StreamLimits,
+        config: GuardConfig,
+        rate_limit: bool = True,
+        names: tuple[str, ...] = (),
     ) -> None:
         self.target = target
+        #: the joints' names, for fault messages ("joint i" where not given)
+        self.names = names
         self.limits = limits
         self.config = config
         self.dt = target.dt
@@ -290,7 +297,7 @@ class SafetyGuard:
         """The fault message of a :func:`feedback_verdict` other than OK."""
         if verdict == FEEDBACK_NOT_FINITE:
             return "feedback not finite"
-        name = JOINTS[joint] if self.n == len(JOINTS) else f"joint {joint}"
+        name = self.names[joint] if len(self.names) == self.n else f"joint {joint}"
         measured = float(position[joint])
         if verdict == FEEDBACK_IMPLAUSIBLE:
             lo, hi = self.plausible_lower[joint], self.plausible_upper[joint]

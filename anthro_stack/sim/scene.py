@@ -1,4 +1,5 @@
-"""The scene: a table, the arm on a pedestal at its edge, and (optionally) a cube.
+"""The scene: a table, a robot (:class:`~anthro_stack.robot.RobotSpec`) at its edge, and
+(optionally) a cube.
 
 Thin typed getters and setters keyed by joint/link name, in the style of panda-gym's
 ``pybullet.py``; everything else in the stack talks to PyBullet through this class. The world
@@ -14,7 +15,7 @@ import numpy as np
 import pybullet as p
 from pybullet_utils.bullet_client import BulletClient
 
-from anthro_stack.robot import ARM_JOINTS, HAND_JOINT, HOME_ARM, JOINTS, urdf_path
+from anthro_stack.robot import RobotSpec, load_robot
 from anthro_stack.sim.pybullet_hooks import c_stdout_silenced
 from anthro_stack.sim.scene_config import SceneConfig
 
@@ -31,13 +32,23 @@ class Scene:
     """A PyBullet DIRECT client holding the table, the arm and (optionally) the cube.
 
     ``visuals=False`` loads the arm without its visual shapes: the same bodies, shapes and
-    physics bit for bit, a rebuild ~3 ms cheaper (docs/benchmarks.md, session 14), and
-    :meth:`render` refused (an env without ``render_mode`` takes it).
+    physics bit for bit, a rebuild ~3 ms cheaper (docs/benchmarks.md), and :meth:`render`
+    refused (an env without ``render_mode`` takes it). ``robot``: default ``anthro_arm``.
+
+    Joint vectors are the robot's commanded joints (``robot.commanded``: the arm's, then the
+    gripper's); a mimic finger is driven to its leader's target with it. The gripper's drive is
+    the robot file's ``gripper.drive``: a position motor, or the anthro hand's lead screw
+    (:meth:`_hand_screw`).
     """
 
     def __init__(
-        self, config: SceneConfig = SceneConfig(), with_cube: bool = False, visuals: bool = True
+        self,
+        config: SceneConfig = SceneConfig(),
+        with_cube: bool = False,
+        visuals: bool = True,
+        robot: RobotSpec | None = None,
     ) -> None:
+        self.robot_spec = load_robot() if robot is None else robot
         self.config = config
         self.with_cube = with_cube
         self.visuals = visuals
@@ -104,10 +115,10 @@ class Scene:
         # joint read [m] (NaN: none yet)
         self._nut, self._nut_dir, self._pad = math.nan, 0.0, math.nan
         self.builds += 1
-        self.reset_joints(np.array([*HOME_ARM, 0.0]))
+        self.reset_joints(np.array([*self.robot_spec.home, self._gripper_closed]))
 
     def _build(self) -> None:
-        config, with_cube = self.config, self.with_cube
+        config, with_cube, spec = self.config, self.with_cube, self.robot_spec
         c = self.client
         c.setGravity(0.0, 0.0, -9.81)
         c.setTimeStep(config.time_step)
@@ -132,7 +143,7 @@ class Scene:
         # PyBullet prints a line per merged link on every load (every env reset).
         with c_stdout_silenced(config.merge_fixed_links):
             self.robot = c.loadURDF(
-                str(urdf_path()), basePosition=[0.0, 0.0, 0.0], useFixedBase=True, flags=flags
+                str(spec.urdf_path), basePosition=[0.0, 0.0, 0.0], useFixedBase=True, flags=flags
             )
         self.joint_index: dict[str, int] = {}
         self.link_index: dict[str, int] = {}
@@ -141,18 +152,28 @@ class Scene:
             self.link_index[info[12].decode()] = i
             if info[2] != p.JOINT_FIXED:
                 self.joint_index[info[1].decode()] = i
-        if tuple(self.joint_index) != JOINTS:
-            raise RuntimeError(f"URDF joints {tuple(self.joint_index)} differ from {JOINTS}")
-        self.indices = [self.joint_index[n] for n in JOINTS]
-        self.arm_indices = [self.joint_index[n] for n in ARM_JOINTS]
-        self.hand_index = self.joint_index[HAND_JOINT]
+        missing = [n for n in spec.joints if n not in self.joint_index]
+        if missing:
+            raise RuntimeError(f"{spec.urdf_path}: PyBullet has no movable joints {missing}")
+        self.indices = [self.joint_index[n] for n in spec.commanded]
+        self.arm_indices = [self.joint_index[n] for n in spec.arm_joints]
+        self.hand_index = self.indices[-1]
+        #: the mimic finger's joint (driven to the gripper's target), or None
+        self.mimic_index = (
+            self.joint_index[spec.gripper.joints[1]] if len(spec.gripper.joints) > 1 else None
+        )
+        self._lead_screw = spec.gripper.drive == "lead_screw"
+        self._gripper_closed = float(c.getJointInfo(self.robot, self.hand_index)[8])
+        #: every movable joint in PyBullet's order (its mass matrix's)
+        self.movable = sorted(self.joint_index.values())
         self.effort = np.array([c.getJointInfo(self.robot, i)[10] for i in self.indices])
         #: the position motors' force caps while the hand holds [N m; N for the hand]: the URDF
         #: efforts, the hand's raised to its holding force (``SceneConfig.hand_holding_force``);
         #: while it drives, the hand's cap is its URDF effort
         self.motor_force = self.effort.copy()
         hand = self.indices.index(self.hand_index)
-        self.motor_force[hand] = max(self.effort[hand], config.hand_holding_force)
+        if self._lead_screw:
+            self.motor_force[hand] = max(self.effort[hand], config.hand_holding_force)
         self._hold_force = float(self.motor_force[hand])
         self._drive_force = float(self.effort[hand])
         #: the URDF's velocity limits [rad/s, m/s]: the position motors' speed cap (see
@@ -160,6 +181,11 @@ class Scene:
         self.max_velocity = np.array([c.getJointInfo(self.robot, i)[11] for i in self.indices])
         self._hand_speed = float(self.max_velocity[hand])  # the nut's speed limit [m/s]
         self._motor_force_list = self.motor_force.tolist()
+        #: the per-tick drive: the commanded joints, then the mimic finger (its URDF effort)
+        self._drive_indices = list(self.indices)
+        if self.mimic_index is not None:
+            self._drive_indices.append(self.mimic_index)
+            self._motor_force_list.append(float(c.getJointInfo(self.robot, self.mimic_index)[10]))
         self._cid = c._client
         # per-joint gain lists by (position_gain, velocity_gain), built once
         self._gains: dict[tuple[float, float], tuple[list[float], list[float]]] = {}
@@ -195,19 +221,22 @@ class Scene:
 
     # --- joints -------------------------------------------------------------------------
     def reset_joints(self, q: np.ndarray, qd: np.ndarray | None = None) -> None:
-        """Teleport all 8 joints to ``q`` (rad, m) with velocity ``qd`` (default 0)."""
+        """Teleport the commanded joints (a mimic with its leader) to ``q`` (rad, m) with
+        velocity ``qd`` (default 0)."""
         qd = np.zeros(len(self.indices)) if qd is None else qd
         for i, qi, vi in zip(self.indices, q, qd, strict=True):
             self.client.resetJointState(self.robot, i, float(qi), float(vi))
+        if self.mimic_index is not None:
+            self.client.resetJointState(self.robot, self.mimic_index, float(q[-1]), float(qd[-1]))
 
     def positions(self) -> np.ndarray:
-        """Positions of the 8 joints, read without touching anything (:meth:`joint_states`
+        """Positions of the commanded joints, read without touching anything (:meth:`joint_states`
         also keeps the hand's opening for the hand motor's model)."""
         states = p.getJointStates(self.robot, self.indices, physicsClientId=self._cid)
         return np.array([st[0] for st in states])
 
     def joint_states(self) -> tuple[np.ndarray, np.ndarray]:
-        """Positions and velocities of the 8 joints (arm then hand)."""
+        """Positions and velocities of the commanded joints (arm, then gripper)."""
         # The per-tick calls go to the pybullet module directly: BulletClient builds a
         # functools.partial on every attribute access.
         states = p.getJointStates(self.robot, self.indices, physicsClientId=self._cid)
@@ -223,18 +252,23 @@ class Scene:
         qd: np.ndarray | None = None,
         dt: float | None = None,
     ) -> None:
-        """Position-control targets for the 8 joints, forces limited to the URDF efforts; the
-        hand through its lead screw (:meth:`_hand_screw`) over a tick of ``dt`` seconds
-        (default: one physics step)."""
-        n = len(self.indices)
+        """Position-control targets for the commanded joints, forces limited to the URDF
+        efforts; a lead-screw hand through its screw (:meth:`_hand_screw`) over a tick of ``dt``
+        seconds (default: one physics step); a mimic finger to the gripper's target."""
         targets = np.asarray(q, dtype=float).tolist()
-        velocities = [0.0] * n if qd is None else np.asarray(qd, dtype=float).tolist()
-        targets[-1], velocities[-1], hand_force = self.hand_drive(
-            targets[-1], velocities[-1], self.config.time_step if dt is None else dt
-        )
+        velocities = [0.0] * len(targets) if qd is None else np.asarray(qd, dtype=float).tolist()
         forces = self._motor_force_list
-        if hand_force != forces[-1]:
-            forces = [*forces[:-1], hand_force]
+        if self._lead_screw:
+            hand = len(self.indices) - 1
+            targets[-1], velocities[-1], hand_force = self.hand_drive(
+                targets[-1], velocities[-1], self.config.time_step if dt is None else dt
+            )
+            if hand_force != forces[hand]:
+                forces = [*forces[:hand], hand_force, *forces[hand + 1 :]]
+        if self.mimic_index is not None:
+            targets.append(targets[-1])
+            velocities.append(velocities[-1])
+        n = len(targets)
         gains = self._gains.get((position_gain, velocity_gain))
         if gains is None:
             gains = self._gains[(position_gain, velocity_gain)] = (
@@ -243,7 +277,7 @@ class Scene:
             )
         p.setJointMotorControlArray(
             self.robot,
-            self.indices,
+            self._drive_indices,
             p.POSITION_CONTROL,
             targetPositions=targets,
             targetVelocities=velocities,
@@ -260,7 +294,14 @@ class Scene:
         (:meth:`_hand_screw`): (target [m], feed-forward velocity [m/s], force cap [N]) for the
         hand command ``command`` [m] at ``velocity`` [m/s]. The command's velocity is fed
         forward only while the nut is at the command. ``command`` None: the screw's motor gets
-        no commands (limp firmware), and the nut, which cannot be backdriven, holds."""
+        no commands (limp firmware), and the nut, which cannot be backdriven, holds. A gripper
+        with a position drive gets its command as it is (None: it holds where it is) and its
+        URDF effort."""
+        if not self._lead_screw:
+            if command is None:
+                state = p.getJointState(self.robot, self.hand_index, physicsClientId=self._cid)
+                return float(state[0]), 0.0, self._drive_force
+            return command, velocity, self._drive_force
         if command is None:
             if math.isnan(self._nut):  # no nut yet: it holds where the pad is
                 state = p.getJointState(self.robot, self.hand_index, physicsClientId=self._cid)
@@ -281,18 +322,21 @@ class Scene:
         joints are torque-driven (the MIT law) or driven one by one; the other joints' motors
         are left as they are. The motor's speed cap is the URDF's."""
         target, qd, force = self.hand_drive(command, velocity, dt)
-        p.setJointMotorControl2(
-            self.robot,
-            self.hand_index,
-            p.POSITION_CONTROL,
-            targetPosition=target,
-            targetVelocity=qd,
-            force=force,
-            positionGain=position_gain,
-            velocityGain=velocity_gain,
-            maxVelocity=self._hand_speed,
-            physicsClientId=self._cid,
-        )
+        for index in (self.hand_index, self.mimic_index):
+            if index is None:
+                continue
+            p.setJointMotorControl2(
+                self.robot,
+                index,
+                p.POSITION_CONTROL,
+                targetPosition=target,
+                targetVelocity=qd,
+                force=force,
+                positionGain=position_gain,
+                velocityGain=velocity_gain,
+                maxVelocity=self._hand_speed,
+                physicsClientId=self._cid,
+            )
 
     def _hand_screw(self, command: float, dt: float) -> tuple[float, float]:
         """The hand's lead screw for one tick of ``dt`` seconds: (the motor's target [m], its
@@ -327,8 +371,8 @@ class Scene:
         return nut, force
 
     def engage_position_motors(self, q: np.ndarray) -> None:
-        """Switch the 8 joints to position motors holding ``q``, each capped at its URDF
-        velocity limit and :attr:`motor_force`, as a real drive is.
+        """Switch the commanded joints (and a mimic) to position motors holding ``q``, each
+        capped at its URDF velocity limit and :attr:`motor_force`, as a real drive is.
 
         PyBullet's position motor otherwise has no speed cap: after contact it catches up with
         its target at many times the joint's limit. The cap (PyBullet's ``maxVelocity``, only
@@ -336,7 +380,10 @@ class Scene:
         same mode, so the per-tick :meth:`set_position_targets` keeps it; a mode change (e.g.
         :meth:`release_motors`) drops it, so call this again after one."""
         self._nut, self._nut_dir = float(q[-1]), 0.0
-        for j, idx in enumerate(self.indices):
+        joints = list(enumerate(self.indices))
+        if self.mimic_index is not None:
+            joints.append((len(self.indices) - 1, self.mimic_index))
+        for j, idx in joints:
             p.setJointMotorControl2(
                 self.robot,
                 idx,
@@ -377,7 +424,7 @@ class Scene:
         """Zero-force velocity motors on every joint: the arm goes limp (the hand too: a
         torque-driven plant that keeps its screw calls :meth:`drive_hand` every tick)."""
         self._nut, self._nut_dir = math.nan, 0.0
-        for i in self.indices:
+        for i in self._drive_indices:
             self.client.setJointMotorControl2(self.robot, i, p.VELOCITY_CONTROL, force=0.0)
 
     def apply_torques(self, tau: np.ndarray) -> None:
@@ -416,9 +463,11 @@ class Scene:
         """The inertia each joint's motor drives at the current pose with the other joints free,
         ``1 / (M^-1)_ii`` of the joint-space mass matrix M [kg m^2; kg for the hand] (smaller
         than ``M_ii`` where joints couple, as the three wrist joints do)."""
-        q = [float(x) for x in self.joint_states()[0]]
+        states = p.getJointStates(self.robot, self.movable, physicsClientId=self._cid)
+        q = [float(st[0]) for st in states]
         m = np.asarray(p.calculateMassMatrix(self.robot, q, physicsClientId=self._cid))
-        return 1.0 / np.diag(np.linalg.inv(m))[: len(self.indices)]
+        dof = [self.movable.index(i) for i in self.indices]
+        return 1.0 / np.diag(np.linalg.inv(m))[dof]
 
     def set_time_step(self, dt: float) -> None:
         """The length of the following physics steps [s] (a jittering control tick)."""

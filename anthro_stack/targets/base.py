@@ -16,7 +16,8 @@ Semantics every target follows (designed for the CAN target as much as for PyBul
   to call in any state (it is called on close, on exceptions and on e-stop).
 - Targets are context managers: leaving the block disables and closes.
 
-Units: rad, rad/s (arm), m, m/s (hand opening), s. Joint order: ``anthro_stack.robot.JOINTS``.
+Units: rad, rad/s (arm), m, m/s (hand opening), s. Joint order: the robot's commanded joints
+(``RobotSpec.commanded``).
 Only :class:`anthro_stack.safety.guard.SafetyGuard` calls :meth:`write`.
 """
 

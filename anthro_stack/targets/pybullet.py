@@ -201,7 +201,7 @@ class PyBulletTarget(Target):
             self._kp, self._kd = np.asarray(actuation.kp), np.asarray(actuation.kd)
             self.gains_capped = tuple(bool(x) for x in self._mit.caps(self._kp, self._kd))
             if self._dynamics is None:
-                self._dynamics = InverseDynamics()
+                self._dynamics = InverseDynamics(self.scene.robot_spec)
 
     def enable(self) -> None:
         if self.actuation.motor == "mit_pd":

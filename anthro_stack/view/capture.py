@@ -12,7 +12,7 @@ from typing import Any, NamedTuple, Protocol
 import numpy as np
 
 from anthro_stack.types import JointCommand, Status
-from anthro_stack.view.recording import N_JOINTS, ViewStep
+from anthro_stack.view.recording import ViewStep
 
 
 class StepSink(Protocol):
@@ -43,9 +43,9 @@ class World(NamedTuple):
 
 
 def tick_rows(commands: Sequence[JointCommand]) -> np.ndarray:
-    """(k, 8) positions of the commands the guard wrote in a step."""
+    """(k, J) positions of the commands the guard wrote in a step (J joints; none: (0, 0))."""
     if not commands:
-        return np.zeros((0, N_JOINTS))
+        return np.zeros((0, 0))
     return np.array([c.position for c in commands], dtype=np.float64)
 
 

@@ -24,12 +24,13 @@ from typing import Any
 import numpy as np
 
 from anthro_stack.fileio import atomic_path
-from anthro_stack.robot import JOINTS
+from anthro_stack.robot import DEFAULT_ROBOT, load_robot
 from anthro_stack.types import Status
 
 #: the file format's version (``meta["format"]``)
 FORMAT = 2
-N_JOINTS = len(JOINTS)
+#: columns sized by the robot's commanded joints (``meta["joints"]``); ``J`` in their shapes
+J = -1
 
 
 class RecordingError(ValueError):
@@ -43,9 +44,9 @@ class ViewStep:
     Attributes:
         episode: index of the episode in its run; seed: its reset seed; step: 0-based policy
             step within it (the state after that step's ticks).
-        measured: (8,) the arm's joints [rad, m]: PyBullet's state in simulation, the CAN
-            feedback over CAN; commanded: (8,) what the safety guard last wrote;
-            joint_target: (8,) the command layer's joint target of the action.
+        measured: (J,) the robot's commanded joints [rad, m]: PyBullet's state in simulation,
+            the CAN feedback over CAN; commanded: (J,) what the safety guard last wrote;
+            joint_target: (J,) the command layer's joint target of the action.
         hand_target: (3,) the action's hand target after the clip and the workspace box [m]
             (NaN for a refused action).
         cube: (7,) the cube's position [m] and quaternion (x, y, z, w); goal: (3,) [m].
@@ -53,7 +54,7 @@ class ViewStep:
         clip_limit: the action clip limit in force [m per step]; success: the task solved now.
         reward: the step's reward (the task's sparse -1/0, as the run counts it).
         fault: the guard's latched fault ("" for none).
-        ticks: (k, 8) the commands the guard wrote during this step, one row per tick (empty
+        ticks: (k, J) the commands the guard wrote during this step, one row per tick (empty
             where the run did not log them: the live view gets none).
     """
 
@@ -71,11 +72,11 @@ class ViewStep:
     success: bool
     reward: float = 0.0
     fault: str = ""
-    ticks: np.ndarray = field(default_factory=lambda: np.zeros((0, N_JOINTS)))
+    ticks: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
 
 
 #: the float fields of a step in :func:`pack`'s array, in order, with their sizes
-_PACKED = (("measured", N_JOINTS), ("commanded", N_JOINTS), ("joint_target", N_JOINTS),
+_PACKED = (("measured", J), ("commanded", J), ("joint_target", J),
            ("hand_target", 3), ("cube", 7), ("goal", 3))  # fmt: skip
 
 
@@ -94,13 +95,16 @@ def pack(step: ViewStep) -> Packed:
 def unpack(packed: Packed) -> ViewStep:
     """The step :func:`pack` packed (without its ticks)."""
     (episode, seed, step, status, success, clip_limit, reward, fault), floats = packed
+    joints = (len(floats) - sum(n for _, n in _PACKED if n != J)) // 3
     fields, i = {}, 0
     for name, n in _PACKED:
+        n = joints if n == J else n
         fields[name] = floats[i : i + n]
         i += n
     return ViewStep(
         episode=episode, seed=seed, step=step, status=Status(status), success=success,
-        clip_limit=clip_limit, reward=reward, fault=fault, **fields,
+        clip_limit=clip_limit, reward=reward, fault=fault, ticks=np.zeros((0, joints)),
+        **fields,
     )  # fmt: skip
 
 
@@ -109,9 +113,9 @@ _COLUMNS: dict[str, tuple[tuple[int, ...], str]] = {
     "episode": ((), "int64"),
     "seed": ((), "int64"),
     "step": ((), "int64"),
-    "measured": ((N_JOINTS,), "float64"),
-    "commanded": ((N_JOINTS,), "float64"),
-    "joint_target": ((N_JOINTS,), "float64"),
+    "measured": ((J,), "float64"),
+    "commanded": ((J,), "float64"),
+    "joint_target": ((J,), "float64"),
     "hand_target": ((3,), "float64"),
     "cube": ((7,), "float64"),
     "goal": ((3,), "float64"),
@@ -167,26 +171,24 @@ class Recorder:
 
     def __init__(self, path: Path | str, meta: dict[str, Any]) -> None:
         self.path = Path(path)
-        self.meta = {**meta, "format": FORMAT, "joints": list(JOINTS)}
+        robot = load_robot(str(meta.get("robot", DEFAULT_ROBOT)))
+        self.meta = {**meta, "format": FORMAT, "joints": list(robot.commanded)}
+        self.joints = len(robot.commanded)
         self.steps: list[ViewStep] = []
 
     def publish(self, step: ViewStep) -> None:
         self.steps.append(step)
 
     def recording(self) -> Recording:
-        steps = self.steps
+        steps, n = self.steps, self.joints
         columns = {
             name: np.array([getattr(s, name) for s in steps], dtype=dtype).reshape(
-                (len(steps), *shape)
+                (len(steps), *_shape(shape, n))
             )
             for name, (shape, dtype) in _COLUMNS.items()
         }
         counts = [len(s.ticks) for s in steps]
-        ticks = (
-            np.concatenate([s.ticks for s in steps]).reshape(-1, N_JOINTS)
-            if steps
-            else np.zeros((0, N_JOINTS))
-        )
+        ticks = np.concatenate([s.ticks.reshape(-1, n) for s in steps] or [np.zeros((0, n))])
         start = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
         return Recording(columns, tuple(s.fault for s in steps), ticks, start, self.meta)
 
@@ -203,6 +205,11 @@ def save_recording(path: Path | str, rec: Recording) -> None:
     arrays["meta"] = np.array(json.dumps(rec.meta))
     with atomic_path(path) as tmp, open(tmp, "wb") as f:
         np.savez_compressed(f, **arrays)  # type: ignore[arg-type]
+
+
+def _shape(shape: tuple[int, ...], joints: int) -> tuple[int, ...]:
+    """A column's per-step shape with :data:`J` as ``joints``."""
+    return tuple(joints if d == J else d for d in shape)
 
 
 #: the array kinds (numpy ``dtype.kind``) a column may have, by its declared dtype
@@ -227,11 +234,14 @@ def load_recording(path: Path | str) -> Recording:
     except (KeyError, json.JSONDecodeError) as exc:
         raise RecordingError(f"{path}: not a recording (missing {exc})") from exc
     n = columns["step"].shape[0]
+    joints = meta.get("joints")
+    if not isinstance(joints, list) or not joints:
+        raise RecordingError(f"{path}: meta names no joints")
     for name, (shape, dtype) in _COLUMNS.items():
-        col = columns[name]
-        if col.shape != (n, *shape) or col.dtype.kind not in _KINDS[dtype]:
+        col, want = columns[name], (n, *_shape(shape, len(joints)))
+        if col.shape != want or col.dtype.kind not in _KINDS[dtype]:
             raise RecordingError(
-                f"{path}: column {name} is {col.dtype} {col.shape}, expected {dtype} {(n, *shape)}"
+                f"{path}: column {name} is {col.dtype} {col.shape}, expected {dtype} {want}"
             )
     if ticks.dtype.kind not in "fiu" or start.dtype.kind not in "iu":
         raise RecordingError(f"{path}: ticks ({ticks.dtype}) or tick_start ({start.dtype})")
@@ -240,6 +250,6 @@ def load_recording(path: Path | str) -> Recording:
     if start[0] != 0 or np.any(np.diff(start) < 0) or start[-1] != ticks.shape[0]:
         raise RecordingError(f"{path}: tick_start is not an index of the {len(ticks)} ticks")
     known = {int(s) for s in Status}
-    if ticks.shape[1] != N_JOINTS or not set(columns["status"].tolist()) <= known:
+    if ticks.shape[1] != len(joints) or not set(columns["status"].tolist()) <= known:
         raise RecordingError(f"{path}: ticks of {ticks.shape[1]} joints or an unknown status")
     return Recording(columns, faults, ticks.astype(np.float64), start.astype(np.int64), meta)

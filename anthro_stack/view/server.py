@@ -32,6 +32,7 @@ import numpy as np
 import viser
 
 from anthro_stack.control.visuals import ArmVisuals
+from anthro_stack.robot import load_robot
 from anthro_stack.view.geometry import rgb, shape_mesh
 from anthro_stack.view.recording import Recording, ViewStep, unpack
 
@@ -58,17 +59,19 @@ class SceneSpec:
     table: tuple[float, float, float, float]
     cube_size: float
     policy_hz: float
+    robot: str
 
 
-def scene_spec(task: str, title: str) -> SceneSpec:
-    """The spec of the nominal scene under the shipped controller configuration."""
+def scene_spec(task: str, title: str, robot: str) -> SceneSpec:
+    """The spec of the nominal scene of ``robot`` (a name in ``controllers/robots``) under the
+    shipped controller configuration."""
     from anthro_stack.config import load_controller_config
     from anthro_stack.sim.scene_config import SceneConfig
 
-    ctrl, sc = load_controller_config(), SceneConfig()
+    ctrl, sc = load_controller_config(robot=robot), SceneConfig()
     ws = (tuple(ctrl.workspace.lower), tuple(ctrl.workspace.upper))
     table = (sc.table_x_min, sc.table_size[0], sc.table_size[1], sc.table_height)
-    return SceneSpec(task, title, ws, table, sc.cube_size, ctrl.rates.policy)
+    return SceneSpec(task, title, ws, table, sc.cube_size, ctrl.rates.policy, robot)
 
 
 class ClearanceProbe:
@@ -78,25 +81,28 @@ class ClearanceProbe:
     footprint) the cube's top plus ``object_min_height`` (the command layer's floors of one
     command from this configuration, without the previous command's)."""
 
-    def __init__(self, task: str, cube_size: float) -> None:
+    def __init__(self, task: str, cube_size: float, robot: str) -> None:
         from anthro_stack.config import load_controller_config
         from anthro_stack.control.clearance import Clearance
         from anthro_stack.control.ik import ArmKinematics
 
-        cfg = load_controller_config().clearance
-        self.clearance = Clearance(ArmKinematics().chain, cfg, hand_free=task != "push")
+        ctrl = load_controller_config(robot=robot)
+        cfg = ctrl.clearance
+        kin = ArmKinematics(robot=ctrl.robot)
+        self.clearance = Clearance(kin, cfg, hand_free=task != "push")
+        self.n = len(ctrl.robot.commanded)
         self.band = float(cfg.band)
         self.half = (cube_size / 2,) * 3
 
     def points(
         self, q: np.ndarray, cube: np.ndarray | None = None
     ) -> tuple[np.ndarray, np.ndarray]:
-        """((m, 3) positions [m], (m,) active) at joints ``q`` (8), with the cube at ``cube``
-        (position and quaternion xyzw; None: no cube)."""
+        """((m, 3) positions [m], (m,) active) at the commanded joints ``q``, with the cube at
+        ``cube`` (position and quaternion xyzw; None: no cube)."""
         from anthro_stack.control.clearance import ObjectBox, point_floors
 
         c = self.clearance
-        arm, hand = np.ascontiguousarray(q[:7], dtype=np.float64), float(q[7])
+        arm, hand = np.ascontiguousarray(q[:-1], dtype=np.float64), float(q[-1])
         obj = None
         if cube is not None:
             x, y, z, w = cube[3:]
@@ -117,8 +123,8 @@ class ArmView:
         self.spec, self.live = spec, live
         self.server = viser.ViserServer(host="127.0.0.1", port=port, verbose=False)
         self.port = self.server.get_port()
-        self.visuals = ArmVisuals()
-        self.probe = ClearanceProbe(spec.task, spec.cube_size)
+        self.visuals = ArmVisuals(load_robot(spec.robot))
+        self.probe = ClearanceProbe(spec.task, spec.cube_size, spec.robot)
         self.steps: list[ViewStep] = []
         self.cursor = -1
         self.shown = -2
@@ -155,7 +161,7 @@ class ArmView:
         self.cube = s.add_box("/cube", color=(40, 90, 220), dimensions=(c, c, c))
         self.goal = s.add_icosphere("/goal", radius=c / 2, color=(230, 60, 60), opacity=0.45)
         self.hand_target = s.add_icosphere("/hand_target", radius=0.012, color=(40, 200, 60))
-        pts, _ = self.probe.points(np.zeros(8))
+        pts, _ = self.probe.points(np.zeros(self.probe.n))
         self.points = s.add_point_cloud(
             "/clearance_points", pts.astype(np.float32), np.tile(IDLE_RGB, (len(pts), 1)),
             point_size=0.007, point_shape="circle",

@@ -72,17 +72,17 @@ class WorstEpisode:
         return self._worst
 
 
-def plot_episode(ep: Episode, max_velocity: np.ndarray, dt: float, path: Path) -> None:
-    """Commanded joint speed / limit and tracking error of ``ep`` (arm joints; ``max_velocity``
-    [rad/s] per joint, ``dt`` the control period [s]) to the PNG ``path``."""
+def plot_episode(
+    ep: Episode, max_velocity: np.ndarray, names: tuple[str, ...], dt: float, path: Path
+) -> None:
+    """Commanded joint speed / limit and tracking error of ``ep`` (the arm joints ``names``;
+    ``max_velocity`` [rad/s] per joint, ``dt`` the control period [s]) to the PNG ``path``."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from anthro_stack.robot import ARM_JOINTS
-
-    n = len(ARM_JOINTS)
+    n = len(names)
     ticks = np.concatenate([s.ticks[:, :n] for s in ep.steps])
     speed = np.abs(np.diff(ticks, axis=0)) / dt / np.asarray(max_velocity)[:n]
     t_tick = np.arange(1, len(ticks)) * dt
@@ -90,7 +90,7 @@ def plot_episode(ep: Episode, max_velocity: np.ndarray, dt: float, path: Path) -
     t_step = (np.arange(len(ep.steps)) + 1) * per_step * dt
     err = np.array([s.commanded[:n] - s.measured[:n] for s in ep.steps]) * 1e3
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(10, 6.5), sharex=True)
-    for j, name in enumerate(ARM_JOINTS):
+    for j, name in enumerate(names):
         ax1.plot(t_tick, speed[:, j], color=f"C{j}", lw=0.9, label=name)
         ax2.plot(t_step, err[:, j], color=f"C{j}", lw=0.9)
     ax1.axhline(1.0, color="k", ls=":", lw=0.8)

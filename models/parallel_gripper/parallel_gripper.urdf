@@ -58,14 +58,14 @@
     <child link="gripper_left_finger"/>
     <origin xyz="0 0.0075 0.05"/>
     <axis xyz="0 1 0"/>
-    <limit lower="0.0" upper="0.04" effort="40" velocity="0.1"/>
+    <limit lower="0.0" upper="0.04" effort="40" velocity="0.5"/>
   </joint>
   <joint name="gripper_right_joint" type="prismatic">
     <parent link="gripper_base"/>
     <child link="gripper_right_finger"/>
     <origin xyz="0 -0.0075 0.05"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="0.0" upper="0.04" effort="40" velocity="0.1"/>
+    <limit lower="0.0" upper="0.04" effort="40" velocity="0.5"/>
     <mimic joint="gripper_left_joint"/>
   </joint>
   <joint name="gripper_tcp_joint" type="fixed">

@@ -5,7 +5,12 @@ from __future__ import annotations
 
 import pytest
 
-from anthro_stack.bench.contact_audit import action_streams, audit_stream, run_audit
+from anthro_stack.bench.contact_audit import (
+    action_streams,
+    audit_stream,
+    clearance_model,
+    run_audit,
+)
 
 #: the targets: measured speed / configured limit, position beyond the URDF limits [rad, m],
 #: the lowest clearance point of the commanded stream [m] (the plan is checked at 25 ms samples)
@@ -20,7 +25,9 @@ def test_an_adversarial_stream_keeps_the_arm_clear_and_inside_its_limits(stream)
     reversals, actions salted with NaN and +-inf, and a block of all-NaN actions."""
     i = int(stream.rsplit("-", 1)[1])
     name, actions = next(s for s in action_streams(20) if s[0] == stream)
-    r = audit_stream("push", name, actions[:60], seed=7_000_000 + i)
+    r = audit_stream(
+        "push", name, actions[:60], seed=7_000_000 + i, clearance=clearance_model("anthro_arm")
+    )
     assert r.exceptions == 0
     assert r.clearance_commanded >= MIN_COMMANDED_CLEARANCE
     assert r.position_excess <= MAX_POSITION_EXCESS

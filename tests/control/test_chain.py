@@ -10,11 +10,12 @@ from hypothesis import strategies as st
 
 from anthro_stack.control.chain import is_rotation, log3
 from anthro_stack.control.ik import ArmKinematics
+from tests.robots import ROBOT
 
 
 @pytest.fixture(scope="module")
 def kin() -> ArmKinematics:
-    return ArmKinematics()
+    return ArmKinematics(robot=ROBOT)
 
 
 def test_forward_kinematics_and_jacobian_match_pinocchio(kin, rng):

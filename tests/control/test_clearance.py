@@ -18,10 +18,11 @@ from anthro_stack.control.clearance import Clearance, ObjectBox
 from anthro_stack.control.clearance_path import box_overlaps_prism
 from anthro_stack.control.clearance_points import ClearancePoints
 from anthro_stack.control.clearance_qp import solve_qp
-from anthro_stack.robot import HOME_ARM, urdf_path
 from anthro_stack.targets.kinematic import KinematicTarget
+from tests.robots import HOME_ARM, ROBOT, urdf_path
 
 CFG = load_controller_config()
+LINKS = CFG.clearance.links
 DT = 1.0 / CFG.rates.control
 
 
@@ -29,12 +30,12 @@ DT = 1.0 / CFG.rates.control
 def kin():
     from anthro_stack.control.ik import ArmKinematics
 
-    return ArmKinematics()
+    return ArmKinematics(robot=ROBOT)
 
 
 @pytest.fixture(scope="module")
 def clearance(kin):
-    return Clearance(kin.chain, CFG.clearance)
+    return Clearance(kin, CFG.clearance)
 
 
 def _box_corners_world(model, data, link, origin, size):
@@ -97,13 +98,14 @@ _COUNT_WARMUPS = """
 from anthro_stack.config import load_controller_config
 from anthro_stack.control.clearance import Clearance
 from anthro_stack.control.ik import ArmKinematics
+from anthro_stack.robot import load_robot
 
 calls = []
 warm = Clearance._compile_kernels
 Clearance._compile_kernels = lambda self, n: (calls.append(n), warm(self, n))
-chain, config = ArmKinematics().chain, load_controller_config().clearance
+kin_, config = ArmKinematics(robot=load_robot()), load_controller_config().clearance
 for _ in range(3):
-    Clearance(chain, config)
+    Clearance(kin_, config)
 print(len(calls))
 """
 
@@ -123,18 +125,18 @@ def test_the_first_instance_compiles_every_kernel_the_next_ones_call(clearance):
 
 
 def test_points_come_from_the_urdf_collision_shapes():
-    pts = ClearancePoints.from_urdf(("forearm", "palm"))
+    pts = ClearancePoints.from_urdf(ROBOT, ("forearm", "palm"))
     # a cylinder: two rims of 8 points; a box: 8 corners
     assert pts.links.count("forearm") == 16 and pts.links.count("palm") == 8
     with pytest.raises(ValueError, match=r"clearance\.links: 'ee' has no collision shape"):
-        ClearancePoints.from_urdf(("ee",))
+        ClearancePoints.from_urdf(ROBOT, ("ee",))
 
 
 def test_config_is_validated():
     with pytest.raises(ConfigError, match=r"clearance.min_height"):
-        ClearanceConfig(min_height=1.0)
+        ClearanceConfig(links=LINKS, object_links=(), min_height=1.0)
     with pytest.raises(ConfigError, match=r"clearance\.links"):
-        ClearanceConfig(links=())
+        ClearanceConfig(links=(), object_links=())
 
 
 def test_qp_matches_osqp():
@@ -254,13 +256,13 @@ KEEPOUT = dataclasses.replace(
 
 @pytest.fixture(scope="module")
 def keepout_clearance(kin):
-    return Clearance(kin.chain, KEEPOUT.clearance)
+    return Clearance(kin, KEEPOUT.clearance)
 
 
 @pytest.fixture(scope="module")
 def off_clearance(kin):
     """The clearance with no keep-out from the cube (the table alone)."""
-    return Clearance(kin.chain, dataclasses.replace(CFG.clearance, object_links=()))
+    return Clearance(kin, dataclasses.replace(CFG.clearance, object_links=()))
 
 
 def _cube_under_the_hand(layer, start):
@@ -296,7 +298,7 @@ def test_the_hand_does_not_land_on_the_cube_from_above(kin, keepout_clearance, w
 
 def _on_a_table_under(kin, top: float) -> Clearance:
     """The keep-out clearance with the table where a 5 cm cube whose top is at ``top`` rests."""
-    return Clearance(kin.chain, dataclasses.replace(KEEPOUT.clearance, table_height=top - 0.05))
+    return Clearance(kin, dataclasses.replace(KEEPOUT.clearance, table_height=top - 0.05))
 
 
 def test_points_beside_the_cube_are_not_kept_off_it(kin, off_clearance, keepout_clearance):
@@ -332,17 +334,15 @@ def test_a_lifted_cube_is_in_the_hand_not_kept_off(kin):
     resting = _on_a_table_under(kin, top)
     assert resting.keepout(q, hand, cube).above.sum() == resting.object_points.sum()
     lift = resting.config.object_resting_height + 0.002
-    lifted = Clearance(
-        kin.chain, dataclasses.replace(resting.config, table_height=top - 0.05 - lift)
-    )
+    lifted = Clearance(kin, dataclasses.replace(resting.config, table_height=top - 0.05 - lift))
     assert lifted.keepout(q, hand, cube) is lifted.no_object
 
 
 def test_a_link_margin_grows_that_links_points_on_every_side():
     """``link_margins`` moves each corner of the thumb's box 2 mm out along each of the box's
     axes (its points keep 2 mm more off the table); the other links' points stay."""
-    plain = ClearancePoints.from_urdf(("palm", "thumb"))
-    grown = ClearancePoints.from_urdf(("palm", "thumb"), (), {"thumb": 0.002})
+    plain = ClearancePoints.from_urdf(ROBOT, ("palm", "thumb"))
+    grown = ClearancePoints.from_urdf(ROBOT, ("palm", "thumb"), (), {"thumb": 0.002})
     palm = np.array(plain.links) == "palm"
     np.testing.assert_array_equal(grown.model.local[palm], plain.model.local[palm])
     thumb = plain.model.local[~palm]
@@ -364,7 +364,10 @@ def test_free_hand_margins_grow_the_thumb_only_where_the_hand_may_open(kin):
     assert extra > 0.0  # shipped on
     layers = {
         blocked: CommandLayer(
-            KinematicTarget(np.r_[HOME_ARM, 0.04], 1 / 240), cfg, kin=kin, gripper_blocked=blocked,
+            KinematicTarget(np.r_[HOME_ARM, 0.04], 1 / 240),
+            cfg,
+            kin=kin,
+            gripper_blocked=blocked,
             action_mode="clip",
         )
         for blocked in (True, False)
@@ -380,16 +383,16 @@ def test_free_hand_margins_grow_the_thumb_only_where_the_hand_may_open(kin):
 
 def test_link_margins_name_clearance_links_and_stay_small():
     with pytest.raises(ConfigError, match=r"clearance.link_margins: wrist not in clearance.links"):
-        ClearanceConfig(link_margins={"wrist": 0.002})
+        ClearanceConfig(links=LINKS, object_links=(), link_margins={"wrist": 0.002})
     with pytest.raises(ConfigError, match=r"clearance.link_margins.thumb must be in \[0, 0.02\] m"):
-        ClearanceConfig(link_margins={"thumb": -0.001})
+        ClearanceConfig(links=LINKS, object_links=(), link_margins={"thumb": -0.001})
     with pytest.raises(ConfigError, match=r"clearance.free_hand_link_margins: wrist not in"):
-        ClearanceConfig(free_hand_link_margins={"wrist": 0.002})
+        ClearanceConfig(links=LINKS, object_links=(), free_hand_link_margins={"wrist": 0.002})
 
 
 def test_object_links_must_be_clearance_links():
     with pytest.raises(ConfigError, match=r"clearance.object_links: wrist"):
-        ClearanceConfig(object_links=("palm", "wrist"))
+        ClearanceConfig(links=LINKS, object_links=("palm", "wrist"))
 
 
 def test_box_prism_overlap_matches_coal():

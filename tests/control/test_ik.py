@@ -10,7 +10,7 @@ import pytest
 
 from anthro_stack.config import IKConfig, load_controller_config
 from anthro_stack.control.ik import ArmKinematics, IKStatus, solve_ik
-from anthro_stack.robot import HOME_ARM, hand_down_rotation
+from tests.robots import HOME_ARM, ROBOT, ROBOTS, hand_down_rotation
 
 HOME = np.array(HOME_ARM)
 #: more iterations and restarts than the command layer's, for cold starts
@@ -86,7 +86,7 @@ def test_bad_rotation_and_shape_are_refused(kin):
 
 def test_unknown_frame_lists_valid_frames():
     with pytest.raises(ValueError, match=r"valid frames: .*ee"):
-        ArmKinematics(frame="gripper_tcp")
+        ArmKinematics(robot=ROBOT, frame="gripper_tcp")
 
 
 def test_jacobian_matches_finite_differences(kin, rng):
@@ -104,14 +104,17 @@ def test_jacobian_matches_finite_differences(kin, rng):
         np.testing.assert_allclose(J, J_fd, atol=1e-5)
 
 
-def test_task_workspace_reachable_with_hand_down(kin):
-    """A grid over the region the tasks sample, up to the highest goal, with the hand down."""
-    cfg = load_controller_config()
-    region, ik = cfg.task_region, cfg.ik
-    R = hand_down_rotation(ik.hand_pitch, ik.hand_yaw)
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_task_region_reachable_in_the_working_orientation(robot):
+    """A grid over the region the tasks sample, up to the highest goal, every robot's
+    end-effector in its working orientation."""
+    cfg = load_controller_config(robot=robot)
+    region = cfg.task_region
+    kin = ArmKinematics(robot=cfg.robot)
+    R = cfg.robot.orientation.rotation()
     cube_half = 0.025
     failures = []
-    q = HOME
+    q = np.array(cfg.robot.home)
     for x in np.linspace(region.object_low[0], region.object_high[0], 5):
         for y in np.linspace(region.object_low[1], region.object_high[1], 5):
             for z in (

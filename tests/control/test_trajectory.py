@@ -13,6 +13,7 @@ from anthro_stack.control.trajectory import OnlineTrajectory, TrajectoryError
 DT = 1.0 / 240.0
 V, A, J = np.array([2.0, 0.1]), np.array([8.0, 0.4]), np.array([80.0, 4.0])
 
+
 def test_reaches_target_within_limits():
     traj = OnlineTrajectory(DT, V, A, J)
     traj.reset(np.array([0.0, 0.02]))
@@ -47,6 +48,8 @@ def test_invalid_input_raises_trajectory_error():
 
 _joint = st.floats(-1.5, 1.5)
 _q = st.tuples(_joint, st.floats(0.0, 0.08)).map(list)
+
+
 @settings(max_examples=60, deadline=None)
 @given(q=_q, start=_q, v0=st.floats(-1.5, 1.5))
 def test_the_checked_preview_is_the_motion_the_online_update_runs(q, start, v0):

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from anthro_stack.control.visuals import ArmVisuals
-from anthro_stack.robot import HOME_ARM
 from anthro_stack.sim import Scene
+from tests.robots import HOME_ARM, ROBOT
 
 
 def test_the_visual_shapes_sit_on_the_links_pinocchio_and_pybullet_place():
@@ -14,7 +14,7 @@ def test_the_visual_shapes_sit_on_the_links_pinocchio_and_pybullet_place():
     scene = Scene(visuals=True)
     try:
         scene.reset_joints(view_q)
-        visuals = ArmVisuals()
+        visuals = ArmVisuals(ROBOT)
         ours = {s.name: p for s, (p, _) in zip(visuals.shapes, visuals.poses(view_q), strict=True)}
         c = scene.client
         # every shape's centre is where PyBullet draws one of the arm's visual shapes

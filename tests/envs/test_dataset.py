@@ -5,19 +5,19 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from anthro_stack.envs.dataset import DatasetError, collect_expert, load_expert_episodes
+from anthro_stack.envs.dataset import DatasetError, DatasetKey, collect_expert, load_expert_episodes
 
 
 @pytest.fixture(scope="module")
 def root(tmp_path_factory):
     root = tmp_path_factory.mktemp("datasets")
-    kept, attempted = collect_expert("push", 2, root, seed=1000)
+    kept, attempted = collect_expert(DatasetKey("push"), 2, root, seed=1000)
     assert kept == 2 and attempted >= 2
     return root
 
 
 def test_round_trip(root):
-    e = load_expert_episodes("push", root)
+    e = load_expert_episodes(DatasetKey("push"), root)
     assert e.observation.shape == (2, 151, 27)
     assert e.action.shape == (2, 150, 4) and e.desired_goal.shape == (2, 150, 3)
     assert np.all(np.abs(e.action) <= 1.0)
@@ -28,9 +28,9 @@ def test_round_trip(root):
 
 def test_missing_or_wrong_task_is_refused(root, tmp_path):
     with pytest.raises(DatasetError, match="cannot load"):
-        load_expert_episodes("pick_and_place", root)
+        load_expert_episodes(DatasetKey("pick_and_place"), root)
     with pytest.raises(DatasetError, match="collect-expert"):
-        load_expert_episodes("push", tmp_path)
+        load_expert_episodes(DatasetKey("push"), tmp_path)
 
 
 def test_corrupt_dataset_is_refused(root, tmp_path):
@@ -41,19 +41,19 @@ def test_corrupt_dataset_is_refused(root, tmp_path):
     for f in bad.rglob("*.hdf5"):
         f.write_bytes(b"not hdf5")
     with pytest.raises(DatasetError):
-        load_expert_episodes("push", bad)
+        load_expert_episodes(DatasetKey("push"), bad)
 
 
 def test_parallel_collection_writes_the_serial_dataset(tmp_path):
     """Episodes are a function of their seed: two worker processes keep the same episodes, in
     the same order, as one process."""
-    from anthro_stack.envs.dataset import collect_expert, load_expert_episodes
+    from anthro_stack.envs.dataset import DatasetKey, collect_expert, load_expert_episodes
 
-    kept1, att1 = collect_expert("push", 3, tmp_path / "serial", seed=40, workers=1)
-    kept2, att2 = collect_expert("push", 3, tmp_path / "parallel", seed=40, workers=2)
+    kept1, att1 = collect_expert(DatasetKey("push"), 3, tmp_path / "serial", seed=40, workers=1)
+    kept2, att2 = collect_expert(DatasetKey("push"), 3, tmp_path / "parallel", seed=40, workers=2)
     assert (kept1, att1) == (kept2, att2)
-    a = load_expert_episodes("push", tmp_path / "serial")
-    b = load_expert_episodes("push", tmp_path / "parallel")
+    a = load_expert_episodes(DatasetKey("push"), tmp_path / "serial")
+    b = load_expert_episodes(DatasetKey("push"), tmp_path / "parallel")
     np.testing.assert_array_equal(a.seeds, b.seeds)
     np.testing.assert_array_equal(a.observation, b.observation)
     np.testing.assert_array_equal(a.action, b.action)
@@ -66,22 +66,26 @@ def test_a_profile_records_a_dataset_of_its_own(root, tmp_path):
     (a dataset is named by its profile)."""
     import shutil
 
-    from anthro_stack.envs.dataset import dataset_id
+    from anthro_stack.envs.dataset import DatasetKey
     from anthro_stack.envs.layout import LAYOUT_VERSION
 
-    assert dataset_id("push") == f"anthro/push/expert-v{LAYOUT_VERSION}"
+    assert DatasetKey("push").id == f"anthro/push/expert-v{LAYOUT_VERSION}"
     assert (
-        dataset_id("push", profile="realistic") == f"anthro/push-realistic/expert-v{LAYOUT_VERSION}"
+        DatasetKey("push", profile="realistic").id
+        == f"anthro/push-realistic/expert-v{LAYOUT_VERSION}"
     )
+    assert DatasetKey("push", robot="panda").id == f"anthro/panda-push/expert-v{LAYOUT_VERSION}"
     both = tmp_path / "both"
     shutil.copytree(root, both)
-    kept, _ = collect_expert("push", 2, both, seed=1000, profile="realistic")
+    kept, _ = collect_expert(DatasetKey("push", profile="realistic"), 2, both, seed=1000)
     assert kept == 2
-    nominal = load_expert_episodes("push", both)
-    realistic = load_expert_episodes("push", both, profile="realistic")
+    nominal = load_expert_episodes(DatasetKey("push"), both)
+    realistic = load_expert_episodes(DatasetKey("push", profile="realistic"), both)
     assert realistic.observation.shape == nominal.observation.shape
     assert not np.array_equal(realistic.observation[:, 0], nominal.observation[:, 0])
     with pytest.raises(DatasetError, match="--randomize harsh"):
-        load_expert_episodes("push", both, profile="harsh")
+        load_expert_episodes(DatasetKey("push", profile="harsh"), both)
     with pytest.raises(ValueError, match="a name in controllers/randomization"):
-        collect_expert("push", 1, tmp_path / "x", profile="controllers/randomization/harsh.toml")
+        collect_expert(
+            DatasetKey("push", profile="controllers/randomization/harsh.toml"), 1, tmp_path / "x"
+        )

@@ -11,11 +11,12 @@ from anthro_stack.control.ik import ArmKinematics
 from anthro_stack.envs.layout import observation_fields, slices
 from anthro_stack.envs.observation import ObservationBuilder
 from anthro_stack.types import JointCommand
+from tests.robots import ROBOT
 
 
 @pytest.fixture(scope="module")
 def kin() -> ArmKinematics:
-    return ArmKinematics()
+    return ArmKinematics(robot=ROBOT)
 
 
 @pytest.mark.parametrize("task", ["push", "pick_and_place"])

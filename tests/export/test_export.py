@@ -14,7 +14,8 @@ import torch
 from anthro_stack.envs.layout import LAYOUT_VERSION, layout_dict
 from anthro_stack.export.policy import ExportError, export_policy, load_policy, save_policy
 from anthro_stack.rl.networks import Actor
-from anthro_stack.robot import ROBOT, robot_identity
+from anthro_stack.robot import robot_identity
+from tests.robots import ROBOT
 
 
 def make_policy_folder(folder: Path, task: str = "push") -> Path:
@@ -240,15 +241,26 @@ def test_a_policy_for_another_robot_is_refused_in_one_line(tmp_path):
     import shutil
 
     from anthro_stack.paths import data_dir
+    from anthro_stack.robot import load_robot
     from anthro_stack.runtime import OnnxPolicy, PolicyLoadError
 
     folder = tmp_path / "push"
     shutil.copytree(data_dir("policies") / "push", folder)
     OnnxPolicy(folder)  # the shipped policy records the shipped arm
     meta = json.loads((folder / "policy.json").read_text())
+    with pytest.raises(PolicyLoadError, match="trained for robot 'anthro_arm'") as err:
+        OnnxPolicy(folder, load_robot("panda"))  # the arm's policy on the Panda
+    assert "\n" not in str(err.value) and "drives 'panda'" in str(err.value)
     meta["robot"] = {"name": "panda", "joints_sha256": "193f82e703d9"}
     (folder / "policy.json").write_text(json.dumps(meta))
     export_policy(folder, ("onnx",))
+    # the name of a robot here with another joint table (an edited URDF) is refused too
     with pytest.raises(PolicyLoadError, match="trained for robot 'panda'") as err:
         OnnxPolicy(folder)
-    assert "\n" not in str(err.value) and "drives 'anthro_arm'" in str(err.value)
+    assert "\n" not in str(err.value) and "drives 'panda'" in str(err.value)
+    meta["robot"] = {"name": "ur5", "joints_sha256": "193f82e703d9"}
+    (folder / "policy.json").write_text(json.dumps(meta))
+    export_policy(folder, ("onnx",))
+    with pytest.raises(PolicyLoadError, match="no robot 'ur5'") as err:
+        OnnxPolicy(folder)  # a robot this installation does not have
+    assert "\n" not in str(err.value)

@@ -7,13 +7,13 @@ import pytest
 
 from anthro_stack.command import stream_limits
 from anthro_stack.config import GuardConfig, load_controller_config
-from anthro_stack.robot import HOME_ARM
 from anthro_stack.safety.guard import SafetyGuard
 from anthro_stack.sim import Scene
 from anthro_stack.targets.base import TargetError
 from anthro_stack.targets.kinematic import KinematicTarget
 from anthro_stack.targets.pybullet import PyBulletTarget
 from anthro_stack.types import Status
+from tests.robots import HOME_ARM, JOINTS
 from tests.safety.test_limits import check_stream
 
 DT = 1.0 / 240.0
@@ -24,7 +24,7 @@ Q0 = np.array([*HOME_ARM, 0.04])
 
 def make(config: GuardConfig = CFG.guard, q0: np.ndarray = Q0):
     target = KinematicTarget(q0, DT)
-    guard = SafetyGuard(target, LIM, config)
+    guard = SafetyGuard(target, LIM, config, names=JOINTS)
     guard.start()
     return target, guard
 
@@ -133,13 +133,13 @@ def test_faulty_target_faults_the_guard():
 def test_start_refuses_a_non_finite_measured_state():
     target = KinematicTarget(np.r_[Q0[:7], np.nan], DT)
     with pytest.raises(TargetError, match="not finite"):
-        SafetyGuard(target, LIM, CFG.guard).start()
+        SafetyGuard(target, LIM, CFG.guard, names=JOINTS).start()
     assert not target.enabled
 
 
 def test_raw_mode_passes_jumps_but_keeps_position_bounds():
     target = KinematicTarget(Q0, DT)
-    guard = SafetyGuard(target, LIM, CFG.guard, rate_limit=False)
+    guard = SafetyGuard(target, LIM, CFG.guard, rate_limit=False, names=JOINTS)
     guard.start()
     guard.feed()
     far = Q0 + 0.5
@@ -154,7 +154,7 @@ def test_raw_mode_has_no_tracking_reflex_a_lagging_arm_is_what_it_streams():
     command by a whole step: that must not fault (at bbd6c2e it froze the raw trial's arm on
     its first action). Feedback outside the plausible bounds still faults."""
     target = KinematicTarget(Q0, DT)
-    guard = SafetyGuard(target, LIM, CFG.guard, rate_limit=False)
+    guard = SafetyGuard(target, LIM, CFG.guard, rate_limit=False, names=JOINTS)
     guard.start()
     jump = Q0.copy()
     jump[1] += 2.0 * CFG.guard.max_tracking_error[0]
@@ -250,7 +250,7 @@ def test_tracking_within_the_threshold_is_quiet():
 
 def test_tick_returns_the_command_it_wrote():
     target = KinematicTarget(Q0, DT)
-    guard = SafetyGuard(target, LIM, CFG.guard)
+    guard = SafetyGuard(target, LIM, CFG.guard, names=JOINTS)
     start = guard.start()
     assert np.array_equal(start.position, Q0) and not start.velocity.any()
     guard.feed()
@@ -360,7 +360,7 @@ def test_a_targets_work_between_ticks_runs_when_it_is_due():
         target.configure(Actuation(latency_ticks=1), np.random.default_rng(0))
         hook = _FrameHook(3 * target.dt)
         target.after_tick.append(hook)
-        guard = SafetyGuard(target, LIM, CFG.guard)
+        guard = SafetyGuard(target, LIM, CFG.guard, names=JOINTS)
         guard.start()
         guard.feed()
         assert all(guard.tick(guard.q).status is Status.OK for _ in range(7))

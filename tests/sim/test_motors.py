@@ -6,9 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pybullet as p
 
-from anthro_stack.robot import HOME_ARM
 from anthro_stack.sim import Scene
 from anthro_stack.sim.motors import MitMotors
+from tests.robots import HOME_ARM
 
 DT = 1.0 / 240.0
 Q0 = np.array([*HOME_ARM, 0.04])

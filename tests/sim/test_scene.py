@@ -11,8 +11,9 @@ import pinocchio as pin
 import placo
 import pytest
 
-from anthro_stack.robot import HOME_ARM, JOINTS, load_arm_model, urdf_path
+from anthro_stack.robot import joint_table
 from anthro_stack.sim import Scene, SceneConfig
+from tests.robots import HOME_ARM, JOINTS, ROBOT, urdf_path
 
 UNMERGED = SceneConfig(merge_fixed_links=False)
 
@@ -37,7 +38,7 @@ def capture_fd_output():
 
 
 def test_three_loaders_agree_on_joints_and_limits():
-    model = load_arm_model()
+    model = joint_table(ROBOT)
     pmodel = pin.buildModelFromUrdf(str(urdf_path()))
     assert tuple(pmodel.names[1:]) == JOINTS
     np.testing.assert_allclose(pmodel.lowerPositionLimit, model.lower(JOINTS))
@@ -299,12 +300,12 @@ def test_an_expert_episode_is_the_same_after_a_history_of_expert_episodes():
     of the arm alone (``Scene._reset_in_place``) they differed from the second action on (the
     arm's solver state from the history changed where the solver stopped on the cube's first
     contacts); a full rebuild or reloading the arm made them equal too."""
-    from anthro_stack.envs.dataset import _make_expert, run_expert_episode
+    from anthro_stack.envs.dataset import DatasetKey, _make_expert, run_expert_episode
 
-    env, expert = _make_expert("pick_and_place", False, "nominal")
+    env, expert = _make_expert(DatasetKey("pick_and_place"))
     alone = np.array(run_expert_episode(env, expert, 642)[1])
     env.close()
-    env, expert = _make_expert("pick_and_place", False, "nominal")
+    env, expert = _make_expert(DatasetKey("pick_and_place"))
     for seed in range(600, 642):
         if seed % 4 in (2, 3):
             run_expert_episode(env, expert, seed)

@@ -107,6 +107,6 @@ def test_config_refuses_an_overloaded_bus():
     cfg = load_can_config()
     fast = dataclasses.replace(cfg.bus, control_rate=500.0)
     with pytest.raises(ConfigError, match=r"at most 370 Hz"):
-        CanConfig(bus=fast, motors=cfg.motors)
+        CanConfig(robot=cfg.robot, bus=fast, motors=cfg.motors)
     with pytest.raises(ConfigError, match="motors must be"):
-        CanConfig(bus=cfg.bus, motors=dict(list(cfg.motors.items())[:7]))
+        CanConfig(robot=cfg.robot, bus=cfg.bus, motors=dict(list(cfg.motors.items())[:7]))

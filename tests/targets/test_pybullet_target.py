@@ -7,11 +7,11 @@ import pytest
 
 from anthro_stack.command import CommandLayer
 from anthro_stack.config import load_controller_config
-from anthro_stack.robot import HOME_ARM
 from anthro_stack.sim import Scene
 from anthro_stack.targets.base import TargetError
 from anthro_stack.targets.pybullet import PyBulletTarget
 from anthro_stack.types import JointCommand
+from tests.robots import HOME_ARM
 
 CFG = load_controller_config()
 
@@ -66,9 +66,9 @@ def test_position_motors_are_capped_at_the_urdf_velocity_limits():
     is enabled, no joint moves faster than its URDF velocity limit."""
     import numpy as np
 
-    from anthro_stack.robot import HOME_ARM
     from anthro_stack.sim import Scene
     from anthro_stack.targets.pybullet import PyBulletTarget
+    from tests.robots import HOME_ARM
 
     with Scene(with_cube=True) as scene:
         q0 = np.array([*HOME_ARM, 0.04])

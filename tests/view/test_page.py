@@ -14,10 +14,10 @@ import time
 import numpy as np
 import pytest
 
-from anthro_stack.robot import HOME_ARM
 from anthro_stack.types import Status
 from anthro_stack.view.recording import ViewStep
 from anthro_stack.view.server import ArmView, scene_spec, status_text
+from tests.robots import HOME_ARM
 
 
 def _step(i: int, q: np.ndarray) -> ViewStep:
@@ -29,7 +29,7 @@ def _step(i: int, q: np.ndarray) -> ViewStep:
 
 
 def test_the_scene_draws_the_arm_at_each_step_and_the_timeline_moves_through_them():
-    view = ArmView(scene_spec("push", "test"), port=0, live=True)
+    view = ArmView(scene_spec("push", "test", "anthro_arm"), port=0, live=True)
     try:
         home = np.array([*HOME_ARM, 0.04])
         bent = home + np.array([0.4, -0.2, 0.3, -0.5, 0.2, 0.3, 0.1, -0.02])
@@ -87,7 +87,7 @@ def test_a_headless_browser_sees_the_arm_and_the_status_advance_during_a_deploy(
     from anthro_stack import deploy
     from anthro_stack.view.live import LiveView
 
-    live = LiveView(scene_spec("push", "page test"), port=0)
+    live = LiveView(scene_spec("push", "page test", "anthro_arm"), port=0)
     try:
         with sync_playwright() as pw:
             browser = pw.chromium.launch(
@@ -172,7 +172,7 @@ def test_a_replay_plays_in_real_time_and_ends_on_the_last_step():
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(ArmView, "__init__", keep)
         run = threading.Thread(
-            target=serve_recording, args=(recording, scene_spec("push", "t"), 0, stop)
+            target=serve_recording, args=(recording, scene_spec("push", "t", "anthro_arm"), 0, stop)
         )
         run.start()
         while not (views and views[0].shown >= 0) and time.monotonic() - t0 < 60:

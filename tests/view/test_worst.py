@@ -43,5 +43,5 @@ def test_the_kept_return_is_the_deploys_and_the_plot_is_written(tmp_path):
     returns = [m.episode_return for m in r.metrics]
     assert worst.episode_return == min(returns) and worst.seed == r.seeds[int(np.argmin(returns))]
     path = tmp_path / "worst.png"
-    plot_episode(worst, np.full(7, 2.0), 1 / 240, path)
+    plot_episode(worst, np.full(7, 2.0), tuple(f"j{i}" for i in range(7)), 1 / 240, path)
     assert path.stat().st_size > 20_000

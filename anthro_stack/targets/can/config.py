@@ -1,4 +1,5 @@
-"""CAN target configuration (``controllers/can.toml``) as frozen dataclasses."""
+"""CAN target configuration as frozen dataclasses: the bus (``controllers/can.toml``) and the
+robot's motor map (its robot file's ``[motors.<joint>]`` tables)."""
 
 from __future__ import annotations
 
@@ -6,9 +7,16 @@ from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
 
-from anthro_stack.config import ConfigError, check_range, check_ranges, load_dataclass, ranged
+from anthro_stack.config import ConfigError, check_range, check_ranges, from_dict, load_toml, ranged
 from anthro_stack.paths import controller_config_path
-from anthro_stack.robot import JOINTS
+from anthro_stack.robot import (
+    CAN_TABLES,
+    DEFAULT_ROBOT,
+    RobotSpec,
+    load_robot,
+    robot_file,
+    robot_tables,
+)
 from anthro_stack.targets.can import protocol as mit
 from anthro_stack.targets.can.protocol import MotorRanges, bus_load
 
@@ -110,13 +118,17 @@ class JointSpaceMotor:
 
 @dataclass(frozen=True)
 class CanConfig:
+    """The bus and one motor per commanded joint of ``robot``, in its order."""
+
+    robot: RobotSpec
     bus: BusConfig = field(default_factory=BusConfig)
     motors: dict[str, MotorConfig] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        if tuple(self.motors) != JOINTS:
+        joints = self.robot.commanded
+        if tuple(self.motors) != joints:
             raise ConfigError(
-                f"motors must be, in order: {', '.join(JOINTS)}; got {', '.join(self.motors)}"
+                f"motors must be, in order: {', '.join(joints)}; got {', '.join(self.motors)}"
             )
         ids = [m.can_id for m in self.motors.values()] + [m.master_id for m in self.motors.values()]
         if len(set(ids)) != len(ids):
@@ -132,5 +144,16 @@ class CanConfig:
             )
 
 
-def load_can_config(path: Path | None = None) -> CanConfig:
-    return load_dataclass(CanConfig, controller_config_path("can") if path is None else path)
+def load_can_config(path: Path | None = None, robot: str = DEFAULT_ROBOT) -> CanConfig:
+    """The bus of ``controllers/can.toml`` (or ``path``) and the motors of ``robot``'s file;
+    every error is one line naming the files and the key."""
+    path = controller_config_path("can") if path is None else path
+    motors_path = robot_file(robot)
+    data = load_toml(path)
+    if "motors" in data:
+        raise ConfigError(f"{path}: motors belong in the robot file ({motors_path})")
+    try:
+        tables = robot_tables(motors_path, CAN_TABLES)
+        return from_dict(CanConfig, {**data, **tables, "robot": load_robot(robot)})
+    except ConfigError as exc:
+        raise ConfigError(f"{path} + {motors_path}: {exc}") from exc

@@ -32,7 +32,7 @@ import can
 import numpy as np
 
 from anthro_stack.control.dynamics import InverseDynamics
-from anthro_stack.robot import JOINTS
+from anthro_stack.robot import joint_table
 from anthro_stack.targets.base import Target, TargetError
 from anthro_stack.targets.can import protocol as mit
 from anthro_stack.targets.can.config import CanConfig
@@ -74,8 +74,8 @@ def open_bus(interface: str, channel: str, bitrate: float) -> can.BusABC:
 
 
 class CanTarget(Target):
-    """8 MIT-mode motors (7 joints + hand) on one bus. ``bus``: inject one (tests); ``clock``:
-    the host time [s] (monotonic; tests inject one)."""
+    """One MIT-mode motor per commanded joint of the robot (``config.robot``) on one bus.
+    ``bus``: inject one (tests); ``clock``: the host time [s] (monotonic; tests inject one)."""
 
     def __init__(
         self,
@@ -95,13 +95,14 @@ class CanTarget(Target):
             else open_bus(config.bus.interface, config.bus.channel, config.bus.bitrate)
         )
         self.motors = list(config.motors.values())
-        self.status = [MotorStatus(n) for n in JOINTS]
+        self.status = [MotorStatus(n) for n in config.robot.commanded]
         self.by_master = {m.master_id: i for i, m in enumerate(self.motors)}
         self.by_command = {m.can_id: i for i, m in enumerate(self.motors)}
-        from anthro_stack.robot import load_arm_model
-
+        robot = config.robot
         #: fastest believable joint speed per motor [rad/s, m/s] (joint units)
-        self.max_speed = config.bus.max_speed_factor * load_arm_model().max_velocity(JOINTS)
+        self.max_speed = config.bus.max_speed_factor * joint_table(robot).max_velocity(
+            robot.commanded
+        )
         self.enabled = False
         self.counters = CanCounters()
         self._send_failed: str | None = None
@@ -110,7 +111,7 @@ class CanTarget(Target):
         self.unanswered_since = [float("inf")] * len(self.motors)
         #: command -> reply latencies [s] (bounded ring of the last 100 000)
         self.latencies: list[float] = []
-        self.dynamics = InverseDynamics() if config.bus.torque_feed_forward else None
+        self.dynamics = InverseDynamics(robot) if config.bus.torque_feed_forward else None
 
     # --- bus I/O ------------------------------------------------------------------------
     def _send(self, can_id: int, data: bytes) -> None:

@@ -16,7 +16,7 @@ sys.path.insert(0, sys.argv[1])
 import numpy as np
 
 import anthro_stack.sim.scene as scene_module
-from anthro_stack.envs.dataset import _make_expert, run_expert_episode
+from anthro_stack.envs.dataset import DatasetKey, _make_expert, run_expert_episode
 
 mode = sys.argv[2] if len(sys.argv) > 2 else "as-is"
 SEED = 642
@@ -27,7 +27,7 @@ def actions_of(env, expert) -> np.ndarray:
 
 
 def make():
-    env, expert = _make_expert("pick_and_place", False, "nominal")
+    env, expert = _make_expert(DatasetKey("pick_and_place"))
     if mode == "no-early-exit":
         env.unwrapped.scene.client.setPhysicsEngineParameter(solverResidualThreshold=0.0)
     return env, expert

@@ -13,7 +13,7 @@ def main():
     n, seed, policy = int(sys.argv[1]), int(sys.argv[2]), sys.argv[3]
     r = deploy.run_can("push", policy, n, seed, capture=deploy.Capture(progress=False), channel="m_a")
     report("without --view", r)
-    live = LiveView(scene_spec("push", "can measure"), port=0)
+    live = LiveView(scene_spec("push", "can measure", "anthro_arm"), port=0)
     r = deploy.run_can("push", policy, n, seed, capture=deploy.Capture(progress=False, sinks=(live,)), channel="m_b")
     report(f"with --view, no page open ({live.sent} sent, {live.dropped} dropped)", r)
     for name, pin in (("on any core", []), ("pinned to the viewer's core (taskset -c 1)", ["taskset", "-c", "1"])):
