@@ -24,14 +24,37 @@ def unique_channel(name: str):  # type: ignore[no-untyped-def]
     return dataclasses.replace(CAN, bus=bus)
 
 
+#: every scenario on the anthro_arm; on the other robots two in the default suite, all of them
+#: with ``-m slow``
+_OTHER_FAST = ("nominal", "motor_silent", "pushed_joint")
+_CASES = [
+    pytest.param(robot, path, id=f"{robot}-{path.stem}", marks=(
+        () if robot == "anthro_arm" or path.stem in _OTHER_FAST else (pytest.mark.slow,)
+    ))
+    for robot in ("anthro_arm", "panda", "kuka_iiwa")
+    for path in scenario_paths()
+]  # fmt: skip
+
+
 @pytest.mark.hil
-@pytest.mark.parametrize("path", scenario_paths(), ids=lambda p: p.stem)
-def test_scenario_reaches_safe_state(path, kin):
-    sc = load_scenario(path)
-    log = run_scenario(CTRL, unique_channel(path.stem), sc, duration=0.7, kin=kin)
+@pytest.mark.parametrize(("robot", "path"), _CASES)
+def test_scenario_reaches_safe_state(robot, path):
+    """Each scenario (its motors moved to the same place in the robot's chain) over the
+    robot's own motor map."""
+    from anthro_stack.control.ik import ArmKinematics
+    from anthro_stack.hil.scenario import on_robot
+
+    ctrl = load_controller_config(robot=robot)
+    can = load_can_config(robot=robot)
+    can = dataclasses.replace(
+        can, bus=dataclasses.replace(can.bus, channel=f"hil_{robot}_{path.stem}")
+    )
+    sc = on_robot(load_scenario(path), ctrl.robot)
+    kin = ArmKinematics(robot=ctrl.robot)
+    log = run_scenario(ctrl, can, sc, duration=0.7, kin=kin)
     assert len(log.t) > 100
     Q = np.array(log.q)
-    lim = stream_limits(CTRL)
+    lim = stream_limits(ctrl)
     dt = log.dt
     assert np.all(Q >= lim.lower) and np.all(Q <= lim.upper)
     V = np.diff(Q, axis=0) / dt
@@ -49,7 +72,7 @@ def test_scenario_reaches_safe_state(path, kin):
     if sc.latency:
         detectable = sc.fault_at + CAN.bus.reply_timeout
     if sc.pushed_motor:  # the following error passes the reflex's threshold
-        detectable = sc.fault_at + CTRL.guard.max_tracking_error[0] / sc.push_speed
+        detectable = sc.fault_at + ctrl.guard.max_tracking_error[0] / sc.push_speed
     delay_periods = (t_fault - detectable) / dt
     assert delay_periods <= sc.detect_periods, (t_fault, detectable, log.events)
     assert log.fault  # reported

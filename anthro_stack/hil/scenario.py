@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 
 from anthro_stack.config import ConfigError, check_ranges, load_dataclass, ranged
 from anthro_stack.paths import data_dir
-from anthro_stack.robot import DEFAULT_ROBOT, load_robot
+from anthro_stack.robot import DEFAULT_ROBOT, RobotSpec, load_robot
 
 
 @dataclass(frozen=True)
@@ -63,13 +64,7 @@ class FaultScenario:
     def __post_init__(self) -> None:
         check_ranges(self, "scenario")
         joints = load_robot(self.robot).commanded
-        for name in (
-            "silent_motor",
-            "hot_motor",
-            "lying_motor",
-            "foreign_commander",
-            "pushed_motor",
-        ):
+        for name in MOTOR_FIELDS:
             v = getattr(self, name)
             if v and v not in joints:
                 raise ConfigError(f"scenario.{name}={v!r}; valid: {', '.join(joints)}")
@@ -77,6 +72,26 @@ class FaultScenario:
             raise ConfigError("scenario.push_speed must be > 0 with a pushed_motor")
         if self.expected_status not in ("FAULT_FEEDBACK", "OK"):
             raise ConfigError("scenario.expected_status must be FAULT_FEEDBACK or OK")
+
+
+#: the fields that name a motor (a commanded joint of the scenario's robot)
+MOTOR_FIELDS = ("silent_motor", "hot_motor", "lying_motor", "foreign_commander", "pushed_motor")
+
+
+def on_robot(scenario: FaultScenario, robot: RobotSpec) -> FaultScenario:
+    """``scenario`` on another robot: each motor it names becomes ``robot``'s motor at the same
+    place in the chain (the scenarios in ``hil/scenarios`` name the anthro_arm's)."""
+    ours = load_robot(scenario.robot).commanded
+    if len(ours) != len(robot.commanded):
+        raise ValueError(
+            f"{scenario.robot} has {len(ours)} motors, {robot.name} {len(robot.commanded)}"
+        )
+    moved = {
+        name: robot.commanded[ours.index(v)] if v else ""
+        for name in MOTOR_FIELDS
+        for v in (getattr(scenario, name),)
+    }
+    return dataclasses.replace(scenario, robot=robot.name, **moved)
 
 
 def scenario_paths() -> list[Path]:
