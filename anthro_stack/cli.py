@@ -67,8 +67,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
 
-    p = sub.add_parser("model", help="a robot file checked against its URDF, and its joint table")
-    add_robot_option(p, DEFAULT_ROBOT)
+    p = sub.add_parser("model", help="a robot file checked whole, and its URDF's joint table")
+    p.add_argument(
+        "--robot", default=DEFAULT_ROBOT, metavar="NAME|FILE.toml",
+        help="a robot in controllers/robots, or a robot file being written (docs/robots.md)",
+    )  # fmt: skip
     p.set_defaults(func=cmd_model)
 
     p = sub.add_parser("compile", help="compile the control kernels now (make venv runs it)")

@@ -16,12 +16,28 @@ from typing import Any
 
 
 def cmd_model(args: argparse.Namespace) -> int:
+    """A robot file checked whole: its description against the URDF, its command-layer tables
+    and its CAN motor map (each with its one-line error)."""
+    from anthro_stack.config import load_controller_config
+    from anthro_stack.control.clearance_points import ClearancePoints
     from anthro_stack.robot import format_joint_table, load_robot, parse_urdf
+    from anthro_stack.targets.can.config import load_can_config
 
     spec = load_robot(args.robot)  # checked against its URDF
+    cfg = load_controller_config(robot=args.robot)
+    can = load_can_config(robot=args.robot)
+    c = cfg.clearance  # its links have collision shapes and are carried by the arm
+    ClearancePoints.from_urdf(spec, c.links, c.object_links, c.margins(hand_free=True))
     print(f"robot {spec.name}: {spec.description}")
     print(f"arm joints (chain order): {', '.join(spec.arm_joints)}; ee frame: {spec.ee_frame}")
-    print(f"gripper: {spec.gripper.kind} {', '.join(spec.gripper.joints)}".rstrip())
+    grip = f"gripper: {spec.gripper.kind} {', '.join(spec.gripper.joints)}".rstrip()
+    print(f"{grip} ({spec.gripper.drive} drive)")
+    print(f"workspace: {cfg.workspace.lower} .. {cfg.workspace.upper} m; task region "
+          f"{cfg.task_region.object_low} .. {cfg.task_region.object_high} m")  # fmt: skip
+    print(f"max velocity (commanded joints): {cfg.max_velocity}")
+    print(f"clearance links: {', '.join(cfg.clearance.links)}")
+    ids = ", ".join(f"{n}={m.can_id}" for n, m in can.motors.items())
+    print(f"CAN motors: {ids}")
     print(format_joint_table(parse_urdf(spec.urdf_path)))
     return 0
 
@@ -262,6 +278,8 @@ def cmd_eval(args: argparse.Namespace) -> int:
             f"anthro-stack eval --task {args.task} --policy {policy} "
             f"--episodes {args.episodes} --seed {args.seed} --write-card"
         )
+        if args.robot is not None:
+            command += f" --robot {args.robot}"
         # the scripted expert on the same seeds, for the card's comparison
         expert = deploy.run(
             args.task, deploy.make_policy(args.task, "expert", robot), args.episodes, args.seed

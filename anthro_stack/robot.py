@@ -275,7 +275,12 @@ def robot_names() -> list[str]:
 
 
 def robot_file(name: str) -> Path:
-    """``controllers/robots/<name>.toml``; a one-line error listing the robots if none."""
+    """``controllers/robots/<name>.toml`` (or ``name`` itself, a path ending in ``.toml``: a
+    robot file being written); a one-line error listing the robots if none."""
+    if name.endswith(".toml"):
+        if not Path(name).is_file():
+            raise ConfigError(f"no robot file {name}")
+        return Path(name)
     path = data_dir("controllers") / "robots" / f"{name}.toml"
     if not path.is_file():
         raise ConfigError(f"no robot {name!r}; valid: {', '.join(robot_names())}")

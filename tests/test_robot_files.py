@@ -103,3 +103,35 @@ def test_a_malformed_mount_names_its_key(tmp_path, old, new, message):
     path.write_text(KUKA.replace(old, new, 1))
     with pytest.raises(ConfigError, match=message):
         load_robot_file(path)
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "message"),
+    [
+        ("upper = [0.65, 0.30, 0.35]", "upper = [0.65, 0.30, 3.5]",
+         r"workspace.upper\[2\]=3.5 is out of range; valid: \[-2.0, 2.0\]"),
+        ("object_low = [0.35, -0.15]", "object_low = [0.35, -0.15]\nfloor = 0",
+         r"unknown key\(s\) task_region.floor"),
+        ("velocity_factor = 0.8", "velocity_factor = 1.5",
+         r"limits.velocity_factor=1.5 is out of range; valid: \(0.0, 1.0\]"),
+        ('"panda_leftfinger", "panda_rightfinger"]\nobject', '"panda_leftfinger", "wrist"]\nobject',
+         r"clearance.link_margins: panda_rightfinger not in clearance.links"),
+        ("[motors.panda_joint2]", "[motors.panda_joint22]",
+         r"motors must be, in order: panda_joint1, panda_joint2"),
+        ("can_id = 2\n", "can_id = 1\n", r"can_id and master_id values must all be distinct"),
+    ],
+)  # fmt: skip
+def test_a_malformed_command_layer_or_motor_table_names_its_file_and_key(
+    tmp_path, old, new, message
+):
+    from anthro_stack.config import load_controller_config
+    from anthro_stack.targets.can.config import load_can_config
+
+    assert old in PANDA
+    path = tmp_path / "arm.toml"
+    path.write_text(PANDA.replace(old, new, 1))
+    with pytest.raises(ConfigError, match=message) as info:
+        load_controller_config(robot=str(path))
+        load_can_config(robot=str(path))
+    text = str(info.value)
+    assert "\n" not in text and str(path) in text

@@ -16,7 +16,7 @@ from numba import njit
 
 from anthro_stack.control.chain import Chain, forward_kinematics, rotation_rpy
 from anthro_stack.control.ik import ArmKinematics
-from anthro_stack.envs.layout import observation_size
+from anthro_stack.envs.layout import COMMAND_STATE, observation_size
 from anthro_stack.types import JointCommand
 
 
@@ -89,6 +89,12 @@ class ObservationBuilder:
     """
 
     def __init__(self, task: str, kin: ArmKinematics, command_state: bool = False) -> None:
+        joints = len(kin.robot.commanded)
+        if command_state and joints != COMMAND_STATE[0].size:
+            raise ValueError(
+                f"command_state observations hold {COMMAND_STATE[0].size} joints; robot "
+                f"{kin.robot.name!r} commands {joints}"
+            )
         self.kin = kin
         self.task = task
         self.with_hand = task == "pick_and_place"

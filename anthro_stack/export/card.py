@@ -35,6 +35,9 @@ def write_model_card(
         "exported with its normalizer folded in (`policy.onnx`, `policy.pt`; weights and "
         "metadata in `policy.safetensors` and `policy.json`).",
         "",
+        f"Robot: `{meta['robot']['name']}` (`controllers/robots/{meta['robot']['name']}.toml`; "
+        f"joint table SHA-256 `{meta['robot']['joints_sha256'][:12]}`, which the runtime checks).",
+        "",
         "## Measured",
         f"- success rate: **{rate:.1f} %** ({sum(successes)} of {len(successes)} episodes), "
         "success = cube within 5 cm of the goal at the end of the "

@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from anthro_stack.config import ConfigError, check_ranges, load_dataclass, ranged
 from anthro_stack.paths import data_dir
@@ -86,7 +87,7 @@ def on_robot(scenario: FaultScenario, robot: RobotSpec) -> FaultScenario:
         raise ValueError(
             f"{scenario.robot} has {len(ours)} motors, {robot.name} {len(robot.commanded)}"
         )
-    moved = {
+    moved: dict[str, Any] = {
         name: robot.commanded[ours.index(v)] if v else ""
         for name in MOTOR_FIELDS
         for v in (getattr(scenario, name),)
