@@ -364,7 +364,8 @@ def cmd_info(args: argparse.Namespace) -> int:
     names = [p.relative_to(training).with_suffix("").as_posix() for p in training.rglob("*.toml")]
     print(f"training presets: {', '.join(sorted(names, key=lambda n: (n.count('/'), n)))}")
     try:
-        policies = sorted(p.name for p in data_dir("policies").iterdir() if p.is_dir())
+        root = data_dir("policies")
+        policies = sorted(p.parent.relative_to(root).as_posix() for p in root.rglob("policy.json"))
     except FileNotFoundError:
         policies = []
     print(f"shipped policies: {', '.join(policies) if policies else 'none'}")

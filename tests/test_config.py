@@ -52,7 +52,7 @@ def test_every_preset_loads_and_the_top_level_holds_the_paper_and_shipped_ones()
         load_train_config(path)
     shipped = {
         m
-        for meta in data_dir("policies").glob("*/policy.json")
+        for meta in data_dir("policies").rglob("policy.json")
         for m in re.findall(
             r"controllers/training/(\w+)\.toml",
             json.loads(meta.read_text())["training"].get("command", ""),

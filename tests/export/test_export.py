@@ -221,10 +221,15 @@ def test_runtime_refuses_a_policy_json_that_disagrees_with_the_onnx_metadata(exp
         OnnxPolicy(d)
 
 
-SHIPPED = sorted((Path(__file__).parents[2] / "policies").glob("*/policy.json"))
+POLICIES = Path(__file__).parents[2] / "policies"
+SHIPPED = sorted(POLICIES.rglob("policy.json"))
 
 
-@pytest.mark.parametrize("meta_path", SHIPPED, ids=[p.parent.name for p in SHIPPED])
+@pytest.mark.parametrize(
+    "meta_path",
+    SHIPPED,
+    ids=[p.parent.relative_to(SHIPPED[0].parents[1]).as_posix() for p in SHIPPED],
+)
 def test_shipped_policies_name_their_run_without_a_machine_path(meta_path: Path):
     """``training.run`` is the run folder's name alone, in policy.json, the ONNX metadata
     (the runtime loads the folder: the two agree) and the model card."""
