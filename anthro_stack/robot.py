@@ -218,12 +218,20 @@ def resolve_urdf(ref: str) -> Path:
 URDF_CACHE = Path.home() / ".cache" / "anthro_stack" / "urdf"
 
 
-def _absolute_meshes(root: ET.Element, folder: Path) -> None:
-    """Mesh file names relative to ``folder`` made absolute (the composed file lives elsewhere)."""
+def mesh_path(name: str, urdf: Path) -> Path:
+    """A URDF's mesh file name as a path: ``package://rel``, ``file://rel`` and relative names
+    are taken from the URDF's folder (where the packages that ship robots keep them)."""
+    rel = name.removeprefix("package://").removeprefix("file://")
+    return Path(rel) if Path(rel).is_absolute() else (urdf.parent / rel).resolve()
+
+
+def _absolute_meshes(root: ET.Element, urdf: Path) -> None:
+    """The mesh file names of ``urdf``'s tree ``root`` made absolute paths (the composed file
+    lives elsewhere)."""
     for mesh in root.iter("mesh"):
         name = mesh.get("filename", "")
-        if name and "://" not in name and not Path(name).is_absolute():
-            mesh.set("filename", str((folder / name).resolve()))
+        if name:
+            mesh.set("filename", str(mesh_path(name, urdf)))
 
 
 @lru_cache(maxsize=16)
@@ -234,8 +242,8 @@ def mounted_urdf(arm: Path, mount: MountSpec) -> Path:
     arm_root = ET.parse(arm).getroot()
     tool_path = resolve_urdf(mount.urdf)
     tool_root = ET.parse(tool_path).getroot()
-    _absolute_meshes(arm_root, arm.parent)
-    _absolute_meshes(tool_root, tool_path.parent)
+    _absolute_meshes(arm_root, arm)
+    _absolute_meshes(tool_root, tool_path)
     arm_links = {el.get("name", "") for el in arm_root.findall("link")}
     if mount.parent not in arm_links:
         raise ConfigError(f"mount.parent={mount.parent!r} is not a link of {arm.name}")

@@ -11,7 +11,7 @@ HAND_JOINT = ROBOT.gripper.joints[0]
 JOINTS = ROBOT.commanded
 EE_FRAME = ROBOT.ee_frame
 HOME_ARM = ROBOT.home
-ROBOTS = ("anthro_arm", "panda", "kuka_iiwa")
+ROBOTS = ("anthro_arm", "panda", "kuka_iiwa", "xarm6")
 
 
 def urdf_path():

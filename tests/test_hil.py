@@ -13,6 +13,7 @@ from anthro_stack.hil.runner import run_scenario
 from anthro_stack.hil.scenario import load_scenario, scenario_paths
 from anthro_stack.targets.can.config import load_can_config
 from anthro_stack.types import Status
+from tests.robots import ROBOTS
 
 CTRL = load_controller_config()
 CAN = load_can_config()
@@ -31,7 +32,7 @@ _CASES = [
     pytest.param(robot, path, id=f"{robot}-{path.stem}", marks=(
         () if robot == "anthro_arm" or path.stem in _OTHER_FAST else (pytest.mark.slow,)
     ))
-    for robot in ("anthro_arm", "panda", "kuka_iiwa")
+    for robot in ROBOTS
     for path in scenario_paths()
 ]  # fmt: skip
 

@@ -19,7 +19,7 @@ PANDA = (data_dir("controllers") / "robots" / "panda.toml").read_text()
 def test_every_shipped_robot_loads_and_the_arms_facts_come_from_its_file():
     for name in robot_names():
         spec = load_robot(name)
-        assert spec.name == name and len(spec.arm_joints) == len(spec.home) == 7
+        assert spec.name == name and len(spec.arm_joints) == len(spec.home) in (6, 7)
     assert ROBOT.name == DEFAULT_ROBOT == "anthro_arm"
     # the anthro hand's working orientation: palm down, fingers forward, tilted 20 deg
     pitch = 0.349066

@@ -29,7 +29,7 @@ import pinocchio as pin
 from numba import njit
 
 from anthro_stack.control.chain import Chain, JointFrames, joint_frames
-from anthro_stack.robot import RobotSpec
+from anthro_stack.robot import RobotSpec, mesh_path
 
 #: points around a collision cylinder's rim, at each end
 RIM_POINTS = 8
@@ -243,10 +243,8 @@ def _floats(text: str | None, default: str) -> np.ndarray:
 
 
 def _mesh_file(name: str, urdf: Path) -> Path:
-    """A URDF mesh file name as a path: ``package://rel`` and relative names are taken from
-    the URDF's folder (where the packages that ship robots keep them)."""
-    rel = name.removeprefix("package://").removeprefix("file://")
-    path = Path(rel) if Path(rel).is_absolute() else urdf.parent / rel
+    """A URDF mesh file (:func:`~anthro_stack.robot.mesh_path`), which must exist."""
+    path = mesh_path(name, urdf)
     if not path.is_file():
         raise ValueError(f"{urdf}: collision mesh {name!r} not found at {path}")
     return path

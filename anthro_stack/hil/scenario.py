@@ -81,17 +81,21 @@ MOTOR_FIELDS = ("silent_motor", "hot_motor", "lying_motor", "foreign_commander",
 
 def on_robot(scenario: FaultScenario, robot: RobotSpec) -> FaultScenario:
     """``scenario`` on another robot: each motor it names becomes ``robot``'s motor at the same
-    place in the chain (the scenarios in ``hil/scenarios`` name the anthro_arm's)."""
-    ours = load_robot(scenario.robot).commanded
-    if len(ours) != len(robot.commanded):
-        raise ValueError(
-            f"{scenario.robot} has {len(ours)} motors, {robot.name} {len(robot.commanded)}"
-        )
-    moved: dict[str, Any] = {
-        name: robot.commanded[ours.index(v)] if v else ""
-        for name in MOTOR_FIELDS
-        for v in (getattr(scenario, name),)
-    }
+    place (the same arm joint counted from the base, or the gripper; the scenarios in
+    ``hil/scenarios`` name the anthro_arm's). A place the robot does not have is refused."""
+    ours = load_robot(scenario.robot)
+    moved: dict[str, Any] = {}
+    for name in MOTOR_FIELDS:
+        motor = getattr(scenario, name)
+        if not motor:
+            continue
+        i = ours.commanded.index(motor)
+        if i == len(ours.arm_joints):  # the gripper
+            moved[name] = robot.commanded[-1]
+        elif i < len(robot.arm_joints):
+            moved[name] = robot.arm_joints[i]
+        else:
+            raise ValueError(f"scenario.{name}={motor!r}: {robot.name} has no arm joint {i + 1}")
     return dataclasses.replace(scenario, robot=robot.name, **moved)
 
 

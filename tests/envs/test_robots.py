@@ -46,7 +46,7 @@ def test_the_env_of_every_robot_runs_its_expert_through_the_command_layer(robot,
     env.close()
 
 
-@pytest.mark.parametrize("robot", ["panda", "kuka_iiwa"])
+@pytest.mark.parametrize("robot", ["panda", "kuka_iiwa", "xarm6"])
 def test_a_mimic_finger_is_driven_with_its_leader(robot):
     spec = load_robot(robot)
     with Scene(robot=spec) as scene:
@@ -85,31 +85,42 @@ def test_every_robot_has_a_motor_map_dynamics_a_view_and_clearance_points(robot)
 
 
 @pytest.mark.parametrize(
-    ("robot", "links"),
-    [("panda", ("panda_leftfinger", "panda_rightfinger", "panda_link5")),
-     ("kuka_iiwa", ("lbr_iiwa_link_5", "gripper_left_finger", "gripper_right_finger"))],
+    ("robot", "links", "slack"),
+    [("panda", ("panda_link5", "panda_leftfinger", "panda_rightfinger"), 5e-4),
+     ("kuka_iiwa", ("lbr_iiwa_link_5", "gripper_left_finger", "gripper_right_finger"), 5e-4),
+     ("xarm6", ("link3", "link5"), 5e-4),
+     # a cylinder's rims are 8 points: between two the rim hangs up to r (1 - cos 22.5 deg)
+     ("anthro_arm", ("forearm", "thumb"), 0.035 * (1 - np.cos(np.pi / 8)) + 5e-4)],
 )  # fmt: skip
-def test_the_clearance_boxes_hold_pybullets_shapes(robot, links):
-    """A link that collides as a mesh is kept clear as the mesh's box grown by its
-    ``link_margins`` (PyBullet's margin around a mesh): at random configurations each box's
-    lowest corner is PyBullet's lowest point of that link (its AABB) to 0.5 mm."""
+def test_the_clearance_points_reach_as_low_as_pybullets_shapes(robot, links, slack):
+    """A link is kept clear as its collision shapes' points (a mesh: its box, grown by its
+    ``link_margins``): at random configurations the lowest of them is at or below the lowest
+    point of PyBullet's shape of that link (its distance to a plane below), so the clearance
+    never lets a shape through the table that its points keep above it. (Links PyBullet keeps
+    apart; a fixed child is merged into its parent's shape there.)"""
+    import pybullet as p
+
     from anthro_stack.control.clearance_points import ClearancePoints
 
     cfg = load_controller_config(robot=robot)
     spec = cfg.robot
     kin = ArmKinematics(robot=spec)
+    clearance = Clearance(kin, cfg.clearance)
     margins = cfg.clearance.margins(hand_free=False)
     rng = np.random.default_rng(3)
     with Scene(robot=spec) as scene:
-        for _ in range(5):
+        c = scene.client
+        slab = c.createCollisionShape(p.GEOM_BOX, halfExtents=[5.0, 5.0, 0.5])
+        floor = c.createMultiBody(0.0, slab, -1, [0.0, 0.0, -2.5])  # its top at z = -2
+        for _ in range(8):
             q = kin.lower + (kin.upper - kin.lower) * rng.random(kin.lower.size)
             scene.reset_joints(np.array([*q, 0.02]))
             for link in links:
                 pts = ClearancePoints.from_urdf(spec, (link,), (), margins)
-                clearance = Clearance(kin, cfg.clearance)
                 lowest = _lowest(clearance, pts, q, 0.02)
-                aabb = scene.client.getAABB(scene.robot, scene.link_index[link])
-                assert abs(lowest - aabb[0][2]) < 5e-4, (link, lowest, aabb[0][2])
+                near = c.getClosestPoints(scene.robot, floor, 10.0, scene.link_index[link])
+                shape = min(cp[8] for cp in near) - 2.0
+                assert lowest <= shape + slack, (link, lowest, shape)
 
 
 def _lowest(clearance: Clearance, pts: object, q: np.ndarray, hand: float) -> float:

@@ -12,11 +12,11 @@ from anthro_stack.robot import load_robot, robot_names
 from anthro_stack.sim.bare import BareArm
 
 
-def test_the_three_robots_ship():
-    assert {"anthro_arm", "panda", "kuka_iiwa"} <= set(robot_names())
+def test_the_robots_ship():
+    assert {"anthro_arm", "panda", "kuka_iiwa", "xarm6"} <= set(robot_names())
 
 
-@pytest.mark.parametrize("name", ["anthro_arm", "panda", "kuka_iiwa"])
+@pytest.mark.parametrize("name", robot_names())
 def test_pinocchio_and_pybullet_agree_on_the_end_effector(name, rng):
     spec = load_robot(name)
     kin = ArmKinematics(robot=spec)
