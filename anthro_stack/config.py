@@ -290,11 +290,11 @@ class GuardConfig:
             m (hand)].
     """
 
+    max_tracking_error: tuple[float, float] = ranged(MISSING, 0.0, 10.0, lo_open=True, n=2)
     command_timeout: float = ranged(0.25, 0.001, 10.0)
     feedback_timeout: float = ranged(0.05, 0.001, 10.0)
     tolerance: float = ranged(1e-6, 0.0, 0.01)
     feedback_position_margin: tuple[float, float] = ranged((0.1, 0.02), 0.0, 1.0, lo_open=True, n=2)
-    max_tracking_error: tuple[float, float] = ranged((0.3, 0.06), 0.0, 10.0, lo_open=True, n=2)
 
     def __post_init__(self) -> None:
         check_ranges(self, "guard")
@@ -367,8 +367,9 @@ class ControllerConfig:
 
     Attributes:
         robot: the robot (:class:`~anthro_stack.robot.RobotSpec`). workspace, task_region,
-            limits, clearance: tables every robot file has; rates, ik, guard: the shared file's,
-            which a robot file may override.
+            limits, clearance, guard: tables every robot file has (the guard's
+            ``max_tracking_error`` and the clearance's links; the rest of those two tables is
+            the shared file's); rates, ik: the shared file's.
     """
 
     robot: RobotSpec
@@ -376,9 +377,9 @@ class ControllerConfig:
     task_region: TaskRegionConfig
     limits: JointLimitsConfig
     clearance: ClearanceConfig
+    guard: GuardConfig
     rates: RatesConfig = field(default_factory=RatesConfig)
     ik: IKConfig = field(default_factory=IKConfig)
-    guard: GuardConfig = field(default_factory=GuardConfig)
 
     # The limits are rounded to 12 decimals: a factor's binary rounding (0.8 x 3.0 is
     # 2.4000000000000004) does not leak into the limiter, which compares exactly.

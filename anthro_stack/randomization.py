@@ -79,7 +79,8 @@ class Perturbation:
     encoder_position_noise_std: float = _factor(
         0.0, "rad", (0.0, 0.05), (0.001, 0.003, 0.01, 0.03),
         "Gaussian noise of every motor's encoder (at the motor shaft: a joint sees it divided "
-        "by its transmission, controllers/can.toml; the hand's 50 rad/m makes 1 mrad 20 um)",
+        "by its transmission, the robot file's motor map; the anthro hand's 50 rad/m makes "
+        "1 mrad 20 um)",
     )  # fmt: skip
     encoder_velocity_noise_std: float = _factor(
         0.0, "rad/s", (0.0, 1.0), (0.01, 0.03, 0.1, 0.3),
@@ -88,7 +89,7 @@ class Perturbation:
     encoder_quantization: float = _factor(
         0.0, "x CAN resolution", (0.0, 100.0), (1.0, 4.0, 16.0, 64.0),
         "joint states rounded to this multiple of the MIT protocol's resolution "
-        "(controllers/can.toml ranges: 16-bit position, 12-bit velocity); 0 = exact",
+        "(the motor map's ranges: 16-bit position, 12-bit velocity); 0 = exact",
     )  # fmt: skip
     object_position_noise_std: float = _factor(
         0.0, "m", (0.0, 0.05), (0.002, 0.005, 0.01, 0.02),
@@ -118,17 +119,17 @@ class Perturbation:
     motor_model: str = _factor(
         "position", "", MOTOR_MODELS, ("mit_pd",),
         "position: PyBullet's position motors at the URDF effort and velocity caps; mit_pd: "
-        "the MIT law tau = kp (q* - q) + kd (v* - v) of controllers/can.toml, torque-limited",
+        "the MIT law tau = kp (q* - q) + kd (v* - v) of the robot's motor map, torque-limited",
     )  # fmt: skip
     motor_kp_scale: float = _factor(
         1.0, "1", (0.1, 10.0), (0.5, 0.75, 1.5, 2.0),
-        "mit_pd: factor on every arm motor's kp of controllers/can.toml (the hand's motor "
+        "mit_pd: factor on every arm motor's kp of the motor map (the hand's motor "
         "turns its lead screw: anthro_stack.sim.motors.MitMotors)",
         mit_only=True,
     )  # fmt: skip
     motor_kd_scale: float = _factor(
         1.0, "1", (0.1, 10.0), (0.5, 0.75, 1.5, 2.0),
-        "mit_pd: factor on every arm motor's kd of controllers/can.toml (the hand's motor "
+        "mit_pd: factor on every arm motor's kd of the motor map (the hand's motor "
         "turns its lead screw: anthro_stack.sim.motors.MitMotors)",
         mit_only=True,
     )  # fmt: skip

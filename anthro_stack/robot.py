@@ -21,7 +21,7 @@ import importlib.util
 import json
 import math
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass
+from dataclasses import MISSING, dataclass
 from functools import lru_cache
 from pathlib import Path
 from typing import Any
@@ -135,9 +135,9 @@ class ExpertSpec:
     push_block_offset: tuple[float, float, float]
     push_block_half: tuple[float, float]
     grasp_offset: tuple[float, float, float]
-    hand_z: float = ranged(0.03, 0.0, 0.3)
-    open_enough: float = ranged(0.06, 0.0, 0.5)
-    grasp_lift: float = ranged(0.005, -0.1, 0.1)
+    hand_z: float = ranged(MISSING, 0.0, 0.3)
+    open_enough: float = ranged(MISSING, 0.0, 0.5)
+    grasp_lift: float = ranged(MISSING, -0.1, 0.1)
 
     def __post_init__(self) -> None:
         check_ranges(self, "expert")
@@ -358,12 +358,15 @@ def check_robot(spec: RobotSpec) -> None:
     if not spec.arm_joints:
         raise ConfigError("arm_joints is empty; name the arm's joints, proximal to distal")
     joints, links = _urdf_tree(spec.urdf_path)
-    movable = [j for j in joints.values() if j.type in ("revolute", "prismatic", "continuous")]
+    movable = [j for j in joints.values() if j.type in ("revolute", "prismatic")]
     names = ", ".join(j.name for j in movable)
     by_child = {j.child: j for j in joints.values()}
     for i, name in enumerate(spec.arm_joints):
-        if name not in joints or joints[name].type == "fixed":
-            raise ConfigError(f"arm_joints[{i}]={name!r} is not a movable joint; valid: {names}")
+        if name not in joints or joints[name].type not in ("revolute", "prismatic"):
+            raise ConfigError(
+                f"arm_joints[{i}]={name!r} is not a revolute or prismatic joint (a continuous "
+                f"one needs limits); valid: {names}"
+            )
         above = _movable_above(joints[name].parent, by_child)
         want = spec.arm_joints[i - 1] if i else None
         if above != want:
@@ -376,8 +379,11 @@ def check_robot(spec: RobotSpec) -> None:
     if spec.ee_frame not in frames:
         raise ConfigError(f"ee_frame={spec.ee_frame!r} is not a link or joint of {spec.urdf}")
     ee_link = joints[spec.ee_frame].child if spec.ee_frame in joints else spec.ee_frame
-    if _movable_above(ee_link, by_child) not in (last, *spec.gripper.joints):
-        raise ConfigError(f"ee_frame={spec.ee_frame!r} is not carried by {last!r}")
+    if _movable_above(ee_link, by_child) != last:
+        raise ConfigError(
+            f"ee_frame={spec.ee_frame!r} is not carried by {last!r} (through fixed joints only: "
+            "a frame on a finger moves with the gripper)"
+        )
     for i, name in enumerate(spec.gripper.joints):
         if name not in joints or joints[name].type not in ("prismatic", "revolute"):
             raise ConfigError(

@@ -9,12 +9,13 @@ import numpy as np
 
 
 class JointState(NamedTuple):
-    """Feedback of the 8 joints (7 arm + hand) from a target (immutable; a NamedTuple because
-    one is built every control tick, at a fifth of a frozen dataclass's cost).
+    """Feedback of the robot's commanded joints (the arm's, then the gripper's) from a target
+    (immutable; a NamedTuple because one is built every control tick, at a fifth of a frozen
+    dataclass's cost).
 
     Attributes:
-        position: rad (arm), m (hand opening), shape (8,).
-        velocity: rad/s, m/s, shape (8,).
+        position: rad (arm), m (gripper), shape (n,).
+        velocity: rad/s, m/s, shape (n,).
         timestamp: when the state was measured, on the target's clock [s].
     """
 
@@ -24,16 +25,16 @@ class JointState(NamedTuple):
 
 
 class JointCommand(NamedTuple):
-    """One command for the 8 joints, as written by the safety guard (immutable, like
+    """One command for the commanded joints, as written by the safety guard (immutable, like
     :class:`JointState`).
 
     ``velocity`` and ``acceleration`` are the finite differences of the written position stream
     (feed-forward for targets that use them).
 
     Attributes:
-        position: rad, m, shape (8,).
-        velocity: rad/s, m/s, shape (8,).
-        acceleration: rad/s^2, m/s^2, shape (8,).
+        position: rad, m, shape (n,).
+        velocity: rad/s, m/s, shape (n,).
+        acceleration: rad/s^2, m/s^2, shape (n,).
         timestamp: the target's clock when written [s].
     """
 

@@ -30,7 +30,8 @@ def test_every_shipped_robot_loads_and_the_arms_facts_come_from_its_file():
 @pytest.mark.parametrize(
     ("old", "new", "message"),
     [
-        ('"panda_joint3"', '"panda_joint33"', r"arm_joints\[2\]='panda_joint33' is not a movable"),
+        ('"panda_joint3"', '"panda_joint33"',
+         r"arm_joints\[2\]='panda_joint33' is not a revolute or prismatic joint"),
         ('"panda_joint3", "panda_joint4"', '"panda_joint4", "panda_joint3"',
          r"arm_joints\[2\]='panda_joint4' follows 'panda_joint3' in the URDF, not 'panda_joint2'"),
         ('ee_frame = "panda_grasptarget"', 'ee_frame = "tool0"', r"ee_frame='tool0' is not a link"),

@@ -6,8 +6,8 @@ PyBullet's arm really does when the hand meets the table or the cube. For each e
 with NaN and +-inf, random with a block of 30 all-NaN steps) it runs one episode and reads the
 joint states after every command the guard writes (one per physics sub-step when the control
 rate equals the physics rate: every tick the motors get). Reported per stream: the worst
-measured joint speed as a multiple of the configured velocity limit (``controllers/
-anthro_arm.toml``) and of the URDF limit, for all joints and for the arm joints alone, the
+measured joint speed as a multiple of the configured velocity limit (the robot file's
+``[limits]``) and of the URDF limit, for all joints and for the arm joints alone, the
 worst position beyond the URDF limits [rad, m], the lowest point of the arm's clearance model
 (:mod:`anthro_stack.control.clearance`) above the table in the commanded and in the measured
 stream [m], and the statuses the command layer reported.

@@ -42,7 +42,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     import torch
 
-    from anthro_stack.command import CommandLayer
+    from anthro_stack.command import CommandLayer, start_pose
     from anthro_stack.config import load_controller_config
     from anthro_stack.export.policy import load_policy, sample_inputs
     from anthro_stack.runtime import ObservationBuilder, OnnxPolicy
@@ -67,8 +67,8 @@ def main(argv: list[str] | None = None) -> int:
         f"  onnxruntime  {stats(t_onnx)}   ({np.median(t_eager) / np.median(t_onnx):.1f}x "
         "faster than eager; target <= 45 us)"
     )
-    ctrl = load_controller_config()
-    target = KinematicTarget(np.array([*ctrl.robot.home, 0.04]), 1.0 / ctrl.rates.control)
+    ctrl = load_controller_config(robot=onnx_policy.robot.name)
+    target = KinematicTarget(start_pose(ctrl, hand_closed=False), 1.0 / ctrl.rates.control)
     layer = CommandLayer(
         target,
         ctrl,
@@ -128,7 +128,8 @@ def view_cost(layer: object, target: object, rates: object, steps: dict[str, flo
     robot = layer.config.robot.name  # type: ignore[attr-defined]
     live = LiveView(scene_spec("push", "bench runtime-latency", robot), port=0)
     cube, goal = np.array([0.35, -0.1, 0.025, 0.0, 0.0, 0.0, 1.0]), np.array([0.3, -0.15, 0.025])
-    world, ticks = World(cube, goal, False, goal, -1.0), np.zeros((k, 8))
+    n = len(layer.config.robot.commanded)  # type: ignore[attr-defined]
+    world, ticks = World(cube, goal, False, goal, -1.0), np.zeros((k, n))
 
     def build(i: int) -> ViewStep:
         q = target.read_state().position  # type: ignore[attr-defined]

@@ -23,12 +23,13 @@ the *commanded* configuration clear, in two steps the command layer runs after t
    towards the previous target, whose plan was checked to its end - so the arm always keeps a
    clear way to rest.
 
-The points are the corners of the collision boxes and rims of the collision cylinders of the
-configured links, read from the URDF (the one model every backend loads;
-:mod:`anthro_stack.control.clearance_points`). The thumb pad rides on the hand joint; its
-points move with the hand opening. Heights and Jacobians come from compiled kernels on the
-IK's chain (:mod:`anthro_stack.control.chain`), checked against Pinocchio in the tests; the QP
-is solved exactly as a least-distance program (compiled Lawson-Hanson NNLS on the 7 joints,
+The points are the corners of the collision boxes (a mesh: its box) and rims of the collision
+cylinders of the configured links, read from the URDF (the one model every backend loads;
+:mod:`anthro_stack.control.clearance_points`). The links a gripper joint carries (the anthro
+hand's thumb pad, a mimic pair's fingers) move with the gripper coordinate. Heights and
+Jacobians come from compiled kernels on the IK's chain (:mod:`anthro_stack.control.chain`),
+checked against Pinocchio in the tests; the QP is solved exactly as a least-distance program
+(compiled Lawson-Hanson NNLS on the arm's joints,
 :mod:`anthro_stack.control.clearance_qp`), checked against OSQP in the tests; at this size it
 is faster than a call through OSQP's Python interface (``anthro-stack bench ik`` times both).
 The plan's check and the exact test of the hand's boxes against an object are

@@ -1,10 +1,11 @@
 """The arm's clearance points and boxes: read from the URDF's collision shapes, placed at a
 configuration.
 
-The points (:class:`ClearancePoints`) are the corners of the collision boxes and the end rims
-of the collision cylinders of some links (of the links that keep off an object, the boxes'
-whole surfaces), each in the frame of the arm joint that carries it; the points of the hand
-joint's child link (the thumb pad) move with the hand opening. The boxes
+The points (:class:`ClearancePoints`) are the corners of the collision boxes (a mesh: the box
+of its vertices) and the end rims of the collision cylinders of some links (of the links that
+keep off an object, the boxes' whole surfaces), each in the frame of the arm joint that carries
+it; the points of a gripper joint's child link (the anthro hand's thumb pad, a mimic pair's
+fingers) move with the gripper coordinate. The boxes
 (:class:`ClearanceBoxes`) are those links' collision boxes whole, for the exact test against
 an object (:mod:`anthro_stack.control.clearance_path`). :func:`point_heights` and
 :func:`box_world` place them on the IK's chain (:mod:`anthro_stack.control.chain`) at given

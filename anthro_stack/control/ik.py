@@ -26,7 +26,8 @@ One entry point, :func:`solve_ik`, two backends behind it:
     position limits and joint velocity limits (``solver.dt`` = ``options.dt``), iterated.
 
 The settings of both are :class:`~anthro_stack.config.IKConfig` (the ``[ik]`` section of
-``controllers/anthro_arm.toml``).
+``controllers/controller.toml``); the orientation the command layer holds is the robot file's
+``[orientation]``.
 
 ``auto`` runs ``pinocchio`` and, if it fails from every seed,
 ``placo`` as a second opinion; the better of the two answers is returned.

@@ -54,6 +54,11 @@ def run_scenario(
 ) -> RunLog:
     """Start the rig, run the layer for ``duration`` s with a small constant action in the
     host's real-time loop (:class:`~anthro_stack.runtime.RealTimeLoop`), stop."""
+    if scenario.robot != can_cfg.robot.name:
+        raise ValueError(
+            f"scenario names {scenario.robot}'s motors, the rig has {can_cfg.robot.name}'s "
+            "(hil.scenario.on_robot moves them)"
+        )
     q0 = start_pose(ctrl, hand_closed=False)
     log = RunLog(dt=1.0 / can_cfg.bus.control_rate)
     action = np.array([0.01, 0.0, -0.005, 0.0]) if action is None else action

@@ -49,6 +49,8 @@ class Scene:
         robot: RobotSpec | None = None,
     ) -> None:
         self.robot_spec = load_robot() if robot is None else robot
+        if self.robot_spec.gripper.kind == "none":
+            raise ValueError(f"robot {self.robot_spec.name!r} has no gripper; the scene needs one")
         self.config = config
         self.with_cube = with_cube
         self.visuals = visuals
@@ -163,7 +165,8 @@ class Scene:
             self.joint_index[spec.gripper.joints[1]] if len(spec.gripper.joints) > 1 else None
         )
         self._lead_screw = spec.gripper.drive == "lead_screw"
-        self._gripper_closed = float(c.getJointInfo(self.robot, self.hand_index)[8])
+        lower = 8  # (getJointInfo's field: the joint's lower limit)
+        self._gripper_closed = float(c.getJointInfo(self.robot, self.hand_index)[lower])
         #: every movable joint in PyBullet's order (its mass matrix's)
         self.movable = sorted(self.joint_index.values())
         self.effort = np.array([c.getJointInfo(self.robot, i)[10] for i in self.indices])

@@ -13,7 +13,8 @@ from anthro_stack.types import JointCommand, JointState
 
 
 class KinematicTarget(Target):
-    """Joint state = last command. ``q0``: start positions (8,) [rad, m]; ``dt``: period [s]."""
+    """Joint state = last command. ``q0``: start positions of the commanded joints [rad, m];
+    ``dt``: period [s]."""
 
     def __init__(self, q0: np.ndarray, dt: float) -> None:
         self.dt = dt

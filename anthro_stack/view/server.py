@@ -137,7 +137,11 @@ class ArmView:
     def _build_scene(self) -> None:
         s, spec = self.server.scene, self.spec
         cam = self.server.initial_camera
-        cam.position, cam.look_at = (0.95, -0.8, 0.55), (0.28, -0.08, 0.1)
+        # from the front right, at the middle of the robot's workspace
+        lo, hi = (np.array(v) for v in spec.workspace)
+        mid = (lo + hi) / 2
+        cam.look_at = (float(mid[0]), float(mid[1]), 0.1)
+        cam.position = (float(mid[0]) + 0.67, float(mid[1]) - 0.72, 0.55)
         x0, sx, sy, height = spec.table
         s.add_box(
             "/table", color=(196, 180, 150), dimensions=(sx, sy, 0.04),

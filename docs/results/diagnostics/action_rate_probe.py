@@ -9,9 +9,10 @@ from functools import partial
 from pathlib import Path
 import numpy as np
 from anthro_stack import deploy
+from anthro_stack.robot import load_robot
 from anthro_stack.config import from_dict
 from anthro_stack.envs import ENV_IDS, make
-from anthro_stack.envs.dataset import load_expert_episodes
+from anthro_stack.envs.dataset import DatasetKey, load_expert_episodes
 from anthro_stack.rl.config import TrainConfig, migrate_config
 from anthro_stack.rl.train import Demonstrations, Trainer, load_checkpoint
 
@@ -19,13 +20,14 @@ run, data, n_steps, episodes, seed = Path(sys.argv[1]), Path(sys.argv[2]), int(s
 pairs = [tuple(float(x) for x in w.split(",")) for w in sys.argv[6:]]  # action_rate,action_l2
 state = load_checkpoint(run / "checkpoint.pt")
 cfg = from_dict(TrainConfig, migrate_config(json.loads(state["config"])))
-e = load_expert_episodes(cfg.task, data, cfg.command_state)
+e = load_expert_episodes(DatasetKey(cfg.task, cfg.command_state), data)
 demos = Demonstrations(e.observation, e.achieved_goal, e.desired_goal, e.action)
 mk = partial(make, ENV_IDS[cfg.task], command_state=cfg.command_state, randomization=cfg.randomization.profile)
 
 class Wrapped:
     def __init__(self, gp, limit, mode, cs):
         self.gp, self.clip_limit, self.action_mode, self.command_state = gp, limit, mode, cs
+        self.robot = load_robot()
     def reset(self): pass
     def act_obs(self, obs): return self.gp.act(obs["observation"], obs["desired_goal"])
 
@@ -39,7 +41,7 @@ for w, l2 in pairs:
         tr._update(losses)
     tr.close()
     ag = Wrapped(tr.agent.acting_policy(), cfg.schedule.limit(tr.epoch), cfg.schedule.mode, cfg.command_state)
-    r = deploy.run(cfg.task, "probe", episodes, seed, capture=deploy.Capture(progress=False), agent=ag)
+    r = deploy.run(cfg.task, ag, episodes, seed, capture=deploy.Capture(progress=False))
     s = r.summary()
     print(f"action_rate {w} action_l2 {l2}: {n_steps} steps, success {s['success_rate']:.3f} return {s['mean_return']:.2f} "
           f"rms_jerk {s['rms_jerk']:.2f} rms_acc {s['rms_acceleration']:.3f} actor_loss {np.mean([x['actor_loss'] for x in losses]):.4f}", flush=True)

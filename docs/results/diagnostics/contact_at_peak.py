@@ -13,14 +13,15 @@ import pybullet as p
 import anthro_stack.envs  # noqa: F401
 from anthro_stack.bench.contact_audit import action_streams
 from anthro_stack.envs import ENV_IDS
-from anthro_stack.robot import JOINTS
+from anthro_stack.robot import load_robot
+JOINTS = load_robot().commanded
 
 task, stream, index = sys.argv[1], sys.argv[2], int(sys.argv[3])
 actions = dict(action_streams(20))[stream]
 env = gym.make(ENV_IDS[task])
 core = env.unwrapped
 target = core.target
-v_cfg = np.array(core.config.limits.max_velocity)
+v_cfg = np.array(core.config.max_velocity)
 write = target.write
 step = [0]
 

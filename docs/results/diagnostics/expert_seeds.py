@@ -12,5 +12,5 @@ for name in ("__init__", "rebuild"):
         _orig(self, *a, **k); fix(self)
     setattr(scene_mod.Scene, name, wrap)
 agent = deploy.make_policy("pick_and_place", "expert")
-fails = [s for s in seeds if not deploy.run("pick_and_place", "expert", 1, s, capture=deploy.Capture(progress=False), agent=agent).successes[0]]
+fails = [s for s in seeds if not deploy.run("pick_and_place", agent, 1, s, capture=deploy.Capture(progress=False)).successes[0]]
 print(f"F={F}: {len(fails)} failures of {len(seeds)}: {fails}")

@@ -6,7 +6,8 @@ import numpy as np, timeit
 from numba import njit
 from anthro_stack.control.chain import joint_heights_into, joint_frames_into
 from anthro_stack.control.ik import ArmKinematics
-k = ArmKinematics(); c = k.chain
+from anthro_stack.robot import load_robot
+k = ArmKinematics(robot=load_robot()); c = k.chain
 R_joint, p_joint, axis = c.R_joint, c.p_joint, c.axis
 n = axis.shape[0]
 @njit

@@ -12,9 +12,9 @@ import anthro_stack
 assert anthro_stack.__file__.startswith(sys.argv[1])
 from anthro_stack.config import IKConfig
 from anthro_stack.control.ik import ArmKinematics, solve_ik
-from anthro_stack.robot import hand_down_rotation
+from anthro_stack.robot import OrientationSpec, load_robot
 
-kin = ArmKinematics()
+kin = ArmKinematics(robot=load_robot())
 rng = np.random.default_rng(5)
 out = []
 for lib in (True, False):
@@ -23,7 +23,8 @@ for lib in (True, False):
         for _ in range(150):
             q0 = kin.lower + (kin.upper - kin.lower) * rng.random(7)
             p = rng.uniform([0.1, -0.5, -0.1], [0.7, 0.4, 0.6])
-            R = hand_down_rotation(rng.uniform(-0.5, 0.8), rng.uniform(-1, 1))
+            basis = load_robot().orientation.basis
+            R = OrientationSpec(basis, rng.uniform(-0.5, 0.8), rng.uniform(-1, 1)).rotation()
             r = solve_ik(kin, q0, p, R, opt)
             out.append(
                 np.r_[

@@ -9,6 +9,7 @@ class Logged:
     def __init__(self, inner):
         self.inner, self.actions = inner, []
         self.command_state, self.clip_limit, self.action_mode = inner.command_state, inner.clip_limit, inner.action_mode
+        self.robot = inner.robot
     def reset(self):
         self.inner.reset(); self.actions.append([])
     def act_obs(self, obs):
@@ -16,7 +17,7 @@ class Logged:
 
 for name in ("expert", policy):
     ag = Logged(deploy.make_policy(task, name))
-    r = deploy.run(task, name, n, seed, capture=deploy.Capture(progress=False), agent=ag)
+    r = deploy.run(task, ag, n, seed, capture=deploy.Capture(progress=False))
     s = r.summary()
     da = [np.abs(np.diff(np.array(e)[:, :3], axis=0)).mean() for e in ag.actions]
     dda = [np.abs(np.diff(np.array(e)[:, :3], n=2, axis=0)).mean() for e in ag.actions]

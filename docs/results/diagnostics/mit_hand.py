@@ -34,9 +34,9 @@ mm.MitMotors.advance = advance
 
 agent = deploy.make_policy(task, policy)
 class Count:
-    def __init__(self, a): self.a = a; self.clip_limit, self.action_mode, self.command_state = a.clip_limit, a.action_mode, a.command_state
+    def __init__(self, a): self.a = a; self.clip_limit, self.action_mode, self.command_state, self.robot = a.clip_limit, a.action_mode, a.command_state, a.robot
     def reset(self): peaks.append(0.0); self.a.reset()
     def act_obs(self, o): return self.a.act_obs(o)
-r = deploy.run(task, policy, n, seed, capture=deploy.Capture(progress=False), randomization="realistic", agent=Count(agent))
+r = deploy.run(task, Count(agent), n, seed, capture=deploy.Capture(progress=False), randomization="realistic")
 pk = np.array(peaks)
 print(f"F={F} drive<{DRIVE}: success {r.success_rate:.2f}, hand peak speed median {np.median(pk):.3f} max {pk.max():.3f} m/s, episodes above 0.30 m/s {int((pk > 0.30).sum())}/{n}")

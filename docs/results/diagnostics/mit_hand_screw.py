@@ -39,7 +39,7 @@ class Count:
     def __init__(self, a):
         self.a = a
         self.clip_limit, self.action_mode = a.clip_limit, a.action_mode
-        self.command_state = a.command_state
+        self.command_state, self.robot = a.command_state, a.robot
 
     def reset(self):
         peaks.append(0.0)
@@ -49,7 +49,7 @@ class Count:
         return self.a.act_obs(o)
 
 
-r = deploy.run(task, policy, n, seed, capture=deploy.Capture(progress=False), randomization="realistic", agent=Count(agent))
+r = deploy.run(task, Count(agent), n, seed, capture=deploy.Capture(progress=False), randomization="realistic")
 pk = np.array(peaks)
 print(
     f"screw: success {r.success_rate:.2f}, hand peak speed median {np.median(pk):.3f} "

@@ -8,8 +8,9 @@ import time
 import numpy as np
 
 from anthro_stack.control.ik import ArmKinematics, _nearest_row
+from anthro_stack.robot import load_robot
 
-kin = ArmKinematics()
+kin = ArmKinematics(robot=load_robot())
 lib = kin.seed_library
 rng = np.random.default_rng(0)
 poses = []

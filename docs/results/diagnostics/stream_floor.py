@@ -7,12 +7,11 @@ import time
 import numpy as np
 import pybullet as p
 
-from anthro_stack.robot import urdf_path
-from anthro_stack.robot import HOME_ARM
+from anthro_stack.robot import load_robot
 from anthro_stack.sim import Scene
 from anthro_stack.sim.pybullet_hooks import c_stdout_silenced
 
-home = np.array([*HOME_ARM, 0.005])
+home = np.array([*load_robot().home, 0.005])
 
 
 def best_us(f, n=6000):
@@ -50,6 +49,6 @@ with Scene(with_cube=True) as s:
     rebuild = best_us(s.rebuild, 30) / 1e3
     flags = p.URDF_USE_INERTIA_FROM_FILE | p.URDF_MERGE_FIXED_LINKS
     with c_stdout_silenced():
-        load = best_us(lambda: s.client.loadURDF(str(urdf_path()), useFixedBase=True,
+        load = best_us(lambda: s.client.loadURDF(str(load_robot().urdf_path), useFixedBase=True,
                                                  flags=flags), 30) / 1e3  # fmt: skip
     print(f"scene rebuild {rebuild:.1f} ms, of which loadURDF {load:.1f} ms")
