@@ -26,11 +26,12 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
+from anthro_stack.command import start_pose
 from anthro_stack.config import IKConfig, load_controller_config
 from anthro_stack.control.clearance import Clearance
 from anthro_stack.control.clearance_qp import solve_qp
 from anthro_stack.control.ik import ArmKinematics, quaternion_xyzw, solve_ik
-from anthro_stack.robot import load_robot, robot_names
+from anthro_stack.robot import DEFAULT_ROBOT, load_robot, robot_names
 from anthro_stack.sim.bare import BareArm
 
 
@@ -77,7 +78,7 @@ def make_targets(
     return out
 
 
-def run(n: int = 500, seed: int = 0, robot: str = "anthro_arm") -> list[Row]:
+def run(n: int = 500, seed: int = 0, robot: str = DEFAULT_ROBOT) -> list[Row]:
     spec = load_robot(robot)
     kin = ArmKinematics(robot=spec)
     rng = np.random.default_rng(seed)
@@ -142,12 +143,12 @@ class ClearanceRow:
         ]
 
 
-def run_clearance(n: int = 500, seed: int = 0) -> ClearanceRow:
-    """The clearance step on warm IK answers (see the module docstring)."""
+def run_clearance(n: int = 500, seed: int = 0, robot: str = DEFAULT_ROBOT) -> ClearanceRow:
+    """The clearance step on warm IK answers of ``robot`` (see the module docstring)."""
     import osqp
     import scipy.sparse as sp
 
-    config = load_controller_config()
+    config = load_controller_config(robot=robot)
     kin = ArmKinematics(robot=config.robot)
     clearance = Clearance(kin, config.clearance)
     weights = np.r_[np.ones(3), config.ik.orientation_weight * np.ones(3)][:, None]
@@ -155,7 +156,7 @@ def run_clearance(n: int = 500, seed: int = 0) -> ClearanceRow:
     rng = np.random.default_rng(seed + 1)
     floor_z = config.workspace.lower[2]
     row = ClearanceRow(0, 0, 0, [], [], [])
-    hand = 0.005
+    hand = float(start_pose(config, hand_closed=True)[-1])  # the gripper closed
     while row.targets < n:
         ((_, T, q_warm),) = make_targets(kin, 1, rng)
         if T.translation[2] < floor_z:
@@ -172,9 +173,10 @@ def run_clearance(n: int = 500, seed: int = 0) -> ClearanceRow:
         inside = bool(np.all(q2 >= kin.lower - 1e-12) and np.all(q2 <= kin.upper + 1e-12))
         row.clear += int(ok and inside)
         # the first iteration's QP, as project builds it
-        H = J.T @ J + config.clearance.regularization * np.eye(7)
+        n_arm = len(config.robot.arm_joints)
+        H = J.T @ J + config.clearance.regularization * np.eye(n_arm)
         A, b = clearance.qp(q, hand, H, kin.lower, kin.upper)
-        g = np.zeros(7)
+        g = np.zeros(n_arm)
         t0 = time.perf_counter()
         solve_qp(H, g, A, b)
         row.qp_us.append(1e6 * (time.perf_counter() - t0))
@@ -196,7 +198,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--targets", type=int, default=500, help="number of random targets")
     parser.add_argument("--seed", type=int, default=0, help="seed of the target generator")
     parser.add_argument(
-        "--robot", default="anthro_arm", choices=robot_names(), help="controllers/robots/NAME"
+        "--robot", default=DEFAULT_ROBOT, choices=robot_names(), help="controllers/robots/NAME"
     )
     args = parser.parse_args(argv)
     if args.targets < 1:
@@ -219,10 +221,7 @@ def main(argv: list[str] | None = None) -> int:
             f"(>1 = faster); success {100 * np.mean(np.array(ours.errors) < 1e-3):.1f} % vs "
             f"{100 * np.mean(np.array(peer.errors) < 1e-3):.1f} %"
         )
-    if args.robot != "anthro_arm":
-        print(f"clearance: not benchmarked for {args.robot} (its links are anthro_arm's config)")
-        return 0
-    for line in run_clearance(args.targets, args.seed).lines():
+    for line in run_clearance(args.targets, args.seed, args.robot).lines():
         print(line)
     return 0
 
