@@ -365,6 +365,7 @@ def test_model_card_names_the_training_profile_and_the_robustness_summary(tmp_pa
         "network": {"kind": "mlp", "input_size": 28},
         "action": {"clip_limit": 0.1},
         "rates": {},
+        "robot": {"name": "anthro_arm", "joints_sha256": "0" * 64},
         "training": {"config": {"randomization": {"profile": "realistic"}}},
     }
     card = write_model_card(tmp_path, meta, [1, 2], [True, False], "cmd").read_text()
