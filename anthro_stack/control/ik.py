@@ -70,7 +70,7 @@ class IKStatus(enum.Enum):
 
 @dataclass(frozen=True)
 class IKResult:
-    """A solve's answer: ``q`` (7 arm joints, rad) is always finite and within limits."""
+    """A solve's answer: ``q`` (the arm's joints, rad) is always finite and within limits."""
 
     q: np.ndarray
     status: IKStatus
@@ -82,6 +82,14 @@ class IKResult:
     @property
     def converged(self) -> bool:
         return self.status is IKStatus.CONVERGED
+
+    @property
+    def redundancy(self) -> int:
+        """The joints beyond the 6 that a pose (position and orientation) constrains: the null
+        space the posture task moves in. 0 on a 6-joint arm: it has none, and a pose it cannot
+        reach exactly is traded between position and orientation by ``[ik]
+        orientation_weight`` alone."""
+        return max(int(self.q.size) - 6, 0)
 
 
 @dataclass

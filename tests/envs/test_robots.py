@@ -131,3 +131,15 @@ def _lowest(clearance: Clearance, pts: object, q: np.ndarray, hand: float) -> fl
     buffers = point_buffers(model.joint.size, clearance.chain.axis.shape[0])
     point_heights(clearance.chain, np.ascontiguousarray(q), hand, model, buffers, False)
     return float(buffers.h.min())
+
+
+@pytest.mark.parametrize(("robot", "redundancy"), [("anthro_arm", 1), ("xarm6", 0)])
+def test_the_ik_says_how_much_null_space_an_arm_has(robot, redundancy):
+    from anthro_stack.control.ik import solve_ik
+
+    cfg = load_controller_config(robot=robot)
+    kin = ArmKinematics(robot=cfg.robot)
+    home = np.array(cfg.robot.home)
+    R = cfg.robot.orientation.rotation()
+    r = solve_ik(kin, home, kin.frame_position(home), R, cfg.ik)
+    assert r.converged and r.redundancy == redundancy
