@@ -228,7 +228,7 @@ SHIPPED = sorted(POLICIES.rglob("policy.json"))
 @pytest.mark.parametrize(
     "meta_path",
     SHIPPED,
-    ids=[p.parent.relative_to(SHIPPED[0].parents[1]).as_posix() for p in SHIPPED],
+    ids=[p.parent.relative_to(POLICIES).as_posix() for p in SHIPPED],
 )
 def test_shipped_policies_name_their_run_without_a_machine_path(meta_path: Path):
     """``training.run`` is the run folder's name alone, in policy.json, the ONNX metadata
