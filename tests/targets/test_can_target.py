@@ -3,10 +3,14 @@
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Iterator
+from contextlib import contextmanager
 
 import can
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from anthro_stack.targets.can import protocol as mit
 from anthro_stack.targets.can.config import load_can_config
@@ -33,28 +37,38 @@ class Motors:
     def __init__(self, channel: str) -> None:
         self.bus = can.Bus(interface="virtual", channel=channel, ignore_config=True)
 
-    def answer(self, skip: tuple[str, ...] = ()) -> None:
-        """One reply from every motor (but ``skip``), whatever was sent to them."""
+    def answer(self, skip: tuple[str, ...] = (), at: dict[str, float] | None = None) -> None:
+        """One reply from every motor (but ``skip``), whatever was sent to them; the motors in
+        ``at`` report that joint position, the others 0."""
         while self.bus.recv(timeout=0.0) is not None:
             pass  # the host's frames: this scripted motor does not read them
         for name, m in CAN.motors.items():
             if name in skip:
                 continue
-            data, _ = mit.encode_reply(mit.Reply(m.can_id & 0xF, 0.0, 0.0, 0.0), m.ranges)
+            p = (at or {}).get(name, 0.0) * m.transmission
+            data, _ = mit.encode_reply(mit.Reply(m.can_id & 0xF, p, 0.0, 0.0), m.ranges)
             self.bus.send(can.Message(arbitration_id=m.master_id, data=data, is_extended_id=False))
 
 
-@pytest.fixture
-def rig(request):  # type: ignore[no-untyped-def]
-    channel = f"can_target_{request.node.name}"
+@contextmanager
+def scripted_rig(channel: str) -> Iterator[tuple[CanTarget, Clock, Motors]]:
+    """An enabled CanTarget on its own channel, its scripted motors and its clock."""
     cfg = dataclasses.replace(CAN, bus=dataclasses.replace(CAN.bus, channel=channel))
     clock, motors = Clock(), Motors(channel)
     target = CanTarget(cfg, clock=clock)
     motors.answer()  # the answers to the enable frames, waiting in the host's queue
     target.enable()
-    yield target, clock, motors
-    target.close()
-    motors.bus.shutdown()
+    try:
+        yield target, clock, motors
+    finally:
+        target.close()
+        motors.bus.shutdown()
+
+
+@pytest.fixture
+def rig(request):  # type: ignore[no-untyped-def]
+    with scripted_rig(f"can_target_{request.node.name}") as r:
+        yield r
 
 
 HOLD = JointCommand(np.zeros(8), np.zeros(8), np.zeros(8), 0.0)
@@ -86,3 +100,58 @@ def test_a_command_left_unanswered_makes_that_motor_silent(rig):
     motors.answer()  # a late reply answers it: the state is current again
     target.read_state()
     assert target.faults() == ()
+
+
+ELBOW = "elbow_flexion"
+
+
+def _elbow_speed(target: CanTarget) -> float:
+    """The elbow's fastest believable speed [rad/s] (bus.max_speed_factor x its URDF limit)."""
+    return float(target.max_speed[list(CAN.motors).index(ELBOW)])
+
+
+def _tick(target: CanTarget, clock: Clock, motors: Motors, elbow: float) -> None:
+    target.write(HOLD)
+    motors.answer(at={ELBOW: elbow})
+    clock.t += target.dt
+    target.read_state()
+
+
+@given(st.lists(st.integers(0, 3), min_size=1, max_size=30))
+@settings(max_examples=20, deadline=None)
+def test_replies_that_repeat_old_data_hide_motion_without_faulting(repeats):
+    """The elbow moves at its URDF limit (half the believable speed); after each fresh reply
+    it repeats that reply 0-3 times (old data, as a motor late with its sample does): the
+    fresh reply after the repeats reports all the motion they hid, which is true motion."""
+    with scripted_rig("can_target_repeats") as (target, clock, motors):
+        per_tick = _elbow_speed(target) / CAN.bus.max_speed_factor * target.dt
+        q = 0.0
+        for k in repeats:
+            q += per_tick
+            _tick(target, clock, motors, q)  # a fresh reply
+            fresh = q
+            for _ in range(k):  # the motor moves on; its replies say where it was
+                q += per_tick
+                _tick(target, clock, motors, fresh)
+        assert target.faults() == ()
+
+
+def test_a_jump_after_a_long_rest_is_judged_over_the_reply_timeout_not_the_rest(rig):
+    target, clock, motors = rig
+    for _ in range(240):  # a second at rest: every reply says the same
+        _tick(target, clock, motors, 0.0)
+    assert target.faults() == ()
+    jump = 1.5 * _elbow_speed(target) * TIMEOUT  # no motor moves this far in a reply timeout
+    _tick(target, clock, motors, jump)
+    faults = target.faults()
+    assert len(faults) == 1 and f"{ELBOW} position jumped" in faults[0], faults
+
+
+def test_a_jump_between_two_fresh_replies_is_judged_over_one_period(rig):
+    target, clock, motors = rig
+    v = _elbow_speed(target)
+    _tick(target, clock, motors, 0.5 * v * target.dt)
+    _tick(target, clock, motors, 1.0 * v * target.dt)  # half the believable speed: true
+    assert target.faults() == ()
+    _tick(target, clock, motors, 4.0 * v * target.dt)  # three periods' worth in one
+    assert f"{ELBOW} position jumped" in target.faults()[0]

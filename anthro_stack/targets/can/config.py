@@ -34,7 +34,8 @@ class BusConfig:
         max_temperature: MOS/rotor temperature fault threshold [degC].
         max_speed_factor: a reported position that moved faster than this times the joint's
             URDF velocity limit since the motor's previous reply cannot be true (a fault)
-            [1]; the elapsed time is at least one control period (replies can arrive bunched).
+            [1]; the elapsed time is at least one control period (replies can arrive bunched)
+            and covers replies that repeated the previous position, up to ``reply_timeout``.
         check_load: refuse rates above ``max_load``; false only to benchmark the host loop on
             the virtual bus beyond what one real bus carries.
         torque_feed_forward: send the URDF model's inverse dynamics of each command (gravity

@@ -11,7 +11,8 @@ overrun - does not make the motors silent; its feedback still ages, and the guar
 timeout judges that), a reply error code,
 over-temperature, feedback at the end of the encoding range (saturated, hence unknown), a
 reported position that moved faster than ``max_speed_factor`` x the joint's URDF velocity limit
-since the motor's previous reply (it cannot be true), command frames on a motor's command id
+since the previous position was first reported (it cannot be true; replies repeating old data
+count, for at most ``reply_timeout``), command frames on a motor's command id
 that this node did not send (another node drives the motor), a send failure or bus error.
 Positions outside the joint limits are the guard's check (every target). Every call is
 non-blocking or has a timeout; :meth:`faults` only reads.
@@ -51,6 +52,10 @@ class MotorStatus:
     error: int = 0
     saturated: bool = False
     last_reply: float = -float("inf")  # host monotonic time [s]
+    #: host time of the first reply that reported the current position, and how many replies
+    #: have reported it since (a repeated reply may be old data: the motion it hides counts)
+    position_since: float = -float("inf")
+    position_replies: int = 0
     replies: int = 0
     clamped_commands: int = 0
     implausible: str = ""  # why a reply could not be true (latched)
@@ -162,15 +167,11 @@ class CanTarget(Target):
         step = mit.quantization_step(-r.p_max, r.p_max, 16)
         st.saturated = abs(rep.p) >= r.p_max - step / 2
         position = rep.p / motor.transmission
-        if st.replies and not st.implausible:
-            elapsed = max(stamp - st.last_reply, self.dt)
-            moved = abs(position - st.position)
-            allowed = self.max_speed[i] * elapsed + 2 * step / motor.transmission
-            if moved > allowed:
-                st.implausible = (
-                    f"{st.name} position jumped {moved:.4f} in {elapsed * 1e3:.1f} ms "
-                    f"(> {allowed:.4f}: bus.max_speed_factor x its velocity limit)"
-                )
+        if position != st.position:
+            if st.replies and not st.implausible:
+                self._judge_move(i, position, stamp, step / motor.transmission)
+            st.position_since, st.position_replies = stamp, 0
+        st.position_replies += 1
         st.position = position
         st.velocity = rep.v / motor.transmission
         st.torque = rep.t
@@ -184,6 +185,27 @@ class CanTarget(Target):
                 del self.latencies[:50_000]
             self.latencies.append(stamp - self.sent_at[i])
         self.counters.received += 1
+
+    def _judge_move(self, i: int, position: float, stamp: float, step: float) -> None:
+        """Latch ``implausible`` if motor ``i`` moved faster than it can since its last reply.
+
+        The time allowed is at least one control period (replies drained together share a
+        stamp) and, when the previous position was reported by several replies (a motor
+        repeating old data), the time since it was first reported, one period per reply,
+        for at most ``reply_timeout``: the window in which a motor may also stay silent. A
+        position that changes after a long rest is thus judged over that window, not over
+        the rest.
+        """
+        st = self.status[i]
+        repeated = max(stamp - st.position_since, self.dt * st.position_replies)
+        elapsed = max(stamp - st.last_reply, min(repeated, self.config.bus.reply_timeout), self.dt)
+        moved = abs(position - st.position)
+        allowed = self.max_speed[i] * elapsed + 2 * step
+        if moved > allowed:
+            st.implausible = (
+                f"{st.name} position jumped {moved:.4f} in {elapsed * 1e3:.1f} ms "
+                f"(> {allowed:.4f}: bus.max_speed_factor x its velocity limit)"
+            )
 
     # --- Target interface ---------------------------------------------------------------
     def enable(self) -> None:
