@@ -467,7 +467,14 @@ def cmd_claims(args: argparse.Namespace) -> int:
     from anthro_stack.fileio import write_bytes_atomic
     from anthro_stack.plots import find_runs
 
-    text = table(measure(find_runs(args.runs), per_seed=args.per_seed))
+    if bool(args.runs) == bool(args.causes):
+        raise SystemExit("claims: give run folders or --causes FILE, not both")
+    if args.causes:
+        from anthro_stack import gap
+
+        text = gap.table(gap.apportion(gap.load_causes(Path(args.causes))))
+    else:
+        text = table(measure(find_runs(args.runs), per_seed=args.per_seed))
     print(text, end="")
     if args.out:
         write_bytes_atomic(Path(args.out), text.encode())

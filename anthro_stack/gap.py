@@ -1,0 +1,165 @@
+"""How much of the gap to the paper each cause accounts for, measured on pairs of runs.
+
+A cause is one change between two training runs of the same task and seed (``base`` and
+``changed``, their ``progress.csv`` files or run folders). A causes file lists them
+(``docs/results/causes.toml``), read with the one TOML loader. For each paper claim with a
+figure (:data:`PAPER`) and each cause of its task, :func:`apportion` measures the claim's window
+mean on both runs and reports the change, its standard error and its share of the gap between
+the base run and the paper's figure: ``(changed - base) / (paper - base)``. A share of 1 closes
+the gap; a change within two standard errors is not told apart from the evaluation's noise.
+
+The standard error of a window's mean is the larger of the binomial one (``EVAL_EPISODES``
+episodes per evaluation) and the window's own epoch-to-epoch spread over the root of its
+length, so a policy that swings between epochs counts as noisy as it is.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from anthro_stack.claims import EVAL_EPISODES
+from anthro_stack.plots import read_progress
+from anthro_stack.tomlio import ConfigError, from_dict, load_toml
+
+__all__ = ["PAPER", "Cause", "Claim", "Share", "apportion", "load_causes", "table"]
+
+
+@dataclass(frozen=True)
+class Claim:
+    """A claim of the paper with a figure: its success over evaluations ``lo``..``hi``."""
+
+    name: str
+    task: str
+    lo: int
+    hi: int
+    paper: float
+
+
+#: the paper's Fig. 3 claims that carry a figure (read from its curves and text: Push about 0.9
+#: by epoch 75 and after the clip change at epoch 100; Pick-and-Place near 0.9 at the end)
+PAPER = (
+    Claim("Push ≈ 0.9 by epoch 75", "push", 66, 75, 0.9),
+    Claim("Push ≈ 0.9 after the clip change", "push", 100, 119, 0.9),
+    Claim("Pick-and-Place ≈ 0.9 at the end", "pick_and_place", 100, 119, 0.9),
+)
+
+
+@dataclass(frozen=True)
+class Cause:
+    """One change between two runs of the same task and seed; paths relative to the file."""
+
+    name: str
+    task: str
+    base: str
+    changed: str
+    change: str = ""
+
+
+@dataclass(frozen=True)
+class Share:
+    """One cause measured on one claim (``nan`` where a run lacks the claim's epochs)."""
+
+    claim: Claim
+    cause: Cause
+    base: float
+    changed: float
+    se: float  # standard error of changed - base
+
+    @property
+    def delta(self) -> float:
+        return self.changed - self.base
+
+    @property
+    def share(self) -> float:
+        gap = self.claim.paper - self.base
+        return self.delta / gap if gap > 0 else float("nan")
+
+    @property
+    def resolved(self) -> bool:
+        """The change is larger than two standard errors."""
+        return bool(abs(self.delta) > 2 * self.se)
+
+
+def load_causes(path: Path) -> tuple[Cause, ...]:
+    """The ``[[cause]]`` tables of a causes file; run paths resolved against the file's
+    folder and required to exist."""
+    data = load_toml(path)
+    unknown = sorted(set(data) - {"cause"})
+    if unknown:
+        raise ConfigError(f"{path}: unknown key(s) {', '.join(unknown)}; valid: cause")
+    tasks = {c.task for c in PAPER}
+    causes = []
+    for i, table_ in enumerate(data.get("cause", [])):
+        try:
+            c = from_dict(Cause, table_, f"cause[{i}]")
+        except ConfigError as exc:
+            raise ConfigError(f"{path}: {exc}") from exc
+        if c.task not in tasks:
+            raise ConfigError(
+                f"{path}: cause[{i}].task={c.task!r}; valid: {', '.join(sorted(tasks))}"
+            )
+        for key in ("base", "changed"):
+            run = path.parent / getattr(c, key)
+            if not run.exists():
+                raise ConfigError(f"{path}: cause[{i}].{key}: no such run {run}")
+        base, changed = str(path.parent / c.base), str(path.parent / c.changed)
+        causes.append(Cause(c.name, c.task, base, changed, c.change))
+    return tuple(causes)
+
+
+def window(run: Path, lo: int, hi: int) -> tuple[float, float]:
+    """Mean eval success over epochs lo..hi of a run and its standard error; ``nan`` unless
+    the run has every one of those epochs."""
+    p = read_progress(run)
+    epoch, success = p["epoch"].astype(int), p["success_rate"]
+    sel = (epoch >= lo) & (epoch <= hi)
+    if int(sel.sum()) != hi - lo + 1:
+        return float("nan"), float("nan")
+    w = success[sel]
+    m = float(w.mean())
+    binomial = np.sqrt(max(m * (1 - m), 1 / EVAL_EPISODES) / (EVAL_EPISODES * w.size))
+    spread = float(w.std(ddof=1)) / np.sqrt(w.size) if w.size > 1 else 0.0
+    return m, float(max(binomial, spread))
+
+
+def apportion(causes: Sequence[Cause], claims: Sequence[Claim] = PAPER) -> list[Share]:
+    """Each cause measured on each claim of its task, in the causes' order per claim."""
+    out = []
+    for claim in claims:
+        for c in causes:
+            if c.task != claim.task:
+                continue
+            b, sb = window(Path(c.base), claim.lo, claim.hi)
+            x, sx = window(Path(c.changed), claim.lo, claim.hi)
+            out.append(Share(claim, c, b, x, float(np.hypot(sb, sx))))
+    return out
+
+
+def _f(x: float, fmt: str = ".3f") -> str:
+    return "-" if not np.isfinite(x) else format(x, fmt)
+
+
+def table(shares: Sequence[Share]) -> str:
+    """A markdown table per claim: each cause's base and changed success, the change with its
+    standard error, and its share of the base run's gap to the paper."""
+    lines: list[str] = []
+    for claim in dict.fromkeys(s.claim for s in shares):
+        lines += [
+            f"**{claim.name}** (paper {claim.paper:.2f}; mean eval success over epochs "
+            f"{claim.lo}-{claim.hi})",
+            "",
+            "| cause | change | base | changed | change ± se | share of the gap |",
+            "|---|---|---|---|---|---|",
+        ]
+        for s in (s for s in shares if s.claim == claim):
+            told = "" if not np.isfinite(s.delta) or s.resolved else " (within 2 se)"
+            lines.append(
+                f"| {s.cause.name} | {s.cause.change} | {_f(s.base)} | {_f(s.changed)} | "
+                f"{_f(s.delta, '+.3f')} ± {_f(s.se)} | {_f(s.share, '+.0%')}{told} |"
+            )
+        lines.append("")
+    return "\n".join(lines)
