@@ -21,7 +21,7 @@ demo: venv
 	$(BIN)/anthro-stack deploy --episodes 5
 
 lint: venv
-	$(BIN)/ruff check anthro_stack tests bench
+	$(BIN)/ruff check anthro_stack tests
 	$(BIN)/mypy
 
 test: lint

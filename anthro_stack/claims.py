@@ -29,7 +29,7 @@ import numpy as np
 
 from anthro_stack.plots import find_runs, group_runs, read_progress, run_name
 
-__all__ = ["ConfigClaims", "find_runs", "measure", "table"]
+__all__ = ["ConfigClaims", "evaluations", "find_runs", "fmt", "measure", "table"]
 
 #: epochs at which the success is compared (the paper reads its curve at 75)
 CHECKPOINTS = (25, 50, 75, 99)
@@ -69,7 +69,7 @@ class ConfigClaims:
     sampling: tuple[float, ...]
 
 
-def _window(epoch: np.ndarray, success: np.ndarray, lo: int, hi: int) -> np.ndarray:
+def evaluations(epoch: np.ndarray, success: np.ndarray, lo: int, hi: int) -> np.ndarray:
     """The evaluations of epochs lo..hi, or an empty array unless all of them exist."""
     sel = (epoch >= lo) & (epoch <= hi)
     return success[sel] if int(sel.sum()) == hi - lo + 1 else np.array([])
@@ -86,12 +86,12 @@ def seed_claims(run: Path) -> SeedClaims:
     nan = float("nan")
 
     def mean(lo: int, hi: int) -> float:
-        w = _window(epoch, success, lo, hi)
+        w = evaluations(epoch, success, lo, hi)
         return float(w.mean()) if w.size else nan
 
     spread, sampling = [], []
     for lo, hi in SPREAD_WINDOWS:
-        w = _window(epoch, success, lo, hi)
+        w = evaluations(epoch, success, lo, hi)
         spread.append(float(w.std()) if w.size else nan)
         m = float(w.mean()) if w.size else nan
         sampling.append(float(np.sqrt(m * (1 - m) / EVAL_EPISODES)) if w.size else nan)
@@ -138,8 +138,9 @@ def measure(runs: Sequence[Path], per_seed: bool = False) -> list[ConfigClaims]:
     return out
 
 
-def _f(x: float, digits: int = 2) -> str:
-    return "-" if not np.isfinite(x) else f"{x:.{digits}f}"
+def fmt(x: float, spec: str = ".2f") -> str:
+    """``x`` formatted by ``spec``; "-" for a figure a run lacks (``nan``)."""
+    return "-" if not np.isfinite(x) else format(x, spec)
 
 
 def _e(xs: Sequence[float]) -> str:
@@ -157,8 +158,10 @@ def table(claims: Sequence[ConfigClaims]) -> str:
     lines = [head, "|" + "---|" * n]
     for c in claims:
         cells = [c.name, str(c.seeds), str(c.epochs)]
-        cells += [_f(x) for x in c.at] + [_f(c.after_change)]
+        cells += [fmt(x) for x in c.at] + [fmt(c.after_change)]
         cells += [_e(c.first_02), _e(c.first_05)]
-        cells += [f"{_f(s, 3)} ({_f(b, 3)})" for s, b in zip(c.spread, c.sampling, strict=True)]
+        cells += [
+            f"{fmt(s, '.3f')} ({fmt(b, '.3f')})" for s, b in zip(c.spread, c.sampling, strict=True)
+        ]
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from anthro_stack.claims import EVAL_EPISODES
+from anthro_stack.claims import EVAL_EPISODES, evaluations, fmt
 from anthro_stack.plots import read_progress
 from anthro_stack.tomlio import ConfigError, from_dict, load_toml
 
@@ -115,11 +115,9 @@ def window(run: Path, lo: int, hi: int) -> tuple[float, float]:
     """Mean eval success over epochs lo..hi of a run and its standard error; ``nan`` unless
     the run has every one of those epochs."""
     p = read_progress(run)
-    epoch, success = p["epoch"].astype(int), p["success_rate"]
-    sel = (epoch >= lo) & (epoch <= hi)
-    if int(sel.sum()) != hi - lo + 1:
+    w = evaluations(p["epoch"].astype(int), p["success_rate"], lo, hi)
+    if not w.size:
         return float("nan"), float("nan")
-    w = success[sel]
     m = float(w.mean())
     binomial = np.sqrt(max(m * (1 - m), 1 / EVAL_EPISODES) / (EVAL_EPISODES * w.size))
     spread = float(w.std(ddof=1)) / np.sqrt(w.size) if w.size > 1 else 0.0
@@ -139,10 +137,6 @@ def apportion(causes: Sequence[Cause], claims: Sequence[Claim] = PAPER) -> list[
     return out
 
 
-def _f(x: float, fmt: str = ".3f") -> str:
-    return "-" if not np.isfinite(x) else format(x, fmt)
-
-
 def table(shares: Sequence[Share]) -> str:
     """A markdown table per claim: each cause's base and changed success, the change with its
     standard error, and its share of the base run's gap to the paper."""
@@ -158,8 +152,9 @@ def table(shares: Sequence[Share]) -> str:
         for s in (s for s in shares if s.claim == claim):
             told = "" if not np.isfinite(s.delta) or s.resolved else " (within 2 se)"
             lines.append(
-                f"| {s.cause.name} | {s.cause.change} | {_f(s.base)} | {_f(s.changed)} | "
-                f"{_f(s.delta, '+.3f')} ± {_f(s.se)} | {_f(s.share, '+.0%')}{told} |"
+                f"| {s.cause.name} | {s.cause.change} | {fmt(s.base, '.3f')} | "
+                f"{fmt(s.changed, '.3f')} | "
+                f"{fmt(s.delta, '+.3f')} ± {fmt(s.se, '.3f')} | {fmt(s.share, '+.0%')}{told} |"
             )
         lines.append("")
     return "\n".join(lines)

@@ -10,9 +10,9 @@ Every start of a trial is appended to ``<trial>/attempts.log``, with the process
 
 A trial runs at the sweep's own scheduling priority plus :attr:`SweepCluster.niceness`
 (default 0: like ``anthro-stack train``). Ray would otherwise start its workers 15 nicer than
-the driver, so a trial yields its core to anything else on the machine. On this project's
-2-core machine a ``push_paper`` trial at Ray's default took ~80 s per epoch beside one other
-training run, and 170-730 s while evaluations ran as well (``sweep_fig3`` at ``fb99fe6``).
+the driver, so a trial yields its core to anything else on the machine (measured in
+docs/training.md: a ``push_paper`` trial at Ray's default slowed from ~80 s an epoch to up to
+280 s beside other work).
 
 By default the sweep starts a private local Ray instance (``address="local"``) with one CPU
 per core of this machine and never contacts another address; :attr:`SweepCluster.address`

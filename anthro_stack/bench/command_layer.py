@@ -10,7 +10,7 @@ position over time (docs/fig4_command_layer.png). It also times the layer's piec
 kinematic target (no physics): one control tick (Ruckig + guard) and one policy action
 (clip + envelope + IK).
 
-Run: ``anthro-stack bench command-layer`` (or ``python bench/command_layer.py``).
+Run: ``anthro-stack bench command-layer``.
 """
 
 from __future__ import annotations
@@ -191,7 +191,3 @@ def main(argv: list[str] | None = None) -> int:
         f"{per_tick_1khz:.0f} us (target <= 250 us)"
     )
     return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

@@ -210,7 +210,3 @@ def main(argv: list[str] | None = None) -> int:
     results = run_audit(tuple(args.envs.split(",")), args.streams, robot=args.robot)
     print(format_results(results))
     return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

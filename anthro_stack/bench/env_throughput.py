@@ -5,7 +5,7 @@ envs take 20 physics sub-steps per action) and the real-time factor (simulated s
 wall-clock second: our sub-step is 1/240 s, panda-gym's 1/500 s), and the overhead of our stack
 over bare stepping of our own scene.
 
-Run: ``anthro-stack bench env-throughput`` (or ``python bench/env_throughput.py``).
+Run: ``anthro-stack bench env-throughput``.
 """
 
 from __future__ import annotations
@@ -217,7 +217,3 @@ def main(argv: list[str] | None = None) -> int:
                 f"({min(ratio):.2f}-{max(ratio):.2f})"
             )
     return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

@@ -84,7 +84,3 @@ def main(argv: list[str] | None = None) -> int:
           "(3 processes on this machine's cores)")  # fmt: skip
     print(f"  SB3 DDPG + HerReplayBuffer       {theirs:6.1f} s")
     return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

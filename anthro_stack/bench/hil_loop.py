@@ -5,7 +5,7 @@ replies) at the given rate for a few seconds and reports the tick period (p50/p9
 misses (a tick starting more than one period late) and the command -> reply latency
 (p50/p99). It also prints the bus budget of that rate on a real classic-CAN bus.
 
-Run: ``anthro-stack bench hil-loop [--rate 500]`` (or ``python bench/hil_loop.py``).
+Run: ``anthro-stack bench hil-loop [--rate 500]``.
 """
 
 from __future__ import annotations
@@ -83,7 +83,3 @@ def main(argv: list[str] | None = None) -> int:
         "8 motors with command + reply"
     )
     return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

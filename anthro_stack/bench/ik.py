@@ -11,7 +11,7 @@ arm below the table are projected clear; reported are how many needed it, how ma
 clear and inside the joint bounds, the time of the whole clearance-constrained step, and its QP
 solved by our compiled least-distance solver against OSQP on the same problems.
 
-Run: ``anthro-stack bench ik [--robot NAME]`` (or ``python bench/ik.py``); any robot of
+Run: ``anthro-stack bench ik [--robot NAME]``; any robot of
 ``controllers/robots/``, PyBullet's IK on the same URDF (:class:`~anthro_stack.sim.bare.BareArm`).
 """
 
@@ -224,7 +224,3 @@ def main(argv: list[str] | None = None) -> int:
     for line in run_clearance(args.targets, args.seed, args.robot).lines():
         print(line)
     return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

@@ -131,7 +131,3 @@ def main(argv: list[str] | None = None) -> int:
     print(f"mean    {np.mean(r.rms_without_mm):15.2f}   {np.mean(r.rms_with_mm):29.2f}   "
           f"(with / without = {ratio:.2f})")  # fmt: skip
     return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

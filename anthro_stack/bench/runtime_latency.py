@@ -153,7 +153,3 @@ def view_cost(layer: object, target: object, rates: object, steps: dict[str, flo
         f"  together {cost * 1e6:.1f} us = {cost / period:.1%} of a policy step (target <= 5 %); "
         f"at {hz:g} Hz for 5 s the viewer dropped {live.dropped} of {live.sent + live.dropped}"
     )
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

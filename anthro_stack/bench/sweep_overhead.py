@@ -93,7 +93,3 @@ def main(argv: list[str] | None = None) -> int:
     worst = max(got["swept"].values()) / alone
     print(f"  slowest swept trial: {worst:.2f}x the run alone (target: <= 1.2x)")
     return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

@@ -251,7 +251,3 @@ def main(argv: list[str] | None = None) -> int:
         f"SB3 {m_sb3:.0f} MB (target <= 1024 MB)"
     )
     return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

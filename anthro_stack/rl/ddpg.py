@@ -58,8 +58,7 @@ def cpu_bf16_flags() -> list[str]:
 def resolve_precision(precision: str) -> str:
     """``"auto"`` -> ``"bf16"`` where the CPU has bf16 matrix units, else ``"fp32"``. An
     explicit ``"bf16"`` on a CPU without them is kept, with a warning: torch then emulates the
-    bf16 products (on the AVX2-only CPU of docs/benchmarks.md, session 15: 16x an fp32
-    update)."""
+    bf16 products (many times slower than fp32 on an AVX2-only CPU)."""
     if precision == "auto":
         return "bf16" if cpu_bf16_flags() else "fp32"
     if precision == "bf16" and not cpu_bf16_flags():

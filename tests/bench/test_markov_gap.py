@@ -12,5 +12,5 @@ from anthro_stack.bench.markov_gap import measure
 def test_command_state_makes_the_next_hand_motion_more_predictable():
     r = measure(episodes=24, steps=1500)
     assert r.samples == 24 * 150
-    # measured 18.9 -> 17.4 mm (ratio 0.92) at commit time; the direction is the claim
+    # the direction is the claim (the bench's figures: docs/benchmarks.md)
     assert np.mean(r.rms_with_mm) < np.mean(r.rms_without_mm), r

@@ -152,10 +152,9 @@ def test_expert_succeeds_on_fixed_seeds(task, seeds):
 @pytest.mark.slow
 @pytest.mark.parametrize("task,target", [("push", 0.95), ("pick_and_place", 0.90)])
 def test_expert_full_rate(task, target):
-    from anthro_stack.envs.expert_eval import expert_success
+    from anthro_stack import deploy
 
-    res = expert_success(task, range(5000, 5500), progress=False)
-    assert sum(res) / len(res) >= target
+    assert deploy.run(task, "expert", 500, 5000).success_rate >= target
 
 
 @pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])

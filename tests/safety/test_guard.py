@@ -151,8 +151,8 @@ def test_raw_mode_passes_jumps_but_keeps_position_bounds():
 
 def test_raw_mode_has_no_tracking_reflex_a_lagging_arm_is_what_it_streams():
     """The raw path streams each IK solution as one jump, so the measured state lags the
-    command by a whole step: that must not fault (at bbd6c2e it froze the raw trial's arm on
-    its first action). Feedback outside the plausible bounds still faults."""
+    command by a whole step: that must not fault (a reflex would freeze the arm on its first
+    action). Feedback outside the plausible bounds still faults."""
     target = KinematicTarget(Q0, DT)
     guard = SafetyGuard(target, LIM, CFG.guard, rate_limit=False, names=JOINTS)
     guard.start()

@@ -15,8 +15,8 @@ from tests.robots import HOME_ARM
 
 CFG = load_controller_config()
 
-#: Measured by this test (2026-12-13): max |commanded - measured| over the run was 0.0059 rad
-#: on the arm joints and 0.47 mm on the hand; the bounds below leave about 1.7x and 2.5x headroom.
+#: This test's run measures max |commanded - measured| of about 0.006 rad on the arm joints
+#: and 0.5 mm on the hand; the bounds below leave about 1.7x and 2.5x headroom.
 TRACKING_BOUND_ARM = 0.01  # rad
 TRACKING_BOUND_HAND = 0.0012  # m
 
