@@ -194,8 +194,12 @@ class CommandLayer:
         self.joint_target = self.written.position.copy()
 
     def _continue_from_written(self) -> None:
-        w = self.written
-        self.trajectory.reset(w.position, w.velocity, w.acceleration)
+        """Continue the trajectory from what the guard wrote. The stream's velocity is its
+        backward difference, the velocity half a period before the written point; the planner
+        continues from the velocity at the point (else each re-plan starts from a lagged state,
+        and a braking arm the guard shapes every other tick brakes at a fraction of its limit)."""
+        w, dt = self.written, self.trajectory.dt
+        self.trajectory.reset(w.position, w.velocity + 0.5 * dt * w.acceleration, w.acceleration)
 
     def hand_position(self, q: np.ndarray) -> np.ndarray:
         """Position of the end-effector frame [m] for joint positions ``q`` (the arm's, with or

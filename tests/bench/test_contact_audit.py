@@ -19,7 +19,7 @@ MAX_POSITION_EXCESS = 0.005
 MIN_COMMANDED_CLEARANCE = -0.002
 
 
-@pytest.mark.parametrize("stream", ["alternating-12", "salted-4", "nan-block-5"])
+@pytest.mark.parametrize("stream", ["alternating-12", "salted-4", "nan-block-5", "salted-16"])
 def test_an_adversarial_stream_keeps_the_arm_clear_and_inside_its_limits(stream):
     """Every command the motors get is watched (the target's write): under full-speed
     reversals, actions salted with NaN and +-inf, and a block of all-NaN actions."""
