@@ -261,10 +261,9 @@ def plot_commands(
 ) -> None:
     """Joint position, velocity, acceleration and jerk of the written stream's arm joints
     (``names``: the robot's arm joints), the guard's ``limits`` drawn."""
-    import matplotlib
+    from anthro_stack.plots import pyplot, save_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     limits_v, limits_a, limits_j = limits.max_velocity, limits.max_acceleration, limits.max_jerk
     lower, upper, n = limits.lower, limits.upper, len(names)
@@ -295,10 +294,7 @@ def plot_commands(
         ax.set_ylabel(label)
     axes[0].set_title("commands written by the safety guard (dotted: configured limits)")
     axes[-1].set_xlabel("time [s]")
-    fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=100)
-    plt.close(fig)
+    save_figure(fig, path, dpi=100)
 
 
 class _Sensing(NamedTuple):
@@ -429,7 +425,7 @@ def run_can(
     from anthro_stack.envs.core import TASKS
     from anthro_stack.envs.object_sensor import ObjectSensor
     from anthro_stack.hil.rig import MockRig
-    from anthro_stack.randomization import NOMINAL, Perturbation, episode_rng, load_profile
+    from anthro_stack.randomization import Perturbation, episode_rng, resolve_profile
     from anthro_stack.runtime import ObservationBuilder
     from anthro_stack.sim import Scene
     from anthro_stack.targets.can.config import load_can_config
@@ -444,12 +440,7 @@ def run_can(
     kin = ArmKinematics(robot=robot)
     builder = ObservationBuilder(task, kin, command_state=agent.command_state)
     task_obj = TASKS[task](ctrl.task_region)
-    if randomization is None:
-        profile = NOMINAL
-    elif isinstance(randomization, Profile):
-        profile = randomization
-    else:
-        profile = load_profile(randomization)
+    profile = resolve_profile(randomization)
     scene = Scene(with_cube=True, robot=robot)
     base = scene.config
     cube_half = (base.cube_size / 2,) * 3  # the size the robot believes (not a randomized one)

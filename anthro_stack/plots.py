@@ -8,10 +8,29 @@ import re
 from collections import defaultdict
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from anthro_stack.fileio import atomic_path
+
+
+def pyplot() -> Any:
+    """matplotlib's pyplot on the Agg backend (figures for files, no display)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def save_figure(fig: Any, path: Path, dpi: int = 110) -> None:
+    """``fig`` laid out, written atomically as a PNG at ``path``, and closed."""
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=dpi, format="png")
+    pyplot().close(fig)
 
 
 def progress_file(run: Path) -> Path:
@@ -94,10 +113,7 @@ def plot_curves(
     its seeds reached as a thick line with the min-max band (one legend entry per
     configuration). ``metric``: the progress CSV's column to draw (default the eval success);
     ``title`` defaults to what is drawn."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     fig, ax = plt.subplots(figsize=(10, 4.5))
     for i, (name, members) in enumerate(sorted(group_runs(runs).items())):
@@ -140,7 +156,4 @@ def plot_curves(
     if title is None:
         title = "eval success rate" if metric == "success_rate" else f"{metric} per epoch"
     ax.set_title(title)
-    fig.tight_layout()
-    with atomic_path(out) as tmp:
-        fig.savefig(tmp, dpi=110)
-    plt.close(fig)
+    save_figure(fig, out)

@@ -414,6 +414,14 @@ def load_profile(name_or_path: str | Path) -> Profile:
     return profile_from_dict(load_toml(path), str(path))
 
 
+def resolve_profile(profile: str | Path | Profile | None) -> Profile:
+    """A profile as the envs and deployment take it: none (nominal), a :class:`Profile`, or a
+    name or file for :func:`load_profile`."""
+    if profile is None:
+        return NOMINAL
+    return profile if isinstance(profile, Profile) else load_profile(profile)
+
+
 def episode_rng(seed: int) -> np.random.Generator:
     """The perturbation's generator of the episode with reset seed ``seed``: independent of
     the task's own draws (the cube and goal of a seed stay what they are nominally)."""

@@ -136,10 +136,9 @@ def markdown(rows: list[Row], title: str) -> str:
 
 
 def plot(rows: list[Row], path: Path, title: str) -> None:
-    import matplotlib
+    from anthro_stack.plots import pyplot, save_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     from matplotlib.ticker import MaxNLocator
 
     nominal = next((r for r in rows if r.condition.name == "nominal"), None)
@@ -173,10 +172,7 @@ def plot(rows: list[Row], path: Path, title: str) -> None:
     profiles = [r for r in rows if r.condition.name.startswith("profile ")]
     note = ", ".join(f"{r.condition.name[8:]} {100 * r.success_rate:.0f} %" for r in profiles)
     fig.suptitle(f"{title} (dashed: nominal; whole profiles: {note or 'none'})", fontsize=10)
-    fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=110, format="png")
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def write_report(rows: list[Row], out: Path, title: str) -> list[Path]:

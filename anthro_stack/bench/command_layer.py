@@ -24,7 +24,6 @@ import numpy as np
 from anthro_stack.command import CommandLayer
 from anthro_stack.config import load_controller_config
 from anthro_stack.control.ik import ArmKinematics
-from anthro_stack.fileio import atomic_path
 from anthro_stack.sim import Scene
 from anthro_stack.targets.kinematic import KinematicTarget
 from anthro_stack.targets.pybullet import PyBulletTarget
@@ -102,10 +101,9 @@ def time_layer(kin: ArmKinematics, n_actions: int = 200) -> tuple[np.ndarray, np
 def plot(
     raw: dict[str, np.ndarray], safe: dict[str, np.ndarray], limits: np.ndarray, path: Path
 ) -> None:
-    import matplotlib
+    from anthro_stack.plots import pyplot, save_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     dt = 1.0 / 240.0
     fig, axes = plt.subplots(2, 2, figsize=(11, 6.5), sharex=True)
@@ -132,10 +130,7 @@ def plot(
     axes[1, 0].legend(fontsize=8)
     for ax in axes[1]:
         ax.set_xlabel("time [s]")
-    fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def main(argv: list[str] | None = None) -> int:

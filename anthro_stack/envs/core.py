@@ -48,7 +48,7 @@ from anthro_stack.envs.observation import ObservationBuilder
 from anthro_stack.envs.tasks.base import Task
 from anthro_stack.envs.tasks.pick_and_place import PickAndPlace
 from anthro_stack.envs.tasks.push import Push
-from anthro_stack.randomization import NOMINAL, Perturbation, Profile, episode_rng, load_profile
+from anthro_stack.randomization import Perturbation, Profile, episode_rng, resolve_profile
 from anthro_stack.robot import DEFAULT_ROBOT
 from anthro_stack.sim import Scene
 from anthro_stack.targets.pybullet import Actuation, PyBulletTarget
@@ -97,12 +97,7 @@ class AnthroEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         self.task = TASKS[task](self.config.task_region)
         self.render_mode = render_mode
         self.raw = raw
-        if randomization is None:
-            self.profile = NOMINAL
-        elif isinstance(randomization, Profile):
-            self.profile = randomization
-        else:
-            self.profile = load_profile(randomization)
+        self.profile = resolve_profile(randomization)
         self.perturbation = Perturbation()
         self._prng = episode_rng(0)
         self.object_sensor: ObjectSensor | None = None

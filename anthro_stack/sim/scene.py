@@ -32,7 +32,7 @@ class Scene:
     """A PyBullet DIRECT client holding the table, the arm and (optionally) the cube.
 
     ``visuals=False`` loads the arm without its visual shapes: the same bodies, shapes and
-    physics bit for bit, a rebuild ~3 ms cheaper (docs/benchmarks.md), and :meth:`render`
+    physics bit for bit, a cheaper rebuild, and :meth:`render`
     refused (an env without ``render_mode`` takes it). ``robot``: default ``anthro_arm``.
 
     Joint vectors are the robot's commanded joints (``robot.commanded``: the arm's, then the

@@ -15,7 +15,6 @@ from pathlib import Path
 
 import numpy as np
 
-from anthro_stack.fileio import atomic_path
 from anthro_stack.view.recording import ViewStep
 
 
@@ -77,10 +76,9 @@ def plot_episode(
 ) -> None:
     """Commanded joint speed / limit and tracking error of ``ep`` (the arm joints ``names``;
     ``max_velocity`` [rad/s] per joint, ``dt`` the control period [s]) to the PNG ``path``."""
-    import matplotlib
+    from anthro_stack.plots import pyplot, save_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     n = len(names)
     ticks = np.concatenate([s.ticks[:, :n] for s in ep.steps])
@@ -103,7 +101,4 @@ def plot_episode(
     ax1.set_title(
         f"worst episode{where}: seed {ep.seed}, {verdict}, return {ep.episode_return:.0f}"
     )
-    fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=100, format="png")
-    plt.close(fig)
+    save_figure(fig, path, dpi=100)
