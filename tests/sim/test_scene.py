@@ -294,6 +294,7 @@ def test_a_reset_in_place_gives_a_full_rebuilds_episodes(env_id):
     assert np.signbit(np.array(a)).tolist() == np.signbit(np.array(b)).tolist()
 
 
+@pytest.mark.slow  # 22 expert episodes; the default suite has the parallel collection's check
 def test_an_expert_episode_is_the_same_after_a_history_of_expert_episodes():
     """Seed 642 of the Pick-and-Place expert after the 20 episodes a second collection worker
     runs before it, and first in a new env: the same actions. Without the reset's physics step
