@@ -37,9 +37,11 @@ class Motors:
     def __init__(self, channel: str) -> None:
         self.bus = can.Bus(interface="virtual", channel=channel, ignore_config=True)
 
-    def answer(self, skip: tuple[str, ...] = (), at: dict[str, float] | None = None) -> None:
-        """One reply from every motor (but ``skip``), whatever was sent to them; the motors in
-        ``at`` report that joint position, the others 0."""
+    def answer(
+        self, skip: tuple[str, ...] = (), at: dict[str, float] | None = None, copies: int = 1
+    ) -> None:
+        """One reply (``copies`` identical ones) from every motor (but ``skip``), whatever was
+        sent to them; the motors in ``at`` report that joint position, the others 0."""
         while self.bus.recv(timeout=0.0) is not None:
             pass  # the host's frames: this scripted motor does not read them
         for name, m in CAN.motors.items():
@@ -47,7 +49,9 @@ class Motors:
                 continue
             p = (at or {}).get(name, 0.0) * m.transmission
             data, _ = mit.encode_reply(mit.Reply(m.can_id & 0xF, p, 0.0, 0.0), m.ranges)
-            self.bus.send(can.Message(arbitration_id=m.master_id, data=data, is_extended_id=False))
+            for _ in range(copies):
+                msg = can.Message(arbitration_id=m.master_id, data=data, is_extended_id=False)
+                self.bus.send(msg)
 
 
 @contextmanager
@@ -110,9 +114,11 @@ def _elbow_speed(target: CanTarget) -> float:
     return float(target.max_speed[list(CAN.motors).index(ELBOW)])
 
 
-def _tick(target: CanTarget, clock: Clock, motors: Motors, elbow: float) -> None:
+def _tick(
+    target: CanTarget, clock: Clock, motors: Motors, elbow: float, copies: int = 1
+) -> None:
     target.write(HOLD)
-    motors.answer(at={ELBOW: elbow})
+    motors.answer(at={ELBOW: elbow}, copies=copies)
     clock.t += target.dt
     target.read_state()
 
@@ -154,4 +160,14 @@ def test_a_jump_between_two_fresh_replies_is_judged_over_one_period(rig):
     _tick(target, clock, motors, 1.0 * v * target.dt)  # half the believable speed: true
     assert target.faults() == ()
     _tick(target, clock, motors, 4.0 * v * target.dt)  # three periods' worth in one
+    assert f"{ELBOW} position jumped" in target.faults()[0]
+
+
+def test_a_motor_that_answers_a_command_many_times_gains_no_time_for_its_jumps(rig):
+    """Five identical frames per command (a babbling motor) count as one period: moving at
+    three times the believable speed between them still faults."""
+    target, clock, motors = rig
+    per_tick = 3.0 * _elbow_speed(target) * target.dt
+    for k in range(6):
+        _tick(target, clock, motors, k * per_tick, copies=5)
     assert f"{ELBOW} position jumped" in target.faults()[0]

@@ -170,8 +170,9 @@ class CanTarget(Target):
         if position != st.position:
             if st.replies and not st.implausible:
                 self._judge_move(i, position, stamp, step / motor.transmission)
-            st.position_since, st.position_replies = stamp, 0
-        st.position_replies += 1
+            st.position_since, st.position_replies = stamp, 1
+        elif self.unanswered_since[i] < float("inf"):
+            st.position_replies += 1  # one per command answered: extra frames add no time
         st.position = position
         st.velocity = rep.v / motor.transmission
         st.torque = rep.t
@@ -187,12 +188,12 @@ class CanTarget(Target):
         self.counters.received += 1
 
     def _judge_move(self, i: int, position: float, stamp: float, step: float) -> None:
-        """Latch ``implausible`` if motor ``i`` moved faster than it can since its last reply.
+        """Latch ``implausible`` if motor ``i`` reached ``position`` faster than it can.
 
         The time allowed is at least one control period (replies drained together share a
         stamp) and, when the previous position was reported by several replies (a motor
-        repeating old data), the time since it was first reported, one period per reply,
-        for at most ``reply_timeout``: the window in which a motor may also stay silent. A
+        repeating old data), the time since it was first reported, one period per command
+        those replies answered, for at most ``reply_timeout``: the window in which a motor may also stay silent. A
         position that changes after a long rest is thus judged over that window, not over
         the rest.
         """
