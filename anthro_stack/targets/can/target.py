@@ -193,9 +193,9 @@ class CanTarget(Target):
         The time allowed is at least one control period (replies drained together share a
         stamp) and, when the previous position was reported by several replies (a motor
         repeating old data), the time since it was first reported, one period per command
-        those replies answered, for at most ``reply_timeout``: the window in which a motor may also stay silent. A
-        position that changes after a long rest is thus judged over that window, not over
-        the rest.
+        those replies answered, for at most ``reply_timeout``: the window in which a motor
+        may also stay silent. A position that changes after a long rest is thus judged over
+        that window, not over the rest.
         """
         st = self.status[i]
         repeated = max(stamp - st.position_since, self.dt * st.position_replies)
