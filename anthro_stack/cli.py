@@ -310,9 +310,12 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "claims", help="the paper's Fig. 3 claims measured on runs (a markdown table)"
     )
-    p.add_argument("runs", nargs="*", help="run or sweep folders; *_s<seed> are grouped")
+    what = p.add_mutually_exclusive_group(required=True)
+    what.add_argument(
+        "runs", nargs="*", default=[], help="run or sweep folders; *_s<seed> are grouped"
+    )
     p.add_argument("--per-seed", action="store_true", help="one row per run, not per config")
-    p.add_argument(
+    what.add_argument(
         "--causes",
         help="a causes file (docs/results/causes.toml): each cause's share of the gap to the "
         "paper's figures, instead of the runs' table",

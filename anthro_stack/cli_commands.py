@@ -467,8 +467,8 @@ def cmd_claims(args: argparse.Namespace) -> int:
     from anthro_stack.fileio import write_bytes_atomic
     from anthro_stack.plots import find_runs
 
-    if bool(args.runs) == bool(args.causes):
-        raise SystemExit("claims: give run folders or --causes FILE, not both")
+    if args.causes and args.per_seed:
+        raise SystemExit("claims: --per-seed is for run folders; a causes file pairs runs")
     if args.causes:
         from anthro_stack import gap
 

@@ -9,8 +9,10 @@ the base run and the paper's figure: ``(changed - base) / (paper - base)``. A sh
 the gap; a change within two standard errors is not told apart from the evaluation's noise.
 
 The standard error of a window's mean is the larger of the binomial one (``EVAL_EPISODES``
-episodes per evaluation) and the window's own epoch-to-epoch spread over the root of its
-length, so a policy that swings between epochs counts as noisy as it is.
+episodes per evaluation, its variance at least that of one success or failure in them) and
+the window's own epoch-to-epoch spread over the root of its length, so a policy that swings
+between epochs counts as noisy as it is. It is the evaluation's noise only: with one seed per
+run, how much another seed would change a run is not in it.
 """
 
 from __future__ import annotations
@@ -23,9 +25,9 @@ import numpy as np
 
 from anthro_stack.claims import EVAL_EPISODES, evaluations, fmt
 from anthro_stack.plots import read_progress
-from anthro_stack.tomlio import ConfigError, from_dict, load_toml
+from anthro_stack.tomlio import ConfigError, load_dataclass
 
-__all__ = ["PAPER", "Cause", "Claim", "Share", "apportion", "load_causes", "table"]
+__all__ = ["PAPER", "Cause", "CausesFile", "Claim", "Share", "apportion", "load_causes", "table"]
 
 
 @dataclass(frozen=True)
@@ -58,6 +60,22 @@ class Cause:
     changed: str
     change: str = ""
 
+    def __post_init__(self) -> None:
+        tasks = sorted({c.task for c in PAPER})
+        if self.task not in tasks:
+            raise ConfigError(f"task={self.task!r}; valid: {', '.join(tasks)}")
+
+
+@dataclass(frozen=True)
+class CausesFile:
+    """A causes file: its ``[[cause]]`` tables."""
+
+    cause: tuple[Cause, ...]
+
+    def __post_init__(self) -> None:
+        if not self.cause:
+            raise ConfigError("cause: no [[cause]] table; a causes file lists at least one")
+
 
 @dataclass(frozen=True)
 class Share:
@@ -85,30 +103,19 @@ class Share:
 
 
 def load_causes(path: Path) -> tuple[Cause, ...]:
-    """The ``[[cause]]`` tables of a causes file; run paths resolved against the file's
-    folder and required to exist."""
-    data = load_toml(path)
-    unknown = sorted(set(data) - {"cause"})
-    if unknown:
-        raise ConfigError(f"{path}: unknown key(s) {', '.join(unknown)}; valid: cause")
-    tasks = {c.task for c in PAPER}
-    causes = []
-    for i, table_ in enumerate(data.get("cause", [])):
-        try:
-            c = from_dict(Cause, table_, f"cause[{i}]")
-        except ConfigError as exc:
-            raise ConfigError(f"{path}: {exc}") from exc
-        if c.task not in tasks:
-            raise ConfigError(
-                f"{path}: cause[{i}].task={c.task!r}; valid: {', '.join(sorted(tasks))}"
-            )
+    """The causes of a causes file (the one TOML loader); run paths resolved against the
+    file's folder and required to exist."""
+    causes = load_dataclass(CausesFile, path).cause
+    out = []
+    for i, c in enumerate(causes):
         for key in ("base", "changed"):
             run = path.parent / getattr(c, key)
             if not run.exists():
                 raise ConfigError(f"{path}: cause[{i}].{key}: no such run {run}")
-        base, changed = str(path.parent / c.base), str(path.parent / c.changed)
-        causes.append(Cause(c.name, c.task, base, changed, c.change))
-    return tuple(causes)
+        out.append(
+            Cause(c.name, c.task, str(path.parent / c.base), str(path.parent / c.changed), c.change)
+        )
+    return tuple(out)
 
 
 def window(run: Path, lo: int, hi: int) -> tuple[float, float]:

@@ -77,6 +77,9 @@ changed = "place_s0"
         ('[[cause]]\nname="x"\ntask="push"\nbase="a_s0"\nchanged="gone_s0"\n', "no such run"),
         ('[[cause]]\nname="x"\ntask="push"\nbase="a_s0"\n', "cause\\[0\\].changed"),
         ('[paper]\npush = 0.5\n', "unknown key\\(s\\) paper"),
+        ("cause = 3\n", "cause must be an array"),
+        ("", "missing key\\(s\\) cause"),
+        ("cause = []\n", "no \\[\\[cause\\]\\] table"),
     ],
 )
 def test_a_bad_causes_file_is_refused_in_one_line_naming_the_key(tmp_path, body, message):
@@ -85,13 +88,17 @@ def test_a_bad_causes_file_is_refused_in_one_line_naming_the_key(tmp_path, body,
         load_causes(_causes(tmp_path, body))
 
 
-def test_cli_prints_the_shares_and_takes_runs_or_causes_not_both(tmp_path: Path, capsys):
+def test_cli_prints_the_shares_and_takes_runs_or_causes(tmp_path: Path, capsys):
     fake_run(tmp_path / "a_s0", [0.2] * 120)
     f = _causes(tmp_path, '[[cause]]\nname="z"\ntask="push"\nbase="a_s0"\nchanged="a_s0"\n')
     assert main(["claims", "--causes", str(f)]) == 0
     assert "| z |  | 0.200 | 0.200 | +0.000 ± " in capsys.readouterr().out
-    with pytest.raises(SystemExit, match="not both"):
-        main(["claims", str(tmp_path / "a_s0"), "--causes", str(f)])
+    for argv in ([str(tmp_path / "a_s0"), "--causes", str(f)], []):  # both, neither
+        with pytest.raises(SystemExit) as exc:
+            main(["claims", *argv])
+        assert exc.value.code == 2
+    with pytest.raises(SystemExit, match="--per-seed is for run folders"):
+        main(["claims", "--causes", str(f), "--per-seed"])
 
 
 def test_the_committed_causes_file_loads():
