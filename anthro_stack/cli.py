@@ -315,6 +315,7 @@ def build_parser() -> argparse.ArgumentParser:
         "runs", nargs="*", default=[], help="run or sweep folders; *_s<seed> are grouped"
     )
     p.add_argument("--per-seed", action="store_true", help="one row per run, not per config")
+    p.add_argument("--figure", help="with --causes: also draw the shares into this PNG")
     what.add_argument(
         "--causes",
         help="a causes file (docs/results/causes.toml): each cause's share of the gap to the "

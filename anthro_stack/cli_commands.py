@@ -469,10 +469,16 @@ def cmd_claims(args: argparse.Namespace) -> int:
 
     if args.causes and args.per_seed:
         raise SystemExit("claims: --per-seed is for run folders; a causes file pairs runs")
+    if args.figure and not args.causes:
+        raise SystemExit("claims: --figure draws a causes file's shares; give --causes")
     if args.causes:
         from anthro_stack import gap
 
-        text = gap.table(gap.apportion(gap.load_causes(Path(args.causes))))
+        shares = gap.apportion(gap.load_causes(Path(args.causes)))
+        text = gap.table(shares)
+        if args.figure:
+            gap.plot(shares, Path(args.figure))
+            print(f"wrote {args.figure}")
     else:
         text = table(measure(find_runs(args.runs), per_seed=args.per_seed))
     print(text, end="")

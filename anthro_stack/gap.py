@@ -24,10 +24,12 @@ from pathlib import Path
 import numpy as np
 
 from anthro_stack.claims import EVAL_EPISODES, evaluations, fmt
-from anthro_stack.plots import read_progress
+from anthro_stack.plots import pyplot, read_progress, save_figure
 from anthro_stack.tomlio import ConfigError, load_dataclass
 
-__all__ = ["PAPER", "Cause", "CausesFile", "Claim", "Share", "apportion", "load_causes", "table"]
+__all__ = [
+    "PAPER", "Cause", "CausesFile", "Claim", "Share", "apportion", "load_causes", "plot", "table",
+]  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -165,3 +167,33 @@ def table(shares: Sequence[Share]) -> str:
             )
         lines.append("")
     return "\n".join(lines)
+
+
+def plot(shares: Sequence[Share], path: Path) -> None:
+    """One panel per claim: each cause's change of the success (bars, ±2 standard errors);
+    the title gives the gap between the causes' base runs and the paper, for scale."""
+    plt = pyplot()
+    claims = list(dict.fromkeys(s.claim for s in shares))
+    rows = [[s for s in shares if s.claim == c] for c in claims]
+    height = 1.0 + 0.38 * sum(len(r) + 2 for r in rows)
+    fig, axes = plt.subplots(len(claims), 1, figsize=(8.5, height), squeeze=False)
+    for ax, claim, row in zip(axes[:, 0], claims, rows, strict=True):
+        y = np.arange(len(row))[::-1]
+        delta = np.array([x.delta for x in row])
+        err = 2 * np.array([x.se for x in row])
+        shown = np.isfinite(delta)
+        colour = ["tab:green" if d > 0 else "tab:red" for d in np.nan_to_num(delta)]
+        ax.barh(y[shown], delta[shown], xerr=err[shown], color=np.array(colour)[shown],
+                alpha=0.8, capsize=3)  # fmt: skip
+        ax.axvline(0.0, color="k", lw=0.8)
+        ax.set_yticks(y, [x.cause.name for x in row], fontsize=8)
+        ax.set_xlabel("change of the mean eval success (bars: ±2 standard errors)", fontsize=8)
+        gaps = [claim.paper - x.base for x in row if np.isfinite(x.base)]
+        scale = (
+            f"\nthe base runs' gap to the paper: {min(gaps):.2f}-{max(gaps):.2f}" if gaps else ""
+        )
+        ax.set_title(f"{claim.name} (epochs {claim.lo}-{claim.hi}; paper {claim.paper:.2f}"
+                     f"{scale})", fontsize=9)  # fmt: skip
+        reach = np.nan_to_num(np.abs(delta) + err)
+        ax.set_xlim(-max(0.3, reach.max()), max(0.3, reach.max()))
+    save_figure(fig, path)

@@ -99,6 +99,11 @@ def test_cli_prints_the_shares_and_takes_runs_or_causes(tmp_path: Path, capsys):
         assert exc.value.code == 2
     with pytest.raises(SystemExit, match="--per-seed is for run folders"):
         main(["claims", "--causes", str(f), "--per-seed"])
+    figure = tmp_path / "shares.png"
+    assert main(["claims", "--causes", str(f), "--figure", str(figure)]) == 0
+    assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    with pytest.raises(SystemExit, match="give --causes"):
+        main(["claims", str(tmp_path / "a_s0"), "--figure", str(figure)])
 
 
 def test_the_committed_causes_file_loads():
