@@ -18,7 +18,7 @@ run, how much another seed would change a run is not in it.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -108,16 +108,15 @@ def load_causes(path: Path) -> tuple[Cause, ...]:
     """The causes of a causes file (the one TOML loader); run paths resolved against the
     file's folder and required to exist."""
     causes = load_dataclass(CausesFile, path).cause
-    out = []
     for i, c in enumerate(causes):
         for key in ("base", "changed"):
             run = path.parent / getattr(c, key)
             if not run.exists():
                 raise ConfigError(f"{path}: cause[{i}].{key}: no such run {run}")
-        out.append(
-            Cause(c.name, c.task, str(path.parent / c.base), str(path.parent / c.changed), c.change)
-        )
-    return tuple(out)
+    return tuple(
+        replace(c, base=str(path.parent / c.base), changed=str(path.parent / c.changed))
+        for c in causes
+    )
 
 
 def window(run: Path, lo: int, hi: int) -> tuple[float, float]:
